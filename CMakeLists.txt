@@ -1,0 +1,29 @@
+cmake_minimum_required(VERSION 3.20)
+project(flotilla VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(Dependencies)
+
+# Warnings for our own targets only.
+function(flotilla_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                         -Wno-sign-conversion)
+endfunction()
+
+set(FLOTILLA_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+# Layers, lowest first; each depends only on those above it in this list.
+add_subdirectory(vessel)       # vessel parameters and disturbance signals (no MuJoCo, no Eigen)
+add_subdirectory(analytic)     # analytic 3-DOF vessel model (Eigen)
+add_subdirectory(plugin)       # hydrodynamics on a MuJoCo model
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,49 @@
+// The analytic vessel model, written from the paper's equations (eq. vessel and kinematics):
+//   [x y psi]' = blockdiag(R(psi), 1) [u v r],   M nu' + C(nu) nu + D nu = [F 0 T] + w(t).
+// It shares no dynamics code with the MuJoCo plugin, so that comparing the two checks both.
+#ifndef FLOTILLA_ANALYTIC_VESSEL_H_
+#define FLOTILLA_ANALYTIC_VESSEL_H_
+
+#include <Eigen/Dense>
+#include <functional>
+
+#include "flotilla/vessel_parameters.h"
+
+namespace flotilla {
+
+// [x, y, psi, u, v, r]: world position (m), heading (rad), body-frame velocities (m/s, rad/s).
+using VesselState = Eigen::Matrix<double, 6, 1>;
+
+class AnalyticVessel {
+ public:
+  AnalyticVessel(const HullParameters& hull, const Disturbance& disturbance);
+
+  // d/dt of the state under surge force F and yaw moment T at time t.
+  VesselState Derivative(double t, const VesselState& state, double F, double T) const;
+
+  // Kinetic energy 1/2 nu^T M nu.
+  double KineticEnergy(const VesselState& state) const;
+
+  const Eigen::Matrix3d& M() const { return M_; }
+  const Eigen::Matrix3d& D() const { return D_; }
+
+ private:
+  Eigen::Matrix3d M_, D_;
+  Eigen::LDLT<Eigen::Matrix3d> M_ldlt_;
+  Disturbance w_;
+};
+
+// Classic fourth-order Runge-Kutta step of x' = f(t, x).
+template <typename Vector>
+Vector Rk4Step(const std::function<Vector(double, const Vector&)>& f, double t, const Vector& x,
+               double h) {
+  const Vector k1 = f(t, x);
+  const Vector k2 = f(t + h / 2, x + h / 2 * k1);
+  const Vector k3 = f(t + h / 2, x + h / 2 * k2);
+  const Vector k4 = f(t + h, x + h * k3);
+  return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+}
+
+}  // namespace flotilla
+
+#endif  // FLOTILLA_ANALYTIC_VESSEL_H_

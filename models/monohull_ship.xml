@@ -1,0 +1,18 @@
+<!-- Vessel type "monohull_ship": the monohull ship used in the simulations of
+     K. D. Do, Z. P. Jiang, J. Pan, "Robust adaptive path following of underactuated ships",
+     Automatica 40(6), 929-944, 2004: m11=200 kg, m22=250 kg, m33=80 kg m^2, d11=70 kg/s,
+     d22=100 kg/s, d33=50 kg m^2/s, diagonal inertia and damping (m23 = d23 = 0).
+     That source has no hand point; l = 1.0 m is our choice (it meets the paper's internal
+     stability remark, l > max(d23/d22, m23/m22), with margin).
+
+     Hull geom user data, in this order: m11 m22 m33 m23 d11 d22 d33 d23 l. The geom's mass
+     (150 kg, box inertia about z 31.25 kg m^2) is the rigid-body share. -->
+<mujoco model="monohull_ship">
+  <default>
+    <default class="monohull_ship">
+      <geom type="box" size="0.75 0.25 0.15" mass="150" rgba="0.3 0.6 0.75 1"
+            user="200 250 80 0 70 100 50 0 1.0"/>
+      <site type="sphere" size="0.06" rgba="1 1 1 1"/>
+    </default>
+  </default>
+</mujoco>

@@ -1,0 +1,17 @@
+<!-- Vessel type "paper_usv": the underactuated surface vessel of the simulation section of
+     N.-M. Le-Phan, Y. Fan, T.-M. Nguyen, L. Xie, "Angle-Based Formation Tracking of Underactuated
+     Planar Agents" (shared/paper): m11=220 kg, m22=295 kg, m33=745 kg m^2, m23=3 kg m,
+     d11=75 kg/s, d22=105 kg/s, d33=50 kg m^2/s, d23=-25 kg m/s, hand-point offset l=1.4 m.
+
+     Hull geom user data, in this order: m11 m22 m33 m23 d11 d22 d33 d23 l (total inertia, i.e.
+     rigid body plus added mass). The geom's mass (here 180 kg, box inertia about z 98.55 kg m^2)
+     is the rigid-body share MuJoCo integrates; the plugin supplies exactly the rest. -->
+<mujoco model="paper_usv">
+  <default>
+    <default class="paper_usv">
+      <geom type="box" size="1.2 0.45 0.2" mass="180" rgba="0.25 0.45 0.85 1"
+            user="220 295 745 3 75 105 50 -25 1.4"/>
+      <site type="sphere" size="0.08" rgba="1 1 1 1"/>
+    </default>
+  </default>
+</mujoco>

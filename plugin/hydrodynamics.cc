@@ -1,0 +1,276 @@
+#include "flotilla/hydrodynamics.h"
+
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <shared_mutex>
+#include <sstream>
+#include <stdexcept>
+#include <unordered_map>
+
+namespace flotilla {
+namespace {
+
+// models with hydrodynamics attached, and whatever passive callback was installed before ours
+struct Registry {
+  std::shared_mutex mutex;
+  std::unordered_map<const mjModel*, const Hydrodynamics*> models;
+  mjfGeneric previous_passive = nullptr;
+  bool installed = false;
+};
+
+Registry& GetRegistry() {
+  static Registry registry;
+  return registry;
+}
+
+void PassiveCallback(const mjModel* m, mjData* d) {
+  Registry& registry = GetRegistry();
+  const Hydrodynamics* hydro = nullptr;
+  mjfGeneric previous = nullptr;
+  {
+    std::shared_lock<std::shared_mutex> lock(registry.mutex);
+    auto it = registry.models.find(m);
+    if (it != registry.models.end()) hydro = it->second;
+    previous = registry.previous_passive;
+  }
+  if (previous) previous(m, d);
+  if (hydro) hydro->Apply(m, d);
+}
+
+[[noreturn]] void Fail(const std::string& vessel, const std::string& what) {
+  throw std::runtime_error("vessel '" + vessel + "': " + what);
+}
+
+bool NearlyEqual(const mjtNum* a, double x, double y, double z) {
+  return std::fabs(a[0] - x) < 1e-9 && std::fabs(a[1] - y) < 1e-9 && std::fabs(a[2] - z) < 1e-9;
+}
+
+// the body's rotation must keep z vertical: a pure yaw rotation
+bool IsYawRotation(const mjtNum* quat) {
+  return std::fabs(quat[1]) < 1e-9 && std::fabs(quat[2]) < 1e-9;
+}
+
+void ReadDisturbance(const mjModel* m, const std::string& vessel, VesselBinding* binding) {
+  const char* axes[3] = {"w_u", "w_v", "w_r"};
+  AxisDisturbance* targets[3] = {&binding->disturbance.u, &binding->disturbance.v,
+                                 &binding->disturbance.r};
+  for (int a = 0; a < 3; ++a) {
+    const std::string name = vessel + "/" + axes[a];
+    const int id = mj_name2id(m, mjOBJ_NUMERIC, name.c_str());
+    if (id < 0) continue;  // no disturbance on this axis
+    const std::string problem = AxisDisturbance::Parse(m->numeric_data + m->numeric_adr[id],
+                                                       m->numeric_size[id], targets[a]);
+    if (!problem.empty()) Fail(vessel, "custom numeric '" + name + "' " + problem);
+  }
+}
+
+}  // namespace
+
+std::vector<VesselBinding> FindVessels(const mjModel* m, const HydrodynamicsOptions& options) {
+  std::vector<VesselBinding> vessels;
+  for (int b = 1; b < m->nbody; ++b) {
+    // a vessel is a body on exactly slide, slide, hinge
+    const int jnt = m->body_jntadr[b];
+    if (m->body_jntnum[b] != 3 || m->jnt_type[jnt] != mjJNT_SLIDE ||
+        m->jnt_type[jnt + 1] != mjJNT_SLIDE || m->jnt_type[jnt + 2] != mjJNT_HINGE) {
+      continue;
+    }
+    const char* body_name = mj_id2name(m, mjOBJ_BODY, b);
+    if (!body_name) throw std::runtime_error("body " + std::to_string(b) + " is a vessel but has no name");
+    VesselBinding v;
+    v.name = body_name;
+    v.body = b;
+    v.qpos_adr = m->jnt_qposadr[jnt];
+    v.dof_adr = m->jnt_dofadr[jnt];
+    v.kinematic = options.kinematic_bodies.count(v.name) > 0;
+
+    // planar joints in the body frame, hinge through the body origin
+    if (!NearlyEqual(m->jnt_axis + 3 * jnt, 1, 0, 0)) Fail(v.name, "first joint must slide along body x (axis \"1 0 0\")");
+    if (!NearlyEqual(m->jnt_axis + 3 * (jnt + 1), 0, 1, 0)) Fail(v.name, "second joint must slide along body y (axis \"0 1 0\")");
+    if (!NearlyEqual(m->jnt_axis + 3 * (jnt + 2), 0, 0, 1)) Fail(v.name, "third joint must be a hinge about body z (axis \"0 0 1\")");
+    if (!NearlyEqual(m->jnt_pos + 3 * (jnt + 2), 0, 0, 0)) Fail(v.name, "the yaw hinge must sit at the body origin (pos \"0 0 0\")");
+    if (!IsYawRotation(m->body_quat + 4 * b)) Fail(v.name, "body orientation must be a rotation about z only");
+    if (m->dof_parentid[v.dof_adr] != -1) Fail(v.name, "must not hang below a moving body");
+    for (int c = 1; c < m->nbody; ++c) {
+      if (m->body_parentid[c] == b) Fail(v.name, "must not have child bodies (their inertia would bypass the hull model)");
+    }
+
+    // rigid-body share of the inertia, with the centre of mass at the body origin
+    if (!NearlyEqual(m->body_ipos + 3 * b, 0, 0, 0)) {
+      Fail(v.name, "centre of mass must be at the body origin (inertial pos is not \"0 0 0\")");
+    }
+    mjtNum rot[9];
+    mju_quat2Mat(rot, m->body_iquat + 4 * b);
+    const mjtNum* principal = m->body_inertia + 3 * b;
+    double inertia[3][3];
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) {
+        inertia[i][j] = 0;
+        for (int k = 0; k < 3; ++k) inertia[i][j] += rot[3 * i + k] * principal[k] * rot[3 * j + k];
+      }
+    }
+    if (std::fabs(inertia[0][2]) > 1e-9 || std::fabs(inertia[1][2]) > 1e-9) {
+      Fail(v.name, "rigid-body inertia must have z as a principal axis");
+    }
+    v.rigid_mass = m->body_mass[b];
+    v.rigid_inertia_z = inertia[2][2];
+
+    // hull parameters: user data of the body's first geom that has any
+    for (int g = m->body_geomadr[b]; g < m->body_geomadr[b] + m->body_geomnum[b]; ++g) {
+      for (int k = 0; k < m->nuser_geom; ++k) {
+        if (m->geom_user[g * m->nuser_geom + k] != 0) { v.hull_geom = g; break; }
+      }
+      if (v.hull_geom >= 0) break;
+    }
+    if (v.hull_geom < 0) {
+      Fail(v.name, "no hull parameters: give its hull geom user=\"m11 m22 m33 m23 d11 d22 d33 d23 l\" "
+                   "(usually through a vessel class from models/)");
+    }
+    if (m->nuser_geom < 9) {
+      Fail(v.name, "geom user data holds " + std::to_string(m->nuser_geom) +
+                       " values; the hull needs 9 (m11 m22 m33 m23 d11 d22 d33 d23 l)");
+    }
+    v.hull = HullParameters::FromArray(m->geom_user + v.hull_geom * m->nuser_geom);
+    const std::string problem = v.hull.Problem();
+    if (!problem.empty()) Fail(v.name, "hull parameter " + problem);
+    if (v.hull.m11 < v.rigid_mass * 1e-12 && v.rigid_mass > 0) Fail(v.name, "m11 below rigid mass");
+
+    ReadDisturbance(m, v.name, &v);
+    vessels.push_back(v);
+  }
+  return vessels;
+}
+
+Hydrodynamics::Hydrodynamics(mjModel* m, const HydrodynamicsOptions& options)
+    : model_(m), vessels_(FindVessels(m, options)) {
+  for (const std::string& name : options.kinematic_bodies) {
+    bool found = false;
+    for (const VesselBinding& v : vessels_) found = found || v.name == name;
+    if (!found) throw std::runtime_error("kinematic vessel '" + name + "' is not a vessel of the model");
+  }
+  // the simple-body shortcut ignores off-diagonal qM entries: switch it off for our vessels
+  for (const VesselBinding& v : vessels_) {
+    m->body_simple[v.body] = 0;
+    for (int i = 0; i < 3; ++i) m->dof_simplenum[v.dof_adr + i] = 0;
+  }
+  Registry& registry = GetRegistry();
+  std::unique_lock<std::shared_mutex> lock(registry.mutex);
+  if (registry.models.count(m)) throw std::runtime_error("hydrodynamics already attached to this model");
+  if (!registry.installed) {
+    registry.previous_passive = mjcb_passive;
+    mjcb_passive = PassiveCallback;
+    registry.installed = true;
+  }
+  registry.models[m] = this;
+}
+
+Hydrodynamics::~Hydrodynamics() {
+  Registry& registry = GetRegistry();
+  std::unique_lock<std::shared_mutex> lock(registry.mutex);
+  registry.models.erase(model_);
+}
+
+void Hydrodynamics::Apply(const mjModel* m, mjData* d) const {
+  // start from MuJoCo's own mass matrix, so that a repeated callback never adds twice
+  mj_crb(m, d);
+
+  for (const VesselBinding& v : vessels_) {
+    if (v.kinematic) continue;
+    const HullParameters& p = v.hull;
+    const mjtNum* qvel = d->qvel + v.dof_adr;
+
+    // body-frame velocity nu = J^T qdot, J = blockdiag(R(q_yaw), 1) in the slide axes' frame
+    const double c = std::cos(d->qpos[v.qpos_adr + 2]), s = std::sin(d->qpos[v.qpos_adr + 2]);
+    const double u = c * qvel[0] + s * qvel[1];
+    const double vv = -s * qvel[0] + c * qvel[1];
+    const double r = qvel[2];
+
+    // added part of the inertia: what the rigid body does not carry
+    const double a11 = p.m11 - v.rigid_mass, a22 = p.m22 - v.rigid_mass, a23 = p.m23;
+    const double a33 = p.m33 - v.rigid_inertia_z;
+
+    // W = J M_A J^T, written into the sparse lower triangle of qM (row i walks dof_parentid)
+    const double w[3][3] = {
+        {c * c * a11 + s * s * a22, c * s * (a11 - a22), -s * a23},
+        {c * s * (a11 - a22), s * s * a11 + c * c * a22, c * a23},
+        {-s * a23, c * a23, a33}};
+    for (int i = 0; i < 3; ++i) {
+      int adr = m->dof_Madr[v.dof_adr + i];
+      for (int j = v.dof_adr + i; j >= v.dof_adr; j = m->dof_parentid[j], ++adr) {
+        d->qM[adr] += w[i][j - v.dof_adr];
+      }
+    }
+
+    // body-frame force: w - D nu - C_A(nu) nu - M_A sigma, sigma = (J^T)' qdot = [r v, -r u, 0]
+    const double t = d->time;
+    const double cu = -(a22 * vv + a23 * r) * r;
+    const double cv = a11 * u * r;
+    const double cr = (a22 * vv + a23 * r) * u - a11 * u * vv;
+    const double fu = v.disturbance.u(t) - p.d11 * u - cu - a11 * (r * vv);
+    const double fv = v.disturbance.v(t) - p.d22 * vv - p.d23 * r - cv - a22 * (-r * u);
+    const double fr = v.disturbance.r(t) - p.d23 * vv - p.d33 * r - cr - a23 * (-r * u);
+
+    // generalised force J f
+    mjtNum* qfrc = d->qfrc_passive + v.dof_adr;
+    qfrc[0] += c * fu - s * fv;
+    qfrc[1] += s * fu + c * fv;
+    qfrc[2] += fr;
+  }
+
+  mj_factorM(m, d);
+}
+
+namespace {
+// heading of the body frame at qpos = 0 (a pure yaw rotation, checked by FindVessels)
+double ModelYaw(const mjModel* m, int body) {
+  const mjtNum* q = m->body_quat + 4 * body;
+  return 2 * std::atan2(q[3], q[0]);
+}
+}  // namespace
+
+VesselKinematics GetVesselKinematics(const mjModel* m, const mjData* d, const VesselBinding& v) {
+  const double yaw0 = ModelYaw(m, v.body);
+  const double c0 = std::cos(yaw0), s0 = std::sin(yaw0);
+  const mjtNum* q = d->qpos + v.qpos_adr;
+  const mjtNum* qd = d->qvel + v.dof_adr;
+  const mjtNum* origin = m->body_pos + 3 * v.body;
+  const double c = std::cos(q[2]), s = std::sin(q[2]);
+  VesselKinematics k;
+  k.x = origin[0] + c0 * q[0] - s0 * q[1];
+  k.y = origin[1] + s0 * q[0] + c0 * q[1];
+  k.psi = yaw0 + q[2];
+  k.u = c * qd[0] + s * qd[1];
+  k.v = -s * qd[0] + c * qd[1];
+  k.r = qd[2];
+  return k;
+}
+
+void SetVesselKinematics(const mjModel* m, mjData* d, const VesselBinding& v,
+                         const VesselKinematics& k) {
+  const double yaw0 = ModelYaw(m, v.body);
+  const double c0 = std::cos(yaw0), s0 = std::sin(yaw0);
+  const mjtNum* origin = m->body_pos + 3 * v.body;
+  const double dx = k.x - origin[0], dy = k.y - origin[1];
+  mjtNum* q = d->qpos + v.qpos_adr;
+  mjtNum* qd = d->qvel + v.dof_adr;
+  q[0] = c0 * dx + s0 * dy;
+  q[1] = -s0 * dx + c0 * dy;
+  q[2] = k.psi - yaw0;
+  const double c = std::cos(q[2]), s = std::sin(q[2]);
+  qd[0] = c * k.u - s * k.v;
+  qd[1] = s * k.u + c * k.v;
+  qd[2] = k.r;
+}
+
+namespace {
+void ThrowingError(const char* msg) { throw std::runtime_error(std::string("MuJoCo error: ") + msg); }
+void PrintingWarning(const char* msg) { std::fprintf(stderr, "MuJoCo warning: %s\n", msg); }
+}  // namespace
+
+void InstallMujocoErrorHandlers() {
+  mju_user_error = ThrowingError;
+  mju_user_warning = PrintingWarning;
+}
+
+}  // namespace flotilla

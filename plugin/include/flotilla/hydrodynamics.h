@@ -1,0 +1,85 @@
+// Hydrodynamics for vessels that are MuJoCo bodies: makes each vessel of a compiled mjModel obey
+//   M nu' + C(nu) nu + D nu = tau + w(t)
+// in its body frame, with the full inertia M (rigid body + added mass, m23 coupling).
+//
+// MuJoCo 2.2.2 has no engine-plugin API, so this attaches through mjcb_passive. The added mass
+// W = J M_A J^T is written into the mass matrix d->qM and refactored, so it acts on every force
+// (actuators, applied, passive) without lagged accelerations; the velocity-dependent rest
+// J (w - D nu - C_A(nu) nu - M_A s(nu)) goes to d->qfrc_passive. See plugin/README.md.
+#ifndef FLOTILLA_HYDRODYNAMICS_H_
+#define FLOTILLA_HYDRODYNAMICS_H_
+
+#include <mujoco/mujoco.h>
+
+#include <set>
+#include <string>
+#include <vector>
+
+#include "flotilla/vessel_parameters.h"
+
+namespace flotilla {
+
+// One vessel as found in a compiled model.
+struct VesselBinding {
+  std::string name;        // body name
+  int body = -1;           // body id
+  int qpos_adr = -1;       // qpos of [slide x, slide y, hinge z]
+  int dof_adr = -1;        // qvel of the same three dofs
+  int hull_geom = -1;      // geom whose user data holds the hull parameters
+  HullParameters hull;
+  Disturbance disturbance;
+  double rigid_mass = 0;       // carried by MuJoCo's rigid body
+  double rigid_inertia_z = 0;  // idem, about the body z axis through the body origin
+  bool kinematic = false;      // no hydrodynamic forces (e.g. a leader with prescribed motion)
+};
+
+struct HydrodynamicsOptions {
+  std::set<std::string> kinematic_bodies;  // vessels left to move without hydrodynamics
+};
+
+// Finds the vessels of a model without attaching anything. A vessel is a body whose joints are
+// slide x, slide y, hinge z; its hull parameters are the user data of its first geom with any
+// (see models/README.md), its disturbance the custom numerics "<body>/w_u", "/w_v", "/w_r".
+// Throws std::runtime_error naming the vessel and the parameter when something is wrong.
+std::vector<VesselBinding> FindVessels(const mjModel* m, const HydrodynamicsOptions& options = {});
+
+// Attaches hydrodynamics to a model for the lifetime of this object. Per-model state lives in a
+// process-wide registry keyed by the model, so any number of models may be simulated at once,
+// also from several threads. Clears MuJoCo's "simple body" shortcut on the vessels, which would
+// otherwise make mj_factorM drop the added-mass couplings.
+class Hydrodynamics {
+ public:
+  explicit Hydrodynamics(mjModel* m, const HydrodynamicsOptions& options = {});
+  ~Hydrodynamics();
+  Hydrodynamics(const Hydrodynamics&) = delete;
+  Hydrodynamics& operator=(const Hydrodynamics&) = delete;
+
+  const std::vector<VesselBinding>& vessels() const { return vessels_; }
+  const mjModel* model() const { return model_; }
+
+  // Applies the hydrodynamics of this model to d; what the passive callback calls.
+  void Apply(const mjModel* m, mjData* d) const;
+
+ private:
+  const mjModel* model_;
+  std::vector<VesselBinding> vessels_;
+};
+
+// Pose and body-frame velocity of a vessel in d: [x, y, psi] from the body's model pose and its
+// joints (valid right after mj_step, when d->xpos still shows the previous state), [u, v, r].
+struct VesselKinematics {
+  double x, y, psi, u, v, r;
+};
+VesselKinematics GetVesselKinematics(const mjModel* m, const mjData* d, const VesselBinding& v);
+
+// Sets a vessel's world pose and body-frame velocity in d (qpos, qvel).
+void SetVesselKinematics(const mjModel* m, mjData* d, const VesselBinding& v,
+                         const VesselKinematics& k);
+
+// Installs an error and warning handler that throw / log instead of MuJoCo's default, which
+// waits on stdin. Every program and test calls this before touching MuJoCo.
+void InstallMujocoErrorHandlers();
+
+}  // namespace flotilla
+
+#endif  // FLOTILLA_HYDRODYNAMICS_H_

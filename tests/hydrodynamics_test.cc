@@ -1,0 +1,341 @@
+// The MuJoCo vessel (plugin) against the analytic model, closed forms and bad parameters.
+#include "flotilla/hydrodynamics.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+#include <vector>
+
+#include "flotilla/analytic_vessel.h"
+#include "test_support.h"
+
+namespace flotilla {
+namespace {
+
+using testing::DataPtr;
+using testing::LoadXml;
+using testing::ModelPtr;
+using testing::PaperDisturbance;
+using testing::SceneXml;
+using testing::VesselBody;
+using testing::VesselMotors;
+
+// open-loop inputs exciting surge, sway and yaw together
+double SurgeForce(double t) { return 200 + 150 * std::sin(0.5 * t); }
+double YawMoment(double t) { return 80 * std::sin(0.3 * t) + 40 * std::cos(1.1 * t); }
+
+// stateless, so it serves every model and thread; evaluated at each RK4 stage time
+void OpenLoopControl(const mjModel* m, mjData* d) {
+  for (int i = 0; i + 1 < m->nu; i += 2) {
+    d->ctrl[i] = SurgeForce(d->time);
+    d->ctrl[i + 1] = YawMoment(d->time);
+  }
+}
+void NoControl(const mjModel*, mjData*) {}
+
+struct Deviation {
+  double position = 0, heading = 0;
+};
+
+const VesselKinematics kStart{3.0, -2.0, 0.6, 1.2, -0.3, 0.15};
+
+VesselState ToState(const VesselKinematics& k) {
+  VesselState s;
+  s << k.x, k.y, k.psi, k.u, k.v, k.r;
+  return s;
+}
+
+// runs every vessel of the model open loop in MuJoCo and on its own analytic model
+Deviation CompareOpenLoop(mjModel* m, int integrator, double dt, double duration) {
+  m->opt.integrator = integrator;
+  m->opt.timestep = dt;
+  Hydrodynamics hydro(m);
+  DataPtr d(mj_makeData(m));
+  std::vector<AnalyticVessel> models;
+  std::vector<VesselState> states;
+  for (size_t i = 0; i < hydro.vessels().size(); ++i) {
+    const VesselBinding& v = hydro.vessels()[i];
+    VesselKinematics k = kStart;
+    k.y += 10.0 * static_cast<double>(i);
+    SetVesselKinematics(m, d.get(), v, k);
+    models.emplace_back(v.hull, v.disturbance);
+    states.push_back(ToState(k));
+  }
+  mjcb_control = OpenLoopControl;
+  Deviation dev;
+  const long steps = std::lround(duration / dt);
+  for (long n = 0; n < steps; ++n) {
+    const double t = static_cast<double>(n) * dt;
+    mj_step(m, d.get());
+    for (size_t i = 0; i < models.size(); ++i) {
+      const AnalyticVessel& model = models[i];
+      std::function<VesselState(double, const VesselState&)> f =
+          [&model](double tau, const VesselState& x) {
+            return model.Derivative(tau, x, SurgeForce(tau), YawMoment(tau));
+          };
+      states[i] = Rk4Step(f, t, states[i], dt);
+      const VesselKinematics k = GetVesselKinematics(m, d.get(), hydro.vessels()[i]);
+      dev.position = std::max(dev.position, std::hypot(k.x - states[i][0], k.y - states[i][1]));
+      dev.heading = std::max(dev.heading, std::fabs(k.psi - states[i][2]));
+    }
+  }
+  mjcb_control = nullptr;
+  return dev;
+}
+
+std::string OneVessel(const std::string& type) {
+  return SceneXml(VesselBody("boat", type, 0, 0, 0), VesselMotors("boat"), PaperDisturbance("boat"));
+}
+
+class OpenLoopRk4 : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(OpenLoopRk4, MatchesAnalyticModelOver40s) {
+  std::string error;
+  ModelPtr m = LoadXml(OneVessel(GetParam()), &error);
+  ASSERT_TRUE(m) << error;
+  const Deviation dev = CompareOpenLoop(m.get(), mjINT_RK4, 1e-3, 40.0);
+  RecordProperty("max_position_deviation_m", std::to_string(dev.position));
+  RecordProperty("max_heading_deviation_rad", std::to_string(dev.heading));
+  std::printf("%s: max position deviation %.3e m, heading %.3e rad\n", GetParam(), dev.position,
+              dev.heading);
+  EXPECT_LE(dev.position, 1e-6);
+  EXPECT_LE(dev.heading, 1e-6);
+}
+
+INSTANTIATE_TEST_SUITE_P(BothVesselTypes, OpenLoopRk4,
+                         ::testing::Values("paper_usv", "monohull_ship"));
+
+TEST(OpenLoopEuler, DeviationShrinksLinearlyWithTimestep) {
+  std::string error;
+  ModelPtr m = LoadXml(OneVessel("paper_usv"), &error);
+  ASSERT_TRUE(m) << error;
+  const double coarse = CompareOpenLoop(m.get(), mjINT_EULER, 2e-3, 40.0).position;
+  const double fine = CompareOpenLoop(m.get(), mjINT_EULER, 1e-3, 40.0).position;
+  const double finer = CompareOpenLoop(m.get(), mjINT_EULER, 5e-4, 40.0).position;
+  const double order1 = std::log2(coarse / fine), order2 = std::log2(fine / finer);
+  std::printf("Euler: deviation %.3e / %.3e / %.3e m at dt = 2 / 1 / 0.5 ms, order %.3f, %.3f\n",
+              coarse, fine, finer, order1, order2);
+  RecordProperty("euler_order", std::to_string(order2));
+  EXPECT_NEAR(order1, 1.0, 0.1);
+  EXPECT_NEAR(order2, 1.0, 0.1);
+}
+
+TEST(HeterogeneousFleet, EachVesselFollowsItsOwnModel) {
+  std::string bodies, motors, custom;
+  const char* types[4] = {"paper_usv", "monohull_ship", "paper_usv", "monohull_ship"};
+  for (int i = 0; i < 4; ++i) {
+    const std::string name = "v" + std::to_string(i);
+    bodies += VesselBody(name, types[i], 0, 0, 0);
+    motors += VesselMotors(name);
+    custom += PaperDisturbance(name);
+  }
+  std::string error;
+  ModelPtr m = LoadXml(SceneXml(bodies, motors, custom), &error);
+  ASSERT_TRUE(m) << error;
+  const Deviation dev = CompareOpenLoop(m.get(), mjINT_RK4, 1e-3, 20.0);
+  EXPECT_LE(dev.position, 1e-6);
+  EXPECT_LE(dev.heading, 1e-6);
+  // the two types really differ: same inputs, different paths
+  Hydrodynamics hydro(m.get());
+  EXPECT_NE(hydro.vessels()[0].hull.m33, hydro.vessels()[1].hull.m33);
+}
+
+TEST(ClosedForm, ConstantSurgeForceFromRest) {
+  std::string error;
+  ModelPtr m = LoadXml(SceneXml(VesselBody("boat", "paper_usv", 1, 2, 35), VesselMotors("boat")), &error);
+  ASSERT_TRUE(m) << error;
+  Hydrodynamics hydro(m.get());
+  DataPtr d(mj_makeData(m.get()));
+  mjcb_control = NoControl;
+  const double F = 300, d11 = 75, m11 = 220;
+  d->ctrl[0] = F;
+  double worst = 0, sideways = 0;
+  for (int n = 1; n <= 20000; ++n) {
+    mj_step(m.get(), d.get());
+    const VesselKinematics k = GetVesselKinematics(m.get(), d.get(), hydro.vessels()[0]);
+    const double expected = F / d11 * (1 - std::exp(-d11 * d->time / m11));
+    worst = std::max(worst, std::fabs(k.u - expected));
+    sideways = std::max({sideways, std::fabs(k.v), std::fabs(k.r)});
+  }
+  mjcb_control = nullptr;
+  EXPECT_LT(worst, 1e-10);
+  // v and r stay at zero up to round-off (the yaw-rotated frame rounds at 1e-16 per step)
+  EXPECT_LT(sideways, 1e-9);
+}
+
+// kinetic energy 1/2 nu^T M nu of the MuJoCo vessel
+double KineticEnergy(const mjModel* m, const mjData* d, const VesselBinding& v) {
+  const VesselKinematics k = GetVesselKinematics(m, d, v);
+  const HullParameters& p = v.hull;
+  return 0.5 * (p.m11 * k.u * k.u + p.m22 * k.v * k.v + 2 * p.m23 * k.v * k.r + p.m33 * k.r * k.r);
+}
+
+double EnergyRatioAfter40s(const std::string& hull_user) {
+  const std::string xml = SceneXml(
+      "<body name=\"boat\" pos=\"0 0 0\" childclass=\"paper_usv\"><joint class=\"vessel_x\"/>"
+      "<joint class=\"vessel_y\"/><joint class=\"vessel_yaw\"/><geom user=\"" + hull_user +
+          "\"/><site name=\"boat\"/></body>",
+      VesselMotors("boat"));
+  std::string error;
+  ModelPtr m = LoadXml(xml, &error);
+  EXPECT_TRUE(m) << error;
+  if (!m) return NAN;
+  Hydrodynamics hydro(m.get());
+  DataPtr d(mj_makeData(m.get()));
+  SetVesselKinematics(m.get(), d.get(), hydro.vessels()[0], {0, 0, 0.3, 1.5, -0.8, 0.4});
+  mjcb_control = NoControl;
+  const double e0 = KineticEnergy(m.get(), d.get(), hydro.vessels()[0]);
+  for (int n = 0; n < 40000; ++n) mj_step(m.get(), d.get());
+  mjcb_control = nullptr;
+  return KineticEnergy(m.get(), d.get(), hydro.vessels()[0]) / e0;
+}
+
+TEST(ClosedForm, KineticEnergyConservedWithoutDamping) {
+  const double ratio = EnergyRatioAfter40s("220 295 745 3 0 0 0 0 1.4");
+  RecordProperty("energy_relative_drift", std::to_string(ratio - 1));
+  EXPECT_LE(std::fabs(ratio - 1), 1e-9);
+}
+
+TEST(ClosedForm, KineticEnergyDecaysWithDamping) {
+  EXPECT_LT(EnergyRatioAfter40s("220 295 745 3 75 105 50 -25 1.4"), 0.01);
+}
+
+TEST(AddedMass, MassMatrixHoldsFullInertiaAndEnergyMatches) {
+  ModelPtr m = LoadXml(OneVessel("paper_usv"));
+  ASSERT_TRUE(m);
+  Hydrodynamics hydro(m.get());
+  DataPtr d(mj_makeData(m.get()));
+  SetVesselKinematics(m.get(), d.get(), hydro.vessels()[0], {0, 0, 0.7, 1.0, 0.5, -0.2});
+  mjcb_control = NoControl;
+  mj_forward(m.get(), d.get());
+  mjcb_control = nullptr;
+  // MuJoCo's own energy sees the added mass because it lives in qM
+  mjtNum dense[9];
+  mj_fullM(m.get(), dense, d->qM);
+  const double c = std::cos(0.7), s = std::sin(0.7);
+  // J M J^T with J = blockdiag(R, 1)
+  EXPECT_NEAR(dense[0], c * c * 220 + s * s * 295, 1e-9);
+  EXPECT_NEAR(dense[1], c * s * (220 - 295), 1e-9);
+  EXPECT_NEAR(dense[2], -s * 3, 1e-9);
+  EXPECT_NEAR(dense[8], 745, 1e-9);
+  // a second callback run must not add the added mass twice
+  hydro.Apply(m.get(), d.get());
+  mjtNum again[9];
+  mj_fullM(m.get(), again, d->qM);
+  for (int i = 0; i < 9; ++i) EXPECT_DOUBLE_EQ(again[i], dense[i]);
+}
+
+// runs one vessel for a few seconds and returns its final qpos
+std::vector<double> RunAlone(const std::string& type) {
+  ModelPtr m = LoadXml(OneVessel(type));
+  Hydrodynamics hydro(m.get());
+  DataPtr d(mj_makeData(m.get()));
+  SetVesselKinematics(m.get(), d.get(), hydro.vessels()[0], kStart);
+  for (int n = 0; n < 5000; ++n) mj_step(m.get(), d.get());
+  return std::vector<double>(d->qpos, d->qpos + m->nq);
+}
+
+TEST(Registry, TwoThreadsGiveBitIdenticalResults) {
+  mjcb_control = OpenLoopControl;
+  const std::vector<double> a_alone = RunAlone("paper_usv");
+  const std::vector<double> b_alone = RunAlone("monohull_ship");
+  std::vector<double> a_thread, b_thread;
+  std::thread ta([&] { a_thread = RunAlone("paper_usv"); });
+  std::thread tb([&] { b_thread = RunAlone("monohull_ship"); });
+  ta.join();
+  tb.join();
+  mjcb_control = nullptr;
+  EXPECT_EQ(a_alone, a_thread);
+  EXPECT_EQ(b_alone, b_thread);
+  EXPECT_NE(a_alone, b_alone);
+}
+
+// loading a vessel with a hull user string must fail naming the vessel and parameter
+std::string AttachError(const std::string& hull_user, const std::string& extra = "") {
+  const std::string xml = SceneXml(
+      "<body name=\"skiff\" childclass=\"paper_usv\"><joint class=\"vessel_x\"/>"
+      "<joint class=\"vessel_y\"/><joint class=\"vessel_yaw\"/><geom user=\"" + hull_user +
+          "\"/><site name=\"skiff\"/></body>",
+      VesselMotors("skiff"), extra);
+  std::string error;
+  ModelPtr m = LoadXml(xml, &error);
+  if (!m) return "load failed: " + error;
+  try {
+    Hydrodynamics hydro(m.get());
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(BadParameters, MissingHullParameters) {
+  const std::string error = AttachError("0 0 0 0 0 0 0 0 0");
+  EXPECT_NE(error.find("vessel 'skiff'"), std::string::npos) << error;
+  EXPECT_NE(error.find("no hull parameters"), std::string::npos) << error;
+}
+
+TEST(BadParameters, MissingValueLeavesZero) {
+  // l missing: MuJoCo sizes geom user data by the longest entry, so 8 values is what it holds
+  std::string error = AttachError("220 295 745 3 75 105 50 -25");
+  EXPECT_NE(error.find("vessel 'skiff'"), std::string::npos) << error;
+  EXPECT_NE(error.find("holds 8 values; the hull needs 9"), std::string::npos) << error;
+  // with room for 9 values MuJoCo pads with zero, which the check reports as l = 0
+  error = AttachError("220 295 745 3 75 105 50 -25", "</custom><size nuser_geom=\"9\"/><custom>");
+  EXPECT_NE(error.find("vessel 'skiff'"), std::string::npos) << error;
+  EXPECT_NE(error.find("l = 0"), std::string::npos) << error;
+}
+
+TEST(BadParameters, InertiaNotPositiveDefinite) {
+  const std::string error = AttachError("220 295 745 600 75 105 50 -25 1.4");
+  EXPECT_NE(error.find("vessel 'skiff'"), std::string::npos) << error;
+  EXPECT_NE(error.find("m23 = 600"), std::string::npos) << error;
+  EXPECT_NE(error.find("positive definite"), std::string::npos) << error;
+  EXPECT_NE(AttachError("-220 295 745 3 75 105 50 -25 1.4").find("m11 = -220"), std::string::npos);
+}
+
+TEST(BadParameters, NegativeDamping) {
+  const std::string error = AttachError("220 295 745 3 -75 105 50 -25 1.4");
+  EXPECT_NE(error.find("vessel 'skiff'"), std::string::npos) << error;
+  EXPECT_NE(error.find("d11 = -75"), std::string::npos) << error;
+  EXPECT_NE(error.find("negative damping"), std::string::npos) << error;
+  EXPECT_NE(AttachError("220 295 745 3 75 105 50 -250 1.4").find("d23 = -250"), std::string::npos);
+}
+
+TEST(BadParameters, MalformedDisturbance) {
+  const std::string error = AttachError("220 295 745 3 75 105 50 -25 1.4",
+                                        "<numeric name=\"skiff/w_u\" data=\"50 30 2\"/>");
+  EXPECT_NE(error.find("vessel 'skiff'"), std::string::npos) << error;
+  EXPECT_NE(error.find("skiff/w_u"), std::string::npos) << error;
+}
+
+TEST(Disturbance, EvaluatesConstantPlusSinusoids) {
+  const double data[7] = {50, 30, 2, 0, 30, 10, 0.5};
+  AxisDisturbance w;
+  ASSERT_EQ(AxisDisturbance::Parse(data, 7, &w), "");
+  EXPECT_DOUBLE_EQ(w(0.3), 50 + 30 * std::sin(0.6) + 30 * std::sin(3.0 + 0.5));
+  EXPECT_DOUBLE_EQ(w.Bound(), 110);
+}
+
+TEST(ModelYaw, PoseRoundTripsThroughJoints) {
+  ModelPtr m = LoadXml(SceneXml(VesselBody("boat", "paper_usv", 4, -1, 30), VesselMotors("boat")));
+  ASSERT_TRUE(m);
+  Hydrodynamics hydro(m.get());
+  DataPtr d(mj_makeData(m.get()));
+  // at qpos = 0 the vessel sits where the body is declared
+  VesselKinematics k = GetVesselKinematics(m.get(), d.get(), hydro.vessels()[0]);
+  EXPECT_NEAR(k.x, 4, 1e-12);
+  EXPECT_NEAR(k.y, -1, 1e-12);
+  EXPECT_NEAR(k.psi, M_PI / 6, 1e-12);
+  SetVesselKinematics(m.get(), d.get(), hydro.vessels()[0], {1, 2, -0.4, 0.5, 0.2, 0.1});
+  mj_kinematics(m.get(), d.get());
+  k = GetVesselKinematics(m.get(), d.get(), hydro.vessels()[0]);
+  EXPECT_NEAR(d->xpos[3 * 1 + 0], 1, 1e-12);
+  EXPECT_NEAR(d->xpos[3 * 1 + 1], 2, 1e-12);
+  EXPECT_NEAR(k.psi, -0.4, 1e-12);
+  EXPECT_NEAR(k.u, 0.5, 1e-12);
+  EXPECT_NEAR(k.v, 0.2, 1e-12);
+}
+
+}  // namespace
+}  // namespace flotilla

@@ -1,0 +1,64 @@
+#include "test_support.h"
+
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+namespace flotilla::testing {
+
+std::string SourceDir() { return FLOTILLA_SOURCE_DIR; }
+
+ModelPtr LoadXml(const std::string& xml, std::string* error) {
+  static std::atomic<int> counter{0};
+  std::string text = xml;
+  // MuJoCo resolves includes relative to the model file: give the temp dir a link to models/
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("flotilla_test_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  std::error_code ignored;
+  std::filesystem::create_directory_symlink(SourceDir() + "/models", dir / "models", ignored);
+  const std::string models = "models";
+  for (size_t at = text.find("$MODELS"); at != std::string::npos; at = text.find("$MODELS")) {
+    text.replace(at, 7, models);
+  }
+  const auto path = dir / ("model_" + std::to_string(counter++) + ".xml");
+  { std::ofstream(path) << text; }
+  char message[1000] = "";
+  mjModel* m = mj_loadXML(path.c_str(), nullptr, message, sizeof(message));
+  std::filesystem::remove(path);
+  if (!m && error) *error = message;
+  return ModelPtr(m);
+}
+
+std::string VesselBody(const std::string& name, const std::string& type, double x, double y,
+                       double yaw_deg) {
+  std::ostringstream out;
+  out << "<body name=\"" << name << "\" pos=\"" << x << " " << y << " 0\" euler=\"0 0 " << yaw_deg
+      << "\" childclass=\"" << type << "\">"
+      << "<joint class=\"vessel_x\"/><joint class=\"vessel_y\"/><joint class=\"vessel_yaw\"/>"
+      << "<geom/><site name=\"" << name << "\"/></body>\n";
+  return out.str();
+}
+
+std::string VesselMotors(const std::string& name) {
+  return "<motor name=\"" + name + "/F\" site=\"" + name + "\" class=\"vessel_surge_force\"/>" +
+         "<motor name=\"" + name + "/T\" site=\"" + name + "\" class=\"vessel_yaw_moment\"/>\n";
+}
+
+std::string SceneXml(const std::string& bodies, const std::string& motors,
+                     const std::string& custom) {
+  return "<mujoco><include file=\"$MODELS/common.xml\"/>"
+         "<include file=\"$MODELS/paper_usv.xml\"/><include file=\"$MODELS/monohull_ship.xml\"/>"
+         "<worldbody>" + bodies + "</worldbody><actuator>" + motors + "</actuator>" +
+         (custom.empty() ? "" : "<custom>" + custom + "</custom>") + "</mujoco>";
+}
+
+std::string PaperDisturbance(const std::string& name) {
+  return "<numeric name=\"" + name + "/w_u\" data=\"50 30 2 0 30 10 0\"/>"
+         "<numeric name=\"" + name + "/w_r\" data=\"100 60 2 0 40 10 0\"/>";
+}
+
+}  // namespace flotilla::testing

@@ -1,0 +1,41 @@
+// Helpers shared by the tests: load MJCF from a string (as MuJoCo's own tests do), build vessels.
+#ifndef FLOTILLA_TESTS_TEST_SUPPORT_H_
+#define FLOTILLA_TESTS_TEST_SUPPORT_H_
+
+#include <mujoco/mujoco.h>
+
+#include <memory>
+#include <string>
+
+namespace flotilla::testing {
+
+struct ModelDeleter {
+  void operator()(mjModel* m) const { mj_deleteModel(m); }
+};
+struct DataDeleter {
+  void operator()(mjData* d) const { mj_deleteData(d); }
+};
+using ModelPtr = std::unique_ptr<mjModel, ModelDeleter>;
+using DataPtr = std::unique_ptr<mjData, DataDeleter>;
+
+std::string SourceDir();
+
+// Loads MJCF text; "$MODELS" is replaced by the absolute path of models/. On failure returns null
+// and puts MuJoCo's message in *error.
+ModelPtr LoadXml(const std::string& xml, std::string* error = nullptr);
+
+// MJCF of one vessel body of class `type` at (x, y) with heading yaw_deg, and its two motors.
+std::string VesselBody(const std::string& name, const std::string& type, double x, double y,
+                       double yaw_deg);
+std::string VesselMotors(const std::string& name);
+
+// A whole model: common.xml, both vessel types, the given bodies, motors and custom elements.
+std::string SceneXml(const std::string& bodies, const std::string& motors,
+                     const std::string& custom = "");
+
+// The paper's disturbances on a vessel, as custom numerics.
+std::string PaperDisturbance(const std::string& name);
+
+}  // namespace flotilla::testing
+
+#endif  // FLOTILLA_TESTS_TEST_SUPPORT_H_

@@ -1,0 +1,3 @@
+add_library(flotilla_vessel vessel_parameters.cc)
+target_include_directories(flotilla_vessel PUBLIC include)
+flotilla_warnings(flotilla_vessel)

@@ -1,0 +1,82 @@
+#include "flotilla/vessel_parameters.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace flotilla {
+
+HullParameters HullParameters::FromArray(const double* values) {
+  HullParameters p;
+  p.m11 = values[0];
+  p.m22 = values[1];
+  p.m33 = values[2];
+  p.m23 = values[3];
+  p.d11 = values[4];
+  p.d22 = values[5];
+  p.d33 = values[6];
+  p.d23 = values[7];
+  p.l = values[8];
+  return p;
+}
+
+std::string HullParameters::Problem() const {
+  const double values[9] = {m11, m22, m33, m23, d11, d22, d33, d23, l};
+  std::ostringstream out;
+  for (int i = 0; i < 9; ++i) {
+    if (!std::isfinite(values[i])) {
+      out << kNames[i] << " = " << values[i] << " is not a finite number";
+      return out.str();
+    }
+  }
+  // positive diagonal inertia before the coupled block, so the message names the culprit
+  if (m11 <= 0) { out << "m11 = " << m11 << " must be > 0"; return out.str(); }
+  if (m22 <= 0) { out << "m22 = " << m22 << " must be > 0"; return out.str(); }
+  if (m33 <= 0) { out << "m33 = " << m33 << " must be > 0"; return out.str(); }
+  if (m22 * m33 - m23 * m23 <= 0) {
+    out << "m23 = " << m23 << " makes M not positive definite (m22 m33 - m23^2 = "
+        << m22 * m33 - m23 * m23 << " <= 0)";
+    return out.str();
+  }
+  // damping must dissipate: D positive semi-definite
+  if (d11 < 0) { out << "d11 = " << d11 << " is negative damping"; return out.str(); }
+  if (d22 < 0) { out << "d22 = " << d22 << " is negative damping"; return out.str(); }
+  if (d33 < 0) { out << "d33 = " << d33 << " is negative damping"; return out.str(); }
+  if (d22 * d33 - d23 * d23 < 0) {
+    out << "d23 = " << d23 << " makes D indefinite (d22 d33 - d23^2 = " << d22 * d33 - d23 * d23
+        << " < 0): negative damping";
+    return out.str();
+  }
+  if (l <= 0) { out << "l = " << l << " must be > 0 (hand point ahead of the hull)"; return out.str(); }
+  return {};
+}
+
+double AxisDisturbance::operator()(double t) const {
+  double w = constant;
+  for (const Sinusoid& s : sinusoids) w += s.amplitude * std::sin(s.frequency * t + s.phase);
+  return w;
+}
+
+double AxisDisturbance::Bound() const {
+  double bound = std::fabs(constant);
+  for (const Sinusoid& s : sinusoids) bound += std::fabs(s.amplitude);
+  return bound;
+}
+
+std::string AxisDisturbance::Parse(const double* values, int count, AxisDisturbance* out) {
+  if (count < 1 || (count - 1) % 3 != 0) {
+    std::ostringstream msg;
+    msg << "has " << count << " numbers; expected 1 + 3k (constant, then amplitude frequency phase"
+        << " per sinusoid)";
+    return msg.str();
+  }
+  for (int i = 0; i < count; ++i) {
+    if (!std::isfinite(values[i])) return "holds a value that is not a finite number";
+  }
+  AxisDisturbance w;
+  w.constant = values[0];
+  for (int i = 1; i < count; i += 3) w.sinusoids.push_back({values[i], values[i + 1], values[i + 2]});
+  *out = w;
+  return {};
+}
+
+}  // namespace flotilla
