@@ -23,6 +23,7 @@ set(FLOTILLA_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 # Layers, lowest first; each depends only on those above it in this list.
 add_subdirectory(vessel)       # vessel parameters and disturbance signals (no MuJoCo, no Eigen)
 add_subdirectory(analytic)     # analytic 3-DOF vessel model (Eigen)
+add_subdirectory(formation)    # triangular angle rigidity (Eigen)
 add_subdirectory(plugin)       # hydrodynamics on a MuJoCo model
 
 enable_testing()

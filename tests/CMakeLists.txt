@@ -14,6 +14,7 @@ function(flotilla_test name)
 endfunction()
 
 flotilla_test(hydrodynamics_test flotilla_hydrodynamics flotilla_analytic)
+flotilla_test(formation_test flotilla_formation)
 
 # every model file loads with MuJoCo's own compiler, no plugin involved
 if(MUJOCO_COMPILE)

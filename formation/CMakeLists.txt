@@ -1,0 +1,4 @@
+add_library(flotilla_formation formation.cc)
+target_include_directories(flotilla_formation PUBLIC include)
+target_link_libraries(flotilla_formation PUBLIC Eigen3::Eigen)
+flotilla_warnings(flotilla_formation)

@@ -1,0 +1,151 @@
+#include "flotilla/formation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace flotilla {
+namespace {
+
+Eigen::Matrix2d Rotation(double angle) {
+  Eigen::Matrix2d R;
+  R << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
+  return R;
+}
+
+std::string Degrees(double radians) {
+  std::ostringstream out;
+  out << radians * 180.0 / M_PI << " deg";
+  return out.str();
+}
+
+}  // namespace
+
+double AngleAt(const Vec2& h_k, const Vec2& h_i, const Vec2& h_j) {
+  const Vec2 g_ij = (h_j - h_i).normalized();
+  const Vec2 g_ik = (h_k - h_i).normalized();
+  const double cosine = std::clamp(g_ij.dot(g_ik), -1.0, 1.0);
+  const Vec2 rotated(-g_ik.y(), g_ik.x());  // R(π/2) g_ik
+  return g_ij.dot(rotated) >= 0 ? std::acos(cosine) : 2 * M_PI - std::acos(cosine);
+}
+
+std::string TriangleProblem(const Triangle& t, double tolerance) {
+  const double angles[3] = {t.angle_i, t.angle_j, t.angle_k};
+  for (double a : angles) {
+    if (!std::isfinite(a)) return "an angle is not a finite number";
+    if (a <= tolerance || a >= M_PI - tolerance) {
+      return "angle " + Degrees(a) + " is outside (0, 180) deg: degenerate, or its vertices are "
+             "listed counter-clockwise (the paper's angle convention needs clockwise i, j, k)";
+    }
+  }
+  const double sum = angles[0] + angles[1] + angles[2];
+  if (std::fabs(sum - M_PI) > 1e-6) return "angles sum to " + Degrees(sum) + ", not 180 deg";
+  return {};
+}
+
+Triangle TriangleFromShape(int i, int j, int k, const Eigen::VectorXd& h) {
+  const Vec2 hi = h.segment<2>(2 * i), hj = h.segment<2>(2 * j), hk = h.segment<2>(2 * k);
+  Triangle t;
+  t.i = i;
+  t.j = j;
+  t.k = k;
+  t.angle_i = AngleAt(hk, hi, hj);
+  t.angle_j = AngleAt(hi, hj, hk);
+  t.angle_k = AngleAt(hj, hk, hi);
+  return t;
+}
+
+TriangleBlocks BlocksOf(const Triangle& t) {
+  const Eigen::Matrix2d Rt = Rotation(t.angle_i).transpose();
+  const Eigen::Matrix2d I = Eigen::Matrix2d::Identity();
+  TriangleBlocks b;
+  b.A_i = std::sin(t.angle_k) * I - std::sin(t.angle_j) * Rt;
+  b.A_j = std::sin(t.angle_j) * Rt;
+  b.A_k = -std::sin(t.angle_k) * I;
+  return b;
+}
+
+Formation::Formation(int n, std::vector<int> leaders, std::vector<Triangle> triangles)
+    : n_(n), leaders_(std::move(leaders)), triangles_(std::move(triangles)) {
+  if (n < 3) throw std::invalid_argument("a formation needs at least 3 agents");
+  std::set<int> leader_set(leaders_.begin(), leaders_.end());
+  for (int l : leaders_) {
+    if (l < 0 || l >= n) throw std::invalid_argument("leader index out of range");
+  }
+  for (int a = 0; a < n; ++a) {
+    if (!leader_set.count(a)) followers_.push_back(a);
+  }
+  triangles_of_.assign(n, {});
+  neighbours_.assign(n, {});
+  R_ = Eigen::MatrixXd::Zero(2 * static_cast<int>(triangles_.size()), 2 * n);
+  for (size_t t = 0; t < triangles_.size(); ++t) {
+    const Triangle& tri = triangles_[t];
+    const int v[3] = {tri.i, tri.j, tri.k};
+    for (int a : v) {
+      if (a < 0 || a >= n) throw std::invalid_argument("triangle '" + tri.name + "': vertex out of range");
+    }
+    if (tri.i == tri.j || tri.j == tri.k || tri.i == tri.k) {
+      throw std::invalid_argument("triangle '" + tri.name + "': a vertex is repeated");
+    }
+    const std::string problem = TriangleProblem(tri);
+    if (!problem.empty()) throw std::invalid_argument("triangle '" + tri.name + "': " + problem);
+    blocks_.push_back(BlocksOf(tri));
+    const int row = 2 * static_cast<int>(t);
+    R_.block<2, 2>(row, 2 * tri.i) = blocks_.back().A_i;
+    R_.block<2, 2>(row, 2 * tri.j) = blocks_.back().A_j;
+    R_.block<2, 2>(row, 2 * tri.k) = blocks_.back().A_k;
+    for (int a : v) {
+      triangles_of_[a].push_back(static_cast<int>(t));
+      for (int b : v) {
+        auto& nb = neighbours_[a];
+        if (b != a && std::find(nb.begin(), nb.end(), b) == nb.end()) nb.push_back(b);
+      }
+    }
+  }
+  L_ = R_.transpose() * R_;
+  const int nf = static_cast<int>(followers_.size()), nl = static_cast<int>(leaders_.size());
+  lff_.resize(2 * nf, 2 * nf);
+  lfl_.resize(2 * nf, 2 * nl);
+  for (int a = 0; a < nf; ++a) {
+    for (int b = 0; b < nf; ++b) lff_.block<2, 2>(2 * a, 2 * b) = L_.block<2, 2>(2 * followers_[a], 2 * followers_[b]);
+    for (int b = 0; b < nl; ++b) lfl_.block<2, 2>(2 * a, 2 * b) = L_.block<2, 2>(2 * followers_[a], 2 * leaders_[b]);
+  }
+  lff_ldlt_.compute(lff_);
+}
+
+Eigen::MatrixXd Formation::Lff() const { return lff_; }
+Eigen::MatrixXd Formation::Lfl() const { return lfl_; }
+
+RigidityReport Formation::Rigidity(double relative_tolerance) const {
+  RigidityReport report;
+  report.expected_rank = 2 * n_ - 4;
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(R_);
+  report.singular_values = svd.singularValues();
+  const double largest = report.singular_values.size() ? report.singular_values.maxCoeff() : 0.0;
+  report.tolerance = relative_tolerance * static_cast<double>(std::max(R_.rows(), R_.cols())) * largest;
+  report.rank = static_cast<int>((report.singular_values.array() > report.tolerance).count());
+  report.rigid = report.rank == report.expected_rank;
+  if (lff_.size()) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(lff_);
+    report.lff_eigenvalues = eig.eigenvalues();
+    report.lff_positive_definite = report.lff_eigenvalues.minCoeff() > report.tolerance * largest;
+  }
+  return report;
+}
+
+Eigen::VectorXd Formation::DesiredFollowers(const Eigen::VectorXd& leader_points) const {
+  return lff_ldlt_.solve(-lfl_ * leader_points);
+}
+
+Eigen::VectorXd Formation::DesiredConfiguration(const Eigen::VectorXd& h) const {
+  Eigen::VectorXd leader_points(2 * leaders_.size());
+  for (size_t a = 0; a < leaders_.size(); ++a) leader_points.segment<2>(2 * a) = h.segment<2>(2 * leaders_[a]);
+  const Eigen::VectorXd follower_points = DesiredFollowers(leader_points);
+  Eigen::VectorXd desired = h;
+  for (size_t a = 0; a < followers_.size(); ++a) desired.segment<2>(2 * followers_[a]) = follower_points.segment<2>(2 * a);
+  return desired;
+}
+
+}  // namespace flotilla

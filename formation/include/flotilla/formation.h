@@ -1,0 +1,119 @@
+// Triangular angle rigidity (paper section II.B, errata 1): angles, the linear constraint
+// f_i^{Δijk}(α, h) = A_i h_i + A_j h_j + A_k h_k, the rigidity matrix R_A, L = R_A^T R_A with its
+// leader/follower partition, the desired followers h^F* = -L_ff^{-1} L_fl h^L, and the per-agent
+// gradient F_i(α*, x). Eigen only; no MuJoCo.
+#ifndef FLOTILLA_FORMATION_H_
+#define FLOTILLA_FORMATION_H_
+
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+namespace flotilla {
+
+using Vec2 = Eigen::Vector2d;
+
+// The paper's angle α_kij in [0, 2π) at vertex i: rotate g_ik counter-clockwise onto g_ij.
+double AngleAt(const Vec2& h_k, const Vec2& h_i, const Vec2& h_j);
+
+// A triangle Δijk: vertices i, j, k (agent indices) and its interior angles at each of them,
+// angle_i = α_kij, angle_j = α_ijk, angle_k = α_jki (radians). The paper's convention makes
+// these interior angles only when (i, j, k) runs clockwise.
+struct Triangle {
+  int i = -1, j = -1, k = -1;
+  double angle_i = 0, angle_j = 0, angle_k = 0;
+  std::string name;  // for messages
+};
+
+// Empty when the angles are a proper triangle (each in (0, π), summing to π); otherwise why not.
+std::string TriangleProblem(const Triangle& t, double tolerance = 1e-9);
+
+// Triangle with the angles of the nominal shape h (2n vector); angles may come out > π when the
+// vertices run counter-clockwise, which TriangleProblem then reports.
+Triangle TriangleFromShape(int i, int j, int k, const Eigen::VectorXd& h);
+
+// The three 2x2 blocks of Δijk.
+struct TriangleBlocks {
+  Eigen::Matrix2d A_i, A_j, A_k;
+};
+TriangleBlocks BlocksOf(const Triangle& t);
+
+// What the rank test found.
+struct RigidityReport {
+  int rank = 0;
+  int expected_rank = 0;  // 2n - 4
+  double tolerance = 0;   // singular values below this count as zero
+  Eigen::VectorXd singular_values;
+  Eigen::VectorXd lff_eigenvalues;
+  bool rigid = false;            // rank == 2n - 4
+  bool lff_positive_definite = false;
+};
+
+class Formation {
+ public:
+  // n agents, the indices of the leaders, and the triangles (each counted once). Throws
+  // std::invalid_argument on an index out of range or a degenerate triangle.
+  Formation(int n, std::vector<int> leaders, std::vector<Triangle> triangles);
+
+  int agent_count() const { return n_; }
+  const std::vector<int>& leaders() const { return leaders_; }
+  const std::vector<int>& followers() const { return followers_; }
+  const std::vector<Triangle>& triangles() const { return triangles_; }
+  // triangles that contain agent a
+  const std::vector<int>& TrianglesOf(int a) const { return triangles_of_[a]; }
+  // agents sharing a triangle with a (a excluded)
+  const std::vector<int>& NeighboursOf(int a) const { return neighbours_[a]; }
+
+  // R_A (2q x 2n), one 2-row block per triangle, columns in agent order.
+  const Eigen::MatrixXd& RigidityMatrix() const { return R_; }
+  // L = R_A^T R_A, and its blocks with leaders and followers in leaders()/followers() order.
+  const Eigen::MatrixXd& Laplacian() const { return L_; }
+  Eigen::MatrixXd Lff() const;
+  Eigen::MatrixXd Lfl() const;
+
+  // Rank of R_A with singular-value tolerance relative_tolerance * max(2q, 2n) * sigma_max.
+  RigidityReport Rigidity(double relative_tolerance = 1e-10) const;
+
+  // Desired follower hand points (in followers() order) for the leaders' hand points (in
+  // leaders() order), solving L_ff x = -L_fl h^L. Requires L_ff positive definite.
+  Eigen::VectorXd DesiredFollowers(const Eigen::VectorXd& leader_points) const;
+  // The whole desired configuration (agent order) for the leader hand points in a full h.
+  Eigen::VectorXd DesiredConfiguration(const Eigen::VectorXd& h) const;
+
+  // F_a(α*, x) = sum over the triangles containing a of A_a^T f(α*, x): what agent a computes
+  // from relative quantities x_b - x_a of its neighbours. Distributed: O(its triangles).
+  // `relative(b)` returns x_b - x_a for b in NeighboursOf(a).
+  template <typename Relative>
+  Vec2 Gradient(int a, const Relative& relative) const;
+
+ private:
+  int n_;
+  std::vector<int> leaders_, followers_;
+  std::vector<Triangle> triangles_;
+  std::vector<TriangleBlocks> blocks_;
+  std::vector<std::vector<int>> triangles_of_, neighbours_;
+  Eigen::MatrixXd R_, L_;
+  Eigen::MatrixXd lff_, lfl_;
+  Eigen::LDLT<Eigen::MatrixXd> lff_ldlt_;
+};
+
+template <typename Relative>
+Vec2 Formation::Gradient(int a, const Relative& relative) const {
+  Vec2 gradient = Vec2::Zero();
+  for (int t : triangles_of_[a]) {
+    const Triangle& tri = triangles_[t];
+    const TriangleBlocks& b = blocks_[t];
+    // A_i + A_j + A_k = 0, so f is a function of displacements from agent a
+    const Vec2 xi = tri.i == a ? Vec2::Zero() : Vec2(relative(tri.i));
+    const Vec2 xj = tri.j == a ? Vec2::Zero() : Vec2(relative(tri.j));
+    const Vec2 xk = tri.k == a ? Vec2::Zero() : Vec2(relative(tri.k));
+    const Vec2 f = b.A_i * xi + b.A_j * xj + b.A_k * xk;
+    const Eigen::Matrix2d& own = tri.i == a ? b.A_i : (tri.j == a ? b.A_j : b.A_k);
+    gradient += own.transpose() * f;
+  }
+  return gradient;
+}
+
+}  // namespace flotilla
+
+#endif  // FLOTILLA_FORMATION_H_
