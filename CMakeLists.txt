@@ -25,6 +25,8 @@ add_subdirectory(vessel)       # vessel parameters and disturbance signals (no M
 add_subdirectory(analytic)     # analytic 3-DOF vessel model (Eigen)
 add_subdirectory(formation)    # triangular angle rigidity (Eigen)
 add_subdirectory(plugin)       # hydrodynamics on a MuJoCo model
+add_subdirectory(scene)        # scene files: vessels, formation and settings
+add_subdirectory(app)          # the flotilla command-line app
 
 enable_testing()
 add_subdirectory(tests)

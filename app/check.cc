@@ -1,0 +1,118 @@
+#include "check.h"
+
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+namespace flotilla {
+namespace {
+
+// a w_v + b w_r as one signal
+AxisDisturbance Combine(double a, const AxisDisturbance& wv, double b, const AxisDisturbance& wr) {
+  AxisDisturbance out;
+  out.constant = a * wv.constant + b * wr.constant;
+  for (auto s : wv.sinusoids) { s.amplitude *= a; out.sinusoids.push_back(s); }
+  for (auto s : wr.sinusoids) { s.amplitude *= b; out.sinusoids.push_back(s); }
+  return out;
+}
+
+}  // namespace
+
+double DisturbanceBound(const HullParameters& p, const Disturbance& w) {
+  const double det = p.m22 * p.m33 - p.m23 * p.m23;
+  const double surge = w.u.Bound() / p.m11;
+  const double lateral = Combine((p.m33 - p.l * p.m23) / det, w.v, (p.l * p.m22 - p.m23) / det, w.r).Bound();
+  return std::max(surge, lateral);
+}
+
+nlohmann::json CheckReport(const Scene& scene) {
+  const Formation& f = scene.formation();
+  const RigidityReport rigidity = f.Rigidity();
+  const Eigen::VectorXd desired = scene.DesiredAtStart();
+  nlohmann::json report;
+  report["scene"] = scene.path();
+  report["agents_count"] = scene.agents().size();
+  report["leaders_count"] = f.leaders().size();
+  report["followers_count"] = f.followers().size();
+  report["triangles_count"] = f.triangles().size();
+  report["rank"] = rigidity.rank;
+  report["expected_rank"] = rigidity.expected_rank;
+  report["rank_tolerance"] = rigidity.tolerance;
+  report["rigid"] = rigidity.rigid;
+  report["lff_positive_definite"] = rigidity.lff_positive_definite;
+  report["lff_eigenvalues"] = std::vector<double>(rigidity.lff_eigenvalues.data(),
+                                                  rigidity.lff_eigenvalues.data() + rigidity.lff_eigenvalues.size());
+  report["v0"] = {scene.v0().x(), scene.v0().y()};
+  report["leader_motion"] = ToString(scene.leader_motion());
+  report["law"] = ToString(scene.law());
+
+  const double v0_inf = scene.v0().cwiseAbs().maxCoeff();
+  nlohmann::json agents = nlohmann::json::array();
+  for (size_t a = 0; a < scene.agents().size(); ++a) {
+    const Agent& agent = scene.agents()[a];
+    const HullParameters& p = scene.vessels()[a].hull;
+    nlohmann::json entry;
+    entry["name"] = agent.name;
+    entry["role"] = ToString(agent.role);
+    entry["desired"] = {desired(2 * a), desired(2 * a + 1)};
+    const Vec2 h0 = HandPoint(agent.initial, p.l);
+    entry["hand_point"] = {h0.x(), h0.y()};
+    // Remark (internal stability): ||v0||_inf < (d22 l - d23)/m11 and l > max(d23/d22, m23/m22)
+    const double speed_limit = (p.d22 * p.l - p.d23) / p.m11;
+    const double l_needed = std::max(p.d23 / p.d22, p.m23 / p.m22);
+    entry["internal_stability"] = {{"v0_limit", speed_limit}, {"l_min", l_needed},
+                                   {"holds", v0_inf < speed_limit && p.l > l_needed}};
+    if (agent.role == Role::kFollower) {
+      const double bound = DisturbanceBound(p, scene.vessels()[a].disturbance);
+      entry["disturbance_bound"] = bound;
+      if (scene.velocity_gains()) {
+        const double g = scene.velocity_gains()->gamma;
+        entry["theorem1"] = {{"gamma", g}, {"needs", bound}, {"holds", g > bound}};
+      }
+      if (scene.no_velocity_gains()) {
+        const double g = scene.no_velocity_gains()->gamma;
+        entry["theorem2"] = {{"gamma", g}, {"needs", std::sqrt(2.0) * bound}, {"holds", g > std::sqrt(2.0) * bound}};
+      }
+    }
+    agents.push_back(entry);
+  }
+  report["agents"] = agents;
+  return report;
+}
+
+std::string CheckText(const nlohmann::json& r) {
+  std::ostringstream out;
+  out << std::setprecision(6);
+  out << r["scene"].get<std::string>() << "\n"
+      << "  agents " << r["agents_count"] << " (" << r["leaders_count"] << " leaders, "
+      << r["followers_count"] << " followers), triangles " << r["triangles_count"] << "\n"
+      << "  rank R_A = " << r["rank"] << ", needs 2n - 4 = " << r["expected_rank"] << ": "
+      << (r["rigid"].get<bool>() ? "angle rigid" : "NOT angle rigid") << "\n"
+      << "  eigenvalues of L_ff:";
+  for (double e : r["lff_eigenvalues"]) out << " " << e;
+  out << (r["lff_positive_definite"].get<bool>() ? "  (positive definite)" : "  (NOT positive definite)") << "\n"
+      << "  v0 = (" << r["v0"][0].get<double>() << ", " << r["v0"][1].get<double>() << ") m/s, leaders "
+      << r["leader_motion"].get<std::string>() << ", law " << r["law"].get<std::string>() << "\n";
+  for (const auto& a : r["agents"]) {
+    out << "  " << std::left << std::setw(10) << a["name"].get<std::string>() << std::setw(9)
+        << a["role"].get<std::string>() << " desired h(0) = (" << a["desired"][0].get<double>() << ", "
+        << a["desired"][1].get<double>() << ")";
+    if (a.contains("disturbance_bound")) {
+      out << "  |[δu, δv + l δr]|inf <= " << a["disturbance_bound"].get<double>();
+      if (a.contains("theorem1")) {
+        out << "; Thm 1 γ = " << a["theorem1"]["gamma"].get<double>() << (a["theorem1"]["holds"].get<bool>() ? " >" : " <=")
+            << " " << a["theorem1"]["needs"].get<double>();
+      }
+      if (a.contains("theorem2")) {
+        out << "; Thm 2 γ = " << a["theorem2"]["gamma"].get<double>() << (a["theorem2"]["holds"].get<bool>() ? " >" : " <=")
+            << " √2·bound = " << a["theorem2"]["needs"].get<double>();
+      }
+    }
+    const auto& st = a["internal_stability"];
+    out << "; internal stability (|v0|inf < " << st["v0_limit"].get<double>() << ", l > " << st["l_min"].get<double>()
+        << "): " << (st["holds"].get<bool>() ? "holds" : "FAILS") << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace flotilla

@@ -1,0 +1,22 @@
+// `flotilla check`: what a scene's formation is and whether the paper's conditions hold.
+#ifndef FLOTILLA_APP_CHECK_H_
+#define FLOTILLA_APP_CHECK_H_
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "flotilla/scene.h"
+
+namespace flotilla {
+
+// sup_t ||[δ_u, δ_v + l δ_r]||_inf for one vessel (errata 5), an upper bound from the
+// disturbance's constant and amplitudes.
+double DisturbanceBound(const HullParameters& hull, const Disturbance& w);
+
+// The whole report as JSON; the text form prints the same content.
+nlohmann::json CheckReport(const Scene& scene);
+std::string CheckText(const nlohmann::json& report);
+
+}  // namespace flotilla
+
+#endif  // FLOTILLA_APP_CHECK_H_

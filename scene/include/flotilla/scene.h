@@ -1,0 +1,106 @@
+// A scene: one MJCF file that MuJoCo's own tools load, holding the vessels (bodies of the types in
+// models/) and, in <custom>, the formation and the run's settings. The format is documented in
+// the README ("Scene files"). Loading validates everything once and fails with a SceneError
+// that names the file, the element and the value.
+#ifndef FLOTILLA_SCENE_H_
+#define FLOTILLA_SCENE_H_
+
+#include <mujoco/mujoco.h>
+
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "flotilla/formation.h"
+#include "flotilla/hydrodynamics.h"
+
+namespace flotilla {
+
+class SceneError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class Role { kLeader, kFollower };
+enum class LeaderMotion { kPrescribed, kVessel };
+enum class ControlLaw { kVelocity, kNoVelocity };
+
+const char* ToString(Role role);
+const char* ToString(LeaderMotion motion);
+const char* ToString(ControlLaw law);
+std::optional<ControlLaw> ParseControlLaw(const std::string& text);
+
+// Law 1 (eq. control_velocity) and law 2 (eq. virtual_law) gains.
+struct VelocityLawGains {
+  double k = 0, k_P = 0, k_I = 0, gamma = 0;
+};
+struct NoVelocityLawGains {
+  double k1 = 0, k2 = 0, k3 = 0, gamma = 0;
+};
+
+struct Agent {
+  std::string name;
+  Role role = Role::kFollower;
+  VesselKinematics initial{};     // pose and body-frame velocity at t = 0
+  Vec2 theta0 = Vec2::Zero();     // law 1 integral state ϑ(0)
+  Vec2 upsilon0 = Vec2::Zero();   // law 2 auxiliary states Υ(0), η(0)
+  Vec2 eta0 = Vec2::Zero();
+};
+
+struct ModelDelete {
+  void operator()(mjModel* m) const { mj_deleteModel(m); }
+};
+
+class Scene {
+ public:
+  static Scene Load(const std::string& path);
+
+  const std::string& path() const { return path_; }
+  mjModel* model() const { return model_.get(); }
+  // agents in body order; agent a is vessels()[a] and vertex a of formation()
+  const std::vector<VesselBinding>& vessels() const { return vessels_; }
+  const std::vector<Agent>& agents() const { return agents_; }
+  const Formation& formation() const { return *formation_; }
+  int AgentIndex(const std::string& name) const;  // -1 when absent
+
+  Vec2 v0() const { return v0_; }
+  LeaderMotion leader_motion() const { return leader_motion_; }
+  ControlLaw law() const { return law_; }
+  const std::optional<VelocityLawGains>& velocity_gains() const { return velocity_gains_; }
+  const std::optional<NoVelocityLawGains>& no_velocity_gains() const { return no_velocity_gains_; }
+  VelocityLawGains leader_gains() const { return leader_gains_; }
+  double boundary_layer() const { return boundary_layer_; }  // 0: the paper's sgn
+  double duration() const { return duration_; }
+  double timestep() const { return model_->opt.timestep; }
+  double sample_period() const { return sample_period_; }
+
+  // hand points h = p + l [cos ψ, sin ψ] at t = 0 (2n), and the desired configuration then
+  Eigen::VectorXd InitialHandPoints() const;
+  Eigen::VectorXd DesiredAtStart() const;
+
+ private:
+  Scene() = default;
+  std::string path_;
+  std::unique_ptr<mjModel, ModelDelete> model_;
+  std::vector<VesselBinding> vessels_;
+  std::vector<Agent> agents_;
+  std::unique_ptr<Formation> formation_;
+  Vec2 v0_ = Vec2::Zero();
+  LeaderMotion leader_motion_ = LeaderMotion::kPrescribed;
+  ControlLaw law_ = ControlLaw::kVelocity;
+  std::optional<VelocityLawGains> velocity_gains_;
+  std::optional<NoVelocityLawGains> no_velocity_gains_;
+  VelocityLawGains leader_gains_;
+  double boundary_layer_ = 0;
+  double duration_ = 40;
+  double sample_period_ = 0.01;
+};
+
+// Hand point of a vessel pose.
+Vec2 HandPoint(const VesselKinematics& k, double l);
+
+}  // namespace flotilla
+
+#endif  // FLOTILLA_SCENE_H_
