@@ -15,6 +15,10 @@ endfunction()
 
 flotilla_test(hydrodynamics_test flotilla_hydrodynamics flotilla_analytic)
 flotilla_test(formation_test flotilla_formation)
+flotilla_test(scene_test flotilla_scene flotilla_app_lib)
+flotilla_test(cli_test nlohmann_json::nlohmann_json)
+target_compile_definitions(cli_test PRIVATE FLOTILLA_BINARY="$<TARGET_FILE:flotilla>")
+add_dependencies(cli_test flotilla)
 
 # every model file loads with MuJoCo's own compiler, no plugin involved
 if(MUJOCO_COMPILE)
@@ -24,6 +28,14 @@ if(MUJOCO_COMPILE)
     add_test(NAME mujoco_compile.models.${stem}
              COMMAND ${MUJOCO_COMPILE} ${file} ${CMAKE_BINARY_DIR}/tests/${stem}.mjb)
     set_tests_properties(mujoco_compile.models.${stem} PROPERTIES
+                         FAIL_REGULAR_EXPRESSION "Error|error")
+  endforeach()
+  file(GLOB scene_files ${FLOTILLA_SOURCE_DIR}/scenes/*.xml)
+  foreach(file ${scene_files})
+    get_filename_component(stem ${file} NAME_WE)
+    add_test(NAME mujoco_compile.scenes.${stem}
+             COMMAND ${MUJOCO_COMPILE} ${file} ${CMAKE_BINARY_DIR}/tests/${stem}.mjb)
+    set_tests_properties(mujoco_compile.scenes.${stem} PROPERTIES
                          FAIL_REGULAR_EXPRESSION "Error|error")
   endforeach()
 endif()

@@ -11,7 +11,7 @@ namespace flotilla::testing {
 
 std::string SourceDir() { return FLOTILLA_SOURCE_DIR; }
 
-ModelPtr LoadXml(const std::string& xml, std::string* error) {
+std::string WriteTempXml(const std::string& xml) {
   static std::atomic<int> counter{0};
   std::string text = xml;
   // MuJoCo resolves includes relative to the model file: give the temp dir a link to models/
@@ -26,6 +26,11 @@ ModelPtr LoadXml(const std::string& xml, std::string* error) {
   }
   const auto path = dir / ("model_" + std::to_string(counter++) + ".xml");
   { std::ofstream(path) << text; }
+  return path.string();
+}
+
+ModelPtr LoadXml(const std::string& xml, std::string* error) {
+  const std::string path = WriteTempXml(xml);
   char message[1000] = "";
   mjModel* m = mj_loadXML(path.c_str(), nullptr, message, sizeof(message));
   std::filesystem::remove(path);

@@ -24,6 +24,9 @@ std::string SourceDir();
 // and puts MuJoCo's message in *error.
 ModelPtr LoadXml(const std::string& xml, std::string* error = nullptr);
 
+// Writes MJCF text (with "$MODELS" replaced) to a fresh temporary file and returns its path.
+std::string WriteTempXml(const std::string& xml);
+
 // MJCF of one vessel body of class `type` at (x, y) with heading yaw_deg, and its two motors.
 std::string VesselBody(const std::string& name, const std::string& type, double x, double y,
                        double yaw_deg);

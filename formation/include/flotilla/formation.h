@@ -26,7 +26,8 @@ struct Triangle {
 };
 
 // Empty when the angles are a proper triangle (each in (0, π), summing to π); otherwise why not.
-std::string TriangleProblem(const Triangle& t, double tolerance = 1e-9);
+// The tolerance (rad) is wide enough for angles measured on collinear coordinates (acos of 1 - ulp).
+std::string TriangleProblem(const Triangle& t, double tolerance = 1e-6);
 
 // Triangle with the angles of the nominal shape h (2n vector); angles may come out > π when the
 // vertices run counter-clockwise, which TriangleProblem then reports.
