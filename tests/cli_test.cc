@@ -16,7 +16,7 @@ struct Result {
   std::string out;  // stdout and stderr
 };
 
-Result Run(const std::string& arguments) {
+Result RunFlotilla(const std::string& arguments) {
   const std::string command = std::string(FLOTILLA_BINARY) + " " + arguments + " 2>&1 < /dev/null";
   Result result;
   FILE* pipe = popen(command.c_str(), "r");
@@ -31,16 +31,16 @@ Result Run(const std::string& arguments) {
 std::string Scene(const std::string& name) { return testing::SourceDir() + "/scenes/" + name; }
 
 TEST(CheckCommand, HelpExplainsUsage) {
-  Result r = Run("--help");
+  Result r = RunFlotilla("--help");
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("check"), std::string::npos) << r.out;
-  r = Run("check --help");
+  r = RunFlotilla("check --help");
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("--json"), std::string::npos) << r.out;
 }
 
 TEST(CheckCommand, PaperSceneJson) {
-  const Result r = Run("check " + Scene("paper_four_usv.xml") + " --json");
+  const Result r = RunFlotilla("check " + Scene("paper_four_usv.xml") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_TRUE(j["rigid"].get<bool>());
@@ -57,7 +57,7 @@ TEST(CheckCommand, PaperSceneJson) {
 
 TEST(CheckCommand, EveryShippedSceneIsWellPosed) {
   for (const char* name : {"paper_four_usv.xml", "lattice_twelve.xml", "heterogeneous_six.xml", "three_leaders.xml"}) {
-    const Result r = Run(std::string("check ") + Scene(name));
+    const Result r = RunFlotilla(std::string("check ") + Scene(name));
     EXPECT_EQ(r.exit_code, 0) << name << "\n" << r.out;
     EXPECT_NE(r.out.find("angle rigid"), std::string::npos) << r.out;
   }
@@ -65,11 +65,11 @@ TEST(CheckCommand, EveryShippedSceneIsWellPosed) {
 
 TEST(CheckCommand, BadSceneFailsWithMessage) {
   const std::string path = testing::WriteTempXml("<mujoco><worldbody/></mujoco>");
-  Result r = Run("check " + path);
+  Result r = RunFlotilla("check " + path);
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.out.find(path), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("worldbody"), std::string::npos) << r.out;
-  r = Run("check /no/such/scene.xml");
+  r = RunFlotilla("check /no/such/scene.xml");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.out.find("/no/such/scene.xml"), std::string::npos) << r.out;
 }
