@@ -24,8 +24,10 @@ set(FLOTILLA_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 add_subdirectory(vessel)       # vessel parameters and disturbance signals (no MuJoCo, no Eigen)
 add_subdirectory(analytic)     # analytic 3-DOF vessel model (Eigen)
 add_subdirectory(formation)    # triangular angle rigidity (Eigen)
+add_subdirectory(controllers)  # the paper's control laws and the fleet's controller system (Eigen)
 add_subdirectory(plugin)       # hydrodynamics on a MuJoCo model
 add_subdirectory(scene)        # scene files: vessels, formation and settings
+add_subdirectory(sim)          # closed-loop simulation on MuJoCo or the analytic model
 add_subdirectory(app)          # the flotilla command-line app
 
 enable_testing()

@@ -136,7 +136,7 @@ std::vector<VesselBinding> FindVessels(const mjModel* m, const HydrodynamicsOpti
     if (!problem.empty()) Fail(v.name, "hull parameter " + problem);
     if (v.hull.m11 < v.rigid_mass * 1e-12 && v.rigid_mass > 0) Fail(v.name, "m11 below rigid mass");
 
-    ReadDisturbance(m, v.name, &v);
+    if (options.disturbances) ReadDisturbance(m, v.name, &v);
     vessels.push_back(v);
   }
   return vessels;

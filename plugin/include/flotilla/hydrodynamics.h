@@ -35,6 +35,7 @@ struct VesselBinding {
 
 struct HydrodynamicsOptions {
   std::set<std::string> kinematic_bodies;  // vessels left to move without hydrodynamics
+  bool disturbances = true;                // false: ignore the scene's w(t)
 };
 
 // Finds the vessels of a model without attaching anything. A vessel is a body whose joints are

@@ -1,0 +1,213 @@
+#include "flotilla/controllers.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace flotilla {
+namespace {
+
+Eigen::Matrix2d Rotation(double psi) {
+  Eigen::Matrix2d R;
+  R << std::cos(psi), -std::sin(psi), std::sin(psi), std::cos(psi);
+  return R;
+}
+
+// position of agent b in a's neighbour list
+int NeighbourSlot(const std::vector<int>& neighbours, int b) {
+  for (size_t s = 0; s < neighbours.size(); ++s) {
+    if (neighbours[s] == b) return static_cast<int>(s);
+  }
+  return -1;
+}
+
+// F_a over the observation's relative vectors
+Vec2 GradientFrom(const Formation& formation, int agent, const std::vector<Vec2>& relative) {
+  const std::vector<int>& neighbours = formation.NeighboursOf(agent);
+  return formation.Gradient(agent, [&](int b) { return relative[NeighbourSlot(neighbours, b)]; });
+}
+
+}  // namespace
+
+Vec2 SwitchingFunction::operator()(const Vec2& x) const {
+  if (boundary_layer > 0) {
+    return (x / boundary_layer).cwiseMax(-1.0).cwiseMin(1.0);
+  }
+  return Vec2(x.x() > 0 ? 1.0 : (x.x() < 0 ? -1.0 : 0.0), x.y() > 0 ? 1.0 : (x.y() < 0 ? -1.0 : 0.0));
+}
+
+HandPointModel::HandPointModel(const HullParameters& hull) : hull_(hull) {
+  Eigen::Matrix3d M;
+  M << hull.m11, 0, 0, 0, hull.m22, hull.m23, 0, hull.m23, hull.m33;
+  D_ << hull.d11, 0, 0, 0, hull.d22, hull.d23, 0, hull.d23, hull.d33;
+  M_inverse_ = M.inverse();
+  if (hull.b_v() + hull.b_r() * hull.l <= 0) {
+    throw std::invalid_argument("hand point too close: b_v + b_r l <= 0 (needs l > m23/m22)");
+  }
+}
+
+Vec2 HandPointModel::Drift(const OwnState& s) const {
+  const HullParameters& p = hull_;
+  const Eigen::Vector3d nu(s.u, s.v, s.r);
+  const Eigen::Vector3d c(-p.m22 * s.v * s.r - p.m23 * s.r * s.r, p.m11 * s.u * s.r,
+                          (p.m22 - p.m11) * s.u * s.v + p.m23 * s.u * s.r);
+  const Eigen::Vector3d g = -M_inverse_ * (c + D_ * nu);
+  // full body-frame hand-point acceleration (errata 2): -r v and +r u included
+  return Vec2(g[0] - s.r * s.v - s.r * s.r * p.l, g[1] + p.l * g[2] + s.r * s.u);
+}
+
+ControlInput HandPointModel::InputFor(const OwnState& s, const Vec2& a) const {
+  const Vec2 drift = Drift(s);
+  // lateral coefficient b_v + b_r l (errata 3)
+  return {(a.x() - drift.x()) / hull_.b_u(), (a.y() - drift.y()) / (hull_.b_v() + hull_.b_r() * hull_.l)};
+}
+
+VelocityLaw::VelocityLaw(const Formation& formation, int agent, const HullParameters& hull,
+                         Gains gains, SwitchingFunction sgn)
+    : formation_(formation), agent_(agent), model_(hull), gains_(gains), sgn_(sgn) {}
+
+ControlInput VelocityLaw::Compute(const FollowerObservation& obs, const double* theta,
+                                  double* theta_dot) const {
+  const OwnState& s = obs.own;
+  const Eigen::Matrix2d R = Rotation(s.psi);
+  const Vec2 hand_velocity = R * Vec2(s.u, s.v + s.r * model_.l());
+  const Vec2 grad_h = GradientFrom(formation_, agent_, obs.relative_position);
+  const Vec2 grad_v = GradientFrom(formation_, agent_, obs.relative_velocity);
+  const Vec2 th(theta[0], theta[1]);
+
+  // sliding variable in the body frame
+  const Vec2 sliding = R.transpose() * (hand_velocity + gains_.k_P * grad_h + gains_.k_I * th);
+  const Vec2 accel = -gains_.k * sliding - gains_.gamma * sgn_(sliding) -
+                     R.transpose() * (gains_.k_P * grad_v + gains_.k_I * grad_h);
+  theta_dot[0] = grad_h.x();
+  theta_dot[1] = grad_h.y();
+  return model_.InputFor(s, accel);
+}
+
+NoVelocityLaw::NoVelocityLaw(const Formation& formation, int agent, const HullParameters& hull,
+                             Gains gains, SwitchingFunction sgn)
+    : formation_(formation), agent_(agent), model_(hull), gains_(gains), sgn_(sgn) {}
+
+ControlInput NoVelocityLaw::Compute(const FollowerObservation& obs, const double* state,
+                                    double* state_dot) const {
+  const OwnState& s = obs.own;
+  const Eigen::Matrix2d R = Rotation(s.psi);
+  const Vec2 hand_velocity = R * Vec2(s.u, s.v + s.r * model_.l());
+  const Vec2 upsilon(state[0], state[1]), eta(state[2], state[3]);
+  const Vec2 sv = -GradientFrom(formation_, agent_, obs.relative_position);
+
+  // auxiliary dynamics, then the virtual input ν (world frame)
+  const Vec2 upsilon_dot = -gains_.k1 * (upsilon - eta);
+  const Vec2 eta_dot = gains_.k2 * sv + gains_.k1 * gains_.k3 * (upsilon - eta);
+  const Vec2 nu = sv + eta_dot + gains_.gamma * sgn_(eta - hand_velocity);
+  state_dot[0] = upsilon_dot.x();
+  state_dot[1] = upsilon_dot.y();
+  state_dot[2] = eta_dot.x();
+  state_dot[3] = eta_dot.y();
+  return model_.InputFor(s, R.transpose() * nu);
+}
+
+LeaderTracking::LeaderTracking(const HullParameters& hull, VelocityLaw::Gains gains, SwitchingFunction sgn)
+    : model_(hull), gains_(gains), sgn_(sgn) {}
+
+ControlInput LeaderTracking::Compute(const LeaderObservation& obs, const double* integral,
+                                     double* error) const {
+  const OwnState& s = obs.own;
+  const Eigen::Matrix2d R = Rotation(s.psi);
+  const Vec2 hand_velocity = R * Vec2(s.u, s.v + s.r * model_.l());
+  const Vec2 e = obs.hand_point - obs.reference;
+  const Vec2 e_dot = hand_velocity - obs.reference_velocity;
+  const Vec2 sliding = R.transpose() * (e_dot + gains_.k_P * e + gains_.k_I * Vec2(integral[0], integral[1]));
+  // reference acceleration is zero (constant v0)
+  const Vec2 accel = -gains_.k * sliding - gains_.gamma * sgn_(sliding) - R.transpose() * (gains_.k_P * e_dot + gains_.k_I * e);
+  error[0] = e.x();
+  error[1] = e.y();
+  return model_.InputFor(s, accel);
+}
+
+AgentMotion MotionOf(double x, double y, double psi, double u, double v, double r, double l) {
+  AgentMotion m{x, y, psi, u, v, r, Vec2::Zero(), Vec2::Zero()};
+  const double c = std::cos(psi), s = std::sin(psi);
+  m.hand_point = Vec2(x + l * c, y + l * s);
+  m.hand_velocity = Vec2(c * u - s * (v + r * l), s * u + c * (v + r * l));
+  return m;
+}
+
+FleetController::FleetController(const Formation& formation, const std::vector<HullParameters>& hulls,
+                                 const std::vector<Vec2>& leader_start, Settings settings)
+    : formation_(formation), settings_(settings), leader_start_(leader_start) {
+  const int n = formation.agent_count();
+  followers_.resize(n);
+  leaders_.resize(n);
+  offset_.assign(n, 0);
+  scratch_.resize(n);
+  const SwitchingFunction sgn{settings.boundary_layer};
+  for (int a : formation.followers()) {
+    if (settings.velocity_law) {
+      followers_[a] = std::make_unique<VelocityLaw>(formation, a, hulls[a], settings.velocity_gains, sgn);
+    } else {
+      followers_[a] = std::make_unique<NoVelocityLaw>(formation, a, hulls[a], settings.no_velocity_gains, sgn);
+    }
+    scratch_[a].relative_position.resize(formation.NeighboursOf(a).size());
+    if (followers_[a]->needs_relative_velocity()) scratch_[a].relative_velocity.resize(formation.NeighboursOf(a).size());
+  }
+  if (settings.leaders == LeaderMode::kVessel) {
+    for (int a : formation.leaders()) leaders_[a] = std::make_unique<LeaderTracking>(hulls[a], settings.leader_gains, sgn);
+  }
+  for (int a = 0; a < n; ++a) {
+    offset_[a] = state_size_;
+    if (followers_[a]) state_size_ += followers_[a]->state_size();
+    if (leaders_[a]) state_size_ += 2;
+  }
+}
+
+Eigen::VectorXd FleetController::InitialState(const std::vector<Vec2>& theta0, const std::vector<Vec2>& upsilon0,
+                                              const std::vector<Vec2>& eta0) const {
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(state_size_);
+  for (int a : formation_.followers()) {
+    if (settings_.velocity_law) {
+      z.segment<2>(offset_[a]) = theta0[a];
+    } else {
+      z.segment<2>(offset_[a]) = upsilon0[a];
+      z.segment<2>(offset_[a] + 2) = eta0[a];
+    }
+  }
+  return z;
+}
+
+Vec2 FleetController::LeaderReference(int agent, double t) const {
+  return leader_start_[agent] + settings_.v0 * t;
+}
+
+void FleetController::Observe(int a, const std::vector<AgentMotion>& motion, FollowerObservation* obs) const {
+  const AgentMotion& me = motion[a];
+  obs->own = {me.psi, me.u, me.v, me.r};
+  const std::vector<int>& neighbours = formation_.NeighboursOf(a);
+  obs->relative_position.resize(neighbours.size());
+  const bool with_velocity = followers_[a] && followers_[a]->needs_relative_velocity();
+  obs->relative_velocity.resize(with_velocity ? neighbours.size() : 0);
+  for (size_t s = 0; s < neighbours.size(); ++s) {
+    obs->relative_position[s] = motion[neighbours[s]].hand_point - me.hand_point;
+    if (with_velocity) obs->relative_velocity[s] = motion[neighbours[s]].hand_velocity - me.hand_velocity;
+  }
+}
+
+void FleetController::Evaluate(double t, const std::vector<AgentMotion>& motion, const double* z,
+                               std::vector<ControlInput>* inputs, double* z_dot) const {
+  const int n = formation_.agent_count();
+  for (int a = 0; a < n; ++a) {
+    const int off = offset_[a];
+    if (followers_[a]) {
+      Observe(a, motion, &scratch_[a]);
+      (*inputs)[a] = followers_[a]->Compute(scratch_[a], z + off, z_dot + off);
+    } else if (leaders_[a]) {
+      const AgentMotion& me = motion[a];
+      LeaderObservation obs{{me.psi, me.u, me.v, me.r}, me.hand_point, LeaderReference(a, t), settings_.v0};
+      (*inputs)[a] = leaders_[a]->Compute(obs, z + off, z_dot + off);
+    } else {
+      (*inputs)[a] = ControlInput{};  // prescribed leader: moves on its own
+    }
+  }
+}
+
+}  // namespace flotilla

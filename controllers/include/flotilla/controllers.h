@@ -1,0 +1,186 @@
+// The paper's two distributed formation controllers (with the errata's corrections), a hand-point
+// tracking controller for leaders that move as vessels, and the controller "system" that drives
+// a whole fleet. Plain C++ on Eigen: no MuJoCo. Internal states (ϑ, Υ, η, ∫e) are explicit:
+// a controller returns their derivative and never integrates anything itself, so whatever
+// integrates the plant (MuJoCo's RK4, the analytic RK4) integrates them consistently.
+#ifndef FLOTILLA_CONTROLLERS_H_
+#define FLOTILLA_CONTROLLERS_H_
+
+#include <Eigen/Dense>
+#include <memory>
+#include <vector>
+
+#include "flotilla/formation.h"
+#include "flotilla/vessel_parameters.h"
+
+namespace flotilla {
+
+// What an agent knows of itself: heading and body-frame velocities.
+struct OwnState {
+  double psi = 0, u = 0, v = 0, r = 0;
+};
+
+// What a follower may measure, and nothing more: its own state, and for each agent it shares a
+// triangle with (Formation::NeighboursOf, same order) the relative hand-point displacement
+// h_j - h_i and, for law 1 only, the relative hand-point velocity.
+struct FollowerObservation {
+  OwnState own;
+  std::vector<Vec2> relative_position;
+  std::vector<Vec2> relative_velocity;  // left empty for law 2
+};
+
+// A leader moving as a vessel knows its own hand point and its reference h(0) + v0 t.
+struct LeaderObservation {
+  OwnState own;
+  Vec2 hand_point = Vec2::Zero();
+  Vec2 reference = Vec2::Zero();
+  Vec2 reference_velocity = Vec2::Zero();
+};
+
+struct ControlInput {
+  double F = 0, T = 0;  // surge force (N), yaw moment (N m)
+};
+
+// sgn, or sat(x/eps) for eps > 0 (a boundary layer that removes chattering).
+struct SwitchingFunction {
+  double boundary_layer = 0;
+  Vec2 operator()(const Vec2& x) const;
+};
+
+// Shared by the laws: the nominal model terms of the hand point's body-frame acceleration,
+// R^T h'' = drift + [b_u F, (b_v + b_r l) T] + disturbance, with the full drift (errata 2):
+// [g_u - r v - r^2 l, g_v + l g_r + r u].
+class HandPointModel {
+ public:
+  explicit HandPointModel(const HullParameters& hull);
+  Vec2 Drift(const OwnState& s) const;
+  // F and T that make the body-frame hand-point acceleration (without disturbance) equal a
+  ControlInput InputFor(const OwnState& s, const Vec2& body_acceleration) const;
+  double l() const { return hull_.l; }
+
+ private:
+  HullParameters hull_;
+  Eigen::Matrix3d M_inverse_, D_;
+};
+
+class FollowerController {
+ public:
+  virtual ~FollowerController() = default;
+  virtual int state_size() const = 0;
+  virtual bool needs_relative_velocity() const = 0;
+  // control input and d/dt of the internal state, from the observation and the internal state
+  virtual ControlInput Compute(const FollowerObservation& obs, const double* state,
+                               double* state_derivative) const = 0;
+};
+
+// Law 1 (eq. control_velocity): sliding variable s = R^T [h' + k_P F_i(h) + k_I ϑ], ϑ' = F_i(h).
+// Lateral input coefficient b_v + b_r l (errata 3).
+class VelocityLaw final : public FollowerController {
+ public:
+  struct Gains {
+    double k, k_P, k_I, gamma;
+  };
+  VelocityLaw(const Formation& formation, int agent, const HullParameters& hull, Gains gains,
+              SwitchingFunction sgn);
+  int state_size() const override { return 2; }
+  bool needs_relative_velocity() const override { return true; }
+  ControlInput Compute(const FollowerObservation& obs, const double* theta,
+                       double* theta_dot) const override;
+
+ private:
+  const Formation& formation_;
+  int agent_;
+  HandPointModel model_;
+  Gains gains_;
+  SwitchingFunction sgn_;
+};
+
+// Law 2 (eq. virtual_law): feedback linearisation ν = s + η' + γ sgn(η - v_h), s = -F_i(h),
+// Υ' = -k1 (Υ - η), η' = k2 s + k1 k3 (Υ - η). State [Υ, η].
+class NoVelocityLaw final : public FollowerController {
+ public:
+  struct Gains {
+    double k1, k2, k3, gamma;
+  };
+  NoVelocityLaw(const Formation& formation, int agent, const HullParameters& hull, Gains gains,
+                SwitchingFunction sgn);
+  int state_size() const override { return 4; }
+  bool needs_relative_velocity() const override { return false; }
+  ControlInput Compute(const FollowerObservation& obs, const double* state,
+                       double* state_derivative) const override;
+
+ private:
+  const Formation& formation_;
+  int agent_;
+  HandPointModel model_;
+  Gains gains_;
+  SwitchingFunction sgn_;
+};
+
+// Leaders as vessels: law 1's structure on the error e = h - (h(0) + v0 t), state ∫e.
+class LeaderTracking {
+ public:
+  LeaderTracking(const HullParameters& hull, VelocityLaw::Gains gains, SwitchingFunction sgn);
+  ControlInput Compute(const LeaderObservation& obs, const double* integral, double* error) const;
+
+ private:
+  HandPointModel model_;
+  VelocityLaw::Gains gains_;
+  SwitchingFunction sgn_;
+};
+
+// Everything one agent's hand point is, from its pose and velocity.
+struct AgentMotion {
+  double x = 0, y = 0, psi = 0, u = 0, v = 0, r = 0;
+  Vec2 hand_point = Vec2::Zero(), hand_velocity = Vec2::Zero();
+};
+AgentMotion MotionOf(double x, double y, double psi, double u, double v, double r, double l);
+
+// The controller system of a whole fleet: one controller per agent, the observation each may
+// have, and the stacked internal state z. Prescribed leaders have no controller (zero input).
+class FleetController {
+ public:
+  enum class LeaderMode { kPrescribed, kVessel };
+  struct Settings {
+    bool velocity_law = true;  // law 1, else law 2
+    VelocityLaw::Gains velocity_gains{};
+    NoVelocityLaw::Gains no_velocity_gains{};
+    VelocityLaw::Gains leader_gains{};
+    LeaderMode leaders = LeaderMode::kPrescribed;
+    double boundary_layer = 0;
+    Vec2 v0 = Vec2::Zero();
+  };
+  FleetController(const Formation& formation, const std::vector<HullParameters>& hulls,
+                  const std::vector<Vec2>& leader_start, Settings settings);
+
+  int state_size() const { return state_size_; }
+  int StateOffset(int agent) const { return offset_[agent]; }
+  // initial z from per-agent ϑ(0) (law 1) or Υ(0), η(0) (law 2); zero for leaders' ∫e
+  Eigen::VectorXd InitialState(const std::vector<Vec2>& theta0, const std::vector<Vec2>& upsilon0,
+                               const std::vector<Vec2>& eta0) const;
+
+  // inputs of every agent and dz/dt at time t; `motion` holds every agent. Allocates nothing.
+  void Evaluate(double t, const std::vector<AgentMotion>& motion, const double* z,
+                std::vector<ControlInput>* inputs, double* z_dot) const;
+
+  // the observation agent a gets (exposed so tests can see what a follower is given)
+  void Observe(int a, const std::vector<AgentMotion>& motion, FollowerObservation* obs) const;
+
+  Vec2 LeaderReference(int agent, double t) const;
+  const Formation& formation() const { return formation_; }
+  const Settings& settings() const { return settings_; }
+
+ private:
+  const Formation& formation_;
+  Settings settings_;
+  std::vector<std::unique_ptr<FollowerController>> followers_;  // by agent; null for leaders
+  std::vector<std::unique_ptr<LeaderTracking>> leaders_;        // by agent; null unless vessel leader
+  std::vector<Vec2> leader_start_;
+  std::vector<int> offset_;
+  int state_size_ = 0;
+  mutable std::vector<FollowerObservation> scratch_;  // one per agent, sized once
+};
+
+}  // namespace flotilla
+
+#endif  // FLOTILLA_CONTROLLERS_H_

@@ -1,0 +1,66 @@
+// Drives a Simulation to its duration: samples at the scene's period, hands each sample to a sink
+// (the CSV log), keeps the per-agent summary, stops on request or on divergence.
+#ifndef FLOTILLA_RUNNER_H_
+#define FLOTILLA_RUNNER_H_
+
+#include <atomic>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "flotilla/simulation.h"
+
+namespace flotilla {
+
+struct AgentSummary {
+  std::string name;
+  Role role = Role::kFollower;
+  double final_error = 0, max_error = 0;
+  std::optional<double> settle_time_01, settle_time_001;  // stays below 0.1 m / 0.01 m from then on
+  double peak_F = 0, peak_T = 0, peak_sway = 0;           // over the samples
+};
+
+struct RunResult {
+  enum class Status { kCompleted, kInterrupted, kDiverged };
+  Status status = Status::kCompleted;
+  std::string message;  // why it stopped early
+  double end_time = 0;
+  long samples = 0;
+  std::vector<AgentSummary> agents;
+};
+
+class SampleSink {
+ public:
+  virtual ~SampleSink() = default;
+  virtual void Write(double t, const std::vector<AgentSample>& samples) = 0;
+};
+
+// Writes trajectory.csv rows; each sample's rows go out whole, so the file is valid at any stop.
+class CsvTrajectoryWriter final : public SampleSink {
+ public:
+  // throws std::runtime_error naming the path when it cannot be opened
+  CsvTrajectoryWriter(const std::string& path, const Scene& scene);
+  ~CsvTrajectoryWriter() override;
+  void Write(double t, const std::vector<AgentSample>& samples) override;
+  void Flush();
+
+ private:
+  std::FILE* file_ = nullptr;
+  std::string path_;
+  std::vector<std::string> names_, roles_;
+  std::string buffer_;
+};
+
+struct RunOptions {
+  const std::atomic<bool>* stop = nullptr;            // set to end the run early (SIGINT)
+  std::function<void(double t, double end)> progress;  // called every simulated half second
+  std::function<void(const Simulation&)> after_sample;  // e.g. the video renderer
+};
+
+RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSettings& settings,
+                        SampleSink* sink, const RunOptions& options = {});
+
+}  // namespace flotilla
+
+#endif  // FLOTILLA_RUNNER_H_

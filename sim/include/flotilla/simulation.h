@@ -1,0 +1,61 @@
+// Closed-loop simulation of a scene, on MuJoCo (plugin + actuator callbacks) or on the analytic
+// model, with the same FleetController objects. Plant, controller and the sampling for logs are
+// separate parts; the controller's internal state is integrated with the plant's integrator.
+#ifndef FLOTILLA_SIMULATION_H_
+#define FLOTILLA_SIMULATION_H_
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "flotilla/controllers.h"
+#include "flotilla/scene.h"
+
+namespace flotilla {
+
+// What a run uses: the scene's settings, with the command line's overrides.
+struct RunSettings {
+  ControlLaw law = ControlLaw::kVelocity;
+  double duration = 40;
+  double timestep = 1e-3;
+  double sample_period = 0.01;
+  double boundary_layer = 0;
+  std::optional<double> gamma;  // overrides the law's γ (e.g. 0 to switch rejection off)
+  bool disturbances = true;
+  bool euler = false;  // MuJoCo's semi-implicit Euler instead of RK4
+
+  static RunSettings FromScene(const Scene& scene);
+};
+
+// One agent at one instant, as logged.
+struct AgentSample {
+  AgentMotion motion;
+  Vec2 desired = Vec2::Zero();  // h*(t): leaders' reference, followers' -L_ff^{-1} L_fl h^L(t)
+  double error = 0;             // |h - h*|
+  ControlInput input;
+};
+
+class Simulation {
+ public:
+  virtual ~Simulation() = default;
+  virtual double time() const = 0;
+  // advances one timestep; throws std::runtime_error on divergence, naming time and vessel
+  virtual void Step() = 0;
+  virtual void Sample(std::vector<AgentSample>* samples) const = 0;
+  virtual const FleetController& controller() const = 0;
+};
+
+// MuJoCo: the scene's model (a private copy), hydrodynamics attached, controllers acting through
+// mjcb_control on the vessels' motors. Several may run at once, also in threads.
+std::unique_ptr<Simulation> MakeMujocoSimulation(const Scene& scene, const RunSettings& settings);
+
+// The analytic model of every vessel and the same controllers, integrated with one RK4.
+std::unique_ptr<Simulation> MakeAnalyticSimulation(const Scene& scene, const RunSettings& settings);
+
+// The settings of the fleet controller for a scene and run.
+FleetController::Settings ControllerSettings(const Scene& scene, const RunSettings& settings);
+
+}  // namespace flotilla
+
+#endif  // FLOTILLA_SIMULATION_H_

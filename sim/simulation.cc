@@ -1,0 +1,415 @@
+#include "flotilla/simulation.h"
+
+#include <array>
+#include <cmath>
+#include <mutex>
+#include <shared_mutex>
+#include <sstream>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "flotilla/analytic_vessel.h"
+#include "flotilla/hydrodynamics.h"
+
+namespace flotilla {
+
+RunSettings RunSettings::FromScene(const Scene& scene) {
+  RunSettings s;
+  s.law = scene.law();
+  s.duration = scene.duration();
+  s.timestep = scene.timestep();
+  s.sample_period = scene.sample_period();
+  s.boundary_layer = scene.boundary_layer();
+  s.euler = scene.model()->opt.integrator == mjINT_EULER;
+  return s;
+}
+
+FleetController::Settings ControllerSettings(const Scene& scene, const RunSettings& run) {
+  FleetController::Settings s;
+  s.velocity_law = run.law == ControlLaw::kVelocity;
+  if (s.velocity_law && !scene.velocity_gains()) {
+    throw SceneError(scene.path() + ": custom numeric 'flotilla/velocity_gains': missing (k k_P k_I gamma), needed by law 'velocity'");
+  }
+  if (!s.velocity_law && !scene.no_velocity_gains()) {
+    throw SceneError(scene.path() + ": custom numeric 'flotilla/no_velocity_gains': missing (k1 k2 k3 gamma), needed by law 'no-velocity'");
+  }
+  if (scene.velocity_gains()) {
+    const VelocityLawGains& g = *scene.velocity_gains();
+    s.velocity_gains = {g.k, g.k_P, g.k_I, run.gamma.value_or(g.gamma)};
+  }
+  if (scene.no_velocity_gains()) {
+    const NoVelocityLawGains& g = *scene.no_velocity_gains();
+    s.no_velocity_gains = {g.k1, g.k2, g.k3, run.gamma.value_or(g.gamma)};
+  }
+  const VelocityLawGains& lg = scene.leader_gains();
+  s.leader_gains = {lg.k, lg.k_P, lg.k_I, lg.gamma};
+  s.leaders = scene.leader_motion() == LeaderMotion::kPrescribed ? FleetController::LeaderMode::kPrescribed
+                                                                 : FleetController::LeaderMode::kVessel;
+  s.boundary_layer = run.boundary_layer;
+  s.v0 = scene.v0();
+  return s;
+}
+
+namespace {
+
+std::vector<HullParameters> Hulls(const Scene& scene) {
+  std::vector<HullParameters> hulls;
+  for (const VesselBinding& v : scene.vessels()) hulls.push_back(v.hull);
+  return hulls;
+}
+
+std::vector<Vec2> LeaderStarts(const Scene& scene) {
+  std::vector<Vec2> starts;
+  for (size_t a = 0; a < scene.agents().size(); ++a) starts.push_back(HandPoint(scene.agents()[a].initial, scene.vessels()[a].hull.l));
+  return starts;
+}
+
+// what both back ends share: the controller system, its state and the sampling
+class FleetSimulation : public Simulation {
+ public:
+  FleetSimulation(const Scene& scene, const RunSettings& settings)
+      : scene_(scene),
+        settings_(settings),
+        hulls_(Hulls(scene)),
+        controller_(scene.formation(), hulls_, LeaderStarts(scene), ControllerSettings(scene, settings)),
+        motion_(scene.agents().size()),
+        inputs_(scene.agents().size()),
+        z_dot_scratch_(controller_.state_size()) {
+    if (!(settings.timestep > 0)) throw std::invalid_argument("timestep must be > 0");
+    std::vector<Vec2> theta0, upsilon0, eta0;
+    for (const Agent& a : scene.agents()) {
+      theta0.push_back(a.theta0);
+      upsilon0.push_back(a.upsilon0);
+      eta0.push_back(a.eta0);
+    }
+    z_ = controller_.InitialState(theta0, upsilon0, eta0);
+    const Formation& f = scene.formation();
+    leader_points_.resize(2 * f.leaders().size());
+  }
+
+  const FleetController& controller() const override { return controller_; }
+
+  void Sample(std::vector<AgentSample>* samples) const override {
+    UpdateMotion(&motion_);
+    controller_.Evaluate(time(), motion_, z_.data(), &inputs_, z_dot_scratch_.data());
+    const Formation& f = scene_.formation();
+    for (size_t l = 0; l < f.leaders().size(); ++l) leader_points_.segment<2>(2 * l) = motion_[f.leaders()[l]].hand_point;
+    const Eigen::VectorXd followers = f.DesiredFollowers(leader_points_);
+    samples->resize(motion_.size());
+    for (size_t l = 0; l < f.leaders().size(); ++l) {
+      (*samples)[f.leaders()[l]].desired = controller_.LeaderReference(f.leaders()[l], time());
+    }
+    for (size_t k = 0; k < f.followers().size(); ++k) (*samples)[f.followers()[k]].desired = followers.segment<2>(2 * k);
+    for (size_t a = 0; a < motion_.size(); ++a) {
+      AgentSample& s = (*samples)[a];
+      s.motion = motion_[a];
+      s.input = inputs_[a];
+      s.error = (s.motion.hand_point - s.desired).norm();
+    }
+  }
+
+ protected:
+  virtual void UpdateMotion(std::vector<AgentMotion>* motion) const = 0;
+
+  // divergence: a non-finite or runaway state, reported with the time and the vessel
+  void CheckFinite(const std::vector<AgentMotion>& motion, double t) const {
+    for (size_t a = 0; a < motion.size(); ++a) {
+      const AgentMotion& m = motion[a];
+      const double values[6] = {m.x, m.y, m.psi, m.u, m.v, m.r};
+      bool bad = false;
+      for (double v : values) bad = bad || !std::isfinite(v);
+      bad = bad || std::fabs(m.x) > 1e6 || std::fabs(m.y) > 1e6 || std::fabs(m.u) > 1e3 ||
+            std::fabs(m.v) > 1e3 || std::fabs(m.r) > 1e3;
+      if (bad) {
+        std::ostringstream out;
+        out << "diverged at t = " << t << " s: vessel '" << scene_.agents()[a].name << "' reached x = " << m.x
+            << ", y = " << m.y << ", psi = " << m.psi << ", u = " << m.u << ", v = " << m.v << ", r = " << m.r;
+        throw std::runtime_error(out.str());
+      }
+    }
+  }
+
+  const Scene& scene_;
+  RunSettings settings_;
+  std::vector<HullParameters> hulls_;
+  FleetController controller_;
+  Eigen::VectorXd z_;  // controller state at the current time
+  mutable std::vector<AgentMotion> motion_;
+  mutable std::vector<ControlInput> inputs_;
+  mutable Eigen::VectorXd z_dot_scratch_;
+  mutable Eigen::VectorXd leader_points_;
+};
+
+//---------------------------------------------------------------------------------------------
+// MuJoCo back end
+
+class MujocoSimulation;
+
+// control callbacks are process-wide: dispatch by mjData to the simulation that owns it
+struct ControlRegistry {
+  std::shared_mutex mutex;
+  std::unordered_map<const mjData*, MujocoSimulation*> simulations;
+  mjfGeneric previous = nullptr;
+  bool installed = false;
+};
+ControlRegistry& GetControlRegistry() {
+  static ControlRegistry registry;
+  return registry;
+}
+void ControlCallback(const mjModel* m, mjData* d);
+
+class MujocoSimulation final : public FleetSimulation {
+ public:
+  MujocoSimulation(const Scene& scene, const RunSettings& settings)
+      : FleetSimulation(scene, settings), model_(mj_copyModel(nullptr, scene.model())) {
+    model_->opt.timestep = settings.timestep;
+    model_->opt.integrator = settings.euler ? mjINT_EULER : mjINT_RK4;
+    HydrodynamicsOptions options;
+    options.disturbances = settings.disturbances;
+    if (scene.leader_motion() == LeaderMotion::kPrescribed) {
+      for (int a : scene.formation().leaders()) options.kinematic_bodies.insert(scene.agents()[a].name);
+    }
+    hydro_ = std::make_unique<Hydrodynamics>(model_.get(), options);
+    BindMotors();
+    data_ = mj_makeData(model_.get());
+    for (size_t a = 0; a < scene.agents().size(); ++a) {
+      SetVesselKinematics(model_.get(), data_, hydro_->vessels()[a], scene.agents()[a].initial);
+    }
+    stage_count_ = settings.euler ? 1 : 4;
+    for (auto& k : k_) k = Eigen::VectorXd::Zero(controller_.state_size());
+    z_stage_ = z_;
+    warnings_at_start_ = data_->warning[mjWARN_BADQACC].number;
+
+    ControlRegistry& registry = GetControlRegistry();
+    std::unique_lock<std::shared_mutex> lock(registry.mutex);
+    if (!registry.installed) {
+      registry.previous = mjcb_control;
+      mjcb_control = ControlCallback;
+      registry.installed = true;
+    }
+    registry.simulations[data_] = this;
+  }
+
+  ~MujocoSimulation() override {
+    {
+      ControlRegistry& registry = GetControlRegistry();
+      std::unique_lock<std::shared_mutex> lock(registry.mutex);
+      registry.simulations.erase(data_);
+    }
+    mj_deleteData(data_);
+    hydro_.reset();
+  }
+
+  double time() const override { return data_->time; }
+
+  void Step() override {
+    const double h = model_->opt.timestep;
+    stage_ = 0;
+    mj_step(model_.get(), data_);
+    const int stages = stage_;
+    stage_ = -1;
+    if (data_->warning[mjWARN_BADQACC].number != warnings_at_start_) {
+      throw std::runtime_error("diverged at t = " + std::to_string(data_->time) +
+                               " s: MuJoCo reported a bad acceleration and reset the simulation");
+    }
+    if (stages != stage_count_) {
+      throw std::logic_error("control callback ran " + std::to_string(stages) + " times in one step, expected " +
+                             std::to_string(stage_count_));
+    }
+    // combine the stage derivatives exactly as MuJoCo combines the plant's
+    if (stage_count_ == 4) {
+      z_ += h / 6 * (k_[0] + 2 * k_[1] + 2 * k_[2] + k_[3]);
+    } else {
+      z_ += h * k_[0];
+    }
+    UpdateMotion(&motion_);
+    CheckFinite(motion_, data_->time);
+  }
+
+  // MuJoCo's control stage: the controllers act on the motors
+  void Control(mjData* d) {
+    const double h = model_->opt.timestep;
+    const double* z = z_.data();
+    if (stage_ > 0) {
+      // RK4 stage states: z0 + h a_i k_{i-1}, a = (1/2, 1/2, 1)
+      const double a = stage_ == 3 ? h : h / 2;
+      z_stage_ = z_ + a * k_[stage_ - 1];
+      z = z_stage_.data();
+    }
+    UpdateMotion(&stage_motion_);
+    double* z_dot = stage_ >= 0 && stage_ < 4 ? k_[stage_].data() : z_dot_scratch_.data();
+    controller_.Evaluate(d->time, stage_motion_, z, &stage_inputs_, z_dot);
+    for (size_t a = 0; a < stage_inputs_.size(); ++a) {
+      d->ctrl[motor_F_[a]] = stage_inputs_[a].F;
+      d->ctrl[motor_T_[a]] = stage_inputs_[a].T;
+    }
+    if (stage_ >= 0) ++stage_;
+  }
+
+ protected:
+  void UpdateMotion(std::vector<AgentMotion>* motion) const override {
+    motion->resize(hydro_->vessels().size());
+    for (size_t a = 0; a < motion->size(); ++a) {
+      const VesselBinding& v = hydro_->vessels()[a];
+      const VesselKinematics k = GetVesselKinematics(model_.get(), data_, v);
+      (*motion)[a] = MotionOf(k.x, k.y, k.psi, k.u, k.v, k.r, v.hull.l);
+    }
+  }
+
+ private:
+  // every vessel's "<name>/F" and "<name>/T" motors, checked against the vessel's site
+  void BindMotors() {
+    const mjModel* m = model_.get();
+    for (const VesselBinding& v : hydro_->vessels()) {
+      const std::string names[2] = {v.name + "/F", v.name + "/T"};
+      for (int c = 0; c < 2; ++c) {
+        const int id = mj_name2id(m, mjOBJ_ACTUATOR, names[c].c_str());
+        const std::string where = scene_.path() + ": actuator '" + names[c] + "'";
+        if (id < 0) throw SceneError(where + ": missing (each vessel needs motors <name>/F and <name>/T)");
+        if (m->actuator_trntype[id] != mjTRN_SITE || m->site_bodyid[m->actuator_trnid[2 * id]] != v.body) {
+          throw SceneError(where + ": must act through a site on vessel '" + v.name + "'");
+        }
+        const mjtNum* gear = m->actuator_gear + 6 * id;
+        const int axis = c == 0 ? 0 : 5;
+        for (int g = 0; g < 6; ++g) {
+          if (std::fabs(gear[g] - (g == axis ? 1.0 : 0.0)) > 1e-12) {
+            throw SceneError(where + ": gear must be \"" + (c == 0 ? "1 0 0 0 0 0" : "0 0 0 0 0 1") +
+                             "\" (class " + (c == 0 ? "vessel_surge_force" : "vessel_yaw_moment") + ")");
+          }
+        }
+        const mjtNum* site_quat = m->site_quat + 4 * m->actuator_trnid[2 * id];
+        const mjtNum* site_pos = m->site_pos + 3 * m->actuator_trnid[2 * id];
+        if (std::fabs(site_quat[0] - 1) > 1e-12 || std::fabs(site_pos[0]) + std::fabs(site_pos[1]) > 1e-12) {
+          throw SceneError(where + ": its site must sit at the body origin, unrotated");
+        }
+        if (m->actuator_gaintype[id] != mjGAIN_FIXED || m->actuator_gainprm[mjNGAIN * id] != 1 ||
+            m->actuator_biastype[id] != mjBIAS_NONE || m->actuator_dyntype[id] != mjDYN_NONE ||
+            m->actuator_ctrllimited[id]) {
+          throw SceneError(where + ": must be a plain unlimited <motor>");
+        }
+        (c == 0 ? motor_F_ : motor_T_).push_back(id);
+      }
+    }
+    stage_inputs_.resize(hydro_->vessels().size());
+  }
+
+  struct ModelDeleter {
+    void operator()(mjModel* m) const { mj_deleteModel(m); }
+  };
+  std::unique_ptr<mjModel, ModelDeleter> model_;
+  std::unique_ptr<Hydrodynamics> hydro_;
+  mjData* data_ = nullptr;
+  std::vector<int> motor_F_, motor_T_;
+  int stage_ = -1;  // RK4 stage being evaluated inside Step(), -1 outside
+  int stage_count_ = 4;
+  std::array<Eigen::VectorXd, 4> k_;
+  Eigen::VectorXd z_stage_;
+  std::vector<AgentMotion> stage_motion_;
+  std::vector<ControlInput> stage_inputs_;
+  int warnings_at_start_ = 0;
+};
+
+void ControlCallback(const mjModel* m, mjData* d) {
+  ControlRegistry& registry = GetControlRegistry();
+  MujocoSimulation* simulation = nullptr;
+  mjfGeneric previous = nullptr;
+  {
+    std::shared_lock<std::shared_mutex> lock(registry.mutex);
+    auto it = registry.simulations.find(d);
+    if (it != registry.simulations.end()) simulation = it->second;
+    previous = registry.previous;
+  }
+  if (simulation) simulation->Control(d);
+  else if (previous) previous(m, d);
+}
+
+//---------------------------------------------------------------------------------------------
+// analytic back end
+
+class AnalyticSimulation final : public FleetSimulation {
+ public:
+  AnalyticSimulation(const Scene& scene, const RunSettings& settings) : FleetSimulation(scene, settings) {
+    const size_t n = scene.agents().size();
+    for (size_t a = 0; a < n; ++a) {
+      const Disturbance w = settings.disturbances ? scene.vessels()[a].disturbance : Disturbance{};
+      vessels_.emplace_back(scene.vessels()[a].hull, w);
+      const Role role = scene.agents()[a].role;
+      kinematic_.push_back(role == Role::kLeader && scene.leader_motion() == LeaderMotion::kPrescribed);
+    }
+    x_.resize(static_cast<Eigen::Index>(6 * n) + controller_.state_size());
+    for (size_t a = 0; a < n; ++a) {
+      const VesselKinematics& k = scene.agents()[a].initial;
+      x_.segment<6>(6 * a) << k.x, k.y, k.psi, k.u, k.v, k.r;
+    }
+    x_.tail(controller_.state_size()) = z_;
+    stage_inputs_.resize(n);
+    stage_motion_.resize(n);
+  }
+
+  double time() const override { return t_; }
+
+  void Step() override {
+    const double h = settings_.timestep;
+    std::function<Eigen::VectorXd(double, const Eigen::VectorXd&)> f =
+        [this](double t, const Eigen::VectorXd& x) { return Derivative(t, x); };
+    x_ = Rk4Step(f, t_, x_, h);
+    ++steps_;
+    t_ = static_cast<double>(steps_) * h;
+    z_ = x_.tail(controller_.state_size());
+    UpdateMotion(&motion_);
+    CheckFinite(motion_, t_);
+  }
+
+ protected:
+  void UpdateMotion(std::vector<AgentMotion>* motion) const override { MotionFrom(x_, motion); }
+
+ private:
+  void MotionFrom(const Eigen::VectorXd& x, std::vector<AgentMotion>* motion) const {
+    motion->resize(vessels_.size());
+    for (size_t a = 0; a < vessels_.size(); ++a) {
+      const auto s = x.segment<6>(6 * a);
+      (*motion)[a] = MotionOf(s[0], s[1], s[2], s[3], s[4], s[5], hulls_[a].l);
+    }
+  }
+
+  Eigen::VectorXd Derivative(double t, const Eigen::VectorXd& x) const {
+    const size_t n = vessels_.size();
+    Eigen::VectorXd dx(x.size());
+    MotionFrom(x, &stage_motion_);
+    const Eigen::VectorXd z = x.tail(controller_.state_size());
+    Eigen::VectorXd z_dot(controller_.state_size());
+    controller_.Evaluate(t, stage_motion_, z.data(), &stage_inputs_, z_dot.data());
+    for (size_t a = 0; a < n; ++a) {
+      const VesselState s = x.segment<6>(6 * a);
+      if (kinematic_[a]) {
+        // prescribed leader: constant body velocity, no forces
+        dx.segment<6>(6 * a) << std::cos(s[2]) * s[3] - std::sin(s[2]) * s[4], std::sin(s[2]) * s[3] + std::cos(s[2]) * s[4],
+            s[5], 0, 0, 0;
+      } else {
+        dx.segment<6>(6 * a) = vessels_[a].Derivative(t, s, stage_inputs_[a].F, stage_inputs_[a].T);
+      }
+    }
+    dx.tail(controller_.state_size()) = z_dot;
+    return dx;
+  }
+
+  std::vector<AnalyticVessel> vessels_;
+  std::vector<bool> kinematic_;
+  Eigen::VectorXd x_;
+  double t_ = 0;
+  long steps_ = 0;
+  mutable std::vector<AgentMotion> stage_motion_;
+  mutable std::vector<ControlInput> stage_inputs_;
+};
+
+}  // namespace
+
+std::unique_ptr<Simulation> MakeMujocoSimulation(const Scene& scene, const RunSettings& settings) {
+  return std::make_unique<MujocoSimulation>(scene, settings);
+}
+
+std::unique_ptr<Simulation> MakeAnalyticSimulation(const Scene& scene, const RunSettings& settings) {
+  return std::make_unique<AnalyticSimulation>(scene, settings);
+}
+
+}  // namespace flotilla
