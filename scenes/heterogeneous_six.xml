@@ -1,4 +1,4 @@
-<!-- A heterogeneous fleet: three paper USVs and three monohull ships (Do, Jiang and Pan 2004), angles given per triangle. The monohulls carry smaller disturbances. -->
+<!-- A heterogeneous fleet: three paper USVs and three monohull ships (Do, Jiang and Pan 2004), angles given per triangle. The monohulls carry smaller disturbances. 60 s: the slowest mode of L_ff (0.137) is slow. -->
 <mujoco model="heterogeneous_six">
   <include file="../models/common.xml"/>
   <include file="../models/monohull_ship.xml"/>
@@ -53,7 +53,7 @@
     <numeric name="flotilla/velocity_gains" data="3 1.5 0.15 2"/>
     <numeric name="flotilla/no_velocity_gains" data="0.5 5 5 5"/>
     <numeric name="flotilla/leader_gains" data="3 1.5 0.15 2"/>
-    <numeric name="flotilla/duration" data="40"/>
+    <numeric name="flotilla/duration" data="60"/>
     <!-- triangles: vertices i j k, clockwise in the shape -->
     <tuple name="flotilla/triangle/1">
       <element objtype="body" objname="usv_a" prm="54.462322208"/>

@@ -178,7 +178,7 @@ class MujocoSimulation final : public FleetSimulation {
     stage_count_ = settings.euler ? 1 : 4;
     for (auto& k : k_) k = Eigen::VectorXd::Zero(controller_.state_size());
     z_stage_ = z_;
-    warnings_at_start_ = data_->warning[mjWARN_BADQACC].number;
+    warnings_at_start_ = InstabilityWarnings();
 
     ControlRegistry& registry = GetControlRegistry();
     std::unique_lock<std::shared_mutex> lock(registry.mutex);
@@ -208,9 +208,9 @@ class MujocoSimulation final : public FleetSimulation {
     mj_step(model_.get(), data_);
     const int stages = stage_;
     stage_ = -1;
-    if (data_->warning[mjWARN_BADQACC].number != warnings_at_start_) {
+    if (InstabilityWarnings() != warnings_at_start_) {
       throw std::runtime_error("diverged at t = " + std::to_string(data_->time) +
-                               " s: MuJoCo reported a bad acceleration and reset the simulation");
+                               " s: MuJoCo reported a non-finite or huge state or input (it resets the data then)");
     }
     if (stages != stage_count_) {
       throw std::logic_error("control callback ran " + std::to_string(stages) + " times in one step, expected " +
@@ -257,6 +257,12 @@ class MujocoSimulation final : public FleetSimulation {
   }
 
  private:
+  // MuJoCo's own divergence warnings; it resets the data when it raises them
+  int InstabilityWarnings() const {
+    return data_->warning[mjWARN_BADQPOS].number + data_->warning[mjWARN_BADQVEL].number +
+           data_->warning[mjWARN_BADQACC].number + data_->warning[mjWARN_BADCTRL].number;
+  }
+
   // every vessel's "<name>/F" and "<name>/T" motors, checked against the vessel's site
   void BindMotors() {
     const mjModel* m = model_.get();

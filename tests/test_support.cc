@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <unistd.h>
 
 namespace flotilla::testing {
@@ -17,14 +18,14 @@ std::string WriteTempXml(const std::string& xml) {
   // MuJoCo resolves includes relative to the model file: give the temp dir a link to models/
   const auto dir = std::filesystem::temp_directory_path() /
                    ("flotilla_test_" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
+  std::filesystem::create_directories(dir / "scenes");
   std::error_code ignored;
   std::filesystem::create_directory_symlink(SourceDir() + "/models", dir / "models", ignored);
-  const std::string models = "models";
+  const std::string models = "../models";  // files go to dir/scenes, like the shipped scenes
   for (size_t at = text.find("$MODELS"); at != std::string::npos; at = text.find("$MODELS")) {
     text.replace(at, 7, models);
   }
-  const auto path = dir / ("model_" + std::to_string(counter++) + ".xml");
+  const auto path = dir / "scenes" / ("model_" + std::to_string(counter++) + ".xml");
   { std::ofstream(path) << text; }
   return path.string();
 }
@@ -36,6 +37,16 @@ ModelPtr LoadXml(const std::string& xml, std::string* error) {
   std::filesystem::remove(path);
   if (!m && error) *error = message;
   return ModelPtr(m);
+}
+
+std::string ShippedSceneWith(const std::string& scene, const std::string& from, const std::string& to) {
+  std::ifstream in(SourceDir() + "/scenes/" + scene);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string xml = text.str();
+  const size_t at = xml.find(from);
+  if (at == std::string::npos) throw std::runtime_error("'" + from + "' not in " + scene);
+  return xml.replace(at, from.size(), to);
 }
 
 std::string VesselBody(const std::string& name, const std::string& type, double x, double y,

@@ -24,7 +24,8 @@ std::string SourceDir();
 // and puts MuJoCo's message in *error.
 ModelPtr LoadXml(const std::string& xml, std::string* error = nullptr);
 
-// Writes MJCF text (with "$MODELS" replaced) to a fresh temporary file and returns its path.
+// Writes MJCF text (with "$MODELS" replaced) to a fresh temporary file and returns its path. The
+// file sits beside a link to models/ as the shipped scenes do, so "../models/..." resolves too.
 std::string WriteTempXml(const std::string& xml);
 
 // MJCF of one vessel body of class `type` at (x, y) with heading yaw_deg, and its two motors.
@@ -35,6 +36,9 @@ std::string VesselMotors(const std::string& name);
 // A whole model: common.xml, both vessel types, the given bodies, motors and custom elements.
 std::string SceneXml(const std::string& bodies, const std::string& motors,
                      const std::string& custom = "");
+
+// The text of a shipped scene, with `from` replaced by `to` (once, which must be found).
+std::string ShippedSceneWith(const std::string& scene, const std::string& from, const std::string& to);
 
 // The paper's disturbances on a vessel, as custom numerics.
 std::string PaperDisturbance(const std::string& name);
