@@ -28,6 +28,7 @@ add_subdirectory(controllers)  # the paper's control laws and the fleet's contro
 add_subdirectory(plugin)       # hydrodynamics on a MuJoCo model
 add_subdirectory(scene)        # scene files: vessels, formation and settings
 add_subdirectory(sim)          # closed-loop simulation on MuJoCo or the analytic model
+add_subdirectory(render)       # offscreen video and plots (OSMesa, libav)
 add_subdirectory(app)          # the flotilla command-line app
 
 enable_testing()

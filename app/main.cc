@@ -52,6 +52,16 @@ int main(int argc, char** argv) {
   run->add_option("--sample-period", run_command.overrides.sample_period, "seconds between CSV samples (default 0.01)")
       ->check(CLI::PositiveNumber);
   AddOverrides(run, &run_command.overrides);
+  run->add_flag("--video", run_command.video, "also write DIR/video.mp4 (H.264, yuv420p)");
+  bool no_plots = false;
+  run->add_flag("--no-plots", no_plots, "skip DIR/trajectories.png and DIR/errors.png");
+  run->add_option("--width", run_command.video_settings.width, "video width in pixels (even; default 1280)")
+      ->check(CLI::PositiveNumber);
+  run->add_option("--height", run_command.video_settings.height, "video height in pixels (even; default 720)")
+      ->check(CLI::PositiveNumber);
+  run->add_option("--fps", run_command.video_settings.fps, "video frames per second (default 30)")->check(CLI::PositiveNumber);
+  run->add_option("--encoder", run_command.video_settings.encoder, "libavcodec H.264 encoder (default libx264)");
+  run->add_option("--preset", run_command.video_settings.preset, "encoder speed preset (default veryfast)");
 
   flotilla::CompareCommand compare_command;
   CLI::App* compare = app.add_subcommand(
@@ -66,7 +76,10 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (check->parsed()) return Check(scene_path, json);
-    if (run->parsed()) return flotilla::Run(run_command);
+    if (run->parsed()) {
+      run_command.plots = !no_plots;
+      return flotilla::Run(run_command);
+    }
     if (compare->parsed()) return flotilla::Compare(compare_command);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "flotilla: %s\n", e.what());

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <iostream>
 
+#include "flotilla/formation_video.h"
+
 namespace flotilla {
 namespace {
 
@@ -107,6 +109,19 @@ int Run(const RunCommand& command) {
   if (ec) throw std::runtime_error("cannot create output directory '" + out.string() + "': " + ec.message());
   std::filesystem::remove(out / "summary.json", ec);
   CsvTrajectoryWriter csv((out / "trajectory.csv").string(), scene);
+  TeeSink sinks;
+  sinks.Add(&csv);
+  std::unique_ptr<VideoSink> video;
+  if (command.video) {
+    video = std::make_unique<VideoSink>(scene, (out / "video.mp4").string(), command.video_settings,
+                                        ToString(settings.law), settings.duration);
+    sinks.Add(video.get());
+  }
+  std::unique_ptr<PlotRecorder> plots;
+  if (command.plots) {
+    plots = std::make_unique<PlotRecorder>(scene, settings.duration);
+    sinks.Add(plots.get());
+  }
 
   g_stop.store(false);
   auto previous = std::signal(SIGINT, OnSigint);
@@ -116,7 +131,7 @@ int Run(const RunCommand& command) {
   if (terminal) {
     options.progress = [](double t, double end) { std::fprintf(stderr, "\r  t = %6.1f / %.1f s", t, end); };
   }
-  const RunResult result = RunSimulation(*simulation, scene, settings, &csv, options);
+  const RunResult result = RunSimulation(*simulation, scene, settings, &sinks, options);
   std::signal(SIGINT, previous);
   csv.Flush();
   if (terminal) std::fprintf(stderr, "\r%40s\r", "");
@@ -127,8 +142,17 @@ int Run(const RunCommand& command) {
                  scene.path().c_str(), result.message.c_str(), (out / "trajectory.csv").c_str(), result.samples);
     return result.status == RunResult::Status::kInterrupted ? 130 : 1;
   }
+  std::printf("wrote %s\n", (out / "trajectory.csv").c_str());
+  if (video) {
+    video->Finish();
+    std::printf("wrote %s (%ld frames)\n", (out / "video.mp4").c_str(), video->frames());
+  }
+  if (plots) {
+    plots->WritePlots((out / "trajectories.png").string(), (out / "errors.png").string());
+    std::printf("wrote %s and %s\n", (out / "trajectories.png").c_str(), (out / "errors.png").c_str());
+  }
   WriteAtomically(out / "summary.json", SummaryJson(scene, settings, result).dump(2) + "\n");
-  std::printf("wrote %s and %s\n", (out / "trajectory.csv").c_str(), (out / "summary.json").c_str());
+  std::printf("wrote %s\n", (out / "summary.json").c_str());
   return 0;
 }
 

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "flotilla/encoders.h"
 #include "flotilla/runner.h"
 
 namespace flotilla {
@@ -26,6 +27,7 @@ struct RunCommand {
   Overrides overrides;
   bool video = false;
   bool plots = true;
+  VideoSettings video_settings;
 };
 int Run(const RunCommand& command);
 

@@ -21,6 +21,9 @@ flotilla_test(closed_loop_test flotilla_sim)
 flotilla_test(cli_test nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_test PRIVATE FLOTILLA_BINARY="$<TARGET_FILE:flotilla>")
 add_dependencies(cli_test flotilla)
+flotilla_test(render_test nlohmann_json::nlohmann_json)
+target_compile_definitions(render_test PRIVATE FLOTILLA_BINARY="$<TARGET_FILE:flotilla>")
+add_dependencies(render_test flotilla)
 
 # every model file loads with MuJoCo's own compiler, no plugin involved
 if(MUJOCO_COMPILE)

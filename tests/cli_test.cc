@@ -16,22 +16,9 @@
 namespace flotilla {
 namespace {
 
-struct Result {
-  int exit_code = -1;
-  std::string out;  // stdout and stderr
-};
+using Result = testing::ShellResult;
 
-Result RunFlotilla(const std::string& arguments) {
-  const std::string command = std::string(FLOTILLA_BINARY) + " " + arguments + " 2>&1 < /dev/null";
-  Result result;
-  FILE* pipe = popen(command.c_str(), "r");
-  std::array<char, 4096> buffer;
-  size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.out.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
+Result RunFlotilla(const std::string& arguments) { return testing::RunShell(std::string(FLOTILLA_BINARY) + " " + arguments); }
 
 std::string Scene(const std::string& name) { return testing::SourceDir() + "/scenes/" + name; }
 
@@ -159,7 +146,7 @@ TEST(RunCommand, InterruptLeavesParseableCsvAndNoSummary) {
   // start a long run, wait until it has written samples, then Ctrl-C it
   const std::string script = std::string(FLOTILLA_BINARY) + " run " + Scene("lattice_twelve.xml") + " --out " + out +
                              " --duration 10000 > /dev/null 2>&1 & pid=$!; "
-                             "for i in $(seq 200); do [ $(wc -l < " + out + "/trajectory.csv 2>/dev/null || echo 0) -gt 100 ] && break; sleep 0.05; done; "
+                             "for i in $(seq 200); do [ -f " + out + "/trajectory.csv ] && [ $(wc -l < " + out + "/trajectory.csv) -gt 100 ] && break; sleep 0.05; done; "
                              "kill -INT $pid; wait $pid; echo $?";
   FILE* pipe = popen(("bash -c '" + script + "'").c_str(), "r");
   char buffer[64] = "";

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <sys/wait.h>
 #include <unistd.h>
 
 namespace flotilla::testing {
@@ -70,6 +71,18 @@ std::string SceneXml(const std::string& bodies, const std::string& motors,
          "<include file=\"$MODELS/paper_usv.xml\"/><include file=\"$MODELS/monohull_ship.xml\"/>"
          "<worldbody>" + bodies + "</worldbody><actuator>" + motors + "</actuator>" +
          (custom.empty() ? "" : "<custom>" + custom + "</custom>") + "</mujoco>";
+}
+
+ShellResult RunShell(const std::string& command) {
+  ShellResult result;
+  FILE* pipe = popen((command + " 2>&1 < /dev/null").c_str(), "r");
+  if (!pipe) return result;
+  char buffer[4096];
+  size_t n;
+  while ((n = fread(buffer, 1, sizeof(buffer), pipe)) > 0) result.out.append(buffer, n);
+  const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
 }
 
 std::string PaperDisturbance(const std::string& name) {

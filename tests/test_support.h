@@ -40,6 +40,13 @@ std::string SceneXml(const std::string& bodies, const std::string& motors,
 // The text of a shipped scene, with `from` replaced by `to` (once, which must be found).
 std::string ShippedSceneWith(const std::string& scene, const std::string& from, const std::string& to);
 
+// Runs a shell command (stdin closed); returns its exit code and what it printed (both streams).
+struct ShellResult {
+  int exit_code = -1;
+  std::string out;
+};
+ShellResult RunShell(const std::string& command);
+
 // The paper's disturbances on a vessel, as custom numerics.
 std::string PaperDisturbance(const std::string& name);
 

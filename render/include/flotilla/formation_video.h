@@ -1,0 +1,81 @@
+// The formation seen from above at an angle, drawn with MuJoCo's own renderer: leaders red,
+// followers blue, hand-point trails, the formation's triangles between hand points, the desired
+// hand points, and an overlay with time, law and the largest follower error. Works from logged
+// samples (its own mjData), so it draws MuJoCo and analytic runs alike.
+#ifndef FLOTILLA_FORMATION_VIDEO_H_
+#define FLOTILLA_FORMATION_VIDEO_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "flotilla/encoders.h"
+#include "flotilla/offscreen.h"
+#include "flotilla/runner.h"
+
+namespace flotilla {
+
+class FormationRenderer {
+ public:
+  // trail_points: hand-point history kept per agent (thinned for large fleets)
+  FormationRenderer(const Scene& scene, int width, int height, const std::string& law, int trail_points = 600);
+  ~FormationRenderer();
+
+  // adds the samples' hand points to the trails and draws one frame into rgb (top row first)
+  void Render(double t, const std::vector<AgentSample>& samples, std::vector<uint8_t>* rgb);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// A sample sink that renders a frame every 1/fps seconds and streams it to an MP4.
+class VideoSink final : public SampleSink {
+ public:
+  VideoSink(const Scene& scene, const std::string& path, const VideoSettings& settings, const std::string& law,
+            double duration);
+  void Write(double t, const std::vector<AgentSample>& samples) override;
+  void Finish();  // the MP4 appears only now
+  long frames() const { return writer_.frames(); }
+
+ private:
+  VideoSettings settings_;
+  long total_frames_;
+  FormationRenderer renderer_;
+  Mp4Writer writer_;
+  std::vector<uint8_t> rgb_;
+};
+
+// Keeps a thinned history of the run for the plots.
+class PlotRecorder final : public SampleSink {
+ public:
+  PlotRecorder(const Scene& scene, double duration);
+  void Write(double t, const std::vector<AgentSample>& samples) override;
+  // DIR/trajectories.png (paths, formation at a few instants) and DIR/errors.png (error vs t)
+  void WritePlots(const std::string& trajectories_path, const std::string& errors_path, int width = 1280,
+                  int height = 960) const;
+
+ private:
+  const Scene& scene_;
+  double interval_;
+  double next_ = 0;
+  std::vector<double> times_;
+  std::vector<std::vector<Vec2>> hand_points_;  // by agent
+  std::vector<std::vector<double>> errors_;     // by agent
+};
+
+// Forwards each sample to several sinks.
+class TeeSink final : public SampleSink {
+ public:
+  void Add(SampleSink* sink) { sinks_.push_back(sink); }
+  void Write(double t, const std::vector<AgentSample>& samples) override {
+    for (SampleSink* s : sinks_) s->Write(t, samples);
+  }
+
+ private:
+  std::vector<SampleSink*> sinks_;
+};
+
+}  // namespace flotilla
+
+#endif  // FLOTILLA_FORMATION_VIDEO_H_

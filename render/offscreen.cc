@@ -1,0 +1,58 @@
+#include "flotilla/offscreen.h"
+
+#include <GL/osmesa.h>
+
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+namespace flotilla {
+
+struct OffscreenContext::Impl {
+  OSMesaContext osmesa = nullptr;
+  std::vector<unsigned char> buffer;  // OSMesa's window buffer; MuJoCo draws to its own FBO
+};
+
+OffscreenContext::OffscreenContext(const mjModel* m, int width, int height, int fontscale)
+    : impl_(std::make_unique<Impl>()), width_(width), height_(height) {
+  if (width <= 0 || height <= 0) throw std::invalid_argument("image size must be positive");
+  if (width > m->vis.global.offwidth || height > m->vis.global.offheight) {
+    throw std::invalid_argument("image " + std::to_string(width) + "x" + std::to_string(height) +
+                                " exceeds the model's offscreen buffer " + std::to_string(m->vis.global.offwidth) + "x" +
+                                std::to_string(m->vis.global.offheight) + " (<visual><global offwidth offheight>)");
+  }
+  // a compatibility-profile context: MuJoCo 2.2.2 needs the fixed-function pipeline
+  impl_->osmesa = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
+  if (!impl_->osmesa) throw std::runtime_error("OSMesa: cannot create an offscreen OpenGL context");
+  impl_->buffer.resize(static_cast<size_t>(width) * height * 4);
+  if (!OSMesaMakeCurrent(impl_->osmesa, impl_->buffer.data(), GL_UNSIGNED_BYTE, width, height)) {
+    OSMesaDestroyContext(impl_->osmesa);
+    throw std::runtime_error("OSMesa: cannot make the context current");
+  }
+  mjr_defaultContext(&context_);
+  mjr_makeContext(m, &context_, fontscale);
+  mjr_setBuffer(mjFB_OFFSCREEN, &context_);
+  if (context_.currentBuffer != mjFB_OFFSCREEN) {
+    mjr_freeContext(&context_);
+    OSMesaDestroyContext(impl_->osmesa);
+    throw std::runtime_error("MuJoCo: offscreen rendering is not supported by this OpenGL context");
+  }
+}
+
+OffscreenContext::~OffscreenContext() {
+  mjr_freeContext(&context_);
+  OSMesaDestroyContext(impl_->osmesa);
+}
+
+void OffscreenContext::ReadRgb(std::vector<uint8_t>* rgb) {
+  const size_t row = static_cast<size_t>(width_) * 3;
+  bottom_up_.resize(row * height_);
+  rgb->resize(row * height_);
+  mjr_readPixels(bottom_up_.data(), nullptr, viewport(), &context_);
+  // OpenGL rows run bottom-up
+  for (int y = 0; y < height_; ++y) {
+    std::memcpy(rgb->data() + row * y, bottom_up_.data() + row * (height_ - 1 - y), row);
+  }
+}
+
+}  // namespace flotilla

@@ -1,0 +1,152 @@
+// Videos and plots as a user gets them from `flotilla run --video`, checked with ffprobe/ffmpeg.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "test_support.h"
+
+namespace flotilla {
+namespace {
+
+using testing::RunShell;
+
+std::string Flotilla() { return FLOTILLA_BINARY; }
+std::string PaperScene() { return testing::SourceDir() + "/scenes/paper_four_usv.xml"; }
+std::string TempDir(const std::string& name) {
+  const std::string dir = std::filesystem::temp_directory_path() / ("flotilla_render_" + std::to_string(getpid()) + "_" + name);
+  std::filesystem::remove_all(dir);
+  return dir;
+}
+
+nlohmann::json Probe(const std::string& file, bool count_frames) {
+  const auto r = RunShell("ffprobe -v error -select_streams v:0 " + std::string(count_frames ? "-count_frames " : "") +
+                          "-show_entries stream=codec_name,pix_fmt,width,height,r_frame_rate,nb_read_frames -of json " + file);
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  return nlohmann::json::parse(r.out)["streams"][0];
+}
+
+// decodes one frame (or a PNG) to raw RGB
+std::vector<uint8_t> DecodeRgb(const std::string& file, int frame, int width, int height) {
+  const std::string raw = file + "." + std::to_string(frame) + ".rgb";
+  const auto r = RunShell("ffmpeg -v error -y -i " + file + " -vf 'select=eq(n\\," + std::to_string(frame) +
+                          ")' -vframes 1 -f rawvideo -pix_fmt rgb24 " + raw);
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  std::ifstream in(raw, std::ios::binary);
+  std::vector<uint8_t> rgb((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(rgb.size(), static_cast<size_t>(width) * height * 3);
+  return rgb;
+}
+
+struct Colours {
+  long red = 0, blue = 0, distinct = 0;
+};
+Colours Count(const std::vector<uint8_t>& rgb) {
+  Colours c;
+  std::vector<bool> seen(1 << 12, false);
+  for (size_t i = 0; i + 2 < rgb.size(); i += 3) {
+    const int r = rgb[i], g = rgb[i + 1], b = rgb[i + 2];
+    if (r > 150 && r > g + 80 && r > b + 80) ++c.red;
+    if (b > 150 && b > r + 80 && b > g + 60) ++c.blue;
+    const int key = (r >> 4) << 8 | (g >> 4) << 4 | (b >> 4);
+    if (!seen[key]) { seen[key] = true; ++c.distinct; }
+  }
+  return c;
+}
+
+TEST(Video, ShortRunMakesAPlayableH264WithTheFleetInIt) {
+  const std::string out = TempDir("video");
+  const auto r = RunShell(Flotilla() + " run " + PaperScene() + " --out " + out + " --duration 3 --video");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const std::string video = out + "/video.mp4";
+  const nlohmann::json stream = Probe(video, true);
+  EXPECT_EQ(stream["codec_name"], "h264");
+  EXPECT_EQ(stream["pix_fmt"], "yuv420p");
+  EXPECT_EQ(stream["width"], 1280);
+  EXPECT_EQ(stream["height"], 720);
+  EXPECT_EQ(stream["r_frame_rate"], "30/1");
+  EXPECT_EQ(stream["nb_read_frames"], "90");
+  for (int frame : {0, 60}) {
+    const Colours c = Count(DecodeRgb(video, frame, 1280, 720));
+    EXPECT_GT(c.distinct, 20) << "frame " << frame << " looks blank";
+    EXPECT_GT(c.red, 500) << "frame " << frame << ": no red leaders";
+    EXPECT_GT(c.blue, 500) << "frame " << frame << ": no blue followers";
+  }
+  EXPECT_FALSE(std::filesystem::exists(video + ".part"));
+}
+
+TEST(Video, SizeAndFrameRateAreSettable) {
+  const std::string out = TempDir("small");
+  const auto r = RunShell(Flotilla() + " run " + PaperScene() + " --out " + out +
+                          " --duration 2 --video --no-plots --width 640 --height 360 --fps 24");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const nlohmann::json stream = Probe(out + "/video.mp4", true);
+  EXPECT_EQ(stream["width"], 640);
+  EXPECT_EQ(stream["height"], 360);
+  EXPECT_EQ(stream["r_frame_rate"], "24/1");
+  EXPECT_EQ(stream["nb_read_frames"], "48");
+  EXPECT_FALSE(std::filesystem::exists(out + "/errors.png"));
+}
+
+TEST(Plots, ValidPngsOfTheStatedSizeAndNotBlank) {
+  const std::string out = TempDir("plots");
+  const auto r = RunShell(Flotilla() + " run " + PaperScene() + " --out " + out + " --duration 5");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  for (const char* name : {"trajectories.png", "errors.png"}) {
+    const std::string png = out + "/" + name;
+    const nlohmann::json stream = Probe(png, false);
+    EXPECT_EQ(stream["codec_name"], "png") << name;
+    EXPECT_EQ(stream["width"], 1280) << name;
+    EXPECT_EQ(stream["height"], 960) << name;
+    std::ifstream in(png, std::ios::binary);
+    char magic[8];
+    in.read(magic, 8);
+    EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+    const Colours c = Count(DecodeRgb(png, 0, 1280, 960));
+    EXPECT_GT(c.distinct, 10) << name;
+    if (std::string(name) == "trajectories.png") {
+      EXPECT_GT(c.red, 200) << "leaders' paths";
+      EXPECT_GT(c.blue, 200) << "followers' paths";
+    }
+  }
+}
+
+TEST(Video, UnwritableDirectoryFailsClearlyWithNoMp4) {
+  const std::string out = TempDir("readonly");
+  std::filesystem::create_directories(out);
+  std::filesystem::permissions(out, std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec);
+  // root ignores permission bits: a path below a regular file is unwritable for anyone
+  { std::ofstream(out + "/file") << "x"; }
+  const auto r = RunShell(Flotilla() + " run " + PaperScene() + " --out " + out + "/file/sub --duration 1 --video");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.out.find(out + "/file/sub"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(out + "/file/sub/video.mp4"));
+  std::filesystem::permissions(out, std::filesystem::perms::owner_all);
+}
+
+TEST(Video, MissingEncoderFailsClearlyWithNoMp4) {
+  const std::string out = TempDir("noencoder");
+  const auto r = RunShell(Flotilla() + " run " + PaperScene() + " --out " + out + " --duration 1 --video --encoder libnothing264");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.out.find("video encoder 'libnothing264' is not available"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(out + "/video.mp4"));
+  EXPECT_FALSE(std::filesystem::exists(out + "/video.mp4.part"));
+  EXPECT_FALSE(std::filesystem::exists(out + "/summary.json"));
+}
+
+TEST(Video, InterruptedRunLeavesNoTruncatedMp4) {
+  const std::string out = TempDir("interrupted");
+  const std::string script = Flotilla() + " run " + PaperScene() + " --out " + out +
+                             " --duration 400 --video > /dev/null 2>&1 & pid=$!; "
+                             "for i in $(seq 300); do [ -f " + out + "/trajectory.csv ] && [ $(wc -l < " + out + "/trajectory.csv) -gt 40 ] && break; sleep 0.05; done; "
+                             "kill -INT $pid; wait $pid; echo $?";
+  const auto r = RunShell("bash -c '" + script + "'");
+  EXPECT_EQ(std::atoi(r.out.c_str()), 130) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(out + "/video.mp4"));
+  EXPECT_FALSE(std::filesystem::exists(out + "/video.mp4.part"));
+}
+
+}  // namespace
+}  // namespace flotilla
