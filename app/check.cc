@@ -16,6 +16,12 @@ AxisDisturbance Combine(double a, const AxisDisturbance& wv, double b, const Axi
   return out;
 }
 
+std::string Fixed(double x) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(4) << (std::fabs(x) < 5e-5 ? 0.0 : x);
+  return out.str();
+}
+
 }  // namespace
 
 double DisturbanceBound(const HullParameters& p, const Disturbance& w) {
@@ -95,8 +101,8 @@ std::string CheckText(const nlohmann::json& r) {
       << r["leader_motion"].get<std::string>() << ", law " << r["law"].get<std::string>() << "\n";
   for (const auto& a : r["agents"]) {
     out << "  " << std::left << std::setw(10) << a["name"].get<std::string>() << std::setw(9)
-        << a["role"].get<std::string>() << " desired h(0) = (" << a["desired"][0].get<double>() << ", "
-        << a["desired"][1].get<double>() << ")";
+        << a["role"].get<std::string>() << " desired h(0) = (" << Fixed(a["desired"][0].get<double>()) << ", "
+        << Fixed(a["desired"][1].get<double>()) << ")";
     if (a.contains("disturbance_bound")) {
       out << "  |[δu, δv + l δr]|inf <= " << a["disturbance_bound"].get<double>();
       if (a.contains("theorem1")) {

@@ -67,8 +67,7 @@ struct FormationRenderer::Impl {
 
   Impl(const Scene& s, int width, int height, const std::string& l, int trail)
       : scene(s), model(mj_copyModel(nullptr, s.model())), law(l) {
-    // software rendering: no multisampling, shadows or reflections, keeps llvmpipe fast
-    model->vis.quality.offsamples = 0;
+    // software rendering: no shadows or reflections (and no multisampling, see OffscreenContext)
     // colour the hulls by role, as in the paper's figures
     for (size_t a = 0; a < s.vessels().size(); ++a) {
       const VesselBinding& v = s.vessels()[a];

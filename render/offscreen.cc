@@ -16,11 +16,6 @@ struct OffscreenContext::Impl {
 OffscreenContext::OffscreenContext(const mjModel* m, int width, int height, int fontscale)
     : impl_(std::make_unique<Impl>()), width_(width), height_(height) {
   if (width <= 0 || height <= 0) throw std::invalid_argument("image size must be positive");
-  if (width > m->vis.global.offwidth || height > m->vis.global.offheight) {
-    throw std::invalid_argument("image " + std::to_string(width) + "x" + std::to_string(height) +
-                                " exceeds the model's offscreen buffer " + std::to_string(m->vis.global.offwidth) + "x" +
-                                std::to_string(m->vis.global.offheight) + " (<visual><global offwidth offheight>)");
-  }
   // a compatibility-profile context: MuJoCo 2.2.2 needs the fixed-function pipeline
   impl_->osmesa = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
   if (!impl_->osmesa) throw std::runtime_error("OSMesa: cannot create an offscreen OpenGL context");
@@ -29,8 +24,15 @@ OffscreenContext::OffscreenContext(const mjModel* m, int width, int height, int 
     OSMesaDestroyContext(impl_->osmesa);
     throw std::runtime_error("OSMesa: cannot make the context current");
   }
+  // MuJoCo sizes its offscreen buffer from the model: give it exactly this image, no multisampling
+  mjModel* sized = mj_copyModel(nullptr, m);
+  sized->vis.global.offwidth = width;
+  sized->vis.global.offheight = height;
+  sized->vis.quality.offsamples = 0;
+  sized->vis.quality.shadowsize = 64;  // shadows are off; the default 4096^2 map costs 64 MB
   mjr_defaultContext(&context_);
-  mjr_makeContext(m, &context_, fontscale);
+  mjr_makeContext(sized, &context_, fontscale);
+  mj_deleteModel(sized);
   mjr_setBuffer(mjFB_OFFSCREEN, &context_);
   if (context_.currentBuffer != mjFB_OFFSCREEN) {
     mjr_freeContext(&context_);

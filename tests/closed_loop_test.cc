@@ -94,8 +94,8 @@ TEST(VelocityLaw, DecaysAtTheSlowestEigenvalueAfterSliding) {
     sx += t; sy += y; sxx += t * t; sxy += t * y; ++count;
   }
   const double measured = (count * sxy - sx * sy) / (count * sxx - sx * sx);
-  RecordProperty("predicted_rate", std::to_string(predicted));
-  RecordProperty("measured_rate", std::to_string(measured));
+  RecordProperty("predicted_rate", testing::Sci(predicted));
+  RecordProperty("measured_rate", testing::Sci(measured));
   std::printf("decay rate: predicted %.4f /s, measured %.4f /s\n", predicted, measured);
   EXPECT_NEAR(measured, predicted, 0.1 * std::fabs(predicted));
 }
@@ -114,8 +114,8 @@ TEST(VelocityLaw, DisturbanceRejectionNeedsGamma) {
     tail_with = std::max(tail_with, with.trace.At(t));
   }
   std::printf("largest error over 70-80 s: %.3e m with gamma = 0, %.3e m with gamma = 2\n", tail_without, tail_with);
-  RecordProperty("tail_error_gamma0_m", std::to_string(tail_without));
-  RecordProperty("tail_error_gamma2_m", std::to_string(tail_with));
+  RecordProperty("tail_error_gamma0_m", testing::Sci(tail_without));
+  RecordProperty("tail_error_gamma2_m", testing::Sci(tail_with));
   EXPECT_GT(tail_without, 0.01);
   EXPECT_LT(tail_with, 0.001);
   EXPECT_GT(tail_without, 20 * tail_with);
@@ -144,7 +144,7 @@ TEST(Compare, MujocoMatchesAnalyticClosedLoopWithBoundaryLayer) {
   for (ControlLaw law : {ControlLaw::kVelocity, ControlLaw::kNoVelocity}) {
     settings.law = law;
     const double deviation = CompareDeviation(scene, settings);
-    RecordProperty(std::string("max_deviation_m_") + ToString(law), std::to_string(deviation));
+    RecordProperty(std::string("max_deviation_m_") + ToString(law), testing::Sci(deviation));
     std::printf("%s, boundary layer 0.01: max deviation %.3e m\n", ToString(law), deviation);
     EXPECT_LE(deviation, 1e-4);
   }
@@ -155,7 +155,7 @@ TEST(Compare, WithSgnTheSwitchingAmplifiesRoundOff) {
   // so some switches differ by a stage. The deviation stays far below the formation's scale.
   const Scene scene = Scene::Load(PaperScene());
   const double deviation = CompareDeviation(scene, RunSettings::FromScene(scene));
-  RecordProperty("max_deviation_m_sgn", std::to_string(deviation));
+  RecordProperty("max_deviation_m_sgn", testing::Sci(deviation));
   std::printf("velocity, sgn: max deviation %.3e m\n", deviation);
   EXPECT_LE(deviation, 1e-4);
 }

@@ -95,8 +95,8 @@ TEST_P(OpenLoopRk4, MatchesAnalyticModelOver40s) {
   ModelPtr m = LoadXml(OneVessel(GetParam()), &error);
   ASSERT_TRUE(m) << error;
   const Deviation dev = CompareOpenLoop(m.get(), mjINT_RK4, 1e-3, 40.0);
-  RecordProperty("max_position_deviation_m", std::to_string(dev.position));
-  RecordProperty("max_heading_deviation_rad", std::to_string(dev.heading));
+  RecordProperty("max_position_deviation_m", testing::Sci(dev.position));
+  RecordProperty("max_heading_deviation_rad", testing::Sci(dev.heading));
   std::printf("%s: max position deviation %.3e m, heading %.3e rad\n", GetParam(), dev.position,
               dev.heading);
   EXPECT_LE(dev.position, 1e-6);
@@ -116,7 +116,7 @@ TEST(OpenLoopEuler, DeviationShrinksLinearlyWithTimestep) {
   const double order1 = std::log2(coarse / fine), order2 = std::log2(fine / finer);
   std::printf("Euler: deviation %.3e / %.3e / %.3e m at dt = 2 / 1 / 0.5 ms, order %.3f, %.3f\n",
               coarse, fine, finer, order1, order2);
-  RecordProperty("euler_order", std::to_string(order2));
+  RecordProperty("euler_order", testing::Sci(order2));
   EXPECT_NEAR(order1, 1.0, 0.1);
   EXPECT_NEAR(order2, 1.0, 0.1);
 }
@@ -193,7 +193,7 @@ double EnergyRatioAfter40s(const std::string& hull_user) {
 
 TEST(ClosedForm, KineticEnergyConservedWithoutDamping) {
   const double ratio = EnergyRatioAfter40s("220 295 745 3 0 0 0 0 1.4");
-  RecordProperty("energy_relative_drift", std::to_string(ratio - 1));
+  RecordProperty("energy_relative_drift", testing::Sci(ratio - 1));
   EXPECT_LE(std::fabs(ratio - 1), 1e-9);
 }
 

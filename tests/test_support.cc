@@ -13,6 +13,12 @@ namespace flotilla::testing {
 
 std::string SourceDir() { return FLOTILLA_SOURCE_DIR; }
 
+std::string Sci(double x) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.6e", x);
+  return text;
+}
+
 std::string WriteTempXml(const std::string& xml) {
   static std::atomic<int> counter{0};
   std::string text = xml;

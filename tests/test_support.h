@@ -20,6 +20,9 @@ using DataPtr = std::unique_ptr<mjData, DataDeleter>;
 
 std::string SourceDir();
 
+// a number for RecordProperty, in full precision
+std::string Sci(double x);
+
 // Loads MJCF text; "$MODELS" is replaced by the absolute path of models/. On failure returns null
 // and puts MuJoCo's message in *error.
 ModelPtr LoadXml(const std::string& xml, std::string* error = nullptr);

@@ -13,8 +13,8 @@ namespace flotilla {
 class OffscreenContext {
  public:
   // Makes a width x height context current on this thread and an mjrContext for m rendering
-  // into MuJoCo's offscreen buffer. Throws when the size exceeds the model's
-  // <visual><global offwidth offheight> or OSMesa fails.
+  // into MuJoCo's offscreen buffer, sized to the image whatever the model's
+  // <visual><global offwidth offheight> say. Throws when OSMesa fails.
   OffscreenContext(const mjModel* m, int width, int height, int fontscale = mjFONTSCALE_150);
   ~OffscreenContext();
   OffscreenContext(const OffscreenContext&) = delete;
