@@ -5,5 +5,6 @@ flotilla_warnings(flotilla_app_lib)
 
 add_executable(flotilla main.cc)
 target_link_libraries(flotilla PRIVATE flotilla_app_lib CLI11::CLI11)
+target_compile_definitions(flotilla PRIVATE FLOTILLA_MODELS_DIR="${FLOTILLA_SOURCE_DIR}/models")
 set_target_properties(flotilla PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 flotilla_warnings(flotilla)

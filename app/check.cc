@@ -44,6 +44,8 @@ nlohmann::json CheckReport(const Scene& scene) {
   report["rank"] = rigidity.rank;
   report["expected_rank"] = rigidity.expected_rank;
   report["rank_tolerance"] = rigidity.tolerance;
+  report["rank_method"] = rigidity.method;
+  report["lff_smallest_eigenvalue"] = rigidity.lff_smallest_eigenvalue;
   report["rigid"] = rigidity.rigid;
   report["lff_positive_definite"] = rigidity.lff_positive_definite;
   report["lff_eigenvalues"] = std::vector<double>(rigidity.lff_eigenvalues.data(),
@@ -93,8 +95,9 @@ std::string CheckText(const nlohmann::json& r) {
       << "  agents " << r["agents_count"] << " (" << r["leaders_count"] << " leaders, "
       << r["followers_count"] << " followers), triangles " << r["triangles_count"] << "\n"
       << "  rank R_A = " << r["rank"] << ", needs 2n - 4 = " << r["expected_rank"] << ": "
-      << (r["rigid"].get<bool>() ? "angle rigid" : "NOT angle rigid") << "\n"
+      << (r["rigid"].get<bool>() ? "angle rigid" : "NOT angle rigid") << " (" << r["rank_method"].get<std::string>() << ")\n"
       << "  eigenvalues of L_ff:";
+  if (r["lff_eigenvalues"].empty()) out << " smallest " << r["lff_smallest_eigenvalue"].get<double>() << " (the full list is printed up to 500 followers)";
   for (double e : r["lff_eigenvalues"]) out << " " << e;
   out << (r["lff_positive_definite"].get<bool>() ? "  (positive definite)" : "  (NOT positive definite)") << "\n"
       << "  v0 = (" << r["v0"][0].get<double>() << ", " << r["v0"][1].get<double>() << ") m/s, leaders "

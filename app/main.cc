@@ -3,7 +3,11 @@
 #include <cstdio>
 #include <iostream>
 
+#include <filesystem>
+#include <fstream>
+
 #include "check.h"
+#include "flotilla/generate.h"
 #include "flotilla/hydrodynamics.h"
 #include "run.h"
 
@@ -73,6 +77,18 @@ int main(int argc, char** argv) {
   compare->add_flag("--json", compare_command.json, "print one JSON object instead of text");
   AddOverrides(compare, &compare_command.overrides);
 
+  flotilla::GenerateOptions generate_options;
+  std::string generate_out;
+  CLI::App* generate = app.add_subcommand("generate", "Write an angle-rigid scene of N vessels (a triangulated nominal shape).");
+  generate->add_option("--vessels", generate_options.vessels, "number of vessels")->required()->check(CLI::Range(3, 100000));
+  generate->add_option("--shape", generate_options.shape, "lattice, ring or random")
+      ->check(CLI::IsMember({"lattice", "ring", "random"}));
+  generate->add_option("--leaders", generate_options.leaders, "number of leaders (default 2)")->check(CLI::Range(2, 100000));
+  generate->add_option("--seed", generate_options.seed, "random seed (default 1)");
+  generate->add_option("--type", generate_options.vessel_type, "vessel type from models/ (default paper_usv)")
+      ->check(CLI::IsMember({"paper_usv", "monohull_ship"}));
+  generate->add_option("--out", generate_out, "scene file to write")->required();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (check->parsed()) return Check(scene_path, json);
@@ -81,6 +97,22 @@ int main(int argc, char** argv) {
       return flotilla::Run(run_command);
     }
     if (compare->parsed()) return flotilla::Compare(compare_command);
+    if (generate->parsed()) {
+      // models/ relative to where the scene goes
+      const std::filesystem::path out = std::filesystem::absolute(generate_out);
+      const std::filesystem::path models = std::filesystem::canonical(std::filesystem::path(FLOTILLA_MODELS_DIR));
+      generate_options.models_dir = std::filesystem::relative(models, out.parent_path()).string();
+      const std::string xml = flotilla::GenerateScene(generate_options);
+      const std::string part = out.string() + ".part";
+      {
+        std::ofstream file(part);
+        file << xml;
+        if (!file) throw std::runtime_error("cannot write '" + part + "'");
+      }
+      std::filesystem::rename(part, out);
+      std::printf("wrote %s (%d vessels, %s)\n", out.c_str(), generate_options.vessels, generate_options.shape.c_str());
+      return 0;
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "flotilla: %s\n", e.what());
     return 1;

@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/SparseQR>
+
 namespace flotilla {
 namespace {
 
@@ -79,7 +81,7 @@ Formation::Formation(int n, std::vector<int> leaders, std::vector<Triangle> tria
   }
   triangles_of_.assign(n, {});
   neighbours_.assign(n, {});
-  R_ = Eigen::MatrixXd::Zero(2 * static_cast<int>(triangles_.size()), 2 * n);
+  std::vector<Eigen::Triplet<double>> entries;
   for (size_t t = 0; t < triangles_.size(); ++t) {
     const Triangle& tri = triangles_[t];
     const int v[3] = {tri.i, tri.j, tri.k};
@@ -93,9 +95,12 @@ Formation::Formation(int n, std::vector<int> leaders, std::vector<Triangle> tria
     if (!problem.empty()) throw std::invalid_argument("triangle '" + tri.name + "': " + problem);
     blocks_.push_back(BlocksOf(tri));
     const int row = 2 * static_cast<int>(t);
-    R_.block<2, 2>(row, 2 * tri.i) = blocks_.back().A_i;
-    R_.block<2, 2>(row, 2 * tri.j) = blocks_.back().A_j;
-    R_.block<2, 2>(row, 2 * tri.k) = blocks_.back().A_k;
+    const Eigen::Matrix2d* A[3] = {&blocks_.back().A_i, &blocks_.back().A_j, &blocks_.back().A_k};
+    for (int e = 0; e < 3; ++e) {
+      for (int r = 0; r < 2; ++r) {
+        for (int c = 0; c < 2; ++c) entries.emplace_back(row + r, 2 * v[e] + c, (*A[e])(r, c));
+      }
+    }
     for (int a : v) {
       triangles_of_[a].push_back(static_cast<int>(t));
       for (int b : v) {
@@ -104,33 +109,75 @@ Formation::Formation(int n, std::vector<int> leaders, std::vector<Triangle> tria
       }
     }
   }
-  L_ = R_.transpose() * R_;
-  const int nf = static_cast<int>(followers_.size()), nl = static_cast<int>(leaders_.size());
-  lff_.resize(2 * nf, 2 * nf);
-  lfl_.resize(2 * nf, 2 * nl);
-  for (int a = 0; a < nf; ++a) {
-    for (int b = 0; b < nf; ++b) lff_.block<2, 2>(2 * a, 2 * b) = L_.block<2, 2>(2 * followers_[a], 2 * followers_[b]);
-    for (int b = 0; b < nl; ++b) lfl_.block<2, 2>(2 * a, 2 * b) = L_.block<2, 2>(2 * followers_[a], 2 * leaders_[b]);
-  }
+  R_.resize(2 * static_cast<int>(triangles_.size()), 2 * n);
+  R_.setFromTriplets(entries.begin(), entries.end());
+  L_ = (R_.transpose() * R_).pruned();
+
+  // partition by role: a selection matrix per group, so the blocks stay sparse
+  auto selection = [&](const std::vector<int>& agents) {
+    Eigen::SparseMatrix<double> S(2 * static_cast<int>(agents.size()), 2 * n);
+    std::vector<Eigen::Triplet<double>> ones;
+    for (size_t k = 0; k < agents.size(); ++k) {
+      ones.emplace_back(2 * static_cast<int>(k), 2 * agents[k], 1.0);
+      ones.emplace_back(2 * static_cast<int>(k) + 1, 2 * agents[k] + 1, 1.0);
+    }
+    S.setFromTriplets(ones.begin(), ones.end());
+    return S;
+  };
+  const Eigen::SparseMatrix<double> Sf = selection(followers_), Sl = selection(leaders_);
+  lff_ = Sf * L_ * Sf.transpose();
+  lfl_ = Sf * L_ * Sl.transpose();
   lff_ldlt_.compute(lff_);
 }
-
-Eigen::MatrixXd Formation::Lff() const { return lff_; }
-Eigen::MatrixXd Formation::Lfl() const { return lfl_; }
 
 RigidityReport Formation::Rigidity(double relative_tolerance) const {
   RigidityReport report;
   report.expected_rank = 2 * n_ - 4;
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(R_);
-  report.singular_values = svd.singularValues();
-  const double largest = report.singular_values.size() ? report.singular_values.maxCoeff() : 0.0;
-  report.tolerance = relative_tolerance * static_cast<double>(std::max(R_.rows(), R_.cols())) * largest;
-  report.rank = static_cast<int>((report.singular_values.array() > report.tolerance).count());
+  const double size = static_cast<double>(std::max(R_.rows(), R_.cols()));
+  if (R_.cols() <= 600) {
+    report.method = "singular values";
+    Eigen::BDCSVD<Eigen::MatrixXd> svd{Eigen::MatrixXd(R_)};
+    report.singular_values = svd.singularValues();
+    const double largest = report.singular_values.size() ? report.singular_values.maxCoeff() : 0.0;
+    report.tolerance = relative_tolerance * size * largest;
+    report.rank = static_cast<int>((report.singular_values.array() > report.tolerance).count());
+  } else {
+    report.method = "sparse QR";
+    Eigen::SparseMatrix<double> R = R_;
+    R.makeCompressed();
+    Eigen::SparseQR<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> qr;
+    // the blocks have entries of order 1, so the threshold is relative to that scale
+    report.tolerance = relative_tolerance * size;
+    qr.setPivotThreshold(report.tolerance);
+    qr.compute(R);
+    report.rank = static_cast<int>(qr.rank());
+  }
   report.rigid = report.rank == report.expected_rank;
-  if (lff_.size()) {
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(lff_);
+
+  // L_ff: positive definite when its sparse LDLT has a positive diagonal
+  if (lff_.rows() > 0 && lff_ldlt_.info() == Eigen::Success) {
+    report.lff_positive_definite = lff_ldlt_.vectorD().minCoeff() > relative_tolerance * size;
+    if (report.lff_positive_definite) {
+      // smallest eigenvalue by inverse iteration on the factorisation
+      Eigen::VectorXd x(lff_.rows());
+      for (Eigen::Index k = 0; k < x.size(); ++k) x(k) = std::sin(1.0 + static_cast<double>(k));  // generic start
+      x.normalize();
+      double lambda = 0;
+      for (int k = 0; k < 200; ++k) {
+        Eigen::VectorXd y = lff_ldlt_.solve(x);
+        const double next = 1.0 / y.norm();
+        x = y * next;
+        if (std::fabs(next - lambda) < 1e-12 * next) { lambda = next; break; }
+        lambda = next;
+      }
+      report.lff_smallest_eigenvalue = lambda;
+    }
+  }
+  if (lff_.rows() > 0 && lff_.rows() <= 1000) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig{Eigen::MatrixXd(lff_)};
     report.lff_eigenvalues = eig.eigenvalues();
-    report.lff_positive_definite = report.lff_eigenvalues.minCoeff() > report.tolerance * largest;
+    report.lff_smallest_eigenvalue = report.lff_eigenvalues.minCoeff();
+    report.lff_positive_definite = report.lff_positive_definite && report.lff_smallest_eigenvalue > 0;
   }
   return report;
 }

@@ -1,4 +1,4 @@
-add_library(flotilla_scene scene.cc)
+add_library(flotilla_scene scene.cc generate.cc)
 target_include_directories(flotilla_scene PUBLIC include)
 target_link_libraries(flotilla_scene PUBLIC flotilla_formation flotilla_hydrodynamics mujoco::mujoco)
 flotilla_warnings(flotilla_scene)

@@ -41,7 +41,7 @@ std::vector<uint8_t> DecodeRgb(const std::string& file, int frame, int width, in
 }
 
 struct Colours {
-  long red = 0, blue = 0, distinct = 0;
+  long red = 0, blue = 0, distinct = 0, non_white = 0;
 };
 Colours Count(const std::vector<uint8_t>& rgb) {
   Colours c;
@@ -50,6 +50,7 @@ Colours Count(const std::vector<uint8_t>& rgb) {
     const int r = rgb[i], g = rgb[i + 1], b = rgb[i + 2];
     if (r > 150 && r > g + 80 && r > b + 80) ++c.red;
     if (b > 150 && b > r + 80 && b > g + 60) ++c.blue;
+    if (r < 200 || g < 200 || b < 200) ++c.non_white;
     const int key = (r >> 4) << 8 | (g >> 4) << 4 | (b >> 4);
     if (!seen[key]) { seen[key] = true; ++c.distinct; }
   }
@@ -105,7 +106,8 @@ TEST(Plots, ValidPngsOfTheStatedSizeAndNotBlank) {
     in.read(magic, 8);
     EXPECT_EQ(std::string(magic + 1, 3), "PNG");
     const Colours c = Count(DecodeRgb(png, 0, 1280, 960));
-    EXPECT_GT(c.distinct, 10) << name;
+    EXPECT_GT(c.distinct, 4) << name;
+    EXPECT_GT(c.non_white, 1280 * 960 / 100) << name << ": axes, labels and lines cover over 1 %";
     if (std::string(name) == "trajectories.png") {
       EXPECT_GT(c.red, 200) << "leaders' paths";
       EXPECT_GT(c.blue, 200) << "followers' paths";

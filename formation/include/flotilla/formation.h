@@ -6,6 +6,8 @@
 #define FLOTILLA_FORMATION_H_
 
 #include <Eigen/Dense>
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
 #include <string>
 #include <vector>
 
@@ -44,8 +46,10 @@ struct RigidityReport {
   int rank = 0;
   int expected_rank = 0;  // 2n - 4
   double tolerance = 0;   // singular values below this count as zero
-  Eigen::VectorXd singular_values;
-  Eigen::VectorXd lff_eigenvalues;
+  std::string method;            // "singular values" (small frameworks) or "sparse QR"
+  Eigen::VectorXd singular_values;  // when computed
+  Eigen::VectorXd lff_eigenvalues;  // all of them up to 500 followers, else empty
+  double lff_smallest_eigenvalue = 0;
   bool rigid = false;            // rank == 2n - 4
   bool lff_positive_definite = false;
 };
@@ -65,14 +69,16 @@ class Formation {
   // agents sharing a triangle with a (a excluded)
   const std::vector<int>& NeighboursOf(int a) const { return neighbours_[a]; }
 
-  // R_A (2q x 2n), one 2-row block per triangle, columns in agent order.
-  const Eigen::MatrixXd& RigidityMatrix() const { return R_; }
+  // R_A (2q x 2n), one 2-row block per triangle, columns in agent order; sparse, as each row
+  // block touches three agents.
+  const Eigen::SparseMatrix<double>& RigidityMatrix() const { return R_; }
   // L = R_A^T R_A, and its blocks with leaders and followers in leaders()/followers() order.
-  const Eigen::MatrixXd& Laplacian() const { return L_; }
-  Eigen::MatrixXd Lff() const;
-  Eigen::MatrixXd Lfl() const;
+  const Eigen::SparseMatrix<double>& Laplacian() const { return L_; }
+  Eigen::MatrixXd Lff() const { return Eigen::MatrixXd(lff_); }
+  Eigen::MatrixXd Lfl() const { return Eigen::MatrixXd(lfl_); }
 
-  // Rank of R_A with singular-value tolerance relative_tolerance * max(2q, 2n) * sigma_max.
+  // Rank of R_A: singular values (tolerance relative_tolerance * max(2q, 2n) * sigma_max) up to
+  // 2n = 600, above that a sparse rank-revealing QR with the same relative threshold.
   RigidityReport Rigidity(double relative_tolerance = 1e-10) const;
 
   // Desired follower hand points (in followers() order) for the leaders' hand points (in
@@ -93,9 +99,8 @@ class Formation {
   std::vector<Triangle> triangles_;
   std::vector<TriangleBlocks> blocks_;
   std::vector<std::vector<int>> triangles_of_, neighbours_;
-  Eigen::MatrixXd R_, L_;
-  Eigen::MatrixXd lff_, lfl_;
-  Eigen::LDLT<Eigen::MatrixXd> lff_ldlt_;
+  Eigen::SparseMatrix<double> R_, L_, lff_, lfl_;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> lff_ldlt_;
 };
 
 template <typename Relative>
