@@ -31,5 +31,7 @@ add_subdirectory(sim)          # closed-loop simulation on MuJoCo or the analyti
 add_subdirectory(render)       # offscreen video and plots (OSMesa, libav)
 add_subdirectory(app)          # the flotilla command-line app
 
+add_subdirectory(bench)        # Google Benchmark programs, built into build/bench/
+
 enable_testing()
 add_subdirectory(tests)

@@ -32,6 +32,12 @@ void AddOverrides(CLI::App* command, flotilla::Overrides* o) {
   command->add_option("--gamma", o->gamma, "override the law's switching gain γ")->check(CLI::NonNegativeNumber);
   command->add_flag("--no-disturbances", o->no_disturbances, "ignore the scene's disturbances w(t)");
   command->add_flag("--euler", o->euler, "MuJoCo's semi-implicit Euler instead of RK4");
+  command->add_option("--threads", o->threads, "threads stepping the vessels (default 1; results are identical)")
+      ->check(CLI::Range(1, 64));
+  command->add_option("--engine", o->engine,
+                      "shards: a MuJoCo model per kind of vessel, one mjData per vessel (default); "
+                      "single: the scene's one model, MuJoCo's own integrator")
+      ->check(CLI::IsMember({"shards", "single"}));
 }
 
 }  // namespace

@@ -74,6 +74,9 @@ RunSettings ApplyOverrides(const Scene& scene, const Overrides& o) {
   s.gamma = o.gamma;
   s.disturbances = !o.no_disturbances;
   if (o.euler) s.euler = true;
+  if (o.threads < 1) throw std::invalid_argument("--threads must be at least 1");
+  s.threads = o.threads;
+  s.single_model = o.engine == "single";
   return s;
 }
 
@@ -85,6 +88,8 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
   j["dt"] = settings.timestep;
   j["boundary_layer"] = settings.boundary_layer;
   j["disturbances"] = settings.disturbances;
+  j["engine"] = settings.single_model ? "single" : "shards";
+  j["threads"] = settings.threads;
   j["status"] = result.status == RunResult::Status::kCompleted ? "completed" : "stopped";
   nlohmann::json agents = nlohmann::json::array();
   for (const AgentSummary& a : result.agents) {
@@ -100,7 +105,7 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
 int Run(const RunCommand& command) {
   const Scene scene = Scene::Load(command.scene);
   const RunSettings settings = ApplyOverrides(scene, command.overrides);
-  auto simulation = MakeMujocoSimulation(scene, settings);
+  auto simulation = MakeSimulation(scene, settings);
 
   // output directory; a summary from an earlier run must not outlive this one
   const std::filesystem::path out(command.out);
@@ -159,7 +164,7 @@ int Run(const RunCommand& command) {
 int Compare(const CompareCommand& command) {
   const Scene scene = Scene::Load(command.scene);
   const RunSettings settings = ApplyOverrides(scene, command.overrides);
-  auto mujoco = MakeMujocoSimulation(scene, settings);
+  auto mujoco = MakeSimulation(scene, settings);
   auto analytic = MakeAnalyticSimulation(scene, settings);
   const size_t n = scene.agents().size();
   std::vector<double> deviation(n, 0);

@@ -18,6 +18,8 @@ struct Overrides {
   std::optional<double> duration, dt, boundary_layer, gamma, sample_period;
   bool no_disturbances = false;
   bool euler = false;
+  int threads = 1;
+  std::string engine = "shards";
 };
 RunSettings ApplyOverrides(const Scene& scene, const Overrides& overrides);
 

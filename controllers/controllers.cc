@@ -7,27 +7,16 @@
 namespace flotilla {
 namespace {
 
-Eigen::Matrix2d Rotation(double psi) {
+Eigen::Matrix2d Rotation(const OwnState& s) {
   Eigen::Matrix2d R;
-  R << std::cos(psi), -std::sin(psi), std::sin(psi), std::cos(psi);
+  R << s.cos_psi, -s.sin_psi, s.sin_psi, s.cos_psi;
   return R;
 }
 
-// position of agent b in a's neighbour list
-int NeighbourSlot(const std::vector<int>& neighbours, int b) {
-  for (size_t s = 0; s < neighbours.size(); ++s) {
-    if (neighbours[s] == b) return static_cast<int>(s);
-  }
-  return -1;
-}
-
-// F_a over the observation's relative vectors
-Vec2 GradientFrom(const Formation& formation, int agent, const std::vector<Vec2>& relative) {
-  const std::vector<int>& neighbours = formation.NeighboursOf(agent);
-  return formation.Gradient(agent, [&](int b) { return relative[NeighbourSlot(neighbours, b)]; });
-}
-
 }  // namespace
+
+OwnState::OwnState(double psi_, double u_, double v_, double r_)
+    : psi(psi_), u(u_), v(v_), r(r_), cos_psi(std::cos(psi_)), sin_psi(std::sin(psi_)) {}
 
 Vec2 SwitchingFunction::operator()(const Vec2& x) const {
   if (boundary_layer > 0) {
@@ -64,15 +53,15 @@ ControlInput HandPointModel::InputFor(const OwnState& s, const Vec2& a) const {
 
 VelocityLaw::VelocityLaw(const Formation& formation, int agent, const HullParameters& hull,
                          Gains gains, SwitchingFunction sgn)
-    : formation_(formation), agent_(agent), model_(hull), gains_(gains), sgn_(sgn) {}
+    : gradient_(formation.LocalGradientOf(agent)), model_(hull), gains_(gains), sgn_(sgn) {}
 
 ControlInput VelocityLaw::Compute(const FollowerObservation& obs, const double* theta,
                                   double* theta_dot) const {
   const OwnState& s = obs.own;
-  const Eigen::Matrix2d R = Rotation(s.psi);
+  const Eigen::Matrix2d R = Rotation(s);
   const Vec2 hand_velocity = R * Vec2(s.u, s.v + s.r * model_.l());
-  const Vec2 grad_h = GradientFrom(formation_, agent_, obs.relative_position);
-  const Vec2 grad_v = GradientFrom(formation_, agent_, obs.relative_velocity);
+  const Vec2 grad_h = gradient_(obs.relative_position);
+  const Vec2 grad_v = gradient_(obs.relative_velocity);
   const Vec2 th(theta[0], theta[1]);
 
   // sliding variable in the body frame
@@ -86,15 +75,15 @@ ControlInput VelocityLaw::Compute(const FollowerObservation& obs, const double* 
 
 NoVelocityLaw::NoVelocityLaw(const Formation& formation, int agent, const HullParameters& hull,
                              Gains gains, SwitchingFunction sgn)
-    : formation_(formation), agent_(agent), model_(hull), gains_(gains), sgn_(sgn) {}
+    : gradient_(formation.LocalGradientOf(agent)), model_(hull), gains_(gains), sgn_(sgn) {}
 
 ControlInput NoVelocityLaw::Compute(const FollowerObservation& obs, const double* state,
                                     double* state_dot) const {
   const OwnState& s = obs.own;
-  const Eigen::Matrix2d R = Rotation(s.psi);
+  const Eigen::Matrix2d R = Rotation(s);
   const Vec2 hand_velocity = R * Vec2(s.u, s.v + s.r * model_.l());
   const Vec2 upsilon(state[0], state[1]), eta(state[2], state[3]);
-  const Vec2 sv = -GradientFrom(formation_, agent_, obs.relative_position);
+  const Vec2 sv = -gradient_(obs.relative_position);
 
   // auxiliary dynamics, then the virtual input ν (world frame)
   const Vec2 upsilon_dot = -gains_.k1 * (upsilon - eta);
@@ -113,7 +102,7 @@ LeaderTracking::LeaderTracking(const HullParameters& hull, VelocityLaw::Gains ga
 ControlInput LeaderTracking::Compute(const LeaderObservation& obs, const double* integral,
                                      double* error) const {
   const OwnState& s = obs.own;
-  const Eigen::Matrix2d R = Rotation(s.psi);
+  const Eigen::Matrix2d R = Rotation(s);
   const Vec2 hand_velocity = R * Vec2(s.u, s.v + s.r * model_.l());
   const Vec2 e = obs.hand_point - obs.reference;
   const Vec2 e_dot = hand_velocity - obs.reference_velocity;
@@ -126,8 +115,8 @@ ControlInput LeaderTracking::Compute(const LeaderObservation& obs, const double*
 }
 
 AgentMotion MotionOf(double x, double y, double psi, double u, double v, double r, double l) {
-  AgentMotion m{x, y, psi, u, v, r, Vec2::Zero(), Vec2::Zero()};
   const double c = std::cos(psi), s = std::sin(psi);
+  AgentMotion m{x, y, psi, u, v, r, Vec2::Zero(), Vec2::Zero(), c, s};
   m.hand_point = Vec2(x + l * c, y + l * s);
   m.hand_velocity = Vec2(c * u - s * (v + r * l), s * u + c * (v + r * l));
   return m;
@@ -181,7 +170,7 @@ Vec2 FleetController::LeaderReference(int agent, double t) const {
 
 void FleetController::Observe(int a, const std::vector<AgentMotion>& motion, FollowerObservation* obs) const {
   const AgentMotion& me = motion[a];
-  obs->own = {me.psi, me.u, me.v, me.r};
+  obs->own = OwnState(me.psi, me.u, me.v, me.r, me.cos_psi, me.sin_psi);
   const std::vector<int>& neighbours = formation_.NeighboursOf(a);
   obs->relative_position.resize(neighbours.size());
   const bool with_velocity = followers_[a] && followers_[a]->needs_relative_velocity();
@@ -194,15 +183,19 @@ void FleetController::Observe(int a, const std::vector<AgentMotion>& motion, Fol
 
 void FleetController::Evaluate(double t, const std::vector<AgentMotion>& motion, const double* z,
                                std::vector<ControlInput>* inputs, double* z_dot) const {
-  const int n = formation_.agent_count();
-  for (int a = 0; a < n; ++a) {
+  EvaluateRange(t, motion, z, inputs, z_dot, 0, formation_.agent_count());
+}
+
+void FleetController::EvaluateRange(double t, const std::vector<AgentMotion>& motion, const double* z,
+                                    std::vector<ControlInput>* inputs, double* z_dot, int begin, int end) const {
+  for (int a = begin; a < end; ++a) {
     const int off = offset_[a];
     if (followers_[a]) {
       Observe(a, motion, &scratch_[a]);
       (*inputs)[a] = followers_[a]->Compute(scratch_[a], z + off, z_dot + off);
     } else if (leaders_[a]) {
       const AgentMotion& me = motion[a];
-      LeaderObservation obs{{me.psi, me.u, me.v, me.r}, me.hand_point, LeaderReference(a, t), settings_.v0};
+      LeaderObservation obs{OwnState(me.psi, me.u, me.v, me.r, me.cos_psi, me.sin_psi), me.hand_point, LeaderReference(a, t), settings_.v0};
       (*inputs)[a] = leaders_[a]->Compute(obs, z + off, z_dot + off);
     } else {
       (*inputs)[a] = ControlInput{};  // prescribed leader: moves on its own

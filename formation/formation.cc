@@ -130,6 +130,25 @@ Formation::Formation(int n, std::vector<int> leaders, std::vector<Triangle> tria
   lff_ldlt_.compute(lff_);
 }
 
+LocalGradient Formation::LocalGradientOf(int a) const {
+  LocalGradient g;
+  const std::vector<int>& nb = neighbours_[a];
+  auto slot = [&](int b) { return static_cast<int>(std::find(nb.begin(), nb.end(), b) - nb.begin()); };
+  for (int t : triangles_of_[a]) {
+    const Triangle& tri = triangles_[t];
+    const TriangleBlocks& b = blocks_[t];
+    const Eigen::Matrix2d& own = tri.i == a ? b.A_i : (tri.j == a ? b.A_j : b.A_k);
+    // the two other vertices and their blocks
+    int others[2], k = 0;
+    const Eigen::Matrix2d* blocks[2];
+    if (tri.i != a) { others[k] = tri.i; blocks[k++] = &b.A_i; }
+    if (tri.j != a) { others[k] = tri.j; blocks[k++] = &b.A_j; }
+    if (tri.k != a) { others[k] = tri.k; blocks[k++] = &b.A_k; }
+    g.terms_.push_back({own.transpose() * *blocks[0], own.transpose() * *blocks[1], slot(others[0]), slot(others[1])});
+  }
+  return g;
+}
+
 RigidityReport Formation::Rigidity(double relative_tolerance) const {
   RigidityReport report;
   report.expected_rank = 2 * n_ - 4;

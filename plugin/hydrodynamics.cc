@@ -1,41 +1,27 @@
 #include "flotilla/hydrodynamics.h"
 
+#include "flotilla/model_registry.h"
+
 #include <cmath>
 #include <cstdio>
 #include <mutex>
-#include <shared_mutex>
 #include <sstream>
 #include <stdexcept>
-#include <unordered_map>
 
 namespace flotilla {
 namespace {
 
 // models with hydrodynamics attached, and whatever passive callback was installed before ours
-struct Registry {
-  std::shared_mutex mutex;
-  std::unordered_map<const mjModel*, const Hydrodynamics*> models;
-  mjfGeneric previous_passive = nullptr;
-  bool installed = false;
-};
-
-Registry& GetRegistry() {
-  static Registry registry;
+ModelRegistry<const Hydrodynamics>& GetRegistry() {
+  static ModelRegistry<const Hydrodynamics> registry;
   return registry;
 }
+std::once_flag g_install_once;
+mjfGeneric g_previous_passive = nullptr;
 
 void PassiveCallback(const mjModel* m, mjData* d) {
-  Registry& registry = GetRegistry();
-  const Hydrodynamics* hydro = nullptr;
-  mjfGeneric previous = nullptr;
-  {
-    std::shared_lock<std::shared_mutex> lock(registry.mutex);
-    auto it = registry.models.find(m);
-    if (it != registry.models.end()) hydro = it->second;
-    previous = registry.previous_passive;
-  }
-  if (previous) previous(m, d);
-  if (hydro) hydro->Apply(m, d);
+  if (g_previous_passive) g_previous_passive(m, d);
+  if (const Hydrodynamics* hydro = GetRegistry().Find(m)) hydro->Apply(m, d);
 }
 
 [[noreturn]] void Fail(const std::string& vessel, const std::string& what) {
@@ -91,6 +77,9 @@ std::vector<VesselBinding> FindVessels(const mjModel* m, const HydrodynamicsOpti
     if (!NearlyEqual(m->jnt_axis + 3 * (jnt + 2), 0, 0, 1)) Fail(v.name, "third joint must be a hinge about body z (axis \"0 0 1\")");
     if (!NearlyEqual(m->jnt_pos + 3 * (jnt + 2), 0, 0, 0)) Fail(v.name, "the yaw hinge must sit at the body origin (pos \"0 0 0\")");
     if (!IsYawRotation(m->body_quat + 4 * b)) Fail(v.name, "body orientation must be a rotation about z only");
+    v.yaw0 = 2 * std::atan2(m->body_quat[4 * b + 3], m->body_quat[4 * b]);
+    v.cos_yaw0 = std::cos(v.yaw0);
+    v.sin_yaw0 = std::sin(v.yaw0);
     if (m->dof_parentid[v.dof_adr] != -1) Fail(v.name, "must not hang below a moving body");
     for (int c = 1; c < m->nbody; ++c) {
       if (m->body_parentid[c] == b) Fail(v.name, "must not have child bodies (their inertia would bypass the hull model)");
@@ -154,27 +143,16 @@ Hydrodynamics::Hydrodynamics(mjModel* m, const HydrodynamicsOptions& options)
     m->body_simple[v.body] = 0;
     for (int i = 0; i < 3; ++i) m->dof_simplenum[v.dof_adr + i] = 0;
   }
-  Registry& registry = GetRegistry();
-  std::unique_lock<std::shared_mutex> lock(registry.mutex);
-  if (registry.models.count(m)) throw std::runtime_error("hydrodynamics already attached to this model");
-  if (!registry.installed) {
-    registry.previous_passive = mjcb_passive;
+  std::call_once(g_install_once, [] {
+    g_previous_passive = mjcb_passive;
     mjcb_passive = PassiveCallback;
-    registry.installed = true;
-  }
-  registry.models[m] = this;
+  });
+  GetRegistry().Add(m, this);
 }
 
-Hydrodynamics::~Hydrodynamics() {
-  Registry& registry = GetRegistry();
-  std::unique_lock<std::shared_mutex> lock(registry.mutex);
-  registry.models.erase(model_);
-}
+Hydrodynamics::~Hydrodynamics() { GetRegistry().Remove(model_); }
 
 void Hydrodynamics::Apply(const mjModel* m, mjData* d) const {
-  // start from MuJoCo's own mass matrix, so that a repeated callback never adds twice
-  mj_crb(m, d);
-
   for (const VesselBinding& v : vessels_) {
     if (v.kinematic) continue;
     const HullParameters& p = v.hull;
@@ -186,30 +164,31 @@ void Hydrodynamics::Apply(const mjModel* m, mjData* d) const {
     const double vv = -s * qvel[0] + c * qvel[1];
     const double r = qvel[2];
 
-    // added part of the inertia: what the rigid body does not carry
-    const double a11 = p.m11 - v.rigid_mass, a22 = p.m22 - v.rigid_mass, a23 = p.m23;
-    const double a33 = p.m33 - v.rigid_inertia_z;
-
-    // W = J M_A J^T, written into the sparse lower triangle of qM (row i walks dof_parentid)
+    // MuJoCo's rigid block of qM is exactly diag(m, m, I_z) for a vessel (checked by FindVessels),
+    // and J diag(m, m, I_z) J^T is itself: so the block with added mass is J M J^T for the total
+    // M. Writing it (instead of adding) never counts the added mass twice, even when MuJoCo
+    // re-runs this callback without rebuilding qM.
     const double w[3][3] = {
-        {c * c * a11 + s * s * a22, c * s * (a11 - a22), -s * a23},
-        {c * s * (a11 - a22), s * s * a11 + c * c * a22, c * a23},
-        {-s * a23, c * a23, a33}};
+        {c * c * p.m11 + s * s * p.m22, c * s * (p.m11 - p.m22), -s * p.m23},
+        {c * s * (p.m11 - p.m22), s * s * p.m11 + c * c * p.m22, c * p.m23},
+        {-s * p.m23, c * p.m23, p.m33}};
     for (int i = 0; i < 3; ++i) {
       int adr = m->dof_Madr[v.dof_adr + i];
       for (int j = v.dof_adr + i; j >= v.dof_adr; j = m->dof_parentid[j], ++adr) {
-        d->qM[adr] += w[i][j - v.dof_adr];
+        d->qM[adr] = w[i][j - v.dof_adr] + (j == v.dof_adr + i ? m->dof_armature[j] : 0.0);
       }
     }
 
-    // body-frame force: w - D nu - C_A(nu) nu - M_A sigma, sigma = (J^T)' qdot = [r v, -r u, 0]
+    // body-frame force w - D nu - C(nu) nu - M sigma, sigma = (J^T)' qdot = [r v, -r u, 0]; the
+    // rigid part of the last two cancels (C_RB nu + M_RB sigma = 0), so this is what MuJoCo's
+    // rigid dynamics lack
     const double t = d->time;
-    const double cu = -(a22 * vv + a23 * r) * r;
-    const double cv = a11 * u * r;
-    const double cr = (a22 * vv + a23 * r) * u - a11 * u * vv;
-    const double fu = v.disturbance.u(t) - p.d11 * u - cu - a11 * (r * vv);
-    const double fv = v.disturbance.v(t) - p.d22 * vv - p.d23 * r - cv - a22 * (-r * u);
-    const double fr = v.disturbance.r(t) - p.d23 * vv - p.d33 * r - cr - a23 * (-r * u);
+    const double cu = -(p.m22 * vv + p.m23 * r) * r;
+    const double cv = p.m11 * u * r;
+    const double cr = (p.m22 * vv + p.m23 * r) * u - p.m11 * u * vv;
+    const double fu = v.disturbance.u(t) - p.d11 * u - cu - p.m11 * (r * vv);
+    const double fv = v.disturbance.v(t) - p.d22 * vv - p.d23 * r - cv - p.m22 * (-r * u);
+    const double fr = v.disturbance.r(t) - p.d23 * vv - p.d33 * r - cr - p.m23 * (-r * u);
 
     // generalised force J f
     mjtNum* qfrc = d->qfrc_passive + v.dof_adr;
@@ -221,17 +200,9 @@ void Hydrodynamics::Apply(const mjModel* m, mjData* d) const {
   mj_factorM(m, d);
 }
 
-namespace {
-// heading of the body frame at qpos = 0 (a pure yaw rotation, checked by FindVessels)
-double ModelYaw(const mjModel* m, int body) {
-  const mjtNum* q = m->body_quat + 4 * body;
-  return 2 * std::atan2(q[3], q[0]);
-}
-}  // namespace
-
 VesselKinematics GetVesselKinematics(const mjModel* m, const mjData* d, const VesselBinding& v) {
-  const double yaw0 = ModelYaw(m, v.body);
-  const double c0 = std::cos(yaw0), s0 = std::sin(yaw0);
+  const double yaw0 = v.yaw0;
+  const double c0 = v.cos_yaw0, s0 = v.sin_yaw0;
   const mjtNum* q = d->qpos + v.qpos_adr;
   const mjtNum* qd = d->qvel + v.dof_adr;
   const mjtNum* origin = m->body_pos + 3 * v.body;
@@ -248,8 +219,8 @@ VesselKinematics GetVesselKinematics(const mjModel* m, const mjData* d, const Ve
 
 void SetVesselKinematics(const mjModel* m, mjData* d, const VesselBinding& v,
                          const VesselKinematics& k) {
-  const double yaw0 = ModelYaw(m, v.body);
-  const double c0 = std::cos(yaw0), s0 = std::sin(yaw0);
+  const double yaw0 = v.yaw0;
+  const double c0 = v.cos_yaw0, s0 = v.sin_yaw0;
   const mjtNum* origin = m->body_pos + 3 * v.body;
   const double dx = k.x - origin[0], dy = k.y - origin[1];
   mjtNum* q = d->qpos + v.qpos_adr;

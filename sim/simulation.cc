@@ -1,15 +1,16 @@
 #include "flotilla/simulation.h"
 
+#include "fleet_simulation.h"
+
 #include <array>
 #include <cmath>
 #include <mutex>
-#include <shared_mutex>
 #include <sstream>
 #include <stdexcept>
-#include <unordered_map>
 
 #include "flotilla/analytic_vessel.h"
 #include "flotilla/hydrodynamics.h"
+#include "flotilla/model_registry.h"
 
 namespace flotilla {
 
@@ -50,115 +51,43 @@ FleetController::Settings ControllerSettings(const Scene& scene, const RunSettin
   return s;
 }
 
+namespace internal {
 namespace {
-
-std::vector<HullParameters> Hulls(const Scene& scene) {
-  std::vector<HullParameters> hulls;
-  for (const VesselBinding& v : scene.vessels()) hulls.push_back(v.hull);
-  return hulls;
-}
-
-std::vector<Vec2> LeaderStarts(const Scene& scene) {
-  std::vector<Vec2> starts;
-  for (size_t a = 0; a < scene.agents().size(); ++a) starts.push_back(HandPoint(scene.agents()[a].initial, scene.vessels()[a].hull.l));
-  return starts;
-}
-
-// what both back ends share: the controller system, its state and the sampling
-class FleetSimulation : public Simulation {
- public:
-  FleetSimulation(const Scene& scene, const RunSettings& settings)
-      : scene_(scene),
-        settings_(settings),
-        hulls_(Hulls(scene)),
-        controller_(scene.formation(), hulls_, LeaderStarts(scene), ControllerSettings(scene, settings)),
-        motion_(scene.agents().size()),
-        inputs_(scene.agents().size()),
-        z_dot_scratch_(controller_.state_size()) {
-    if (!(settings.timestep > 0)) throw std::invalid_argument("timestep must be > 0");
-    std::vector<Vec2> theta0, upsilon0, eta0;
-    for (const Agent& a : scene.agents()) {
-      theta0.push_back(a.theta0);
-      upsilon0.push_back(a.upsilon0);
-      eta0.push_back(a.eta0);
-    }
-    z_ = controller_.InitialState(theta0, upsilon0, eta0);
-    const Formation& f = scene.formation();
-    leader_points_.resize(2 * f.leaders().size());
-  }
-
-  const FleetController& controller() const override { return controller_; }
-
-  void Sample(std::vector<AgentSample>* samples) const override {
-    UpdateMotion(&motion_);
-    controller_.Evaluate(time(), motion_, z_.data(), &inputs_, z_dot_scratch_.data());
-    const Formation& f = scene_.formation();
-    for (size_t l = 0; l < f.leaders().size(); ++l) leader_points_.segment<2>(2 * l) = motion_[f.leaders()[l]].hand_point;
-    const Eigen::VectorXd followers = f.DesiredFollowers(leader_points_);
-    samples->resize(motion_.size());
-    for (size_t l = 0; l < f.leaders().size(); ++l) {
-      (*samples)[f.leaders()[l]].desired = controller_.LeaderReference(f.leaders()[l], time());
-    }
-    for (size_t k = 0; k < f.followers().size(); ++k) (*samples)[f.followers()[k]].desired = followers.segment<2>(2 * k);
-    for (size_t a = 0; a < motion_.size(); ++a) {
-      AgentSample& s = (*samples)[a];
-      s.motion = motion_[a];
-      s.input = inputs_[a];
-      s.error = (s.motion.hand_point - s.desired).norm();
-    }
-  }
-
- protected:
-  virtual void UpdateMotion(std::vector<AgentMotion>* motion) const = 0;
-
-  // divergence: a non-finite or runaway state, reported with the time and the vessel
-  void CheckFinite(const std::vector<AgentMotion>& motion, double t) const {
-    for (size_t a = 0; a < motion.size(); ++a) {
-      const AgentMotion& m = motion[a];
-      const double values[6] = {m.x, m.y, m.psi, m.u, m.v, m.r};
-      bool bad = false;
-      for (double v : values) bad = bad || !std::isfinite(v);
-      bad = bad || std::fabs(m.x) > 1e6 || std::fabs(m.y) > 1e6 || std::fabs(m.u) > 1e3 ||
-            std::fabs(m.v) > 1e3 || std::fabs(m.r) > 1e3;
-      if (bad) {
-        std::ostringstream out;
-        out << "diverged at t = " << t << " s: vessel '" << scene_.agents()[a].name << "' reached x = " << m.x
-            << ", y = " << m.y << ", psi = " << m.psi << ", u = " << m.u << ", v = " << m.v << ", r = " << m.r;
-        throw std::runtime_error(out.str());
-      }
-    }
-  }
-
-  const Scene& scene_;
-  RunSettings settings_;
-  std::vector<HullParameters> hulls_;
-  FleetController controller_;
-  Eigen::VectorXd z_;  // controller state at the current time
-  mutable std::vector<AgentMotion> motion_;
-  mutable std::vector<ControlInput> inputs_;
-  mutable Eigen::VectorXd z_dot_scratch_;
-  mutable Eigen::VectorXd leader_points_;
-};
-
-//---------------------------------------------------------------------------------------------
-// MuJoCo back end
-
-class MujocoSimulation;
-
-// control callbacks are process-wide: dispatch by mjData to the simulation that owns it
-struct ControlRegistry {
-  std::shared_mutex mutex;
-  std::unordered_map<const mjData*, MujocoSimulation*> simulations;
-  mjfGeneric previous = nullptr;
-  bool installed = false;
-};
-ControlRegistry& GetControlRegistry() {
-  static ControlRegistry registry;
+// control callbacks are process-wide: dispatch by model (each simulation owns its models)
+ModelRegistry<ControlTarget>& GetControlRegistry() {
+  static ModelRegistry<ControlTarget> registry;
   return registry;
 }
-void ControlCallback(const mjModel* m, mjData* d);
+std::once_flag g_control_once;
+mjfGeneric g_previous_control = nullptr;
 
-class MujocoSimulation final : public FleetSimulation {
+void ControlCallback(const mjModel* m, mjData* d) {
+  if (ControlTarget* target = GetControlRegistry().Find(m)) target->Control(m, d);
+  else if (g_previous_control) g_previous_control(m, d);
+}
+
+}  // namespace
+
+void RegisterControl(const mjModel* m, ControlTarget* target) {
+  std::call_once(g_control_once, [] {
+    g_previous_control = mjcb_control;
+    mjcb_control = ControlCallback;
+  });
+  GetControlRegistry().Add(m, target);
+}
+
+void UnregisterControl(const mjModel* m) { GetControlRegistry().Remove(m); }
+
+}  // namespace internal
+
+namespace {
+using internal::ControlTarget;
+using internal::FleetSimulation;
+
+//---------------------------------------------------------------------------------------------
+// MuJoCo back end, one model
+
+class MujocoSimulation final : public FleetSimulation, public ControlTarget {
  public:
   MujocoSimulation(const Scene& scene, const RunSettings& settings)
       : FleetSimulation(scene, settings), model_(mj_copyModel(nullptr, scene.model())) {
@@ -179,23 +108,11 @@ class MujocoSimulation final : public FleetSimulation {
     for (auto& k : k_) k = Eigen::VectorXd::Zero(controller_.state_size());
     z_stage_ = z_;
     warnings_at_start_ = InstabilityWarnings();
-
-    ControlRegistry& registry = GetControlRegistry();
-    std::unique_lock<std::shared_mutex> lock(registry.mutex);
-    if (!registry.installed) {
-      registry.previous = mjcb_control;
-      mjcb_control = ControlCallback;
-      registry.installed = true;
-    }
-    registry.simulations[data_] = this;
+    internal::RegisterControl(model_.get(), this);
   }
 
   ~MujocoSimulation() override {
-    {
-      ControlRegistry& registry = GetControlRegistry();
-      std::unique_lock<std::shared_mutex> lock(registry.mutex);
-      registry.simulations.erase(data_);
-    }
+    internal::UnregisterControl(model_.get());
     mj_deleteData(data_);
     hydro_.reset();
   }
@@ -227,7 +144,7 @@ class MujocoSimulation final : public FleetSimulation {
   }
 
   // MuJoCo's control stage: the controllers act on the motors
-  void Control(mjData* d) {
+  void Control(const mjModel*, mjData* d) override {
     const double h = model_->opt.timestep;
     const double* z = z_.data();
     if (stage_ > 0) {
@@ -315,20 +232,6 @@ class MujocoSimulation final : public FleetSimulation {
   int warnings_at_start_ = 0;
 };
 
-void ControlCallback(const mjModel* m, mjData* d) {
-  ControlRegistry& registry = GetControlRegistry();
-  MujocoSimulation* simulation = nullptr;
-  mjfGeneric previous = nullptr;
-  {
-    std::shared_lock<std::shared_mutex> lock(registry.mutex);
-    auto it = registry.simulations.find(d);
-    if (it != registry.simulations.end()) simulation = it->second;
-    previous = registry.previous;
-  }
-  if (simulation) simulation->Control(d);
-  else if (previous) previous(m, d);
-}
-
 //---------------------------------------------------------------------------------------------
 // analytic back end
 
@@ -412,6 +315,10 @@ class AnalyticSimulation final : public FleetSimulation {
 
 std::unique_ptr<Simulation> MakeMujocoSimulation(const Scene& scene, const RunSettings& settings) {
   return std::make_unique<MujocoSimulation>(scene, settings);
+}
+
+std::unique_ptr<Simulation> MakeSimulation(const Scene& scene, const RunSettings& settings) {
+  return settings.single_model ? MakeMujocoSimulation(scene, settings) : MakeShardedSimulation(scene, settings);
 }
 
 std::unique_ptr<Simulation> MakeAnalyticSimulation(const Scene& scene, const RunSettings& settings) {

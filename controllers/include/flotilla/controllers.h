@@ -15,9 +15,14 @@
 
 namespace flotilla {
 
-// What an agent knows of itself: heading and body-frame velocities.
+// What an agent knows of itself: heading (with its cosine and sine) and body-frame velocities.
 struct OwnState {
+  OwnState() = default;
+  OwnState(double psi_, double u_, double v_, double r_);  // computes the cosine and sine
+  OwnState(double psi_, double u_, double v_, double r_, double cos_psi_, double sin_psi_)
+      : psi(psi_), u(u_), v(v_), r(r_), cos_psi(cos_psi_), sin_psi(sin_psi_) {}
   double psi = 0, u = 0, v = 0, r = 0;
+  double cos_psi = 1, sin_psi = 0;
 };
 
 // What a follower may measure, and nothing more: its own state, and for each agent it shares a
@@ -88,8 +93,7 @@ class VelocityLaw final : public FollowerController {
                        double* theta_dot) const override;
 
  private:
-  const Formation& formation_;
-  int agent_;
+  LocalGradient gradient_;
   HandPointModel model_;
   Gains gains_;
   SwitchingFunction sgn_;
@@ -110,8 +114,7 @@ class NoVelocityLaw final : public FollowerController {
                        double* state_derivative) const override;
 
  private:
-  const Formation& formation_;
-  int agent_;
+  LocalGradient gradient_;
   HandPointModel model_;
   Gains gains_;
   SwitchingFunction sgn_;
@@ -133,6 +136,7 @@ class LeaderTracking {
 struct AgentMotion {
   double x = 0, y = 0, psi = 0, u = 0, v = 0, r = 0;
   Vec2 hand_point = Vec2::Zero(), hand_velocity = Vec2::Zero();
+  double cos_psi = 1, sin_psi = 0;
 };
 AgentMotion MotionOf(double x, double y, double psi, double u, double v, double r, double l);
 
@@ -162,6 +166,10 @@ class FleetController {
   // inputs of every agent and dz/dt at time t; `motion` holds every agent. Allocates nothing.
   void Evaluate(double t, const std::vector<AgentMotion>& motion, const double* z,
                 std::vector<ControlInput>* inputs, double* z_dot) const;
+  // the same for agents [begin, end) only: they touch nothing of other agents but read `motion`,
+  // so disjoint ranges may run in parallel
+  void EvaluateRange(double t, const std::vector<AgentMotion>& motion, const double* z,
+                     std::vector<ControlInput>* inputs, double* z_dot, int begin, int end) const;
 
   // the observation agent a gets (exposed so tests can see what a follower is given)
   void Observe(int a, const std::vector<AgentMotion>& motion, FollowerObservation* obs) const;

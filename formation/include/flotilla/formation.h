@@ -54,6 +54,27 @@ struct RigidityReport {
   bool lff_positive_definite = false;
 };
 
+// F_a(α*, x) for one agent, precomputed for its triangles: sum over them of
+// (A_a^T A_x) (x_x - x_a) + (A_a^T A_y) (x_y - x_a), with the relative vectors given in the order
+// of Formation::NeighboursOf(a). What the controllers evaluate at every step.
+class LocalGradient {
+ public:
+  LocalGradient() = default;
+  Vec2 operator()(const std::vector<Vec2>& relative) const {
+    Vec2 g = Vec2::Zero();
+    for (const Term& t : terms_) g += t.first * relative[t.first_slot] + t.second * relative[t.second_slot];
+    return g;
+  }
+
+ private:
+  friend class Formation;
+  struct Term {
+    Eigen::Matrix2d first, second;
+    int first_slot, second_slot;
+  };
+  std::vector<Term> terms_;
+};
+
 class Formation {
  public:
   // n agents, the indices of the leaders, and the triangles (each counted once). Throws
@@ -92,6 +113,7 @@ class Formation {
   // `relative(b)` returns x_b - x_a for b in NeighboursOf(a).
   template <typename Relative>
   Vec2 Gradient(int a, const Relative& relative) const;
+  LocalGradient LocalGradientOf(int a) const;
 
  private:
   int n_;

@@ -2,10 +2,11 @@
 //   M nu' + C(nu) nu + D nu = tau + w(t)
 // in its body frame, with the full inertia M (rigid body + added mass, m23 coupling).
 //
-// MuJoCo 2.2.2 has no engine-plugin API, so this attaches through mjcb_passive. The added mass
-// W = J M_A J^T is written into the mass matrix d->qM and refactored, so it acts on every force
-// (actuators, applied, passive) without lagged accelerations; the velocity-dependent rest
-// J (w - D nu - C_A(nu) nu - M_A s(nu)) goes to d->qfrc_passive. See plugin/README.md.
+// MuJoCo 2.2.2 has no engine-plugin API, so this attaches through mjcb_passive. The vessel's
+// block of the mass matrix d->qM becomes J M J^T (rigid body plus added mass) and is
+// refactored, so the added mass acts on every force (actuators, applied, passive) without lagged
+// accelerations; the velocity-dependent rest J (w - D nu - C(nu) nu - M sigma) goes to
+// d->qfrc_passive. See plugin/README.md.
 #ifndef FLOTILLA_HYDRODYNAMICS_H_
 #define FLOTILLA_HYDRODYNAMICS_H_
 
@@ -31,6 +32,7 @@ struct VesselBinding {
   double rigid_mass = 0;       // carried by MuJoCo's rigid body
   double rigid_inertia_z = 0;  // idem, about the body z axis through the body origin
   bool kinematic = false;      // no hydrodynamic forces (e.g. a leader with prescribed motion)
+  double yaw0 = 0, cos_yaw0 = 1, sin_yaw0 = 0;  // the body's heading at qpos = 0
 };
 
 struct HydrodynamicsOptions {

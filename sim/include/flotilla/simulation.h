@@ -24,6 +24,8 @@ struct RunSettings {
   std::optional<double> gamma;  // overrides the law's γ (e.g. 0 to switch rejection off)
   bool disturbances = true;
   bool euler = false;  // MuJoCo's semi-implicit Euler instead of RK4
+  int threads = 1;     // for the vessel-per-model engine
+  bool single_model = false;  // the scene's one MuJoCo model (MuJoCo's own RK4) instead
 
   static RunSettings FromScene(const Scene& scene);
 };
@@ -49,6 +51,16 @@ class Simulation {
 // MuJoCo: the scene's model (a private copy), hydrodynamics attached, controllers acting through
 // mjcb_control on the vessels' motors. Several may run at once, also in threads.
 std::unique_ptr<Simulation> MakeMujocoSimulation(const Scene& scene, const RunSettings& settings);
+
+// MuJoCo, one compiled single-vessel model per kind of vessel and one mjData per vessel (the
+// vessels do not touch: no contacts), stepped together with RK4 over mj_forward so that the
+// controllers see every vessel at every stage. Exact like the single model (same RK4), linear in
+// the fleet size (no dense fleet-wide actuator matrix), and parallel over settings.threads with
+// results bit-identical for any thread count. Controllers still act through mjcb_control.
+std::unique_ptr<Simulation> MakeShardedSimulation(const Scene& scene, const RunSettings& settings);
+
+// The MuJoCo engine the settings ask for: vessel-per-model, or the scene's single model.
+std::unique_ptr<Simulation> MakeSimulation(const Scene& scene, const RunSettings& settings);
 
 // The analytic model of every vessel and the same controllers, integrated with one RK4.
 std::unique_ptr<Simulation> MakeAnalyticSimulation(const Scene& scene, const RunSettings& settings);

@@ -1,0 +1,5 @@
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+add_executable(step_benchmark step_benchmark.cc)
+target_link_libraries(step_benchmark PRIVATE flotilla_sim benchmark::benchmark)
+target_compile_definitions(step_benchmark PRIVATE FLOTILLA_MODELS_DIR="${FLOTILLA_SOURCE_DIR}/models")
+flotilla_warnings(step_benchmark)

@@ -1,0 +1,143 @@
+// Cost of one simulation step: bare MuJoCo (the floor), the full closed loop, the analytic model.
+// Scenes come from `flotilla generate` (lattice, one leader per ten vessels).
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+
+#include "flotilla/generate.h"
+#include "flotilla/hydrodynamics.h"
+#include "flotilla/simulation.h"
+
+namespace flotilla {
+namespace {
+
+// one generated scene per fleet size, loaded once
+const Scene& SceneOf(int n) {
+  static std::map<int, std::unique_ptr<Scene>> scenes;
+  auto it = scenes.find(n);
+  if (it == scenes.end()) {
+    GenerateOptions options;
+    options.vessels = n;
+    options.leaders = std::max(2, n / 10);
+    // MuJoCo resolves includes relative to the scene: a scenes/ folder beside a link to models/
+    const auto dir = std::filesystem::temp_directory_path() / "flotilla_bench";
+    std::filesystem::create_directories(dir / "scenes");
+    std::error_code ignored;
+    std::filesystem::create_directory_symlink(FLOTILLA_MODELS_DIR, dir / "models", ignored);
+    options.models_dir = "../models";
+    const std::string path = dir / "scenes" / ("generated_" + std::to_string(n) + ".xml");
+    std::ofstream(path) << GenerateScene(options);
+    it = scenes.emplace(n, std::make_unique<Scene>(Scene::Load(path))).first;
+  }
+  return *it->second;
+}
+
+void Counters(benchmark::State& state, int n) {
+  state.counters["steps/s"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["vessel-steps/s"] = benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// saves MuJoCo's callbacks and clears them: the bare floor runs none of ours
+struct NoCallbacks {
+  mjfGeneric passive = mjcb_passive, control = mjcb_control;
+  NoCallbacks() { mjcb_passive = mjcb_control = nullptr; }
+  ~NoCallbacks() { mjcb_passive = passive; mjcb_control = control; }
+};
+
+// mj_step (RK4) of the scene's single N-vessel model, constant controls
+void BM_BareMuJoCoStep(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Scene& scene = SceneOf(n);
+  NoCallbacks none;
+  mjModel* m = mj_copyModel(nullptr, scene.model());
+  mjData* d = mj_makeData(m);
+  for (int i = 0; i < m->nu; ++i) d->ctrl[i] = i % 2 ? 10 : 100;
+  for (auto _ : state) mj_step(m, d);
+  Counters(state, n);
+  mj_deleteData(d);
+  mj_deleteModel(m);
+}
+
+// mj_step (RK4) of N one-vessel mjData on one compiled one-vessel model: the floor of the
+// vessel-per-model engine, which has no fleet-wide matrices
+void BM_BareVesselModelStep(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  NoCallbacks none;
+  char error[1000] = "";
+  const std::string xml =
+      "<mujoco><option gravity=\"0 0 0\"><flag contact=\"disable\"/></option>"
+      "<size nstack=\"4000\" njmax=\"1\" nconmax=\"1\"/><worldbody><body>"
+      "<joint type=\"slide\" axis=\"1 0 0\"/><joint type=\"slide\" axis=\"0 1 0\"/><joint type=\"hinge\" axis=\"0 0 1\"/>"
+      "<inertial pos=\"0 0 0\" mass=\"180\" diaginertia=\"10 90 98.55\"/><site name=\"s\"/></body></worldbody>"
+      "<actuator><motor site=\"s\" gear=\"1 0 0 0 0 0\"/><motor site=\"s\" gear=\"0 0 0 0 0 1\"/></actuator></mujoco>";
+  const std::string path = std::filesystem::temp_directory_path() / "flotilla_bench_vessel.xml";
+  std::ofstream(path) << xml;
+  mjModel* m = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
+  m->opt.integrator = mjINT_RK4;
+  std::vector<mjData*> data;
+  for (int i = 0; i < n; ++i) {
+    data.push_back(mj_makeData(m));
+    data.back()->ctrl[0] = 100;
+    data.back()->ctrl[1] = 10;
+  }
+  for (auto _ : state) {
+    for (mjData* d : data) mj_step(m, d);
+  }
+  Counters(state, n);
+  for (mjData* d : data) mj_deleteData(d);
+  mj_deleteModel(m);
+}
+
+// the full closed loop: hydrodynamics, controllers through mjcb_control, prescribed leaders, a
+// CSV sample every 10 steps (0.01 s); args: N, law (0 velocity, 1 no-velocity), threads
+void BM_ClosedLoopStep(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Scene& scene = SceneOf(n);
+  RunSettings settings = RunSettings::FromScene(scene);
+  settings.law = state.range(1) ? ControlLaw::kNoVelocity : ControlLaw::kVelocity;
+  settings.threads = static_cast<int>(state.range(2));
+  auto sim = MakeShardedSimulation(scene, settings);
+  std::vector<AgentSample> samples;
+  long k = 0;
+  for (auto _ : state) {
+    sim->Step();
+    if (++k % 10 == 0) sim->Sample(&samples);
+  }
+  Counters(state, n);
+}
+
+// the same closed loop on the analytic model (one RK4 over every vessel and controller)
+void BM_AnalyticStep(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Scene& scene = SceneOf(n);
+  RunSettings settings = RunSettings::FromScene(scene);
+  settings.law = state.range(1) ? ControlLaw::kNoVelocity : ControlLaw::kVelocity;
+  auto sim = MakeAnalyticSimulation(scene, settings);
+  for (auto _ : state) sim->Step();
+  Counters(state, n);
+}
+
+BENCHMARK(BM_BareMuJoCoStep)->Arg(4)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BareVesselModelStep)->Arg(4)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ClosedLoopStep)
+    ->ArgsProduct({{4, 10, 100, 1000}, {0, 1}, {1}})
+    ->Args({1000, 0, 2})
+    ->Args({1000, 1, 2})
+    ->ArgNames({"N", "law", "threads"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+BENCHMARK(BM_AnalyticStep)->ArgsProduct({{4, 10, 100, 1000}, {0, 1}})->ArgNames({"N", "law"})->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace flotilla
+
+int main(int argc, char** argv) {
+  flotilla::InstallMujocoErrorHandlers();
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

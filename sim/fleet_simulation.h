@@ -1,0 +1,117 @@
+// Internals shared by the simulation back ends: the controller system with its state and the
+// sampling (FleetSimulation), and the dispatch of MuJoCo's control callback by model.
+#ifndef FLOTILLA_SIM_FLEET_SIMULATION_H_
+#define FLOTILLA_SIM_FLEET_SIMULATION_H_
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "flotilla/hydrodynamics.h"
+#include "flotilla/simulation.h"
+
+namespace flotilla::internal {
+
+inline std::vector<HullParameters> Hulls(const Scene& scene) {
+  std::vector<HullParameters> hulls;
+  for (const VesselBinding& v : scene.vessels()) hulls.push_back(v.hull);
+  return hulls;
+}
+
+inline std::vector<Vec2> LeaderStarts(const Scene& scene) {
+  std::vector<Vec2> starts;
+  for (size_t a = 0; a < scene.agents().size(); ++a) starts.push_back(HandPoint(scene.agents()[a].initial, scene.vessels()[a].hull.l));
+  return starts;
+}
+
+// what both back ends share: the controller system, its state and the sampling
+class FleetSimulation : public Simulation {
+ public:
+  FleetSimulation(const Scene& scene, const RunSettings& settings)
+      : scene_(scene),
+        settings_(settings),
+        hulls_(Hulls(scene)),
+        controller_(scene.formation(), hulls_, LeaderStarts(scene), ControllerSettings(scene, settings)),
+        motion_(scene.agents().size()),
+        inputs_(scene.agents().size()),
+        z_dot_scratch_(controller_.state_size()) {
+    if (!(settings.timestep > 0)) throw std::invalid_argument("timestep must be > 0");
+    std::vector<Vec2> theta0, upsilon0, eta0;
+    for (const Agent& a : scene.agents()) {
+      theta0.push_back(a.theta0);
+      upsilon0.push_back(a.upsilon0);
+      eta0.push_back(a.eta0);
+    }
+    z_ = controller_.InitialState(theta0, upsilon0, eta0);
+    const Formation& f = scene.formation();
+    leader_points_.resize(2 * f.leaders().size());
+  }
+
+  const FleetController& controller() const override { return controller_; }
+
+  void Sample(std::vector<AgentSample>* samples) const override {
+    UpdateMotion(&motion_);
+    controller_.Evaluate(time(), motion_, z_.data(), &inputs_, z_dot_scratch_.data());
+    const Formation& f = scene_.formation();
+    for (size_t l = 0; l < f.leaders().size(); ++l) leader_points_.segment<2>(2 * l) = motion_[f.leaders()[l]].hand_point;
+    const Eigen::VectorXd followers = f.DesiredFollowers(leader_points_);
+    samples->resize(motion_.size());
+    for (size_t l = 0; l < f.leaders().size(); ++l) {
+      (*samples)[f.leaders()[l]].desired = controller_.LeaderReference(f.leaders()[l], time());
+    }
+    for (size_t k = 0; k < f.followers().size(); ++k) (*samples)[f.followers()[k]].desired = followers.segment<2>(2 * k);
+    for (size_t a = 0; a < motion_.size(); ++a) {
+      AgentSample& s = (*samples)[a];
+      s.motion = motion_[a];
+      s.input = inputs_[a];
+      s.error = (s.motion.hand_point - s.desired).norm();
+    }
+  }
+
+ protected:
+  virtual void UpdateMotion(std::vector<AgentMotion>* motion) const = 0;
+
+  // divergence: a non-finite or runaway state, reported with the time and the vessel
+  void CheckFinite(const std::vector<AgentMotion>& motion, double t) const {
+    for (size_t a = 0; a < motion.size(); ++a) {
+      const AgentMotion& m = motion[a];
+      const double values[6] = {m.x, m.y, m.psi, m.u, m.v, m.r};
+      bool bad = false;
+      for (double v : values) bad = bad || !std::isfinite(v);
+      bad = bad || std::fabs(m.x) > 1e6 || std::fabs(m.y) > 1e6 || std::fabs(m.u) > 1e3 ||
+            std::fabs(m.v) > 1e3 || std::fabs(m.r) > 1e3;
+      if (bad) {
+        std::ostringstream out;
+        out << "diverged at t = " << t << " s: vessel '" << scene_.agents()[a].name << "' reached x = " << m.x
+            << ", y = " << m.y << ", psi = " << m.psi << ", u = " << m.u << ", v = " << m.v << ", r = " << m.r;
+        throw std::runtime_error(out.str());
+      }
+    }
+  }
+
+  const Scene& scene_;
+  RunSettings settings_;
+  std::vector<HullParameters> hulls_;
+  FleetController controller_;
+  Eigen::VectorXd z_;  // controller state at the current time
+  mutable std::vector<AgentMotion> motion_;
+  mutable std::vector<ControlInput> inputs_;
+  mutable Eigen::VectorXd z_dot_scratch_;
+  mutable Eigen::VectorXd leader_points_;
+};
+
+
+// the control stage of a model's mjData, as MuJoCo's mjcb_control calls it
+class ControlTarget {
+ public:
+  virtual ~ControlTarget() = default;
+  virtual void Control(const mjModel* m, mjData* d) = 0;
+};
+
+// routes mjcb_control for model m to target until UnregisterControl(m)
+void RegisterControl(const mjModel* m, ControlTarget* target);
+void UnregisterControl(const mjModel* m);
+
+}  // namespace flotilla::internal
+
+#endif  // FLOTILLA_SIM_FLEET_SIMULATION_H_
