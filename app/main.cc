@@ -35,9 +35,10 @@ void AddOverrides(CLI::App* command, flotilla::Overrides* o) {
   command->add_option("--threads", o->threads, "threads stepping the vessels (default 1; results are identical)")
       ->check(CLI::Range(1, 64));
   command->add_option("--engine", o->engine,
-                      "shards: a MuJoCo model per kind of vessel, one mjData per vessel (default); "
-                      "single: the scene's one model, MuJoCo's own integrator")
-      ->check(CLI::IsMember({"shards", "single"}));
+                      "single: the scene's one MuJoCo model and MuJoCo's integrator; vessels: a model per kind of "
+                      "vessel and an mjData per vessel, linear in the fleet and parallel; auto (default): single up "
+                      "to 32 vessels on one thread, else vessels")
+      ->check(CLI::IsMember({"auto", "single", "vessels"}));
 }
 
 }  // namespace
@@ -89,7 +90,9 @@ int main(int argc, char** argv) {
   generate->add_option("--vessels", generate_options.vessels, "number of vessels")->required()->check(CLI::Range(3, 100000));
   generate->add_option("--shape", generate_options.shape, "lattice, ring or random")
       ->check(CLI::IsMember({"lattice", "ring", "random"}));
-  generate->add_option("--leaders", generate_options.leaders, "number of leaders (default 2)")->check(CLI::Range(2, 100000));
+  generate->add_option("--leaders", generate_options.leaders,
+                       "number of leaders (default: one per ten vessels, at least 2, spread over the shape)")
+      ->check(CLI::Range(2, 100000));
   generate->add_option("--seed", generate_options.seed, "random seed (default 1)");
   generate->add_option("--type", generate_options.vessel_type, "vessel type from models/ (default paper_usv)")
       ->check(CLI::IsMember({"paper_usv", "monohull_ship"}));

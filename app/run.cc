@@ -76,7 +76,9 @@ RunSettings ApplyOverrides(const Scene& scene, const Overrides& o) {
   if (o.euler) s.euler = true;
   if (o.threads < 1) throw std::invalid_argument("--threads must be at least 1");
   s.threads = o.threads;
-  s.single_model = o.engine == "single";
+  s.engine = o.engine == "single" ? RunSettings::Engine::kSingleModel
+             : o.engine == "vessels" ? RunSettings::Engine::kVesselModels
+                                     : RunSettings::Engine::kAuto;
   return s;
 }
 
@@ -88,7 +90,9 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
   j["dt"] = settings.timestep;
   j["boundary_layer"] = settings.boundary_layer;
   j["disturbances"] = settings.disturbances;
-  j["engine"] = settings.single_model ? "single" : "shards";
+  j["engine"] = settings.engine == RunSettings::Engine::kSingleModel   ? "single"
+                : settings.engine == RunSettings::Engine::kVesselModels ? "vessels"
+                                                                          : "auto";
   j["threads"] = settings.threads;
   j["status"] = result.status == RunResult::Status::kCompleted ? "completed" : "stopped";
   nlohmann::json agents = nlohmann::json::array();

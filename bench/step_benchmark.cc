@@ -61,14 +61,15 @@ void BM_BareMuJoCoStep(benchmark::State& state) {
   mj_deleteModel(m);
 }
 
-// mj_step (RK4) of N one-vessel mjData on one compiled one-vessel model: the floor of the
-// vessel-per-model engine, which has no fleet-wide matrices
+// mj_step of N one-vessel mjData on one compiled one-vessel model: the floor of the
+// vessel-per-model engine, which has no fleet-wide matrices; args: N, integrator (0 RK4, 1 Euler)
 void BM_BareVesselModelStep(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   NoCallbacks none;
   char error[1000] = "";
   const std::string xml =
-      "<mujoco><option gravity=\"0 0 0\"><flag contact=\"disable\"/></option>"
+      "<mujoco><option gravity=\"0 0 0\"><flag contact=\"disable\" constraint=\"disable\" equality=\"disable\" "
+      "frictionloss=\"disable\" limit=\"disable\" gravity=\"disable\"/></option>"
       "<size nstack=\"4000\" njmax=\"1\" nconmax=\"1\"/><worldbody><body>"
       "<joint type=\"slide\" axis=\"1 0 0\"/><joint type=\"slide\" axis=\"0 1 0\"/><joint type=\"hinge\" axis=\"0 0 1\"/>"
       "<inertial pos=\"0 0 0\" mass=\"180\" diaginertia=\"10 90 98.55\"/><site name=\"s\"/></body></worldbody>"
@@ -76,7 +77,7 @@ void BM_BareVesselModelStep(benchmark::State& state) {
   const std::string path = std::filesystem::temp_directory_path() / "flotilla_bench_vessel.xml";
   std::ofstream(path) << xml;
   mjModel* m = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
-  m->opt.integrator = mjINT_RK4;
+  m->opt.integrator = state.range(1) ? mjINT_EULER : mjINT_RK4;
   std::vector<mjData*> data;
   for (int i = 0; i < n; ++i) {
     data.push_back(mj_makeData(m));
@@ -92,14 +93,17 @@ void BM_BareVesselModelStep(benchmark::State& state) {
 }
 
 // the full closed loop: hydrodynamics, controllers through mjcb_control, prescribed leaders, a
-// CSV sample every 10 steps (0.01 s); args: N, law (0 velocity, 1 no-velocity), threads
+// CSV sample every 10 steps (0.01 s); args: N, law (0 velocity, 1 no-velocity), threads,
+// integrator (0 RK4, 1 Euler), engine (0 a model per vessel kind, 1 the scene's single model)
 void BM_ClosedLoopStep(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const Scene& scene = SceneOf(n);
   RunSettings settings = RunSettings::FromScene(scene);
   settings.law = state.range(1) ? ControlLaw::kNoVelocity : ControlLaw::kVelocity;
   settings.threads = static_cast<int>(state.range(2));
-  auto sim = MakeShardedSimulation(scene, settings);
+  settings.euler = state.range(3) == 1;
+  settings.engine = state.range(4) == 1 ? RunSettings::Engine::kSingleModel : RunSettings::Engine::kVesselModels;
+  auto sim = MakeSimulation(scene, settings);
   std::vector<AgentSample> samples;
   long k = 0;
   for (auto _ : state) {
@@ -121,12 +125,17 @@ void BM_AnalyticStep(benchmark::State& state) {
 }
 
 BENCHMARK(BM_BareMuJoCoStep)->Arg(4)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_BareVesselModelStep)->Arg(4)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BareVesselModelStep)
+    ->ArgsProduct({{4, 10, 100, 1000}, {0}})
+    ->Args({1000, 1})
+    ->ArgNames({"N", "euler"})
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ClosedLoopStep)
-    ->ArgsProduct({{4, 10, 100, 1000}, {0, 1}, {1}})
-    ->Args({1000, 0, 2})
-    ->Args({1000, 1, 2})
-    ->ArgNames({"N", "law", "threads"})
+    ->ArgsProduct({{4, 10, 100, 1000}, {0, 1}, {1}, {0}, {0}})
+    ->ArgsProduct({{4, 10, 100}, {0, 1}, {1}, {0}, {1}})
+    ->ArgsProduct({{1000}, {0, 1}, {2}, {0, 1}, {0}})
+    ->ArgsProduct({{1000}, {0}, {1}, {1}, {0}})
+    ->ArgNames({"N", "law", "threads", "euler", "single"})
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
 BENCHMARK(BM_AnalyticStep)->ArgsProduct({{4, 10, 100, 1000}, {0, 1}})->ArgNames({"N", "law"})->Unit(benchmark::kMicrosecond);

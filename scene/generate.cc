@@ -109,7 +109,9 @@ std::vector<Tri> DelaunayImpl(const std::vector<Vec2>& input) {
 
 }  // namespace
 
-std::string GenerateScene(const GenerateOptions& o) {
+std::string GenerateScene(const GenerateOptions& options) {
+  GenerateOptions o = options;
+  if (o.leaders == 0) o.leaders = std::max(2, o.vessels / 10);
   if (o.vessels < 3) throw std::invalid_argument("--vessels must be at least 3");
   if (o.leaders < 2 || o.leaders >= o.vessels) throw std::invalid_argument("--leaders must be at least 2 and fewer than --vessels");
   std::mt19937_64 rng(o.seed);

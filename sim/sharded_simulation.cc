@@ -40,7 +40,8 @@ std::string ShardXml(const mjModel* m, const VesselBinding& v, bool with_disturb
   const HullParameters& p = v.hull;
   const double hull[9] = {p.m11, p.m22, p.m33, p.m23, p.d11, p.d22, p.d33, p.d23, p.l};
   std::string x = "<mujoco model=\"vessel\"><compiler angle=\"radian\"/>"
-                  "<option gravity=\"0 0 0\"><flag contact=\"disable\"/></option>"
+                  "<option gravity=\"0 0 0\"><flag contact=\"disable\" constraint=\"disable\" equality=\"disable\" "
+                  "frictionloss=\"disable\" limit=\"disable\" gravity=\"disable\"/></option>"
                   "<size nstack=\"4000\" njmax=\"1\" nconmax=\"1\" nuserdata=\"1\" nuser_geom=\"9\"/>"
                   "<worldbody><body name=\"vessel\">"
                   "<joint type=\"slide\" axis=\"1 0 0\"/><joint type=\"slide\" axis=\"0 1 0\"/><joint type=\"hinge\" axis=\"0 0 1\"/>";
@@ -190,10 +191,24 @@ class ShardedSimulation final : public FleetSimulation {
     double kq[4][3], kv[4][3];  // RK4 stage derivatives
   };
 
+  // the vessel sits at its model's origin, unrotated: qpos is its world pose, qvel its world
+  // velocity; one sine and cosine serve the body velocity and the hand point
   AgentMotion MotionOfVessel(size_t a) const {
-    const Vessel& v = vessels_[a];
-    const VesselKinematics k = GetVesselKinematics(v.shard->model, v.data, v.shard->hydro->vessels()[0]);
-    return MotionOf(k.x, k.y, k.psi, k.u, k.v, k.r, hulls_[a].l);
+    const mjtNum* q = vessels_[a].data->qpos;
+    const mjtNum* qd = vessels_[a].data->qvel;
+    const double c = std::cos(q[2]), s = std::sin(q[2]), l = hulls_[a].l;
+    AgentMotion m;
+    m.x = q[0];
+    m.y = q[1];
+    m.psi = q[2];
+    m.u = c * qd[0] + s * qd[1];
+    m.v = -s * qd[0] + c * qd[1];
+    m.r = qd[2];
+    m.cos_psi = c;
+    m.sin_psi = s;
+    m.hand_point = Vec2(q[0] + l * c, q[1] + l * s);
+    m.hand_velocity = Vec2(qd[0] - l * qd[2] * s, qd[1] + l * qd[2] * c);
+    return m;
   }
 
   void WorkerLoop(int w) {

@@ -318,7 +318,9 @@ std::unique_ptr<Simulation> MakeMujocoSimulation(const Scene& scene, const RunSe
 }
 
 std::unique_ptr<Simulation> MakeSimulation(const Scene& scene, const RunSettings& settings) {
-  return settings.single_model ? MakeMujocoSimulation(scene, settings) : MakeShardedSimulation(scene, settings);
+  bool single = settings.engine == RunSettings::Engine::kSingleModel;
+  if (settings.engine == RunSettings::Engine::kAuto) single = scene.agents().size() <= 32 && settings.threads == 1;
+  return single ? MakeMujocoSimulation(scene, settings) : MakeShardedSimulation(scene, settings);
 }
 
 std::unique_ptr<Simulation> MakeAnalyticSimulation(const Scene& scene, const RunSettings& settings) {

@@ -12,7 +12,7 @@ namespace flotilla {
 struct GenerateOptions {
   int vessels = 10;
   std::string shape = "lattice";  // lattice | ring | random
-  int leaders = 2;
+  int leaders = 0;  // 0: one per ten vessels (at least 2), spread out, so L_ff stays well conditioned
   uint64_t seed = 1;
   double spacing = 6.0;           // metres between neighbouring hand points
   std::string models_dir = "../models";  // as the scene file will find models/

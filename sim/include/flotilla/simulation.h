@@ -25,7 +25,11 @@ struct RunSettings {
   bool disturbances = true;
   bool euler = false;  // MuJoCo's semi-implicit Euler instead of RK4
   int threads = 1;     // for the vessel-per-model engine
-  bool single_model = false;  // the scene's one MuJoCo model (MuJoCo's own RK4) instead
+  // kSingleModel: the scene's one MuJoCo model and MuJoCo's own integrator; kVesselModels: a
+  // model per kind of vessel, one mjData per vessel; kAuto: the single model for small fleets
+  // (up to 32 vessels, one thread), where it is the cheaper of the two
+  enum class Engine { kAuto, kSingleModel, kVesselModels };
+  Engine engine = Engine::kAuto;
 
   static RunSettings FromScene(const Scene& scene);
 };
@@ -59,7 +63,7 @@ std::unique_ptr<Simulation> MakeMujocoSimulation(const Scene& scene, const RunSe
 // results bit-identical for any thread count. Controllers still act through mjcb_control.
 std::unique_ptr<Simulation> MakeShardedSimulation(const Scene& scene, const RunSettings& settings);
 
-// The MuJoCo engine the settings ask for: vessel-per-model, or the scene's single model.
+// The MuJoCo engine the settings ask for (RunSettings::engine).
 std::unique_ptr<Simulation> MakeSimulation(const Scene& scene, const RunSettings& settings);
 
 // The analytic model of every vessel and the same controllers, integrated with one RK4.
