@@ -171,7 +171,9 @@ std::string GenerateScene(const GenerateOptions& options) {
     << "  <include file=\"" << o.models_dir << "/common.xml\"/>\n"
     << "  <include file=\"" << o.models_dir << "/" << o.vessel_type << ".xml\"/>\n"
     << "  <size nstack=\"" << 20000 + 400 * n << "\"/>\n"
-    << "  <worldbody>\n";
+    << "  <worldbody>\n"
+    << "    <light pos=\"0 0 60\" dir=\"0 0 -1\" directional=\"true\"/>\n"
+    << "    <geom name=\"sea\" type=\"plane\" size=\"2000 2000 0.1\" rgba=\"0.75 0.85 0.92 1\" contype=\"0\" conaffinity=\"0\"/>\n";
   for (int k = 0; k < n; ++k) {
     const bool leader = k < o.leaders;
     const double psi = leader ? heading : heading + turn(rng);
