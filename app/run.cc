@@ -171,16 +171,8 @@ int Compare(const CompareCommand& command) {
   auto mujoco = MakeSimulation(scene, settings);
   auto analytic = MakeAnalyticSimulation(scene, settings);
   const size_t n = scene.agents().size();
-  std::vector<double> deviation(n, 0);
-  std::vector<AgentSample> a, b;
-  const long steps = std::lround(settings.duration / settings.timestep);
-  for (long k = 1; k <= steps; ++k) {
-    mujoco->Step();
-    analytic->Step();
-    mujoco->Sample(&a);
-    analytic->Sample(&b);
-    for (size_t i = 0; i < n; ++i) deviation[i] = std::max(deviation[i], (a[i].motion.hand_point - b[i].motion.hand_point).norm());
-  }
+  const std::vector<double> deviation =
+      LargestHandPointDeviation(*mujoco, *analytic, std::lround(settings.duration / settings.timestep));
   const double worst = *std::max_element(deviation.begin(), deviation.end());
   const bool pass = worst <= command.tolerance;
   if (command.json) {

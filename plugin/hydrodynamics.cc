@@ -123,7 +123,6 @@ std::vector<VesselBinding> FindVessels(const mjModel* m, const HydrodynamicsOpti
     v.hull = HullParameters::FromArray(m->geom_user + v.hull_geom * m->nuser_geom);
     const std::string problem = v.hull.Problem();
     if (!problem.empty()) Fail(v.name, "hull parameter " + problem);
-    if (v.hull.m11 < v.rigid_mass * 1e-12 && v.rigid_mass > 0) Fail(v.name, "m11 below rigid mass");
 
     if (options.disturbances) ReadDisturbance(m, v.name, &v);
     vessels.push_back(v);

@@ -1,6 +1,7 @@
 #include "flotilla/runner.h"
 
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 
@@ -39,6 +40,22 @@ void CsvTrajectoryWriter::Write(double t, const std::vector<AgentSample>& sample
 }
 
 void CsvTrajectoryWriter::Flush() { std::fflush(file_); }
+
+std::vector<double> LargestHandPointDeviation(Simulation& a, Simulation& b, long steps) {
+  std::vector<AgentSample> sa, sb;
+  std::vector<double> deviation;
+  for (long k = 1; k <= steps; ++k) {
+    a.Step();
+    b.Step();
+    a.Sample(&sa);
+    b.Sample(&sb);
+    deviation.resize(sa.size(), 0.0);
+    for (size_t i = 0; i < sa.size(); ++i) {
+      deviation[i] = std::max(deviation[i], (sa[i].motion.hand_point - sb[i].motion.hand_point).norm());
+    }
+  }
+  return deviation;
+}
 
 RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSettings& settings,
                         SampleSink* sink, const RunOptions& options) {

@@ -28,22 +28,15 @@ flotilla_test(render_test nlohmann_json::nlohmann_json)
 target_compile_definitions(render_test PRIVATE FLOTILLA_BINARY="$<TARGET_FILE:flotilla>")
 add_dependencies(render_test flotilla)
 
-# every model file loads with MuJoCo's own compiler, no plugin involved
+# every model and scene file loads with MuJoCo's own compiler, no plugin involved
 if(MUJOCO_COMPILE)
-  file(GLOB model_files ${FLOTILLA_SOURCE_DIR}/models/*.xml)
-  foreach(file ${model_files})
-    get_filename_component(stem ${file} NAME_WE)
-    add_test(NAME mujoco_compile.models.${stem}
-             COMMAND ${MUJOCO_COMPILE} ${file} ${CMAKE_BINARY_DIR}/tests/${stem}.mjb)
-    set_tests_properties(mujoco_compile.models.${stem} PROPERTIES
-                         FAIL_REGULAR_EXPRESSION "Error|error")
-  endforeach()
-  file(GLOB scene_files ${FLOTILLA_SOURCE_DIR}/scenes/*.xml)
-  foreach(file ${scene_files})
-    get_filename_component(stem ${file} NAME_WE)
-    add_test(NAME mujoco_compile.scenes.${stem}
-             COMMAND ${MUJOCO_COMPILE} ${file} ${CMAKE_BINARY_DIR}/tests/${stem}.mjb)
-    set_tests_properties(mujoco_compile.scenes.${stem} PROPERTIES
-                         FAIL_REGULAR_EXPRESSION "Error|error")
+  foreach(folder models scenes)
+    file(GLOB files ${FLOTILLA_SOURCE_DIR}/${folder}/*.xml)
+    foreach(file ${files})
+      get_filename_component(stem ${file} NAME_WE)
+      add_test(NAME mujoco_compile.${folder}.${stem}
+               COMMAND ${MUJOCO_COMPILE} ${file} ${CMAKE_BINARY_DIR}/tests/${folder}_${stem}.mjb)
+      set_tests_properties(mujoco_compile.${folder}.${stem} PROPERTIES FAIL_REGULAR_EXPRESSION "Error|error")
+    endforeach()
   endforeach()
 endif()

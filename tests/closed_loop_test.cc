@@ -124,17 +124,9 @@ TEST(VelocityLaw, DisturbanceRejectionNeedsGamma) {
 double CompareDeviation(const Scene& scene, RunSettings settings) {
   auto mujoco = MakeMujocoSimulation(scene, settings);
   auto analytic = MakeAnalyticSimulation(scene, settings);
-  std::vector<AgentSample> a, b;
-  double worst = 0;
-  const long steps = std::lround(settings.duration / settings.timestep);
-  for (long k = 0; k < steps; ++k) {
-    mujoco->Step();
-    analytic->Step();
-    mujoco->Sample(&a);
-    analytic->Sample(&b);
-    for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, (a[i].motion.hand_point - b[i].motion.hand_point).norm());
-  }
-  return worst;
+  const std::vector<double> deviation =
+      LargestHandPointDeviation(*mujoco, *analytic, std::lround(settings.duration / settings.timestep));
+  return *std::max_element(deviation.begin(), deviation.end());
 }
 
 TEST(Compare, MujocoMatchesAnalyticClosedLoopWithBoundaryLayer) {

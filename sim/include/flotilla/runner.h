@@ -58,6 +58,10 @@ struct RunOptions {
   std::function<void(const Simulation&)> after_sample;  // e.g. the video renderer
 };
 
+// Steps two simulations of the same scene side by side for `steps` steps and returns each agent's
+// largest hand-point distance between them (what `flotilla compare` reports).
+std::vector<double> LargestHandPointDeviation(Simulation& a, Simulation& b, long steps);
+
 RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSettings& settings,
                         SampleSink* sink, const RunOptions& options = {});
 
