@@ -117,15 +117,16 @@ int Run(const RunCommand& command) {
   std::filesystem::create_directories(out, ec);
   if (ec) throw std::runtime_error("cannot create output directory '" + out.string() + "': " + ec.message());
   std::filesystem::remove(out / "summary.json", ec);
-  CsvTrajectoryWriter csv((out / "trajectory.csv").string(), scene);
-  TeeSink sinks;
-  sinks.Add(&csv);
+  // the video first: a bad size or a missing encoder must stop the run before any file appears
   std::unique_ptr<VideoSink> video;
   if (command.video) {
     video = std::make_unique<VideoSink>(scene, (out / "video.mp4").string(), command.video_settings,
                                         ToString(settings.law), settings.duration);
-    sinks.Add(video.get());
   }
+  CsvTrajectoryWriter csv((out / "trajectory.csv").string(), scene);
+  TeeSink sinks;
+  sinks.Add(&csv);
+  if (video) sinks.Add(video.get());
   std::unique_ptr<PlotRecorder> plots;
   if (command.plots) {
     plots = std::make_unique<PlotRecorder>(scene, settings.duration);

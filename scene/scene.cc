@@ -1,6 +1,7 @@
 #include "flotilla/scene.h"
 
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <set>
 #include <sstream>
@@ -107,6 +108,7 @@ Scene Scene::Load(const std::string& path) {
   scene.path_ = path;
 
   // the file itself: MuJoCo's parser and compiler
+  if (!std::filesystem::is_regular_file(path)) throw SceneError(path + ": no such scene file");
   char message[1024] = "";
   mjModel* m = mj_loadXML(path.c_str(), nullptr, message, sizeof(message));
   if (!m) throw SceneError(path + ": not a loadable MJCF model: " + message);

@@ -136,6 +136,16 @@ TEST(Video, MissingEncoderFailsClearlyWithNoMp4) {
   EXPECT_FALSE(std::filesystem::exists(out + "/video.mp4"));
   EXPECT_FALSE(std::filesystem::exists(out + "/video.mp4.part"));
   EXPECT_FALSE(std::filesystem::exists(out + "/summary.json"));
+  EXPECT_FALSE(std::filesystem::exists(out + "/trajectory.csv"));  // nothing that looks like a run
+}
+
+TEST(Video, OddSizeIsRefusedBeforeAnyFileIsWritten) {
+  const std::string out = TempDir("odd");
+  const auto r = RunShell(Flotilla() + " run " + PaperScene() + " --out " + out + " --duration 1 --video --width 641");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.out.find("641x720 must be even"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(out + "/trajectory.csv"));
+  EXPECT_FALSE(std::filesystem::exists(out + "/video.mp4"));
 }
 
 TEST(Video, InterruptedRunLeavesNoTruncatedMp4) {
