@@ -42,18 +42,22 @@ std::vector<uint8_t> DecodeRgb(const std::string& file, int frame, int width, in
 
 struct Colours {
   long red = 0, blue = 0, distinct = 0, non_white = 0;
+  double red_x = 0, blue_x = 0;  // mean column of the red and of the blue pixels
 };
-Colours Count(const std::vector<uint8_t>& rgb) {
+Colours Count(const std::vector<uint8_t>& rgb, int width = 1) {
   Colours c;
   std::vector<bool> seen(1 << 12, false);
   for (size_t i = 0; i + 2 < rgb.size(); i += 3) {
     const int r = rgb[i], g = rgb[i + 1], b = rgb[i + 2];
-    if (r > 150 && r > g + 80 && r > b + 80) ++c.red;
-    if (b > 150 && b > r + 80 && b > g + 60) ++c.blue;
+    const double column = static_cast<double>((i / 3) % static_cast<size_t>(width));
+    if (r > 150 && r > g + 80 && r > b + 80) { ++c.red; c.red_x += column; }
+    if (b > 150 && b > r + 80 && b > g + 60) { ++c.blue; c.blue_x += column; }
     if (r < 200 || g < 200 || b < 200) ++c.non_white;
     const int key = (r >> 4) << 8 | (g >> 4) << 4 | (b >> 4);
     if (!seen[key]) { seen[key] = true; ++c.distinct; }
   }
+  if (c.red) c.red_x /= static_cast<double>(c.red);
+  if (c.blue) c.blue_x /= static_cast<double>(c.blue);
   return c;
 }
 
@@ -70,10 +74,13 @@ TEST(Video, ShortRunMakesAPlayableH264WithTheFleetInIt) {
   EXPECT_EQ(stream["r_frame_rate"], "30/1");
   EXPECT_EQ(stream["nb_read_frames"], "90");
   for (int frame : {0, 60}) {
-    const Colours c = Count(DecodeRgb(video, frame, 1280, 720));
+    const Colours c = Count(DecodeRgb(video, frame, 1280, 720), 1280);
     EXPECT_GT(c.distinct, 20) << "frame " << frame << " looks blank";
     EXPECT_GT(c.red, 500) << "frame " << frame << ": no red leaders";
     EXPECT_GT(c.blue, 500) << "frame " << frame << ": no blue followers";
+    // the camera looks north, x to the right: the leaders (x ~ 5 m) are right of the followers
+    // (x ~ -2 m) in the paper scene's first seconds
+    EXPECT_GT(c.red_x, c.blue_x + 100) << "frame " << frame;
   }
   EXPECT_FALSE(std::filesystem::exists(video + ".part"));
 }
