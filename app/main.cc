@@ -35,10 +35,9 @@ void AddOverrides(CLI::App* command, flotilla::Overrides* o) {
   command->add_option("--threads", o->threads, "threads stepping the vessels (default 1; results are identical)")
       ->check(CLI::Range(1, 64));
   command->add_option("--engine", o->engine,
-                      "single: the scene's one MuJoCo model and MuJoCo's integrator; vessels: a model per kind of "
-                      "vessel and an mjData per vessel, linear in the fleet and parallel; auto (default): single up "
-                      "to 32 vessels on one thread, else vessels")
-      ->check(CLI::IsMember({"auto", "single", "vessels"}));
+                      "vessels (default): the vessels in small MuJoCo models of their own, 8 per model, linear in "
+                      "the fleet and parallel; single: the scene's one MuJoCo model and MuJoCo's own integrator")
+      ->check(CLI::IsMember({"single", "vessels"}));
 }
 
 }  // namespace

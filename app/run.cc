@@ -76,9 +76,7 @@ RunSettings ApplyOverrides(const Scene& scene, const Overrides& o) {
   if (o.euler) s.euler = true;
   if (o.threads < 1) throw std::invalid_argument("--threads must be at least 1");
   s.threads = o.threads;
-  s.engine = o.engine == "single" ? RunSettings::Engine::kSingleModel
-             : o.engine == "vessels" ? RunSettings::Engine::kVesselModels
-                                     : RunSettings::Engine::kAuto;
+  s.engine = o.engine == "single" ? RunSettings::Engine::kSingleModel : RunSettings::Engine::kVesselModels;
   return s;
 }
 
@@ -90,9 +88,7 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
   j["dt"] = settings.timestep;
   j["boundary_layer"] = settings.boundary_layer;
   j["disturbances"] = settings.disturbances;
-  j["engine"] = settings.engine == RunSettings::Engine::kSingleModel   ? "single"
-                : settings.engine == RunSettings::Engine::kVesselModels ? "vessels"
-                                                                          : "auto";
+  j["engine"] = settings.engine == RunSettings::Engine::kSingleModel ? "single" : "vessels";
   j["threads"] = settings.threads;
   j["status"] = result.status == RunResult::Status::kCompleted ? "completed" : "stopped";
   nlohmann::json agents = nlohmann::json::array();

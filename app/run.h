@@ -19,7 +19,7 @@ struct Overrides {
   bool no_disturbances = false;
   bool euler = false;
   int threads = 1;
-  std::string engine = "auto";
+  std::string engine = "vessels";
 };
 RunSettings ApplyOverrides(const Scene& scene, const Overrides& overrides);
 

@@ -61,35 +61,48 @@ void BM_BareMuJoCoStep(benchmark::State& state) {
   mj_deleteModel(m);
 }
 
-// mj_step of N one-vessel mjData on one compiled one-vessel model: the floor of the
-// vessel-per-model engine, which has no fleet-wide matrices; args: N, integrator (0 RK4, 1 Euler)
+// mj_step of the fleet as the vessel-model engine holds it (8 vessels per compiled model, one
+// mjData per 8 vessels, the same disabled stages), constant controls, no callbacks: that
+// engine's floor, with no fleet-wide matrices; args: N, integrator (0 RK4, 1 Euler)
 void BM_BareVesselModelStep(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
+  constexpr int kPerModel = 8;
   NoCallbacks none;
-  char error[1000] = "";
-  const std::string xml =
-      "<mujoco><option gravity=\"0 0 0\"><flag contact=\"disable\" constraint=\"disable\" equality=\"disable\" "
-      "frictionloss=\"disable\" limit=\"disable\" gravity=\"disable\"/></option>"
-      "<size nstack=\"4000\" njmax=\"1\" nconmax=\"1\"/><worldbody><body>"
-      "<joint type=\"slide\" axis=\"1 0 0\"/><joint type=\"slide\" axis=\"0 1 0\"/><joint type=\"hinge\" axis=\"0 0 1\"/>"
-      "<inertial pos=\"0 0 0\" mass=\"180\" diaginertia=\"10 90 98.55\"/><site name=\"s\"/></body></worldbody>"
-      "<actuator><motor site=\"s\" gear=\"1 0 0 0 0 0\"/><motor site=\"s\" gear=\"0 0 0 0 0 1\"/></actuator></mujoco>";
-  const std::string path = std::filesystem::temp_directory_path() / "flotilla_bench_vessel.xml";
-  std::ofstream(path) << xml;
-  mjModel* m = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
-  m->opt.integrator = state.range(1) ? mjINT_EULER : mjINT_RK4;
-  std::vector<mjData*> data;
-  for (int i = 0; i < n; ++i) {
-    data.push_back(mj_makeData(m));
-    data.back()->ctrl[0] = 100;
-    data.back()->ctrl[1] = 10;
+  auto model_of = [](int count) {
+    std::string bodies, motors;
+    for (int k = 0; k < count; ++k) {
+      const std::string name = "v" + std::to_string(k);
+      bodies += "<body name=\"" + name + "\"><joint type=\"slide\" axis=\"1 0 0\"/><joint type=\"slide\" axis=\"0 1 0\"/>"
+                "<joint type=\"hinge\" axis=\"0 0 1\"/><inertial pos=\"0 0 0\" mass=\"180\" diaginertia=\"10 90 98.55\"/>"
+                "<site name=\"" + name + "\"/></body>";
+      motors += "<motor site=\"" + name + "\" gear=\"1 0 0 0 0 0\"/><motor site=\"" + name + "\" gear=\"0 0 0 0 0 1\"/>";
+    }
+    const std::string xml =
+        "<mujoco><option gravity=\"0 0 0\"><flag contact=\"disable\" constraint=\"disable\" equality=\"disable\" "
+        "frictionloss=\"disable\" limit=\"disable\" gravity=\"disable\"/></option>"
+        "<size nstack=\"20000\" njmax=\"1\" nconmax=\"1\"/><worldbody>" + bodies + "</worldbody><actuator>" + motors +
+        "</actuator></mujoco>";
+    const std::string path = std::filesystem::temp_directory_path() / ("flotilla_bench_group_" + std::to_string(count) + ".xml");
+    std::ofstream(path) << xml;
+    char error[1000] = "";
+    return mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
+  };
+  std::vector<std::pair<mjModel*, mjData*>> groups;
+  for (int first = 0; first < n; first += kPerModel) {
+    mjModel* m = model_of(std::min(kPerModel, n - first));
+    m->opt.integrator = state.range(1) ? mjINT_EULER : mjINT_RK4;
+    mjData* d = mj_makeData(m);
+    for (int i = 0; i < m->nu; ++i) d->ctrl[i] = i % 2 ? 10 : 100;
+    groups.push_back({m, d});
   }
   for (auto _ : state) {
-    for (mjData* d : data) mj_step(m, d);
+    for (auto& [m, d] : groups) mj_step(m, d);
   }
   Counters(state, n);
-  for (mjData* d : data) mj_deleteData(d);
-  mj_deleteModel(m);
+  for (auto& [m, d] : groups) {
+    mj_deleteData(d);
+    mj_deleteModel(m);
+  }
 }
 
 // the full closed loop: hydrodynamics, controllers through mjcb_control, prescribed leaders, a

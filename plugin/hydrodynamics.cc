@@ -152,6 +152,7 @@ Hydrodynamics::Hydrodynamics(mjModel* m, const HydrodynamicsOptions& options)
 Hydrodynamics::~Hydrodynamics() { GetRegistry().Remove(model_); }
 
 void Hydrodynamics::Apply(const mjModel* m, mjData* d) const {
+  SineCache sines;  // the vessels' disturbances mostly share frequencies
   for (const VesselBinding& v : vessels_) {
     if (v.kinematic) continue;
     const HullParameters& p = v.hull;
@@ -185,9 +186,9 @@ void Hydrodynamics::Apply(const mjModel* m, mjData* d) const {
     const double cu = -(p.m22 * vv + p.m23 * r) * r;
     const double cv = p.m11 * u * r;
     const double cr = (p.m22 * vv + p.m23 * r) * u - p.m11 * u * vv;
-    const double fu = v.disturbance.u(t) - p.d11 * u - cu - p.m11 * (r * vv);
-    const double fv = v.disturbance.v(t) - p.d22 * vv - p.d23 * r - cv - p.m22 * (-r * u);
-    const double fr = v.disturbance.r(t) - p.d23 * vv - p.d33 * r - cr - p.m23 * (-r * u);
+    const double fu = v.disturbance.u(t, sines) - p.d11 * u - cu - p.m11 * (r * vv);
+    const double fv = v.disturbance.v(t, sines) - p.d22 * vv - p.d23 * r - cv - p.m22 * (-r * u);
+    const double fr = v.disturbance.r(t, sines) - p.d23 * vv - p.d33 * r - cr - p.m23 * (-r * u);
 
     // generalised force J f
     mjtNum* qfrc = d->qfrc_passive + v.dof_adr;

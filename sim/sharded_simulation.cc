@@ -34,28 +34,38 @@ std::string DisturbanceData(const AxisDisturbance& w) {
   return out;
 }
 
-// MJCF of one vessel alone, at the origin: the same rigid body, hull, disturbance and motors as
-// in the scene. Vessels with equal text share a compiled model.
-std::string ShardXml(const mjModel* m, const VesselBinding& v, bool with_disturbance) {
-  const HullParameters& p = v.hull;
-  const double hull[9] = {p.m11, p.m22, p.m33, p.m23, p.d11, p.d22, p.d33, p.d23, p.l};
-  std::string x = "<mujoco model=\"vessel\"><compiler angle=\"radian\"/>"
-                  "<option gravity=\"0 0 0\"><flag contact=\"disable\" constraint=\"disable\" equality=\"disable\" "
-                  "frictionloss=\"disable\" limit=\"disable\" gravity=\"disable\"/></option>"
-                  "<size nstack=\"4000\" njmax=\"1\" nconmax=\"1\" nuserdata=\"1\" nuser_geom=\"9\"/>"
-                  "<worldbody><body name=\"vessel\">"
-                  "<joint type=\"slide\" axis=\"1 0 0\"/><joint type=\"slide\" axis=\"0 1 0\"/><joint type=\"hinge\" axis=\"0 0 1\"/>";
-  x += "<inertial pos=\"0 0 0\" quat=\"" + Numbers(m->body_iquat + 4 * v.body, 4) + "\" mass=\"" + Number(m->body_mass[v.body]) +
-       "\" diaginertia=\"" + Numbers(m->body_inertia + 3 * v.body, 3) + "\"/>";
-  x += "<geom type=\"sphere\" size=\"0.1\" mass=\"0\" contype=\"0\" conaffinity=\"0\" user=\"" + Numbers(hull, 9) + "\"/>";
-  x += "<site name=\"vessel\"/></body></worldbody><actuator>"
-       "<motor name=\"vessel/F\" site=\"vessel\" gear=\"1 0 0 0 0 0\"/><motor name=\"vessel/T\" site=\"vessel\" gear=\"0 0 0 0 0 1\"/>"
-       "</actuator>";
-  if (with_disturbance) {
-    x += "<custom><numeric name=\"vessel/w_u\" data=\"" + DisturbanceData(v.disturbance.u) + "\"/><numeric name=\"vessel/w_v\" data=\"" +
-         DisturbanceData(v.disturbance.v) + "\"/><numeric name=\"vessel/w_r\" data=\"" + DisturbanceData(v.disturbance.r) + "\"/></custom>";
+// MJCF of a few vessels at the origin (they never touch: no contacts), with the same rigid
+// bodies, hulls, disturbances and motors as in the scene; body k is "v<k>". Groups with equal
+// text share a compiled model.
+std::string GroupXml(const mjModel* m, const std::vector<const VesselBinding*>& vessels,
+                     const std::vector<bool>& kinematic, bool with_disturbance) {
+  std::string bodies, motors, custom, marks;
+  for (size_t k = 0; k < vessels.size(); ++k) {
+    const VesselBinding& v = *vessels[k];
+    const HullParameters& p = v.hull;
+    const double hull[9] = {p.m11, p.m22, p.m33, p.m23, p.d11, p.d22, p.d33, p.d23, p.l};
+    const std::string name = "v" + std::to_string(k);
+    bodies += "<body name=\"" + name + "\">"
+              "<joint type=\"slide\" axis=\"1 0 0\"/><joint type=\"slide\" axis=\"0 1 0\"/><joint type=\"hinge\" axis=\"0 0 1\"/>"
+              "<inertial pos=\"0 0 0\" quat=\"" + Numbers(m->body_iquat + 4 * v.body, 4) + "\" mass=\"" +
+              Number(m->body_mass[v.body]) + "\" diaginertia=\"" + Numbers(m->body_inertia + 3 * v.body, 3) + "\"/>"
+              "<geom type=\"sphere\" size=\"0.1\" mass=\"0\" contype=\"0\" conaffinity=\"0\" user=\"" + Numbers(hull, 9) + "\"/>"
+              "<site name=\"" + name + "\"/></body>";
+    motors += "<motor name=\"" + name + "/F\" site=\"" + name + "\" gear=\"1 0 0 0 0 0\"/>"
+              "<motor name=\"" + name + "/T\" site=\"" + name + "\" gear=\"0 0 0 0 0 1\"/>";
+    if (with_disturbance) {
+      custom += "<numeric name=\"" + name + "/w_u\" data=\"" + DisturbanceData(v.disturbance.u) + "\"/><numeric name=\"" +
+                name + "/w_v\" data=\"" + DisturbanceData(v.disturbance.v) + "\"/><numeric name=\"" + name + "/w_r\" data=\"" +
+                DisturbanceData(v.disturbance.r) + "\"/>";
+    }
+    marks += kinematic[k] ? "k" : "-";
   }
-  return x + "</mujoco>";
+  return "<mujoco model=\"vessels\"><compiler angle=\"radian\"/>"
+         "<option gravity=\"0 0 0\"><flag contact=\"disable\" constraint=\"disable\" equality=\"disable\" "
+         "frictionloss=\"disable\" limit=\"disable\" gravity=\"disable\"/></option>"
+         "<size nstack=\"" + std::to_string(2000 + 2000 * vessels.size()) + "\" njmax=\"1\" nconmax=\"1\" nuserdata=\"1\" nuser_geom=\"9\"/>"
+         "<worldbody>" + bodies + "</worldbody><actuator>" + motors + "</actuator>" +
+         (custom.empty() ? "" : "<custom>" + custom + "</custom>") + "<!-- kinematic " + marks + " --></mujoco>";
 }
 
 mjModel* CompileXml(const std::string& xml) {
@@ -92,37 +102,56 @@ class Barrier {
   std::atomic<unsigned> phase_{0};
 };
 
+// vessels per compiled model: a few amortise MuJoCo's fixed cost per mjData, while each model's
+// dense actuator matrix stays tiny
+constexpr int kVesselsPerModel = 8;
+
 class ShardedSimulation final : public FleetSimulation {
  public:
   ShardedSimulation(const Scene& scene, const RunSettings& settings)
       : FleetSimulation(scene, settings),
-        threads_(std::max(1, std::min(settings.threads, static_cast<int>(scene.agents().size())))),
+        threads_(std::max(1, std::min(settings.threads,
+                                      static_cast<int>((scene.agents().size() + kVesselsPerModel - 1) / kVesselsPerModel)))),
         barrier_(threads_) {
     const int n = static_cast<int>(scene.agents().size());
     stage_count_ = settings.euler ? 1 : 4;
     const bool prescribed = scene.leader_motion() == LeaderMotion::kPrescribed;
-    for (int a = 0; a < n; ++a) {
-      const VesselBinding& v = scene.vessels()[a];
-      const bool kinematic = prescribed && scene.agents()[a].role == Role::kLeader;
-      const std::string xml = ShardXml(scene.model(), v, settings.disturbances) + (kinematic ? "<!-- kinematic -->" : "");
-      auto it = shards_.find(xml);
-      if (it == shards_.end()) {
-        auto shard = std::make_unique<Shard>(this);
-        shard->model = CompileXml(xml);
+    for (int first = 0; first < n; first += kVesselsPerModel) {
+      Group group;
+      group.first = first;
+      group.count = std::min(kVesselsPerModel, n - first);
+      std::vector<const VesselBinding*> members;
+      std::vector<bool> kinematic;
+      for (int a = first; a < first + group.count; ++a) {
+        members.push_back(&scene.vessels()[a]);
+        kinematic.push_back(prescribed && scene.agents()[a].role == Role::kLeader);
+      }
+      const std::string xml = GroupXml(scene.model(), members, kinematic, settings.disturbances);
+      auto it = models_.find(xml);
+      if (it == models_.end()) {
+        auto model = std::make_unique<GroupModel>(this);
+        model->model = CompileXml(xml);
         HydrodynamicsOptions options;
         options.disturbances = settings.disturbances;
-        if (kinematic) options.kinematic_bodies.insert("vessel");
-        shard->hydro = std::make_unique<Hydrodynamics>(shard->model, options);
-        internal::RegisterControl(shard->model, shard.get());
-        it = shards_.emplace(xml, std::move(shard)).first;
+        for (int k = 0; k < group.count; ++k) {
+          if (kinematic[k]) options.kinematic_bodies.insert("v" + std::to_string(k));
+        }
+        model->hydro = std::make_unique<Hydrodynamics>(model->model, options);
+        internal::RegisterControl(model->model, model.get());
+        it = models_.emplace(xml, std::move(model)).first;
       }
-      Vessel vessel;
-      vessel.shard = it->second.get();
-      vessel.data = mj_makeData(vessel.shard->model);
-      vessel.data->userdata[0] = a;  // which agent's input this data's control stage applies
-      const VesselKinematics& k = scene.agents()[a].initial;
-      SetVesselKinematics(vessel.shard->model, vessel.data, vessel.shard->hydro->vessels()[0], k);
-      vessels_.push_back(vessel);
+      group.model = it->second.get();
+      group.data = mj_makeData(group.model->model);
+      group.data->userdata[0] = first;  // whose inputs this data's control stage applies
+      for (int k = 0; k < group.count; ++k) {
+        SetVesselKinematics(group.model->model, group.data, group.model->hydro->vessels()[k], scene.agents()[first + k].initial);
+      }
+      const size_t dofs = 3 * static_cast<size_t>(group.count);
+      group.q0.resize(dofs);
+      group.v0.resize(dofs);
+      for (auto& k : group.kq) k.resize(dofs);
+      for (auto& k : group.kv) k.resize(dofs);
+      groups_.push_back(std::move(group));
     }
     stage_motion_.resize(n);
     stage_inputs_.resize(n);
@@ -139,11 +168,11 @@ class ShardedSimulation final : public FleetSimulation {
       barrier_.Wait();  // releases the workers waiting for a step
       for (auto& t : workers_) t.join();
     }
-    for (Vessel& v : vessels_) mj_deleteData(v.data);
-    for (auto& [xml, shard] : shards_) {
-      internal::UnregisterControl(shard->model);
-      shard->hydro.reset();
-      mj_deleteModel(shard->model);
+    for (Group& g : groups_) mj_deleteData(g.data);
+    for (auto& [xml, model] : models_) {
+      internal::UnregisterControl(model->model);
+      model->hydro.reset();
+      mj_deleteModel(model->model);
     }
   }
 
@@ -157,8 +186,8 @@ class ShardedSimulation final : public FleetSimulation {
     z_ = z_stage_;
     ++steps_;
     t_ = static_cast<double>(steps_) * settings_.timestep;
-    for (const Vessel& v : vessels_) {
-      if (v.data->warning[mjWARN_BADQACC].number || v.data->warning[mjWARN_BADCTRL].number) {
+    for (const Group& g : groups_) {
+      if (g.data->warning[mjWARN_BADQACC].number || g.data->warning[mjWARN_BADCTRL].number) {
         throw std::runtime_error("diverged at t = " + std::to_string(t_) + " s: MuJoCo reported a non-finite or huge value");
       }
     }
@@ -167,36 +196,42 @@ class ShardedSimulation final : public FleetSimulation {
 
  protected:
   void UpdateMotion(std::vector<AgentMotion>* motion) const override {
-    motion->resize(vessels_.size());
-    for (size_t a = 0; a < vessels_.size(); ++a) (*motion)[a] = MotionOfVessel(a);
+    motion->resize(scene_.agents().size());
+    for (const Group& g : groups_) {
+      for (int k = 0; k < g.count; ++k) (*motion)[g.first + k] = MotionOfVessel(g, k);
+    }
   }
 
  private:
-  struct Shard final : ControlTarget {
-    explicit Shard(ShardedSimulation* s) : simulation(s) {}
-    // MuJoCo's control stage: this vessel's input, computed for the stage by the controllers
-    void Control(const mjModel*, mjData* d) override {
-      const ControlInput& in = simulation->stage_inputs_[static_cast<size_t>(d->userdata[0])];
-      d->ctrl[0] = in.F;
-      d->ctrl[1] = in.T;
+  struct GroupModel final : ControlTarget {
+    explicit GroupModel(ShardedSimulation* s) : simulation(s) {}
+    // MuJoCo's control stage: these vessels' inputs, computed for the stage by the controllers
+    void Control(const mjModel* m, mjData* d) override {
+      const auto first = static_cast<size_t>(d->userdata[0]);
+      for (int k = 0; 2 * k + 1 < m->nu; ++k) {
+        const ControlInput& in = simulation->stage_inputs_[first + k];
+        d->ctrl[2 * k] = in.F;
+        d->ctrl[2 * k + 1] = in.T;
+      }
     }
     ShardedSimulation* simulation;
     mjModel* model = nullptr;
     std::unique_ptr<Hydrodynamics> hydro;
   };
-  struct Vessel {
-    Shard* shard = nullptr;
+  struct Group {
+    GroupModel* model = nullptr;
     mjData* data = nullptr;
-    double q0[3], v0[3];
-    double kq[4][3], kv[4][3];  // RK4 stage derivatives
+    int first = 0, count = 0;  // agents first .. first + count - 1, bodies v0 ..
+    std::vector<double> q0, v0;
+    std::array<std::vector<double>, 4> kq, kv;  // RK4 stage derivatives
   };
 
-  // the vessel sits at its model's origin, unrotated: qpos is its world pose, qvel its world
-  // velocity; one sine and cosine serve the body velocity and the hand point
-  AgentMotion MotionOfVessel(size_t a) const {
-    const mjtNum* q = vessels_[a].data->qpos;
-    const mjtNum* qd = vessels_[a].data->qvel;
-    const double c = std::cos(q[2]), s = std::sin(q[2]), l = hulls_[a].l;
+  // each vessel sits at its model's origin, unrotated: its qpos is its world pose, its qvel its
+  // world velocity; one sine and cosine serve the body velocity and the hand point
+  AgentMotion MotionOfVessel(const Group& g, int k) const {
+    const mjtNum* q = g.data->qpos + 3 * k;
+    const mjtNum* qd = g.data->qvel + 3 * k;
+    const double c = std::cos(q[2]), s = std::sin(q[2]), l = hulls_[g.first + k].l;
     AgentMotion m;
     m.x = q[0];
     m.y = q[1];
@@ -220,71 +255,74 @@ class ShardedSimulation final : public FleetSimulation {
     }
   }
 
-  // RK4 (or MuJoCo's semi-implicit Euler) of this thread's vessels and their controllers
+  // RK4 (or MuJoCo's semi-implicit Euler) of this thread's groups and their agents' controllers
   void StepRange(int w) {
-    const int n = static_cast<int>(vessels_.size());
-    const int begin = n * w / threads_, end = n * (w + 1) / threads_;
+    const int groups = static_cast<int>(groups_.size());
+    const int begin = groups * w / threads_, end = groups * (w + 1) / threads_;
+    const int first_agent = groups_[begin].first;
+    const int end_agent = end < groups ? groups_[end].first : static_cast<int>(scene_.agents().size());
     const double h = settings_.timestep, t0 = t_;
     static constexpr double kStageA[4] = {0, 0.5, 0.5, 1};
-    for (int a = begin; a < end; ++a) {
-      Vessel& v = vessels_[a];
-      std::memcpy(v.q0, v.data->qpos, sizeof(v.q0));
-      std::memcpy(v.v0, v.data->qvel, sizeof(v.v0));
+    for (int gi = begin; gi < end; ++gi) {
+      Group& g = groups_[gi];
+      std::copy(g.data->qpos, g.data->qpos + g.q0.size(), g.q0.begin());
+      std::copy(g.data->qvel, g.data->qvel + g.v0.size(), g.v0.begin());
     }
     for (int s = 0; s < stage_count_; ++s) {
       // stage state of my vessels and controllers
-      for (int a = begin; a < end; ++a) {
-        Vessel& v = vessels_[a];
+      for (int gi = begin; gi < end; ++gi) {
+        Group& g = groups_[gi];
         if (s > 0) {
-          for (int i = 0; i < 3; ++i) {
-            v.data->qpos[i] = v.q0[i] + kStageA[s] * h * v.kq[s - 1][i];
-            v.data->qvel[i] = v.v0[i] + kStageA[s] * h * v.kv[s - 1][i];
+          for (size_t i = 0; i < g.q0.size(); ++i) {
+            g.data->qpos[i] = g.q0[i] + kStageA[s] * h * g.kq[s - 1][i];
+            g.data->qvel[i] = g.v0[i] + kStageA[s] * h * g.kv[s - 1][i];
           }
         }
-        v.data->time = t0 + kStageA[s] * h;
-        stage_motion_[a] = MotionOfVessel(a);
-        const int off = controller_.StateOffset(a), size = StateSize(a);
-        for (int i = 0; i < size; ++i) z_stage_[off + i] = z0_[off + i] + (s > 0 ? kStageA[s] * h * kz_[s - 1][off + i] : 0.0);
+        g.data->time = t0 + kStageA[s] * h;
+        for (int k = 0; k < g.count; ++k) stage_motion_[g.first + k] = MotionOfVessel(g, k);
       }
+      const int z_begin = controller_.StateOffset(first_agent), z_end = StateEnd(end_agent);
+      for (int i = z_begin; i < z_end; ++i) z_stage_[i] = z0_[i] + (s > 0 ? kStageA[s] * h * kz_[s - 1][i] : 0.0);
       if (threads_ > 1) barrier_.Wait();  // every vessel's stage state is known
-      controller_.EvaluateRange(t0 + kStageA[s] * h, stage_motion_, z_stage_.data(), &stage_inputs_, kz_[s].data(), begin, end);
-      for (int a = begin; a < end; ++a) {
-        Vessel& v = vessels_[a];
-        mj_forwardSkip(v.shard->model, v.data, mjSTAGE_NONE, 1);
-        std::memcpy(v.kq[s], v.data->qvel, sizeof(v.kq[s]));
-        std::memcpy(v.kv[s], v.data->qacc, sizeof(v.kv[s]));
+      controller_.EvaluateRange(t0 + kStageA[s] * h, stage_motion_, z_stage_.data(), &stage_inputs_, kz_[s].data(),
+                                first_agent, end_agent);
+      for (int gi = begin; gi < end; ++gi) {
+        Group& g = groups_[gi];
+        mj_forwardSkip(g.model->model, g.data, mjSTAGE_NONE, 1);
+        std::copy(g.data->qvel, g.data->qvel + g.v0.size(), g.kq[s].begin());
+        std::copy(g.data->qacc, g.data->qacc + g.v0.size(), g.kv[s].begin());
       }
       if (threads_ > 1) barrier_.Wait();  // nobody still reads this stage's motion
     }
     // combine, as MuJoCo's RK4 and Euler do
-    for (int a = begin; a < end; ++a) {
-      Vessel& v = vessels_[a];
-      const int off = controller_.StateOffset(a), size = StateSize(a);
-      if (stage_count_ == 4) {
-        for (int i = 0; i < 3; ++i) {
-          v.data->qpos[i] = v.q0[i] + h / 6 * (v.kq[0][i] + 2 * v.kq[1][i] + 2 * v.kq[2][i] + v.kq[3][i]);
-          v.data->qvel[i] = v.v0[i] + h / 6 * (v.kv[0][i] + 2 * v.kv[1][i] + 2 * v.kv[2][i] + v.kv[3][i]);
+    const int z_begin = controller_.StateOffset(first_agent), z_end = StateEnd(end_agent);
+    for (int gi = begin; gi < end; ++gi) {
+      Group& g = groups_[gi];
+      for (size_t i = 0; i < g.q0.size(); ++i) {
+        if (stage_count_ == 4) {
+          g.data->qpos[i] = g.q0[i] + h / 6 * (g.kq[0][i] + 2 * g.kq[1][i] + 2 * g.kq[2][i] + g.kq[3][i]);
+          g.data->qvel[i] = g.v0[i] + h / 6 * (g.kv[0][i] + 2 * g.kv[1][i] + 2 * g.kv[2][i] + g.kv[3][i]);
+        } else {
+          g.data->qvel[i] = g.v0[i] + h * g.kv[0][i];
+          g.data->qpos[i] = g.q0[i] + h * g.data->qvel[i];
         }
-        for (int i = off; i < off + size; ++i) z_stage_[i] = z0_[i] + h / 6 * (kz_[0][i] + 2 * kz_[1][i] + 2 * kz_[2][i] + kz_[3][i]);
-      } else {
-        for (int i = 0; i < 3; ++i) {
-          v.data->qvel[i] = v.v0[i] + h * v.kv[0][i];
-          v.data->qpos[i] = v.q0[i] + h * v.data->qvel[i];
-        }
-        for (int i = off; i < off + size; ++i) z_stage_[i] = z0_[i] + h * kz_[0][i];
       }
-      v.data->time = t0 + h;
-      motion_[a] = MotionOfVessel(a);
+      g.data->time = t0 + h;
+      for (int k = 0; k < g.count; ++k) motion_[g.first + k] = MotionOfVessel(g, k);
+    }
+    for (int i = z_begin; i < z_end; ++i) {
+      z_stage_[i] = stage_count_ == 4 ? z0_[i] + h / 6 * (kz_[0][i] + 2 * kz_[1][i] + 2 * kz_[2][i] + kz_[3][i])
+                                      : z0_[i] + h * kz_[0][i];
     }
   }
 
-  int StateSize(int a) const {
-    const int n = static_cast<int>(vessels_.size());
-    return (a + 1 < n ? controller_.StateOffset(a + 1) : controller_.state_size()) - controller_.StateOffset(a);
+  // end of the controller state of agents before `agent`
+  int StateEnd(int agent) const {
+    return agent < static_cast<int>(scene_.agents().size()) ? controller_.StateOffset(agent) : controller_.state_size();
   }
 
-  std::map<std::string, std::unique_ptr<Shard>> shards_;
-  std::vector<Vessel> vessels_;
+  std::map<std::string, std::unique_ptr<GroupModel>> models_;
+  std::vector<Group> groups_;
   std::vector<AgentMotion> stage_motion_;
   std::vector<ControlInput> stage_inputs_;
   std::array<Eigen::VectorXd, 4> kz_;

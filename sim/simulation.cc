@@ -318,9 +318,8 @@ std::unique_ptr<Simulation> MakeMujocoSimulation(const Scene& scene, const RunSe
 }
 
 std::unique_ptr<Simulation> MakeSimulation(const Scene& scene, const RunSettings& settings) {
-  bool single = settings.engine == RunSettings::Engine::kSingleModel;
-  if (settings.engine == RunSettings::Engine::kAuto) single = scene.agents().size() <= 32 && settings.threads == 1;
-  return single ? MakeMujocoSimulation(scene, settings) : MakeShardedSimulation(scene, settings);
+  return settings.engine == RunSettings::Engine::kSingleModel ? MakeMujocoSimulation(scene, settings)
+                                                             : MakeShardedSimulation(scene, settings);
 }
 
 std::unique_ptr<Simulation> MakeAnalyticSimulation(const Scene& scene, const RunSettings& settings) {

@@ -56,6 +56,19 @@ double AxisDisturbance::operator()(double t) const {
   return w;
 }
 
+double SineCache::operator()(double frequency, double phase, double t) {
+  if (t != t_) {
+    t_ = t;
+    count_ = 0;
+  }
+  for (int i = 0; i < count_; ++i) {
+    if (entries_[i].frequency == frequency && entries_[i].phase == phase) return entries_[i].value;
+  }
+  const double value = std::sin(frequency * t + phase);
+  if (count_ < 16) entries_[count_++] = {frequency, phase, value};
+  return value;
+}
+
 double AxisDisturbance::Bound() const {
   double bound = std::fabs(constant);
   for (const Sinusoid& s : sinusoids) bound += std::fabs(s.amplitude);

@@ -25,11 +25,11 @@ struct RunSettings {
   bool disturbances = true;
   bool euler = false;  // MuJoCo's semi-implicit Euler instead of RK4
   int threads = 1;     // for the vessel-per-model engine
-  // kSingleModel: the scene's one MuJoCo model and MuJoCo's own integrator; kVesselModels: a
-  // model per kind of vessel, one mjData per vessel; kAuto: the single model for small fleets
-  // (up to 32 vessels, one thread), where it is the cheaper of the two
-  enum class Engine { kAuto, kSingleModel, kVesselModels };
-  Engine engine = Engine::kAuto;
+  // kVesselModels: vessels in small compiled models of their own (8 per model), one mjData per
+  // model, RK4 over mj_forward; the faster at every fleet size measured. kSingleModel: the
+  // scene's one MuJoCo model with MuJoCo's own integrator
+  enum class Engine { kVesselModels, kSingleModel };
+  Engine engine = Engine::kVesselModels;
 
   static RunSettings FromScene(const Scene& scene);
 };
@@ -56,7 +56,7 @@ class Simulation {
 // mjcb_control on the vessels' motors. Several may run at once, also in threads.
 std::unique_ptr<Simulation> MakeMujocoSimulation(const Scene& scene, const RunSettings& settings);
 
-// MuJoCo, one compiled single-vessel model per kind of vessel and one mjData per vessel (the
+// MuJoCo, the vessels in small compiled models of their own (8 per model, one mjData each; the
 // vessels do not touch: no contacts), stepped together with RK4 over mj_forward so that the
 // controllers see every vessel at every stage. Exact like the single model (same RK4), linear in
 // the fleet size (no dense fleet-wide actuator matrix), and parallel over settings.threads with

@@ -41,9 +41,30 @@ struct AxisDisturbance {
   std::vector<Sinusoid> sinusoids;
 
   double operator()(double t) const;
+  // the same value, reusing sines already computed at this t (fleets share frequencies)
+  template <typename SineCache>
+  double operator()(double t, SineCache& sines) const {
+    double w = constant;
+    for (const Sinusoid& s : sinusoids) w += s.amplitude * sines(s.frequency, s.phase, t);
+    return w;
+  }
   double Bound() const;  // sup |w(t)|, attained or approached
   // MJCF form: "c  A1 w1 phi1  A2 w2 phi2 ..." (1 + 3k numbers); empty string when valid.
   static std::string Parse(const double* values, int count, AxisDisturbance* out);
+};
+
+// sin(frequency t + phase) remembered for one t: a handful of distinct sinusoids serve a fleet.
+class SineCache {
+ public:
+  double operator()(double frequency, double phase, double t);
+
+ private:
+  struct Entry {
+    double frequency, phase, value;
+  };
+  Entry entries_[16];
+  int count_ = 0;
+  double t_ = 0;
 };
 
 // Disturbance on surge force, sway force and yaw moment (N, N, N m).
