@@ -80,16 +80,21 @@ RunSettings ApplyOverrides(const Scene& scene, const Overrides& o) {
   return s;
 }
 
+// what a run or a comparison was: the scene and the settings it used
+nlohmann::json SettingsJson(const Scene& scene, const RunSettings& settings, double duration) {
+  return {{"scene", scene.path()},
+          {"law", ToString(settings.law)},
+          {"duration", duration},
+          {"dt", settings.timestep},
+          {"boundary_layer", settings.boundary_layer},
+          {"disturbances", settings.disturbances},
+          {"integrator", settings.euler ? "euler" : "rk4"},
+          {"engine", settings.engine == RunSettings::Engine::kSingleModel ? "single" : "vessels"},
+          {"threads", settings.threads}};
+}
+
 nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, const RunResult& result) {
-  nlohmann::json j;
-  j["scene"] = scene.path();
-  j["law"] = ToString(settings.law);
-  j["duration"] = result.end_time;
-  j["dt"] = settings.timestep;
-  j["boundary_layer"] = settings.boundary_layer;
-  j["disturbances"] = settings.disturbances;
-  j["engine"] = settings.engine == RunSettings::Engine::kSingleModel ? "single" : "vessels";
-  j["threads"] = settings.threads;
+  nlohmann::json j = SettingsJson(scene, settings, result.end_time);
   j["status"] = result.status == RunResult::Status::kCompleted ? "completed" : "stopped";
   nlohmann::json agents = nlohmann::json::array();
   for (const AgentSummary& a : result.agents) {
@@ -173,12 +178,7 @@ int Compare(const CompareCommand& command) {
   const double worst = *std::max_element(deviation.begin(), deviation.end());
   const bool pass = worst <= command.tolerance;
   if (command.json) {
-    nlohmann::json j;
-    j["scene"] = scene.path();
-    j["law"] = ToString(settings.law);
-    j["duration"] = settings.duration;
-    j["dt"] = settings.timestep;
-    j["boundary_layer"] = settings.boundary_layer;
+    nlohmann::json j = SettingsJson(scene, settings, settings.duration);
     j["tolerance"] = command.tolerance;
     j["max_deviation_m"] = worst;
     j["pass"] = pass;
