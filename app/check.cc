@@ -33,7 +33,7 @@ double DisturbanceBound(const HullParameters& p, const Disturbance& w) {
 
 nlohmann::json CheckReport(const Scene& scene) {
   const Formation& f = scene.formation();
-  const RigidityReport rigidity = f.Rigidity();
+  const RigidityReport& rigidity = scene.rigidity();
   const Eigen::VectorXd desired = scene.DesiredAtStart();
   nlohmann::json report;
   report["scene"] = scene.path();

@@ -45,6 +45,11 @@ Vec2 HandPointModel::Drift(const OwnState& s) const {
   return Vec2(g[0] - s.r * s.v - s.r * s.r * p.l, g[1] + p.l * g[2] + s.r * s.u);
 }
 
+Vec2 HandPointModel::HandVelocity(const OwnState& s) const {
+  const double lateral = s.v + s.r * hull_.l;
+  return Vec2(s.cos_psi * s.u - s.sin_psi * lateral, s.sin_psi * s.u + s.cos_psi * lateral);
+}
+
 ControlInput HandPointModel::InputFor(const OwnState& s, const Vec2& a) const {
   const Vec2 drift = Drift(s);
   // lateral coefficient b_v + b_r l (errata 3)
@@ -59,7 +64,7 @@ ControlInput VelocityLaw::Compute(const FollowerObservation& obs, const double* 
                                   double* theta_dot) const {
   const OwnState& s = obs.own;
   const Eigen::Matrix2d R = Rotation(s);
-  const Vec2 hand_velocity = R * Vec2(s.u, s.v + s.r * model_.l());
+  const Vec2 hand_velocity = model_.HandVelocity(s);
   const Vec2 grad_h = gradient_(obs.relative_position);
   const Vec2 grad_v = gradient_(obs.relative_velocity);
   const Vec2 th(theta[0], theta[1]);
@@ -81,7 +86,7 @@ ControlInput NoVelocityLaw::Compute(const FollowerObservation& obs, const double
                                     double* state_dot) const {
   const OwnState& s = obs.own;
   const Eigen::Matrix2d R = Rotation(s);
-  const Vec2 hand_velocity = R * Vec2(s.u, s.v + s.r * model_.l());
+  const Vec2 hand_velocity = model_.HandVelocity(s);
   const Vec2 upsilon(state[0], state[1]), eta(state[2], state[3]);
   const Vec2 sv = -gradient_(obs.relative_position);
 
@@ -103,7 +108,7 @@ ControlInput LeaderTracking::Compute(const LeaderObservation& obs, const double*
                                      double* error) const {
   const OwnState& s = obs.own;
   const Eigen::Matrix2d R = Rotation(s);
-  const Vec2 hand_velocity = R * Vec2(s.u, s.v + s.r * model_.l());
+  const Vec2 hand_velocity = model_.HandVelocity(s);
   const Vec2 e = obs.hand_point - obs.reference;
   const Vec2 e_dot = hand_velocity - obs.reference_velocity;
   const Vec2 sliding = R.transpose() * (e_dot + gains_.k_P * e + gains_.k_I * Vec2(integral[0], integral[1]));

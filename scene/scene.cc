@@ -293,7 +293,8 @@ Scene Scene::Load(const std::string& path) {
   }
 
   scene.formation_ = std::make_unique<Formation>(n, leaders, triangles);
-  const RigidityReport report = scene.formation_->Rigidity();
+  scene.rigidity_ = scene.formation_->Rigidity();
+  const RigidityReport& report = scene.rigidity_;
   if (!report.rigid || !report.lff_positive_definite) {
     std::ostringstream what;
     what << "the formation is not angle rigid: rank of R_A is " << report.rank << ", needs 2n - 4 = "

@@ -115,6 +115,10 @@ TEST(Gradient, DistributedSumEqualsLaplacianRow) {
   for (int a = 0; a < 4; ++a) {
     const Vec2 g = f.Gradient(a, [&](int b) { return Vec2(x.segment<2>(2 * b) - x.segment<2>(2 * a)); });
     EXPECT_LT((g - Lx.segment<2>(2 * a)).norm(), 1e-12);
+    // the precomputed form the controllers use, on relative vectors in neighbour order
+    std::vector<Vec2> relative;
+    for (int b : f.NeighboursOf(a)) relative.push_back(x.segment<2>(2 * b) - x.segment<2>(2 * a));
+    EXPECT_LT((f.LocalGradientOf(a)(relative) - Lx.segment<2>(2 * a)).norm(), 1e-12);
   }
 }
 

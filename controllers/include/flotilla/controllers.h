@@ -59,9 +59,10 @@ class HandPointModel {
  public:
   explicit HandPointModel(const HullParameters& hull);
   Vec2 Drift(const OwnState& s) const;
+  // the hand point's world velocity R [u, v + r l]
+  Vec2 HandVelocity(const OwnState& s) const;
   // F and T that make the body-frame hand-point acceleration (without disturbance) equal a
   ControlInput InputFor(const OwnState& s, const Vec2& body_acceleration) const;
-  double l() const { return hull_.l; }
 
  private:
   HullParameters hull_;

@@ -63,6 +63,8 @@ class Scene {
   const std::vector<VesselBinding>& vessels() const { return vessels_; }
   const std::vector<Agent>& agents() const { return agents_; }
   const Formation& formation() const { return *formation_; }
+  // the rank test and L_ff's spectrum, as computed once at load
+  const RigidityReport& rigidity() const { return rigidity_; }
   int AgentIndex(const std::string& name) const;  // -1 when absent
 
   Vec2 v0() const { return v0_; }
@@ -87,6 +89,7 @@ class Scene {
   std::vector<VesselBinding> vessels_;
   std::vector<Agent> agents_;
   std::unique_ptr<Formation> formation_;
+  RigidityReport rigidity_;
   Vec2 v0_ = Vec2::Zero();
   LeaderMotion leader_motion_ = LeaderMotion::kPrescribed;
   ControlLaw law_ = ControlLaw::kVelocity;
