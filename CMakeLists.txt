@@ -20,7 +20,21 @@ endfunction()
 
 set(FLOTILLA_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
+# Hardening builds (docs/hardening.md): scripts/sanitize and scripts/fuzz use separate build dirs.
+option(FLOTILLA_SANITIZE "build with -fsanitize=address,undefined" OFF)
+option(FLOTILLA_FUZZ "build the libFuzzer targets (needs clang)" OFF)
+if(FLOTILLA_SANITIZE OR FLOTILLA_FUZZ)
+  set(flotilla_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=undefined
+                          -fno-omit-frame-pointer -g)
+  add_compile_options(${flotilla_sanitizers})
+  add_link_options(${flotilla_sanitizers})
+endif()
+if(FLOTILLA_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)  # coverage for libFuzzer; fuzz/ links -fsanitize=fuzzer
+endif()
+
 # Layers, lowest first; each depends only on those above it in this list.
+add_subdirectory(io)           # output files that never replace what they must not (POSIX only)
 add_subdirectory(vessel)       # vessel parameters and disturbance signals (no MuJoCo, no Eigen)
 add_subdirectory(analytic)     # analytic 3-DOF vessel model (Eigen)
 add_subdirectory(formation)    # triangular angle rigidity (Eigen)
@@ -31,7 +45,11 @@ add_subdirectory(sim)          # closed-loop simulation on MuJoCo or the analyti
 add_subdirectory(render)       # offscreen video and plots (OSMesa, libav)
 add_subdirectory(app)          # the flotilla command-line app
 
-add_subdirectory(bench)        # Google Benchmark programs, built into build/bench/
+if(FLOTILLA_FUZZ)
+  add_subdirectory(fuzz)       # libFuzzer targets only: no benchmarks, no tests in the fuzz build
+else()
+  add_subdirectory(bench)      # Google Benchmark programs, built into build/bench/
 
-enable_testing()
-add_subdirectory(tests)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

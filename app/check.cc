@@ -4,6 +4,8 @@
 #include <iomanip>
 #include <sstream>
 
+#include "flotilla/simulation.h"
+
 namespace flotilla {
 namespace {
 
@@ -29,6 +31,16 @@ double DisturbanceBound(const HullParameters& p, const Disturbance& w) {
   const double surge = w.u.Bound() / p.m11;
   const double lateral = Combine((p.m33 - p.l * p.m23) / det, w.v, (p.l * p.m22 - p.m23) / det, w.r).Bound();
   return std::max(surge, lateral);
+}
+
+void CheckFirstStep(const Scene& scene) {
+  try {
+    auto simulation = MakeSimulation(scene, RunSettings::FromScene(scene));
+    simulation->Step();
+  } catch (const DivergenceError& e) {
+    throw SceneError(scene.path() + ": the first time step already diverges (" + e.what() +
+                     "): a gain, γ, v0, initial velocity or disturbance is too large for this vessel");
+  }
 }
 
 nlohmann::json CheckReport(const Scene& scene) {
@@ -85,6 +97,20 @@ nlohmann::json CheckReport(const Scene& scene) {
     agents.push_back(entry);
   }
   report["agents"] = agents;
+
+  // the guarantees that do not hold, one line each
+  nlohmann::json failing = nlohmann::json::array();
+  for (const auto& a : agents) {
+    const std::string name = a["name"].get<std::string>();
+    if (a.contains("theorem1") && !a["theorem1"]["holds"].get<bool>()) {
+      failing.push_back("Theorem 1 (law velocity) for " + name + ": gamma <= disturbance bound");
+    }
+    if (a.contains("theorem2") && !a["theorem2"]["holds"].get<bool>()) {
+      failing.push_back("Theorem 2 (law no-velocity) for " + name + ": gamma <= sqrt(2) disturbance bound");
+    }
+    if (!a["internal_stability"]["holds"].get<bool>()) failing.push_back("internal stability (Remark) for " + name);
+  }
+  report["guarantees"] = {{"all_hold", failing.empty()}, {"not_holding", failing}};
   return report;
 }
 
@@ -120,6 +146,13 @@ std::string CheckText(const nlohmann::json& r) {
     const auto& st = a["internal_stability"];
     out << "; internal stability (|v0|inf < " << st["v0_limit"].get<double>() << ", l > " << st["l_min"].get<double>()
         << "): " << (st["holds"].get<bool>() ? "holds" : "FAILS") << "\n";
+  }
+  const auto& g = r["guarantees"];
+  if (g["all_hold"].get<bool>()) {
+    out << "  guarantees: Theorems 1 and 2 and internal stability hold for every agent\n";
+  } else {
+    out << "  well posed, but these guarantees do NOT hold (the laws may still work; --strict exits 2):\n";
+    for (const auto& line : g["not_holding"]) out << "    - " << line.get<std::string>() << "\n";
   }
   return out.str();
 }

@@ -13,7 +13,12 @@ namespace flotilla {
 // disturbance's constant and amplitudes.
 double DisturbanceBound(const HullParameters& hull, const Disturbance& w);
 
-// The whole report as JSON; the text form prints the same content.
+// Steps the scene once, as `run` would (default engine, the scene's settings); throws SceneError
+// naming the vessel when that first step already diverges (a gain, γ, v0 or velocity too large).
+void CheckFirstStep(const Scene& scene);
+
+// The whole report as JSON; the text form prints the same content. "guarantees" lists what does
+// not hold: Theorem 1 or 2 (γ against the disturbance bound) or the internal-stability remark.
 nlohmann::json CheckReport(const Scene& scene);
 std::string CheckText(const nlohmann::json& report);
 

@@ -1,39 +1,86 @@
 // The flotilla command-line app: check, run and compare scenes.
 #include <CLI/CLI.hpp>
-#include <cstdio>
-#include <iostream>
 
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
-#include <fstream>
+#include <iostream>
+#include <sstream>
 
 #include "check.h"
 #include "flotilla/generate.h"
 #include "flotilla/hydrodynamics.h"
+#include "flotilla/limits.h"
+#include "flotilla/output_file.h"
 #include "run.h"
 
 namespace {
 
-int Check(const std::string& path, bool json) {
+int Check(const std::string& path, bool json, bool strict) {
   const flotilla::Scene scene = flotilla::Scene::Load(path);
+  flotilla::CheckFirstStep(scene);
   const nlohmann::json report = flotilla::CheckReport(scene);
-  if (json) std::cout << report.dump(2) << "\n";
+  if (json) std::cout << report.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   else std::cout << flotilla::CheckText(report);
-  return 0;
+  return strict && !report["guarantees"]["all_hold"].get<bool>() ? 2 : 0;
 }
+
+std::string Text(double x) {
+  std::ostringstream out;
+  out << x;
+  return out.str();
+}
+
+// a finite real number in [lo, hi] (CLI11's ranges print 309-digit bounds and take "nan")
+CLI::Validator Real(double lo, double hi, bool exclude_lo = false) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        errno = 0;
+        char* end = nullptr;
+        const double x = std::strtod(text.c_str(), &end);
+        if (text.empty() || end == text.c_str() || *end != '\0') return "'" + text + "' is not a number";
+        if (!std::isfinite(x) || errno == ERANGE) return "'" + text + "' is not a finite number in range";
+        if (x < lo || x > hi || (exclude_lo && x == lo)) {
+          return "'" + text + "' is outside " + std::string(exclude_lo ? "(" : "[") + Text(lo) + ", " + Text(hi) + "]";
+        }
+        return "";
+      },
+      exclude_lo ? "REAL > " + Text(lo) : "REAL >= " + Text(lo));
+}
+
+CLI::Validator Integer(long lo, long hi) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        errno = 0;
+        char* end = nullptr;
+        const long x = std::strtol(text.c_str(), &end, 10);
+        if (text.empty() || end == text.c_str() || *end != '\0') return "'" + text + "' is not a whole number";
+        if (errno == ERANGE || x < lo || x > hi) {
+          return "'" + text + "' is outside " + std::to_string(lo) + " to " + std::to_string(hi);
+        }
+        return "";
+      },
+      "INT in " + std::to_string(lo) + ".." + std::to_string(hi));
+}
+
+constexpr double kBig = flotilla::limits::kMaxMagnitude;
 
 // options shared by run and compare
 void AddOverrides(CLI::App* command, flotilla::Overrides* o) {
   command->add_option("--law", o->law, "control law: velocity (law 1) or no-velocity (law 2); default: the scene's")
       ->check(CLI::IsMember({"velocity", "no-velocity"}));
-  command->add_option("--duration", o->duration, "simulated seconds; default: the scene's")->check(CLI::PositiveNumber);
-  command->add_option("--dt", o->dt, "time step in seconds; default: the scene's (1 ms)")->check(CLI::PositiveNumber);
+  command->add_option("--duration", o->duration, "simulated seconds; default: the scene's")->check(Real(0, kBig, true));
+  command->add_option("--dt", o->dt, "time step in seconds; default: the scene's (1 ms)")
+      ->check(Real(flotilla::limits::kMinTimestep, flotilla::limits::kMaxTimestep));
   command->add_option("--boundary-layer", o->boundary_layer, "use sat(x/EPS) instead of sgn; 0 for sgn")
-      ->check(CLI::NonNegativeNumber);
-  command->add_option("--gamma", o->gamma, "override the law's switching gain γ")->check(CLI::NonNegativeNumber);
+      ->check(Real(0, kBig));
+  command->add_option("--gamma", o->gamma, "override the law's switching gain γ")->check(Real(0, kBig));
   command->add_flag("--no-disturbances", o->no_disturbances, "ignore the scene's disturbances w(t)");
   command->add_flag("--euler", o->euler, "MuJoCo's semi-implicit Euler instead of RK4");
   command->add_option("--threads", o->threads, "threads stepping the vessels (default 1; results are identical)")
-      ->check(CLI::Range(1, 64));
+      ->check(Integer(1, 64));
   command->add_option("--engine", o->engine,
                       "vessels (default): the vessels in small MuJoCo models of their own, 8 per model, linear in "
                       "the fleet and parallel; single: the scene's one MuJoCo model and MuJoCo's own integrator")
@@ -48,28 +95,33 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   std::string scene_path;
-  bool json = false;
+  bool json = false, strict = false;
   CLI::App* check = app.add_subcommand(
       "check", "Check a scene: rigidity of its formation, desired hand points, the theorems' gain "
-               "conditions and the internal-stability remark. Exit code 0 when well posed.");
+               "conditions and the internal-stability remark, and that a first step stays finite. Exit code 0 when "
+               "well posed (even when a guarantee does not hold: --strict makes that exit code 2), 1 when not.");
   check->add_option("scene", scene_path, "scene file (MJCF)")->required();
   check->add_flag("--json", json, "print one JSON object instead of text");
+  check->add_flag("--strict", strict, "exit 2 when Theorem 1 or 2 or the internal-stability remark does not hold");
 
   flotilla::RunCommand run_command;
   CLI::App* run = app.add_subcommand("run", "Run a scene headlessly in MuJoCo; writes DIR/trajectory.csv and DIR/summary.json.");
   run->add_option("scene", run_command.scene, "scene file (MJCF)")->required();
   run->add_option("--out", run_command.out, "output directory")->required();
-  run->add_option("--sample-period", run_command.overrides.sample_period, "seconds between CSV samples (default 0.01)")
-      ->check(CLI::PositiveNumber);
+  run->add_option("--sample-period", run_command.overrides.sample_period,
+                  "seconds between CSV samples, at least dt (default: the scene's, else 0.01)")
+      ->check(Real(0, kBig, true));
   AddOverrides(run, &run_command.overrides);
   run->add_flag("--video", run_command.video, "also write DIR/video.mp4 (H.264, yuv420p)");
   bool no_plots = false;
   run->add_flag("--no-plots", no_plots, "skip DIR/trajectories.png and DIR/errors.png");
+  using flotilla::VideoSettings;
   run->add_option("--width", run_command.video_settings.width, "video width in pixels (even; default 1280)")
-      ->check(CLI::PositiveNumber);
+      ->check(Integer(VideoSettings::kMinSize, VideoSettings::kMaxWidth));
   run->add_option("--height", run_command.video_settings.height, "video height in pixels (even; default 720)")
-      ->check(CLI::PositiveNumber);
-  run->add_option("--fps", run_command.video_settings.fps, "video frames per second (default 30)")->check(CLI::PositiveNumber);
+      ->check(Integer(VideoSettings::kMinSize, VideoSettings::kMaxHeight));
+  run->add_option("--fps", run_command.video_settings.fps, "video frames per second (default 30)")
+      ->check(Integer(1, VideoSettings::kMaxFps));
   run->add_option("--encoder", run_command.video_settings.encoder, "libavcodec H.264 encoder (default libx264)");
   run->add_option("--preset", run_command.video_settings.preset, "encoder speed preset (default veryfast)");
 
@@ -79,19 +131,19 @@ int main(int argc, char** argv) {
                  "report the largest hand-point deviation. Exit code 1 above the tolerance.");
   compare->add_option("scene", compare_command.scene, "scene file (MJCF)")->required();
   compare->add_option("--tolerance", compare_command.tolerance, "largest allowed deviation in m (default 1e-4)")
-      ->check(CLI::PositiveNumber);
+      ->check(Real(0, kBig, true));
   compare->add_flag("--json", compare_command.json, "print one JSON object instead of text");
   AddOverrides(compare, &compare_command.overrides);
 
   flotilla::GenerateOptions generate_options;
   std::string generate_out;
   CLI::App* generate = app.add_subcommand("generate", "Write an angle-rigid scene of N vessels (a triangulated nominal shape).");
-  generate->add_option("--vessels", generate_options.vessels, "number of vessels")->required()->check(CLI::Range(3, 100000));
+  generate->add_option("--vessels", generate_options.vessels, "number of vessels")->required()->check(Integer(3, 100000));
   generate->add_option("--shape", generate_options.shape, "lattice, ring or random")
       ->check(CLI::IsMember({"lattice", "ring", "random"}));
   generate->add_option("--leaders", generate_options.leaders,
                        "number of leaders (default: one per ten vessels, at least 2, spread over the shape)")
-      ->check(CLI::Range(2, 100000));
+      ->check(Integer(2, 100000));
   generate->add_option("--seed", generate_options.seed, "random seed (default 1)");
   generate->add_option("--type", generate_options.vessel_type, "vessel type from models/ (default paper_usv)")
       ->check(CLI::IsMember({"paper_usv", "monohull_ship"}));
@@ -99,7 +151,7 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (check->parsed()) return Check(scene_path, json);
+    if (check->parsed()) return Check(scene_path, json, strict);
     if (run->parsed()) {
       run_command.plots = !no_plots;
       return flotilla::Run(run_command);
@@ -110,14 +162,9 @@ int main(int argc, char** argv) {
       const std::filesystem::path out = std::filesystem::absolute(generate_out);
       const std::filesystem::path models = std::filesystem::canonical(std::filesystem::path(FLOTILLA_MODELS_DIR));
       generate_options.models_dir = std::filesystem::relative(models, out.parent_path()).string();
+      flotilla::CheckReplaceable(out.string());  // before the work, not only at the end
       const std::string xml = flotilla::GenerateScene(generate_options);
-      const std::string part = out.string() + ".part";
-      {
-        std::ofstream file(part);
-        file << xml;
-        if (!file) throw std::runtime_error("cannot write '" + part + "'");
-      }
-      std::filesystem::rename(part, out);
+      flotilla::WriteFileAtomically(out.string(), xml);
       std::printf("wrote %s (%d vessels, %s)\n", out.c_str(), generate_options.vessels, generate_options.shape.c_str());
       return 0;
     }

@@ -5,30 +5,56 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
+#include <cstring>
 #include <iostream>
 
 #include "flotilla/formation_video.h"
+#include "flotilla/output_file.h"
 
 namespace flotilla {
 namespace {
 
-std::atomic<bool> g_stop{false};
-extern "C" void OnSigint(int) { g_stop.store(true); }
+// the signal that asked the run to stop, 0 while none did
+std::atomic<int> g_signal{0};
+extern "C" void OnSignal(int signal) { g_signal.store(signal); }
+
+// SIGINT, SIGTERM and SIGHUP end a run the same way, at any point of it: the next whole sample
+// ends the simulation, nothing else is written. A second signal of a kind kills as usual.
+class ScopedSignals {
+ public:
+  ScopedSignals() {
+    g_signal.store(0);
+    struct sigaction action {};
+    action.sa_handler = OnSignal;
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = SA_RESTART | SA_RESETHAND;
+    for (size_t i = 0; i < 3; ++i) sigaction(kSignals[i], &action, &previous_[i]);
+  }
+  ~ScopedSignals() {
+    for (size_t i = 0; i < 3; ++i) sigaction(kSignals[i], &previous_[i], nullptr);
+  }
+  ScopedSignals(const ScopedSignals&) = delete;
+  ScopedSignals& operator=(const ScopedSignals&) = delete;
+
+ private:
+  static constexpr int kSignals[3] = {SIGINT, SIGTERM, SIGHUP};
+  struct sigaction previous_[3];
+};
+
+const char* SignalName(int signal) {
+  switch (signal) {
+    case SIGINT: return "SIGINT";
+    case SIGTERM: return "SIGTERM";
+    case SIGHUP: return "SIGHUP";
+    default: return "a signal";
+  }
+}
+
+// the files a run writes; an earlier run's are removed before a new one starts
+const std::vector<std::string> kRunOutputs = {"trajectory.csv", "summary.json", "video.mp4", "trajectories.png",
+                                              "errors.png"};
 
 nlohmann::json Optional(const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); }
-
-// writes text to path atomically: a reader sees the old file, or the whole new one
-void WriteAtomically(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write '" + tmp.string() + "'");
-  }
-  std::filesystem::rename(tmp, path);
-}
 
 void PrintSummary(const RunResult& r, const RunSettings& s) {
   std::printf("law %s, %.2f s simulated, dt %g s\n", ToString(s.law), r.end_time, s.timestep);
@@ -66,7 +92,10 @@ RunSettings ApplyOverrides(const Scene& scene, const Overrides& o) {
   if (o.sample_period) {
     if (!(*o.sample_period > 0)) throw std::invalid_argument("--sample-period must be > 0");
     s.sample_period = *o.sample_period;
+    s.sample_period_given = true;
   }
+  // the default sample period follows a coarser --dt; a given one must be at least one step
+  if (!s.sample_period_given) s.sample_period = std::max(s.sample_period, s.timestep);
   if (o.boundary_layer) {
     if (*o.boundary_layer < 0) throw std::invalid_argument("--boundary-layer must be >= 0");
     s.boundary_layer = *o.boundary_layer;
@@ -77,6 +106,13 @@ RunSettings ApplyOverrides(const Scene& scene, const Overrides& o) {
   if (o.threads < 1) throw std::invalid_argument("--threads must be at least 1");
   s.threads = o.threads;
   s.engine = o.engine == "single" ? RunSettings::Engine::kSingleModel : RunSettings::Engine::kVesselModels;
+  try {
+    ValidateRunSettings(s);
+  } catch (const std::invalid_argument& e) {
+    const bool overridden = o.duration || o.dt || o.sample_period;
+    throw std::invalid_argument(scene.path() + ": " + e.what() +
+                                (overridden ? " (the scene's settings with --duration, --dt, --sample-period)" : ""));
+  }
   return s;
 }
 
@@ -110,21 +146,22 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
 int Run(const RunCommand& command) {
   const Scene scene = Scene::Load(command.scene);
   const RunSettings settings = ApplyOverrides(scene, command.overrides);
+  if (command.video) {
+    if (const std::string problem = command.video_settings.Problem(); !problem.empty()) throw std::invalid_argument(problem);
+  }
   auto simulation = MakeSimulation(scene, settings);
+  ScopedSignals signals;
 
-  // output directory; a summary from an earlier run must not outlive this one
-  const std::filesystem::path out(command.out);
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) throw std::runtime_error("cannot create output directory '" + out.string() + "': " + ec.message());
-  std::filesystem::remove(out / "summary.json", ec);
-  // the video first: a bad size or a missing encoder must stop the run before any file appears
+  // the directory, locked, without an earlier run's outputs; refuses what it must not replace
+  OutputDirectory out(command.out);
+  out.RemovePrevious(kRunOutputs);
+  // the video first: a bad size or a missing encoder must stop the run before it starts
   std::unique_ptr<VideoSink> video;
   if (command.video) {
-    video = std::make_unique<VideoSink>(scene, (out / "video.mp4").string(), command.video_settings,
-                                        ToString(settings.law), settings.duration);
+    video = std::make_unique<VideoSink>(scene, out.File("video.mp4"), command.video_settings, ToString(settings.law),
+                                        settings.duration);
   }
-  CsvTrajectoryWriter csv((out / "trajectory.csv").string(), scene);
+  CsvTrajectoryWriter csv(out.File("trajectory.csv"), scene);
   TeeSink sinks;
   sinks.Add(&csv);
   if (video) sinks.Add(video.get());
@@ -134,36 +171,52 @@ int Run(const RunCommand& command) {
     sinks.Add(plots.get());
   }
 
-  g_stop.store(false);
-  auto previous = std::signal(SIGINT, OnSigint);
   RunOptions options;
-  options.stop = &g_stop;
+  options.stop = &g_signal;
   const bool terminal = isatty(STDERR_FILENO);
   if (terminal) {
     options.progress = [](double t, double end) { std::fprintf(stderr, "\r  t = %6.1f / %.1f s", t, end); };
   }
   const RunResult result = RunSimulation(*simulation, scene, settings, &sinks, options);
-  std::signal(SIGINT, previous);
-  csv.Flush();
   if (terminal) std::fprintf(stderr, "\r%40s\r", "");
 
   PrintSummary(result, settings);
   if (result.status != RunResult::Status::kCompleted) {
+    csv.Commit();  // whole samples up to the stop
     std::fprintf(stderr, "flotilla: %s: %s; %s holds the %ld samples up to then, no summary written\n",
-                 scene.path().c_str(), result.message.c_str(), (out / "trajectory.csv").c_str(), result.samples);
-    return result.status == RunResult::Status::kInterrupted ? 130 : 1;
+                 scene.path().c_str(), result.message.c_str(), csv.path().c_str(), result.samples);
+    return result.status == RunResult::Status::kInterrupted ? 128 + result.signal : 1;
   }
-  std::printf("wrote %s\n", (out / "trajectory.csv").c_str());
-  if (video) {
-    video->Finish();
-    std::printf("wrote %s (%ld frames)\n", (out / "video.mp4").c_str(), video->frames());
+
+  // the other outputs, each into its temporary file; a signal stops before the next one
+  if (video && !g_signal.load()) video->Finish();
+  std::unique_ptr<OutputFile> trajectories_png, errors_png;
+  if (plots && !g_signal.load()) {
+    trajectories_png = std::make_unique<OutputFile>(out.File("trajectories.png"));
+    errors_png = std::make_unique<OutputFile>(out.File("errors.png"));
+    plots->WritePlots(trajectories_png.get(), errors_png.get());
   }
+  OutputFile summary(out.File("summary.json"));
+  summary.Write(SummaryJson(scene, settings, result).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  if (const int signal = g_signal.load()) {
+    csv.Commit();  // complete: the simulation had finished
+    std::fprintf(stderr, "flotilla: %s: interrupted by %s after the simulation; %s is complete, no video, plots or "
+                 "summary written\n", scene.path().c_str(), SignalName(signal), csv.path().c_str());
+    return 128 + signal;
+  }
+
+  // all written: put them under their names, the summary last (its presence means all are there)
+  csv.Commit();
+  if (video) video->Commit();
   if (plots) {
-    plots->WritePlots((out / "trajectories.png").string(), (out / "errors.png").string());
-    std::printf("wrote %s and %s\n", (out / "trajectories.png").c_str(), (out / "errors.png").c_str());
+    trajectories_png->Commit();
+    errors_png->Commit();
   }
-  WriteAtomically(out / "summary.json", SummaryJson(scene, settings, result).dump(2) + "\n");
-  std::printf("wrote %s\n", (out / "summary.json").c_str());
+  summary.Commit();
+  std::printf("wrote %s\n", csv.path().c_str());
+  if (video) std::printf("wrote %s (%ld frames)\n", out.File("video.mp4").c_str(), video->frames());
+  if (plots) std::printf("wrote %s and %s\n", trajectories_png->path().c_str(), errors_png->path().c_str());
+  std::printf("wrote %s\n", summary.path().c_str());
   return 0;
 }
 
@@ -173,8 +226,7 @@ int Compare(const CompareCommand& command) {
   auto mujoco = MakeSimulation(scene, settings);
   auto analytic = MakeAnalyticSimulation(scene, settings);
   const size_t n = scene.agents().size();
-  const std::vector<double> deviation =
-      LargestHandPointDeviation(*mujoco, *analytic, std::lround(settings.duration / settings.timestep));
+  const std::vector<double> deviation = LargestHandPointDeviation(*mujoco, *analytic, StepCount(settings));
   const double worst = *std::max_element(deviation.begin(), deviation.end());
   const bool pass = worst <= command.tolerance;
   if (command.json) {
@@ -185,7 +237,7 @@ int Compare(const CompareCommand& command) {
     nlohmann::json agents = nlohmann::json::array();
     for (size_t i = 0; i < n; ++i) agents.push_back({{"name", scene.agents()[i].name}, {"max_deviation_m", deviation[i]}});
     j["agents"] = agents;
-    std::cout << j.dump(2) << "\n";
+    std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   } else {
     std::printf("MuJoCo against the analytic model, law %s, %.1f s, dt %g s, boundary layer %g\n", ToString(settings.law),
                 settings.duration, settings.timestep, settings.boundary_layer);

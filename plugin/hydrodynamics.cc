@@ -1,9 +1,11 @@
 #include "flotilla/hydrodynamics.h"
 
+#include "flotilla/limits.h"
 #include "flotilla/model_registry.h"
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
@@ -26,6 +28,12 @@ void PassiveCallback(const mjModel* m, mjData* d) {
 
 [[noreturn]] void Fail(const std::string& vessel, const std::string& what) {
   throw std::runtime_error("vessel '" + vessel + "': " + what);
+}
+
+std::string Numbers(const mjtNum* x, int count) {
+  std::ostringstream out;
+  for (int i = 0; i < count; ++i) out << (i ? " " : "") << x[i];
+  return out.str();
 }
 
 bool NearlyEqual(const mjtNum* a, double x, double y, double z) {
@@ -76,7 +84,18 @@ std::vector<VesselBinding> FindVessels(const mjModel* m, const HydrodynamicsOpti
     if (!NearlyEqual(m->jnt_axis + 3 * (jnt + 1), 0, 1, 0)) Fail(v.name, "second joint must slide along body y (axis \"0 1 0\")");
     if (!NearlyEqual(m->jnt_axis + 3 * (jnt + 2), 0, 0, 1)) Fail(v.name, "third joint must be a hinge about body z (axis \"0 0 1\")");
     if (!NearlyEqual(m->jnt_pos + 3 * (jnt + 2), 0, 0, 0)) Fail(v.name, "the yaw hinge must sit at the body origin (pos \"0 0 0\")");
-    if (!IsYawRotation(m->body_quat + 4 * b)) Fail(v.name, "body orientation must be a rotation about z only");
+    const mjtNum* pos = m->body_pos + 3 * b;
+    if (!std::isfinite(pos[0]) || !std::isfinite(pos[1]) || !std::isfinite(pos[2])) {
+      Fail(v.name, "body pos \"" + Numbers(pos, 3) + "\" is not finite");
+    }
+    if (std::fabs(pos[0]) > limits::kMaxPosition || std::fabs(pos[1]) > limits::kMaxPosition) {
+      Fail(v.name, "body pos \"" + Numbers(pos, 3) + "\" is out of range (|x|, |y| <= " + Numbers(&limits::kMaxPosition, 1) + " m)");
+    }
+    const mjtNum* quat = m->body_quat + 4 * b;
+    if (!std::isfinite(quat[0]) || !std::isfinite(quat[1]) || !std::isfinite(quat[2]) || !std::isfinite(quat[3])) {
+      Fail(v.name, "body orientation (quat \"" + Numbers(quat, 4) + "\") is not finite: check its euler, axisangle or quat");
+    }
+    if (!IsYawRotation(quat)) Fail(v.name, "body orientation must be a rotation about z only");
     v.yaw0 = 2 * std::atan2(m->body_quat[4 * b + 3], m->body_quat[4 * b]);
     v.cos_yaw0 = std::cos(v.yaw0);
     v.sin_yaw0 = std::sin(v.yaw0);
@@ -236,7 +255,11 @@ void SetVesselKinematics(const mjModel* m, mjData* d, const VesselBinding& v,
 
 namespace {
 void ThrowingError(const char* msg) { throw std::runtime_error(std::string("MuJoCo error: ") + msg); }
-void PrintingWarning(const char* msg) { std::fprintf(stderr, "MuJoCo warning: %s\n", msg); }
+// divergence warnings name internal indices; the simulations report them with the vessel's name
+void PrintingWarning(const char* msg) {
+  if (std::strncmp(msg, "Nan, Inf or huge value", 22) == 0) return;
+  std::fprintf(stderr, "MuJoCo warning: %s\n", msg);
+}
 }  // namespace
 
 void InstallMujocoErrorHandlers() {

@@ -31,6 +31,20 @@ void Convert(SwsContext* sws, const std::vector<uint8_t>& rgb, int width, int he
 
 }  // namespace
 
+std::string VideoSettings::Problem() const {
+  if (width < kMinSize || width > kMaxWidth || height < kMinSize || height > kMaxHeight) {
+    return "video size " + std::to_string(width) + "x" + std::to_string(height) + " is outside " +
+           std::to_string(kMinSize) + "x" + std::to_string(kMinSize) + " to " + std::to_string(kMaxWidth) + "x" +
+           std::to_string(kMaxHeight);
+  }
+  if (width % 2 || height % 2) {
+    return "video size " + std::to_string(width) + "x" + std::to_string(height) +
+           " must be even in both directions for yuv420p";
+  }
+  if (fps < 1 || fps > kMaxFps) return "video frame rate " + std::to_string(fps) + " is outside 1 to " + std::to_string(kMaxFps);
+  return {};
+}
+
 struct Mp4Writer::Codec {
   AVFormatContext* format = nullptr;
   AVCodecContext* context = nullptr;
@@ -60,20 +74,16 @@ struct Mp4Writer::Codec {
       av_packet_rescale_ts(packet, context->time_base, stream->time_base);
       packet->stream_index = stream->index;
       ret = av_interleaved_write_frame(format, packet);
-      if (ret < 0) throw std::runtime_error("writing video data failed: " + AvError(ret));
+      if (ret < 0) throw OutputError("writing video data failed: " + AvError(ret));
     }
     if (ret != AVERROR(EAGAIN) && ret != AVERROR_EOF) throw std::runtime_error("encoding failed: " + AvError(ret));
   }
 };
 
 Mp4Writer::Mp4Writer(const std::string& path, const VideoSettings& settings)
-    : path_(path), part_path_(path + ".part"), settings_(settings), codec_(std::make_unique<Codec>()) {
+    : file_(path), settings_(settings), codec_(std::make_unique<Codec>()) {
   av_log_set_level(AV_LOG_ERROR);  // libx264's statistics are noise on our terminal
-  if (settings.width % 2 || settings.height % 2) {
-    throw std::invalid_argument("video size " + std::to_string(settings.width) + "x" + std::to_string(settings.height) +
-                                " must be even in both directions for yuv420p");
-  }
-  if (settings.fps <= 0) throw std::invalid_argument("video frame rate must be positive");
+  if (const std::string problem = settings.Problem(); !problem.empty()) throw std::invalid_argument(problem);
   const AVCodec* encoder = avcodec_find_encoder_by_name(settings.encoder.c_str());
   if (!encoder) {
     throw std::runtime_error("video encoder '" + settings.encoder + "' is not available in this libavcodec " +
@@ -81,7 +91,8 @@ Mp4Writer::Mp4Writer(const std::string& path, const VideoSettings& settings)
   }
   if (encoder->type != AVMEDIA_TYPE_VIDEO) throw std::runtime_error("'" + settings.encoder + "' is not a video encoder");
   Codec& c = *codec_;
-  if (avformat_alloc_output_context2(&c.format, nullptr, "mp4", part_path_.c_str()) < 0 || !c.format) {
+  const std::string& part = file_.temporary_path();
+  if (avformat_alloc_output_context2(&c.format, nullptr, "mp4", part.c_str()) < 0 || !c.format) {
     throw std::runtime_error("cannot set up an MP4 muxer");
   }
   c.stream = avformat_new_stream(c.format, nullptr);
@@ -100,13 +111,10 @@ Mp4Writer::Mp4Writer(const std::string& path, const VideoSettings& settings)
   avcodec_parameters_from_context(c.stream->codecpar, c.context);
   c.stream->time_base = c.context->time_base;
   c.stream->avg_frame_rate = c.context->framerate;
-  ret = avio_open(&c.format->pb, part_path_.c_str(), AVIO_FLAG_WRITE);
-  if (ret < 0) throw std::runtime_error("cannot write '" + part_path_ + "': " + AvError(ret));
+  ret = avio_open(&c.format->pb, part.c_str(), AVIO_FLAG_WRITE);
+  if (ret < 0) throw OutputError("cannot write '" + file_.path() + "': " + AvError(ret));
   ret = avformat_write_header(c.format, nullptr);
-  if (ret < 0) {
-    std::filesystem::remove(part_path_);
-    throw std::runtime_error("cannot write the MP4 header of '" + part_path_ + "': " + AvError(ret));
-  }
+  if (ret < 0) throw OutputError("cannot write the MP4 header of '" + file_.path() + "': " + AvError(ret));
   c.header_written = true;
   c.frame = av_frame_alloc();
   c.frame->format = AV_PIX_FMT_YUV420P;
@@ -127,11 +135,7 @@ Mp4Writer::~Mp4Writer() {
   }
   changed_.notify_all();
   if (thread_.joinable()) thread_.join();
-  if (!finished_) {
-    codec_.reset();
-    std::error_code ignored;
-    std::filesystem::remove(part_path_, ignored);
-  }
+  if (!finished_) codec_.reset();  // before file_ removes the temporary file
 }
 
 void Mp4Writer::Push(std::vector<uint8_t> rgb) {
@@ -187,14 +191,16 @@ void Mp4Writer::Finish() {
   if (!error_.empty()) throw std::runtime_error(error_);
   Codec& c = *codec_;
   c.Send(nullptr);
-  const int ret = av_write_trailer(c.format);
-  if (ret < 0) throw std::runtime_error("cannot finish '" + part_path_ + "': " + AvError(ret));
-  avio_closep(&c.format->pb);
-  std::filesystem::rename(part_path_, path_);
+  int ret = av_write_trailer(c.format);
+  if (ret < 0) throw OutputError("writing '" + file_.path() + "' failed: " + AvError(ret));
+  // avio keeps a failed flush's error in pb->error; closing reports a failed close
+  if (c.format->pb->error < 0) throw OutputError("writing '" + file_.path() + "' failed: " + AvError(c.format->pb->error));
+  ret = avio_closep(&c.format->pb);
+  if (ret < 0) throw OutputError("writing '" + file_.path() + "' failed: " + AvError(ret));
   finished_ = true;
 }
 
-void WritePng(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb) {
+void WritePng(OutputFile* file, int width, int height, const std::vector<uint8_t>& rgb) {
   const AVCodec* png = avcodec_find_encoder(AV_CODEC_ID_PNG);
   if (!png) throw std::runtime_error("libavcodec has no PNG encoder");
   AVCodecContext* context = avcodec_alloc_context3(png);
@@ -218,23 +224,19 @@ void WritePng(const std::string& path, int width, int height, const std::vector<
       error = "PNG encoding failed";
     }
   }
-  if (error.empty()) {
-    // whole file or nothing
-    const std::string part = path + ".part";
-    std::FILE* file = std::fopen(part.c_str(), "wb");
-    if (!file) {
-      error = "cannot write '" + part + "'";
-    } else {
-      const bool ok = std::fwrite(packet->data, 1, packet->size, file) == static_cast<size_t>(packet->size);
-      std::fclose(file);
-      if (ok) std::filesystem::rename(part, path);
-      else { std::filesystem::remove(part); error = "writing '" + part + "' failed"; }
-    }
-  }
+  std::string bytes;
+  if (error.empty()) bytes.assign(reinterpret_cast<const char*>(packet->data), static_cast<size_t>(packet->size));
   av_packet_free(&packet);
   av_frame_free(&frame);
   avcodec_free_context(&context);
   if (!error.empty()) throw std::runtime_error(error);
+  file->Write(bytes);
+}
+
+void WritePng(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb) {
+  OutputFile file(path);
+  WritePng(&file, width, height, rgb);
+  file.Commit();
 }
 
 }  // namespace flotilla

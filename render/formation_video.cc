@@ -203,8 +203,7 @@ void PlotRecorder::Write(double t, const std::vector<AgentSample>& samples) {
   }
 }
 
-void PlotRecorder::WritePlots(const std::string& trajectories_path, const std::string& errors_path, int width,
-                              int height) const {
+void PlotRecorder::WritePlots(OutputFile* trajectories_file, OutputFile* errors_file, int width, int height) const {
   if (times_.empty()) throw std::runtime_error("no samples to plot");
   OffscreenContext gl(scene_.model(), width, height, mjFONTSCALE_200);
   auto figure = std::make_unique<mjvFigure>();
@@ -258,7 +257,7 @@ void PlotRecorder::WritePlots(const std::string& trajectories_path, const std::s
   mjr_rectangle(gl.viewport(), 1, 1, 1, 1);
   mjr_figure(gl.viewport(), figure.get(), gl.context());
   gl.ReadRgb(&rgb);
-  WritePng(errors_path, width, height, rgb);
+  WritePng(errors_file, width, height, rgb);
 
   // hand-point paths with the formation at a few instants (the paper's Fig. 3a/4a)
   style(figure.get());
@@ -321,7 +320,7 @@ void PlotRecorder::WritePlots(const std::string& trajectories_path, const std::s
   mjr_rectangle(gl.viewport(), 1, 1, 1, 1);
   mjr_figure(gl.viewport(), figure.get(), gl.context());
   gl.ReadRgb(&rgb);
-  WritePng(trajectories_path, width, height, rgb);
+  WritePng(trajectories_file, width, height, rgb);
 }
 
 }  // namespace flotilla

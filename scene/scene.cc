@@ -1,10 +1,20 @@
 #include "flotilla/scene.h"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cctype>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <set>
 #include <sstream>
+
+#include "flotilla/limits.h"
 
 namespace flotilla {
 namespace {
@@ -42,7 +52,11 @@ class CustomReader {
                         std::to_string(count) + " (" + meaning + ")");
     }
     for (double v : values) {
-      if (!std::isfinite(v)) Fail(element, "data=\"" + Join(values) + "\" holds a non-finite value");
+      if (!std::isfinite(v)) Fail(element, "data=\"" + Join(values) + "\" holds a value that is not a finite number");
+      if (std::fabs(v) > limits::kMaxMagnitude) {
+        Fail(element, "data=\"" + Join(values) + "\" holds " + Join({v}) + ", out of range (|value| <= " +
+                          Join({limits::kMaxMagnitude}) + ")");
+      }
     }
     return values;
   }
@@ -64,6 +78,29 @@ class CustomReader {
   const mjModel* m_;
 };
 
+// why a named body is not a vessel, for messages that would otherwise say "no such vessel"
+std::string NotAVessel(const mjModel* m, const std::string& name) {
+  const int b = mj_name2id(m, mjOBJ_BODY, name.c_str());
+  if (b < 0) return "'" + name + "' is not a vessel of this scene (no body has that name)";
+  std::ostringstream out;
+  out << "body '" << name << "' is not a vessel: a vessel's joints are slide (axis 1 0 0), slide (0 1 0) and hinge "
+      << "(0 0 1), in this order; it has";
+  if (m->body_jntnum[b] == 0) out << " none";
+  static const char* kTypes[4] = {"free", "ball", "slide", "hinge"};
+  for (int j = m->body_jntadr[b]; j < m->body_jntadr[b] + m->body_jntnum[b]; ++j) {
+    const mjtNum* axis = m->jnt_axis + 3 * j;
+    out << (j > m->body_jntadr[b] ? ", " : " ") << kTypes[m->jnt_type[j]] << " (" << axis[0] << " " << axis[1] << " "
+        << axis[2] << ")";
+  }
+  return out.str();
+}
+
+std::string Num(double x) {
+  std::ostringstream out;
+  out << x;
+  return out.str();
+}
+
 std::vector<std::string> Words(const std::string& text) {
   std::istringstream in(text);
   std::vector<std::string> words;
@@ -82,6 +119,24 @@ std::optional<ControlLaw> ParseControlLaw(const std::string& text) {
   if (text == "velocity") return ControlLaw::kVelocity;
   if (text == "no-velocity") return ControlLaw::kNoVelocity;
   return std::nullopt;
+}
+
+std::string NameProblem(const std::string& name) {
+  if (name.empty()) return "is empty";
+  if (name.size() > static_cast<size_t>(limits::kMaxNameLength)) {
+    return "is " + std::to_string(name.size()) + " characters long; at most " + std::to_string(limits::kMaxNameLength) +
+           " are allowed";
+  }
+  for (unsigned char c : name) {
+    if (!std::isalnum(c) || c > 127) {
+      if (c == '_' || c == '-' || c == '.') continue;
+      char hex[8];
+      std::snprintf(hex, sizeof(hex), "0x%02x", c);
+      return std::string("holds the character ") + (c >= 32 && c < 127 ? "'" + std::string(1, static_cast<char>(c)) + "'" : hex) +
+             "; names use letters, digits, '_', '-' and '.' only";
+    }
+  }
+  return {};
 }
 
 Vec2 HandPoint(const VesselKinematics& k, double l) {
@@ -108,7 +163,13 @@ Scene Scene::Load(const std::string& path) {
   scene.path_ = path;
 
   // the file itself: MuJoCo's parser and compiler
-  if (!std::filesystem::is_regular_file(path)) throw SceneError(path + ": no such scene file");
+  struct stat st;
+  if (stat(path.c_str(), &st) != 0) {
+    throw SceneError(path + ": " + (errno == ENOENT ? std::string("no such scene file") : "cannot read the scene file: " + std::string(std::strerror(errno))));
+  }
+  if (S_ISDIR(st.st_mode)) throw SceneError(path + ": is a directory, not a scene file");
+  if (!S_ISREG(st.st_mode)) throw SceneError(path + ": is not a regular file (a device, FIFO or socket); a scene is an MJCF file");
+  if (access(path.c_str(), R_OK) != 0) throw SceneError(path + ": cannot read the scene file: " + std::string(std::strerror(errno)));
   char message[1024] = "";
   mjModel* m = mj_loadXML(path.c_str(), nullptr, message, sizeof(message));
   if (!m) throw SceneError(path + ": not a loadable MJCF model: " + message);
@@ -126,7 +187,15 @@ Scene Scene::Load(const std::string& path) {
                                  " vessels; a formation needs at least 3 (2 leaders and a follower)");
   }
   std::map<std::string, int> index;
-  for (size_t a = 0; a < scene.vessels_.size(); ++a) index[scene.vessels_[a].name] = static_cast<int>(a);
+  for (size_t a = 0; a < scene.vessels_.size(); ++a) {
+    const std::string& name = scene.vessels_[a].name;
+    const std::string problem = NameProblem(name);
+    if (!problem.empty()) {
+      // the name itself may be what cannot be printed
+      custom.Fail("body " + std::to_string(scene.vessels_[a].body), "vessel name " + problem);
+    }
+    index[name] = static_cast<int>(a);
+  }
 
   // roles
   const auto leader_text = custom.Text("flotilla/leaders");
@@ -134,17 +203,26 @@ Scene Scene::Load(const std::string& path) {
   std::vector<int> leaders;
   for (const std::string& name : Words(*leader_text)) {
     auto it = index.find(name);
-    if (it == index.end()) custom.Fail("custom text 'flotilla/leaders'", "'" + name + "' is not a vessel of this scene");
+    if (it == index.end()) custom.Fail("custom text 'flotilla/leaders'", NotAVessel(m, name));
+    if (std::find(leaders.begin(), leaders.end(), it->second) != leaders.end()) {
+      custom.Fail("custom text 'flotilla/leaders'", "names '" + name + "' twice");
+    }
     leaders.push_back(it->second);
   }
   if (leaders.size() < 2) {
     custom.Fail("custom text 'flotilla/leaders'", "data=\"" + *leader_text + "\" names " +
                                                       std::to_string(leaders.size()) + " leader(s); at least 2 are needed");
   }
+  if (leaders.size() == scene.vessels_.size()) {
+    custom.Fail("custom text 'flotilla/leaders'", "names every vessel a leader; a formation needs at least one follower");
+  }
 
   // settings of the run
   const auto v0 = custom.RequiredNumeric("flotilla/v0", 2, "the leaders' common velocity vx vy in m/s");
   scene.v0_ = Vec2(v0[0], v0[1]);
+  if (scene.v0_.cwiseAbs().maxCoeff() >= limits::kMaxSpeed) {
+    custom.Fail("custom numeric 'flotilla/v0'", "data=\"" + Join(v0) + "\" is too fast (|vx|, |vy| < " + Num(limits::kMaxSpeed) + " m/s)");
+  }
   if (auto motion = custom.Text("flotilla/leader_motion")) {
     if (*motion == "prescribed") scene.leader_motion_ = LeaderMotion::kPrescribed;
     else if (*motion == "vessel") scene.leader_motion_ = LeaderMotion::kVessel;
@@ -190,14 +268,28 @@ Scene Scene::Load(const std::string& path) {
     scene.boundary_layer_ = (*eps)[0];
   }
   if (auto T = custom.Numeric("flotilla/duration", 1, "seconds")) {
-    if ((*T)[0] <= 0) custom.Fail("custom numeric 'flotilla/duration'", std::to_string((*T)[0]) + " must be > 0");
+    if ((*T)[0] <= 0) custom.Fail("custom numeric 'flotilla/duration'", Num((*T)[0]) + " s must be > 0");
     scene.duration_ = (*T)[0];
   }
+  const double dt = m->opt.timestep;
+  if (!std::isfinite(dt) || dt < limits::kMinTimestep || dt > limits::kMaxTimestep) {
+    custom.Fail("option timestep", Num(dt) + " s is outside [" + Num(limits::kMinTimestep) + ", " +
+                                       Num(limits::kMaxTimestep) + "] s");
+  }
+  const double steps = std::round(scene.duration_ / dt);
+  if (steps < 1) {
+    custom.Fail("custom numeric 'flotilla/duration'", Num(scene.duration_) + " s is shorter than one time step (" + Num(dt) + " s)");
+  }
+  if (steps > limits::kMaxSteps) {
+    custom.Fail("custom numeric 'flotilla/duration'", Num(scene.duration_) + " s at timestep " + Num(dt) + " s is " +
+                                                          Num(steps) + " steps; at most " + Num(limits::kMaxSteps) + " are allowed");
+  }
   if (auto s = custom.Numeric("flotilla/sample_period", 1, "seconds between CSV rows")) {
-    if ((*s)[0] <= 0) custom.Fail("custom numeric 'flotilla/sample_period'", std::to_string((*s)[0]) + " must be > 0");
+    if ((*s)[0] < dt * (1 - 1e-9)) {
+      custom.Fail("custom numeric 'flotilla/sample_period'", Num((*s)[0]) + " s must be at least one time step (" + Num(dt) + " s)");
+    }
     scene.sample_period_ = (*s)[0];
   }
-  if (!(m->opt.timestep > 0)) custom.Fail("option timestep", std::to_string(m->opt.timestep) + " must be > 0");
 
   // agents: pose from the body, velocity and controller states from custom numerics
   const std::set<int> leader_set(leaders.begin(), leaders.end());
@@ -210,6 +302,12 @@ Scene Scene::Load(const std::string& path) {
     agent.initial = GetVesselKinematics(m, d, v);
     const auto velocity = custom.Numeric(v.name + "/initial_velocity", 3, "u v r in the body frame");
     const bool prescribed = agent.role == Role::kLeader && scene.leader_motion_ == LeaderMotion::kPrescribed;
+    if (velocity && (std::fabs((*velocity)[0]) >= limits::kMaxSpeed || std::fabs((*velocity)[1]) >= limits::kMaxSpeed ||
+                     std::fabs((*velocity)[2]) >= limits::kMaxYawRate)) {
+      custom.Fail("custom numeric '" + v.name + "/initial_velocity'",
+                  "data=\"" + Join(*velocity) + "\" is too fast (|u|, |v| < " + Num(limits::kMaxSpeed) + " m/s, |r| < " +
+                      Num(limits::kMaxYawRate) + " rad/s)");
+    }
     if (velocity && !prescribed) {
       agent.initial.u = (*velocity)[0];
       agent.initial.v = (*velocity)[1];
@@ -232,6 +330,7 @@ Scene Scene::Load(const std::string& path) {
   // triangles: tuples named flotilla/triangle..., three bodies each, angle in degrees as prm
   const int n = static_cast<int>(scene.vessels_.size());
   std::vector<Triangle> triangles;
+  std::map<std::array<int, 3>, std::string> triangle_names;  // sorted vertices: one triangle each
   for (int t = 0; t < m->ntuple; ++t) {
     const char* raw_name = mj_id2name(m, mjOBJ_TUPLE, t);
     const std::string name = raw_name ? raw_name : "";
@@ -244,9 +343,10 @@ Scene Scene::Load(const std::string& path) {
       const int adr = m->tuple_adr[t] + e;
       const char* objname = mj_id2name(m, m->tuple_objtype[adr], m->tuple_objid[adr]);
       const std::string obj = objname ? objname : "?";
-      if (m->tuple_objtype[adr] != mjOBJ_BODY || !index.count(obj)) {
-        custom.Fail(element, "element '" + obj + "' is not a vessel of this scene");
+      if (m->tuple_objtype[adr] != mjOBJ_BODY) {
+        custom.Fail(element, "element '" + obj + "' is not a body (objtype must be \"body\")");
       }
+      if (!index.count(obj)) custom.Fail(element, NotAVessel(m, obj));
       vertex[e] = index[obj];
       prm[e] = m->tuple_objprm[adr];
     }
@@ -278,6 +378,12 @@ Scene Scene::Load(const std::string& path) {
       std::ostringstream angles;
       angles << " (angles " << tri.angle_i / kDeg << ", " << tri.angle_j / kDeg << ", " << tri.angle_k / kDeg << " deg)";
       custom.Fail(element, problem + angles.str());
+    }
+    std::array<int, 3> key = {vertex[0], vertex[1], vertex[2]};
+    std::sort(key.begin(), key.end());
+    auto [seen, fresh] = triangle_names.emplace(key, name);
+    if (!fresh) {
+      custom.Fail(element, "repeats triangle '" + seen->second + "' (the same three vessels); each triangle is listed once");
     }
     triangles.push_back(tri);
   }

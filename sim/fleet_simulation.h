@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "flotilla/hydrodynamics.h"
+#include "flotilla/limits.h"
 #include "flotilla/simulation.h"
 
 namespace flotilla::internal {
@@ -35,7 +36,7 @@ class FleetSimulation : public Simulation {
         motion_(scene.agents().size()),
         inputs_(scene.agents().size()),
         z_dot_scratch_(controller_.state_size()) {
-    if (!(settings.timestep > 0)) throw std::invalid_argument("timestep must be > 0");
+    ValidateRunSettings(settings);
     std::vector<Vec2> theta0, upsilon0, eta0;
     for (const Agent& a : scene.agents()) {
       theta0.push_back(a.theta0);
@@ -71,22 +72,40 @@ class FleetSimulation : public Simulation {
  protected:
   virtual void UpdateMotion(std::vector<AgentMotion>* motion) const = 0;
 
-  // divergence: a non-finite or runaway state, reported with the time and the vessel
+  // divergence: a non-finite state or a speed beyond flotilla::limits, reported with the time and
+  // the vessel; absolute positions only need to stay finite and within MuJoCo's range
   void CheckFinite(const std::vector<AgentMotion>& motion, double t) const {
     for (size_t a = 0; a < motion.size(); ++a) {
       const AgentMotion& m = motion[a];
       const double values[6] = {m.x, m.y, m.psi, m.u, m.v, m.r};
       bool bad = false;
       for (double v : values) bad = bad || !std::isfinite(v);
-      bad = bad || std::fabs(m.x) > 1e6 || std::fabs(m.y) > 1e6 || std::fabs(m.u) > 1e3 ||
-            std::fabs(m.v) > 1e3 || std::fabs(m.r) > 1e3;
+      bad = bad || std::fabs(m.x) > 10 * limits::kMaxPosition || std::fabs(m.y) > 10 * limits::kMaxPosition ||
+            std::fabs(m.u) > limits::kMaxSpeed || std::fabs(m.v) > limits::kMaxSpeed || std::fabs(m.r) > limits::kMaxYawRate;
       if (bad) {
         std::ostringstream out;
         out << "diverged at t = " << t << " s: vessel '" << scene_.agents()[a].name << "' reached x = " << m.x
-            << ", y = " << m.y << ", psi = " << m.psi << ", u = " << m.u << ", v = " << m.v << ", r = " << m.r;
-        throw std::runtime_error(out.str());
+            << ", y = " << m.y << ", psi = " << m.psi << ", u = " << m.u << ", v = " << m.v << ", r = " << m.r
+            << " (limits: |u|, |v| <= " << limits::kMaxSpeed << " m/s, |r| <= " << limits::kMaxYawRate << " rad/s)";
+        throw DivergenceError(out.str());
       }
     }
+  }
+
+  // after MuJoCo refused a state: the first of agents [begin, end) whose input is not finite or
+  // beyond MuJoCo's range, as ": vessel 'x' asked for F = .., T = ..", or the agents' names
+  std::string Culprit(const std::vector<ControlInput>& inputs, int begin, int end) const {
+    std::ostringstream out;
+    for (int a = begin; a < end; ++a) {
+      const ControlInput& in = inputs[a];
+      if (!std::isfinite(in.F) || !std::isfinite(in.T) || std::fabs(in.F) > 1e10 || std::fabs(in.T) > 1e10) {
+        out << ": vessel '" << scene_.agents()[a].name << "' was given F = " << in.F << " N, T = " << in.T << " N m";
+        return out.str();
+      }
+    }
+    out << " on one of the vessels";
+    for (int a = begin; a < end; ++a) out << (a > begin ? ", '" : " '") << scene_.agents()[a].name << "'";
+    return out.str();
   }
 
   const Scene& scene_;

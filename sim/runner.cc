@@ -7,46 +7,47 @@
 
 namespace flotilla {
 
-CsvTrajectoryWriter::CsvTrajectoryWriter(const std::string& path, const Scene& scene) : path_(path) {
-  file_ = std::fopen(path.c_str(), "w");
-  if (!file_) throw std::runtime_error("cannot write '" + path + "'");
-  for (const Agent& a : scene.agents()) {
-    names_.push_back(a.name);
-    roles_.push_back(ToString(a.role));
-  }
-  std::fputs("t,agent,role,x,y,psi,u,v,r,hx,hy,hx_des,hy_des,error,F,T\n", file_);
-  std::fflush(file_);
+std::string CsvField(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
 }
 
-CsvTrajectoryWriter::~CsvTrajectoryWriter() {
-  if (file_) std::fclose(file_);
+CsvTrajectoryWriter::CsvTrajectoryWriter(const std::string& path, const Scene& scene) : file_(path) {
+  for (const Agent& a : scene.agents()) prefixes_.push_back("," + CsvField(a.name) + "," + ToString(a.role) + ",");
+  file_.Write("t,agent,role,x,y,psi,u,v,r,hx,hy,hx_des,hy_des,error,F,T\n");
 }
 
 void CsvTrajectoryWriter::Write(double t, const std::vector<AgentSample>& samples) {
   buffer_.clear();
-  char row[512];
+  char time[64], numbers[512];
+  // 13 numbers of at most 24 characters each: the buffer cannot overflow
+  const int time_size = std::snprintf(time, sizeof(time), "%.4f", t);
+  if (time_size < 0 || time_size >= static_cast<int>(sizeof(time))) throw std::logic_error("CSV time field too long");
   for (size_t a = 0; a < samples.size(); ++a) {
     const AgentSample& s = samples[a];
     const AgentMotion& m = s.motion;
-    const int n = std::snprintf(row, sizeof(row), "%.4f,%s,%s,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g\n",
-                                t, names_[a].c_str(), roles_[a].c_str(), m.x, m.y, m.psi, m.u, m.v, m.r, m.hand_point.x(),
-                                m.hand_point.y(), s.desired.x(), s.desired.y(), s.error, s.input.F, s.input.T);
-    buffer_.append(row, static_cast<size_t>(n));
+    const int n = std::snprintf(numbers, sizeof(numbers), "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g\n",
+                                m.x, m.y, m.psi, m.u, m.v, m.r, m.hand_point.x(), m.hand_point.y(), s.desired.x(),
+                                s.desired.y(), s.error, s.input.F, s.input.T);
+    if (n < 0 || n >= static_cast<int>(sizeof(numbers))) throw std::logic_error("CSV row too long");
+    buffer_.append(time, static_cast<size_t>(time_size));
+    buffer_ += prefixes_[a];
+    buffer_.append(numbers, static_cast<size_t>(n));
   }
-  // one write per sample: an interrupted run ends on a whole sample
-  if (std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size()) {
-    throw std::runtime_error("writing '" + path_ + "' failed");
-  }
+  file_.Write(buffer_);
 }
-
-void CsvTrajectoryWriter::Flush() { std::fflush(file_); }
 
 std::vector<double> LargestHandPointDeviation(Simulation& a, Simulation& b, long steps) {
   std::vector<AgentSample> sa, sb;
   std::vector<double> deviation;
-  for (long k = 1; k <= steps; ++k) {
-    a.Step();
-    b.Step();
+  // from t = 0 on, so that the result always has one entry per agent
+  for (long k = 0; k <= steps; ++k) {
+    if (k > 0) {
+      a.Step();
+      b.Step();
+    }
     a.Sample(&sa);
     b.Sample(&sb);
     deviation.resize(sa.size(), 0.0);
@@ -67,8 +68,9 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
     result.agents[a].name = scene.agents()[a].name;
     result.agents[a].role = scene.agents()[a].role;
   }
-  const long steps = std::lround(settings.duration / settings.timestep);
-  const long every = std::max(1L, std::lround(settings.sample_period / settings.timestep));
+  ValidateRunSettings(settings);
+  const long steps = StepCount(settings);
+  const long every = SampleEvery(settings);
   std::vector<AgentSample> samples;
   double next_progress = 0;
 
@@ -96,6 +98,7 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
       if (options.stop && options.stop->load()) {
         result.status = RunResult::Status::kInterrupted;
         result.message = "interrupted at t = " + std::to_string(simulation.time()) + " s";
+        result.signal = options.stop->load();
         break;
       }
       simulation.Step();
@@ -105,7 +108,7 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
         next_progress += 0.5;
       }
     }
-  } catch (const std::runtime_error& e) {
+  } catch (const DivergenceError& e) {
     result.status = RunResult::Status::kDiverged;
     result.message = e.what();
   }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <sstream>
 #include <thread>
 
 #include "fleet_simulation.h"
@@ -188,7 +189,10 @@ class ShardedSimulation final : public FleetSimulation {
     t_ = static_cast<double>(steps_) * settings_.timestep;
     for (const Group& g : groups_) {
       if (g.data->warning[mjWARN_BADQACC].number || g.data->warning[mjWARN_BADCTRL].number) {
-        throw std::runtime_error("diverged at t = " + std::to_string(t_) + " s: MuJoCo reported a non-finite or huge value");
+        std::ostringstream out;
+        out << "diverged at t = " << t_ << " s: MuJoCo reported a non-finite or huge value"
+            << Culprit(stage_inputs_, g.first, g.first + g.count);
+        throw DivergenceError(out.str());
       }
     }
     CheckFinite(motion_, t_);

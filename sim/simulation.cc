@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "flotilla/analytic_vessel.h"
+#include "flotilla/limits.h"
 #include "flotilla/hydrodynamics.h"
 #include "flotilla/model_registry.h"
 
@@ -20,9 +21,53 @@ RunSettings RunSettings::FromScene(const Scene& scene) {
   s.duration = scene.duration();
   s.timestep = scene.timestep();
   s.sample_period = scene.sample_period();
+  s.sample_period_given = scene.sample_period_given();
   s.boundary_layer = scene.boundary_layer();
   s.euler = scene.model()->opt.integrator == mjINT_EULER;
   return s;
+}
+
+namespace {
+std::string Num(double x) {
+  std::ostringstream out;
+  out << x;
+  return out.str();
+}
+}  // namespace
+
+void ValidateRunSettings(const RunSettings& s) {
+  if (!std::isfinite(s.timestep) || s.timestep < limits::kMinTimestep || s.timestep > limits::kMaxTimestep) {
+    throw std::invalid_argument("time step dt = " + Num(s.timestep) + " s is outside [" + Num(limits::kMinTimestep) +
+                                ", " + Num(limits::kMaxTimestep) + "] s");
+  }
+  if (!std::isfinite(s.duration) || s.duration <= 0) {
+    throw std::invalid_argument("duration " + Num(s.duration) + " s must be a finite number > 0");
+  }
+  const double steps = std::round(s.duration / s.timestep);
+  if (steps < 1) {
+    throw std::invalid_argument("duration " + Num(s.duration) + " s is shorter than one step of dt = " + Num(s.timestep) +
+                                " s: the run would have no step");
+  }
+  if (steps > limits::kMaxSteps) {
+    throw std::invalid_argument("duration " + Num(s.duration) + " s at dt = " + Num(s.timestep) + " s is " + Num(steps) +
+                                " steps; at most " + Num(limits::kMaxSteps) + " are allowed");
+  }
+  if (!std::isfinite(s.sample_period) || s.sample_period <= 0) {
+    throw std::invalid_argument("sample period " + Num(s.sample_period) + " s must be a finite number > 0");
+  }
+  if (s.sample_period < s.timestep * (1 - 1e-9)) {
+    throw std::invalid_argument("sample period " + Num(s.sample_period) + " s is shorter than the time step dt = " +
+                                Num(s.timestep) + " s");
+  }
+  if (s.threads < 1) throw std::invalid_argument("threads = " + std::to_string(s.threads) + " must be at least 1");
+}
+
+long StepCount(const RunSettings& s) { return static_cast<long>(std::round(s.duration / s.timestep)); }
+
+long SampleEvery(const RunSettings& s) {
+  const double every = std::round(s.sample_period / s.timestep);
+  const long steps = StepCount(s);
+  return every >= static_cast<double>(steps) ? steps : std::max(1L, static_cast<long>(every));
 }
 
 FleetController::Settings ControllerSettings(const Scene& scene, const RunSettings& run) {
@@ -126,8 +171,9 @@ class MujocoSimulation final : public FleetSimulation, public ControlTarget {
     const int stages = stage_;
     stage_ = -1;
     if (InstabilityWarnings() != warnings_at_start_) {
-      throw std::runtime_error("diverged at t = " + std::to_string(data_->time) +
-                               " s: MuJoCo reported a non-finite or huge state or input (it resets the data then)");
+      throw DivergenceError("diverged at t = " + Num(data_->time) + " s: MuJoCo reported a non-finite or huge value" +
+                            Culprit(stage_inputs_, 0, static_cast<int>(stage_inputs_.size())) +
+                            " (MuJoCo resets the state then)");
     }
     if (stages != stage_count_) {
       throw std::logic_error("control callback ran " + std::to_string(stages) + " times in one step, expected " +

@@ -131,7 +131,7 @@ TEST(RunCommand, UnwritableOutputFailsClearly) {
 
 TEST(RunCommand, DivergenceNamesTimeAndVesselAndWritesNoSummary) {
   const std::string out = TempDir("diverge");
-  const Result r = RunFlotilla("run " + Scene("paper_four_usv.xml") + " --out " + out + " --dt 1.5");
+  const Result r = RunFlotilla("run " + Scene("paper_four_usv.xml") + " --out " + out + " --dt 1");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.out.find("diverged at t = "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("vessel 'usv"), std::string::npos) << r.out;
@@ -146,7 +146,8 @@ TEST(RunCommand, InterruptLeavesParseableCsvAndNoSummary) {
   // start a long run, wait until it has written samples, then Ctrl-C it
   const std::string script = std::string(FLOTILLA_BINARY) + " run " + Scene("lattice_twelve.xml") + " --out " + out +
                              " --duration 10000 > /dev/null 2>&1 & pid=$!; "
-                             "for i in $(seq 200); do [ -f " + out + "/trajectory.csv ] && [ $(wc -l < " + out + "/trajectory.csv) -gt 100 ] && break; sleep 0.05; done; "
+                             "for i in $(seq 200); do f=$(ls " + out + "/.trajectory.csv.*.flotilla-tmp 2>/dev/null); "
+                             "[ -n \"$f\" ] && [ $(wc -l < $f) -gt 100 ] && break; sleep 0.05; done; "
                              "kill -INT $pid; wait $pid; echo $?";
   FILE* pipe = popen(("bash -c '" + script + "'").c_str(), "r");
   char buffer[64] = "";

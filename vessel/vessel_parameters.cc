@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "flotilla/limits.h"
+
 namespace flotilla {
 
 HullParameters HullParameters::FromArray(const double* values) {
@@ -28,10 +30,22 @@ std::string HullParameters::Problem() const {
       return out.str();
     }
   }
+  for (int i = 0; i < 9; ++i) {
+    if (std::fabs(values[i]) > limits::kMaxMagnitude) {
+      out << kNames[i] << " = " << values[i] << " is out of range (|value| <= " << limits::kMaxMagnitude << ")";
+      return out.str();
+    }
+  }
   // positive diagonal inertia before the coupled block, so the message names the culprit
   if (m11 <= 0) { out << "m11 = " << m11 << " must be > 0"; return out.str(); }
   if (m22 <= 0) { out << "m22 = " << m22 << " must be > 0"; return out.str(); }
   if (m33 <= 0) { out << "m33 = " << m33 << " must be > 0"; return out.str(); }
+  for (int i = 0; i < 3; ++i) {
+    if (values[i] < limits::kMinInertia) {
+      out << kNames[i] << " = " << values[i] << " is too small (at least " << limits::kMinInertia << ")";
+      return out.str();
+    }
+  }
   if (m22 * m33 - m23 * m23 <= 0) {
     out << "m23 = " << m23 << " makes M not positive definite (m22 m33 - m23^2 = "
         << m22 * m33 - m23 * m23 << " <= 0)";
@@ -47,6 +61,12 @@ std::string HullParameters::Problem() const {
     return out.str();
   }
   if (l <= 0) { out << "l = " << l << " must be > 0 (hand point ahead of the hull)"; return out.str(); }
+  // the laws divide by the lateral input coefficient (errata 3)
+  if (b_v() + b_r() * l <= 0) {
+    out << "l = " << l << " puts the hand point too close: b_v + b_r l = " << b_v() + b_r() * l
+        << " <= 0; it needs l > m23/m22 = " << m23 / m22;
+    return out.str();
+  }
   return {};
 }
 

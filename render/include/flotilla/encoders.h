@@ -11,6 +11,8 @@
 #include <thread>
 #include <vector>
 
+#include "flotilla/output_file.h"
+
 namespace flotilla {
 
 struct VideoSettings {
@@ -18,11 +20,17 @@ struct VideoSettings {
   std::string encoder = "libx264";  // libavcodec encoder name
   std::string preset = "veryfast";
   int crf = 23;
+
+  // sizes and rates outside these are refused before anything is rendered
+  static constexpr int kMinSize = 16, kMaxWidth = 7680, kMaxHeight = 4320, kMaxFps = 240;
+  // what is wrong, naming the option, or ""
+  std::string Problem() const;
 };
 
 // Encodes RGB frames (top row first) on a thread of its own, so rendering and encoding overlap.
-// Writes to "<path>.part" and renames to path only in Finish(); a failed or abandoned video
-// leaves nothing behind. Throws std::runtime_error naming the path or encoder.
+// Writes into a temporary OutputFile: Finish() completes it, Commit() puts it under its name; a
+// failed or abandoned video leaves nothing behind. Throws std::runtime_error (OutputError for
+// the file) naming the path or encoder.
 class Mp4Writer {
  public:
   Mp4Writer(const std::string& path, const VideoSettings& settings);
@@ -31,7 +39,8 @@ class Mp4Writer {
   Mp4Writer& operator=(const Mp4Writer&) = delete;
 
   void Push(std::vector<uint8_t> rgb);  // blocks when the encoder is several frames behind
-  void Finish();                         // flushes, closes, renames; rethrows encoder errors
+  void Finish();                         // flushes and closes, checked; rethrows encoder errors
+  void Commit() { file_.Commit(); }      // after Finish(): the MP4 appears under its name
   long frames() const { return frames_; }
 
  private:
@@ -39,7 +48,7 @@ class Mp4Writer {
   void EncoderLoop();
   void EncodeOne(const std::vector<uint8_t>& rgb);
 
-  std::string path_, part_path_;
+  OutputFile file_;
   VideoSettings settings_;
   std::unique_ptr<Codec> codec_;
   std::mutex mutex_;
@@ -51,7 +60,9 @@ class Mp4Writer {
   long frames_ = 0;
 };
 
-// Writes an RGB image (top row first) as PNG with libavcodec's PNG encoder, atomically.
+// Writes an RGB image (top row first) as PNG with libavcodec's PNG encoder into file, which the
+// caller commits; or atomically to path.
+void WritePng(OutputFile* file, int width, int height, const std::vector<uint8_t>& rgb);
 void WritePng(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb);
 
 }  // namespace flotilla

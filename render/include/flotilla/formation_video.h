@@ -35,7 +35,8 @@ class VideoSink final : public SampleSink {
   VideoSink(const Scene& scene, const std::string& path, const VideoSettings& settings, const std::string& law,
             double duration);
   void Write(double t, const std::vector<AgentSample>& samples) override;
-  void Finish();  // the MP4 appears only now
+  void Finish();                       // completes the MP4 in its temporary file
+  void Commit() { writer_.Commit(); }  // the MP4 appears only now
   long frames() const { return writer_.frames(); }
 
  private:
@@ -51,9 +52,9 @@ class PlotRecorder final : public SampleSink {
  public:
   PlotRecorder(const Scene& scene, double duration);
   void Write(double t, const std::vector<AgentSample>& samples) override;
-  // DIR/trajectories.png (paths, formation at a few instants) and DIR/errors.png (error vs t)
-  void WritePlots(const std::string& trajectories_path, const std::string& errors_path, int width = 1280,
-                  int height = 960) const;
+  // trajectories.png (paths, formation at a few instants) and errors.png (error vs t), into
+  // files the caller commits
+  void WritePlots(OutputFile* trajectories, OutputFile* errors, int width = 1280, int height = 960) const;
 
  private:
   const Scene& scene_;

@@ -76,7 +76,8 @@ class Scene {
   double boundary_layer() const { return boundary_layer_; }  // 0: the paper's sgn
   double duration() const { return duration_; }
   double timestep() const { return model_->opt.timestep; }
-  double sample_period() const { return sample_period_; }
+  double sample_period() const { return sample_period_.value_or(0.01); }
+  bool sample_period_given() const { return sample_period_.has_value(); }
 
   // hand points h = p + l [cos ψ, sin ψ] at t = 0 (2n), and the desired configuration then
   Eigen::VectorXd InitialHandPoints() const;
@@ -98,8 +99,12 @@ class Scene {
   VelocityLawGains leader_gains_;
   double boundary_layer_ = 0;
   double duration_ = 40;
-  double sample_period_ = 0.01;
+  std::optional<double> sample_period_;
 };
+
+// Vessel names: 1 to limits::kMaxNameLength characters, letters, digits, '_', '-' and '.'; they
+// become CSV fields, JSON strings and parts of MJCF names. Returns what is wrong, or "".
+std::string NameProblem(const std::string& name);
 
 // Hand point of a vessel pose.
 Vec2 HandPoint(const VesselKinematics& k, double l);

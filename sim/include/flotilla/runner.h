@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "flotilla/output_file.h"
 #include "flotilla/simulation.h"
 
 namespace flotilla {
@@ -22,9 +23,11 @@ struct AgentSummary {
 };
 
 struct RunResult {
+  // a failure that is neither (a write error, a MuJoCo error) is an exception, not a status
   enum class Status { kCompleted, kInterrupted, kDiverged };
   Status status = Status::kCompleted;
   std::string message;  // why it stopped early
+  int signal = 0;       // what interrupted it
   double end_time = 0;
   long samples = 0;
   std::vector<AgentSummary> agents;
@@ -36,24 +39,26 @@ class SampleSink {
   virtual void Write(double t, const std::vector<AgentSample>& samples) = 0;
 };
 
-// Writes trajectory.csv rows; each sample's rows go out whole, so the file is valid at any stop.
+// Writes trajectory.csv (RFC 4180) into a temporary file; Commit() puts it under its name, whole
+// samples only. Without Commit() nothing appears. Throws OutputError naming the file.
 class CsvTrajectoryWriter final : public SampleSink {
  public:
-  // throws std::runtime_error naming the path when it cannot be opened
   CsvTrajectoryWriter(const std::string& path, const Scene& scene);
-  ~CsvTrajectoryWriter() override;
   void Write(double t, const std::vector<AgentSample>& samples) override;
-  void Flush();
+  void Commit() { file_.Commit(); }
+  const std::string& path() const { return file_.path(); }
 
  private:
-  std::FILE* file_ = nullptr;
-  std::string path_;
-  std::vector<std::string> names_, roles_;
+  OutputFile file_;
+  std::vector<std::string> prefixes_;  // ",<agent>,<role>," per agent, quoted as needed
   std::string buffer_;
 };
 
+// A CSV field: as it is, or quoted with doubled quotes when it holds a comma, quote or line break.
+std::string CsvField(const std::string& text);
+
 struct RunOptions {
-  const std::atomic<bool>* stop = nullptr;            // set to end the run early (SIGINT)
+  const std::atomic<int>* stop = nullptr;             // non-zero ends the run early (a signal)
   std::function<void(double t, double end)> progress;  // called every simulated half second
   std::function<void(const Simulation&)> after_sample;  // e.g. the video renderer
 };

@@ -20,6 +20,7 @@ struct RunSettings {
   double duration = 40;
   double timestep = 1e-3;
   double sample_period = 0.01;
+  bool sample_period_given = false;  // from the scene or the command line, not the default
   double boundary_layer = 0;
   std::optional<double> gamma;  // overrides the law's γ (e.g. 0 to switch rejection off)
   bool disturbances = true;
@@ -34,6 +35,20 @@ struct RunSettings {
   static RunSettings FromScene(const Scene& scene);
 };
 
+// Checks a run's time step, duration and sample period against flotilla::limits: at least one
+// step, a step count that fits, a sample period of at least one step. Throws std::invalid_argument
+// that names the setting and its value.
+void ValidateRunSettings(const RunSettings& settings);
+long StepCount(const RunSettings& settings);    // duration / dt, rounded (validated settings)
+long SampleEvery(const RunSettings& settings);  // steps between samples, at most StepCount
+
+// A simulation's state left the physical range (non-finite, or faster than flotilla::limits):
+// the message names the time and the vessel. Other failures are other exceptions.
+class DivergenceError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // One agent at one instant, as logged.
 struct AgentSample {
   AgentMotion motion;
@@ -46,7 +61,7 @@ class Simulation {
  public:
   virtual ~Simulation() = default;
   virtual double time() const = 0;
-  // advances one timestep; throws std::runtime_error on divergence, naming time and vessel
+  // advances one timestep; throws DivergenceError on divergence, naming time and vessel
   virtual void Step() = 0;
   virtual void Sample(std::vector<AgentSample>* samples) const = 0;
   virtual const FleetController& controller() const = 0;

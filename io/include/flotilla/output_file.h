@@ -1,0 +1,84 @@
+// Output files that never destroy what they were not asked to write. A file is written under a
+// unique temporary name beside its final one and renamed over it only on Commit(), so a reader
+// sees the old file or the whole new one; every write, flush and close is checked. What is at an
+// output path is replaced only when it is a regular file owned by this user: a symlink, device,
+// FIFO, directory or somebody else's file is refused, never followed.
+#ifndef FLOTILLA_OUTPUT_FILE_H_
+#define FLOTILLA_OUTPUT_FILE_H_
+
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace flotilla {
+
+// an output could not be written; the message names the file and the reason (errno)
+class OutputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Throws OutputError unless `path` is absent or a regular file owned by this user.
+void CheckReplaceable(const std::string& path);
+
+// Temporary files are named ".<final name>.<random>.flotilla-tmp"; this tells one.
+bool IsTemporaryName(const std::string& file_name);
+
+class OutputFile {
+ public:
+  // checks the final path and creates the temporary file (O_EXCL); throws OutputError
+  explicit OutputFile(std::string path);
+  ~OutputFile();  // without Commit(): removes the temporary file
+  OutputFile(const OutputFile&) = delete;
+  OutputFile& operator=(const OutputFile&) = delete;
+
+  void Write(std::string_view bytes);  // buffered; throws OutputError on a failed write
+  void Flush();                        // writes the buffer out
+  // flushes, syncs and closes (all checked), checks the final path again and renames over it
+  void Commit();
+  // closes and removes the temporary file; never throws
+  void Abandon() noexcept;
+
+  const std::string& path() const { return path_; }
+  // for writers that open the file themselves (e.g. libavformat): write here, then Commit()
+  const std::string& temporary_path() const { return temp_; }
+  bool committed() const { return committed_; }
+
+ private:
+  [[noreturn]] void Fail(const std::string& what, int error) const;
+
+  std::string path_, temp_;
+  int fd_ = -1;
+  std::string buffer_;
+  bool committed_ = false;
+};
+
+// Writes a whole file atomically: OutputFile, Write, Commit.
+void WriteFileAtomically(const std::string& path, std::string_view bytes);
+
+// An output directory held for one run: created if missing (a symlink to a directory is
+// followed, anything else that is not a directory refused), locked against a second run, with
+// stale temporary files of killed runs removed. Throws OutputError.
+class OutputDirectory {
+ public:
+  explicit OutputDirectory(const std::string& path);
+  ~OutputDirectory();  // releases the lock
+  OutputDirectory(const OutputDirectory&) = delete;
+  OutputDirectory& operator=(const OutputDirectory&) = delete;
+
+  // "<dir>/<name>"
+  std::string File(const std::string& name) const;
+  // removes earlier outputs of these names (refusing what CheckReplaceable refuses), so that a
+  // run never leaves its files beside another run's
+  void RemovePrevious(const std::vector<std::string>& names) const;
+
+ private:
+  std::string path_;
+  int lock_fd_ = -1;
+};
+
+}  // namespace flotilla
+
+#endif  // FLOTILLA_OUTPUT_FILE_H_

@@ -1,0 +1,229 @@
+#include "flotilla/output_file.h"
+
+#include <dirent.h>
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+
+namespace flotilla {
+namespace {
+
+constexpr const char* kTemporarySuffix = ".flotilla-tmp";
+constexpr size_t kBufferSize = 1 << 20;
+
+std::string Reason(int error) { return std::strerror(error); }
+
+std::string Directory(const std::string& path) {
+  const std::string parent = std::filesystem::path(path).parent_path().string();
+  return parent.empty() ? "." : parent;
+}
+
+// what a non-regular file is, for messages
+const char* KindOf(mode_t mode) {
+  if (S_ISLNK(mode)) return "a symbolic link";
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
+// the mode a new file gets: 0666 less the umask, read once (umask can only be read by setting it)
+mode_t NewFileMode() {
+  static const mode_t mode = [] {
+    const mode_t mask = umask(022);
+    umask(mask);
+    return static_cast<mode_t>(0666 & ~mask);
+  }();
+  return mode;
+}
+
+}  // namespace
+
+void CheckReplaceable(const std::string& path) {
+  struct stat st;
+  if (lstat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT) return;
+    throw OutputError("cannot write '" + path + "': " + Reason(errno));
+  }
+  if (!S_ISREG(st.st_mode)) {
+    throw OutputError("refusing to write '" + path + "': it is " + KindOf(st.st_mode) +
+                      ", and outputs only ever replace regular files");
+  }
+  if (st.st_uid != geteuid()) {
+    throw OutputError("refusing to replace '" + path + "': it belongs to another user (uid " +
+                      std::to_string(st.st_uid) + ")");
+  }
+}
+
+bool IsTemporaryName(const std::string& name) {
+  const size_t n = std::strlen(kTemporarySuffix);
+  return name.size() > n + 1 && name[0] == '.' && name.compare(name.size() - n, n, kTemporarySuffix) == 0;
+}
+
+OutputFile::OutputFile(std::string path) : path_(std::move(path)) {
+  CheckReplaceable(path_);
+  const std::string name = std::filesystem::path(path_).filename().string();
+  if (name.empty() || name == "." || name == "..") throw OutputError("cannot write '" + path_ + "': not a file name");
+  std::string pattern = Directory(path_) + "/." + name + ".XXXXXX" + kTemporarySuffix;
+  std::vector<char> buffer(pattern.begin(), pattern.end());
+  buffer.push_back('\0');
+  fd_ = mkostemps(buffer.data(), static_cast<int>(std::strlen(kTemporarySuffix)), O_CLOEXEC);
+  if (fd_ < 0) Fail("cannot create a temporary file beside it", errno);
+  temp_ = buffer.data();
+  if (fchmod(fd_, NewFileMode()) != 0) {
+    const int error = errno;
+    Abandon();
+    Fail("cannot set the mode of '" + temp_ + "'", error);
+  }
+  buffer_.reserve(kBufferSize);
+}
+
+OutputFile::~OutputFile() {
+  if (!committed_) Abandon();
+}
+
+void OutputFile::Fail(const std::string& what, int error) const {
+  throw OutputError("writing '" + path_ + "' failed: " + what + ": " + Reason(error));
+}
+
+void OutputFile::Write(std::string_view bytes) {
+  if (fd_ < 0) throw OutputError("writing '" + path_ + "' failed: the file is already closed");
+  if (buffer_.size() + bytes.size() > kBufferSize) Flush();
+  if (bytes.size() > kBufferSize) {
+    buffer_.assign(bytes);
+    Flush();
+    return;
+  }
+  buffer_.append(bytes);
+}
+
+void OutputFile::Flush() {
+  size_t done = 0;
+  while (done < buffer_.size()) {
+    const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int error = errno;
+      buffer_.clear();
+      Fail("write", error);
+    }
+    done += static_cast<size_t>(n);
+  }
+  buffer_.clear();
+}
+
+void OutputFile::Commit() {
+  if (committed_) return;
+  if (fd_ < 0) throw OutputError("writing '" + path_ + "' failed: the file was abandoned");
+  Flush();
+  if (fsync(fd_) != 0 && errno != EINVAL && errno != EROFS) Fail("fsync", errno);
+  const int fd = fd_;
+  fd_ = -1;
+  if (close(fd) != 0) {
+    const int error = errno;
+    Abandon();
+    Fail("close", error);
+  }
+  try {
+    CheckReplaceable(path_);  // it may have changed while we wrote
+  } catch (...) {
+    Abandon();
+    throw;
+  }
+  if (std::rename(temp_.c_str(), path_.c_str()) != 0) {
+    const int error = errno;
+    Abandon();
+    Fail("rename from '" + temp_ + "'", error);
+  }
+  committed_ = true;
+}
+
+void OutputFile::Abandon() noexcept {
+  if (fd_ >= 0) {
+    close(fd_);
+    fd_ = -1;
+  }
+  if (!temp_.empty() && !committed_) unlink(temp_.c_str());
+  temp_.clear();
+  buffer_.clear();
+}
+
+void WriteFileAtomically(const std::string& path, std::string_view bytes) {
+  OutputFile file(path);
+  file.Write(bytes);
+  file.Commit();
+}
+
+OutputDirectory::OutputDirectory(const std::string& path) : path_(path) {
+  struct stat st;
+  if (stat(path.c_str(), &st) == 0) {
+    if (!S_ISDIR(st.st_mode)) {
+      throw OutputError("output directory '" + path + "' is " + KindOf(st.st_mode) + ", not a directory");
+    }
+  } else if (errno == ENOENT) {
+    std::error_code ec;
+    std::filesystem::create_directories(path, ec);
+    if (ec) throw OutputError("cannot create output directory '" + path + "': " + ec.message());
+  } else {
+    throw OutputError("cannot use output directory '" + path + "': " + Reason(errno));
+  }
+
+  // one run at a time: an advisory lock that the kernel releases even when we are killed
+  const std::string lock = File(".flotilla.lock");
+  lock_fd_ = open(lock.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK, 0644);
+  if (lock_fd_ < 0) {
+    throw OutputError("cannot use output directory '" + path + "': cannot open its lock file '" + lock + "': " +
+                      Reason(errno));
+  }
+  if (fstat(lock_fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+    close(lock_fd_);
+    lock_fd_ = -1;
+    throw OutputError("cannot use output directory '" + path + "': its lock file '" + lock + "' is not a regular file");
+  }
+  if (flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int error = errno;
+    close(lock_fd_);
+    lock_fd_ = -1;
+    if (error == EWOULDBLOCK) {
+      throw OutputError("output directory '" + path + "' is in use by another flotilla run (it holds '" + lock + "')");
+    }
+    throw OutputError("cannot lock output directory '" + path + "': " + Reason(error));
+  }
+
+  // temporary files left by a killed run: nobody else can be writing them now
+  if (DIR* dir = opendir(path.c_str())) {
+    while (const dirent* entry = readdir(dir)) {
+      const std::string name = entry->d_name;
+      if (!IsTemporaryName(name)) continue;
+      const std::string file = File(name);
+      if (lstat(file.c_str(), &st) == 0 && S_ISREG(st.st_mode) && st.st_uid == geteuid()) unlink(file.c_str());
+    }
+    closedir(dir);
+  }
+}
+
+OutputDirectory::~OutputDirectory() {
+  if (lock_fd_ >= 0) close(lock_fd_);
+}
+
+std::string OutputDirectory::File(const std::string& name) const { return (std::filesystem::path(path_) / name).string(); }
+
+void OutputDirectory::RemovePrevious(const std::vector<std::string>& names) const {
+  for (const std::string& name : names) CheckReplaceable(File(name));  // refuse before touching any
+  for (const std::string& name : names) {
+    const std::string file = File(name);
+    if (unlink(file.c_str()) != 0 && errno != ENOENT) {
+      throw OutputError("cannot remove the earlier run's '" + file + "': " + Reason(errno));
+    }
+  }
+}
+
+}  // namespace flotilla
