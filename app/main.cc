@@ -124,6 +124,10 @@ int main(int argc, char** argv) {
       ->check(Integer(1, VideoSettings::kMaxFps));
   run->add_option("--encoder", run_command.video_settings.encoder, "libavcodec H.264 encoder (default libx264)");
   run->add_option("--preset", run_command.video_settings.preset, "encoder speed preset (default veryfast)");
+  run->add_option("--test-raise-after-simulation", run_command.raise_after_simulation,
+                  "for tests: raise this signal when the simulation has finished")
+      ->check(CLI::IsMember({"INT", "TERM", "HUP"}))
+      ->group("");  // hidden from --help
 
   flotilla::CompareCommand compare_command;
   CLI::App* compare = app.add_subcommand(

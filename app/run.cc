@@ -109,9 +109,11 @@ RunSettings ApplyOverrides(const Scene& scene, const Overrides& o) {
   try {
     ValidateRunSettings(s);
   } catch (const std::invalid_argument& e) {
-    const bool overridden = o.duration || o.dt || o.sample_period;
-    throw std::invalid_argument(scene.path() + ": " + e.what() +
-                                (overridden ? " (the scene's settings with --duration, --dt, --sample-period)" : ""));
+    std::string given;
+    for (const auto& [name, value] : {std::pair{"--duration", o.duration}, {"--dt", o.dt}, {"--sample-period", o.sample_period}}) {
+      if (value) given += std::string(given.empty() ? "" : ", ") + name + " " + Optional(value).dump();
+    }
+    throw std::invalid_argument(scene.path() + ": " + e.what() + (given.empty() ? "" : " (with " + given + ")"));
   }
   return s;
 }
@@ -178,6 +180,10 @@ int Run(const RunCommand& command) {
     options.progress = [](double t, double end) { std::fprintf(stderr, "\r  t = %6.1f / %.1f s", t, end); };
   }
   const RunResult result = RunSimulation(*simulation, scene, settings, &sinks, options);
+  if (!command.raise_after_simulation.empty()) {
+    const std::string& name = command.raise_after_simulation;
+    std::raise(name == "INT" ? SIGINT : name == "TERM" ? SIGTERM : SIGHUP);
+  }
   if (terminal) std::fprintf(stderr, "\r%40s\r", "");
 
   PrintSummary(result, settings);
@@ -205,7 +211,14 @@ int Run(const RunCommand& command) {
     return 128 + signal;
   }
 
-  // all written: put them under their names, the summary last (its presence means all are there)
+  // all written and closed (a full disk shows here), then under their names, the summary last:
+  // its presence means all are there
+  csv.Close();
+  if (plots) {
+    trajectories_png->Close();
+    errors_png->Close();
+  }
+  summary.Close();
   csv.Commit();
   if (video) video->Commit();
   if (plots) {

@@ -30,6 +30,7 @@ struct RunCommand {
   bool video = false;
   bool plots = true;
   VideoSettings video_settings;
+  std::string raise_after_simulation;  // tests only: INT, TERM or HUP raised when the loop ends
 };
 int Run(const RunCommand& command);
 

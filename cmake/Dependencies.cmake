@@ -5,6 +5,7 @@ find_package(benchmark REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
+find_package(tinyxml2 REQUIRED)  # counting MJCF user values, which MuJoCo pads
 
 # Debian's mujocoConfig.cmake lists /usr/include/libqhull_r as an include directory, which only
 # exists with libqhull-dev; CMake then refuses the imported target. Fall back to the plain library.

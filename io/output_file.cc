@@ -120,8 +120,8 @@ void OutputFile::Flush() {
   buffer_.clear();
 }
 
-void OutputFile::Commit() {
-  if (committed_) return;
+void OutputFile::Close() {
+  if (closed_) return;
   if (fd_ < 0) throw OutputError("writing '" + path_ + "' failed: the file was abandoned");
   Flush();
   if (fsync(fd_) != 0 && errno != EINVAL && errno != EROFS) Fail("fsync", errno);
@@ -132,6 +132,12 @@ void OutputFile::Commit() {
     Abandon();
     Fail("close", error);
   }
+  closed_ = true;
+}
+
+void OutputFile::Commit() {
+  if (committed_) return;
+  Close();
   try {
     CheckReplaceable(path_);  // it may have changed while we wrote
   } catch (...) {
@@ -153,6 +159,7 @@ void OutputFile::Abandon() noexcept {
   }
   if (!temp_.empty() && !committed_) unlink(temp_.c_str());
   temp_.clear();
+  closed_ = false;
   buffer_.clear();
 }
 

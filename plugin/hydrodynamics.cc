@@ -135,6 +135,15 @@ std::vector<VesselBinding> FindVessels(const mjModel* m, const HydrodynamicsOpti
       Fail(v.name, "no hull parameters: give its hull geom user=\"m11 m22 m33 m23 d11 d22 d33 d23 l\" "
                    "(usually through a vessel class from models/)");
     }
+    if (options.geom_user_counts) {
+      auto it = options.geom_user_counts->find(v.name);
+      const int index = v.hull_geom - m->body_geomadr[b];
+      if (it != options.geom_user_counts->end() && index < static_cast<int>(it->second.size()) &&
+          it->second[index] != 9) {
+        Fail(v.name, "its hull geom's user data has " + std::to_string(it->second[index]) +
+                         " values; a hull needs exactly 9 (m11 m22 m33 m23 d11 d22 d33 d23 l)");
+      }
+    }
     if (m->nuser_geom < 9) {
       Fail(v.name, "geom user data holds " + std::to_string(m->nuser_geom) +
                        " values; the hull needs 9 (m11 m22 m33 m23 d11 d22 d33 d23 l)");

@@ -197,6 +197,7 @@ void Mp4Writer::Finish() {
   if (c.format->pb->error < 0) throw OutputError("writing '" + file_.path() + "' failed: " + AvError(c.format->pb->error));
   ret = avio_closep(&c.format->pb);
   if (ret < 0) throw OutputError("writing '" + file_.path() + "' failed: " + AvError(ret));
+  file_.Close();
   finished_ = true;
 }
 

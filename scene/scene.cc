@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "flotilla/limits.h"
+#include "mjcf_facts.h"
 
 namespace flotilla {
 namespace {
@@ -175,10 +176,15 @@ Scene Scene::Load(const std::string& path) {
   if (!m) throw SceneError(path + ": not a loadable MJCF model: " + message);
   scene.model_.reset(m);
   CustomReader custom(path, m);
+  // what MuJoCo compiles silently: a NaN becomes 0, missing user values zeros
+  const internal::MjcfFacts facts = internal::ReadMjcfFacts(path);
+  if (!facts.non_finite.empty()) custom.Fail(facts.non_finite, "holds a value that is not a finite number");
 
   // vessels and their hydrodynamic parameters (the plugin's own checks)
   try {
-    scene.vessels_ = FindVessels(m);
+    HydrodynamicsOptions options;
+    options.geom_user_counts = &facts.geom_user_counts;
+    scene.vessels_ = FindVessels(m, options);
   } catch (const std::runtime_error& e) {
     throw SceneError(path + ": " + e.what());
   }

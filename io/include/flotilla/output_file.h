@@ -36,7 +36,10 @@ class OutputFile {
 
   void Write(std::string_view bytes);  // buffered; throws OutputError on a failed write
   void Flush();                        // writes the buffer out
-  // flushes, syncs and closes (all checked), checks the final path again and renames over it
+  // flushes, syncs and closes, all checked: after this only the rename is left, so several
+  // files can be closed first and committed together
+  void Close();
+  // Close() unless done, then checks the final path again and renames over it
   void Commit();
   // closes and removes the temporary file; never throws
   void Abandon() noexcept;
@@ -52,7 +55,7 @@ class OutputFile {
   std::string path_, temp_;
   int fd_ = -1;
   std::string buffer_;
-  bool committed_ = false;
+  bool closed_ = false, committed_ = false;
 };
 
 // Writes a whole file atomically: OutputFile, Write, Commit.

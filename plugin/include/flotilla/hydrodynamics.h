@@ -12,6 +12,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
@@ -38,6 +39,9 @@ struct VesselBinding {
 struct HydrodynamicsOptions {
   std::set<std::string> kinematic_bodies;  // vessels left to move without hydrodynamics
   bool disturbances = true;                // false: ignore the scene's w(t)
+  // body name -> how many user values each of its geoms was given in the file (MuJoCo pads with
+  // zeros, so only the file can tell); when known, a hull with other than 9 is refused
+  const std::map<std::string, std::vector<int>>* geom_user_counts = nullptr;
 };
 
 // Finds the vessels of a model without attaching anything. A vessel is a body whose joints are

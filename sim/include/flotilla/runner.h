@@ -45,6 +45,7 @@ class CsvTrajectoryWriter final : public SampleSink {
  public:
   CsvTrajectoryWriter(const std::string& path, const Scene& scene);
   void Write(double t, const std::vector<AgentSample>& samples) override;
+  void Close() { file_.Close(); }  // all written and closed; Commit() only renames
   void Commit() { file_.Commit(); }
   const std::string& path() const { return file_.path(); }
 

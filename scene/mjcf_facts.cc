@@ -1,0 +1,154 @@
+#include "mjcf_facts.h"
+
+#include <tinyxml2.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+
+namespace flotilla::internal {
+namespace {
+
+using tinyxml2::XMLDocument;
+using tinyxml2::XMLElement;
+
+// the documents of a model: the main file and its includes, kept alive while we look
+struct Model {
+  std::filesystem::path directory;  // includes are relative to the main file's directory
+  std::vector<std::unique_ptr<XMLDocument>> documents;
+  std::map<std::string, const XMLElement*> classes;  // default class -> its <default>
+  MjcfFacts facts;
+  int depth = 0;
+};
+
+int CountValues(const char* text) {
+  std::istringstream in(text);
+  int n = 0;
+  for (std::string word; in >> word;) ++n;
+  return n;
+}
+
+// the user values a geom gets from class `name` and the classes it inherits from, -1 when none
+int FromClass(const Model& model, const std::string& name) {
+  auto it = model.classes.find(name);
+  if (it == model.classes.end()) return -1;
+  for (const XMLElement* d = it->second; d && std::string(d->Name()) == "default";) {
+    for (const XMLElement* g = d->FirstChildElement("geom"); g; g = g->NextSiblingElement("geom")) {
+      if (const char* user = g->Attribute("user")) return CountValues(user);
+    }
+    const auto* parent = d->Parent() ? d->Parent()->ToElement() : nullptr;
+    d = parent;
+  }
+  return -1;
+}
+
+// the root of an included file, kept alive in model; null when it cannot be read
+const XMLElement* Include(Model* model, const XMLElement* include) {
+  const char* file = include->Attribute("file");
+  if (!file || model->documents.size() > 1000) return nullptr;
+  auto doc = std::make_unique<XMLDocument>();
+  if (doc->LoadFile((model->directory / file).string().c_str()) != tinyxml2::XML_SUCCESS) return nullptr;
+  const XMLElement* root = doc->RootElement();
+  model->documents.push_back(std::move(doc));
+  return root;
+}
+
+// attributes that hold names or text, where "inf" or "nan" is a word
+bool IsTextAttribute(const char* element, const char* attribute) {
+  static const char* kNames[] = {"name", "class", "childclass", "file", "objname", "objtype", "site", "joint", "body",
+                                 "target", "type", "mesh", "material", "texture", "hfield", "model", "meshdir",
+                                 "texturedir", "tendon", "actuator", "geom", "body1", "body2", "joint1", "joint2"};
+  if (std::strcmp(element, "text") == 0) return true;
+  for (const char* name : kNames) {
+    if (std::strcmp(attribute, name) == 0) return true;
+  }
+  return false;
+}
+
+// the first token of a numeric attribute that is a number but not a finite one (nan, inf, 1e999)
+void CheckFinite(Model* model, const XMLElement* e) {
+  if (!model->facts.non_finite.empty()) return;
+  for (const tinyxml2::XMLAttribute* a = e->FirstAttribute(); a; a = a->Next()) {
+    if (IsTextAttribute(e->Name(), a->Name())) continue;
+    std::istringstream in(a->Value());
+    for (std::string word; in >> word;) {
+      char* end = nullptr;
+      const double x = std::strtod(word.c_str(), &end);
+      if (end != word.c_str() && *end == '\0' && !std::isfinite(x)) {
+        const char* name = e->Attribute("name");
+        model->facts.non_finite = std::string(e->Name()) + (name ? " '" + std::string(name) + "'" : "") + " attribute " +
+                                  a->Name() + "=\"" + a->Value() + "\"";
+        return;
+      }
+    }
+  }
+}
+
+void CollectClasses(Model* model, const XMLElement* element) {
+  for (const XMLElement* e = element->FirstChildElement(); e; e = e->NextSiblingElement()) {
+    const std::string tag = e->Name();
+    CheckFinite(model, e);
+    if (tag == "default") {
+      const char* name = e->Attribute("class");
+      const bool top = std::string(element->Name()) != "default";
+      model->classes[name ? name : (top ? "main" : "")] = e;
+    }
+    if (tag == "include") {
+      if (const XMLElement* root = Include(model, e); root && model->depth < 20) {
+        ++model->depth;
+        CollectClasses(model, root);
+        --model->depth;
+      }
+      continue;
+    }
+    CollectClasses(model, e);
+  }
+}
+
+void Walk(Model* model, const XMLElement* element, const std::string& childclass, const std::string& body) {
+  for (const XMLElement* e = element->FirstChildElement(); e; e = e->NextSiblingElement()) {
+    const std::string tag = e->Name();
+    if (tag == "default") continue;
+    if (tag == "include") {
+      if (const XMLElement* root = Include(model, e); root && model->depth < 20) {
+        ++model->depth;
+        Walk(model, root, childclass, body);
+        --model->depth;
+      }
+    } else if (tag == "body") {
+      const char* name = e->Attribute("name");
+      const char* cls = e->Attribute("childclass");
+      Walk(model, e, cls ? cls : childclass, name ? name : "");
+    } else if (tag == "geom" && !body.empty()) {
+      int count = -1;
+      if (const char* user = e->Attribute("user")) {
+        count = CountValues(user);
+      } else {
+        const char* cls = e->Attribute("class");
+        count = FromClass(*model, cls ? cls : (childclass.empty() ? "main" : childclass));
+      }
+      model->facts.geom_user_counts[body].push_back(count < 0 ? 0 : count);
+    } else {
+      Walk(model, e, childclass, body);
+    }
+  }
+}
+
+}  // namespace
+
+MjcfFacts ReadMjcfFacts(const std::string& path) {
+  Model model;
+  model.directory = std::filesystem::path(path).parent_path();
+  auto doc = std::make_unique<XMLDocument>();
+  if (doc->LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS || !doc->RootElement()) return {};
+  const XMLElement* root = doc->RootElement();
+  model.documents.push_back(std::move(doc));
+  CollectClasses(&model, root);
+  Walk(&model, root, "", "");
+  return model.facts;
+}
+
+}  // namespace flotilla::internal

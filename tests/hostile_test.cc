@@ -1,0 +1,569 @@
+// The app against an unkind user: bad files, bad numbers, bad paths, full disks and signals. One
+// test (or more) per finding of the hostile-input issue; each would fail on the code before it.
+#include <gtest/gtest.h>
+#include <sys/mount.h>
+#include <sys/stat.h>
+#include <sys/statvfs.h>
+#include <sys/sysmacros.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <utility>
+#include <vector>
+
+#include "test_support.h"
+
+namespace flotilla {
+namespace {
+
+namespace fs = std::filesystem;
+using Result = testing::ShellResult;
+
+Result Flotilla(const std::string& arguments) { return testing::RunShell(std::string(FLOTILLA_BINARY) + " " + arguments); }
+
+std::string Shipped(const std::string& name) { return testing::SourceDir() + "/scenes/" + name; }
+const std::string kPaper = "paper_four_usv.xml";
+
+// the paper scene with each `from` replaced by its `to` (every occurrence), as a temporary file
+std::string PaperWith(const std::vector<std::pair<std::string, std::string>>& edits) {
+  std::string xml = testing::ShippedSceneWith(kPaper, "<mujoco", "<mujoco");
+  for (const auto& [from, to] : edits) {
+    size_t at = xml.find(from);
+    if (at == std::string::npos) throw std::runtime_error("'" + from + "' not in the paper scene");
+    for (; at != std::string::npos; at = xml.find(from, at + to.size())) xml.replace(at, from.size(), to);
+  }
+  return testing::WriteTempXml(xml);
+}
+std::string PaperWith(const std::string& from, const std::string& to) { return PaperWith({{from, to}}); }
+
+std::string TempDir(const std::string& name) {
+  const std::string dir = fs::temp_directory_path() / ("flotilla_hostile_" + std::to_string(getpid()) + "_" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+bool Contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+// temporary files of ours left in dir
+std::vector<std::string> Leftovers(const std::string& dir) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (Contains(name, "flotilla-tmp") || Contains(name, ".part") || Contains(name, ".tmp")) names.push_back(name);
+  }
+  return names;
+}
+
+// every line has the header's 16 fields
+void ExpectWholeCsv(const std::string& path, size_t min_rows) {
+  std::ifstream in(path);
+  std::string line;
+  size_t rows = 0;
+  ASSERT_TRUE(std::getline(in, line)) << path;
+  EXPECT_EQ(line, "t,agent,role,x,y,psi,u,v,r,hx,hy,hx_des,hy_des,error,F,T");
+  while (std::getline(in, line)) {
+    ++rows;
+    ASSERT_EQ(std::count(line.begin(), line.end(), ','), 15) << path << " row " << rows << ": " << line;
+  }
+  EXPECT_GE(rows, min_rows);
+  const std::string text = Read(path);
+  EXPECT_EQ(text.back(), '\n') << "ends mid-line";
+}
+
+//---------------------------------------------------------------------------------------------
+// 1. outputs never replace or follow what is not a regular file of ours
+
+TEST(Outputs, GenerateRefusesSymlinksFifosAndDirectoriesAndLeavesThemAlone) {
+  const std::string dir = TempDir("generate_targets");
+  fs::create_directories(dir);
+  { std::ofstream(dir + "/precious") << "precious"; }
+  fs::create_symlink(dir + "/precious", dir + "/link.xml");
+  ASSERT_EQ(mkfifo((dir + "/fifo.xml").c_str(), 0644), 0);
+  fs::create_directories(dir + "/dir.xml");
+  for (const char* target : {"/link.xml", "/fifo.xml", "/dir.xml"}) {
+    const Result r = Flotilla("generate --vessels 10 --shape ring --out " + dir + target);
+    EXPECT_EQ(r.exit_code, 1) << target << r.out;
+    EXPECT_TRUE(Contains(r.out, dir + target)) << r.out;
+    EXPECT_TRUE(Contains(r.out, "refusing")) << r.out;
+  }
+  EXPECT_TRUE(fs::is_symlink(dir + "/link.xml"));
+  EXPECT_EQ(Read(dir + "/precious"), "precious");
+  EXPECT_TRUE(fs::is_fifo(dir + "/fifo.xml"));
+  EXPECT_TRUE(fs::is_directory(dir + "/dir.xml"));
+  EXPECT_TRUE(Leftovers(dir).empty());
+}
+
+TEST(Outputs, GenerateRefusesADeviceNode) {
+  if (geteuid() != 0) GTEST_SKIP() << "making a device node needs root";
+  const std::string dir = TempDir("generate_device");
+  fs::create_directories(dir);
+  const std::string null = dir + "/null";  // a /dev/null of our own: never risk the system's
+  ASSERT_EQ(mknod(null.c_str(), S_IFCHR | 0666, makedev(1, 3)), 0);
+  const Result r = Flotilla("generate --vessels 10 --shape ring --out " + null);
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, "character device")) << r.out;
+  EXPECT_TRUE(fs::is_character_file(null));
+}
+
+TEST(Outputs, GenerateKeepsAnExistingPartFileAndReplacesItsOwnOutput) {
+  const std::string dir = TempDir("generate_part");
+  fs::create_directories(dir);
+  { std::ofstream(dir + "/scene.xml.part") << "not ours"; }
+  { std::ofstream(dir + "/scene.xml") << "old"; }
+  const Result r = Flotilla("generate --vessels 10 --shape ring --out " + dir + "/scene.xml");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(Read(dir + "/scene.xml.part"), "not ours");
+  EXPECT_TRUE(Contains(Read(dir + "/scene.xml"), "<mujoco"));
+  EXPECT_TRUE(Leftovers(dir) == std::vector<std::string>{"scene.xml.part"});
+}
+
+TEST(Outputs, RunRefusesASymlinkedOrSpecialOutputBeforeSimulating) {
+  const std::string dir = TempDir("run_targets");
+  fs::create_directories(dir);
+  { std::ofstream(dir + "/../flotilla_hostile_victim_" + std::to_string(getpid())) << "victim"; }
+  const std::string victim = fs::temp_directory_path() / ("flotilla_hostile_victim_" + std::to_string(getpid()));
+  for (const char* name : {"trajectory.csv", "summary.json", "errors.png"}) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    fs::create_symlink(victim, dir + "/" + name);
+    const Result r = Flotilla("run " + Shipped(kPaper) + " --out " + dir + " --duration 0.1");
+    EXPECT_EQ(r.exit_code, 1) << name << r.out;
+    EXPECT_TRUE(Contains(r.out, "symbolic link")) << r.out;
+    EXPECT_FALSE(Contains(r.out, "law velocity")) << "simulated before refusing: " << r.out;
+    EXPECT_TRUE(fs::is_symlink(dir + "/" + name));
+    EXPECT_EQ(Read(victim), "victim");
+  }
+  fs::remove(victim);
+  // the output directory itself must be a directory
+  { std::ofstream(dir + "/file") << "x"; }
+  const Result r = Flotilla("run " + Shipped(kPaper) + " --out " + dir + "/file --duration 0.1");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(Contains(r.out, "not a directory")) << r.out;
+}
+
+//---------------------------------------------------------------------------------------------
+// 2. names: validated at load, CSV written correctly
+
+TEST(Names, LongOddAndNonUtf8NamesAreRefusedAtLoad) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {std::string(65, 'a'), "characters long"},
+      {std::string(300000, 'a'), "characters long"},
+      {"us,v3", "','"},
+      {"us&#10;v3", "0x0a"},
+      {"us\xff\xfev3", "0xff"},
+      {"us v3", "' '"}};
+  for (const auto& [name, message] : cases) {
+    const std::string scene = PaperWith("usv3", name);
+    for (const char* command : {"check ", "check --json ", "run --duration 0.01 --out /tmp/flotilla_never "}) {
+      const Result r = Flotilla(std::string(command) + scene);
+      EXPECT_EQ(r.exit_code, 1) << command << name.substr(0, 20) << r.out.substr(0, 500);
+      EXPECT_TRUE(Contains(r.out, "vessel name")) << r.out.substr(0, 500);
+      EXPECT_TRUE(Contains(r.out, message)) << message << ": " << r.out.substr(0, 500);
+      EXPECT_LT(r.out.size(), 2000u) << "the message repeats the name";
+    }
+  }
+  EXPECT_FALSE(fs::exists("/tmp/flotilla_never/trajectory.csv"));
+}
+
+TEST(Names, SixtyFourCharacterNamesMakeAWholeCsv) {
+  const std::string name(64, 'n');
+  const std::string out = TempDir("long_names");
+  const Result r = Flotilla("run " + PaperWith("usv3", name) + " --out " + out + " --duration 0.5 --no-plots");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  ExpectWholeCsv(out + "/trajectory.csv", 4 * 51);
+  EXPECT_TRUE(Contains(Read(out + "/trajectory.csv"), "," + name + ",follower,"));
+}
+
+//---------------------------------------------------------------------------------------------
+// 3 and 6. runs of zero steps, or too many, are refused with the setting named
+
+TEST(Steps, ZeroOrOverflowingStepCountsAreRefused) {
+  const std::vector<std::tuple<std::string, std::string, bool>> cases = {
+      {"--dt 1e9", "--dt: '1e9' is outside", true},
+      {"--duration 1e-9", "shorter than one step of dt = 0.001 s", true},
+      {"--dt 1e-300 --duration 0.001", "--dt: '1e-300' is outside", true},
+      {"--duration 1e13", "steps; at most 1e+10", true},
+      {"--duration 1e17", "--duration: '1e17' is outside", true},
+      {"--sample-period 0.0001", "shorter than the time step", false},
+      {"--duration nan", "not a finite number", true},
+      {"--dt inf", "not a finite number", true}};
+  for (const auto& [options, message, also_compare] : cases) {
+    for (const std::string command : {"run", "compare"}) {
+      if (command == "compare" && !also_compare) continue;
+      const std::string out = command == "run" ? " --out " + TempDir("steps") : "";
+      const Result r = Flotilla(command + " " + Shipped(kPaper) + out + " " + options);
+      EXPECT_NE(r.exit_code, 0) << command << " " << options << r.out;
+      EXPECT_LT(r.exit_code, 128) << "crashed: " << command << " " << options << r.out;
+      EXPECT_TRUE(Contains(r.out, message)) << command << " " << options << ": " << r.out;
+      EXPECT_FALSE(Contains(r.out, "wrote")) << r.out;
+    }
+  }
+}
+
+TEST(Steps, SceneTimestepsThatGiveNoStepAreRefusedByCheck) {
+  for (const char* timestep : {"inf", "1e308", "nan", "0", "-1", "1e-300"}) {
+    const std::string include = "<include file=\"../models/paper_usv.xml\"/>";
+    const std::string scene = PaperWith(include, include + "<option timestep=\"" + timestep + "\"/>");
+    for (const char* command : {"check ", "compare "}) {
+      const Result r = Flotilla(command + scene);
+      EXPECT_EQ(r.exit_code, 1) << timestep << r.out;
+      EXPECT_TRUE(Contains(r.out, "timestep")) << timestep << r.out;
+    }
+  }
+}
+
+TEST(Steps, AHugeSamplePeriodSamplesTheStartAndTheEndOnly) {
+  const std::string out = TempDir("sample_period");
+  const Result r = Flotilla("run " + Shipped(kPaper) + " --out " + out + " --duration 0.05 --no-plots --sample-period 1e12");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  ExpectWholeCsv(out + "/trajectory.csv", 8);
+  std::ifstream in(out + "/trajectory.csv");
+  EXPECT_EQ(std::count(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>(), '\n'), 1 + 2 * 4);
+}
+
+//---------------------------------------------------------------------------------------------
+// 7. far from the origin (UTM-like coordinates) is not divergence
+
+TEST(Positions, UtmLikeOffsetsRunLikeTheOrigin) {
+  const double dx = 500000, dy = 5500000;
+  std::vector<std::pair<std::string, std::string>> edits;
+  const std::vector<std::pair<std::string, std::pair<double, double>>> bodies = {
+      {"3.6418004998 4.6604501249 0", {3.6418004998, 4.6604501249}},
+      {"3.6418004998 9.6604501249 0", {3.6418004998, 9.6604501249}},
+      {"-3 12 0", {-3, 12}},
+      {"-3.5 2 0", {-3.5, 2}}};
+  for (const auto& [text, xy] : bodies) {
+    std::ostringstream shifted;
+    shifted.precision(17);
+    shifted << xy.first + dx << " " << xy.second + dy << " 0";
+    edits.push_back({"pos=\"" + text + "\"", "pos=\"" + shifted.str() + "\""});
+  }
+  const std::string far = TempDir("far"), near = TempDir("near");
+  const Result a = Flotilla("run " + PaperWith(edits) + " --out " + far + " --duration 5 --no-plots");
+  const Result b = Flotilla("run " + Shipped(kPaper) + " --out " + near + " --duration 5 --no-plots");
+  ASSERT_EQ(a.exit_code, 0) << a.out;
+  ASSERT_EQ(b.exit_code, 0) << b.out;
+  std::ifstream fa(far + "/summary.json"), fb(near + "/summary.json");
+  const auto ja = nlohmann::json::parse(fa), jb = nlohmann::json::parse(fb);
+  for (int i = 2; i < 4; ++i) {
+    const double ea = ja["agents"][i]["final_error"].get<double>(), eb = jb["agents"][i]["final_error"].get<double>();
+    EXPECT_NEAR(ea, eb, 1e-6) << "agent " << i;  // rounding at 5.5e6 m is 1e-9 m
+  }
+  // and beyond the stated limit, check says so
+  const Result r = Flotilla("check " + PaperWith("pos=\"-3 12 0\"", "pos=\"2e9 12 0\""));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(Contains(r.out, "vessel 'usv3'") && Contains(r.out, "out of range")) << r.out;
+}
+
+//---------------------------------------------------------------------------------------------
+// 8. NaN, inf and absurd magnitudes are caught by check, with the element named
+
+TEST(Numbers, NonFiniteOrAbsurdSceneValuesAreRefusedByCheck) {
+  const std::vector<std::tuple<std::string, std::string, std::string>> cases = {
+      {"pos=\"-3 12 0\"", "pos=\"nan 12 0\"", "body 'usv3' attribute pos=\"nan 12 0\": holds a value that is not a finite"},
+      {"pos=\"-3 12 0\"", "pos=\"inf 12 0\"", "body 'usv3' attribute pos=\"inf 12 0\""},
+      {"pos=\"-3 12 0\"", "pos=\"1e999 12 0\"", "problem reading attribute 'pos'"},  // MuJoCo's own
+      {"euler=\"0 0 -30\"", "euler=\"0 0 nan\"", "body 'usv3' attribute euler=\"0 0 nan\""},
+      {"data=\"0.4 0.1\"", "data=\"1e308 0.1\"", "custom numeric 'flotilla/v0'"},
+      {"data=\"0.4 0.1\"", "data=\"1500 0.1\"", "custom numeric 'flotilla/v0'"},
+      {"data=\"3 1.5 0.15 2\"/>\n    <numeric name=\"flotilla/no", "data=\"1e308 1.5 0.15 2\"/>\n    <numeric name=\"flotilla/no",
+       "custom numeric 'flotilla/velocity_gains'"},
+      {"<numeric name=\"usv3/w_u\"", "<numeric name=\"usv3/initial_velocity\" data=\"1e308 0 0\"/><numeric name=\"usv3/w_u\"",
+       "custom numeric 'usv3/initial_velocity'"},
+      {"<numeric name=\"usv3/w_u\"", "<numeric name=\"usv3/initial_velocity\" data=\"2000 0 0\"/><numeric name=\"usv3/w_u\"",
+       "custom numeric 'usv3/initial_velocity'"},
+      {"<numeric name=\"usv3/w_u\"", "<numeric name=\"usv3/theta0\" data=\"1e308 0\"/><numeric name=\"usv3/w_u\"",
+       "custom numeric 'usv3/theta0'"},
+      {"<geom/><site name=\"usv3\"/>", "<geom user=\"1e308 295 745 3 75 105 50 -25 1.4\"/><site name=\"usv3\"/>",
+       "vessel 'usv3': hull parameter m11"},
+      {"<geom/><site name=\"usv3\"/>", "<geom user=\"1e-300 295 745 3 75 105 50 -25 1.4\"/><site name=\"usv3\"/>",
+       "vessel 'usv3': hull parameter m11"},
+      // a gain that passes every range but makes the first step diverge
+      {"data=\"3 1.5 0.15 2\"/>\n    <numeric name=\"flotilla/no", "data=\"3 1.5 0.15 1e15\"/>\n    <numeric name=\"flotilla/no",
+       "first time step already diverges"}};
+  for (const auto& [from, to, message] : cases) {
+    const Result r = Flotilla("check " + PaperWith(from, to));
+    EXPECT_EQ(r.exit_code, 1) << to << r.out;
+    EXPECT_TRUE(Contains(r.out, message)) << message << ": " << r.out;
+    EXPECT_FALSE(Contains(r.out, "179769")) << "a 309-digit number: " << r.out;
+  }
+}
+
+TEST(Numbers, NonFiniteOptionsAreRefused) {
+  for (const char* option : {"--boundary-layer nan", "--gamma nan", "--gamma inf", "--tolerance nan", "--duration inf"}) {
+    const Result r = Flotilla("compare " + Shipped(kPaper) + " --duration 0.1 " + option);
+    EXPECT_NE(r.exit_code, 0) << option << r.out;
+    EXPECT_TRUE(Contains(r.out, "not a finite number")) << option << r.out;
+  }
+  const Result r = Flotilla("compare " + Shipped(kPaper) + " --gamma abc");
+  EXPECT_TRUE(Contains(r.out, "'abc' is not a number")) << r.out;
+  const Result negative = Flotilla("compare " + Shipped(kPaper) + " --gamma -1");
+  EXPECT_NE(negative.exit_code, 0);
+  EXPECT_TRUE(Contains(negative.out, "'-1' is outside [0, 1e+15]")) << negative.out;
+  EXPECT_FALSE(Contains(negative.out, "179769")) << negative.out;
+}
+
+//---------------------------------------------------------------------------------------------
+// 9. duplicates have their own messages
+
+TEST(Duplicates, RepeatedTrianglesAndLeadersAreRefused) {
+  const std::string triangle =
+      "<tuple name=\"flotilla/triangle/243\">\n      <element objtype=\"body\" objname=\"usv2\" prm=\"45\"/>";
+  Result r = Flotilla("check " + PaperWith(triangle, "<tuple name=\"flotilla/triangle/again\">\n      <element objtype=\"body\" "
+                                                     "objname=\"usv4\" prm=\"45\"/><element objtype=\"body\" objname=\"usv2\" "
+                                                     "prm=\"45\"/><element objtype=\"body\" objname=\"usv3\" prm=\"90\"/></tuple>\n" +
+                                                         triangle));
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, "repeats triangle")) << r.out;
+  r = Flotilla("check " + PaperWith("data=\"usv1 usv2\"", "data=\"usv1 usv2 usv1\""));
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, "names 'usv1' twice")) << r.out;
+  r = Flotilla("check " + PaperWith("data=\"usv1 usv2\"", "data=\"usv1 usv2 usv3 usv4\""));
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, "every vessel a leader")) << r.out;
+}
+
+//---------------------------------------------------------------------------------------------
+// 10. messages say what is wrong
+
+TEST(Messages, SayWhatIsWrong) {
+  // a body with the wrong joints is not "not a vessel of this scene"
+  Result r = Flotilla("check " + PaperWith("<body name=\"usv4\" pos=\"-3.5 2 0\" euler=\"0 0 40\" childclass=\"paper_usv\">\n      "
+                                           "<joint class=\"vessel_x\"/><joint class=\"vessel_y\"/><joint class=\"vessel_yaw\"/>",
+                                           "<body name=\"usv4\" pos=\"-3.5 2 0\" euler=\"0 0 40\" childclass=\"paper_usv\">\n      "
+                                           "<joint class=\"vessel_x\"/><joint class=\"vessel_yaw\"/>"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(Contains(r.out, "body 'usv4' is not a vessel") && Contains(r.out, "it has slide (1 0 0), hinge (0 0 1)")) << r.out;
+  // hull user data of the wrong length
+  for (const auto& [user, count] : {std::pair<std::string, std::string>{"220 295 745 3 75 105 50 -25", "8"},
+                                    {"220 295 745 3 75 105 50 -25 1.4 0", "10"}}) {
+    r = Flotilla("check " + PaperWith("<geom/><site name=\"usv3\"/>", "<geom user=\"" + user + "\"/><site name=\"usv3\"/>"));
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_TRUE(Contains(r.out, "vessel 'usv3': its hull geom's user data has " + count + " values; a hull needs exactly 9"))
+        << r.out;
+  }
+  // the hand point too close to the hull's centre: check names the vessel
+  r = Flotilla("check " + PaperWith("<geom/><site name=\"usv3\"/>",
+                                    "<geom user=\"220 295 745 30 75 105 50 -25 0.05\"/><site name=\"usv3\"/>"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(Contains(r.out, "vessel 'usv3'") && Contains(r.out, "b_v + b_r l")) << r.out;
+  EXPECT_TRUE(Contains(r.out, ".xml: vessel 'usv3'")) << "names the file: " << r.out;
+  // what is not a scene file
+  const std::string dir = TempDir("not_scenes");
+  fs::create_directories(dir);
+  ASSERT_EQ(mkfifo((dir + "/fifo.xml").c_str(), 0644), 0);
+  for (const auto& [path, message] : {std::pair<std::string, std::string>{dir, "is a directory"},
+                                      {dir + "/fifo.xml", "is not a regular file"},
+                                      {"/dev/null", "is not a regular file"},
+                                      {dir + "/absent.xml", "no such scene file"}}) {
+    r = Flotilla("check " + path);
+    EXPECT_EQ(r.exit_code, 1) << path;
+    EXPECT_TRUE(Contains(r.out, path + ": " + message)) << r.out;
+  }
+  // video sizes out of range are refused at once, before anything runs
+  for (const char* size : {"--width 1000000000", "--width 100000", "--height 8", "--fps 2147483647", "--fps 0"}) {
+    r = Flotilla("run " + Shipped(kPaper) + " --out " + dir + "/v --video --duration 0.1 " + size);
+    EXPECT_NE(r.exit_code, 0) << size;
+    EXPECT_TRUE(Contains(r.out, "is outside")) << size << r.out;
+    EXPECT_FALSE(Contains(r.out, "bad_alloc")) << r.out;
+    EXPECT_FALSE(fs::exists(dir + "/v/trajectory.csv"));
+  }
+  // divergence that MuJoCo detects names the vessel, not an internal actuator index
+  for (const char* engine : {"vessels", "single"}) {
+    r = Flotilla("run " + Shipped(kPaper) + " --out " + dir + "/d --gamma 1e15 --duration 0.1 --engine " + engine);
+    EXPECT_EQ(r.exit_code, 1) << r.out;
+    EXPECT_TRUE(Contains(r.out, "diverged at t = ") && Contains(r.out, "vessel 'usv3'")) << engine << r.out;
+    EXPECT_FALSE(Contains(r.out, "ACTUATOR")) << r.out;
+  }
+}
+
+TEST(Messages, UnreadableSceneSaysPermissionDenied) {
+  if (geteuid() == 0) GTEST_SKIP() << "root reads any file";
+  const std::string path = testing::WriteTempXml(testing::ShippedSceneWith(kPaper, "<mujoco", "<mujoco"));
+  fs::permissions(path, fs::perms::none);
+  const Result r = Flotilla("check " + path);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(Contains(r.out, "Permission denied")) << r.out;
+}
+
+//---------------------------------------------------------------------------------------------
+// 12. one run per output directory, never mixed with an earlier run's files
+
+TEST(OutputDirectory, ADivergedRunLeavesNoEarlierVideoOrPlots) {
+  const std::string out = TempDir("stale");
+  fs::create_directories(out);
+  for (const char* name : {"video.mp4", "errors.png", "trajectories.png", "summary.json"}) std::ofstream(out + "/" + name) << "old";
+  { std::ofstream(out + "/.trajectory.csv.AbCdEf.flotilla-tmp") << "killed run"; }
+  const Result r = Flotilla("run " + Shipped(kPaper) + " --out " + out + " --dt 1");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  for (const char* name : {"video.mp4", "errors.png", "trajectories.png", "summary.json"}) {
+    EXPECT_FALSE(fs::exists(out + "/" + name)) << name;
+  }
+  ExpectWholeCsv(out + "/trajectory.csv", 4);
+  EXPECT_TRUE(Leftovers(out).empty());
+}
+
+TEST(OutputDirectory, ASecondRunIntoTheSameDirectoryIsRefused) {
+  const std::string out = TempDir("locked");
+  const std::string script = std::string(FLOTILLA_BINARY) + " run " + Shipped("lattice_twelve.xml") + " --out " + out +
+                             " --duration 10000 > /dev/null 2>&1 & pid=$!; "
+                             "for i in $(seq 200); do ls " + out + "/.trajectory.csv.*.flotilla-tmp > /dev/null 2>&1 && break; sleep 0.05; done; " +
+                             FLOTILLA_BINARY + " run " + Shipped(kPaper) + " --out " + out + " --duration 0.1; echo \"second=$?\"; "
+                             "kill -TERM $pid; wait $pid; echo \"first=$?\"";
+  const Result r = testing::RunShell("bash -c '" + script + "'");
+  EXPECT_TRUE(Contains(r.out, "is in use by another flotilla run")) << r.out;
+  EXPECT_TRUE(Contains(r.out, "second=1")) << r.out;
+  EXPECT_TRUE(Contains(r.out, "first=143")) << r.out;
+  ExpectWholeCsv(out + "/trajectory.csv", 12);
+  EXPECT_TRUE(Leftovers(out).empty());
+}
+
+//---------------------------------------------------------------------------------------------
+// 5. SIGINT, SIGTERM and SIGHUP end a run the same way, whenever they come
+
+TEST(Signals, TermAndHupDuringTheSimulationLeaveWholeSamples) {
+  for (const auto& [signal, code] : {std::pair<std::string, int>{"TERM", 143}, {"HUP", 129}, {"INT", 130}}) {
+    const std::string out = TempDir("signal_" + signal);
+    const std::string script = std::string(FLOTILLA_BINARY) + " run " + Shipped("lattice_twelve.xml") + " --out " + out +
+                               " --video --duration 10000 > /dev/null 2>&1 & pid=$!; "
+                               "for i in $(seq 400); do f=$(ls " + out + "/.trajectory.csv.*.flotilla-tmp 2>/dev/null); "
+                               "[ -n \"$f\" ] && [ $(wc -l < $f) -gt 100 ] && break; sleep 0.05; done; "
+                               "kill -" + signal + " $pid; wait $pid; echo \"code=$?\"";
+    const Result r = testing::RunShell("bash -c '" + script + "'");
+    EXPECT_TRUE(Contains(r.out, "code=" + std::to_string(code))) << signal << r.out;
+    ExpectWholeCsv(out + "/trajectory.csv", 12);
+    EXPECT_FALSE(fs::exists(out + "/summary.json"));
+    EXPECT_FALSE(fs::exists(out + "/video.mp4"));
+    EXPECT_TRUE(Leftovers(out).empty()) << Leftovers(out)[0];
+  }
+}
+
+TEST(Signals, ASignalAfterTheSimulationWritesNoVideoPlotsOrSummary) {
+  for (const auto& [signal, code] : {std::pair<std::string, int>{"INT", 130}, {"TERM", 143}, {"HUP", 129}}) {
+    const std::string out = TempDir("late_" + signal);
+    const Result r = Flotilla("run " + Shipped(kPaper) + " --out " + out + " --video --duration 0.5 --test-raise-after-simulation " +
+                              signal);
+    EXPECT_EQ(r.exit_code, code) << r.out;
+    EXPECT_TRUE(Contains(r.out, "interrupted by SIG" + signal + " after the simulation")) << r.out;
+    ExpectWholeCsv(out + "/trajectory.csv", 4 * 51);
+    for (const char* name : {"summary.json", "video.mp4", "errors.png", "trajectories.png"}) {
+      EXPECT_FALSE(fs::exists(out + "/" + name)) << name;
+    }
+    EXPECT_TRUE(Leftovers(out).empty());
+  }
+}
+
+//---------------------------------------------------------------------------------------------
+// 13. check says which guarantees do not hold; --strict makes that an exit code
+
+TEST(CheckStrict, FailingGuaranteesAreListedAndStrictExitsTwo) {
+  Result r = Flotilla("check --strict " + Shipped(kPaper));
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_TRUE(Contains(r.out, "hold for every agent")) << r.out;
+  const std::string weak = PaperWith("data=\"3 1.5 0.15 2\"/>\n    <numeric name=\"flotilla/no",
+                                     "data=\"3 1.5 0.15 0.1\"/>\n    <numeric name=\"flotilla/no");
+  r = Flotilla("check " + weak);
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_TRUE(Contains(r.out, "do NOT hold") && Contains(r.out, "Theorem 1 (law velocity) for usv3")) << r.out;
+  r = Flotilla("check --strict " + weak);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  r = Flotilla("check --json " + weak);
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j["guarantees"]["all_hold"].get<bool>());
+  EXPECT_EQ(j["guarantees"]["not_holding"].size(), 2u);  // usv3 and usv4
+}
+
+//---------------------------------------------------------------------------------------------
+// 4. a full disk: an error naming the file, a non-zero exit, nothing incomplete under a final name
+
+class FullDisk : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (geteuid() != 0) GTEST_SKIP() << "mounting a small tmpfs needs root";
+    dir_ = TempDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+    if (mount("tmpfs", dir_.c_str(), "tmpfs", 0, "size=1m") != 0) GTEST_SKIP() << "cannot mount a tmpfs here";
+    mounted_ = true;
+  }
+  void TearDown() override {
+    if (mounted_) umount2(dir_.c_str(), MNT_DETACH);
+  }
+  // leaves `pages` free 4 KiB pages on the tmpfs
+  void Fill(long pages) {
+    struct statvfs s;
+    ASSERT_EQ(statvfs(dir_.c_str(), &s), 0);
+    const long free_pages = static_cast<long>(s.f_bavail * s.f_frsize / 4096);
+    ASSERT_GE(free_pages, pages);
+    std::ofstream(dir_ + "/filler", std::ios::binary) << std::string(static_cast<size_t>(free_pages - pages) * 4096, 'x');
+  }
+  void ExpectNothingIncomplete(const std::string& out) {
+    for (const char* name : {"trajectory.csv", "summary.json", "video.mp4", "errors.png", "trajectories.png"}) {
+      EXPECT_FALSE(fs::exists(out + "/" + name)) << name;
+    }
+    EXPECT_TRUE(Leftovers(out).empty());
+  }
+  std::string dir_;
+  bool mounted_ = false;
+};
+
+TEST_F(FullDisk, CsvThatDoesNotFitFailsNamingIt) {
+  const std::string out = dir_ + "/out";
+  const Result r = Flotilla("run " + Shipped(kPaper) + " --out " + out + " --duration 40");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, out + "/trajectory.csv") && Contains(r.out, "No space left on device")) << r.out;
+  EXPECT_FALSE(Contains(r.out, "wrote")) << r.out;
+  ExpectNothingIncomplete(out);
+}
+
+TEST_F(FullDisk, PlotsOrSummaryThatDoNotFitFailAndNoFileAppears) {
+  // the CSV of 0.5 s fits; then the plots (or, without plots, the summary) do not
+  const std::string scratch = TempDir("csv_size");
+  ASSERT_EQ(Flotilla("run " + Shipped(kPaper) + " --out " + scratch + " --duration 0.5 --no-plots").exit_code, 0);
+  const long csv_pages = static_cast<long>((fs::file_size(scratch + "/trajectory.csv") + 4095) / 4096);
+  for (const char* options : {"", "--no-plots"}) {
+    fs::remove_all(dir_ + "/out");
+    fs::remove(dir_ + "/filler");
+    Fill(csv_pages);
+    const std::string out = dir_ + "/out";
+    const Result r = Flotilla("run " + Shipped(kPaper) + " --out " + out + " --duration 0.5 " + options);
+    EXPECT_EQ(r.exit_code, 1) << options << r.out;
+    EXPECT_TRUE(Contains(r.out, "No space left on device")) << r.out;
+    EXPECT_TRUE(Contains(r.out, std::string(*options ? "summary.json" : ".png"))) << r.out;
+    ExpectNothingIncomplete(out);
+  }
+}
+
+TEST_F(FullDisk, VideoThatDoesNotFitFailsNamingIt) {
+  const std::string scratch = TempDir("csv_size_video");
+  ASSERT_EQ(Flotilla("run " + Shipped(kPaper) + " --out " + scratch + " --duration 2 --no-plots").exit_code, 0);
+  const long csv_pages = static_cast<long>((fs::file_size(scratch + "/trajectory.csv") + 4095) / 4096);
+  Fill(csv_pages + 2);
+  const std::string out = dir_ + "/out";
+  const Result r = Flotilla("run " + Shipped(kPaper) + " --out " + out + " --duration 2 --no-plots --video");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, "video")) << r.out;
+  ExpectNothingIncomplete(out);
+}
+
+TEST_F(FullDisk, GenerateThatDoesNotFitLeavesNothing) {
+  Fill(4);
+  const Result r = Flotilla("generate --vessels 2000 --shape lattice --out " + dir_ + "/big.xml");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, dir_ + "/big.xml") && Contains(r.out, "No space left on device")) << r.out;
+  EXPECT_FALSE(fs::exists(dir_ + "/big.xml"));
+  EXPECT_TRUE(Leftovers(dir_).empty());
+}
+
+}  // namespace
+}  // namespace flotilla

@@ -1,0 +1,122 @@
+// Output files: unique temporaries, commit by rename, refusal of what is not ours to replace, and
+// the CSV writer's fields.
+#include "flotilla/output_file.h"
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "flotilla/runner.h"
+
+namespace flotilla {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("flotilla_output_" + std::to_string(getpid()) + "_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+size_t Entries(const std::string& dir) {
+  return static_cast<size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
+}
+
+TEST(OutputFile, NothingAppearsBeforeCommitAndNothingStaysWithout) {
+  const std::string dir = Dir("commit");
+  {
+    OutputFile a(dir + "/x.txt"), b(dir + "/x.txt");
+    EXPECT_NE(a.temporary_path(), b.temporary_path());  // unique temporaries
+    EXPECT_TRUE(IsTemporaryName(fs::path(a.temporary_path()).filename().string()));
+    a.Write("hello ");
+    a.Write(std::string(3 << 20, 'z'));  // beyond the buffer
+    EXPECT_FALSE(fs::exists(dir + "/x.txt"));
+    a.Commit();
+    EXPECT_EQ(Read(dir + "/x.txt").substr(0, 7), "hello z");
+    EXPECT_EQ(fs::file_size(dir + "/x.txt"), 6u + (3u << 20));
+  }  // b abandoned
+  EXPECT_EQ(Entries(dir), 1u);
+  // replacing our own regular file is fine
+  WriteFileAtomically(dir + "/x.txt", "new");
+  EXPECT_EQ(Read(dir + "/x.txt"), "new");
+  EXPECT_EQ(Entries(dir), 1u);
+}
+
+TEST(OutputFile, RefusesSymlinksFifosAndDirectories) {
+  const std::string dir = Dir("refuse");
+  { std::ofstream(dir + "/target") << "keep"; }
+  fs::create_symlink(dir + "/target", dir + "/link");
+  ASSERT_EQ(mkfifo((dir + "/fifo").c_str(), 0644), 0);
+  fs::create_directories(dir + "/sub");
+  for (const char* name : {"/link", "/fifo", "/sub"}) {
+    EXPECT_THROW(OutputFile(dir + name), OutputError) << name;
+    EXPECT_THROW(WriteFileAtomically(dir + name, "x"), OutputError) << name;
+  }
+  EXPECT_EQ(Read(dir + "/target"), "keep");
+  EXPECT_TRUE(fs::is_symlink(dir + "/link"));
+  EXPECT_EQ(Entries(dir), 4u);  // no temporaries left
+}
+
+TEST(OutputFile, ATargetTurnedSymlinkWhileWritingIsNotReplaced) {
+  const std::string dir = Dir("race");
+  { std::ofstream(dir + "/target") << "keep"; }
+  OutputFile file(dir + "/out");
+  file.Write("data");
+  fs::create_symlink(dir + "/target", dir + "/out");
+  EXPECT_THROW(file.Commit(), OutputError);
+  EXPECT_TRUE(fs::is_symlink(dir + "/out"));
+  EXPECT_EQ(Read(dir + "/target"), "keep");
+  EXPECT_EQ(Entries(dir), 2u);
+}
+
+TEST(OutputFile, AFailedWriteNamesTheFileAndTheReason) {
+  // (the full-disk cases are in hostile_test, on a small tmpfs)
+  if (geteuid() == 0) GTEST_SKIP() << "root writes into read-only directories";
+  const std::string dir = Dir("readonly");
+  fs::permissions(dir, fs::perms::owner_read | fs::perms::owner_exec);
+  try {
+    OutputFile file(dir + "/x");
+    FAIL() << "created a file in a read-only directory";
+  } catch (const OutputError& e) {
+    EXPECT_NE(std::string(e.what()).find(dir + "/x"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("Permission denied"), std::string::npos) << e.what();
+  }
+}
+
+TEST(OutputDirectory, LocksAgainstASecondHolderAndRemovesStaleTemporaries) {
+  const std::string dir = Dir("lock");
+  { std::ofstream(dir + "/.trajectory.csv.Ab12Cd.flotilla-tmp") << "stale"; }
+  { std::ofstream(dir + "/trajectory.csv") << "old"; }
+  OutputDirectory first(dir);
+  EXPECT_FALSE(fs::exists(dir + "/.trajectory.csv.Ab12Cd.flotilla-tmp"));
+  EXPECT_THROW(OutputDirectory second(dir), OutputError);
+  first.RemovePrevious({"trajectory.csv", "summary.json"});
+  EXPECT_FALSE(fs::exists(dir + "/trajectory.csv"));
+  fs::create_symlink("/etc/passwd", dir + "/summary.json");
+  EXPECT_THROW(first.RemovePrevious({"summary.json"}), OutputError);
+  EXPECT_TRUE(fs::is_symlink(dir + "/summary.json"));
+}
+
+TEST(Csv, FieldsAreQuotedAsRfc4180Says) {
+  EXPECT_EQ(CsvField("usv3"), "usv3");
+  EXPECT_EQ(CsvField("a,b"), "\"a,b\"");
+  EXPECT_EQ(CsvField("say \"hi\""), "\"say \"\"hi\"\"\"");
+  EXPECT_EQ(CsvField("two\nlines"), "\"two\nlines\"");
+}
+
+}  // namespace
+}  // namespace flotilla
