@@ -34,12 +34,17 @@ double DisturbanceBound(const HullParameters& p, const Disturbance& w) {
 }
 
 void CheckFirstStep(const Scene& scene) {
-  try {
-    auto simulation = MakeSimulation(scene, RunSettings::FromScene(scene));
-    simulation->Step();
-  } catch (const DivergenceError& e) {
-    throw SceneError(scene.path() + ": the first time step already diverges (" + e.what() +
-                     "): a gain, γ, v0, initial velocity or disturbance is too large for this vessel");
+  // each law the scene has gains for, since `run --law` may pick either
+  for (const ControlLaw law : {ControlLaw::kVelocity, ControlLaw::kNoVelocity}) {
+    if (!(law == ControlLaw::kVelocity ? scene.velocity_gains().has_value() : scene.no_velocity_gains().has_value())) continue;
+    RunSettings settings = RunSettings::FromScene(scene);
+    settings.law = law;
+    try {
+      MakeSimulation(scene, settings)->Step();
+    } catch (const DivergenceError& e) {
+      throw SceneError(scene.path() + ": with law " + ToString(law) + ", the first time step already diverges (" +
+                       e.what() + "): a gain, γ, v0, initial velocity or disturbance is too large for this vessel");
+    }
   }
 }
 

@@ -13,8 +13,9 @@ namespace flotilla {
 // disturbance's constant and amplitudes.
 double DisturbanceBound(const HullParameters& hull, const Disturbance& w);
 
-// Steps the scene once, as `run` would (default engine, the scene's settings); throws SceneError
-// naming the vessel when that first step already diverges (a gain, γ, v0 or velocity too large).
+// Steps the scene once, as `run` would (default engine, the scene's settings, each law it has
+// gains for); throws SceneError naming the vessel when that first step already diverges (a gain,
+// γ, v0 or velocity too large).
 void CheckFirstStep(const Scene& scene);
 
 // The whole report as JSON; the text form prints the same content. "guarantees" lists what does
