@@ -34,16 +34,21 @@ double DisturbanceBound(const HullParameters& p, const Disturbance& w) {
 }
 
 void CheckFirstStep(const Scene& scene) {
-  // each law the scene has gains for, since `run --law` may pick either
+  // each law the scene has gains for, since `run --law` may pick either; the first second (at
+  // least three steps): a gain too large typically diverges within milliseconds
   for (const ControlLaw law : {ControlLaw::kVelocity, ControlLaw::kNoVelocity}) {
     if (!(law == ControlLaw::kVelocity ? scene.velocity_gains().has_value() : scene.no_velocity_gains().has_value())) continue;
     RunSettings settings = RunSettings::FromScene(scene);
     settings.law = law;
     try {
-      MakeSimulation(scene, settings)->Step();
+      const long steps = std::min(StepCount(settings), std::max(3L, std::lround(1.0 / settings.timestep)));
+      auto simulation = MakeSimulation(scene, settings);
+      for (long k = 0; k < steps; ++k) simulation->Step();
     } catch (const DivergenceError& e) {
-      throw SceneError(scene.path() + ": with law " + ToString(law) + ", the first time step already diverges (" +
-                       e.what() + "): a gain, γ, v0, initial velocity or disturbance is too large for this vessel");
+      throw SceneError(scene.path() + ": with law " + ToString(law) + ", the run diverges in its first second (" +
+                       e.what() + "): check that vessel's gains, γ, hull, disturbance and initial velocity, and v0");
+    } catch (const std::invalid_argument& e) {
+      throw SceneError(scene.path() + ": " + e.what());
     }
   }
 }

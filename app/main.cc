@@ -3,7 +3,10 @@
 
 #include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
+#include <limits>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -67,6 +70,17 @@ CLI::Validator Integer(long lo, long hi) {
 
 constexpr double kBig = flotilla::limits::kMaxMagnitude;
 
+// what was printed must have arrived: a full disk or a closed pipe on stdout is a failure too
+int CheckedExit(int code) {
+  std::cout.flush();
+  const bool failed = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout);
+  if (failed) {
+    std::fprintf(stderr, "flotilla: writing to standard output failed: %s\n", std::strerror(errno));
+    return code == 0 ? 1 : code;
+  }
+  return code;
+}
+
 // options shared by run and compare
 void AddOverrides(CLI::App* command, flotilla::Overrides* o) {
   command->add_option("--law", o->law, "control law: velocity (law 1) or no-velocity (law 2); default: the scene's")
@@ -91,6 +105,7 @@ void AddOverrides(CLI::App* command, flotilla::Overrides* o) {
 
 int main(int argc, char** argv) {
   flotilla::InstallMujocoErrorHandlers();
+  std::signal(SIGPIPE, SIG_IGN);  // a closed stdout is an error we report, not a death mid-commit
   CLI::App app{"Flotilla: angle-based formation tracking of underactuated surface vessels on MuJoCo"};
   app.require_subcommand(1);
 
@@ -148,19 +163,22 @@ int main(int argc, char** argv) {
   generate->add_option("--leaders", generate_options.leaders,
                        "number of leaders (default: one per ten vessels, at least 2, spread over the shape)")
       ->check(Integer(2, 100000));
-  generate->add_option("--seed", generate_options.seed, "random seed (default 1)");
+  generate->add_option("--seed", generate_options.seed, "random seed (default 1)")
+      ->check(Integer(0, std::numeric_limits<long>::max()));
   generate->add_option("--type", generate_options.vessel_type, "vessel type from models/ (default paper_usv)")
       ->check(CLI::IsMember({"paper_usv", "monohull_ship"}));
-  generate->add_option("--out", generate_out, "scene file to write")->required();
+  generate->add_option("--out", generate_out, "scene file to write")
+      ->required()
+      ->check(CLI::Validator([](std::string& s) { return s.empty() ? std::string("the path is empty") : std::string(); }, "FILE"));
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (check->parsed()) return Check(scene_path, json, strict);
+    if (check->parsed()) return CheckedExit(Check(scene_path, json, strict));
     if (run->parsed()) {
       run_command.plots = !no_plots;
-      return flotilla::Run(run_command);
+      return CheckedExit(flotilla::Run(run_command));
     }
-    if (compare->parsed()) return flotilla::Compare(compare_command);
+    if (compare->parsed()) return CheckedExit(flotilla::Compare(compare_command));
     if (generate->parsed()) {
       // models/ relative to where the scene goes
       const std::filesystem::path out = std::filesystem::absolute(generate_out);
@@ -170,7 +188,7 @@ int main(int argc, char** argv) {
       const std::string xml = flotilla::GenerateScene(generate_options);
       flotilla::WriteFileAtomically(out.string(), xml);
       std::printf("wrote %s (%d vessels, %s)\n", out.c_str(), generate_options.vessels, generate_options.shape.c_str());
-      return 0;
+      return CheckedExit(0);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "flotilla: %s\n", e.what());

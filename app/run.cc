@@ -1,5 +1,6 @@
 #include "run.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -28,7 +29,11 @@ class ScopedSignals {
     action.sa_handler = OnSignal;
     sigemptyset(&action.sa_mask);
     action.sa_flags = SA_RESTART | SA_RESETHAND;
-    for (size_t i = 0; i < 3; ++i) sigaction(kSignals[i], &action, &previous_[i]);
+    for (size_t i = 0; i < 3; ++i) {
+      sigaction(kSignals[i], nullptr, &previous_[i]);
+      // a signal ignored by whoever started us (nohup, trap '') stays ignored
+      if (previous_[i].sa_handler != SIG_IGN) sigaction(kSignals[i], &action, nullptr);
+    }
   }
   ~ScopedSignals() {
     for (size_t i = 0; i < 3; ++i) sigaction(kSignals[i], &previous_[i], nullptr);
@@ -50,9 +55,22 @@ const char* SignalName(int signal) {
   }
 }
 
-// the files a run writes; an earlier run's are removed before a new one starts
-const std::vector<std::string> kRunOutputs = {"trajectory.csv", "summary.json", "video.mp4", "trajectories.png",
+// the files a run may write, the summary first: an earlier run's are removed before a new one
+// starts, and a summary must never outlive the files it describes
+const std::vector<std::string> kRunOutputs = {"summary.json", "trajectory.csv", "video.mp4", "trajectories.png",
                                               "errors.png"};
+
+// the scene must not be among the files the run replaces
+void CheckSceneIsNotAnOutput(const std::string& scene, const OutputDirectory& out, const std::vector<std::string>& names) {
+  struct stat a, b;
+  if (stat(scene.c_str(), &a) != 0) return;
+  for (const std::string& name : names) {
+    const std::string file = out.File(name);
+    if (stat(file.c_str(), &b) == 0 && a.st_dev == b.st_dev && a.st_ino == b.st_ino) {
+      throw OutputError("refusing to run: the scene '" + scene + "' is the output '" + file + "', which the run replaces");
+    }
+  }
+}
 
 nlohmann::json Optional(const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); }
 
@@ -148,15 +166,17 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
 int Run(const RunCommand& command) {
   const Scene scene = Scene::Load(command.scene);
   const RunSettings settings = ApplyOverrides(scene, command.overrides);
-  if (command.video) {
-    if (const std::string problem = command.video_settings.Problem(); !problem.empty()) throw std::invalid_argument(problem);
-  }
+  if (command.video) CheckVideoSettings(command.video_settings);  // size, rate, encoder and preset
   auto simulation = MakeSimulation(scene, settings);
   ScopedSignals signals;
 
   // the directory, locked, without an earlier run's outputs; refuses what it must not replace
   OutputDirectory out(command.out);
-  out.RemovePrevious(kRunOutputs);
+  std::vector<std::string> outputs = {"summary.json", "trajectory.csv"};
+  if (command.video) outputs.push_back("video.mp4");
+  if (command.plots) outputs.insert(outputs.end(), {"trajectories.png", "errors.png"});
+  CheckSceneIsNotAnOutput(command.scene, out, kRunOutputs);
+  out.Claim(outputs, kRunOutputs);
   // the video first: a bad size or a missing encoder must stop the run before it starts
   std::unique_ptr<VideoSink> video;
   if (command.video) {
@@ -219,6 +239,12 @@ int Run(const RunCommand& command) {
     errors_png->Close();
   }
   summary.Close();
+  if (const int signal = g_signal.load()) {  // while closing (fsync can take seconds)
+    csv.Commit();
+    std::fprintf(stderr, "flotilla: %s: interrupted by %s while finishing the outputs; %s is complete, no video, "
+                 "plots or summary written\n", scene.path().c_str(), SignalName(signal), csv.path().c_str());
+    return 128 + signal;
+  }
   csv.Commit();
   if (video) video->Commit();
   if (plots) {
@@ -239,7 +265,12 @@ int Compare(const CompareCommand& command) {
   auto mujoco = MakeSimulation(scene, settings);
   auto analytic = MakeAnalyticSimulation(scene, settings);
   const size_t n = scene.agents().size();
-  const std::vector<double> deviation = LargestHandPointDeviation(*mujoco, *analytic, StepCount(settings));
+  std::vector<double> deviation;
+  try {
+    deviation = LargestHandPointDeviation(*mujoco, *analytic, StepCount(settings));
+  } catch (const DivergenceError& e) {
+    throw DivergenceError(scene.path() + ": " + e.what());
+  }
   const double worst = *std::max_element(deviation.begin(), deviation.end());
   const bool pass = worst <= command.tolerance;
   if (command.json) {

@@ -6,10 +6,13 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <sstream>
+#include <utility>
 
 namespace flotilla {
 namespace {
@@ -26,6 +29,7 @@ std::string Directory(const std::string& path) {
 
 // what a non-regular file is, for messages
 const char* KindOf(mode_t mode) {
+  if (S_ISREG(mode)) return "a regular file";
   if (S_ISLNK(mode)) return "a symbolic link";
   if (S_ISDIR(mode)) return "a directory";
   if (S_ISFIFO(mode)) return "a FIFO";
@@ -146,8 +150,9 @@ void OutputFile::Commit() {
   }
   if (std::rename(temp_.c_str(), path_.c_str()) != 0) {
     const int error = errno;
+    const std::string temp = temp_;
     Abandon();
-    Fail("rename from '" + temp_ + "'", error);
+    Fail("rename from '" + temp + "'", error);
   }
   committed_ = true;
 }
@@ -176,6 +181,9 @@ OutputDirectory::OutputDirectory(const std::string& path) : path_(path) {
       throw OutputError("output directory '" + path + "' is " + KindOf(st.st_mode) + ", not a directory");
     }
   } else if (errno == ENOENT) {
+    if (lstat(path.c_str(), &st) == 0 && S_ISLNK(st.st_mode)) {
+      throw OutputError("output directory '" + path + "' is a symbolic link to nothing (dangling)");
+    }
     std::error_code ec;
     std::filesystem::create_directories(path, ec);
     if (ec) throw OutputError("cannot create output directory '" + path + "': " + ec.message());
@@ -205,16 +213,6 @@ OutputDirectory::OutputDirectory(const std::string& path) : path_(path) {
     throw OutputError("cannot lock output directory '" + path + "': " + Reason(error));
   }
 
-  // temporary files left by a killed run: nobody else can be writing them now
-  if (DIR* dir = opendir(path.c_str())) {
-    while (const dirent* entry = readdir(dir)) {
-      const std::string name = entry->d_name;
-      if (!IsTemporaryName(name)) continue;
-      const std::string file = File(name);
-      if (lstat(file.c_str(), &st) == 0 && S_ISREG(st.st_mode) && st.st_uid == geteuid()) unlink(file.c_str());
-    }
-    closedir(dir);
-  }
 }
 
 OutputDirectory::~OutputDirectory() {
@@ -223,13 +221,58 @@ OutputDirectory::~OutputDirectory() {
 
 std::string OutputDirectory::File(const std::string& name) const { return (std::filesystem::path(path_) / name).string(); }
 
-void OutputDirectory::RemovePrevious(const std::vector<std::string>& names) const {
-  for (const std::string& name : names) CheckReplaceable(File(name));  // refuse before touching any
+void OutputDirectory::Claim(const std::vector<std::string>& names, const std::vector<std::string>& known) {
+  // what the previous run claimed, one name a line
+  std::string text;
+  char buffer[4096];
+  for (off_t at = 0;;) {
+    const ssize_t n = pread(lock_fd_, buffer, sizeof(buffer), at);
+    if (n < 0) throw OutputError("cannot read the lock file in '" + path_ + "': " + Reason(errno));
+    if (n == 0 || text.size() > 65536) break;
+    text.append(buffer, static_cast<size_t>(n));
+    at += n;
+  }
+  std::vector<std::string> previous;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    if (std::find(known.begin(), known.end(), line) != known.end()) previous.push_back(line);
+  }
+
+  // refuse before touching anything
+  for (const std::vector<std::string>* list : {&std::as_const(previous), &names}) {
+    for (const std::string& name : *list) CheckReplaceable(File(name));
+  }
+  // the previous run's files, in its order (the caller puts the summary first), and what this run
+  // will replace anyway, so that a failed run leaves none of them; then temporaries
   for (const std::string& name : names) {
+    if (std::find(previous.begin(), previous.end(), name) == previous.end()) previous.push_back(name);
+  }
+  for (const std::string& name : previous) {
     const std::string file = File(name);
     if (unlink(file.c_str()) != 0 && errno != ENOENT) {
       throw OutputError("cannot remove the earlier run's '" + file + "': " + Reason(errno));
     }
+  }
+  if (DIR* dir = opendir(path_.c_str())) {
+    while (const dirent* entry = readdir(dir)) {
+      const std::string name = entry->d_name;
+      if (!IsTemporaryName(name)) continue;
+      for (const std::string& claimed : previous) {
+        if (name.rfind("." + claimed + ".", 0) != 0) continue;
+        struct stat st;
+        const std::string file = File(name);
+        if (lstat(file.c_str(), &st) == 0 && S_ISREG(st.st_mode) && st.st_uid == geteuid()) unlink(file.c_str());
+      }
+    }
+    closedir(dir);
+  }
+
+  // this run's claim
+  std::string claim;
+  for (const std::string& name : names) claim += name + "\n";
+  if (ftruncate(lock_fd_, 0) != 0 || pwrite(lock_fd_, claim.data(), claim.size(), 0) != static_cast<ssize_t>(claim.size()) ||
+      fsync(lock_fd_) != 0) {
+    throw OutputError("cannot write the lock file in '" + path_ + "': " + Reason(errno));
   }
 }
 

@@ -123,6 +123,10 @@ std::vector<VesselBinding> FindVessels(const mjModel* m, const HydrodynamicsOpti
     }
     v.rigid_mass = m->body_mass[b];
     v.rigid_inertia_z = inertia[2][2];
+    if (v.rigid_mass > limits::kMaxMagnitude || v.rigid_inertia_z > limits::kMaxMagnitude) {
+      Fail(v.name, "rigid body mass " + Numbers(&v.rigid_mass, 1) + " or inertia " + Numbers(&v.rigid_inertia_z, 1) +
+                       " is out of range (<= " + Numbers(&limits::kMaxMagnitude, 1) + ")");
+    }
 
     // hull parameters: user data of the body's first geom that has any
     for (int g = m->body_geomadr[b]; g < m->body_geomadr[b] + m->body_geomnum[b]; ++g) {

@@ -45,6 +45,50 @@ std::string VideoSettings::Problem() const {
   return {};
 }
 
+namespace {
+
+// the encoder, checked to be H.264 (the README's and --help's promise)
+const AVCodec* FindEncoder(const VideoSettings& settings) {
+  const AVCodec* encoder = avcodec_find_encoder_by_name(settings.encoder.c_str());
+  if (!encoder) {
+    throw std::invalid_argument("video encoder '" + settings.encoder + "' is not available in this libavcodec " +
+                                "(Debian's libavcodec59 provides libx264; install it or pass --encoder)");
+  }
+  if (encoder->type != AVMEDIA_TYPE_VIDEO || encoder->id != AV_CODEC_ID_H264) {
+    throw std::invalid_argument("video encoder '" + settings.encoder + "' is not an H.264 encoder (e.g. libx264)");
+  }
+  return encoder;
+}
+
+// the encoder's settings on a context, as the writer and the check use them
+void Configure(AVCodecContext* context, const VideoSettings& settings) {
+  context->width = settings.width;
+  context->height = settings.height;
+  context->time_base = AVRational{1, settings.fps};
+  context->framerate = AVRational{settings.fps, 1};
+  context->pix_fmt = AV_PIX_FMT_YUV420P;
+  context->gop_size = 2 * settings.fps;
+}
+
+}  // namespace
+
+void CheckVideoSettings(const VideoSettings& settings) {
+  av_log_set_level(AV_LOG_ERROR);
+  if (const std::string problem = settings.Problem(); !problem.empty()) throw std::invalid_argument(problem);
+  const AVCodec* encoder = FindEncoder(settings);
+  AVCodecContext* context = avcodec_alloc_context3(encoder);
+  if (!context) throw std::runtime_error("cannot allocate a video encoder");
+  Configure(context, settings);
+  int ret = av_opt_set(context->priv_data, "preset", settings.preset.c_str(), 0);
+  if (ret >= 0) ret = av_opt_set(context->priv_data, "crf", std::to_string(settings.crf).c_str(), 0);
+  if (ret >= 0) ret = avcodec_open2(context, encoder, nullptr);
+  avcodec_free_context(&context);
+  if (ret < 0) {
+    throw std::invalid_argument("video encoder '" + settings.encoder + "' does not open with preset '" + settings.preset +
+                                "' and crf " + std::to_string(settings.crf) + ": " + AvError(ret));
+  }
+}
+
 struct Mp4Writer::Codec {
   AVFormatContext* format = nullptr;
   AVCodecContext* context = nullptr;
@@ -84,12 +128,7 @@ Mp4Writer::Mp4Writer(const std::string& path, const VideoSettings& settings)
     : file_(path), settings_(settings), codec_(std::make_unique<Codec>()) {
   av_log_set_level(AV_LOG_ERROR);  // libx264's statistics are noise on our terminal
   if (const std::string problem = settings.Problem(); !problem.empty()) throw std::invalid_argument(problem);
-  const AVCodec* encoder = avcodec_find_encoder_by_name(settings.encoder.c_str());
-  if (!encoder) {
-    throw std::runtime_error("video encoder '" + settings.encoder + "' is not available in this libavcodec " +
-                             "(Debian's libavcodec59 provides libx264; install it or pass --encoder)");
-  }
-  if (encoder->type != AVMEDIA_TYPE_VIDEO) throw std::runtime_error("'" + settings.encoder + "' is not a video encoder");
+  const AVCodec* encoder = FindEncoder(settings);
   Codec& c = *codec_;
   const std::string& part = file_.temporary_path();
   if (avformat_alloc_output_context2(&c.format, nullptr, "mp4", part.c_str()) < 0 || !c.format) {
@@ -97,12 +136,7 @@ Mp4Writer::Mp4Writer(const std::string& path, const VideoSettings& settings)
   }
   c.stream = avformat_new_stream(c.format, nullptr);
   c.context = avcodec_alloc_context3(encoder);
-  c.context->width = settings.width;
-  c.context->height = settings.height;
-  c.context->time_base = AVRational{1, settings.fps};
-  c.context->framerate = AVRational{settings.fps, 1};
-  c.context->pix_fmt = AV_PIX_FMT_YUV420P;
-  c.context->gop_size = 2 * settings.fps;
+  Configure(c.context, settings);
   if (c.format->oformat->flags & AVFMT_GLOBALHEADER) c.context->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
   av_opt_set(c.context->priv_data, "preset", settings.preset.c_str(), 0);
   av_opt_set(c.context->priv_data, "crf", std::to_string(settings.crf).c_str(), 0);

@@ -175,7 +175,7 @@ void FormationRenderer::Render(double t, const std::vector<AgentSample>& samples
 VideoSink::VideoSink(const Scene& scene, const std::string& path, const VideoSettings& settings,
                      const std::string& law, double duration)
     : settings_(settings),
-      total_frames_(std::lround(duration * settings.fps)),
+      total_frames_(std::max(1L, std::lround(duration * settings.fps))),  // at least the t = 0 frame
       renderer_(scene, settings.width, settings.height, law),
       writer_(path, settings) {}
 

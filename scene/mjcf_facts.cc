@@ -1,5 +1,6 @@
 #include "mjcf_facts.h"
 
+#include <sys/stat.h>
 #include <tinyxml2.h>
 
 #include <cmath>
@@ -49,8 +50,18 @@ int FromClass(const Model& model, const std::string& name) {
 const XMLElement* Include(Model* model, const XMLElement* include) {
   const char* file = include->Attribute("file");
   if (!file || model->documents.size() > 1000) return nullptr;
+  // a FIFO or device would block or read forever: only regular files are opened
+  const std::string path = (model->directory / file).string();
+  struct stat st;
+  if (stat(path.c_str(), &st) != 0) return nullptr;  // MuJoCo reports the missing file
+  if (!S_ISREG(st.st_mode)) {
+    if (model->facts.bad_include.empty()) {
+      model->facts.bad_include = "include '" + std::string(file) + "'";
+    }
+    return nullptr;
+  }
   auto doc = std::make_unique<XMLDocument>();
-  if (doc->LoadFile((model->directory / file).string().c_str()) != tinyxml2::XML_SUCCESS) return nullptr;
+  if (doc->LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS) return nullptr;
   const XMLElement* root = doc->RootElement();
   model->documents.push_back(std::move(doc));
   return root;

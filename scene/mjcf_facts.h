@@ -16,6 +16,8 @@ struct MjcfFacts {
   std::map<std::string, std::vector<int>> geom_user_counts;
   // e.g. "body 'usv3' attribute pos=\"nan 12 0\"", or "" when every number is finite
   std::string non_finite;
+  // e.g. "include 'x.xml': is a FIFO, not a regular file": MuJoCo would block or misreport it
+  std::string bad_include;
 };
 
 // Best effort: a file that does not parse gives no facts (MuJoCo's own parser reports it).

@@ -43,7 +43,10 @@ class CustomReader {
   std::optional<std::vector<double>> Numeric(const std::string& name, int count,
                                              const std::string& meaning) const {
     const int id = mj_name2id(m_, mjOBJ_NUMERIC, name.c_str());
-    if (id < 0) return std::nullopt;
+    if (id < 0) {
+      if (mj_name2id(m_, mjOBJ_TEXT, name.c_str()) >= 0) Fail("custom text '" + name + "'", "must be a <numeric> (" + meaning + ")");
+      return std::nullopt;
+    }
     const int size = m_->numeric_size[id];
     std::vector<double> values(m_->numeric_data + m_->numeric_adr[id],
                                m_->numeric_data + m_->numeric_adr[id] + size);
@@ -70,7 +73,10 @@ class CustomReader {
 
   std::optional<std::string> Text(const std::string& name) const {
     const int id = mj_name2id(m_, mjOBJ_TEXT, name.c_str());
-    if (id < 0) return std::nullopt;
+    if (id < 0) {
+      if (mj_name2id(m_, mjOBJ_NUMERIC, name.c_str()) >= 0) Fail("custom numeric '" + name + "'", "must be a <text>");
+      return std::nullopt;
+    }
     return std::string(m_->text_data + m_->text_adr[id]);
   }
 
@@ -100,6 +106,175 @@ std::string Num(double x) {
   std::ostringstream out;
   out << x;
   return out.str();
+}
+
+// edits needed to turn a into b, for "did you mean"
+size_t Distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// Every key of Flotilla's: "flotilla/..." and "<vessel>/...". A misspelt, misplaced or mistyped one
+// is an error rather than a default silently used; other custom elements are the user's own.
+void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std::string, int>& vessels,
+               const std::set<std::string>& used_shapes) {
+  static const std::set<std::string> kNumerics = {"flotilla/v0", "flotilla/velocity_gains", "flotilla/no_velocity_gains",
+                                                  "flotilla/leader_gains", "flotilla/boundary_layer", "flotilla/duration",
+                                                  "flotilla/sample_period"};
+  static const std::set<std::string> kTexts = {"flotilla/leaders", "flotilla/leader_motion", "flotilla/law"};
+  static const std::set<std::string> kVesselKeys = {"w_u", "w_v", "w_r", "initial_velocity", "theta0", "upsilon0", "eta0"};
+  auto suggest = [&](const std::string& name) {
+    std::string best;
+    size_t distance = 3;
+    for (const auto* keys : {&kNumerics, &kTexts}) {
+      for (const std::string& key : *keys) {
+        if (const size_t d = Distance(name, key); d < distance) { distance = d; best = key; }
+      }
+    }
+    return best.empty() ? std::string() : " (did you mean '" + best + "'?)";
+  };
+  auto check = [&](int type, int count) {
+    const char* kind = type == mjOBJ_NUMERIC ? "numeric" : type == mjOBJ_TEXT ? "text" : "tuple";
+    for (int i = 0; i < count; ++i) {
+      const char* raw = mj_id2name(m, type, i);
+      if (!raw) continue;
+      const std::string name = raw;
+      const std::string element = std::string("custom ") + kind + " '" + name + "'";
+      if (name.rfind("flotilla/", 0) == 0) {
+        if (type == mjOBJ_TUPLE && name.rfind("flotilla/triangle/", 0) == 0) continue;
+        if (type == mjOBJ_NUMERIC && kNumerics.count(name)) continue;
+        if (type == mjOBJ_TEXT && kTexts.count(name)) continue;
+        if (kNumerics.count(name)) custom.Fail(element, "must be a <numeric>, not a <" + std::string(kind) + ">");
+        if (kTexts.count(name)) custom.Fail(element, "must be a <text>, not a <" + std::string(kind) + ">");
+        if (name.rfind("flotilla/shape/", 0) == 0 && type == mjOBJ_NUMERIC) {
+          const std::string vessel = name.substr(15);
+          if (!vessels.count(vessel)) custom.Fail(element, "'" + vessel + "' is not a vessel of this scene");
+          if (!used_shapes.count(vessel)) {
+            custom.Fail(element, "is not used: no triangle of vessel '" + vessel + "' is given in the nominal-shape form");
+          }
+          continue;
+        }
+        custom.Fail(element, "is not a key of Flotilla's" + suggest(name));
+      }
+      const size_t slash = name.find('/');
+      if (slash == std::string::npos) continue;
+      const std::string prefix = name.substr(0, slash), key = name.substr(slash + 1);
+      const bool vessel = vessels.count(prefix) > 0, known = kVesselKeys.count(key) > 0;
+      if (known && !vessel) custom.Fail(element, "'" + prefix + "' is not a vessel of this scene");
+      if (vessel && !known) {
+        custom.Fail(element, "is not a vessel key of Flotilla's (w_u, w_v, w_r, initial_velocity, theta0, upsilon0, eta0)");
+      }
+      if (vessel && known && type != mjOBJ_NUMERIC) custom.Fail(element, "must be a <numeric>");
+    }
+  };
+  check(mjOBJ_NUMERIC, m->nnumeric);
+  check(mjOBJ_TEXT, m->ntext);
+  check(mjOBJ_TUPLE, m->ntuple);
+}
+
+// Both MuJoCo engines simulate a vessel as its rigid body, hull and two motors, nothing else: what
+// the scene says beyond that is refused here, so that no engine silently drops it. Returns each
+// vessel's motor ids.
+std::vector<std::pair<int, int>> CheckEngineModel(const CustomReader& custom, const mjModel* m,
+                                                  const std::vector<VesselBinding>& vessels) {
+  std::vector<int> owner(m->njnt, -1);
+  static const char* kAxes[3] = {"slide x", "slide y", "hinge z"};
+  for (size_t a = 0; a < vessels.size(); ++a) {
+    const VesselBinding& v = vessels[a];
+    for (int i = 0; i < 3; ++i) {
+      const int j = m->body_jntadr[v.body] + i;
+      owner[j] = static_cast<int>(a);
+      const int dof = m->jnt_dofadr[j];
+      const char* name = mj_id2name(m, mjOBJ_JOINT, j);
+      const std::string element = "joint " + (name ? "'" + std::string(name) + "'" : std::to_string(i + 1)) +
+                                  " (" + kAxes[i] + ") of vessel '" + v.name + "'";
+      auto refuse = [&](const char* attribute, double value) {
+        if (value != 0) {
+          custom.Fail(element, std::string(attribute) + " = " + Num(value) +
+                                   " is not modelled: a vessel's damping and inertia are its hull parameters");
+        }
+      };
+      refuse("damping", m->dof_damping[dof]);
+      refuse("armature", m->dof_armature[dof]);
+      refuse("frictionloss", m->dof_frictionloss[dof]);
+      refuse("stiffness", m->jnt_stiffness[j]);
+      refuse("ref", m->qpos0[m->jnt_qposadr[j]]);
+      if (m->jnt_limited[j]) custom.Fail(element, "is limited; vessel joints must be unlimited (limited=\"false\")");
+    }
+  }
+  for (int j = 0; j < m->njnt; ++j) {
+    if (owner[j] >= 0) continue;
+    const char* body = mj_id2name(m, mjOBJ_BODY, m->jnt_bodyid[j]);
+    custom.Fail("body '" + std::string(body ? body : std::to_string(m->jnt_bodyid[j])) + "'",
+                (body ? NotAVessel(m, body) : std::string("it is not a vessel")) + "; only vessels may have joints");
+  }
+  if (m->neq || m->ntendon) custom.Fail("equality/tendon", "constraints and tendons are not modelled");
+  if (m->opt.density != 0 || m->opt.viscosity != 0 || m->opt.wind[0] != 0 || m->opt.wind[1] != 0 || m->opt.wind[2] != 0) {
+    custom.Fail("option density/viscosity/wind", "MuJoCo's fluid model is not used: hydrodynamics are the hull's");
+  }
+  if (!(m->opt.disableflags & mjDSBL_CONTACT)) {
+    for (int g = 0; g < m->ngeom; ++g) {
+      if (m->geom_contype[g] || m->geom_conaffinity[g]) {
+        custom.Fail("option flag contact", "must be \"disable\" (as models/common.xml sets it): vessels never touch");
+      }
+    }
+  }
+
+  // motors: exactly "<name>/F" and "<name>/T" per vessel, plain and unlimited
+  std::vector<std::pair<int, int>> motors;
+  std::vector<bool> used(m->nu, false);
+  for (const VesselBinding& v : vessels) {
+    int ids[2];
+    for (int c = 0; c < 2; ++c) {
+      const std::string name = v.name + (c == 0 ? "/F" : "/T");
+      const int id = mj_name2id(m, mjOBJ_ACTUATOR, name.c_str());
+      const std::string element = "actuator '" + name + "'";
+      if (id < 0) custom.Fail(element, "missing (each vessel needs motors <name>/F and <name>/T)");
+      if (m->actuator_trntype[id] != mjTRN_SITE || m->site_bodyid[m->actuator_trnid[2 * id]] != v.body) {
+        custom.Fail(element, "must act through a site on vessel '" + v.name + "'");
+      }
+      const mjtNum* gear = m->actuator_gear + 6 * id;
+      const int axis = c == 0 ? 0 : 5;
+      for (int g = 0; g < 6; ++g) {
+        if (std::fabs(gear[g] - (g == axis ? 1.0 : 0.0)) > 1e-12) {
+          custom.Fail(element, std::string("gear must be \"") + (c == 0 ? "1 0 0 0 0 0" : "0 0 0 0 0 1") + "\" (class " +
+                                   (c == 0 ? "vessel_surge_force" : "vessel_yaw_moment") + ")");
+        }
+      }
+      const mjtNum* site_quat = m->site_quat + 4 * m->actuator_trnid[2 * id];
+      const mjtNum* site_pos = m->site_pos + 3 * m->actuator_trnid[2 * id];
+      if (std::fabs(site_quat[0] - 1) > 1e-12 || std::fabs(site_pos[0]) + std::fabs(site_pos[1]) > 1e-12) {
+        custom.Fail(element, "its site must sit at the body origin, unrotated");
+      }
+      if (m->actuator_gaintype[id] != mjGAIN_FIXED || m->actuator_gainprm[mjNGAIN * id] != 1 ||
+          m->actuator_biastype[id] != mjBIAS_NONE || m->actuator_dyntype[id] != mjDYN_NONE) {
+        custom.Fail(element, "must be a plain <motor>");
+      }
+      if (m->actuator_ctrllimited[id] || m->actuator_forcelimited[id]) {
+        custom.Fail(element, "ctrlrange/forcerange are not modelled: motors must be unlimited (ctrllimited=\"false\")");
+      }
+      ids[c] = id;
+      used[id] = true;
+    }
+    motors.emplace_back(ids[0], ids[1]);
+  }
+  for (int u = 0; u < m->nu; ++u) {
+    if (used[u]) continue;
+    const char* name = mj_id2name(m, mjOBJ_ACTUATOR, u);
+    custom.Fail("actuator '" + std::string(name ? name : std::to_string(u)) + "'",
+                "is not a vessel's motor <name>/F or <name>/T; no other actuators are modelled");
+  }
+  return motors;
 }
 
 std::vector<std::string> Words(const std::string& text) {
@@ -171,13 +346,18 @@ Scene Scene::Load(const std::string& path) {
   if (S_ISDIR(st.st_mode)) throw SceneError(path + ": is a directory, not a scene file");
   if (!S_ISREG(st.st_mode)) throw SceneError(path + ": is not a regular file (a device, FIFO or socket); a scene is an MJCF file");
   if (access(path.c_str(), R_OK) != 0) throw SceneError(path + ": cannot read the scene file: " + std::string(std::strerror(errno)));
+  constexpr off_t kMaxSceneBytes = off_t{512} << 20;  // a generated 100,000-vessel scene is 104 MB
+  if (st.st_size > kMaxSceneBytes) {
+    throw SceneError(path + ": is " + std::to_string(st.st_size >> 20) + " MiB; scene files are at most 512 MiB");
+  }
+  // what MuJoCo compiles silently (a NaN becomes 0, missing user values zeros) or would block on
+  const internal::MjcfFacts facts = internal::ReadMjcfFacts(path);
+  if (!facts.bad_include.empty()) throw SceneError(path + ": " + facts.bad_include + ": is not a regular file");
   char message[1024] = "";
   mjModel* m = mj_loadXML(path.c_str(), nullptr, message, sizeof(message));
   if (!m) throw SceneError(path + ": not a loadable MJCF model: " + message);
   scene.model_.reset(m);
   CustomReader custom(path, m);
-  // what MuJoCo compiles silently: a NaN becomes 0, missing user values zeros
-  const internal::MjcfFacts facts = internal::ReadMjcfFacts(path);
   if (!facts.non_finite.empty()) custom.Fail(facts.non_finite, "holds a value that is not a finite number");
 
   // vessels and their hydrodynamic parameters (the plugin's own checks)
@@ -188,6 +368,7 @@ Scene Scene::Load(const std::string& path) {
   } catch (const std::runtime_error& e) {
     throw SceneError(path + ": " + e.what());
   }
+  scene.motors_ = CheckEngineModel(custom, m, scene.vessels_);
   if (scene.vessels_.size() < 3) {
     custom.Fail("worldbody", "has " + std::to_string(scene.vessels_.size()) +
                                  " vessels; a formation needs at least 3 (2 leaders and a follower)");
@@ -242,7 +423,7 @@ Scene Scene::Load(const std::string& path) {
   auto positive = [&](const std::string& name, const std::vector<double>& values, const char* const* names) {
     for (size_t i = 0; i < values.size(); ++i) {
       if (values[i] < 0 || (values[i] == 0 && std::string(names[i]) != "gamma")) {
-        custom.Fail("custom numeric '" + name + "'", std::string(names[i]) + " = " + std::to_string(values[i]) +
+        custom.Fail("custom numeric '" + name + "'", std::string(names[i]) + " = " + Num(values[i]) +
                                                          " must be > 0" + (std::string(names[i]) == "gamma" ? " or 0" : ""));
       }
     }
@@ -270,7 +451,7 @@ Scene Scene::Load(const std::string& path) {
     custom.Fail("custom numeric 'flotilla/leader_gains'", "missing (k k_P k_I gamma), needed when leaders move as vessels");
   }
   if (auto eps = custom.Numeric("flotilla/boundary_layer", 1, "width of sat(x/eps); 0 for sgn")) {
-    if ((*eps)[0] < 0) custom.Fail("custom numeric 'flotilla/boundary_layer'", "eps = " + std::to_string((*eps)[0]) + " must be >= 0");
+    if ((*eps)[0] < 0) custom.Fail("custom numeric 'flotilla/boundary_layer'", "eps = " + Num((*eps)[0]) + " must be >= 0");
     scene.boundary_layer_ = (*eps)[0];
   }
   if (auto T = custom.Numeric("flotilla/duration", 1, "seconds")) {
@@ -285,6 +466,10 @@ Scene Scene::Load(const std::string& path) {
   const double steps = std::round(scene.duration_ / dt);
   if (steps < 1) {
     custom.Fail("custom numeric 'flotilla/duration'", Num(scene.duration_) + " s is shorter than one time step (" + Num(dt) + " s)");
+  }
+  if (std::fabs(scene.duration_ / dt - steps) > 1e-6 * std::max(1.0, steps)) {
+    custom.Fail("custom numeric 'flotilla/duration'", Num(scene.duration_) + " s is not a whole number of time steps of " +
+                                                          Num(dt) + " s (" + Num(scene.duration_ / dt) + " steps)");
   }
   if (steps > limits::kMaxSteps) {
     custom.Fail("custom numeric 'flotilla/duration'", Num(scene.duration_) + " s at timestep " + Num(dt) + " s is " +
@@ -337,10 +522,11 @@ Scene Scene::Load(const std::string& path) {
   const int n = static_cast<int>(scene.vessels_.size());
   std::vector<Triangle> triangles;
   std::map<std::array<int, 3>, std::string> triangle_names;  // sorted vertices: one triangle each
+  std::set<std::string> used_shapes;
   for (int t = 0; t < m->ntuple; ++t) {
     const char* raw_name = mj_id2name(m, mjOBJ_TUPLE, t);
     const std::string name = raw_name ? raw_name : "";
-    if (name.rfind("flotilla/triangle", 0) != 0) continue;
+    if (name.rfind("flotilla/triangle/", 0) != 0) continue;
     const std::string element = "custom tuple '" + name + "'";
     if (m->tuple_size[t] != 3) custom.Fail(element, "has " + std::to_string(m->tuple_size[t]) + " elements; a triangle has 3");
     int vertex[3];
@@ -363,6 +549,7 @@ Scene Scene::Load(const std::string& path) {
       for (int e = 0; e < 3; ++e) {
         const std::string key = scene.vessels_[vertex[e]].name;
         const auto xy = custom.Numeric("flotilla/shape/" + key, 2, "nominal hand point x y");
+        used_shapes.insert(key);
         if (!xy) custom.Fail(element, "gives no angles, and vessel '" + key + "' has no custom numeric 'flotilla/shape/" + key + "'");
         shape.segment<2>(2 * vertex[e]) = Vec2((*xy)[0], (*xy)[1]);
       }
@@ -393,7 +580,8 @@ Scene Scene::Load(const std::string& path) {
     }
     triangles.push_back(tri);
   }
-  if (triangles.empty()) custom.Fail("custom", "no tuple named 'flotilla/triangle...': the formation has no triangles");
+  if (triangles.empty()) custom.Fail("custom", "no tuple named 'flotilla/triangle/...': the formation has no triangles");
+  CheckKeys(custom, m, index, used_shapes);
 
   // every follower must be constrained
   std::vector<int> in_triangles(n, 0);

@@ -22,13 +22,14 @@ CsvTrajectoryWriter::CsvTrajectoryWriter(const std::string& path, const Scene& s
 void CsvTrajectoryWriter::Write(double t, const std::vector<AgentSample>& samples) {
   buffer_.clear();
   char time[64], numbers[512];
-  // 13 numbers of at most 24 characters each: the buffer cannot overflow
-  const int time_size = std::snprintf(time, sizeof(time), "%.4f", t);
+  // 13 numbers of at most 24 characters each: the buffers cannot overflow (checked all the same)
+  const int time_size = std::snprintf(time, sizeof(time), "%.12g", t);
   if (time_size < 0 || time_size >= static_cast<int>(sizeof(time))) throw std::logic_error("CSV time field too long");
   for (size_t a = 0; a < samples.size(); ++a) {
     const AgentSample& s = samples[a];
     const AgentMotion& m = s.motion;
-    const int n = std::snprintf(numbers, sizeof(numbers), "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g\n",
+    // positions to 1e-6 m up to the 1e9 m allowed, the rest to 9 digits
+    const int n = std::snprintf(numbers, sizeof(numbers), "%.15g,%.15g,%.9g,%.9g,%.9g,%.9g,%.15g,%.15g,%.15g,%.15g,%.6g,%.6g,%.6g\n",
                                 m.x, m.y, m.psi, m.u, m.v, m.r, m.hand_point.x(), m.hand_point.y(), s.desired.x(),
                                 s.desired.y(), s.error, s.input.F, s.input.T);
     if (n < 0 || n >= static_cast<int>(sizeof(numbers))) throw std::logic_error("CSV row too long");
@@ -39,14 +40,22 @@ void CsvTrajectoryWriter::Write(double t, const std::vector<AgentSample>& sample
   file_.Write(buffer_);
 }
 
-std::vector<double> LargestHandPointDeviation(Simulation& a, Simulation& b, long steps) {
+std::vector<double> LargestHandPointDeviation(Simulation& a, Simulation& b, long steps, const std::string& a_name,
+                                              const std::string& b_name) {
   std::vector<AgentSample> sa, sb;
   std::vector<double> deviation;
+  auto step = [](Simulation& s, const std::string& name) {
+    try {
+      s.Step();
+    } catch (const DivergenceError& e) {
+      throw DivergenceError("the " + name + " run " + e.what());
+    }
+  };
   // from t = 0 on, so that the result always has one entry per agent
   for (long k = 0; k <= steps; ++k) {
     if (k > 0) {
-      a.Step();
-      b.Step();
+      step(a, a_name);
+      step(b, b_name);
     }
     a.Sample(&sa);
     b.Sample(&sb);

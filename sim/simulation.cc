@@ -22,6 +22,7 @@ RunSettings RunSettings::FromScene(const Scene& scene) {
   s.timestep = scene.timestep();
   s.sample_period = scene.sample_period();
   s.sample_period_given = scene.sample_period_given();
+  if (!s.sample_period_given) s.sample_period = std::max(s.sample_period, s.timestep);  // the default follows dt
   s.boundary_layer = scene.boundary_layer();
   s.euler = scene.model()->opt.integrator == mjINT_EULER;
   return s;
@@ -47,6 +48,10 @@ void ValidateRunSettings(const RunSettings& s) {
   if (steps < 1) {
     throw std::invalid_argument("duration " + Num(s.duration) + " s is shorter than one step of dt = " + Num(s.timestep) +
                                 " s: the run would have no step");
+  }
+  if (std::fabs(s.duration / s.timestep - steps) > 1e-6 * std::max(1.0, steps)) {
+    throw std::invalid_argument("duration " + Num(s.duration) + " s is not a whole number of time steps of dt = " +
+                                Num(s.timestep) + " s (" + Num(s.duration / s.timestep) + " steps)");
   }
   if (steps > limits::kMaxSteps) {
     throw std::invalid_argument("duration " + Num(s.duration) + " s at dt = " + Num(s.timestep) + " s is " + Num(steps) +
@@ -226,38 +231,11 @@ class MujocoSimulation final : public FleetSimulation, public ControlTarget {
            data_->warning[mjWARN_BADQACC].number + data_->warning[mjWARN_BADCTRL].number;
   }
 
-  // every vessel's "<name>/F" and "<name>/T" motors, checked against the vessel's site
+  // the motors the scene loader found and checked
   void BindMotors() {
-    const mjModel* m = model_.get();
-    for (const VesselBinding& v : hydro_->vessels()) {
-      const std::string names[2] = {v.name + "/F", v.name + "/T"};
-      for (int c = 0; c < 2; ++c) {
-        const int id = mj_name2id(m, mjOBJ_ACTUATOR, names[c].c_str());
-        const std::string where = scene_.path() + ": actuator '" + names[c] + "'";
-        if (id < 0) throw SceneError(where + ": missing (each vessel needs motors <name>/F and <name>/T)");
-        if (m->actuator_trntype[id] != mjTRN_SITE || m->site_bodyid[m->actuator_trnid[2 * id]] != v.body) {
-          throw SceneError(where + ": must act through a site on vessel '" + v.name + "'");
-        }
-        const mjtNum* gear = m->actuator_gear + 6 * id;
-        const int axis = c == 0 ? 0 : 5;
-        for (int g = 0; g < 6; ++g) {
-          if (std::fabs(gear[g] - (g == axis ? 1.0 : 0.0)) > 1e-12) {
-            throw SceneError(where + ": gear must be \"" + (c == 0 ? "1 0 0 0 0 0" : "0 0 0 0 0 1") +
-                             "\" (class " + (c == 0 ? "vessel_surge_force" : "vessel_yaw_moment") + ")");
-          }
-        }
-        const mjtNum* site_quat = m->site_quat + 4 * m->actuator_trnid[2 * id];
-        const mjtNum* site_pos = m->site_pos + 3 * m->actuator_trnid[2 * id];
-        if (std::fabs(site_quat[0] - 1) > 1e-12 || std::fabs(site_pos[0]) + std::fabs(site_pos[1]) > 1e-12) {
-          throw SceneError(where + ": its site must sit at the body origin, unrotated");
-        }
-        if (m->actuator_gaintype[id] != mjGAIN_FIXED || m->actuator_gainprm[mjNGAIN * id] != 1 ||
-            m->actuator_biastype[id] != mjBIAS_NONE || m->actuator_dyntype[id] != mjDYN_NONE ||
-            m->actuator_ctrllimited[id]) {
-          throw SceneError(where + ": must be a plain unlimited <motor>");
-        }
-        (c == 0 ? motor_F_ : motor_T_).push_back(id);
-      }
+    for (size_t a = 0; a < hydro_->vessels().size(); ++a) {
+      motor_F_.push_back(scene_.motor_F(a));
+      motor_T_.push_back(scene_.motor_T(a));
     }
     stage_inputs_.resize(hydro_->vessels().size());
   }

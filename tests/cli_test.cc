@@ -145,11 +145,11 @@ TEST(RunCommand, InterruptLeavesParseableCsvAndNoSummary) {
   { std::ofstream(out + "/summary.json") << "{\"stale\": true}"; }  // from an earlier run
   // start a long run, wait until it has written samples, then Ctrl-C it
   const std::string script = std::string(FLOTILLA_BINARY) + " run " + Scene("lattice_twelve.xml") + " --out " + out +
-                             " --duration 10000 > /dev/null 2>&1 & pid=$!; "
+                             " --duration 600 > /dev/null 2>&1 & pid=$!; "
                              "for i in $(seq 200); do f=$(ls " + out + "/.trajectory.csv.*.flotilla-tmp 2>/dev/null); "
                              "[ -n \"$f\" ] && [ $(wc -l < $f) -gt 100 ] && break; sleep 0.05; done; "
                              "kill -INT $pid; wait $pid; echo $?";
-  FILE* pipe = popen(("bash -c '" + script + "'").c_str(), "r");
+  FILE* pipe = popen(("bash -c 'set -m; " + script + "'").c_str(), "r");
   char buffer[64] = "";
   ASSERT_TRUE(fgets(buffer, sizeof(buffer), pipe));
   pclose(pipe);

@@ -10,7 +10,9 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -291,7 +293,7 @@ TEST(Numbers, NonFiniteOrAbsurdSceneValuesAreRefusedByCheck) {
        "vessel 'usv3': hull parameter m11"},
       // a gain that passes every range but makes the first step diverge
       {"data=\"3 1.5 0.15 2\"/>\n    <numeric name=\"flotilla/no", "data=\"3 1.5 0.15 1e15\"/>\n    <numeric name=\"flotilla/no",
-       "first time step already diverges"}};
+       "diverges in its first second"}};
   for (const auto& [from, to, message] : cases) {
     const Result r = Flotilla("check " + PaperWith(from, to));
     EXPECT_EQ(r.exit_code, 1) << to << r.out;
@@ -397,14 +399,117 @@ TEST(Messages, UnreadableSceneSaysPermissionDenied) {
   EXPECT_TRUE(Contains(r.out, "Permission denied")) << r.out;
 }
 
+TEST(Messages, KeysOfFlotillasAreCheckedNotIgnored) {
+  const std::vector<std::tuple<std::string, std::string, std::string>> cases = {
+      {"<numeric name=\"flotilla/duration\" data=\"40\"/>", "<numeric name=\"flotilla/durration\" data=\"1\"/>",
+       "custom numeric 'flotilla/durration': is not a key of Flotilla's (did you mean 'flotilla/duration'?)"},
+      {"<numeric name=\"usv3/w_u\"", "<numeric name=\"usv9/w_u\"", "custom numeric 'usv9/w_u': 'usv9' is not a vessel"},
+      {"<numeric name=\"usv3/w_u\"", "<numeric name=\"usv3/w_x\"", "custom numeric 'usv3/w_x': is not a vessel key"},
+      {"<text name=\"flotilla/law\" data=\"velocity\"/>", "<numeric name=\"flotilla/law\" data=\"1\"/>",
+       "custom numeric 'flotilla/law': must be a <text>"},
+      {"<numeric name=\"flotilla/v0\" data=\"0.4 0.1\"/>", "<text name=\"flotilla/v0\" data=\"0.4 0.1\"/>",
+       "custom text 'flotilla/v0': must be a <numeric>"},
+      {"<tuple name=\"flotilla/triangle/243\">", "<tuple name=\"flotilla/trianglefoo\">",
+       "custom tuple 'flotilla/trianglefoo': is not a key of Flotilla's"},
+      {"<numeric name=\"usv3/w_u\"", "<numeric name=\"flotilla/shape/usv3\" data=\"0 10\"/><numeric name=\"usv3/w_u\"",
+       "custom numeric 'flotilla/shape/usv3': is not used"},
+      {"data=\"50  30 2 0  30 10 0\"", "data=\"50  30 1e300 1e300  30 10 0\"", "out of range (|value| <= 1e+15)"},
+      {"data=\"3 1.5 0.15 2\"/>\n    <numeric name=\"flotilla/no", "data=\"-1e-300 1.5 0.15 2\"/>\n    <numeric name=\"flotilla/no",
+       "k = -1e-300 must be > 0"},
+      // a gain that the first step survives and the first second does not
+      {"data=\"3 1.5 0.15 2\"/>\n    <numeric name=\"flotilla/no", "data=\"3e3 1.5 0.15 2\"/>\n    <numeric name=\"flotilla/no",
+       "the run diverges in its first second"},
+      {"<numeric name=\"flotilla/duration\" data=\"40\"/>", "<numeric name=\"flotilla/duration\" data=\"40.0005\"/>",
+       "is not a whole number of time steps"}};
+  for (const auto& [from, to, message] : cases) {
+    const Result r = Flotilla("check " + PaperWith(from, to));
+    EXPECT_EQ(r.exit_code, 1) << to << r.out;
+    EXPECT_TRUE(Contains(r.out, message)) << message << ": " << r.out;
+  }
+}
+
+TEST(Messages, EngineModelsWhatTheSceneSaysOrRefusesIt) {
+  const std::string usv3 = "<body name=\"usv3\" pos=\"-3 12 0\" euler=\"0 0 -30\" childclass=\"paper_usv\">\n      "
+                           "<joint class=\"vessel_x\"/>";
+  const std::vector<std::tuple<std::string, std::string, std::string>> cases = {
+      {usv3, usv3.substr(0, usv3.size() - 2) + " damping=\"500\"/>", "damping = 500 is not modelled"},
+      {"<motor name=\"usv3/F\" site=\"usv3\" class=\"vessel_surge_force\"/>",
+       "<motor name=\"usv3/F\" site=\"usv3\" class=\"vessel_surge_force\" ctrllimited=\"true\" ctrlrange=\"-10 10\"/>",
+       "actuator 'usv3/F': ctrlrange/forcerange are not modelled"},
+      {"<motor name=\"usv3/T\" site=\"usv3\" class=\"vessel_yaw_moment\"/>", "", "actuator 'usv3/T': missing"},
+      {"<geom name=\"sea\"", "<body name=\"buoy\" pos=\"50 50 0\"><freejoint/><geom size=\"1\"/></body><geom name=\"sea\"",
+       "body 'buoy' is not a vessel"}};
+  for (const auto& [from, to, message] : cases) {
+    for (const char* command : {"check ", "run --out /tmp/flotilla_never_run --duration 0.1 --engine single ",
+                                "run --out /tmp/flotilla_never_run --duration 0.1 --engine vessels "}) {
+      const Result r = Flotilla(command + PaperWith(from, to));
+      EXPECT_EQ(r.exit_code, 1) << command << to << r.out;
+      EXPECT_TRUE(Contains(r.out, message)) << message << ": " << r.out;
+    }
+  }
+}
+
+TEST(Messages, IncludesThatAreNotFilesAreRefusedWithoutBlocking) {
+  const std::string dir = TempDir("include_fifo");
+  fs::create_directories(dir);
+  ASSERT_EQ(mkfifo((dir + "/fifo.xml").c_str(), 0644), 0);
+  { std::ofstream(dir + "/scene.xml") << "<mujoco><include file=\"fifo.xml\"/></mujoco>"; }
+  { std::ofstream(dir + "/zero.xml") << "<mujoco><include file=\"/dev/zero\"/></mujoco>"; }
+  for (const auto& [scene, include] : {std::pair<std::string, std::string>{"scene.xml", "fifo.xml"}, {"zero.xml", "/dev/zero"}}) {
+    const Result r = testing::RunShell("timeout 20 " + std::string(FLOTILLA_BINARY) + " check " + dir + "/" + scene);
+    EXPECT_EQ(r.exit_code, 1) << r.out;
+    EXPECT_TRUE(Contains(r.out, "include '" + include + "': is not a regular file")) << r.out;
+  }
+}
+
+TEST(Messages, OutputDirectoryThatIsAFileOrDanglingLinkSaysSo) {
+  const std::string dir = TempDir("out_kinds");
+  fs::create_directories(dir);
+  { std::ofstream(dir + "/file") << "x"; }
+  fs::create_symlink(dir + "/nowhere", dir + "/dangling");
+  Result r = Flotilla("run " + Shipped(kPaper) + " --out " + dir + "/file --duration 0.1");
+  EXPECT_TRUE(Contains(r.out, "is a regular file, not a directory")) << r.out;
+  r = Flotilla("run " + Shipped(kPaper) + " --out " + dir + "/dangling --duration 0.1");
+  EXPECT_TRUE(Contains(r.out, "dangling")) << r.out;
+  EXPECT_FALSE(fs::exists(dir + "/nowhere"));
+}
+
+TEST(Steps, EverySampleHasItsOwnTimeAndAShortVideoHasAFrame) {
+  const std::string out = TempDir("fine_time");
+  Result r = Flotilla("run " + Shipped(kPaper) + " --out " + out + " --dt 1e-7 --duration 1e-6 --sample-period 1e-7 --no-plots");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  std::ifstream in(out + "/trajectory.csv");
+  std::set<std::string> times;
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) times.insert(line.substr(0, line.find(',')));
+  EXPECT_EQ(times.size(), 11u);
+  r = Flotilla("run " + Shipped(kPaper) + " --out " + out + " --video --duration 0.001 --no-plots");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_TRUE(Contains(r.out, "(1 frames)")) << r.out;
+  // a duration that is not a whole number of steps is refused, not silently lengthened
+  r = Flotilla("run " + Shipped(kPaper) + " --out " + out + " --dt 0.4 --duration 1");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, "not a whole number of time steps")) << r.out;
+}
+
+TEST(Steps, CheckAcceptsWhatRunAcceptsWithACoarseTimestep) {
+  const std::string include = "<include file=\"../models/paper_usv.xml\"/>";
+  const std::string scene = PaperWith(include, include + "<option timestep=\"0.02\"/>");
+  const Result check = Flotilla("check " + scene);
+  EXPECT_EQ(check.exit_code, 0) << check.out;
+  const Result run = Flotilla("run " + scene + " --out " + TempDir("coarse") + " --duration 1 --no-plots");
+  EXPECT_EQ(run.exit_code, 0) << run.out;
+}
+
 //---------------------------------------------------------------------------------------------
 // 12. one run per output directory, never mixed with an earlier run's files
 
 TEST(OutputDirectory, ADivergedRunLeavesNoEarlierVideoOrPlots) {
   const std::string out = TempDir("stale");
-  fs::create_directories(out);
-  for (const char* name : {"video.mp4", "errors.png", "trajectories.png", "summary.json"}) std::ofstream(out + "/" + name) << "old";
-  { std::ofstream(out + "/.trajectory.csv.AbCdEf.flotilla-tmp") << "killed run"; }
+  ASSERT_EQ(Flotilla("run " + Shipped(kPaper) + " --out " + out + " --duration 0.2 --video").exit_code, 0);
+  { std::ofstream(out + "/.trajectory.csv.AbCdEf.flotilla-tmp") << "as if killed"; }
+  { std::ofstream(out + "/notes.txt") << "the user's"; }
   const Result r = Flotilla("run " + Shipped(kPaper) + " --out " + out + " --dt 1");
   EXPECT_EQ(r.exit_code, 1) << r.out;
   for (const char* name : {"video.mp4", "errors.png", "trajectories.png", "summary.json"}) {
@@ -412,16 +517,65 @@ TEST(OutputDirectory, ADivergedRunLeavesNoEarlierVideoOrPlots) {
   }
   ExpectWholeCsv(out + "/trajectory.csv", 4);
   EXPECT_TRUE(Leftovers(out).empty());
+  EXPECT_EQ(Read(out + "/notes.txt"), "the user's");
+}
+
+TEST(OutputDirectory, FilesTheRunDoesNotWriteAreLeftAloneAndTheSceneIsNeverReplaced) {
+  const std::string out = TempDir("not_ours");
+  fs::create_directories(out);
+  { std::ofstream(out + "/video.mp4") << "the user's own"; }
+  const Result r = Flotilla("run " + Shipped(kPaper) + " --out " + out + " --duration 0.1 --no-plots");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(Read(out + "/video.mp4"), "the user's own");
+  // a bad encoder or preset is refused before the directory is touched
+  for (const char* option : {"--encoder bogus", "--preset bogus", "--encoder mpeg4"}) {
+    const Result bad = Flotilla("run " + Shipped(kPaper) + " --out " + out + " --duration 0.1 --video " + option);
+    EXPECT_EQ(bad.exit_code, 1) << option << bad.out;
+    EXPECT_TRUE(fs::exists(out + "/summary.json")) << option;
+  }
+  // the scene as one of the outputs (in a scenes folder, so that its includes resolve)
+  const std::string scenes = fs::path(PaperWith("usv3", "usv3")).parent_path().string();
+  fs::copy_file(Shipped(kPaper), scenes + "/summary.json", fs::copy_options::overwrite_existing);
+  const Result self = Flotilla("run " + scenes + "/summary.json --out " + scenes + " --duration 0.1 --no-plots");
+  EXPECT_EQ(self.exit_code, 1) << self.out;
+  EXPECT_TRUE(Contains(self.out, "is the output")) << self.out;
+  EXPECT_TRUE(Contains(Read(scenes + "/summary.json"), "<mujoco")) << "the scene was replaced";
+}
+
+TEST(Stdout, AFullOrClosedStandardOutputIsAFailure) {
+  if (geteuid() != 0 && !fs::exists("/dev/full")) GTEST_SKIP();
+  for (const std::string& command : {"check --json " + Shipped(kPaper), "compare --duration 0.1 " + Shipped(kPaper)}) {
+    const Result r = testing::RunShell("bash -c '" + std::string(FLOTILLA_BINARY) + " " + command + " > /dev/full'");
+    EXPECT_EQ(r.exit_code, 1) << command << r.out;
+    EXPECT_TRUE(Contains(r.out, "writing to standard output failed")) << r.out;
+  }
+  // a closed pipe: no SIGPIPE death before the outputs are committed
+  const std::string out = TempDir("pipe");
+  const Result r = testing::RunShell("bash -c 'set -o pipefail; " + std::string(FLOTILLA_BINARY) + " run " +
+                                     Shipped("lattice_twelve.xml") + " --out " + out +
+                                     " --duration 0.1 --no-plots | true; echo code=$?'");
+  EXPECT_FALSE(Contains(r.out, "code=141")) << r.out;
+  EXPECT_TRUE(fs::exists(out + "/summary.json")) << r.out;
+}
+
+TEST(Signals, IgnoredSignalsStayIgnored) {
+  const std::string out = TempDir("nohup");
+  const std::string script = "trap \"\" HUP; " + std::string(FLOTILLA_BINARY) + " run " + Shipped(kPaper) + " --out " + out +
+                             " --duration 2 --no-plots > /dev/null 2>&1 & pid=$!; sleep 0.3; kill -HUP $pid; wait $pid; "
+                             "echo code=$?";
+  const Result r = testing::RunShell("bash -c 'set -m; " + script + "'");
+  EXPECT_TRUE(Contains(r.out, "code=0")) << r.out;
+  EXPECT_TRUE(fs::exists(out + "/summary.json"));
 }
 
 TEST(OutputDirectory, ASecondRunIntoTheSameDirectoryIsRefused) {
   const std::string out = TempDir("locked");
   const std::string script = std::string(FLOTILLA_BINARY) + " run " + Shipped("lattice_twelve.xml") + " --out " + out +
-                             " --duration 10000 > /dev/null 2>&1 & pid=$!; "
+                             " --duration 600 > /dev/null 2>&1 & pid=$!; "
                              "for i in $(seq 200); do ls " + out + "/.trajectory.csv.*.flotilla-tmp > /dev/null 2>&1 && break; sleep 0.05; done; " +
                              FLOTILLA_BINARY + " run " + Shipped(kPaper) + " --out " + out + " --duration 0.1; echo \"second=$?\"; "
                              "kill -TERM $pid; wait $pid; echo \"first=$?\"";
-  const Result r = testing::RunShell("bash -c '" + script + "'");
+  const Result r = testing::RunShell("bash -c 'set -m; " + script + "'");
   EXPECT_TRUE(Contains(r.out, "is in use by another flotilla run")) << r.out;
   EXPECT_TRUE(Contains(r.out, "second=1")) << r.out;
   EXPECT_TRUE(Contains(r.out, "first=143")) << r.out;
@@ -436,11 +590,11 @@ TEST(Signals, TermAndHupDuringTheSimulationLeaveWholeSamples) {
   for (const auto& [signal, code] : {std::pair<std::string, int>{"TERM", 143}, {"HUP", 129}, {"INT", 130}}) {
     const std::string out = TempDir("signal_" + signal);
     const std::string script = std::string(FLOTILLA_BINARY) + " run " + Shipped("lattice_twelve.xml") + " --out " + out +
-                               " --video --duration 10000 > /dev/null 2>&1 & pid=$!; "
+                               " --video --duration 600 > /dev/null 2>&1 & pid=$!; "
                                "for i in $(seq 400); do f=$(ls " + out + "/.trajectory.csv.*.flotilla-tmp 2>/dev/null); "
                                "[ -n \"$f\" ] && [ $(wc -l < $f) -gt 100 ] && break; sleep 0.05; done; "
                                "kill -" + signal + " $pid; wait $pid; echo \"code=$?\"";
-    const Result r = testing::RunShell("bash -c '" + script + "'");
+    const Result r = testing::RunShell("bash -c 'set -m; " + script + "'");
     EXPECT_TRUE(Contains(r.out, "code=" + std::to_string(code))) << signal << r.out;
     ExpectWholeCsv(out + "/trajectory.csv", 12);
     EXPECT_FALSE(fs::exists(out + "/summary.json"));
@@ -534,7 +688,7 @@ TEST_F(FullDisk, PlotsOrSummaryThatDoNotFitFailAndNoFileAppears) {
   for (const char* options : {"", "--no-plots"}) {
     fs::remove_all(dir_ + "/out");
     fs::remove(dir_ + "/filler");
-    Fill(csv_pages);
+    Fill(csv_pages + 1);  // and a page for the lock file's claim
     const std::string out = dir_ + "/out";
     const Result r = Flotilla("run " + Shipped(kPaper) + " --out " + out + " --duration 0.5 " + options);
     EXPECT_EQ(r.exit_code, 1) << options << r.out;
@@ -544,15 +698,16 @@ TEST_F(FullDisk, PlotsOrSummaryThatDoNotFitFailAndNoFileAppears) {
   }
 }
 
-TEST_F(FullDisk, VideoThatDoesNotFitFailsNamingIt) {
+TEST_F(FullDisk, AVideoRunThatDoesNotFitLeavesNothing) {
   const std::string scratch = TempDir("csv_size_video");
   ASSERT_EQ(Flotilla("run " + Shipped(kPaper) + " --out " + scratch + " --duration 2 --no-plots").exit_code, 0);
   const long csv_pages = static_cast<long>((fs::file_size(scratch + "/trajectory.csv") + 4095) / 4096);
-  Fill(csv_pages + 2);
+  Fill(csv_pages + 3);
   const std::string out = dir_ + "/out";
   const Result r = Flotilla("run " + Shipped(kPaper) + " --out " + out + " --duration 2 --no-plots --video");
   EXPECT_EQ(r.exit_code, 1) << r.out;
-  EXPECT_TRUE(Contains(r.out, "video")) << r.out;
+  // the video or the CSV (buffered, so written last) finds the disk full: either way, nothing appears
+  EXPECT_TRUE(Contains(r.out, "No space left on device")) << r.out;
   ExpectNothingIncomplete(out);
 }
 

@@ -97,18 +97,39 @@ TEST(OutputFile, AFailedWriteNamesTheFileAndTheReason) {
   }
 }
 
-TEST(OutputDirectory, LocksAgainstASecondHolderAndRemovesStaleTemporaries) {
+TEST(OutputDirectory, LocksAndRemovesExactlyWhatThePreviousRunClaimed) {
   const std::string dir = Dir("lock");
-  { std::ofstream(dir + "/.trajectory.csv.Ab12Cd.flotilla-tmp") << "stale"; }
-  { std::ofstream(dir + "/trajectory.csv") << "old"; }
-  OutputDirectory first(dir);
-  EXPECT_FALSE(fs::exists(dir + "/.trajectory.csv.Ab12Cd.flotilla-tmp"));
-  EXPECT_THROW(OutputDirectory second(dir), OutputError);
-  first.RemovePrevious({"trajectory.csv", "summary.json"});
+  const std::vector<std::string> known = {"summary.json", "trajectory.csv", "errors.png"};
+  { std::ofstream(dir + "/errors.png") << "the user's own"; }
+  {
+    OutputDirectory first(dir);
+    EXPECT_THROW(OutputDirectory second(dir), OutputError);  // one run at a time
+    first.Claim({"summary.json", "trajectory.csv"}, known);
+    WriteFileAtomically(first.File("summary.json"), "{}");
+    WriteFileAtomically(first.File("trajectory.csv"), "t\n");
+  }
+  { std::ofstream(dir + "/.trajectory.csv.Ab12Cd.flotilla-tmp") << "a killed run's"; }
+  { std::ofstream(dir + "/.scene.xml.Xy12Zw.flotilla-tmp") << "generate's, live"; }
+  {
+    OutputDirectory next(dir);
+    next.Claim({"summary.json"}, known);
+  }
+  EXPECT_FALSE(fs::exists(dir + "/summary.json"));
   EXPECT_FALSE(fs::exists(dir + "/trajectory.csv"));
+  EXPECT_FALSE(fs::exists(dir + "/.trajectory.csv.Ab12Cd.flotilla-tmp"));
+  EXPECT_EQ(Read(dir + "/errors.png"), "the user's own");  // never claimed: never removed
+  EXPECT_TRUE(fs::exists(dir + "/.scene.xml.Xy12Zw.flotilla-tmp"));
+  // what must not be replaced is refused before anything is removed
+  {
+    OutputDirectory d(dir);
+    d.Claim({"summary.json", "trajectory.csv"}, known);
+    WriteFileAtomically(d.File("trajectory.csv"), "t\n");
+  }
   fs::create_symlink("/etc/passwd", dir + "/summary.json");
-  EXPECT_THROW(first.RemovePrevious({"summary.json"}), OutputError);
+  OutputDirectory again(dir);
+  EXPECT_THROW(again.Claim({"summary.json"}, known), OutputError);
   EXPECT_TRUE(fs::is_symlink(dir + "/summary.json"));
+  EXPECT_TRUE(fs::exists(dir + "/trajectory.csv"));
 }
 
 TEST(Csv, FieldsAreQuotedAsRfc4180Says) {

@@ -159,12 +159,16 @@ TEST(Video, InterruptedRunLeavesNoTruncatedMp4) {
   const std::string out = TempDir("interrupted");
   const std::string script = Flotilla() + " run " + PaperScene() + " --out " + out +
                              " --duration 400 --video > /dev/null 2>&1 & pid=$!; "
-                             "for i in $(seq 300); do [ -f " + out + "/trajectory.csv ] && [ $(wc -l < " + out + "/trajectory.csv) -gt 40 ] && break; sleep 0.05; done; "
-                             "kill -INT $pid; wait $pid; echo $?";
-  const auto r = RunShell("bash -c '" + script + "'");
-  EXPECT_EQ(std::atoi(r.out.c_str()), 130) << r.out;
+                             "for i in $(seq 300); do f=$(ls " + out + "/.trajectory.csv.*.flotilla-tmp 2>/dev/null); "
+                             "[ -n \"$f\" ] && [ $(wc -l < $f) -gt 40 ] && break; sleep 0.05; done; "
+                             "kill -INT $pid; wait $pid; echo code=$?";
+  const auto r = RunShell("bash -c 'set -m; " + script + "'");  // job control: SIGINT not ignored
+  EXPECT_NE(r.out.find("code=130"), std::string::npos) << r.out;
   EXPECT_FALSE(std::filesystem::exists(out + "/video.mp4"));
   EXPECT_FALSE(std::filesystem::exists(out + "/video.mp4.part"));
+  for (const auto& entry : std::filesystem::directory_iterator(out)) {
+    EXPECT_EQ(entry.path().filename().string().find("flotilla-tmp"), std::string::npos) << entry.path();
+  }
 }
 
 }  // namespace

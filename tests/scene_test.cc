@@ -28,13 +28,15 @@ struct SceneParts {
       "<tuple name=\"flotilla/triangle/243\"><element objtype=\"body\" objname=\"usv2\" prm=\"45\"/>"
       "<element objtype=\"body\" objname=\"usv4\" prm=\"45\"/><element objtype=\"body\" objname=\"usv3\" prm=\"90\"/></tuple>";
   std::string extra_bodies;
+  std::string extra_motors;
   std::string extra_custom;
 
   std::string Xml() const {
     std::string bodies = VesselBody("usv1", "paper_usv", 3.6, 5, 0) + VesselBody("usv2", "paper_usv", 3.6, 10, 0) +
                          VesselBody("usv3", "paper_usv", -2, 9, 0) + VesselBody("usv4", "paper_usv", -2, 4, 0) +
                          extra_bodies;
-    std::string motors = VesselMotors("usv1") + VesselMotors("usv2") + VesselMotors("usv3") + VesselMotors("usv4");
+    std::string motors =
+        VesselMotors("usv1") + VesselMotors("usv2") + VesselMotors("usv3") + VesselMotors("usv4") + extra_motors;
     return SceneXml(bodies, motors, leaders + v0 + gains + triangles + extra_custom);
   }
 };
@@ -108,6 +110,7 @@ TEST(SceneErrors, FewerThanTwoLeaders) {
 TEST(SceneErrors, FollowerInNoTriangle) {
   SceneParts parts;
   parts.extra_bodies = VesselBody("usv5", "paper_usv", 8, 8, 0);
+  parts.extra_motors = VesselMotors("usv5");
   const std::string error = LoadError(parts);
   EXPECT_HAS(error, "body 'usv5'");
   EXPECT_HAS(error, "follower in no triangle");
@@ -191,6 +194,7 @@ TEST(SceneErrors, NotAngleRigid) {
       "<tuple name=\"flotilla/triangle/435\"><element objtype=\"body\" objname=\"usv4\" prm=\"60\"/>"
       "<element objtype=\"body\" objname=\"usv3\" prm=\"60\"/><element objtype=\"body\" objname=\"usv5\" prm=\"60\"/></tuple>";
   parts.extra_bodies = VesselBody("usv5", "paper_usv", -6, 6, 0);
+  parts.extra_motors = VesselMotors("usv5");
   const std::string error = LoadError(parts);
   EXPECT_HAS(error, "not angle rigid");
   EXPECT_HAS(error, "rank of R_A is 4, needs 2n - 4 = 6");

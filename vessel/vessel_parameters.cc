@@ -104,6 +104,11 @@ std::string AxisDisturbance::Parse(const double* values, int count, AxisDisturba
   }
   for (int i = 0; i < count; ++i) {
     if (!std::isfinite(values[i])) return "holds a value that is not a finite number";
+    if (std::fabs(values[i]) > limits::kMaxMagnitude) {
+      std::ostringstream msg;
+      msg << "holds " << values[i] << ", out of range (|value| <= " << limits::kMaxMagnitude << ")";
+      return msg.str();
+    }
   }
   AxisDisturbance w;
   w.constant = values[0];

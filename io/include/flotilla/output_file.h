@@ -62,8 +62,10 @@ class OutputFile {
 void WriteFileAtomically(const std::string& path, std::string_view bytes);
 
 // An output directory held for one run: created if missing (a symlink to a directory is
-// followed, anything else that is not a directory refused), locked against a second run, with
-// stale temporary files of killed runs removed. Throws OutputError.
+// followed, anything else that is not a directory refused) and locked against a second run. The
+// lock file also records which files the run claims, so that the next run removes exactly those
+// (an earlier run's outputs, and its temporaries if it was killed) and nothing of the user's.
+// Throws OutputError.
 class OutputDirectory {
  public:
   explicit OutputDirectory(const std::string& path);
@@ -73,9 +75,11 @@ class OutputDirectory {
 
   // "<dir>/<name>"
   std::string File(const std::string& name) const;
-  // removes earlier outputs of these names (refusing what CheckReplaceable refuses), so that a
-  // run never leaves its files beside another run's
-  void RemovePrevious(const std::vector<std::string>& names) const;
+  // Removes what the previous run here claimed (names from `known` only: the lock file is not
+  // trusted further), what this run will write (`names`), and the temporaries of the previous
+  // run's, then claims `names` for this run. Refuses (before removing anything) what
+  // CheckReplaceable refuses.
+  void Claim(const std::vector<std::string>& names, const std::vector<std::string>& known);
 
  private:
   std::string path_;

@@ -27,6 +27,10 @@ struct VideoSettings {
   std::string Problem() const;
 };
 
+// Checks the size and rate, and that the encoder exists, is an H.264 encoder and opens with the
+// preset and crf, by opening it once; throws std::invalid_argument naming what is wrong.
+void CheckVideoSettings(const VideoSettings& settings);
+
 // Encodes RGB frames (top row first) on a thread of its own, so rendering and encoding overlap.
 // Writes into a temporary OutputFile: Finish() completes it, Commit() puts it under its name; a
 // failed or abandoned video leaves nothing behind. Throws std::runtime_error (OutputError for

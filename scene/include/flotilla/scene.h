@@ -61,6 +61,9 @@ class Scene {
   mjModel* model() const { return model_.get(); }
   // agents in body order; agent a is vessels()[a] and vertex a of formation()
   const std::vector<VesselBinding>& vessels() const { return vessels_; }
+  // actuator ids of vessel a's motors "<name>/F" and "<name>/T" in model()
+  int motor_F(size_t a) const { return motors_[a].first; }
+  int motor_T(size_t a) const { return motors_[a].second; }
   const std::vector<Agent>& agents() const { return agents_; }
   const Formation& formation() const { return *formation_; }
   // the rank test and L_ff's spectrum, as computed once at load
@@ -88,6 +91,7 @@ class Scene {
   std::string path_;
   std::unique_ptr<mjModel, ModelDelete> model_;
   std::vector<VesselBinding> vessels_;
+  std::vector<std::pair<int, int>> motors_;
   std::vector<Agent> agents_;
   std::unique_ptr<Formation> formation_;
   RigidityReport rigidity_;

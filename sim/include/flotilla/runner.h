@@ -65,8 +65,10 @@ struct RunOptions {
 };
 
 // Steps two simulations of the same scene side by side for `steps` steps and returns each agent's
-// largest hand-point distance between them (what `flotilla compare` reports).
-std::vector<double> LargestHandPointDeviation(Simulation& a, Simulation& b, long steps);
+// largest hand-point distance between them (what `flotilla compare` reports). A divergence is
+// rethrown with the simulation's name in front.
+std::vector<double> LargestHandPointDeviation(Simulation& a, Simulation& b, long steps, const std::string& a_name = "MuJoCo",
+                                              const std::string& b_name = "analytic model");
 
 RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSettings& settings,
                         SampleSink* sink, const RunOptions& options = {});
