@@ -48,7 +48,9 @@ add_subdirectory(app)          # the flotilla command-line app
 if(FLOTILLA_FUZZ)
   add_subdirectory(fuzz)       # libFuzzer targets only: no benchmarks, no tests in the fuzz build
 else()
-  add_subdirectory(bench)      # Google Benchmark programs, built into build/bench/
+  if(NOT FLOTILLA_SANITIZE)    # timings under sanitizers mean nothing
+    add_subdirectory(bench)    # Google Benchmark programs, built into build/bench/
+  endif()
 
   enable_testing()
   add_subdirectory(tests)
