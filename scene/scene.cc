@@ -484,7 +484,10 @@ Scene Scene::Load(const std::string& path) {
 
   // agents: pose from the body, velocity and controller states from custom numerics
   const std::set<int> leader_set(leaders.begin(), leaders.end());
-  mjData* d = mj_makeData(m);
+  // owned: a refused value below throws
+  const std::unique_ptr<mjData, void (*)(mjData*)> data(mj_makeData(m), mj_deleteData);
+  if (!data) custom.Fail("model", "MuJoCo could not allocate its data (the scene is too large for this machine)");
+  const mjData* d = data.get();
   for (size_t a = 0; a < scene.vessels_.size(); ++a) {
     const VesselBinding& v = scene.vessels_[a];
     Agent agent;
@@ -516,7 +519,6 @@ Scene Scene::Load(const std::string& path) {
     if (auto x = custom.Numeric(v.name + "/eta0", 2, meaning)) agent.eta0 = Vec2((*x)[0], (*x)[1]);
     scene.agents_.push_back(agent);
   }
-  mj_deleteData(d);
 
   // triangles: tuples named flotilla/triangle..., three bodies each, angle in degrees as prm
   const int n = static_cast<int>(scene.vessels_.size());
