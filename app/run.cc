@@ -6,7 +6,9 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <cstdint>
 #include <cstring>
+#include <fstream>
 #include <iostream>
 
 #include "flotilla/formation_video.h"
@@ -137,16 +139,47 @@ RunSettings ApplyOverrides(const Scene& scene, const Overrides& o) {
 }
 
 // what a run or a comparison was: the scene and the settings it used
+// FNV-1a of the scene file's bytes: which file version a summary came from
+std::string FileHash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  uint64_t h = 14695981039346656037ull;
+  for (char c; in.get(c);) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  char text[17];
+  std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
 nlohmann::json SettingsJson(const Scene& scene, const RunSettings& settings, double duration) {
-  return {{"scene", scene.path()},
-          {"law", ToString(settings.law)},
-          {"duration", duration},
-          {"dt", settings.timestep},
-          {"boundary_layer", settings.boundary_layer},
-          {"disturbances", settings.disturbances},
-          {"integrator", settings.euler ? "euler" : "rk4"},
-          {"engine", settings.engine == RunSettings::Engine::kSingleModel ? "single" : "vessels"},
-          {"threads", settings.threads}};
+  // every setting that shaped the run, with the gains as used (γ after --gamma)
+  const FleetController::Settings c = ControllerSettings(scene, settings);
+  nlohmann::json gains;
+  if (c.velocity_law) {
+    gains = {{"k", c.velocity_gains.k}, {"k_P", c.velocity_gains.k_P}, {"k_I", c.velocity_gains.k_I},
+             {"gamma", c.velocity_gains.gamma}};
+  } else {
+    gains = {{"k1", c.no_velocity_gains.k1}, {"k2", c.no_velocity_gains.k2}, {"k3", c.no_velocity_gains.k3},
+             {"gamma", c.no_velocity_gains.gamma}};
+  }
+  nlohmann::json j = {{"scene", scene.path()},
+                      {"scene_fnv1a64", FileHash(scene.path())},
+                      {"flotilla_version", FLOTILLA_VERSION},
+                      {"law", ToString(settings.law)},
+                      {"gains", gains},
+                      {"leader_motion", ToString(scene.leader_motion())},
+                      {"v0", {c.v0.x(), c.v0.y()}},
+                      {"duration", duration},
+                      {"dt", settings.timestep},
+                      {"sample_period", settings.sample_period},
+                      {"boundary_layer", settings.boundary_layer},
+                      {"disturbances", settings.disturbances},
+                      {"integrator", settings.euler ? "euler" : "rk4"},
+                      {"engine", settings.engine == RunSettings::Engine::kSingleModel ? "single" : "vessels"},
+                      {"threads", settings.threads}};
+  if (scene.leader_motion() == LeaderMotion::kVessel) {
+    j["leader_gains"] = {{"k", c.leader_gains.k}, {"k_P", c.leader_gains.k_P}, {"k_I", c.leader_gains.k_I},
+                         {"gamma", c.leader_gains.gamma}};
+  }
+  return j;
 }
 
 nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, const RunResult& result) {

@@ -114,6 +114,13 @@ TEST(RunCommand, WritesTrajectoryAndSummary) {
   const auto j = nlohmann::json::parse(in);
   for (const char* key : {"scene", "law", "duration", "dt", "agents"}) EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["law"], "no-velocity");
+  // enough to reproduce the run from its own output
+  EXPECT_EQ(j["gains"]["k1"], 0.5);
+  EXPECT_EQ(j["gains"]["gamma"], 5);
+  EXPECT_EQ(j["sample_period"], 0.01);
+  EXPECT_EQ(j["leader_motion"], "prescribed");
+  EXPECT_EQ(j["scene_fnv1a64"].get<std::string>().size(), 16u);
+  EXPECT_TRUE(j.contains("flotilla_version"));
   EXPECT_NEAR(j["duration"].get<double>(), 3.0, 1e-9);
   ASSERT_EQ(j["agents"].size(), 4u);
   for (const char* key : {"name", "role", "final_error", "max_error", "settle_time_0.1", "settle_time_0.01"}) {
