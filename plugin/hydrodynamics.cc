@@ -183,6 +183,8 @@ Hydrodynamics::Hydrodynamics(mjModel* m, const HydrodynamicsOptions& options)
 
 Hydrodynamics::~Hydrodynamics() { GetRegistry().Remove(model_); }
 
+bool HydrodynamicsCallbackInstalled() { return mjcb_passive == PassiveCallback; }
+
 void Hydrodynamics::Apply(const mjModel* m, mjData* d) const {
   SineCache sines;  // the vessels' disturbances mostly share frequencies
   for (const VesselBinding& v : vessels_) {

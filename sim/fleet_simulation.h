@@ -131,6 +131,10 @@ class ControlTarget {
 void RegisterControl(const mjModel* m, ControlTarget* target);
 void UnregisterControl(const mjModel* m);
 
+// throws std::runtime_error when mjcb_control or mjcb_passive is no longer ours: a run would
+// complete with the wrong physics and say nothing
+void CheckCallbacks();
+
 }  // namespace flotilla::internal
 
 #endif  // FLOTILLA_SIM_FLEET_SIMULATION_H_

@@ -180,6 +180,7 @@ class ShardedSimulation final : public FleetSimulation {
   double time() const override { return t_; }
 
   void Step() override {
+    internal::CheckCallbacks();  // before the workers start: a throw here leaves none waiting
     z0_ = z_;
     if (threads_ > 1) barrier_.Wait();  // start the workers on this step
     StepRange(0);

@@ -128,6 +128,17 @@ void RegisterControl(const mjModel* m, ControlTarget* target) {
 
 void UnregisterControl(const mjModel* m) { GetControlRegistry().Remove(m); }
 
+void CheckCallbacks() {
+  if (mjcb_control != ControlCallback) {
+    throw std::runtime_error("MuJoCo's control callback (mjcb_control) was replaced after the simulation was built: "
+                             "the controllers would no longer act");
+  }
+  if (!HydrodynamicsCallbackInstalled()) {
+    throw std::runtime_error("MuJoCo's passive callback (mjcb_passive) was replaced after the simulation was built: "
+                             "the hydrodynamics would no longer act");
+  }
+}
+
 }  // namespace internal
 
 namespace {
@@ -171,6 +182,7 @@ class MujocoSimulation final : public FleetSimulation, public ControlTarget {
 
   void Step() override {
     const double h = model_->opt.timestep;
+    internal::CheckCallbacks();
     stage_ = 0;
     mj_step(model_.get(), data_);
     const int stages = stage_;

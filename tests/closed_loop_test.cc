@@ -221,3 +221,36 @@ TEST(ShippedScenes, EveryOneRunsToItsDurationAndConverges) {
 
 }  // namespace
 }  // namespace flotilla
+
+namespace flotilla {
+namespace {
+
+void NotOurs(const mjModel*, mjData*) {}
+
+// a library that replaces MuJoCo's process-wide callbacks after a simulation was built must not
+// leave the run completing with the wrong physics
+TEST(Callbacks, AReplacedCallbackFailsTheNextStepInBothEngines) {
+  const Scene scene = Scene::Load(testing::SourceDir() + "/scenes/paper_four_usv.xml");
+  for (const auto engine : {RunSettings::Engine::kVesselModels, RunSettings::Engine::kSingleModel}) {
+    for (mjfGeneric* callback : {&mjcb_control, &mjcb_passive}) {
+      RunSettings settings = RunSettings::FromScene(scene);
+      settings.engine = engine;
+      auto simulation = MakeSimulation(scene, settings);
+      simulation->Step();
+      const mjfGeneric ours = *callback;
+      *callback = NotOurs;
+      try {
+        simulation->Step();
+        ADD_FAILURE() << "stepped with a replaced callback";
+      } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("was replaced after the simulation was built"), std::string::npos) << e.what();
+        EXPECT_EQ(dynamic_cast<const DivergenceError*>(&e), nullptr) << "not a divergence";
+      }
+      *callback = ours;
+      simulation->Step();  // ours again: it goes on
+    }
+  }
+}
+
+}  // namespace
+}  // namespace flotilla

@@ -72,6 +72,10 @@ class Hydrodynamics {
   std::vector<VesselBinding> vessels_;
 };
 
+// Whether MuJoCo's passive callback is still ours (another library may have replaced it since a
+// Hydrodynamics was built; the simulations check before every step).
+bool HydrodynamicsCallbackInstalled();
+
 // Pose and body-frame velocity of a vessel in d: [x, y, psi] from the body's model pose and its
 // joints (valid right after mj_step, when d->xpos still shows the previous state), [u, v, r].
 struct VesselKinematics {
