@@ -257,12 +257,15 @@ int Run(const RunCommand& command) {
   }
   OutputFile summary(out.File("summary.json"));
   summary.Write(SummaryJson(scene, settings, result).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
-  if (const int signal = g_signal.load()) {
-    csv.Commit();  // complete: the simulation had finished
-    std::fprintf(stderr, "flotilla: %s: interrupted by %s after the simulation; %s is complete, no video, plots or "
-                 "summary written\n", scene.path().c_str(), SignalName(signal), csv.path().c_str());
+  // a signal after the simulation: the CSV is complete, nothing else is written
+  auto interrupted = [&](const char* when) {
+    const int signal = g_signal.load();
+    csv.Commit();
+    std::fprintf(stderr, "flotilla: %s: interrupted by %s %s; %s is complete, no video, plots or summary written\n",
+                 scene.path().c_str(), SignalName(signal), when, csv.path().c_str());
     return 128 + signal;
-  }
+  };
+  if (g_signal.load()) return interrupted("after the simulation");
 
   // all written and closed (a full disk shows here), then under their names, the summary last:
   // its presence means all are there
@@ -272,12 +275,7 @@ int Run(const RunCommand& command) {
     errors_png->Close();
   }
   summary.Close();
-  if (const int signal = g_signal.load()) {  // while closing (fsync can take seconds)
-    csv.Commit();
-    std::fprintf(stderr, "flotilla: %s: interrupted by %s while finishing the outputs; %s is complete, no video, "
-                 "plots or summary written\n", scene.path().c_str(), SignalName(signal), csv.path().c_str());
-    return 128 + signal;
-  }
+  if (g_signal.load()) return interrupted("while finishing the outputs");  // fsync can take seconds
   csv.Commit();
   if (video) video->Commit();
   if (plots) {
