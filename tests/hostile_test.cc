@@ -83,6 +83,16 @@ void ExpectWholeCsv(const std::string& path, size_t min_rows) {
   EXPECT_EQ(text.back(), '\n') << "ends mid-line";
 }
 
+// each (from, to, message): the paper scene with `from` replaced by `to` fails check with message
+void ExpectCheckRefuses(const std::vector<std::tuple<std::string, std::string, std::string>>& cases) {
+  for (const auto& [from, to, message] : cases) {
+    const Result r = Flotilla("check " + PaperWith(from, to));
+    EXPECT_EQ(r.exit_code, 1) << to << r.out;
+    EXPECT_TRUE(Contains(r.out, message)) << message << ": " << r.out;
+    EXPECT_FALSE(Contains(r.out, "179769")) << "a 309-digit number: " << r.out;
+  }
+}
+
 //---------------------------------------------------------------------------------------------
 // 1. outputs never replace or follow what is not a regular file of ours
 
@@ -294,12 +304,7 @@ TEST(Numbers, NonFiniteOrAbsurdSceneValuesAreRefusedByCheck) {
       // a gain that passes every range but makes the first step diverge
       {"data=\"3 1.5 0.15 2\"/>\n    <numeric name=\"flotilla/no", "data=\"3 1.5 0.15 1e15\"/>\n    <numeric name=\"flotilla/no",
        "diverges in its first second"}};
-  for (const auto& [from, to, message] : cases) {
-    const Result r = Flotilla("check " + PaperWith(from, to));
-    EXPECT_EQ(r.exit_code, 1) << to << r.out;
-    EXPECT_TRUE(Contains(r.out, message)) << message << ": " << r.out;
-    EXPECT_FALSE(Contains(r.out, "179769")) << "a 309-digit number: " << r.out;
-  }
+  ExpectCheckRefuses(cases);
 }
 
 TEST(Numbers, NonFiniteOptionsAreRefused) {
@@ -421,11 +426,7 @@ TEST(Messages, KeysOfFlotillasAreCheckedNotIgnored) {
        "the run diverges in its first second"},
       {"<numeric name=\"flotilla/duration\" data=\"40\"/>", "<numeric name=\"flotilla/duration\" data=\"40.0005\"/>",
        "is not a whole number of time steps"}};
-  for (const auto& [from, to, message] : cases) {
-    const Result r = Flotilla("check " + PaperWith(from, to));
-    EXPECT_EQ(r.exit_code, 1) << to << r.out;
-    EXPECT_TRUE(Contains(r.out, message)) << message << ": " << r.out;
-  }
+  ExpectCheckRefuses(cases);
 }
 
 TEST(Messages, EngineModelsWhatTheSceneSaysOrRefusesIt) {
@@ -543,7 +544,7 @@ TEST(OutputDirectory, FilesTheRunDoesNotWriteAreLeftAloneAndTheSceneIsNeverRepla
 }
 
 TEST(Stdout, AFullOrClosedStandardOutputIsAFailure) {
-  if (geteuid() != 0 && !fs::exists("/dev/full")) GTEST_SKIP();
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "this machine has no /dev/full";
   for (const std::string& command : {"check --json " + Shipped(kPaper), "compare --duration 0.1 " + Shipped(kPaper)}) {
     const Result r = testing::RunShell("bash -c '" + std::string(FLOTILLA_BINARY) + " " + command + " > /dev/full'");
     EXPECT_EQ(r.exit_code, 1) << command << r.out;
