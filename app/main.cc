@@ -27,7 +27,8 @@ int Check(const std::string& path, bool json, bool strict) {
   const nlohmann::json report = flotilla::CheckReport(scene);
   if (json) std::cout << report.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   else std::cout << flotilla::CheckText(report);
-  return strict && !report["guarantees"]["all_hold"].get<bool>() ? 2 : 0;
+  return strict && !report["guarantees"]["all_hold"].get<bool>() ? flotilla::exit_status::kStrict
+                                                                 : flotilla::exit_status::kCompleted;
 }
 
 std::string Text(double x) {
@@ -108,6 +109,11 @@ int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);  // a closed stdout is an error we report, not a death mid-commit
   CLI::App app{"Flotilla: angle-based formation tracking of underactuated surface vessels on MuJoCo"};
   app.require_subcommand(1);
+  app.footer(
+      "Exit status: 0 completed; 1 failed (a bad scene or option, a write error, a MuJoCo error, a replaced "
+      "MuJoCo callback; for compare also a deviation above the tolerance); 2 check --strict with a guarantee that "
+      "does not hold; 3 diverged (the time and the vessel are named); 105-109 the command line itself; 128 + n "
+      "interrupted by signal n (130 Ctrl-C, 143 SIGTERM, 129 SIGHUP).");
 
   std::string scene_path;
   bool json = false, strict = false;
@@ -190,9 +196,12 @@ int main(int argc, char** argv) {
       std::printf("wrote %s (%d vessels, %s)\n", out.c_str(), generate_options.vessels, generate_options.shape.c_str());
       return CheckedExit(0);
     }
+  } catch (const flotilla::DivergenceError& e) {
+    std::fprintf(stderr, "flotilla: %s\n", e.what());
+    return flotilla::exit_status::kDiverged;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "flotilla: %s\n", e.what());
-    return 1;
+    return flotilla::exit_status::kFailed;
   }
   return 0;
 }

@@ -184,7 +184,7 @@ nlohmann::json SettingsJson(const Scene& scene, const RunSettings& settings, dou
 
 nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, const RunResult& result) {
   nlohmann::json j = SettingsJson(scene, settings, result.end_time);
-  j["status"] = result.status == RunResult::Status::kCompleted ? "completed" : "stopped";
+  j["status"] = ToString(result.status);
   nlohmann::json agents = nlohmann::json::array();
   for (const AgentSummary& a : result.agents) {
     agents.push_back({{"name", a.name}, {"role", ToString(a.role)}, {"final_error", a.final_error},
@@ -240,11 +240,20 @@ int Run(const RunCommand& command) {
   if (terminal) std::fprintf(stderr, "\r%40s\r", "");
 
   PrintSummary(result, settings);
-  if (result.status != RunResult::Status::kCompleted) {
-    csv.Commit();  // whole samples up to the stop
-    std::fprintf(stderr, "flotilla: %s: %s; %s holds the %ld samples up to then, no summary written\n",
-                 scene.path().c_str(), result.message.c_str(), csv.path().c_str(), result.samples);
-    return result.status == RunResult::Status::kInterrupted ? 128 + result.signal : 1;
+  switch (result.status) {
+    case RunResult::Status::kCompleted:
+      break;
+    case RunResult::Status::kFailed:
+      // the CSV itself may be what failed: nothing is kept
+      std::fprintf(stderr, "flotilla: %s: %s; nothing written\n", scene.path().c_str(), result.message.c_str());
+      return exit_status::kFailed;
+    case RunResult::Status::kInterrupted:
+    case RunResult::Status::kDiverged:
+      csv.Commit();  // whole samples up to the stop
+      std::fprintf(stderr, "flotilla: %s: %s; %s holds the %ld samples up to then, no summary written\n",
+                   scene.path().c_str(), result.message.c_str(), csv.path().c_str(), result.samples);
+      return result.status == RunResult::Status::kInterrupted ? exit_status::kSignal + result.signal
+                                                              : exit_status::kDiverged;
   }
 
   // the other outputs, each into its temporary file; a signal stops before the next one
@@ -263,7 +272,7 @@ int Run(const RunCommand& command) {
     csv.Commit();
     std::fprintf(stderr, "flotilla: %s: interrupted by %s %s; %s is complete, no video, plots or summary written\n",
                  scene.path().c_str(), SignalName(signal), when, csv.path().c_str());
-    return 128 + signal;
+    return exit_status::kSignal + signal;
   };
   if (g_signal.load()) return interrupted("after the simulation");
 
@@ -287,7 +296,7 @@ int Run(const RunCommand& command) {
   if (video) std::printf("wrote %s (%ld frames)\n", out.File("video.mp4").c_str(), video->frames());
   if (plots) std::printf("wrote %s and %s\n", trajectories_png->path().c_str(), errors_png->path().c_str());
   std::printf("wrote %s\n", summary.path().c_str());
-  return 0;
+  return exit_status::kCompleted;
 }
 
 int Compare(const CompareCommand& command) {
@@ -319,7 +328,7 @@ int Compare(const CompareCommand& command) {
     for (size_t i = 0; i < n; ++i) std::printf("  %-10s max hand-point deviation %.3e m\n", scene.agents()[i].name.c_str(), deviation[i]);
     std::printf("  overall %.3e m: %s (tolerance %g m)\n", worst, pass ? "agree" : "DISAGREE", command.tolerance);
   }
-  return pass ? 0 : 1;
+  return pass ? exit_status::kCompleted : exit_status::kFailed;
 }
 
 }  // namespace flotilla

@@ -12,6 +12,15 @@
 
 namespace flotilla {
 
+// What a command's exit status says; a signal ends a run with 128 + its number.
+namespace exit_status {
+constexpr int kCompleted = 0;
+constexpr int kFailed = 1;    // bad scene or option, I/O, MuJoCo, a replaced callback; compare: disagreement
+constexpr int kStrict = 2;    // check --strict: a guarantee does not hold
+constexpr int kDiverged = 3;  // a vessel's state left the physical range (time and vessel named)
+constexpr int kSignal = 128;  // + the signal's number
+}  // namespace exit_status
+
 // the command line's overrides of a scene's settings
 struct Overrides {
   std::optional<std::string> law;

@@ -23,7 +23,16 @@ mjfGeneric g_previous_passive = nullptr;
 
 void PassiveCallback(const mjModel* m, mjData* d) {
   if (g_previous_passive) g_previous_passive(m, d);
-  if (const Hydrodynamics* hydro = GetRegistry().Find(m)) hydro->Apply(m, d);
+  // nothing may unwind through MuJoCo's frames: a failure ends the MuJoCo call instead
+  char failure[512] = "";
+  try {
+    if (const Hydrodynamics* hydro = GetRegistry().Find(m)) hydro->Apply(m, d);
+  } catch (const std::exception& e) {
+    std::snprintf(failure, sizeof(failure), "hydrodynamics: %s", e.what());
+  } catch (...) {
+    std::snprintf(failure, sizeof(failure), "hydrodynamics: unknown exception");
+  }
+  if (failure[0]) ReportFromCallback(failure);
 }
 
 [[noreturn]] void Fail(const std::string& vessel, const std::string& what) {
@@ -266,20 +275,6 @@ void SetVesselKinematics(const mjModel* m, mjData* d, const VesselBinding& v,
   qd[0] = c * k.u - s * k.v;
   qd[1] = s * k.u + c * k.v;
   qd[2] = k.r;
-}
-
-namespace {
-void ThrowingError(const char* msg) { throw std::runtime_error(std::string("MuJoCo error: ") + msg); }
-// divergence warnings name internal indices; the simulations report them with the vessel's name
-void PrintingWarning(const char* msg) {
-  if (std::strncmp(msg, "Nan, Inf or huge value", 22) == 0) return;
-  std::fprintf(stderr, "MuJoCo warning: %s\n", msg);
-}
-}  // namespace
-
-void InstallMujocoErrorHandlers() {
-  mju_user_error = ThrowingError;
-  mju_user_warning = PrintingWarning;
 }
 
 }  // namespace flotilla

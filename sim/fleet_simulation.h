@@ -108,8 +108,14 @@ class FleetSimulation : public Simulation {
     return out.str();
   }
 
+  // a step that threw may have left MuJoCo's data mid-step: no step after it
+  void CheckUsable() const {
+    if (failed_) throw std::logic_error("this simulation failed in an earlier step and cannot go on");
+  }
+
   const Scene& scene_;
   RunSettings settings_;
+  bool failed_ = false;
   std::vector<HullParameters> hulls_;
   FleetController controller_;
   Eigen::VectorXd z_;  // controller state at the current time

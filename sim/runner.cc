@@ -67,6 +67,16 @@ std::vector<double> LargestHandPointDeviation(Simulation& a, Simulation& b, long
   return deviation;
 }
 
+const char* ToString(RunResult::Status status) {
+  switch (status) {
+    case RunResult::Status::kCompleted: return "completed";
+    case RunResult::Status::kInterrupted: return "interrupted";
+    case RunResult::Status::kDiverged: return "diverged";
+    case RunResult::Status::kFailed: return "failed";
+  }
+  return "?";
+}
+
 RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSettings& settings,
                         SampleSink* sink, const RunOptions& options) {
   RunResult result;
@@ -101,8 +111,8 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
     if (options.after_sample) options.after_sample(simulation);
   };
 
-  take_sample(0.0);
   try {
+    take_sample(0.0);
     for (long k = 1; k <= steps; ++k) {
       if (options.stop && options.stop->load()) {
         result.status = RunResult::Status::kInterrupted;
@@ -120,6 +130,11 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
   } catch (const DivergenceError& e) {
     result.status = RunResult::Status::kDiverged;
     result.message = e.what();
+  } catch (const std::exception& e) {
+    result.status = RunResult::Status::kFailed;
+    char when[64];
+    std::snprintf(when, sizeof(when), "failed at t = %g s: ", simulation.time());
+    result.message = when + std::string(e.what());
   }
   result.end_time = simulation.time();
 

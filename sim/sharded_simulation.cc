@@ -1,6 +1,9 @@
 // The vessel-per-model MuJoCo engine (see MakeShardedSimulation).
 #include <array>
 #include <atomic>
+#include <condition_variable>
+#include <exception>
+#include <mutex>
 #include <cstring>
 #include <cmath>
 #include <cstdio>
@@ -81,7 +84,9 @@ mjModel* CompileXml(const std::string& xml) {
   return m;
 }
 
-// a spinning barrier for a handful of threads that meet a few thousand times a second
+// A barrier for a handful of threads that meet a few thousand times a second: it spins for a
+// few microseconds (the stages are that short), then sleeps, so that threads waiting for the
+// next step (while the main thread samples, writes or renders) cost nothing.
 class Barrier {
  public:
   explicit Barrier(int count) : count_(count) {}
@@ -89,19 +94,32 @@ class Barrier {
     const unsigned phase = phase_.load(std::memory_order_acquire);
     if (waiting_.fetch_add(1, std::memory_order_acq_rel) + 1 == count_) {
       waiting_.store(0, std::memory_order_relaxed);
-      phase_.fetch_add(1, std::memory_order_acq_rel);
+      {
+        std::lock_guard<std::mutex> lock(mutex_);  // a sleeper between its check and its wait sees it
+        phase_.fetch_add(1, std::memory_order_acq_rel);
+      }
+      wake_.notify_all();
       return;
     }
-    for (int spin = 0; phase_.load(std::memory_order_acquire) == phase; ++spin) {
-      if (spin > 1000) std::this_thread::yield();
+    for (int spin = 0; spin < kSpins; ++spin) {
+      if (phase_.load(std::memory_order_acquire) != phase) return;
+      if (spin > kSpins / 4) std::this_thread::yield();
     }
+    std::unique_lock<std::mutex> lock(mutex_);
+    wake_.wait(lock, [&] { return phase_.load(std::memory_order_acquire) != phase; });
   }
 
  private:
+  static constexpr int kSpins = 4000;
   const int count_;
   std::atomic<int> waiting_{0};
   std::atomic<unsigned> phase_{0};
+  std::mutex mutex_;
+  std::condition_variable wake_;
 };
+
+// RK4's stage times and stage-state weights
+constexpr double kStageA[4] = {0, 0.5, 0.5, 1};
 
 // vessels per compiled model: a few amortise MuJoCo's fixed cost per mjData, while each model's
 // dense actuator matrix stays tiny
@@ -142,7 +160,10 @@ class ShardedSimulation final : public FleetSimulation {
         it = models_.emplace(xml, std::move(model)).first;
       }
       group.model = it->second.get();
-      group.data = mj_makeData(group.model->model);
+      const mjModel* m = group.model->model;
+      mjData* data = nullptr;
+      CallMujoco([m, &data] { data = mj_makeData(m); });
+      group.data = data;
       group.data->userdata[0] = first;  // whose inputs this data's control stage applies
       for (int k = 0; k < group.count; ++k) {
         SetVesselKinematics(group.model->model, group.data, group.model->hydro->vessels()[k], scene.agents()[first + k].initial);
@@ -160,6 +181,7 @@ class ShardedSimulation final : public FleetSimulation {
     z0_ = z_;
     z_stage_ = z_;
     UpdateMotion(&motion_);
+    errors_.resize(threads_);
     for (int w = 1; w < threads_; ++w) workers_.emplace_back([this, w] { WorkerLoop(w); });
   }
 
@@ -180,11 +202,19 @@ class ShardedSimulation final : public FleetSimulation {
   double time() const override { return t_; }
 
   void Step() override {
+    CheckUsable();
     internal::CheckCallbacks();  // before the workers start: a throw here leaves none waiting
     z0_ = z_;
     if (threads_ > 1) barrier_.Wait();  // start the workers on this step
     StepRange(0);
     if (threads_ > 1) barrier_.Wait();  // every range done
+    // a thread's failure: every thread went through every barrier, none is left waiting
+    for (const std::exception_ptr& error : errors_) {
+      if (error) {
+        failed_ = true;
+        std::rethrow_exception(error);
+      }
+    }
     z_ = z_stage_;
     ++steps_;
     t_ = static_cast<double>(steps_) * settings_.timestep;
@@ -251,6 +281,18 @@ class ShardedSimulation final : public FleetSimulation {
     return m;
   }
 
+  // runs work unless this thread already failed in this step; a failure is kept for Step() to
+  // rethrow, and the thread goes on meeting the barriers so that no thread waits for it
+  template <typename Work>
+  void Guarded(int w, Work&& work) {
+    if (errors_[w]) return;
+    try {
+      work();
+    } catch (...) {
+      errors_[w] = std::current_exception();
+    }
+  }
+
   void WorkerLoop(int w) {
     for (;;) {
       barrier_.Wait();
@@ -266,40 +308,57 @@ class ShardedSimulation final : public FleetSimulation {
     const int begin = groups * w / threads_, end = groups * (w + 1) / threads_;
     const int first_agent = groups_[begin].first;
     const int end_agent = end < groups ? groups_[end].first : static_cast<int>(scene_.agents().size());
-    const double h = settings_.timestep, t0 = t_;
-    static constexpr double kStageA[4] = {0, 0.5, 0.5, 1};
+    const double t0 = t_;
     for (int gi = begin; gi < end; ++gi) {
       Group& g = groups_[gi];
       std::copy(g.data->qpos, g.data->qpos + g.q0.size(), g.q0.begin());
       std::copy(g.data->qvel, g.data->qvel + g.v0.size(), g.v0.begin());
     }
     for (int s = 0; s < stage_count_; ++s) {
-      // stage state of my vessels and controllers
-      for (int gi = begin; gi < end; ++gi) {
-        Group& g = groups_[gi];
-        if (s > 0) {
-          for (size_t i = 0; i < g.q0.size(); ++i) {
-            g.data->qpos[i] = g.q0[i] + kStageA[s] * h * g.kq[s - 1][i];
-            g.data->qvel[i] = g.v0[i] + kStageA[s] * h * g.kv[s - 1][i];
-          }
-        }
-        g.data->time = t0 + kStageA[s] * h;
-        for (int k = 0; k < g.count; ++k) stage_motion_[g.first + k] = MotionOfVessel(g, k);
-      }
-      const int z_begin = controller_.StateOffset(first_agent), z_end = StateEnd(end_agent);
-      for (int i = z_begin; i < z_end; ++i) z_stage_[i] = z0_[i] + (s > 0 ? kStageA[s] * h * kz_[s - 1][i] : 0.0);
+      Guarded(w, [&] { StageState(s, begin, end, first_agent, end_agent, t0); });
       if (threads_ > 1) barrier_.Wait();  // every vessel's stage state is known
-      controller_.EvaluateRange(t0 + kStageA[s] * h, stage_motion_, z_stage_.data(), &stage_inputs_, kz_[s].data(),
-                                first_agent, end_agent);
-      for (int gi = begin; gi < end; ++gi) {
-        Group& g = groups_[gi];
-        mj_forwardSkip(g.model->model, g.data, mjSTAGE_NONE, 1);
-        std::copy(g.data->qvel, g.data->qvel + g.v0.size(), g.kq[s].begin());
-        std::copy(g.data->qacc, g.data->qacc + g.v0.size(), g.kv[s].begin());
-      }
+      Guarded(w, [&] { StageDerivative(s, begin, end, first_agent, end_agent, t0); });
       if (threads_ > 1) barrier_.Wait();  // nobody still reads this stage's motion
     }
-    // combine, as MuJoCo's RK4 and Euler do
+    Guarded(w, [&] { Combine(begin, end, first_agent, end_agent, t0); });
+  }
+
+  // the stage state of my vessels and my agents' controllers
+  void StageState(int s, int begin, int end, int first_agent, int end_agent, double t0) {
+    const double h = settings_.timestep;
+    for (int gi = begin; gi < end; ++gi) {
+      Group& g = groups_[gi];
+      if (s > 0) {
+        for (size_t i = 0; i < g.q0.size(); ++i) {
+          g.data->qpos[i] = g.q0[i] + kStageA[s] * h * g.kq[s - 1][i];
+          g.data->qvel[i] = g.v0[i] + kStageA[s] * h * g.kv[s - 1][i];
+        }
+      }
+      g.data->time = t0 + kStageA[s] * h;
+      for (int k = 0; k < g.count; ++k) stage_motion_[g.first + k] = MotionOfVessel(g, k);
+    }
+    const int z_begin = controller_.StateOffset(first_agent), z_end = StateEnd(end_agent);
+    for (int i = z_begin; i < z_end; ++i) z_stage_[i] = z0_[i] + (s > 0 ? kStageA[s] * h * kz_[s - 1][i] : 0.0);
+  }
+
+  // my agents' inputs and controller derivatives, then MuJoCo's accelerations of my vessels
+  void StageDerivative(int s, int begin, int end, int first_agent, int end_agent, double t0) {
+    const double h = settings_.timestep;
+    controller_.EvaluateRange(t0 + kStageA[s] * h, stage_motion_, z_stage_.data(), &stage_inputs_, kz_[s].data(),
+                              first_agent, end_agent);
+    for (int gi = begin; gi < end; ++gi) {
+      Group& g = groups_[gi];
+      const mjModel* m = g.model->model;
+      mjData* d = g.data;
+      CallMujoco([m, d] { mj_forwardSkip(m, d, mjSTAGE_NONE, 1); });
+      std::copy(g.data->qvel, g.data->qvel + g.v0.size(), g.kq[s].begin());
+      std::copy(g.data->qacc, g.data->qacc + g.v0.size(), g.kv[s].begin());
+    }
+  }
+
+  // combine, as MuJoCo's RK4 and Euler do
+  void Combine(int begin, int end, int first_agent, int end_agent, double t0) {
+    const double h = settings_.timestep;
     const int z_begin = controller_.StateOffset(first_agent), z_end = StateEnd(end_agent);
     for (int gi = begin; gi < end; ++gi) {
       Group& g = groups_[gi];
@@ -338,6 +397,7 @@ class ShardedSimulation final : public FleetSimulation {
   int threads_;  // before barrier_, which is built from it
   Barrier barrier_;
   std::vector<std::thread> workers_;
+  std::vector<std::exception_ptr> errors_;  // per thread, the first failure of the step
   std::atomic<bool> quit_{false};
 };
 

@@ -3,6 +3,7 @@
 #include "fleet_simulation.h"
 
 #include <array>
+#include <cstdio>
 #include <cmath>
 #include <mutex>
 #include <sstream>
@@ -112,8 +113,17 @@ std::once_flag g_control_once;
 mjfGeneric g_previous_control = nullptr;
 
 void ControlCallback(const mjModel* m, mjData* d) {
-  if (ControlTarget* target = GetControlRegistry().Find(m)) target->Control(m, d);
-  else if (g_previous_control) g_previous_control(m, d);
+  // nothing may unwind through MuJoCo's frames: a failure ends the MuJoCo call instead
+  char failure[512] = "";
+  try {
+    if (ControlTarget* target = GetControlRegistry().Find(m)) target->Control(m, d);
+    else if (g_previous_control) g_previous_control(m, d);
+  } catch (const std::exception& e) {
+    std::snprintf(failure, sizeof(failure), "control: %s", e.what());
+  } catch (...) {
+    std::snprintf(failure, sizeof(failure), "control: unknown exception");
+  }
+  if (failure[0]) ReportFromCallback(failure);
 }
 
 }  // namespace
@@ -161,7 +171,10 @@ class MujocoSimulation final : public FleetSimulation, public ControlTarget {
     }
     hydro_ = std::make_unique<Hydrodynamics>(model_.get(), options);
     BindMotors();
-    data_ = mj_makeData(model_.get());
+    const mjModel* m = model_.get();
+    mjData* d = nullptr;
+    CallMujoco([m, &d] { d = mj_makeData(m); });
+    data_ = d;
     for (size_t a = 0; a < scene.agents().size(); ++a) {
       SetVesselKinematics(model_.get(), data_, hydro_->vessels()[a], scene.agents()[a].initial);
     }
@@ -182,9 +195,14 @@ class MujocoSimulation final : public FleetSimulation, public ControlTarget {
 
   void Step() override {
     const double h = model_->opt.timestep;
+    CheckUsable();
     internal::CheckCallbacks();
     stage_ = 0;
-    mj_step(model_.get(), data_);
+    failed_ = true;  // until the step is through: MuJoCo's data may be left mid-step
+    mjModel* m = model_.get();
+    mjData* d = data_;
+    CallMujoco([m, d] { mj_step(m, d); });
+    failed_ = false;
     const int stages = stage_;
     stage_ = -1;
     if (InstabilityWarnings() != warnings_at_start_) {

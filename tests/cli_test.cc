@@ -139,7 +139,7 @@ TEST(RunCommand, UnwritableOutputFailsClearly) {
 TEST(RunCommand, DivergenceNamesTimeAndVesselAndWritesNoSummary) {
   const std::string out = TempDir("diverge");
   const Result r = RunFlotilla("run " + Scene("paper_four_usv.xml") + " --out " + out + " --dt 1");
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, 3) << r.out;  // diverged, not failed
   EXPECT_NE(r.out.find("diverged at t = "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("vessel 'usv"), std::string::npos) << r.out;
   EXPECT_FALSE(std::filesystem::exists(out + "/summary.json"));

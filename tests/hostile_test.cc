@@ -389,7 +389,7 @@ TEST(Messages, SayWhatIsWrong) {
   // divergence that MuJoCo detects names the vessel, not an internal actuator index
   for (const char* engine : {"vessels", "single"}) {
     r = Flotilla("run " + Shipped(kPaper) + " --out " + dir + "/d --gamma 1e15 --duration 0.1 --engine " + engine);
-    EXPECT_EQ(r.exit_code, 1) << r.out;
+    EXPECT_EQ(r.exit_code, 3) << r.out;
     EXPECT_TRUE(Contains(r.out, "diverged at t = ") && Contains(r.out, "vessel 'usv3'")) << engine << r.out;
     EXPECT_FALSE(Contains(r.out, "ACTUATOR")) << r.out;
   }
@@ -512,7 +512,7 @@ TEST(OutputDirectory, ADivergedRunLeavesNoEarlierVideoOrPlots) {
   { std::ofstream(out + "/.trajectory.csv.AbCdEf.flotilla-tmp") << "as if killed"; }
   { std::ofstream(out + "/notes.txt") << "the user's"; }
   const Result r = Flotilla("run " + Shipped(kPaper) + " --out " + out + " --dt 1");
-  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_EQ(r.exit_code, 3) << r.out;  // diverged
   for (const char* name : {"video.mp4", "errors.png", "trajectories.png", "summary.json"}) {
     EXPECT_FALSE(fs::exists(out + "/" + name)) << name;
   }
@@ -675,8 +675,9 @@ class FullDisk : public ::testing::Test {
 TEST_F(FullDisk, CsvThatDoesNotFitFailsNamingIt) {
   const std::string out = dir_ + "/out";
   const Result r = Flotilla("run " + Shipped(kPaper) + " --out " + out + " --duration 40");
-  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_EQ(r.exit_code, 1) << r.out;  // failed, not diverged (3)
   EXPECT_TRUE(Contains(r.out, out + "/trajectory.csv") && Contains(r.out, "No space left on device")) << r.out;
+  EXPECT_TRUE(Contains(r.out, "failed at t = ") && !Contains(r.out, "diverged")) << r.out;
   EXPECT_FALSE(Contains(r.out, "wrote")) << r.out;
   ExpectNothingIncomplete(out);
 }

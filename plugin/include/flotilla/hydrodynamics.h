@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "flotilla/mujoco_call.h"
 #include "flotilla/vessel_parameters.h"
 
 namespace flotilla {
@@ -86,10 +87,6 @@ VesselKinematics GetVesselKinematics(const mjModel* m, const mjData* d, const Ve
 // Sets a vessel's world pose and body-frame velocity in d (qpos, qvel).
 void SetVesselKinematics(const mjModel* m, mjData* d, const VesselBinding& v,
                          const VesselKinematics& k);
-
-// Installs an error and warning handler that throw / log instead of MuJoCo's default, which
-// waits on stdin. Every program and test calls this before touching MuJoCo.
-void InstallMujocoErrorHandlers();
 
 }  // namespace flotilla
 

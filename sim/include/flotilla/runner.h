@@ -23,8 +23,9 @@ struct AgentSummary {
 };
 
 struct RunResult {
-  // a failure that is neither (a write error, a MuJoCo error) is an exception, not a status
-  enum class Status { kCompleted, kInterrupted, kDiverged };
+  // kFailed: the run could not go on for a reason other than the dynamics (a write error, a
+  // MuJoCo error, a replaced callback, a law that threw); the message says which and when
+  enum class Status { kCompleted, kInterrupted, kDiverged, kFailed };
   Status status = Status::kCompleted;
   std::string message;  // why it stopped early
   int signal = 0;       // what interrupted it
@@ -70,6 +71,11 @@ struct RunOptions {
 std::vector<double> LargestHandPointDeviation(Simulation& a, Simulation& b, long steps, const std::string& a_name = "MuJoCo",
                                               const std::string& b_name = "analytic model");
 
+// "completed", "interrupted", "diverged", "failed"
+const char* ToString(RunResult::Status status);
+
+// Runs to the settings' duration. Outcomes are statuses, not exceptions: a divergence or any
+// failure while stepping, sampling or writing ends the run with what was sampled until then.
 RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSettings& settings,
                         SampleSink* sink, const RunOptions& options = {});
 
