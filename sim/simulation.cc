@@ -201,7 +201,13 @@ class MujocoSimulation final : public FleetSimulation, public ControlTarget {
     failed_ = true;  // until the step is through: MuJoCo's data may be left mid-step
     mjModel* m = model_.get();
     mjData* d = data_;
-    CallMujoco([m, d] { mj_step(m, d); });
+    const double t0 = d->time;
+    try {
+      CallMujoco([m, d] { mj_step(m, d); });
+    } catch (...) {
+      d->time = t0;  // the time of the last whole step, where the run failed
+      throw;
+    }
     failed_ = false;
     const int stages = stage_;
     stage_ = -1;

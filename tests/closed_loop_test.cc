@@ -42,19 +42,34 @@ struct Outcome {
 };
 
 Outcome RunScene(const Scene& scene, RunSettings settings) {
-  auto sim = MakeMujocoSimulation(scene, settings);
+  auto sim = MakeSimulation(scene, settings);
   Outcome out{{}, ErrorTrace(scene)};
   out.result = RunSimulation(*sim, scene, settings, &out.trace);
   return out;
 }
 
-class PaperScene_ : public ::testing::TestWithParam<std::tuple<ControlLaw, bool>> {};
+using Engine = RunSettings::Engine;
+
+std::string EngineName(Engine engine) { return engine == Engine::kSingleModel ? "single" : "vessels"; }
+
+// every closed-loop test runs on both MuJoCo engines: they must simulate the same thing
+class ClosedLoop : public ::testing::TestWithParam<Engine> {
+ protected:
+  RunSettings Settings(const Scene& scene) const {
+    RunSettings settings = RunSettings::FromScene(scene);
+    settings.engine = GetParam();
+    return settings;
+  }
+};
+
+class PaperScene_ : public ::testing::TestWithParam<std::tuple<ControlLaw, bool, Engine>> {};
 
 TEST_P(PaperScene_, FollowersReachTheFormation) {
   const Scene scene = Scene::Load(PaperScene());
   RunSettings settings = RunSettings::FromScene(scene);
   settings.law = std::get<0>(GetParam());
   settings.disturbances = std::get<1>(GetParam());
+  settings.engine = std::get<2>(GetParam());
   const Outcome out = RunScene(scene, settings);
   ASSERT_EQ(out.result.status, RunResult::Status::kCompleted) << out.result.message;
   EXPECT_NEAR(out.result.end_time, 40.0, 1e-9);
@@ -68,11 +83,16 @@ TEST_P(PaperScene_, FollowersReachTheFormation) {
 
 INSTANTIATE_TEST_SUITE_P(BothLawsWithAndWithoutDisturbances, PaperScene_,
                          ::testing::Combine(::testing::Values(ControlLaw::kVelocity, ControlLaw::kNoVelocity),
-                                            ::testing::Bool()));
+                                            ::testing::Bool(),
+                                            ::testing::Values(Engine::kVesselModels, Engine::kSingleModel)),
+                         [](const auto& p) {
+                           return std::string(std::get<0>(p.param) == ControlLaw::kVelocity ? "velocity" : "no_velocity") +
+                                  (std::get<1>(p.param) ? "_disturbed_" : "_calm_") + EngineName(std::get<2>(p.param));
+                         });
 
-TEST(VelocityLaw, DecaysAtTheSlowestEigenvalueAfterSliding) {
+TEST_P(ClosedLoop, VelocityLawDecaysAtTheSlowestEigenvalueAfterSliding) {
   const Scene scene = Scene::Load(PaperScene());
-  RunSettings settings = RunSettings::FromScene(scene);
+  RunSettings settings = Settings(scene);
   settings.duration = 80;
   const Outcome out = RunScene(scene, settings);
   ASSERT_EQ(out.result.status, RunResult::Status::kCompleted);
@@ -100,9 +120,9 @@ TEST(VelocityLaw, DecaysAtTheSlowestEigenvalueAfterSliding) {
   EXPECT_NEAR(measured, predicted, 0.1 * std::fabs(predicted));
 }
 
-TEST(VelocityLaw, DisturbanceRejectionNeedsGamma) {
+TEST_P(ClosedLoop, VelocityLawDisturbanceRejectionNeedsGamma) {
   const Scene scene = Scene::Load(PaperScene());
-  RunSettings settings = RunSettings::FromScene(scene);
+  RunSettings settings = Settings(scene);
   settings.duration = 80;  // long enough for the transient to be gone from the window below
   settings.gamma = 0.0;
   const Outcome without = RunScene(scene, settings);
@@ -122,48 +142,49 @@ TEST(VelocityLaw, DisturbanceRejectionNeedsGamma) {
 }
 
 double CompareDeviation(const Scene& scene, RunSettings settings) {
-  auto mujoco = MakeMujocoSimulation(scene, settings);
+  auto mujoco = MakeSimulation(scene, settings);
   auto analytic = MakeAnalyticSimulation(scene, settings);
   const std::vector<double> deviation =
       LargestHandPointDeviation(*mujoco, *analytic, std::lround(settings.duration / settings.timestep));
   return *std::max_element(deviation.begin(), deviation.end());
 }
 
-TEST(Compare, MujocoMatchesAnalyticClosedLoopWithBoundaryLayer) {
+TEST_P(ClosedLoop, CompareMujocoMatchesAnalyticClosedLoopWithBoundaryLayer) {
   const Scene scene = Scene::Load(PaperScene());
-  RunSettings settings = RunSettings::FromScene(scene);
+  RunSettings settings = Settings(scene);
   settings.boundary_layer = 0.01;
   for (ControlLaw law : {ControlLaw::kVelocity, ControlLaw::kNoVelocity}) {
     settings.law = law;
     const double deviation = CompareDeviation(scene, settings);
     RecordProperty(std::string("max_deviation_m_") + ToString(law), testing::Sci(deviation));
-    std::printf("%s, boundary layer 0.01: max deviation %.3e m\n", ToString(law), deviation);
+    std::printf("%s engine, %s, boundary layer 0.01: max deviation %.3e m\n", EngineName(GetParam()).c_str(),
+                ToString(law), deviation);
     EXPECT_LE(deviation, 1e-4);
   }
 }
 
-TEST(Compare, WithSgnTheSwitchingAmplifiesRoundOff) {
+TEST_P(ClosedLoop, CompareWithSgnTheSwitchingAmplifiesRoundOff) {
   // sgn switches on which side of s = 0 a stage lands; the two integrations round differently,
   // so some switches differ by a stage. The deviation stays far below the formation's scale.
   const Scene scene = Scene::Load(PaperScene());
-  const double deviation = CompareDeviation(scene, RunSettings::FromScene(scene));
+  const double deviation = CompareDeviation(scene, Settings(scene));
   RecordProperty("max_deviation_m_sgn", testing::Sci(deviation));
   std::printf("velocity, sgn: max deviation %.3e m\n", deviation);
   EXPECT_LE(deviation, 1e-4);
 }
 
-TEST(Leaders, PrescribedLeadersMoveExactlyAtV0) {
+TEST_P(ClosedLoop, PrescribedLeadersMoveExactlyAtV0) {
   const Scene scene = Scene::Load(PaperScene());
-  const Outcome out = RunScene(scene, RunSettings::FromScene(scene));
+  const Outcome out = RunScene(scene, Settings(scene));
   EXPECT_LT(out.trace.max_leader_error, 1e-9);
 }
 
-TEST(Leaders, VesselLeadersTrackTheirReference) {
+TEST_P(ClosedLoop, VesselLeadersTrackTheirReference) {
   const std::string path = testing::WriteTempXml(testing::ShippedSceneWith(
       "paper_four_usv.xml", "data=\"prescribed\"", "data=\"vessel\""));
   const Scene scene = Scene::Load(path);
   ASSERT_EQ(scene.leader_motion(), LeaderMotion::kVessel);
-  const Outcome out = RunScene(scene, RunSettings::FromScene(scene));
+  const Outcome out = RunScene(scene, Settings(scene));
   ASSERT_EQ(out.result.status, RunResult::Status::kCompleted);
   std::printf("vessel leaders: max hand-point error %.3e m\n", out.trace.max_leader_error);
   EXPECT_LT(out.trace.max_leader_error, 1e-2);
@@ -171,9 +192,9 @@ TEST(Leaders, VesselLeadersTrackTheirReference) {
   for (const AgentSummary& a : out.result.agents) EXPECT_LT(a.final_error, 0.01) << a.name;
 }
 
-TEST(Locality, FollowerIgnoresNonNeighbours) {
+TEST_P(ClosedLoop, LocalityFollowerIgnoresNonNeighbours) {
   const Scene scene = Scene::Load(PaperScene());
-  auto sim = MakeMujocoSimulation(scene, RunSettings::FromScene(scene));
+  auto sim = MakeSimulation(scene, Settings(scene));
   std::vector<AgentSample> samples;
   sim->Sample(&samples);
   const FleetController& controller = sim->controller();
@@ -203,13 +224,13 @@ TEST(Locality, FollowerIgnoresNonNeighbours) {
   EXPECT_NE(base.first.F, input_of_usv3(moved).first.F);
 }
 
-TEST(ShippedScenes, EveryOneRunsToItsDurationAndConverges) {
+TEST_P(ClosedLoop, ShippedScenesEveryOneRunsToItsDurationAndConverges) {
   for (const auto& entry : std::filesystem::directory_iterator(testing::SourceDir() + "/scenes")) {
     if (entry.path().extension() != ".xml") continue;
     const Scene scene = Scene::Load(entry.path().string());
     for (ControlLaw law : {ControlLaw::kVelocity, ControlLaw::kNoVelocity}) {
       SCOPED_TRACE(entry.path().filename().string() + " " + ToString(law));
-      RunSettings settings = RunSettings::FromScene(scene);
+      RunSettings settings = Settings(scene);
       settings.law = law;
       const Outcome out = RunScene(scene, settings);
       ASSERT_EQ(out.result.status, RunResult::Status::kCompleted) << out.result.message;
@@ -218,6 +239,9 @@ TEST(ShippedScenes, EveryOneRunsToItsDurationAndConverges) {
     }
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(BothEngines, ClosedLoop, ::testing::Values(Engine::kVesselModels, Engine::kSingleModel),
+                         [](const auto& p) { return EngineName(p.param); });
 
 }  // namespace
 }  // namespace flotilla
@@ -246,6 +270,10 @@ TEST(Callbacks, AReplacedCallbackFailsTheNextStepInBothEngines) {
         EXPECT_NE(std::string(e.what()).find("was replaced after the simulation was built"), std::string::npos) << e.what();
         EXPECT_EQ(dynamic_cast<const DivergenceError*>(&e), nullptr) << "not a divergence";
       }
+      // and a run with it ends as failed, with the reason
+      const RunResult result = RunSimulation(*simulation, scene, settings, nullptr);
+      EXPECT_EQ(result.status, RunResult::Status::kFailed) << result.message;
+      EXPECT_NE(result.message.find("was replaced after the simulation was built"), std::string::npos) << result.message;
       *callback = ours;
       simulation->Step();  // ours again: it goes on
     }

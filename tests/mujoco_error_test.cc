@@ -1,0 +1,114 @@
+// Errors at the MuJoCo boundary: an error MuJoCo raises mid-step (here from a passive callback of
+// another library, installed before ours and so called by ours) ends the run as "failed", on the
+// main thread and on a worker, with no hang, no terminate and no step after it.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+
+#include "flotilla/generate.h"
+#include "flotilla/runner.h"
+#include "flotilla/simulation.h"
+#include "test_support.h"
+
+namespace flotilla {
+namespace {
+
+// which stepping data the other library fails on: agents from `first_agent` (the vessel engine
+// puts the first agent of a data's group in userdata[0]), after `after` seconds
+std::atomic<bool> g_armed{false};
+std::atomic<int> g_first_agent{-1};  // -1: any data
+std::atomic<bool> g_failed_off_main_thread{false};
+std::thread::id g_main_thread;
+
+void OtherLibrarysPassive(const mjModel* m, mjData* d) {
+  if (!g_armed.load() || d->time < 0.05) return;
+  const int first = g_first_agent.load();
+  if (first >= 0 && (m->nuserdata < 1 || static_cast<int>(d->userdata[0]) != first)) return;
+  g_failed_off_main_thread = std::this_thread::get_id() != g_main_thread;
+  mju_error("injected failure in another library's passive callback");
+}
+
+// installed before any Hydrodynamics exists in this process, so ours chains to it
+const bool kInstalled = [] {
+  mjcb_passive = OtherLibrarysPassive;
+  return true;
+}();
+
+Scene Fleet(int vessels) {
+  GenerateOptions options;
+  options.vessels = vessels;
+  return Scene::Load(testing::WriteTempXml(GenerateScene(options)));
+}
+
+struct Armed {
+  explicit Armed(int first_agent) {
+    g_main_thread = std::this_thread::get_id();
+    g_failed_off_main_thread = false;
+    g_first_agent = first_agent;
+    g_armed = true;
+  }
+  ~Armed() { g_armed = false; }
+};
+
+void ExpectFailedNotDiverged(const RunResult& result) {
+  EXPECT_EQ(result.status, RunResult::Status::kFailed) << result.message;
+  EXPECT_NE(result.message.find("failed at t = 0.049 s"), std::string::npos) << result.message;
+  EXPECT_NE(result.message.find("MuJoCo error: injected failure"), std::string::npos) << result.message;
+  EXPECT_LT(result.end_time, 0.06);
+}
+
+TEST(MujocoErrors, OnAWorkerThreadFailTheRunOnEveryThread) {
+  ASSERT_TRUE(kInstalled);
+  const Scene scene = Fleet(16);  // two models of 8 vessels: the second is stepped by the worker
+  RunSettings settings = RunSettings::FromScene(scene);
+  settings.duration = 0.2;
+  settings.threads = 2;
+  auto simulation = MakeShardedSimulation(scene, settings);
+  {
+    Armed armed(8);
+    ExpectFailedNotDiverged(RunSimulation(*simulation, scene, settings, nullptr));
+    EXPECT_TRUE(g_failed_off_main_thread) << "the failure was meant to happen on the worker";
+  }
+  // no step on a data MuJoCo left mid-step; and destroying the simulation joins its worker
+  EXPECT_THROW(simulation->Step(), std::logic_error);
+  simulation.reset();
+}
+
+TEST(MujocoErrors, OnTheMainThreadFailTheRunInBothEngines) {
+  const Scene scene = Fleet(4);
+  for (const auto engine : {RunSettings::Engine::kVesselModels, RunSettings::Engine::kSingleModel}) {
+    RunSettings settings = RunSettings::FromScene(scene);
+    settings.duration = 0.2;
+    settings.engine = engine;
+    auto simulation = MakeSimulation(scene, settings);
+    Armed armed(-1);
+    ExpectFailedNotDiverged(RunSimulation(*simulation, scene, settings, nullptr));
+    EXPECT_FALSE(g_failed_off_main_thread);
+    EXPECT_THROW(simulation->Step(), std::logic_error);
+  }
+}
+
+TEST(MujocoErrors, OutsideARunStillThrowAndTheNextRunIsClean) {
+  // after a failure, a fresh simulation of the same scene runs to completion
+  const Scene scene = Fleet(16);
+  RunSettings settings = RunSettings::FromScene(scene);
+  settings.duration = 0.1;
+  settings.threads = 2;
+  {
+    auto failing = MakeShardedSimulation(scene, settings);
+    Armed armed(0);
+    EXPECT_EQ(RunSimulation(*failing, scene, settings, nullptr).status, RunResult::Status::kFailed);
+  }
+  auto simulation = MakeShardedSimulation(scene, settings);
+  const RunResult result = RunSimulation(*simulation, scene, settings, nullptr);
+  EXPECT_EQ(result.status, RunResult::Status::kCompleted) << result.message;
+  // MuJoCo called by hand, outside any CallMujoco: the handler throws rather than return
+  testing::ModelPtr model = testing::LoadXml("<mujoco><worldbody><body><freejoint/><geom size=\"1\"/></body></worldbody></mujoco>");
+  ASSERT_TRUE(model);
+  EXPECT_THROW(ReportFromCallback("by hand"), MujocoError);
+  EXPECT_THROW(CallMujoco([] { ReportFromCallback("inside"); }), MujocoError);
+}
+
+}  // namespace
+}  // namespace flotilla
