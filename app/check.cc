@@ -1,5 +1,7 @@
 #include "check.h"
 
+#include "flotilla/law_registry.h"
+
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -36,8 +38,8 @@ double DisturbanceBound(const HullParameters& p, const Disturbance& w) {
 void CheckFirstStep(const Scene& scene) {
   // each law the scene has gains for, since `run --law` may pick either; the first second (at
   // least three steps): a gain too large typically diverges within milliseconds
-  for (const ControlLaw law : {ControlLaw::kVelocity, ControlLaw::kNoVelocity}) {
-    if (!(law == ControlLaw::kVelocity ? scene.velocity_gains().has_value() : scene.no_velocity_gains().has_value())) continue;
+  for (const std::string& law : LawNames()) {
+    if (!scene.gains(law)) continue;
     RunSettings settings = RunSettings::FromScene(scene);
     settings.law = law;
     try {
@@ -45,7 +47,7 @@ void CheckFirstStep(const Scene& scene) {
       auto simulation = MakeSimulation(scene, settings);
       for (long k = 0; k < steps; ++k) simulation->Step();
     } catch (const DivergenceError& e) {
-      throw SceneError(scene.path() + ": with law " + ToString(law) + ", the run diverges in its first second (" +
+      throw SceneError(scene.path() + ": with law " + law + ", the run diverges in its first second (" +
                        e.what() + "): check that vessel's gains, γ, hull, disturbance and initial velocity, and v0");
     } catch (const std::invalid_argument& e) {
       throw SceneError(scene.path() + ": " + e.what());
@@ -74,7 +76,7 @@ nlohmann::json CheckReport(const Scene& scene) {
                                                   rigidity.lff_eigenvalues.data() + rigidity.lff_eigenvalues.size());
   report["v0"] = {scene.v0().x(), scene.v0().y()};
   report["leader_motion"] = ToString(scene.leader_motion());
-  report["law"] = ToString(scene.law());
+  report["law"] = scene.law();
 
   const double v0_inf = scene.v0().cwiseAbs().maxCoeff();
   nlohmann::json agents = nlohmann::json::array();
@@ -95,12 +97,12 @@ nlohmann::json CheckReport(const Scene& scene) {
     if (agent.role == Role::kFollower) {
       const double bound = DisturbanceBound(p, scene.vessels()[a].disturbance);
       entry["disturbance_bound"] = bound;
-      if (scene.velocity_gains()) {
-        const double g = scene.velocity_gains()->gamma;
+      if (const LawGains* gains = scene.gains("velocity")) {
+        const double g = (*gains)["gamma"];
         entry["theorem1"] = {{"gamma", g}, {"needs", bound}, {"holds", g > bound}};
       }
-      if (scene.no_velocity_gains()) {
-        const double g = scene.no_velocity_gains()->gamma;
+      if (const LawGains* gains = scene.gains("no-velocity")) {
+        const double g = (*gains)["gamma"];
         entry["theorem2"] = {{"gamma", g}, {"needs", std::sqrt(2.0) * bound}, {"holds", g > std::sqrt(2.0) * bound}};
       }
     }

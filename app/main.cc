@@ -15,6 +15,7 @@
 #include "check.h"
 #include "flotilla/generate.h"
 #include "flotilla/hydrodynamics.h"
+#include "flotilla/law_registry.h"
 #include "flotilla/limits.h"
 #include "flotilla/output_file.h"
 #include "run.h"
@@ -84,8 +85,12 @@ int CheckedExit(int code) {
 
 // options shared by run and compare
 void AddOverrides(CLI::App* command, flotilla::Overrides* o) {
-  command->add_option("--law", o->law, "control law: velocity (law 1) or no-velocity (law 2); default: the scene's")
-      ->check(CLI::IsMember({"velocity", "no-velocity"}));
+  std::string laws;
+  for (const std::string& name : flotilla::LawNames()) laws += (laws.empty() ? "" : ", ") + name;
+  command->add_option("--law", o->law, "a registered law: velocity (law 1), no-velocity (law 2)" +
+                                           std::string(flotilla::LawNames().size() > 2 ? ", ... (" + laws + ")" : "") +
+                                           "; default: the scene's")
+      ->check(CLI::IsMember(flotilla::LawNames()));
   command->add_option("--duration", o->duration, "simulated seconds; default: the scene's")->check(Real(0, kBig, true));
   command->add_option("--dt", o->dt, "time step in seconds; default: the scene's (1 ms)")
       ->check(Real(flotilla::limits::kMinTimestep, flotilla::limits::kMaxTimestep));

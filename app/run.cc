@@ -12,6 +12,7 @@
 #include <iostream>
 
 #include "flotilla/formation_video.h"
+#include "flotilla/law_registry.h"
 #include "flotilla/output_file.h"
 
 namespace flotilla {
@@ -77,7 +78,7 @@ void CheckSceneIsNotAnOutput(const std::string& scene, const OutputDirectory& ou
 nlohmann::json Optional(const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); }
 
 void PrintSummary(const RunResult& r, const RunSettings& s) {
-  std::printf("law %s, %.2f s simulated, dt %g s\n", ToString(s.law), r.end_time, s.timestep);
+  std::printf("law %s, %.2f s simulated, dt %g s\n", s.law.c_str(), r.end_time, s.timestep);
   std::printf("%-10s %-9s %12s %10s %10s %10s %10s %9s\n", "agent", "role", "final err m", "t<0.1 m", "t<0.01 m",
               "peak |F|", "peak |T|", "peak |v|");
   for (const AgentSummary& a : r.agents) {
@@ -97,9 +98,8 @@ void PrintSummary(const RunResult& r, const RunSettings& s) {
 RunSettings ApplyOverrides(const Scene& scene, const Overrides& o) {
   RunSettings s = RunSettings::FromScene(scene);
   if (o.law) {
-    auto law = ParseControlLaw(*o.law);
-    if (!law) throw std::invalid_argument("--law '" + *o.law + "' is neither 'velocity' nor 'no-velocity'");
-    s.law = *law;
+    if (!FindLaw(*o.law)) throw std::invalid_argument("--law '" + *o.law + "' is not a registered law");
+    s.law = *o.law;
   }
   if (o.duration) {
     if (!(*o.duration > 0)) throw std::invalid_argument("--duration must be > 0");
@@ -152,18 +152,12 @@ std::string FileHash(const std::string& path) {
 nlohmann::json SettingsJson(const Scene& scene, const RunSettings& settings, double duration) {
   // every setting that shaped the run, with the gains as used (γ after --gamma)
   const FleetController::Settings c = ControllerSettings(scene, settings);
-  nlohmann::json gains;
-  if (c.velocity_law) {
-    gains = {{"k", c.velocity_gains.k}, {"k_P", c.velocity_gains.k_P}, {"k_I", c.velocity_gains.k_I},
-             {"gamma", c.velocity_gains.gamma}};
-  } else {
-    gains = {{"k1", c.no_velocity_gains.k1}, {"k2", c.no_velocity_gains.k2}, {"k3", c.no_velocity_gains.k3},
-             {"gamma", c.no_velocity_gains.gamma}};
-  }
+  nlohmann::json gains = nlohmann::json::object();
+  for (size_t i = 0; i < c.gains.names().size(); ++i) gains[c.gains.names()[i]] = c.gains.values()[i];
   nlohmann::json j = {{"scene", scene.path()},
                       {"scene_fnv1a64", FileHash(scene.path())},
                       {"flotilla_version", FLOTILLA_VERSION},
-                      {"law", ToString(settings.law)},
+                      {"law", settings.law},
                       {"gains", gains},
                       {"leader_motion", ToString(scene.leader_motion())},
                       {"v0", {c.v0.x(), c.v0.y()}},
@@ -213,7 +207,7 @@ int Run(const RunCommand& command) {
   // the video first: a bad size or a missing encoder must stop the run before it starts
   std::unique_ptr<VideoSink> video;
   if (command.video) {
-    video = std::make_unique<VideoSink>(scene, out.File("video.mp4"), command.video_settings, ToString(settings.law),
+    video = std::make_unique<VideoSink>(scene, out.File("video.mp4"), command.video_settings, settings.law,
                                         settings.duration);
   }
   CsvTrajectoryWriter csv(out.File("trajectory.csv"), scene);
@@ -323,7 +317,7 @@ int Compare(const CompareCommand& command) {
     j["agents"] = agents;
     std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   } else {
-    std::printf("MuJoCo against the analytic model, law %s, %.1f s, dt %g s, boundary layer %g\n", ToString(settings.law),
+    std::printf("MuJoCo against the analytic model, law %s, %.1f s, dt %g s, boundary layer %g\n", settings.law.c_str(),
                 settings.duration, settings.timestep, settings.boundary_layer);
     for (size_t i = 0; i < n; ++i) std::printf("  %-10s max hand-point deviation %.3e m\n", scene.agents()[i].name.c_str(), deviation[i]);
     std::printf("  overall %.3e m: %s (tolerance %g m)\n", worst, pass ? "agree" : "DISAGREE", command.tolerance);

@@ -112,7 +112,7 @@ void BM_ClosedLoopStep(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const Scene& scene = SceneOf(n);
   RunSettings settings = RunSettings::FromScene(scene);
-  settings.law = state.range(1) ? ControlLaw::kNoVelocity : ControlLaw::kVelocity;
+  settings.law = state.range(1) ? "no-velocity" : "velocity";
   settings.threads = static_cast<int>(state.range(2));
   settings.euler = state.range(3) == 1;
   settings.engine = state.range(4) == 1 ? RunSettings::Engine::kSingleModel : RunSettings::Engine::kVesselModels;
@@ -131,7 +131,7 @@ void BM_AnalyticStep(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const Scene& scene = SceneOf(n);
   RunSettings settings = RunSettings::FromScene(scene);
-  settings.law = state.range(1) ? ControlLaw::kNoVelocity : ControlLaw::kVelocity;
+  settings.law = state.range(1) ? "no-velocity" : "velocity";
   auto sim = MakeAnalyticSimulation(scene, settings);
   for (auto _ : state) sim->Step();
   Counters(state, n);

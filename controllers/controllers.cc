@@ -1,5 +1,7 @@
 #include "flotilla/controllers.h"
 
+#include "flotilla/law_registry.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -56,9 +58,32 @@ ControlInput HandPointModel::InputFor(const OwnState& s, const Vec2& a) const {
   return {(a.x() - drift.x()) / hull_.b_u(), (a.y() - drift.y()) / (hull_.b_v() + hull_.b_r() * hull_.l)};
 }
 
+void FollowerController::InitialState(const FollowerStart&, double* state) const {
+  std::fill(state, state + state_size(), 0.0);
+}
+
 VelocityLaw::VelocityLaw(const Formation& formation, int agent, const HullParameters& hull,
                          Gains gains, SwitchingFunction sgn)
     : gradient_(formation.LocalGradientOf(agent)), model_(hull), gains_(gains), sgn_(sgn) {}
+
+VelocityLaw::Gains VelocityLaw::FromNamed(const LawGains& g) { return {g["k"], g["k_P"], g["k_I"], g["gamma"]}; }
+
+LawDefinition VelocityLaw::Definition() {
+  LawDefinition law;
+  law.name = "velocity";
+  law.gains = {"k", "k_P", "k_I", "gamma"};
+  law.summary = "law 1 (eq. control_velocity): relative positions and velocities, sliding variable, ϑ' = F_i(h)";
+  law.check = PositiveGains;
+  law.make = [](const LawContext& c) {
+    return std::make_unique<VelocityLaw>(c.formation, c.agent, c.hull, FromNamed(c.gains), c.sgn);
+  };
+  return law;
+}
+
+void VelocityLaw::InitialState(const FollowerStart& start, double* theta) const {
+  theta[0] = start.theta0.x();
+  theta[1] = start.theta0.y();
+}
 
 ControlInput VelocityLaw::Compute(const FollowerObservation& obs, const double* theta,
                                   double* theta_dot) const {
@@ -81,6 +106,27 @@ ControlInput VelocityLaw::Compute(const FollowerObservation& obs, const double* 
 NoVelocityLaw::NoVelocityLaw(const Formation& formation, int agent, const HullParameters& hull,
                              Gains gains, SwitchingFunction sgn)
     : gradient_(formation.LocalGradientOf(agent)), model_(hull), gains_(gains), sgn_(sgn) {}
+
+LawDefinition NoVelocityLaw::Definition() {
+  LawDefinition law;
+  law.name = "no-velocity";
+  law.gains = {"k1", "k2", "k3", "gamma"};
+  law.summary = "law 2 (eq. virtual_law): relative positions only, auxiliary states Υ and η";
+  law.check = PositiveGains;
+  law.make = [](const LawContext& c) {
+    const LawGains& g = c.gains;
+    return std::make_unique<NoVelocityLaw>(c.formation, c.agent, c.hull, Gains{g["k1"], g["k2"], g["k3"], g["gamma"]},
+                                           c.sgn);
+  };
+  return law;
+}
+
+void NoVelocityLaw::InitialState(const FollowerStart& start, double* state) const {
+  state[0] = start.upsilon0.x();
+  state[1] = start.upsilon0.y();
+  state[2] = start.eta0.x();
+  state[3] = start.eta0.y();
+}
 
 ControlInput NoVelocityLaw::Compute(const FollowerObservation& obs, const double* state,
                                     double* state_dot) const {
@@ -136,12 +182,17 @@ FleetController::FleetController(const Formation& formation, const std::vector<H
   offset_.assign(n, 0);
   scratch_.resize(n);
   const SwitchingFunction sgn{settings.boundary_layer};
+  const LawDefinition* law = FindLaw(settings.law);
+  if (!law) throw std::invalid_argument("no law named '" + settings.law + "' is registered");
+  if (settings.gains.names() != law->gains) throw std::invalid_argument("gains given do not match law '" + law->name + "'");
+  if (law->check) {
+    const std::string problem = law->check(settings.gains);
+    if (!problem.empty()) throw std::invalid_argument("law '" + law->name + "': " + problem);
+  }
   for (int a : formation.followers()) {
-    if (settings.velocity_law) {
-      followers_[a] = std::make_unique<VelocityLaw>(formation, a, hulls[a], settings.velocity_gains, sgn);
-    } else {
-      followers_[a] = std::make_unique<NoVelocityLaw>(formation, a, hulls[a], settings.no_velocity_gains, sgn);
-    }
+    followers_[a] = law->make(LawContext{formation, a, hulls[a], settings.gains, sgn});
+    if (!followers_[a]) throw std::invalid_argument("law '" + law->name + "' made no controller for agent " + std::to_string(a));
+    if (followers_[a]->state_size() < 0) throw std::invalid_argument("law '" + law->name + "': negative state size");
     scratch_[a].relative_position.resize(formation.NeighboursOf(a).size());
     if (followers_[a]->needs_relative_velocity()) scratch_[a].relative_velocity.resize(formation.NeighboursOf(a).size());
   }
@@ -155,17 +206,9 @@ FleetController::FleetController(const Formation& formation, const std::vector<H
   }
 }
 
-Eigen::VectorXd FleetController::InitialState(const std::vector<Vec2>& theta0, const std::vector<Vec2>& upsilon0,
-                                              const std::vector<Vec2>& eta0) const {
+Eigen::VectorXd FleetController::InitialState(const std::vector<FollowerStart>& start) const {
   Eigen::VectorXd z = Eigen::VectorXd::Zero(state_size_);
-  for (int a : formation_.followers()) {
-    if (settings_.velocity_law) {
-      z.segment<2>(offset_[a]) = theta0[a];
-    } else {
-      z.segment<2>(offset_[a]) = upsilon0[a];
-      z.segment<2>(offset_[a] + 2) = eta0[a];
-    }
-  }
+  for (int a : formation_.followers()) followers_[a]->InitialState(start[a], z.data() + offset_[a]);
   return z;
 }
 

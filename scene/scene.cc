@@ -14,6 +14,7 @@
 #include <set>
 #include <sstream>
 
+#include "flotilla/law_registry.h"
 #include "flotilla/limits.h"
 #include "mjcf_facts.h"
 
@@ -26,6 +27,12 @@ std::string Join(const std::vector<double>& values) {
   std::ostringstream out;
   for (size_t i = 0; i < values.size(); ++i) out << (i ? " " : "") << values[i];
   return out.str();
+}
+
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : " ") + n;
+  return out;
 }
 
 // reads the <custom> section with messages that name the file and the element
@@ -128,10 +135,13 @@ size_t Distance(const std::string& a, const std::string& b) {
 // is an error rather than a default silently used; other custom elements are the user's own.
 void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std::string, int>& vessels,
                const std::set<std::string>& used_shapes) {
-  static const std::set<std::string> kNumerics = {"flotilla/v0", "flotilla/velocity_gains", "flotilla/no_velocity_gains",
-                                                  "flotilla/leader_gains", "flotilla/boundary_layer", "flotilla/duration",
-                                                  "flotilla/sample_period"};
-  static const std::set<std::string> kTexts = {"flotilla/leaders", "flotilla/leader_motion", "flotilla/law"};
+  const std::set<std::string> kNumerics = [] {
+    std::set<std::string> keys = {"flotilla/v0", "flotilla/leader_gains", "flotilla/boundary_layer", "flotilla/duration",
+                                  "flotilla/sample_period"};
+    for (const std::string& law : LawNames()) keys.insert(GainsKey(law));  // also laws registered by users
+    return keys;
+  }();
+  const std::set<std::string> kTexts = {"flotilla/leaders", "flotilla/leader_motion", "flotilla/law"};
   static const std::set<std::string> kVesselKeys = {"w_u", "w_v", "w_r", "initial_velocity", "theta0", "upsilon0", "eta0"};
   auto suggest = [&](const std::string& name) {
     std::string best;
@@ -290,11 +300,10 @@ const char* ToString(Role role) { return role == Role::kLeader ? "leader" : "fol
 const char* ToString(LeaderMotion motion) {
   return motion == LeaderMotion::kPrescribed ? "prescribed" : "vessel";
 }
-const char* ToString(ControlLaw law) { return law == ControlLaw::kVelocity ? "velocity" : "no-velocity"; }
-std::optional<ControlLaw> ParseControlLaw(const std::string& text) {
-  if (text == "velocity") return ControlLaw::kVelocity;
-  if (text == "no-velocity") return ControlLaw::kNoVelocity;
-  return std::nullopt;
+std::string LawList() {
+  std::string list;
+  for (const std::string& name : LawNames()) list += (list.empty() ? "'" : ", '") + name + "'";
+  return list;
 }
 
 std::string NameProblem(const std::string& name) {
@@ -416,37 +425,30 @@ Scene Scene::Load(const std::string& path) {
     else custom.Fail("custom text 'flotilla/leader_motion'", "'" + *motion + "' is neither 'prescribed' nor 'vessel'");
   }
   if (auto law = custom.Text("flotilla/law")) {
-    auto parsed = ParseControlLaw(*law);
-    if (!parsed) custom.Fail("custom text 'flotilla/law'", "'" + *law + "' is neither 'velocity' nor 'no-velocity'");
-    scene.law_ = *parsed;
+    if (!FindLaw(*law)) custom.Fail("custom text 'flotilla/law'", "'" + *law + "' is not a registered law (" + LawList() + ")");
+    scene.law_ = *law;
   }
-  auto positive = [&](const std::string& name, const std::vector<double>& values, const char* const* names) {
-    for (size_t i = 0; i < values.size(); ++i) {
-      if (values[i] < 0 || (values[i] == 0 && std::string(names[i]) != "gamma")) {
-        custom.Fail("custom numeric '" + name + "'", std::string(names[i]) + " = " + Num(values[i]) +
-                                                         " must be > 0" + (std::string(names[i]) == "gamma" ? " or 0" : ""));
-      }
+  // every registered law's gains the scene gives, each checked by its law
+  auto read_gains = [&](const LawDefinition& law, const std::string& key, const std::string& what) -> std::optional<LawGains> {
+    const std::string names = JoinNames(law.gains);
+    auto g = custom.Numeric(key, static_cast<int>(law.gains.size()), names + what);
+    if (!g) return std::nullopt;
+    LawGains gains(law.gains, *g);
+    if (law.check) {
+      if (const std::string problem = law.check(gains); !problem.empty()) custom.Fail("custom numeric '" + key + "'", problem);
     }
+    return gains;
   };
-  static const char* kVelocityNames[4] = {"k", "k_P", "k_I", "gamma"};
-  static const char* kNoVelocityNames[4] = {"k1", "k2", "k3", "gamma"};
-  if (auto g = custom.Numeric("flotilla/velocity_gains", 4, "k k_P k_I gamma")) {
-    positive("flotilla/velocity_gains", *g, kVelocityNames);
-    scene.velocity_gains_ = VelocityLawGains{(*g)[0], (*g)[1], (*g)[2], (*g)[3]};
+  for (const std::string& name : LawNames()) {
+    if (auto gains = read_gains(*FindLaw(name), GainsKey(name), "")) scene.gains_.emplace(name, *gains);
   }
-  if (auto g = custom.Numeric("flotilla/no_velocity_gains", 4, "k1 k2 k3 gamma")) {
-    positive("flotilla/no_velocity_gains", *g, kNoVelocityNames);
-    scene.no_velocity_gains_ = NoVelocityLawGains{(*g)[0], (*g)[1], (*g)[2], (*g)[3]};
+  if (!scene.gains_.count(scene.law_)) {
+    custom.Fail("custom numeric '" + GainsKey(scene.law_) + "'",
+                "missing (" + JoinNames(FindLaw(scene.law_)->gains) + "), needed by law '" + scene.law_ + "'");
   }
-  if (scene.law_ == ControlLaw::kVelocity && !scene.velocity_gains_) {
-    custom.Fail("custom numeric 'flotilla/velocity_gains'", "missing (k k_P k_I gamma), needed by law 'velocity'");
-  }
-  if (scene.law_ == ControlLaw::kNoVelocity && !scene.no_velocity_gains_) {
-    custom.Fail("custom numeric 'flotilla/no_velocity_gains'", "missing (k1 k2 k3 gamma), needed by law 'no-velocity'");
-  }
-  if (auto g = custom.Numeric("flotilla/leader_gains", 4, "k k_P k_I gamma of the leaders' tracking controller")) {
-    positive("flotilla/leader_gains", *g, kVelocityNames);
-    scene.leader_gains_ = VelocityLawGains{(*g)[0], (*g)[1], (*g)[2], (*g)[3]};
+  // the leaders' tracking controller has law 1's structure and gains
+  if (auto g = read_gains(*FindLaw("velocity"), "flotilla/leader_gains", " of the leaders' tracking controller")) {
+    scene.leader_gains_ = VelocityLaw::FromNamed(*g);
   } else if (scene.leader_motion_ == LeaderMotion::kVessel) {
     custom.Fail("custom numeric 'flotilla/leader_gains'", "missing (k k_P k_I gamma), needed when leaders move as vessels");
   }

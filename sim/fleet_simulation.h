@@ -37,13 +37,9 @@ class FleetSimulation : public Simulation {
         inputs_(scene.agents().size()),
         z_dot_scratch_(controller_.state_size()) {
     ValidateRunSettings(settings);
-    std::vector<Vec2> theta0, upsilon0, eta0;
-    for (const Agent& a : scene.agents()) {
-      theta0.push_back(a.theta0);
-      upsilon0.push_back(a.upsilon0);
-      eta0.push_back(a.eta0);
-    }
-    z_ = controller_.InitialState(theta0, upsilon0, eta0);
+    std::vector<FollowerStart> start;
+    for (const Agent& a : scene.agents()) start.push_back({a.theta0, a.upsilon0, a.eta0});
+    z_ = controller_.InitialState(start);
     const Formation& f = scene.formation();
     leader_points_.resize(2 * f.leaders().size());
   }

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "flotilla/analytic_vessel.h"
+#include "flotilla/law_registry.h"
 #include "flotilla/limits.h"
 #include "flotilla/hydrodynamics.h"
 #include "flotilla/model_registry.h"
@@ -78,23 +79,22 @@ long SampleEvery(const RunSettings& s) {
 
 FleetController::Settings ControllerSettings(const Scene& scene, const RunSettings& run) {
   FleetController::Settings s;
-  s.velocity_law = run.law == ControlLaw::kVelocity;
-  if (s.velocity_law && !scene.velocity_gains()) {
-    throw SceneError(scene.path() + ": custom numeric 'flotilla/velocity_gains': missing (k k_P k_I gamma), needed by law 'velocity'");
+  const LawDefinition* law = FindLaw(run.law);
+  if (!law) throw std::invalid_argument("law '" + run.law + "' is not a registered law");
+  s.law = run.law;
+  const LawGains* gains = scene.gains(run.law);
+  if (!gains) {
+    std::string names;
+    for (const std::string& n : law->gains) names += (names.empty() ? "" : " ") + n;
+    throw SceneError(scene.path() + ": custom numeric '" + GainsKey(run.law) + "': missing (" + names + "), needed by law '" +
+                     run.law + "'");
   }
-  if (!s.velocity_law && !scene.no_velocity_gains()) {
-    throw SceneError(scene.path() + ": custom numeric 'flotilla/no_velocity_gains': missing (k1 k2 k3 gamma), needed by law 'no-velocity'");
+  s.gains = *gains;
+  if (run.gamma) {
+    if (!s.gains.Has("gamma")) throw std::invalid_argument("--gamma: law '" + run.law + "' has no gain gamma");
+    s.gains.Set("gamma", *run.gamma);
   }
-  if (scene.velocity_gains()) {
-    const VelocityLawGains& g = *scene.velocity_gains();
-    s.velocity_gains = {g.k, g.k_P, g.k_I, run.gamma.value_or(g.gamma)};
-  }
-  if (scene.no_velocity_gains()) {
-    const NoVelocityLawGains& g = *scene.no_velocity_gains();
-    s.no_velocity_gains = {g.k1, g.k2, g.k3, run.gamma.value_or(g.gamma)};
-  }
-  const VelocityLawGains& lg = scene.leader_gains();
-  s.leader_gains = {lg.k, lg.k_P, lg.k_I, lg.gamma};
+  s.leader_gains = scene.leader_gains();
   s.leaders = scene.leader_motion() == LeaderMotion::kPrescribed ? FleetController::LeaderMode::kPrescribed
                                                                  : FleetController::LeaderMode::kVessel;
   s.boundary_layer = run.boundary_layer;

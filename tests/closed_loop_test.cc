@@ -62,7 +62,7 @@ class ClosedLoop : public ::testing::TestWithParam<Engine> {
   }
 };
 
-class PaperScene_ : public ::testing::TestWithParam<std::tuple<ControlLaw, bool, Engine>> {};
+class PaperScene_ : public ::testing::TestWithParam<std::tuple<std::string, bool, Engine>> {};
 
 TEST_P(PaperScene_, FollowersReachTheFormation) {
   const Scene scene = Scene::Load(PaperScene());
@@ -82,11 +82,11 @@ TEST_P(PaperScene_, FollowersReachTheFormation) {
 }
 
 INSTANTIATE_TEST_SUITE_P(BothLawsWithAndWithoutDisturbances, PaperScene_,
-                         ::testing::Combine(::testing::Values(ControlLaw::kVelocity, ControlLaw::kNoVelocity),
+                         ::testing::Combine(::testing::Values("velocity", "no-velocity"),
                                             ::testing::Bool(),
                                             ::testing::Values(Engine::kVesselModels, Engine::kSingleModel)),
                          [](const auto& p) {
-                           return std::string(std::get<0>(p.param) == ControlLaw::kVelocity ? "velocity" : "no_velocity") +
+                           return std::string(std::get<0>(p.param) == "velocity" ? "velocity" : "no_velocity") +
                                   (std::get<1>(p.param) ? "_disturbed_" : "_calm_") + EngineName(std::get<2>(p.param));
                          });
 
@@ -99,7 +99,7 @@ TEST_P(ClosedLoop, VelocityLawDecaysAtTheSlowestEigenvalueAfterSliding) {
 
   // predicted: the slowest eigenvalue of [[-k_P L_ff, -k_I I], [L_ff, 0]]
   const Eigen::MatrixXd Lff = scene.formation().Lff();
-  const auto g = *scene.velocity_gains();
+  const VelocityLaw::Gains g = VelocityLaw::FromNamed(*scene.gains("velocity"));
   const Eigen::Index m = Lff.rows();
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * m, 2 * m);
   A.topLeftCorner(m, m) = -g.k_P * Lff;
@@ -153,12 +153,12 @@ TEST_P(ClosedLoop, CompareMujocoMatchesAnalyticClosedLoopWithBoundaryLayer) {
   const Scene scene = Scene::Load(PaperScene());
   RunSettings settings = Settings(scene);
   settings.boundary_layer = 0.01;
-  for (ControlLaw law : {ControlLaw::kVelocity, ControlLaw::kNoVelocity}) {
+  for (const std::string law : {"velocity", "no-velocity"}) {
     settings.law = law;
     const double deviation = CompareDeviation(scene, settings);
-    RecordProperty(std::string("max_deviation_m_") + ToString(law), testing::Sci(deviation));
+    RecordProperty("max_deviation_m_" + law, testing::Sci(deviation));
     std::printf("%s engine, %s, boundary layer 0.01: max deviation %.3e m\n", EngineName(GetParam()).c_str(),
-                ToString(law), deviation);
+                law.c_str(), deviation);
     EXPECT_LE(deviation, 1e-4);
   }
 }
@@ -228,8 +228,8 @@ TEST_P(ClosedLoop, ShippedScenesEveryOneRunsToItsDurationAndConverges) {
   for (const auto& entry : std::filesystem::directory_iterator(testing::SourceDir() + "/scenes")) {
     if (entry.path().extension() != ".xml") continue;
     const Scene scene = Scene::Load(entry.path().string());
-    for (ControlLaw law : {ControlLaw::kVelocity, ControlLaw::kNoVelocity}) {
-      SCOPED_TRACE(entry.path().filename().string() + " " + ToString(law));
+    for (const std::string law : {"velocity", "no-velocity"}) {
+      SCOPED_TRACE(entry.path().filename().string() + " " + law);
       RunSettings settings = Settings(scene);
       settings.law = law;
       const Outcome out = RunScene(scene, settings);

@@ -50,8 +50,8 @@ TEST(Generate, BadOptionsAreRefused) {
 
 TEST(Generate, HundredVesselsConvergeUnderBothLaws) {
   const Scene scene = Generated(100, "lattice");
-  for (ControlLaw law : {ControlLaw::kVelocity, ControlLaw::kNoVelocity}) {
-    SCOPED_TRACE(ToString(law));
+  for (const std::string law : {"velocity", "no-velocity"}) {
+    SCOPED_TRACE(law);
     RunSettings settings = RunSettings::FromScene(scene);
     settings.law = law;
     settings.threads = 2;
@@ -63,7 +63,7 @@ TEST(Generate, HundredVesselsConvergeUnderBothLaws) {
       worst = std::max(worst, a.final_error);
       start = std::max(start, a.max_error);
     }
-    std::printf("%s: largest follower error %.3f m at the start, %.2e m at %.0f s\n", ToString(law), start, worst,
+    std::printf("%s: largest follower error %.3f m at the start, %.2e m at %.0f s\n", law.c_str(), start, worst,
                 result.end_time);
     EXPECT_LT(worst, 0.05);
     EXPECT_GT(start, 0.5);
@@ -88,7 +88,7 @@ TEST(VesselModels, TwoThreadsAreBitIdenticalToOne) {
   const Scene scene = Generated(100, "random", 3);
   RunSettings settings = RunSettings::FromScene(scene);
   settings.engine = RunSettings::Engine::kVesselModels;
-  settings.law = ControlLaw::kNoVelocity;
+  settings.law = "no-velocity";
   const auto one = Trace(scene, settings, 1.0);
   settings.threads = 2;
   const auto two = Trace(scene, settings, 1.0);

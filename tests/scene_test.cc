@@ -78,8 +78,8 @@ TEST(SceneLoad, PaperScene) {
   EXPECT_NEAR(desired(5), 10, 1e-9);
   EXPECT_NEAR(desired(6), 0, 1e-9);  // h4*(0)
   EXPECT_NEAR(desired(7), 5, 1e-9);
-  EXPECT_EQ(scene.velocity_gains()->gamma, 2);
-  EXPECT_EQ(scene.no_velocity_gains()->k2, 5);
+  EXPECT_EQ((*scene.gains("velocity"))["gamma"], 2);
+  EXPECT_EQ((*scene.gains("no-velocity"))["k2"], 5);
   // the paper's disturbance bound: |δu| <= 110/220 dominates (l m22 - m23) 200 / det = 0.373
   const nlohmann::json report_json = CheckReport(scene);
   EXPECT_NEAR(report_json["agents"][2]["disturbance_bound"].get<double>(), 0.5, 1e-12);

@@ -8,6 +8,7 @@
 
 #include <Eigen/Dense>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "flotilla/formation.h"
@@ -69,11 +70,40 @@ class HandPointModel {
   Eigen::Matrix3d M_inverse_, D_;
 };
 
+// A follower's initial internal values as a scene gives them per vessel (theta0, upsilon0, eta0);
+// each law takes what it has.
+struct FollowerStart {
+  Vec2 theta0 = Vec2::Zero(), upsilon0 = Vec2::Zero(), eta0 = Vec2::Zero();
+};
+
+// A law's gains, by name, in the law's order.
+class LawGains {
+ public:
+  LawGains() = default;
+  LawGains(std::vector<std::string> names, std::vector<double> values);  // equal lengths
+  double operator[](const std::string& name) const;  // throws std::out_of_range naming it
+  bool Has(const std::string& name) const;
+  void Set(const std::string& name, double value);  // an existing name only
+  const std::vector<std::string>& names() const { return names_; }
+  const std::vector<double>& values() const { return values_; }
+
+ private:
+  std::vector<std::string> names_;
+  std::vector<double> values_;
+};
+
+struct LawDefinition;
+
+// One follower's law: a function of what it measures and of its own internal state, whose
+// derivative it returns (the engine integrates it with the plant). Compute must not keep state
+// of its own between calls: RK4 calls it at stage states that are then thrown away.
 class FollowerController {
  public:
   virtual ~FollowerController() = default;
   virtual int state_size() const = 0;
   virtual bool needs_relative_velocity() const = 0;
+  // state_size() values at t = 0; zeros unless the law says otherwise
+  virtual void InitialState(const FollowerStart& start, double* state) const;
   // control input and d/dt of the internal state, from the observation and the internal state
   virtual ControlInput Compute(const FollowerObservation& obs, const double* state,
                                double* state_derivative) const = 0;
@@ -88,8 +118,11 @@ class VelocityLaw final : public FollowerController {
   };
   VelocityLaw(const Formation& formation, int agent, const HullParameters& hull, Gains gains,
               SwitchingFunction sgn);
+  static LawDefinition Definition();  // "velocity": k k_P k_I gamma
+  static Gains FromNamed(const LawGains& gains);
   int state_size() const override { return 2; }
   bool needs_relative_velocity() const override { return true; }
+  void InitialState(const FollowerStart& start, double* theta) const override;
   ControlInput Compute(const FollowerObservation& obs, const double* theta,
                        double* theta_dot) const override;
 
@@ -109,8 +142,10 @@ class NoVelocityLaw final : public FollowerController {
   };
   NoVelocityLaw(const Formation& formation, int agent, const HullParameters& hull, Gains gains,
                 SwitchingFunction sgn);
+  static LawDefinition Definition();  // "no-velocity": k1 k2 k3 gamma
   int state_size() const override { return 4; }
   bool needs_relative_velocity() const override { return false; }
+  void InitialState(const FollowerStart& start, double* state) const override;
   ControlInput Compute(const FollowerObservation& obs, const double* state,
                        double* state_derivative) const override;
 
@@ -147,9 +182,8 @@ class FleetController {
  public:
   enum class LeaderMode { kPrescribed, kVessel };
   struct Settings {
-    bool velocity_law = true;  // law 1, else law 2
-    VelocityLaw::Gains velocity_gains{};
-    NoVelocityLaw::Gains no_velocity_gains{};
+    std::string law = "velocity";  // a registered law (law_registry.h)
+    LawGains gains;                // the law's, by name
     VelocityLaw::Gains leader_gains{};
     LeaderMode leaders = LeaderMode::kPrescribed;
     double boundary_layer = 0;
@@ -160,9 +194,8 @@ class FleetController {
 
   int state_size() const { return state_size_; }
   int StateOffset(int agent) const { return offset_[agent]; }
-  // initial z from per-agent ϑ(0) (law 1) or Υ(0), η(0) (law 2); zero for leaders' ∫e
-  Eigen::VectorXd InitialState(const std::vector<Vec2>& theta0, const std::vector<Vec2>& upsilon0,
-                               const std::vector<Vec2>& eta0) const;
+  // initial z: each follower's law takes what it needs of its start; zero for leaders' ∫e
+  Eigen::VectorXd InitialState(const std::vector<FollowerStart>& start) const;
 
   // inputs of every agent and dz/dt at time t; `motion` holds every agent. Allocates nothing.
   void Evaluate(double t, const std::vector<AgentMotion>& motion, const double* z,

@@ -7,12 +7,14 @@
 
 #include <mujoco/mujoco.h>
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "flotilla/controllers.h"
 #include "flotilla/formation.h"
 #include "flotilla/hydrodynamics.h"
 
@@ -25,20 +27,9 @@ class SceneError : public std::runtime_error {
 
 enum class Role { kLeader, kFollower };
 enum class LeaderMotion { kPrescribed, kVessel };
-enum class ControlLaw { kVelocity, kNoVelocity };
 
 const char* ToString(Role role);
 const char* ToString(LeaderMotion motion);
-const char* ToString(ControlLaw law);
-std::optional<ControlLaw> ParseControlLaw(const std::string& text);
-
-// Law 1 (eq. control_velocity) and law 2 (eq. virtual_law) gains.
-struct VelocityLawGains {
-  double k = 0, k_P = 0, k_I = 0, gamma = 0;
-};
-struct NoVelocityLawGains {
-  double k1 = 0, k2 = 0, k3 = 0, gamma = 0;
-};
 
 struct Agent {
   std::string name;
@@ -72,10 +63,13 @@ class Scene {
 
   Vec2 v0() const { return v0_; }
   LeaderMotion leader_motion() const { return leader_motion_; }
-  ControlLaw law() const { return law_; }
-  const std::optional<VelocityLawGains>& velocity_gains() const { return velocity_gains_; }
-  const std::optional<NoVelocityLawGains>& no_velocity_gains() const { return no_velocity_gains_; }
-  VelocityLawGains leader_gains() const { return leader_gains_; }
+  // the scene's law (flotilla/law, a registered law's name) and the gains it gives for each law
+  const std::string& law() const { return law_; }
+  const LawGains* gains(const std::string& law) const {
+    auto it = gains_.find(law);
+    return it == gains_.end() ? nullptr : &it->second;
+  }
+  VelocityLaw::Gains leader_gains() const { return leader_gains_; }
   double boundary_layer() const { return boundary_layer_; }  // 0: the paper's sgn
   double duration() const { return duration_; }
   double timestep() const { return model_->opt.timestep; }
@@ -97,10 +91,9 @@ class Scene {
   RigidityReport rigidity_;
   Vec2 v0_ = Vec2::Zero();
   LeaderMotion leader_motion_ = LeaderMotion::kPrescribed;
-  ControlLaw law_ = ControlLaw::kVelocity;
-  std::optional<VelocityLawGains> velocity_gains_;
-  std::optional<NoVelocityLawGains> no_velocity_gains_;
-  VelocityLawGains leader_gains_;
+  std::string law_ = "velocity";
+  std::map<std::string, LawGains> gains_;  // by law
+  VelocityLaw::Gains leader_gains_{};
   double boundary_layer_ = 0;
   double duration_ = 40;
   std::optional<double> sample_period_;

@@ -16,7 +16,7 @@ namespace flotilla {
 
 // What a run uses: the scene's settings, with the command line's overrides.
 struct RunSettings {
-  ControlLaw law = ControlLaw::kVelocity;
+  std::string law = "velocity";  // a registered law (flotilla/law_registry.h)
   double duration = 40;
   double timestep = 1e-3;
   double sample_period = 0.01;

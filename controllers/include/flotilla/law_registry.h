@@ -1,0 +1,58 @@
+// Formation laws by name. A law is a FollowerController class plus one LawDefinition: its name
+// (what a scene's flotilla/law and --law say), its gains by name (in the order the scene's
+// numeric flotilla/<name>_gains lists them), a check of their values, and a factory for one
+// follower. Registering it (RegisterLaw, or a static LawRegistration in the law's own file)
+// makes it selectable from scenes and the command line, on every engine.
+#ifndef FLOTILLA_LAW_REGISTRY_H_
+#define FLOTILLA_LAW_REGISTRY_H_
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "flotilla/controllers.h"
+
+namespace flotilla {
+
+// What a law's factory gets for one follower: the formation (for its local gradient), the agent,
+// the hull (for its model terms), its gains and the switching function the run uses.
+struct LawContext {
+  const Formation& formation;
+  int agent;
+  const HullParameters& hull;
+  const LawGains& gains;
+  SwitchingFunction sgn;
+};
+
+struct LawDefinition {
+  std::string name;                // letters, digits, '-' and '_'
+  std::vector<std::string> gains;  // "gamma", when present, is the switching gain --gamma sets
+  std::string summary;             // one line
+  // "" when the gains are acceptable, else what is wrong ("k_P = -1 must be > 0"); may be empty
+  std::function<std::string(const LawGains&)> check;
+  std::function<std::unique_ptr<FollowerController>(const LawContext&)> make;
+};
+
+// Adds a law; throws std::invalid_argument for a taken or malformed name or a missing factory.
+void RegisterLaw(LawDefinition law);
+// The law called `name`, or null.
+const LawDefinition* FindLaw(const std::string& name);
+// Every registered law's name, the paper's two first, then in registration order.
+std::vector<std::string> LawNames();
+// The scene's numeric that holds a law's gains: flotilla/<name, '-' as '_'>_gains.
+std::string GainsKey(const std::string& law);
+
+// For a law defined in a file of its own: `const LawRegistration kMyLaw{{...}};` at namespace
+// scope registers it before main. (In a static library nothing references such an object, so the
+// linker drops it: link the file into the program, or call RegisterLaw.)
+struct LawRegistration {
+  explicit LawRegistration(LawDefinition law) { RegisterLaw(std::move(law)); }
+};
+
+// A check for gains that must all be > 0, except gamma which may also be 0.
+std::string PositiveGains(const LawGains& gains);
+
+}  // namespace flotilla
+
+#endif  // FLOTILLA_LAW_REGISTRY_H_

@@ -1,0 +1,128 @@
+#include "flotilla/law_registry.h"
+
+#include <cmath>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+
+namespace flotilla {
+namespace {
+
+std::string Num(double x) {
+  std::ostringstream out;
+  out << x;
+  return out.str();
+}
+
+// the paper's two laws, then whatever registers itself
+struct Registry {
+  std::mutex mutex;
+  std::vector<std::unique_ptr<LawDefinition>> laws;
+};
+
+std::unique_ptr<LawDefinition> Checked(LawDefinition law) {
+  if (law.name.empty() || law.name.size() > 64 ||
+      law.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_") != std::string::npos) {
+    throw std::invalid_argument("law name '" + law.name + "' must be 1-64 letters, digits, '-' or '_'");
+  }
+  if (!law.make) throw std::invalid_argument("law '" + law.name + "' has no factory");
+  for (size_t i = 0; i < law.gains.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (law.gains[i] == law.gains[j]) throw std::invalid_argument("law '" + law.name + "' lists gain '" + law.gains[i] + "' twice");
+    }
+  }
+  return std::make_unique<LawDefinition>(std::move(law));
+}
+
+Registry& GetRegistry() {
+  static Registry* registry = [] {
+    auto* r = new Registry;  // never destroyed: registrations may run during static destruction
+    r->laws.push_back(Checked(VelocityLaw::Definition()));
+    r->laws.push_back(Checked(NoVelocityLaw::Definition()));
+    return r;
+  }();
+  return *registry;
+}
+
+}  // namespace
+
+LawGains::LawGains(std::vector<std::string> names, std::vector<double> values)
+    : names_(std::move(names)), values_(std::move(values)) {
+  if (names_.size() != values_.size()) throw std::invalid_argument("gains: as many values as names are needed");
+}
+
+double LawGains::operator[](const std::string& name) const {
+  for (size_t i = 0; i < names_.size(); ++i) {
+    if (names_[i] == name) return values_[i];
+  }
+  throw std::out_of_range("no gain '" + name + "'");
+}
+
+bool LawGains::Has(const std::string& name) const {
+  for (const std::string& n : names_) {
+    if (n == name) return true;
+  }
+  return false;
+}
+
+void LawGains::Set(const std::string& name, double value) {
+  for (size_t i = 0; i < names_.size(); ++i) {
+    if (names_[i] == name) {
+      values_[i] = value;
+      return;
+    }
+  }
+  throw std::out_of_range("no gain '" + name + "'");
+}
+
+void RegisterLaw(LawDefinition law) {
+  std::unique_ptr<LawDefinition> checked = Checked(std::move(law));
+  Registry& registry = GetRegistry();
+  std::lock_guard<std::mutex> lock(registry.mutex);
+  for (const auto& existing : registry.laws) {
+    if (existing->name == checked->name) throw std::invalid_argument("a law named '" + checked->name + "' is already registered");
+    if (GainsKey(existing->name) == GainsKey(checked->name)) {
+      throw std::invalid_argument("law '" + checked->name + "' would share the scene key " + GainsKey(checked->name) +
+                                  " with law '" + existing->name + "'");
+    }
+  }
+  registry.laws.push_back(std::move(checked));
+}
+
+const LawDefinition* FindLaw(const std::string& name) {
+  Registry& registry = GetRegistry();
+  std::lock_guard<std::mutex> lock(registry.mutex);
+  for (const auto& law : registry.laws) {
+    if (law->name == name) return law.get();  // definitions are never removed: the pointer stays valid
+  }
+  return nullptr;
+}
+
+std::vector<std::string> LawNames() {
+  Registry& registry = GetRegistry();
+  std::lock_guard<std::mutex> lock(registry.mutex);
+  std::vector<std::string> names;
+  for (const auto& law : registry.laws) names.push_back(law->name);
+  return names;
+}
+
+std::string GainsKey(const std::string& law) {
+  std::string key = law;
+  for (char& c : key) {
+    if (c == '-') c = '_';
+  }
+  return "flotilla/" + key + "_gains";
+}
+
+std::string PositiveGains(const LawGains& gains) {
+  for (size_t i = 0; i < gains.names().size(); ++i) {
+    const std::string& name = gains.names()[i];
+    const double value = gains.values()[i];
+    if (value < 0 || (value == 0 && name != "gamma")) {
+      return name + " = " + Num(value) + " must be > 0" + (name == "gamma" ? " or 0" : "");
+    }
+  }
+  return "";
+}
+
+}  // namespace flotilla
