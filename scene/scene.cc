@@ -440,7 +440,9 @@ Scene Scene::Load(const std::string& path) {
     return gains;
   };
   for (const std::string& name : LawNames()) {
-    if (auto gains = read_gains(*FindLaw(name), GainsKey(name), "")) scene.gains_.emplace(name, *gains);
+    const LawDefinition& law = *FindLaw(name);
+    if (auto gains = read_gains(law, GainsKey(name), "")) scene.gains_.emplace(name, *gains);
+    else if (law.gains.empty()) scene.gains_.emplace(name, LawGains{});  // a law without gains needs no key
   }
   if (!scene.gains_.count(scene.law_)) {
     custom.Fail("custom numeric '" + GainsKey(scene.law_) + "'",
