@@ -27,8 +27,8 @@ struct RunSettings {
   bool euler = false;  // MuJoCo's semi-implicit Euler instead of RK4
   int threads = 1;     // for the vessel-per-model engine
   // kVesselModels: vessels in small compiled models of their own (8 per model), one mjData per
-  // model, RK4 over mj_forward; the faster at every fleet size measured. kSingleModel: the
-  // scene's one MuJoCo model with MuJoCo's own integrator
+  // model; the faster at every fleet size measured. kSingleModel: the scene's one MuJoCo model.
+  // Both step with the same RK4 (MakeShardedSimulation, MakeMujocoSimulation)
   enum class Engine { kVesselModels, kSingleModel };
   Engine engine = Engine::kVesselModels;
 
@@ -67,15 +67,18 @@ class Simulation {
   virtual const FleetController& controller() const = 0;
 };
 
-// MuJoCo: the scene's model (a private copy), hydrodynamics attached, controllers acting through
-// mjcb_control on the vessels' motors. Several may run at once, also in threads.
+// The two MuJoCo engines. Both step every vessel and controller with one RK4 (or MuJoCo's
+// semi-implicit Euler) over mj_forward, so that the controllers see every vessel at every stage;
+// the hydrodynamics act through mjcb_passive, the controllers through mjcb_control on the
+// vessels' motors. Several simulations may run at once, also in threads.
+//
+// The scene's own model (a private copy), all vessels in one mjData.
 std::unique_ptr<Simulation> MakeMujocoSimulation(const Scene& scene, const RunSettings& settings);
 
-// MuJoCo, the vessels in small compiled models of their own (8 per model, one mjData each; the
-// vessels do not touch: no contacts), stepped together with RK4 over mj_forward so that the
-// controllers see every vessel at every stage. Exact like the single model (same RK4), linear in
-// the fleet size (no dense fleet-wide actuator matrix), and parallel over settings.threads with
-// results bit-identical for any thread count. Controllers still act through mjcb_control.
+// The vessels in small compiled models of their own (8 per model, one mjData each; the vessels
+// do not touch: no contacts), written from the vessels' data. The same physics to round-off,
+// linear in the fleet size (no dense fleet-wide actuator matrix), and parallel over
+// settings.threads with results bit-identical for any thread count.
 std::unique_ptr<Simulation> MakeShardedSimulation(const Scene& scene, const RunSettings& settings);
 
 // The MuJoCo engine the settings ask for (RunSettings::engine).

@@ -125,17 +125,23 @@ constexpr double kStageA[4] = {0, 0.5, 0.5, 1};
 // dense actuator matrix stays tiny
 constexpr int kVesselsPerModel = 8;
 
-class ShardedSimulation final : public FleetSimulation {
+// Both MuJoCo engines: the vessels in groups, each group one mjData of a compiled model, all
+// stepped together by one RK4 (or semi-implicit Euler) over mj_forward, with the controllers'
+// state integrated alongside. `single_model`: one group, the scene's own model; otherwise groups
+// of kVesselsPerModel in small models written from the vessels' data.
+class MujocoFleetSimulation final : public FleetSimulation {
  public:
-  ShardedSimulation(const Scene& scene, const RunSettings& settings)
+  MujocoFleetSimulation(const Scene& scene, const RunSettings& settings, bool single_model)
       : FleetSimulation(scene, settings),
-        threads_(std::max(1, std::min(settings.threads,
-                                      static_cast<int>((scene.agents().size() + kVesselsPerModel - 1) / kVesselsPerModel)))),
+        threads_(single_model ? 1
+                              : std::max(1, std::min(settings.threads, static_cast<int>((scene.agents().size() + kVesselsPerModel - 1) /
+                                                                                         kVesselsPerModel)))),
         barrier_(threads_) {
     const int n = static_cast<int>(scene.agents().size());
     stage_count_ = settings.euler ? 1 : 4;
     const bool prescribed = scene.leader_motion() == LeaderMotion::kPrescribed;
-    for (int first = 0; first < n; first += kVesselsPerModel) {
+    if (single_model) AddSceneModel(prescribed);
+    for (int first = 0; first < n && !single_model; first += kVesselsPerModel) {
       Group group;
       group.first = first;
       group.count = std::min(kVesselsPerModel, n - first);
@@ -154,26 +160,17 @@ class ShardedSimulation final : public FleetSimulation {
         options.disturbances = settings.disturbances;
         for (int k = 0; k < group.count; ++k) {
           if (kinematic[k]) options.kinematic_bodies.insert("v" + std::to_string(k));
+          model->motor_F.push_back(2 * k);
+          model->motor_T.push_back(2 * k + 1);
         }
         model->hydro = std::make_unique<Hydrodynamics>(model->model, options);
+        model->first_in_userdata = true;
         internal::RegisterControl(model->model, model.get());
         it = models_.emplace(xml, std::move(model)).first;
       }
       group.model = it->second.get();
-      const mjModel* m = group.model->model;
-      mjData* data = nullptr;
-      CallMujoco([m, &data] { data = mj_makeData(m); });
-      group.data = data;
-      group.data->userdata[0] = first;  // whose inputs this data's control stage applies
-      for (int k = 0; k < group.count; ++k) {
-        SetVesselKinematics(group.model->model, group.data, group.model->hydro->vessels()[k], scene.agents()[first + k].initial);
-      }
-      const size_t dofs = 3 * static_cast<size_t>(group.count);
-      group.q0.resize(dofs);
-      group.v0.resize(dofs);
-      for (auto& k : group.kq) k.resize(dofs);
-      for (auto& k : group.kv) k.resize(dofs);
-      groups_.push_back(std::move(group));
+      group.at_origin = true;
+      AddGroup(std::move(group));
     }
     stage_motion_.resize(n);
     stage_inputs_.resize(n);
@@ -185,7 +182,7 @@ class ShardedSimulation final : public FleetSimulation {
     for (int w = 1; w < threads_; ++w) workers_.emplace_back([this, w] { WorkerLoop(w); });
   }
 
-  ~ShardedSimulation() override {
+  ~MujocoFleetSimulation() override {
     if (!workers_.empty()) {
       quit_ = true;
       barrier_.Wait();  // releases the workers waiting for a step
@@ -239,31 +236,88 @@ class ShardedSimulation final : public FleetSimulation {
 
  private:
   struct GroupModel final : ControlTarget {
-    explicit GroupModel(ShardedSimulation* s) : simulation(s) {}
+    explicit GroupModel(MujocoFleetSimulation* s) : simulation(s) {}
     // MuJoCo's control stage: these vessels' inputs, computed for the stage by the controllers
-    void Control(const mjModel* m, mjData* d) override {
-      const auto first = static_cast<size_t>(d->userdata[0]);
-      for (int k = 0; 2 * k + 1 < m->nu; ++k) {
+    void Control(const mjModel*, mjData* d) override {
+      const auto first = first_in_userdata ? static_cast<size_t>(d->userdata[0]) : 0;
+      for (size_t k = 0; k < motor_F.size(); ++k) {
         const ControlInput& in = simulation->stage_inputs_[first + k];
-        d->ctrl[2 * k] = in.F;
-        d->ctrl[2 * k + 1] = in.T;
+        d->ctrl[motor_F[k]] = in.F;
+        d->ctrl[motor_T[k]] = in.T;
       }
     }
-    ShardedSimulation* simulation;
+    MujocoFleetSimulation* simulation;
     mjModel* model = nullptr;
     std::unique_ptr<Hydrodynamics> hydro;
+    std::vector<int> motor_F, motor_T;  // actuator ids of vessel k's inputs
+    bool first_in_userdata = false;     // several data share this model: userdata[0] is the first agent
   };
   struct Group {
     GroupModel* model = nullptr;
     mjData* data = nullptr;
     int first = 0, count = 0;  // agents first .. first + count - 1, bodies v0 ..
+    bool at_origin = false;    // every vessel's body sits at the origin, unrotated: qpos is its pose
     std::vector<double> q0, v0;
     std::array<std::vector<double>, 4> kq, kv;  // RK4 stage derivatives
   };
 
+  // the scene's model (a private copy), its vessels in one group, the motors the loader checked
+  void AddSceneModel(bool prescribed) {
+    auto model = std::make_unique<GroupModel>(this);
+    const mjModel* source = scene_.model();
+    mjModel* copy = nullptr;
+    CallMujoco([source, &copy] { copy = mj_copyModel(nullptr, source); });
+    model->model = copy;
+    HydrodynamicsOptions options;
+    options.disturbances = settings_.disturbances;
+    const int n = static_cast<int>(scene_.agents().size());
+    for (int a = 0; a < n; ++a) {
+      if (prescribed && scene_.agents()[a].role == Role::kLeader) options.kinematic_bodies.insert(scene_.agents()[a].name);
+      model->motor_F.push_back(scene_.motor_F(a));
+      model->motor_T.push_back(scene_.motor_T(a));
+    }
+    model->hydro = std::make_unique<Hydrodynamics>(model->model, options);
+    // the loader refuses every other joint: the vessels' dofs are 3 each, in agent order
+    for (int a = 0; a < n; ++a) {
+      const VesselBinding& v = model->hydro->vessels()[a];
+      if (v.qpos_adr != 3 * a || v.dof_adr != 3 * a) throw std::logic_error("scene model: vessel dofs are not contiguous");
+    }
+    if (copy->nq != 3 * n || copy->nv != 3 * n) throw std::logic_error("scene model: joints other than the vessels'");
+    internal::RegisterControl(model->model, model.get());
+    Group group;
+    group.first = 0;
+    group.count = n;
+    group.model = model.get();
+    group.at_origin = false;
+    models_.emplace("", std::move(model));
+    AddGroup(std::move(group));
+  }
+
+  // the group's data, at the scene's initial state
+  void AddGroup(Group group) {
+    const mjModel* m = group.model->model;
+    mjData* data = nullptr;
+    CallMujoco([m, &data] { data = mj_makeData(m); });
+    group.data = data;
+    if (group.model->first_in_userdata) group.data->userdata[0] = group.first;  // whose inputs its control stage applies
+    for (int k = 0; k < group.count; ++k) {
+      SetVesselKinematics(m, group.data, group.model->hydro->vessels()[k], scene_.agents()[group.first + k].initial);
+    }
+    const size_t dofs = 3 * static_cast<size_t>(group.count);
+    group.q0.resize(dofs);
+    group.v0.resize(dofs);
+    for (auto& k : group.kq) k.resize(dofs);
+    for (auto& k : group.kv) k.resize(dofs);
+    groups_.push_back(std::move(group));
+  }
+
   // each vessel sits at its model's origin, unrotated: its qpos is its world pose, its qvel its
   // world velocity; one sine and cosine serve the body velocity and the hand point
   AgentMotion MotionOfVessel(const Group& g, int k) const {
+    if (!g.at_origin) {
+      const VesselKinematics v = GetVesselKinematics(g.model->model, g.data, g.model->hydro->vessels()[k]);
+      return MotionOf(v.x, v.y, v.psi, v.u, v.v, v.r, hulls_[g.first + k].l);
+    }
     const mjtNum* q = g.data->qpos + 3 * k;
     const mjtNum* qd = g.data->qvel + 3 * k;
     const double c = std::cos(q[2]), s = std::sin(q[2]), l = hulls_[g.first + k].l;
@@ -404,7 +458,11 @@ class ShardedSimulation final : public FleetSimulation {
 }  // namespace
 
 std::unique_ptr<Simulation> MakeShardedSimulation(const Scene& scene, const RunSettings& settings) {
-  return std::make_unique<ShardedSimulation>(scene, settings);
+  return std::make_unique<MujocoFleetSimulation>(scene, settings, false);
+}
+
+std::unique_ptr<Simulation> MakeMujocoSimulation(const Scene& scene, const RunSettings& settings) {
+  return std::make_unique<MujocoFleetSimulation>(scene, settings, true);
 }
 
 }  // namespace flotilla
