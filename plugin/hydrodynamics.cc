@@ -172,7 +172,18 @@ std::vector<VesselBinding> FindVessels(const mjModel* m, const HydrodynamicsOpti
 }
 
 Hydrodynamics::Hydrodynamics(mjModel* m, const HydrodynamicsOptions& options)
-    : model_(m), vessels_(FindVessels(m, options)) {
+    : model_(m), vessels_(FindVessels(m, options)), environment_(options.environment) {
+  if (!environment_) {
+    own_environment_ = std::make_unique<Environment>();
+    std::vector<Disturbance> disturbances;
+    for (const VesselBinding& v : vessels_) disturbances.push_back(v.disturbance);
+    if (options.disturbances) own_environment_->Add(std::make_unique<DisturbanceEffect>(disturbances));
+    environment_ = own_environment_.get();
+  }
+  for (const std::string& name : options.terms) {
+    terms_.push_back(MakeForceTerm(name));
+    if (!terms_.back()) throw std::runtime_error("no force term named '" + name + "' is registered");
+  }
   for (const std::string& name : options.kinematic_bodies) {
     bool found = false;
     for (const VesselBinding& v : vessels_) found = found || v.name == name;
@@ -194,9 +205,13 @@ Hydrodynamics::~Hydrodynamics() { GetRegistry().Remove(model_); }
 
 bool HydrodynamicsCallbackInstalled() { return mjcb_passive == PassiveCallback; }
 
+void Hydrodynamics::AttachData(const mjData* d, int first) { first_vessel_[d] = first; }
+
 void Hydrodynamics::Apply(const mjModel* m, mjData* d) const {
-  SineCache sines;  // the vessels' disturbances mostly share frequencies
-  for (const VesselBinding& v : vessels_) {
+  auto attached = first_vessel_.find(d);
+  const int first = attached == first_vessel_.end() ? 0 : attached->second;
+  for (size_t k = 0; k < vessels_.size(); ++k) {
+    const VesselBinding& v = vessels_[k];
     if (v.kinematic) continue;
     const HullParameters& p = v.hull;
     const mjtNum* qvel = d->qvel + v.dof_adr;
@@ -222,16 +237,16 @@ void Hydrodynamics::Apply(const mjModel* m, mjData* d) const {
       }
     }
 
-    // body-frame force w - D nu - C(nu) nu - M sigma, sigma = (J^T)' qdot = [r v, -r u, 0]; the
-    // rigid part of the last two cancels (C_RB nu + M_RB sigma = 0), so this is what MuJoCo's
-    // rigid dynamics lack
-    const double t = d->time;
-    const double cu = -(p.m22 * vv + p.m23 * r) * r;
-    const double cv = p.m11 * u * r;
-    const double cr = (p.m22 * vv + p.m23 * r) * u - p.m11 * u * vv;
-    const double fu = v.disturbance.u(t, sines) - p.d11 * u - cu - p.m11 * (r * vv);
-    const double fv = v.disturbance.v(t, sines) - p.d22 * vv - p.d23 * r - cv - p.m22 * (-r * u);
-    const double fr = v.disturbance.r(t, sines) - p.d23 * vv - p.d33 * r - cr - p.m23 * (-r * u);
+    // body-frame force: the environment's, then each term's (what MuJoCo's rigid dynamics lack)
+    const mjtNum* origin = m->body_pos + 3 * v.body;
+    const mjtNum* q = d->qpos + v.qpos_adr;
+    const VesselMotionState state{origin[0] + v.cos_yaw0 * q[0] - v.sin_yaw0 * q[1],
+                                  origin[1] + v.sin_yaw0 * q[0] + v.cos_yaw0 * q[1], v.yaw0 + q[2], u, vv, r};
+    double f[3];
+    environment_->Force(first + static_cast<int>(k), d->time, state, f);
+    const BodyVelocity nu{u, vv, r};
+    for (const auto& term : terms_) term->Add(p, nu, f);
+    const double fu = f[0], fv = f[1], fr = f[2];
 
     // generalised force J f
     mjtNum* qfrc = d->qfrc_passive + v.dof_adr;

@@ -25,6 +25,18 @@ inline std::vector<Vec2> LeaderStarts(const Scene& scene) {
   return starts;
 }
 
+// the environment a run's vessels are in: the scene's disturbances unless switched off; a new
+// effect is added here
+inline Environment MakeEnvironment(const Scene& scene, const RunSettings& settings) {
+  Environment environment;
+  if (settings.disturbances) {
+    std::vector<Disturbance> disturbances;
+    for (const VesselBinding& v : scene.vessels()) disturbances.push_back(v.disturbance);
+    environment.Add(std::make_unique<DisturbanceEffect>(std::move(disturbances)));
+  }
+  return environment;
+}
+
 // what both back ends share: the controller system, its state and the sampling
 class FleetSimulation : public Simulation {
  public:
@@ -32,6 +44,7 @@ class FleetSimulation : public Simulation {
       : scene_(scene),
         settings_(settings),
         hulls_(Hulls(scene)),
+        environment_(MakeEnvironment(scene, settings)),
         controller_(scene.formation(), hulls_, LeaderStarts(scene), ControllerSettings(scene, settings)),
         motion_(scene.agents().size()),
         inputs_(scene.agents().size()),
@@ -113,6 +126,7 @@ class FleetSimulation : public Simulation {
   RunSettings settings_;
   bool failed_ = false;
   std::vector<HullParameters> hulls_;
+  Environment environment_;  // for the MuJoCo engines; the analytic model has its own equations
   FleetController controller_;
   Eigen::VectorXd z_;  // controller state at the current time
   mutable std::vector<AgentMotion> motion_;

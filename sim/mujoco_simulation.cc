@@ -32,18 +32,12 @@ std::string Numbers(const double* x, int count) {
   return out;
 }
 
-std::string DisturbanceData(const AxisDisturbance& w) {
-  std::string out = Number(w.constant);
-  for (const auto& s : w.sinusoids) out += " " + Number(s.amplitude) + " " + Number(s.frequency) + " " + Number(s.phase);
-  return out;
-}
-
 // MJCF of a few vessels at the origin (they never touch: no contacts), with the same rigid
-// bodies, hulls, disturbances and motors as in the scene; body k is "v<k>". Groups with equal
-// text share a compiled model.
+// bodies, hulls and motors as in the scene; body k is "v<k>". Groups with equal text share a
+// compiled model; the environment (disturbances) is the fleet's, not the model's.
 std::string GroupXml(const mjModel* m, const std::vector<const VesselBinding*>& vessels,
-                     const std::vector<bool>& kinematic, bool with_disturbance) {
-  std::string bodies, motors, custom, marks;
+                     const std::vector<bool>& kinematic) {
+  std::string bodies, motors, marks;
   for (size_t k = 0; k < vessels.size(); ++k) {
     const VesselBinding& v = *vessels[k];
     const HullParameters& p = v.hull;
@@ -57,19 +51,13 @@ std::string GroupXml(const mjModel* m, const std::vector<const VesselBinding*>& 
               "<site name=\"" + name + "\"/></body>";
     motors += "<motor name=\"" + name + "/F\" site=\"" + name + "\" gear=\"1 0 0 0 0 0\"/>"
               "<motor name=\"" + name + "/T\" site=\"" + name + "\" gear=\"0 0 0 0 0 1\"/>";
-    if (with_disturbance) {
-      custom += "<numeric name=\"" + name + "/w_u\" data=\"" + DisturbanceData(v.disturbance.u) + "\"/><numeric name=\"" +
-                name + "/w_v\" data=\"" + DisturbanceData(v.disturbance.v) + "\"/><numeric name=\"" + name + "/w_r\" data=\"" +
-                DisturbanceData(v.disturbance.r) + "\"/>";
-    }
     marks += kinematic[k] ? "k" : "-";
   }
   return "<mujoco model=\"vessels\"><compiler angle=\"radian\"/>"
          "<option gravity=\"0 0 0\"><flag contact=\"disable\" constraint=\"disable\" equality=\"disable\" "
          "frictionloss=\"disable\" limit=\"disable\" gravity=\"disable\"/></option>"
          "<size nstack=\"" + std::to_string(2000 + 2000 * vessels.size()) + "\" njmax=\"1\" nconmax=\"1\" nuserdata=\"1\" nuser_geom=\"9\"/>"
-         "<worldbody>" + bodies + "</worldbody><actuator>" + motors + "</actuator>" +
-         (custom.empty() ? "" : "<custom>" + custom + "</custom>") + "<!-- kinematic " + marks + " --></mujoco>";
+         "<worldbody>" + bodies + "</worldbody><actuator>" + motors + "</actuator><!-- kinematic " + marks + " --></mujoco>";
 }
 
 mjModel* CompileXml(const std::string& xml) {
@@ -151,13 +139,13 @@ class MujocoFleetSimulation final : public FleetSimulation {
         members.push_back(&scene.vessels()[a]);
         kinematic.push_back(prescribed && scene.agents()[a].role == Role::kLeader);
       }
-      const std::string xml = GroupXml(scene.model(), members, kinematic, settings.disturbances);
+      const std::string xml = GroupXml(scene.model(), members, kinematic);
       auto it = models_.find(xml);
       if (it == models_.end()) {
         auto model = std::make_unique<GroupModel>(this);
         model->model = CompileXml(xml);
         HydrodynamicsOptions options;
-        options.disturbances = settings.disturbances;
+        options.environment = &environment_;
         for (int k = 0; k < group.count; ++k) {
           if (kinematic[k]) options.kinematic_bodies.insert("v" + std::to_string(k));
           model->motor_F.push_back(2 * k);
@@ -269,7 +257,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
     CallMujoco([source, &copy] { copy = mj_copyModel(nullptr, source); });
     model->model = copy;
     HydrodynamicsOptions options;
-    options.disturbances = settings_.disturbances;
+    options.environment = &environment_;
     const int n = static_cast<int>(scene_.agents().size());
     for (int a = 0; a < n; ++a) {
       if (prescribed && scene_.agents()[a].role == Role::kLeader) options.kinematic_bodies.insert(scene_.agents()[a].name);
@@ -300,6 +288,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
     CallMujoco([m, &data] { data = mj_makeData(m); });
     group.data = data;
     if (group.model->first_in_userdata) group.data->userdata[0] = group.first;  // whose inputs its control stage applies
+    group.model->hydro->AttachData(data, group.first);  // and whose environment
     for (int k = 0; k < group.count; ++k) {
       SetVesselKinematics(m, group.data, group.model->hydro->vessels()[k], scene_.agents()[group.first + k].initial);
     }

@@ -1,5 +1,5 @@
 // Hydrodynamics for vessels that are MuJoCo bodies: makes each vessel of a compiled mjModel obey
-//   M nu' + C(nu) nu + D nu = tau + w(t)
+//   M nu' = tau + environment + sum of force terms   (by default -C(nu) nu - D nu, see force_terms.h)
 // in its body frame, with the full inertia M (rigid body + added mass, m23 coupling).
 //
 // MuJoCo 2.2.2 has no engine-plugin API, so this attaches through mjcb_passive. The vessel's
@@ -13,10 +13,14 @@
 #include <mujoco/mujoco.h>
 
 #include <map>
+#include <memory>
 #include <set>
+#include <unordered_map>
 #include <string>
 #include <vector>
 
+#include "flotilla/environment.h"
+#include "flotilla/force_terms.h"
 #include "flotilla/mujoco_call.h"
 #include "flotilla/vessel_parameters.h"
 
@@ -39,7 +43,11 @@ struct VesselBinding {
 
 struct HydrodynamicsOptions {
   std::set<std::string> kinematic_bodies;  // vessels left to move without hydrodynamics
-  bool disturbances = true;                // false: ignore the scene's w(t)
+  bool disturbances = true;                // false: ignore the model's w(t) (custom numerics)
+  // what acts from outside, vessels numbered from each data's first vessel (AttachData); null:
+  // the model's own disturbances (custom numerics "<body>/w_u" ...), vessels in body order
+  const Environment* environment = nullptr;
+  std::vector<std::string> terms = DefaultForceTerms();  // the hull's force terms, by name
   // body name -> how many user values each of its geoms was given in the file (MuJoCo pads with
   // zeros, so only the file can tell); when known, a hull with other than 9 is refused
   const std::map<std::string, std::vector<int>>* geom_user_counts = nullptr;
@@ -64,6 +72,11 @@ class Hydrodynamics {
 
   const std::vector<VesselBinding>& vessels() const { return vessels_; }
   const mjModel* model() const { return model_; }
+  const std::vector<std::unique_ptr<ForceTerm>>& terms() const { return terms_; }
+
+  // Vessel k of data d is vessel first + k of the environment (0 unless attached). Before any
+  // step of d: the table is read without a lock while stepping.
+  void AttachData(const mjData* d, int first);
 
   // Applies the hydrodynamics of this model to d; what the passive callback calls.
   void Apply(const mjModel* m, mjData* d) const;
@@ -71,6 +84,10 @@ class Hydrodynamics {
  private:
   const mjModel* model_;
   std::vector<VesselBinding> vessels_;
+  std::unique_ptr<Environment> own_environment_;
+  const Environment* environment_ = nullptr;
+  std::vector<std::unique_ptr<ForceTerm>> terms_;
+  std::unordered_map<const mjData*, int> first_vessel_;
 };
 
 // Whether MuJoCo's passive callback is still ours (another library may have replaced it since a

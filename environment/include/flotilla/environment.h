@@ -1,0 +1,57 @@
+// The vessels' environment: what acts on a hull from outside (today the scene's disturbances
+// w(t); currents, wind and waves next), apart from the hull's own terms. A part of its own, in
+// the spirit of Drake's systems: the plant asks it for a force, it knows nothing of MuJoCo.
+// A new effect is one EnvironmentEffect class in a file of its own, added where the scene's
+// environment is built (MakeEnvironment in the simulation layer).
+#ifndef FLOTILLA_ENVIRONMENT_H_
+#define FLOTILLA_ENVIRONMENT_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "flotilla/vessel_parameters.h"
+
+namespace flotilla {
+
+// What an effect may depend on: the vessel's world pose and its body-frame velocity.
+struct VesselMotionState {
+  double x = 0, y = 0, psi = 0, u = 0, v = 0, r = 0;
+};
+
+class EnvironmentEffect {
+ public:
+  virtual ~EnvironmentEffect() = default;
+  virtual const char* name() const = 0;
+  // adds this effect's body-frame force [X, Y, N] (N, N, N m) on vessel `vessel` at time t;
+  // called concurrently from several threads, so it keeps no mutable state but per-thread caches
+  virtual void Add(int vessel, double t, const VesselMotionState& state, double force[3]) const = 0;
+};
+
+// The effects on a fleet, vessels numbered as the scene's agents.
+class Environment {
+ public:
+  void Add(std::unique_ptr<EnvironmentEffect> effect);
+  // the sum of the effects, in the order added; zero without any
+  void Force(int vessel, double t, const VesselMotionState& state, double force[3]) const;
+  std::vector<std::string> names() const;
+  bool empty() const { return effects_.empty(); }
+
+ private:
+  std::vector<std::unique_ptr<EnvironmentEffect>> effects_;
+};
+
+// The scene's disturbances w(t) = [w_u, w_v, w_r](t) per vessel, acting in the body frame.
+class DisturbanceEffect final : public EnvironmentEffect {
+ public:
+  explicit DisturbanceEffect(std::vector<Disturbance> per_vessel) : disturbances_(std::move(per_vessel)) {}
+  const char* name() const override { return "disturbance"; }
+  void Add(int vessel, double t, const VesselMotionState& state, double force[3]) const override;
+
+ private:
+  std::vector<Disturbance> disturbances_;
+};
+
+}  // namespace flotilla
+
+#endif  // FLOTILLA_ENVIRONMENT_H_
