@@ -172,23 +172,90 @@ void FormationRenderer::Render(double t, const std::vector<AgentSample>& samples
   impl_->Render(t, samples, rgb);
 }
 
+namespace {
+constexpr size_t kQueuedFrames = 4;  // enough to keep the renderer busy, little memory for big fleets
+}  // namespace
+
 VideoSink::VideoSink(const Scene& scene, const std::string& path, const VideoSettings& settings,
                      const std::string& law, double duration)
     : settings_(settings),
       total_frames_(std::max(1L, std::lround(duration * settings.fps))),  // at least the t = 0 frame
-      renderer_(scene, settings.width, settings.height, law),
-      writer_(path, settings) {}
-
-void VideoSink::Write(double t, const std::vector<AgentSample>& samples) {
-  // frame k shows time k / fps: drawn from the first sample at or after it
-  while (writer_.frames() < total_frames_ &&
-         static_cast<double>(writer_.frames()) / settings_.fps <= t + 1e-9) {
-    renderer_.Render(static_cast<double>(writer_.frames()) / settings_.fps, samples, &rgb_);
-    writer_.Push(rgb_);
+      writer_(path, settings) {
+  // the renderer is made on its thread, which its GL context is current on; its errors show here
+  thread_ = std::thread([this, &scene, law] { RenderLoop(scene, law); });
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [&] { return started_ || done_; });
+  if (error_) {
+    lock.unlock();
+    thread_.join();
+    std::rethrow_exception(error_);
   }
 }
 
-void VideoSink::Finish() { writer_.Finish(); }
+VideoSink::~VideoSink() { Stop(); }
+
+void VideoSink::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    closing_ = true;
+  }
+  changed_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void VideoSink::RenderLoop(const Scene& scene, const std::string& law) {
+  try {
+    FormationRenderer renderer(scene, settings_.width, settings_.height, law);
+    std::vector<uint8_t> rgb;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      started_ = true;
+    }
+    changed_.notify_all();
+    for (;;) {
+      Frame frame;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        changed_.wait(lock, [&] { return !queue_.empty() || closing_; });
+        if (queue_.empty()) break;  // closing, and all drawn
+        frame = std::move(queue_.front());
+        queue_.pop_front();
+      }
+      changed_.notify_all();  // room in the queue
+      renderer.Render(frame.t, frame.samples, &rgb);
+      writer_.Push(rgb);
+    }
+  } catch (...) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    error_ = std::current_exception();
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    done_ = true;
+  }
+  changed_.notify_all();
+}
+
+void VideoSink::Write(double t, const std::vector<AgentSample>& samples) {
+  // frame k shows time k / fps: drawn from the first sample at or after it
+  while (queued_frames_ < total_frames_ && static_cast<double>(queued_frames_) / settings_.fps <= t + 1e-9) {
+    Frame frame{static_cast<double>(queued_frames_) / settings_.fps, samples};
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [&] { return queue_.size() < kQueuedFrames || done_; });
+    if (error_) std::rethrow_exception(error_);
+    if (done_) throw std::logic_error("the video renderer stopped early");
+    queue_.push_back(std::move(frame));
+    ++queued_frames_;
+    lock.unlock();
+    changed_.notify_all();
+  }
+}
+
+void VideoSink::Finish() {
+  Stop();
+  if (error_) std::rethrow_exception(error_);
+  writer_.Finish();
+}
 
 PlotRecorder::PlotRecorder(const Scene& scene, double duration)
     : scene_(scene), interval_(duration / 900), hand_points_(scene.agents().size()), errors_(scene.agents().size()) {}

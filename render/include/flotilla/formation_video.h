@@ -5,8 +5,13 @@
 #ifndef FLOTILLA_FORMATION_VIDEO_H_
 #define FLOTILLA_FORMATION_VIDEO_H_
 
+#include <condition_variable>
+#include <deque>
+#include <exception>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "flotilla/encoders.h"
@@ -29,22 +34,41 @@ class FormationRenderer {
   std::unique_ptr<Impl> impl_;
 };
 
-// A sample sink that renders a frame every 1/fps seconds and streams it to an MP4.
+// A sample sink that renders a frame every 1/fps seconds and streams it to an MP4. Frames are
+// drawn on a thread of its own (which owns the renderer and its GL context), fed through a
+// bounded queue, so that the simulation only waits when rendering falls several frames behind.
 class VideoSink final : public SampleSink {
  public:
   VideoSink(const Scene& scene, const std::string& path, const VideoSettings& settings, const std::string& law,
             double duration);
+  ~VideoSink() override;  // without Finish(): stops the renderer, the MP4 is removed
+  VideoSink(const VideoSink&) = delete;
+  VideoSink& operator=(const VideoSink&) = delete;
+
+  // queues the frames due by t (each copies the samples); rethrows the renderer's error
   void Write(double t, const std::vector<AgentSample>& samples) override;
-  void Finish();                       // completes the MP4 in its temporary file
+  void Finish();                       // renders what is queued, completes the MP4 in its temporary file
   void Commit() { writer_.Commit(); }  // the MP4 appears only now
   long frames() const { return writer_.frames(); }
 
  private:
+  struct Frame {
+    double t;
+    std::vector<AgentSample> samples;
+  };
+  void RenderLoop(const Scene& scene, const std::string& law);
+  void Stop();
+
   VideoSettings settings_;
   long total_frames_;
-  FormationRenderer renderer_;
+  long queued_frames_ = 0;
   Mp4Writer writer_;
-  std::vector<uint8_t> rgb_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<Frame> queue_;
+  bool started_ = false, closing_ = false, done_ = false;
+  std::exception_ptr error_;
+  std::thread thread_;
 };
 
 // Keeps a thinned history of the run for the plots.
