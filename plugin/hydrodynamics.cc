@@ -59,6 +59,35 @@ void ReadDisturbance(const mjModel* m, const std::string& vessel, VesselBinding*
   }
 }
 
+// the nine-number form: user data of the vessel body's first geom that has any
+void ReadUserHull(const mjModel* m, const HydrodynamicsOptions& options, VesselBinding* v) {
+  const int b = v->body;
+  for (int g = m->body_geomadr[b]; g < m->body_geomadr[b] + m->body_geomnum[b]; ++g) {
+    for (int k = 0; k < m->nuser_geom; ++k) {
+      if (m->geom_user[g * m->nuser_geom + k] != 0) { v->hull_geom = g; break; }
+    }
+    if (v->hull_geom >= 0) break;
+  }
+  if (v->hull_geom < 0) {
+    Fail(v->name, "no hull parameters: give its hull geom a vessel class from models/ (which names them, "
+                  "custom numerics 'flotilla/hull/<class>/m11' ... '/l'), or user=\"m11 m22 m33 m23 d11 d22 d33 d23 l\"");
+  }
+  if (options.geom_user_counts) {
+    auto it = options.geom_user_counts->find(v->name);
+    const int index = v->hull_geom - m->body_geomadr[b];
+    if (it != options.geom_user_counts->end() && index < static_cast<int>(it->second.size()) &&
+        it->second[index] != 9) {
+      Fail(v->name, "its hull geom's user data has " + std::to_string(it->second[index]) +
+                        " values; a hull needs exactly 9 (m11 m22 m33 m23 d11 d22 d33 d23 l)");
+    }
+  }
+  if (m->nuser_geom < 9) {
+    Fail(v->name, "geom user data holds " + std::to_string(m->nuser_geom) +
+                      " values; the hull needs 9 (m11 m22 m33 m23 d11 d22 d33 d23 l)");
+  }
+  v->hull = HullParameters::FromArray(m->geom_user + v->hull_geom * m->nuser_geom);
+}
+
 }  // namespace
 
 std::vector<VesselBinding> FindVessels(const mjModel* m, const HydrodynamicsOptions& options) {
@@ -128,33 +157,30 @@ std::vector<VesselBinding> FindVessels(const mjModel* m, const HydrodynamicsOpti
                        " is out of range (<= " + Numbers(&limits::kMaxMagnitude, 1) + ")");
     }
 
-    // hull parameters: user data of the body's first geom that has any
-    for (int g = m->body_geomadr[b]; g < m->body_geomadr[b] + m->body_geomnum[b]; ++g) {
-      for (int k = 0; k < m->nuser_geom; ++k) {
-        if (m->geom_user[g * m->nuser_geom + k] != 0) { v.hull_geom = g; break; }
+    // hull parameters: by name when the file gives them so, else user data
+    const NamedHull* named = nullptr;
+    if (options.named_hulls) {
+      auto it = options.named_hulls->find(v.name);
+      if (it != options.named_hulls->end()) named = &it->second;
+    }
+    if (named) {
+      if (named->geom < 0 || named->geom >= m->body_geomnum[b]) {
+        Fail(v.name, "its hull geom " + std::to_string(named->geom) + " is not one of its " +
+                         std::to_string(m->body_geomnum[b]) + " geoms");
       }
-      if (v.hull_geom >= 0) break;
+      v.hull_geom = m->body_geomadr[b] + named->geom;
+      v.hull = named->hull;
+    } else {
+      ReadUserHull(m, options, &v);
     }
-    if (v.hull_geom < 0) {
-      Fail(v.name, "no hull parameters: give its hull geom user=\"m11 m22 m33 m23 d11 d22 d33 d23 l\" "
-                   "(usually through a vessel class from models/)");
-    }
-    if (options.geom_user_counts) {
-      auto it = options.geom_user_counts->find(v.name);
-      const int index = v.hull_geom - m->body_geomadr[b];
-      if (it != options.geom_user_counts->end() && index < static_cast<int>(it->second.size()) &&
-          it->second[index] != 9) {
-        Fail(v.name, "its hull geom's user data has " + std::to_string(it->second[index]) +
-                         " values; a hull needs exactly 9 (m11 m22 m33 m23 d11 d22 d33 d23 l)");
-      }
-    }
-    if (m->nuser_geom < 9) {
-      Fail(v.name, "geom user data holds " + std::to_string(m->nuser_geom) +
-                       " values; the hull needs 9 (m11 m22 m33 m23 d11 d22 d33 d23 l)");
-    }
-    v.hull = HullParameters::FromArray(m->geom_user + v.hull_geom * m->nuser_geom);
     const std::string problem = v.hull.Problem();
-    if (!problem.empty()) Fail(v.name, "hull parameter " + problem);
+    if (!problem.empty()) {
+      // a problem starts with the parameter's name: name the numeric that holds it
+      const std::string where = named ? " (custom numeric 'flotilla/hull/" + named->type + "/" +
+                                            problem.substr(0, problem.find(' ')) + "')"
+                                      : "";
+      Fail(v.name, "hull parameter " + problem + where);
+    }
 
     if (options.disturbances) ReadDisturbance(m, v.name, &v);
     vessels.push_back(v);

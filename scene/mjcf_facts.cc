@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 namespace flotilla::internal {
@@ -21,6 +22,8 @@ struct Model {
   std::filesystem::path directory;  // includes are relative to the main file's directory
   std::vector<std::unique_ptr<XMLDocument>> documents;
   std::map<std::string, const XMLElement*> classes;  // default class -> its <default>
+  std::map<std::string, std::string> named_types;    // class -> a numeric naming its hull
+  std::set<std::string> seen_hull;                   // bodies whose hull geom is found
   MjcfFacts facts;
   int depth = 0;
 };
@@ -44,6 +47,43 @@ int FromClass(const Model& model, const std::string& name) {
     d = parent;
   }
   return -1;
+}
+
+// whether user="..." holds a nonzero value: MuJoCo pads with zeros, so all zeros is no data
+bool HasNonzero(const char* text) {
+  std::istringstream in(text);
+  for (std::string word; in >> word;) {
+    if (std::strtod(word.c_str(), nullptr) != 0) return true;
+  }
+  return false;
+}
+
+// the class of a <default>: "main" at the top, as MuJoCo names it
+std::string ClassOf(const XMLElement* d) {
+  const char* name = d->Attribute("class");
+  const auto* parent = d->Parent() ? d->Parent()->ToElement() : nullptr;
+  return name ? name : (parent && std::string(parent->Name()) == "default" ? "" : "main");
+}
+
+const char* ClassUser(const XMLElement* d) {
+  const XMLElement* g = d->FirstChildElement("geom");
+  return g ? g->Attribute("user") : nullptr;
+}
+
+// Where a geom's hull data comes from: its own user=, else the nearest class of its chain that
+// either names a hull or sets user= (a nearer class overrides, as MuJoCo's defaults do). Returns
+// the named type, "" for user data, nullopt when the geom has none.
+std::optional<std::string> HullOf(const Model& model, const XMLElement* geom, const std::string& cls) {
+  if (const char* user = geom->Attribute("user")) return HasNonzero(user) ? std::optional<std::string>("") : std::nullopt;
+  auto it = model.classes.find(cls);
+  if (it == model.classes.end()) return std::nullopt;
+  for (const XMLElement* d = it->second; d && std::string(d->Name()) == "default";) {
+    const std::string name = ClassOf(d);
+    if (model.named_types.count(name)) return name;
+    if (const char* user = ClassUser(d)) return HasNonzero(user) ? std::optional<std::string>("") : std::nullopt;
+    d = d->Parent() ? d->Parent()->ToElement() : nullptr;
+  }
+  return std::nullopt;
 }
 
 // the root of an included file, kept alive in model; null when it cannot be read
@@ -103,9 +143,17 @@ void CollectClasses(Model* model, const XMLElement* element) {
     const std::string tag = e->Name();
     CheckFinite(model, e);
     if (tag == "default") {
-      const char* name = e->Attribute("class");
-      const bool top = std::string(element->Name()) != "default";
-      model->classes[name ? name : (top ? "main" : "")] = e;
+      model->classes[ClassOf(e)] = e;
+      if (!ClassOf(e).empty()) model->facts.classes.insert(ClassOf(e));
+    }
+    // "flotilla/hull/<class>/<parameter>": the class's hull by name (the scene reads the values)
+    if (tag == "numeric") {
+      const std::string name = e->Attribute("name") ? e->Attribute("name") : "";
+      const std::string prefix = "flotilla/hull/";
+      const size_t slash = name.rfind('/');
+      if (name.rfind(prefix, 0) == 0 && slash > prefix.size()) {
+        model->named_types.emplace(name.substr(prefix.size(), slash - prefix.size()), name);
+      }
     }
     if (tag == "include") {
       if (const XMLElement* root = Include(model, e); root && model->depth < 20) {
@@ -134,14 +182,23 @@ void Walk(Model* model, const XMLElement* element, const std::string& childclass
       const char* cls = e->Attribute("childclass");
       Walk(model, e, cls ? cls : childclass, name ? name : "");
     } else if (tag == "geom" && !body.empty()) {
+      const char* cls_attribute = e->Attribute("class");
+      const std::string cls = cls_attribute ? cls_attribute : (childclass.empty() ? "main" : childclass);
       int count = -1;
       if (const char* user = e->Attribute("user")) {
         count = CountValues(user);
       } else {
-        const char* cls = e->Attribute("class");
-        count = FromClass(*model, cls ? cls : (childclass.empty() ? "main" : childclass));
+        count = FromClass(*model, cls);
       }
-      model->facts.geom_user_counts[body].push_back(count < 0 ? 0 : count);
+      std::vector<int>& counts = model->facts.geom_user_counts[body];
+      // the body's first geom with hull data is its hull (as FindVessels takes the first with user data)
+      if (!model->seen_hull.count(body)) {
+        if (const auto type = HullOf(*model, e, cls)) {
+          model->seen_hull.insert(body);
+          if (!type->empty()) model->facts.hull_types[body] = {static_cast<int>(counts.size()), *type};
+        }
+      }
+      counts.push_back(count < 0 ? 0 : count);
     } else {
       Walk(model, e, childclass, body);
     }
@@ -158,6 +215,16 @@ MjcfFacts ReadMjcfFacts(const std::string& path) {
   const XMLElement* root = doc->RootElement();
   model.documents.push_back(std::move(doc));
   CollectClasses(&model, root);
+  // a class with both forms is ambiguous: neither silently wins
+  for (const auto& [type, numeric] : model.named_types) {
+    auto it = model.classes.find(type);
+    if (it == model.classes.end()) continue;  // the scene names the missing class
+    if (const char* user = ClassUser(it->second); user && model.facts.hull_conflict.empty()) {
+      model.facts.hull_conflict = "default class '" + type + "': gives its geom user=\"" + user +
+                                  "\" and also a hull by name (custom numeric '" + numeric +
+                                  "'); a vessel type gives its hull one way only";
+    }
+  }
   Walk(&model, root, "", "");
   return model.facts;
 }

@@ -141,6 +141,12 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
         if (const size_t d = Distance(name, key); d < distance) { distance = d; best = key; }
       }
     }
+    // a misspelt "flotilla/hull/<type>/<parameter>"
+    const size_t second = name.find('/', 9);
+    if (best.empty() && second != std::string::npos && name.find('/', second + 1) != std::string::npos &&
+        Distance(name.substr(9, second - 9), "hull") < 3) {
+      best = "flotilla/hull" + name.substr(second);
+    }
     return best.empty() ? std::string() : " (did you mean '" + best + "'?)";
   };
   auto check = [&](int type, int count) {
@@ -151,6 +157,7 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
       const std::string name = raw;
       const std::string element = std::string("custom ") + kind + " '" + name + "'";
       if (name.rfind("flotilla/", 0) == 0) {
+        if (name.rfind("flotilla/hull/", 0) == 0) continue;  // ReadNamedHulls' keys
         if (type == mjOBJ_TUPLE && name.rfind("flotilla/triangle/", 0) == 0) continue;
         if (type == mjOBJ_NUMERIC && kNumerics.count(name)) continue;
         if (type == mjOBJ_TEXT && kTexts.count(name)) continue;
@@ -180,6 +187,84 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
   check(mjOBJ_NUMERIC, m->nnumeric);
   check(mjOBJ_TEXT, m->ntext);
   check(mjOBJ_TUPLE, m->ntuple);
+}
+
+// Hulls given by name: custom numerics "flotilla/hull/<type>/<parameter>", one value each, all
+// nine for a type that gives any. Returns type -> hull; the physical checks are FindVessels', per
+// vessel, as for the nine-number form.
+std::map<std::string, HullParameters> ReadNamedHulls(const CustomReader& custom, const mjModel* m,
+                                                     const std::set<std::string>& classes) {
+  static const std::string kPrefix = "flotilla/hull/";
+  static const char* kMeanings[9] = {"surge inertia, kg", "sway inertia, kg", "yaw inertia, kg m^2",
+                                     "sway-yaw inertia, kg m", "surge damping, kg/s", "sway damping, kg/s",
+                                     "yaw damping, kg m^2/s", "sway-yaw damping, kg m/s",
+                                     "hand-point offset, m"};
+  const auto& names = HullParameters::kNames;
+  for (int type : {mjOBJ_TEXT, mjOBJ_TUPLE}) {
+    for (int i = 0; i < (type == mjOBJ_TEXT ? m->ntext : m->ntuple); ++i) {
+      const char* name = mj_id2name(m, type, i);
+      if (name && std::string(name).rfind(kPrefix, 0) == 0) {
+        custom.Fail(std::string("custom ") + (type == mjOBJ_TEXT ? "text" : "tuple") + " '" + name + "'",
+                    "must be a <numeric> holding one hull parameter (e.g. <numeric name=\"" + kPrefix +
+                        "paper_usv/m11\" data=\"220\"/>)");
+      }
+    }
+  }
+  auto nearest = [](const std::string& word, const auto& candidates) {
+    std::string best;
+    size_t distance = 3;
+    for (const auto& candidate : candidates) {
+      if (const size_t d = Distance(word, candidate); d < distance) { distance = d; best = candidate; }
+    }
+    return best;
+  };
+  std::map<std::string, std::array<std::optional<double>, 9>> given;
+  for (int i = 0; i < m->nnumeric; ++i) {
+    const char* raw = mj_id2name(m, mjOBJ_NUMERIC, i);
+    const std::string name = raw ? raw : "";
+    if (name.rfind(kPrefix, 0) != 0) continue;
+    const std::string element = "custom numeric '" + name + "'";
+    const size_t slash = name.rfind('/');
+    if (slash < kPrefix.size() + 1) {
+      custom.Fail(element, "is not of the form 'flotilla/hull/<vessel type>/<parameter>' (e.g. 'flotilla/hull/paper_usv/m11')");
+    }
+    const std::string type = name.substr(kPrefix.size(), slash - kPrefix.size()), parameter = name.substr(slash + 1);
+    if (!classes.count(type)) {
+      const std::string best = nearest(type, classes);
+      custom.Fail(element, "is for vessel type '" + type + "', but no default class has that name" +
+                               (best.empty() ? std::string() : " (did you mean '" + best + "'?)"));
+    }
+    const auto at = std::find(names.begin(), names.end(), parameter);
+    if (at == names.end()) {
+      // m32 for m23: the matrices are symmetric, the names give the upper triangle
+      std::string best;
+      if (parameter.size() == 3) {
+        const std::string swapped = {parameter[0], parameter[2], parameter[1]};
+        if (std::find(names.begin(), names.end(), swapped) != names.end()) best = swapped;
+      }
+      if (best.empty()) best = nearest(parameter, names);
+      custom.Fail(element, "'" + parameter + "' is not a hull parameter (m11 m22 m33 m23 d11 d22 d33 d23 l)" +
+                               (best.empty() ? std::string() : " (did you mean '" + kPrefix + type + "/" + best + "'?)"));
+    }
+    const int index = static_cast<int>(at - names.begin());
+    const auto value = custom.Numeric(name, 1, "hull parameter " + parameter + " of vessel type '" + type + "': " +
+                                                   kMeanings[index]);
+    given[type][index] = (*value)[0];
+  }
+  std::map<std::string, HullParameters> hulls;
+  for (const auto& [type, values] : given) {
+    double array[9];
+    for (int i = 0; i < 9; ++i) {
+      if (!values[i]) {
+        custom.Fail("custom numeric '" + kPrefix + type + "/" + names[i] + "'",
+                    std::string("missing (") + kMeanings[i] + "): vessel type '" + type +
+                        "' gives its hull by name, so it needs all nine (m11 m22 m33 m23 d11 d22 d33 d23 l)");
+      }
+      array[i] = *values[i];
+    }
+    hulls[type] = HullParameters::FromArray(array);
+  }
+  return hulls;
 }
 
 // Both MuJoCo engines simulate a vessel as its rigid body, hull and two motors, nothing else: what
@@ -360,10 +445,19 @@ Scene Scene::Load(const std::string& path) {
   CustomReader custom(path, m);
   if (!facts.non_finite.empty()) custom.Fail(facts.non_finite, "holds a value that is not a finite number");
 
+  // hulls given by name, per vessel type; which bodies are of which type only the file tells
+  if (!facts.hull_conflict.empty()) throw SceneError(path + ": " + facts.hull_conflict);
+  const std::map<std::string, HullParameters> named = ReadNamedHulls(custom, m, facts.classes);
+  for (const auto& [body, hull_type] : facts.hull_types) {
+    auto it = named.find(hull_type.type);
+    if (it != named.end()) scene.named_hulls_[body] = NamedHull{hull_type.geom, hull_type.type, it->second};
+  }
+
   // vessels and their hydrodynamic parameters (the plugin's own checks)
   try {
     HydrodynamicsOptions options;
     options.geom_user_counts = &facts.geom_user_counts;
+    options.named_hulls = &scene.named_hulls_;
     scene.vessels_ = FindVessels(m, options);
   } catch (const std::runtime_error& e) {
     throw SceneError(path + ": " + e.what());

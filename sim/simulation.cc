@@ -156,6 +156,7 @@ class MujocoSimulation final : public FleetSimulation, public ControlTarget {
     model_->opt.integrator = settings.euler ? mjINT_EULER : mjINT_RK4;
     HydrodynamicsOptions options;
     options.disturbances = settings.disturbances;
+    options.named_hulls = &scene.named_hulls();  // the copy keeps no class names
     if (scene.leader_motion() == LeaderMotion::kPrescribed) {
       for (int a : scene.formation().leaders()) options.kinematic_bodies.insert(scene.agents()[a].name);
     }

@@ -36,17 +36,29 @@ struct VesselBinding {
   double yaw0 = 0, cos_yaw0 = 1, sin_yaw0 = 0;  // the body's heading at qpos = 0
 };
 
+// A hull given by name in the file: custom numerics "flotilla/hull/<type>/<parameter>", one per
+// HullParameters::kNames, for a vessel type (default class) <type> (see models/README.md).
+struct NamedHull {
+  int geom = 0;      // which of the body's geoms is the hull, in element order
+  std::string type;  // the vessel type, for messages
+  HullParameters hull;
+};
+
 struct HydrodynamicsOptions {
   std::set<std::string> kinematic_bodies;  // vessels left to move without hydrodynamics
   bool disturbances = true;                // false: ignore the scene's w(t)
   // body name -> how many user values each of its geoms was given in the file (MuJoCo pads with
   // zeros, so only the file can tell); when known, a hull with other than 9 is refused
   const std::map<std::string, std::vector<int>>* geom_user_counts = nullptr;
+  // body name -> its hull, when the file gives it by name: the compiled model keeps no class
+  // names, so the scene resolves which bodies these are; their geom user data is not read
+  const std::map<std::string, NamedHull>* named_hulls = nullptr;
 };
 
 // Finds the vessels of a model without attaching anything. A vessel is a body whose joints are
-// slide x, slide y, hinge z; its hull parameters are the user data of its first geom with any
-// (see models/README.md), its disturbance the custom numerics "<body>/w_u", "/w_v", "/w_r".
+// slide x, slide y, hinge z; its hull parameters are options.named_hulls' entry for it, else the
+// user data of its first geom with any (see models/README.md), its disturbance the custom
+// numerics "<body>/w_u", "/w_v", "/w_r".
 // Throws std::runtime_error naming the vessel and the parameter when something is wrong.
 std::vector<VesselBinding> FindVessels(const mjModel* m, const HydrodynamicsOptions& options = {});
 

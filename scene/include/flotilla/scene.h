@@ -7,6 +7,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -61,6 +62,9 @@ class Scene {
   mjModel* model() const { return model_.get(); }
   // agents in body order; agent a is vessels()[a] and vertex a of formation()
   const std::vector<VesselBinding>& vessels() const { return vessels_; }
+  // body name -> its hull, for the vessels whose type gives it by name (custom numerics
+  // "flotilla/hull/<type>/..."): what HydrodynamicsOptions::named_hulls needs on a copy of model()
+  const std::map<std::string, NamedHull>& named_hulls() const { return named_hulls_; }
   // actuator ids of vessel a's motors "<name>/F" and "<name>/T" in model()
   int motor_F(size_t a) const { return motors_[a].first; }
   int motor_T(size_t a) const { return motors_[a].second; }
@@ -91,6 +95,7 @@ class Scene {
   std::string path_;
   std::unique_ptr<mjModel, ModelDelete> model_;
   std::vector<VesselBinding> vessels_;
+  std::map<std::string, NamedHull> named_hulls_;
   std::vector<std::pair<int, int>> motors_;
   std::vector<Agent> agents_;
   std::unique_ptr<Formation> formation_;
