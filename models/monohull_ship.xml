@@ -5,14 +5,24 @@
      That source has no hand point; l = 1.0 m is our choice (it meets the paper's internal
      stability remark, l > max(d23/d22, m23/m22), with margin).
 
-     Hull geom user data, in this order: m11 m22 m33 m23 d11 d22 d33 d23 l. The geom's mass
-     (150 kg, box inertia about z 31.25 kg m^2) is the rigid-body share. -->
+     The hull, by name: one custom numeric "flotilla/hull/monohull_ship/<parameter>" each. The
+     geom's mass (150 kg, box inertia about z 31.25 kg m^2) is the rigid-body share. -->
 <mujoco model="monohull_ship">
   <default>
     <default class="monohull_ship">
-      <geom type="box" size="0.75 0.25 0.15" mass="150" rgba="0.3 0.6 0.75 1"
-            user="200 250 80 0 70 100 50 0 1.0"/>
+      <geom type="box" size="0.75 0.25 0.15" mass="150" rgba="0.3 0.6 0.75 1"/>
       <site type="sphere" size="0.06" rgba="1 1 1 1"/>
     </default>
   </default>
+  <custom>
+    <numeric name="flotilla/hull/monohull_ship/m11" data="200"/>
+    <numeric name="flotilla/hull/monohull_ship/m22" data="250"/>
+    <numeric name="flotilla/hull/monohull_ship/m33" data="80"/>
+    <numeric name="flotilla/hull/monohull_ship/m23" data="0"/>
+    <numeric name="flotilla/hull/monohull_ship/d11" data="70"/>
+    <numeric name="flotilla/hull/monohull_ship/d22" data="100"/>
+    <numeric name="flotilla/hull/monohull_ship/d33" data="50"/>
+    <numeric name="flotilla/hull/monohull_ship/d23" data="0"/>
+    <numeric name="flotilla/hull/monohull_ship/l" data="1.0"/>
+  </custom>
 </mujoco>

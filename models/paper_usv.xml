@@ -3,15 +3,26 @@
      Planar Agents" (shared/paper): m11=220 kg, m22=295 kg, m33=745 kg m^2, m23=3 kg m,
      d11=75 kg/s, d22=105 kg/s, d33=50 kg m^2/s, d23=-25 kg m/s, hand-point offset l=1.4 m.
 
-     Hull geom user data, in this order: m11 m22 m33 m23 d11 d22 d33 d23 l (total inertia, i.e.
-     rigid body plus added mass). The geom's mass (here 180 kg, box inertia about z 98.55 kg m^2)
-     is the rigid-body share MuJoCo integrates; the plugin supplies exactly the rest. -->
+     The hull, by name: one custom numeric "flotilla/hull/paper_usv/<parameter>" each, for every
+     geom of class paper_usv. m11 m22 m33 m23 are the total inertia, i.e. rigid body plus added
+     mass. The geom's mass (here 180 kg, box inertia about z 98.55 kg m^2) is the rigid-body
+     share MuJoCo integrates; the plugin supplies exactly the rest. -->
 <mujoco model="paper_usv">
   <default>
     <default class="paper_usv">
-      <geom type="box" size="1.2 0.45 0.2" mass="180" rgba="0.25 0.45 0.85 1"
-            user="220 295 745 3 75 105 50 -25 1.4"/>
+      <geom type="box" size="1.2 0.45 0.2" mass="180" rgba="0.25 0.45 0.85 1"/>
       <site type="sphere" size="0.08" rgba="1 1 1 1"/>
     </default>
   </default>
+  <custom>
+    <numeric name="flotilla/hull/paper_usv/m11" data="220"/>
+    <numeric name="flotilla/hull/paper_usv/m22" data="295"/>
+    <numeric name="flotilla/hull/paper_usv/m33" data="745"/>
+    <numeric name="flotilla/hull/paper_usv/m23" data="3"/>
+    <numeric name="flotilla/hull/paper_usv/d11" data="75"/>
+    <numeric name="flotilla/hull/paper_usv/d22" data="105"/>
+    <numeric name="flotilla/hull/paper_usv/d33" data="50"/>
+    <numeric name="flotilla/hull/paper_usv/d23" data="-25"/>
+    <numeric name="flotilla/hull/paper_usv/l" data="1.4"/>
+  </custom>
 </mujoco>

@@ -219,10 +219,10 @@ MjcfFacts ReadMjcfFacts(const std::string& path) {
   for (const auto& [type, numeric] : model.named_types) {
     auto it = model.classes.find(type);
     if (it == model.classes.end()) continue;  // the scene names the missing class
-    if (const char* user = ClassUser(it->second); user && model.facts.hull_conflict.empty()) {
-      model.facts.hull_conflict = "default class '" + type + "': gives its geom user=\"" + user +
-                                  "\" and also a hull by name (custom numeric '" + numeric +
-                                  "'); a vessel type gives its hull one way only";
+    if (const char* user = ClassUser(it->second); user && model.facts.hull_conflict.first.empty()) {
+      model.facts.hull_conflict = {"default class '" + type + "'",
+                                   "gives its geom user=\"" + std::string(user) + "\" and also a hull by name (custom numeric '" +
+                                       numeric + "'); a vessel type gives its hull one way only"};
     }
   }
   Walk(&model, root, "", "");

@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace flotilla::internal {
@@ -26,9 +27,9 @@ struct MjcfFacts {
   };
   std::map<std::string, HullType> hull_types;
   std::set<std::string> classes;  // every default class of the file, for "did you mean"
-  // e.g. "default class 'x': gives its geom user=\"...\" and also a hull by name (...)": the
-  // same class with both forms is ambiguous, so neither wins silently
-  std::string hull_conflict;
+  // element and problem, e.g. "default class 'x'" and "gives its geom user=\"...\" and also a
+  // hull by name (...)": the same class with both forms is ambiguous, so neither wins silently
+  std::pair<std::string, std::string> hull_conflict;
   // e.g. "body 'usv3' attribute pos=\"nan 12 0\"", or "" when every number is finite
   std::string non_finite;
   // e.g. "include 'x.xml': is a FIFO, not a regular file": MuJoCo would block or misreport it

@@ -192,8 +192,8 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
 // Hulls given by name: custom numerics "flotilla/hull/<type>/<parameter>", one value each, all
 // nine for a type that gives any. Returns type -> hull; the physical checks are FindVessels', per
 // vessel, as for the nine-number form.
-std::map<std::string, HullParameters> ReadNamedHulls(const CustomReader& custom, const mjModel* m,
-                                                     const std::set<std::string>& classes) {
+std::map<std::string, HullParameters> ReadHullTypes(const CustomReader& custom, const mjModel* m,
+                                                    const std::set<std::string>& classes) {
   static const std::string kPrefix = "flotilla/hull/";
   static const char* kMeanings[9] = {"surge inertia, kg", "sway inertia, kg", "yaw inertia, kg m^2",
                                      "sway-yaw inertia, kg m", "surge damping, kg/s", "sway damping, kg/s",
@@ -263,6 +263,19 @@ std::map<std::string, HullParameters> ReadNamedHulls(const CustomReader& custom,
       array[i] = *values[i];
     }
     hulls[type] = HullParameters::FromArray(array);
+  }
+  return hulls;
+}
+
+// body name -> its named hull: which bodies are of which type only the file tells
+std::map<std::string, NamedHull> NamedHullsOf(const CustomReader& custom, const mjModel* m,
+                                              const internal::MjcfFacts& facts) {
+  if (!facts.hull_conflict.first.empty()) custom.Fail(facts.hull_conflict.first, facts.hull_conflict.second);
+  const std::map<std::string, HullParameters> types = ReadHullTypes(custom, m, facts.classes);
+  std::map<std::string, NamedHull> hulls;
+  for (const auto& [body, hull_type] : facts.hull_types) {
+    auto it = types.find(hull_type.type);
+    if (it != types.end()) hulls[body] = NamedHull{hull_type.geom, hull_type.type, it->second};
   }
   return hulls;
 }
@@ -400,6 +413,10 @@ std::string NameProblem(const std::string& name) {
   return {};
 }
 
+std::map<std::string, NamedHull> ReadNamedHulls(const std::string& path, const mjModel* m) {
+  return NamedHullsOf(CustomReader(path, m), m, internal::ReadMjcfFacts(path));
+}
+
 Vec2 HandPoint(const VesselKinematics& k, double l) {
   return Vec2(k.x + l * std::cos(k.psi), k.y + l * std::sin(k.psi));
 }
@@ -445,13 +462,7 @@ Scene Scene::Load(const std::string& path) {
   CustomReader custom(path, m);
   if (!facts.non_finite.empty()) custom.Fail(facts.non_finite, "holds a value that is not a finite number");
 
-  // hulls given by name, per vessel type; which bodies are of which type only the file tells
-  if (!facts.hull_conflict.empty()) throw SceneError(path + ": " + facts.hull_conflict);
-  const std::map<std::string, HullParameters> named = ReadNamedHulls(custom, m, facts.classes);
-  for (const auto& [body, hull_type] : facts.hull_types) {
-    auto it = named.find(hull_type.type);
-    if (it != named.end()) scene.named_hulls_[body] = NamedHull{hull_type.geom, hull_type.type, it->second};
-  }
+  scene.named_hulls_ = NamedHullsOf(custom, m, facts);
 
   // vessels and their hydrodynamic parameters (the plugin's own checks)
   try {

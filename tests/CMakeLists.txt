@@ -13,7 +13,7 @@ function(flotilla_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-flotilla_test(hydrodynamics_test flotilla_hydrodynamics flotilla_analytic)
+flotilla_test(hydrodynamics_test flotilla_hydrodynamics flotilla_analytic flotilla_scene)
 flotilla_test(formation_test flotilla_formation)
 flotilla_test(scene_test flotilla_scene flotilla_app_lib)
 flotilla_test(controllers_test flotilla_controllers flotilla_analytic)

@@ -4,10 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <map>
 #include <thread>
 #include <vector>
 
 #include "flotilla/analytic_vessel.h"
+#include "flotilla/scene.h"
 #include "test_support.h"
 
 namespace flotilla {
@@ -20,6 +23,31 @@ using testing::PaperDisturbance;
 using testing::SceneXml;
 using testing::VesselBody;
 using testing::VesselMotors;
+
+// A model from MJCF text and the hulls its file gives by name (the shipped types do): the
+// compiled model keeps no class names, so, like Scene::Load, the test hands them to the plugin.
+struct Loaded {
+  ModelPtr model;
+  std::map<std::string, NamedHull> hulls;
+  HydrodynamicsOptions options() const {
+    HydrodynamicsOptions o;
+    o.named_hulls = &hulls;
+    return o;
+  }
+  mjModel* get() const { return model.get(); }
+  explicit operator bool() const { return model != nullptr; }
+};
+
+Loaded LoadWithHulls(const std::string& xml, std::string* error = nullptr) {
+  const std::string path = testing::WriteTempXml(xml);
+  char message[1000] = "";
+  Loaded loaded;
+  loaded.model.reset(mj_loadXML(path.c_str(), nullptr, message, sizeof(message)));
+  if (loaded.model) loaded.hulls = ReadNamedHulls(path, loaded.model.get());
+  std::remove(path.c_str());
+  if (!loaded.model && error) *error = message;
+  return loaded;
+}
 
 // open-loop inputs exciting surge, sway and yaw together
 double SurgeForce(double t) { return 200 + 150 * std::sin(0.5 * t); }
@@ -47,10 +75,11 @@ VesselState ToState(const VesselKinematics& k) {
 }
 
 // runs every vessel of the model open loop in MuJoCo and on its own analytic model
-Deviation CompareOpenLoop(mjModel* m, int integrator, double dt, double duration) {
+Deviation CompareOpenLoop(const Loaded& loaded, int integrator, double dt, double duration) {
+  mjModel* m = loaded.get();
   m->opt.integrator = integrator;
   m->opt.timestep = dt;
-  Hydrodynamics hydro(m);
+  Hydrodynamics hydro(m, loaded.options());
   DataPtr d(mj_makeData(m));
   std::vector<AnalyticVessel> models;
   std::vector<VesselState> states;
@@ -92,9 +121,9 @@ class OpenLoopRk4 : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(OpenLoopRk4, MatchesAnalyticModelOver40s) {
   std::string error;
-  ModelPtr m = LoadXml(OneVessel(GetParam()), &error);
+  Loaded m = LoadWithHulls(OneVessel(GetParam()), &error);
   ASSERT_TRUE(m) << error;
-  const Deviation dev = CompareOpenLoop(m.get(), mjINT_RK4, 1e-3, 40.0);
+  const Deviation dev = CompareOpenLoop(m, mjINT_RK4, 1e-3, 40.0);
   RecordProperty("max_position_deviation_m", testing::Sci(dev.position));
   RecordProperty("max_heading_deviation_rad", testing::Sci(dev.heading));
   std::printf("%s: max position deviation %.3e m, heading %.3e rad\n", GetParam(), dev.position,
@@ -108,11 +137,11 @@ INSTANTIATE_TEST_SUITE_P(BothVesselTypes, OpenLoopRk4,
 
 TEST(OpenLoopEuler, DeviationShrinksLinearlyWithTimestep) {
   std::string error;
-  ModelPtr m = LoadXml(OneVessel("paper_usv"), &error);
+  Loaded m = LoadWithHulls(OneVessel("paper_usv"), &error);
   ASSERT_TRUE(m) << error;
-  const double coarse = CompareOpenLoop(m.get(), mjINT_EULER, 2e-3, 40.0).position;
-  const double fine = CompareOpenLoop(m.get(), mjINT_EULER, 1e-3, 40.0).position;
-  const double finer = CompareOpenLoop(m.get(), mjINT_EULER, 5e-4, 40.0).position;
+  const double coarse = CompareOpenLoop(m, mjINT_EULER, 2e-3, 40.0).position;
+  const double fine = CompareOpenLoop(m, mjINT_EULER, 1e-3, 40.0).position;
+  const double finer = CompareOpenLoop(m, mjINT_EULER, 5e-4, 40.0).position;
   const double order1 = std::log2(coarse / fine), order2 = std::log2(fine / finer);
   std::printf("Euler: deviation %.3e / %.3e / %.3e m at dt = 2 / 1 / 0.5 ms, order %.3f, %.3f\n",
               coarse, fine, finer, order1, order2);
@@ -131,21 +160,21 @@ TEST(HeterogeneousFleet, EachVesselFollowsItsOwnModel) {
     custom += PaperDisturbance(name);
   }
   std::string error;
-  ModelPtr m = LoadXml(SceneXml(bodies, motors, custom), &error);
+  Loaded m = LoadWithHulls(SceneXml(bodies, motors, custom), &error);
   ASSERT_TRUE(m) << error;
-  const Deviation dev = CompareOpenLoop(m.get(), mjINT_RK4, 1e-3, 20.0);
+  const Deviation dev = CompareOpenLoop(m, mjINT_RK4, 1e-3, 20.0);
   EXPECT_LE(dev.position, 1e-6);
   EXPECT_LE(dev.heading, 1e-6);
   // the two types really differ: same inputs, different paths
-  Hydrodynamics hydro(m.get());
+  Hydrodynamics hydro(m.get(), m.options());
   EXPECT_NE(hydro.vessels()[0].hull.m33, hydro.vessels()[1].hull.m33);
 }
 
 TEST(ClosedForm, ConstantSurgeForceFromRest) {
   std::string error;
-  ModelPtr m = LoadXml(SceneXml(VesselBody("boat", "paper_usv", 1, 2, 35), VesselMotors("boat")), &error);
+  Loaded m = LoadWithHulls(SceneXml(VesselBody("boat", "paper_usv", 1, 2, 35), VesselMotors("boat")), &error);
   ASSERT_TRUE(m) << error;
-  Hydrodynamics hydro(m.get());
+  Hydrodynamics hydro(m.get(), m.options());
   DataPtr d(mj_makeData(m.get()));
   mjcb_control = NoControl;
   const double F = 300, d11 = 75, m11 = 220;
@@ -202,9 +231,9 @@ TEST(ClosedForm, KineticEnergyDecaysWithDamping) {
 }
 
 TEST(AddedMass, MassMatrixHoldsFullInertiaAndEnergyMatches) {
-  ModelPtr m = LoadXml(OneVessel("paper_usv"));
+  Loaded m = LoadWithHulls(OneVessel("paper_usv"));
   ASSERT_TRUE(m);
-  Hydrodynamics hydro(m.get());
+  Hydrodynamics hydro(m.get(), m.options());
   DataPtr d(mj_makeData(m.get()));
   SetVesselKinematics(m.get(), d.get(), hydro.vessels()[0], {0, 0, 0.7, 1.0, 0.5, -0.2});
   mjcb_control = NoControl;
@@ -228,12 +257,12 @@ TEST(AddedMass, MassMatrixHoldsFullInertiaAndEnergyMatches) {
 
 // runs one vessel for a few seconds and returns its final qpos
 std::vector<double> RunAlone(const std::string& type) {
-  ModelPtr m = LoadXml(OneVessel(type));
-  Hydrodynamics hydro(m.get());
+  Loaded m = LoadWithHulls(OneVessel(type));
+  Hydrodynamics hydro(m.get(), m.options());
   DataPtr d(mj_makeData(m.get()));
   SetVesselKinematics(m.get(), d.get(), hydro.vessels()[0], kStart);
   for (int n = 0; n < 5000; ++n) mj_step(m.get(), d.get());
-  return std::vector<double>(d->qpos, d->qpos + m->nq);
+  return std::vector<double>(d->qpos, d->qpos + m.get()->nq);
 }
 
 TEST(Registry, TwoThreadsGiveBitIdenticalResults) {
@@ -318,9 +347,9 @@ TEST(Disturbance, EvaluatesConstantPlusSinusoids) {
 }
 
 TEST(ModelYaw, PoseRoundTripsThroughJoints) {
-  ModelPtr m = LoadXml(SceneXml(VesselBody("boat", "paper_usv", 4, -1, 30), VesselMotors("boat")));
+  Loaded m = LoadWithHulls(SceneXml(VesselBody("boat", "paper_usv", 4, -1, 30), VesselMotors("boat")));
   ASSERT_TRUE(m);
-  Hydrodynamics hydro(m.get());
+  Hydrodynamics hydro(m.get(), m.options());
   DataPtr d(mj_makeData(m.get()));
   // at qpos = 0 the vessel sits where the body is declared
   VesselKinematics k = GetVesselKinematics(m.get(), d.get(), hydro.vessels()[0]);

@@ -115,6 +115,12 @@ class Scene {
 // become CSV fields, JSON strings and parts of MJCF names. Returns what is wrong, or "".
 std::string NameProblem(const std::string& name);
 
+// The hulls a model file gives by name (custom numerics "flotilla/hull/<type>/<parameter>" for
+// the bodies whose hull geom is of class <type>), for HydrodynamicsOptions::named_hulls when m,
+// compiled from path, is used without Scene::Load. Throws SceneError naming the file, the
+// element and the value.
+std::map<std::string, NamedHull> ReadNamedHulls(const std::string& path, const mjModel* m);
+
 // Hand point of a vessel pose.
 Vec2 HandPoint(const VesselKinematics& k, double l);
 
