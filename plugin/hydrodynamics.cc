@@ -69,8 +69,9 @@ void ReadUserHull(const mjModel* m, const HydrodynamicsOptions& options, VesselB
     if (v->hull_geom >= 0) break;
   }
   if (v->hull_geom < 0) {
-    Fail(v->name, "no hull parameters: give its hull geom a vessel class from models/ (which names them, "
-                  "custom numerics 'flotilla/hull/<class>/m11' ... '/l'), or user=\"m11 m22 m33 m23 d11 d22 d33 d23 l\"");
+    Fail(v->name, "no hull parameters: its hull geom needs the class of a vessel type from models/ (which gives "
+                  "them by name, custom numerics 'flotilla/hull/<type>/m11' ... '/l'), or user=\"m11 m22 m33 m23 d11 "
+                  "d22 d33 d23 l\"");
   }
   if (options.geom_user_counts) {
     auto it = options.geom_user_counts->find(v->name);

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -30,14 +31,58 @@ struct SceneParts {
   std::string extra_bodies;
   std::string extra_motors;
   std::string extra_custom;
+  std::string usv3_type = "paper_usv";
+  std::string usv3 = VesselBody("usv3", usv3_type, -2, 9, 0);  // replaced by usv3_type when that is set
+  std::string defaults;  // the test's own default classes
 
   std::string Xml() const {
+    const std::string third = usv3_type == "paper_usv" ? usv3 : VesselBody("usv3", usv3_type, -2, 9, 0);
     std::string bodies = VesselBody("usv1", "paper_usv", 3.6, 5, 0) + VesselBody("usv2", "paper_usv", 3.6, 10, 0) +
-                         VesselBody("usv3", "paper_usv", -2, 9, 0) + VesselBody("usv4", "paper_usv", -2, 4, 0) +
-                         extra_bodies;
+                         third + VesselBody("usv4", "paper_usv", -2, 4, 0) + extra_bodies;
     std::string motors =
         VesselMotors("usv1") + VesselMotors("usv2") + VesselMotors("usv3") + VesselMotors("usv4") + extra_motors;
-    return SceneXml(bodies, motors, leaders + v0 + gains + triangles + extra_custom);
+    return SceneXml(bodies, motors,
+                    leaders + v0 + gains + triangles + extra_custom +
+                        (defaults.empty() ? "" : "</custom><default>" + defaults + "</default><custom>"));
+  }
+};
+
+// A vessel type of the test's own, "skiff", its hull by name: the paper's values unless changed.
+struct Skiff {
+  std::vector<std::pair<std::string, std::string>> values = {{"m11", "220"}, {"m22", "295"}, {"m33", "745"},
+                                                             {"m23", "3"},   {"d11", "75"},  {"d22", "105"},
+                                                             {"d33", "50"},  {"d23", "-25"}, {"l", "1.4"}};
+  std::string geom;    // more attributes of its geom
+  std::string nested;  // default classes inside it
+
+  Skiff& Set(const std::string& name, const std::string& value) {
+    for (auto& [n, v] : values) {
+      if (n == name) v = value;
+    }
+    return *this;
+  }
+  Skiff& Remove(const std::string& name) {
+    values.erase(std::remove_if(values.begin(), values.end(), [&](const auto& nv) { return nv.first == name; }), values.end());
+    return *this;
+  }
+  std::string Defaults() const {
+    return "<default class=\"skiff\"><geom type=\"box\" size=\"1 0.4 0.2\" mass=\"150\" " + geom +
+           "/><site type=\"sphere\" size=\"0.05\"/>" + nested + "</default>";
+  }
+  std::string Numerics() const {
+    std::string out;
+    for (const auto& [name, value] : values) {
+      out += "<numeric name=\"flotilla/hull/skiff/" + name + "\" data=\"" + value + "\"/>";
+    }
+    return out;
+  }
+  // usv3 of this type in a valid scene
+  SceneParts Parts(const std::string& type = "skiff") const {
+    SceneParts parts;
+    parts.usv3_type = type;
+    parts.defaults = Defaults();
+    parts.extra_custom = Numerics();
+    return parts;
   }
 };
 
@@ -248,6 +293,163 @@ TEST(SceneErrors, BadHullParametersNameTheFile) {
   EXPECT_HAS(error, path);
   EXPECT_HAS(error, "vessel 'usv5'");
   EXPECT_HAS(error, "d11 = -75");
+}
+
+//---------------------------------------------------------------------------------------------
+// hulls by name: custom numerics flotilla/hull/<type>/<parameter> for the class <type>
+
+TEST(NamedHull, ShippedTypesGiveTheirHullsByName) {
+  std::string path;
+  ASSERT_EQ(LoadError(SceneParts{}, &path), "");
+  const Scene scene = Scene::Load(path);
+  // monohull_ship.xml is included too and used by no body: that is fine
+  ASSERT_EQ(scene.named_hulls().size(), 4u);
+  EXPECT_EQ(scene.named_hulls().at("usv3").type, "paper_usv");
+  EXPECT_EQ(scene.named_hulls().at("usv3").geom, 0);
+  const HullParameters& p = scene.vessels()[2].hull;
+  EXPECT_EQ(p.m11, 220);
+  EXPECT_EQ(p.m23, 3);
+  EXPECT_EQ(p.d23, -25);
+  EXPECT_EQ(p.l, 1.4);
+}
+
+TEST(NamedHull, OwnTypeNestedClassesAndGeomClass) {
+  Skiff skiff;
+  skiff.Set("d11", "80");
+  // a nested class inherits the named hull; one with its own user= overrides it, as MuJoCo's defaults do
+  skiff.nested = "<default class=\"skiff_red\"><geom rgba=\"1 0 0 1\"/></default>"
+                 "<default class=\"skiff_nine\"><geom user=\"220 295 745 3 75 105 50 -25 1.1\"/></default>";
+  for (const std::string type : {"skiff", "skiff_red"}) {
+    std::string path;
+    ASSERT_EQ(LoadError(skiff.Parts(type), &path), "") << type;
+    const Scene scene = Scene::Load(path);
+    EXPECT_EQ(scene.vessels()[2].hull.d11, 80) << type;
+    EXPECT_EQ(scene.named_hulls().at("usv3").type, "skiff") << type;
+  }
+  std::string path;
+  ASSERT_EQ(LoadError(skiff.Parts("skiff_nine"), &path), "");
+  Scene scene = Scene::Load(path);
+  EXPECT_EQ(scene.vessels()[2].hull.l, 1.1);
+  EXPECT_EQ(scene.named_hulls().count("usv3"), 0u);
+  // the geom's own class comes before the body's childclass
+  SceneParts parts;
+  parts.usv3 = "<body name=\"usv3\" pos=\"-2 9 0\" childclass=\"paper_usv\"><joint class=\"vessel_x\"/>"
+               "<joint class=\"vessel_y\"/><joint class=\"vessel_yaw\"/><geom class=\"monohull_ship\"/>"
+               "<site name=\"usv3\"/></body>";
+  ASSERT_EQ(LoadError(parts, &path), "");
+  scene = Scene::Load(path);
+  EXPECT_EQ(scene.vessels()[2].hull.m11, 200);
+  EXPECT_EQ(scene.named_hulls().at("usv3").type, "monohull_ship");
+}
+
+TEST(NamedHull, TheGeomsOwnUserDataComesFirst) {
+  // what an explicit user= in a scene meant before the models named their hulls, it still means
+  SceneParts parts;
+  parts.usv3 = "<body name=\"usv3\" pos=\"-2 9 0\" childclass=\"paper_usv\"><joint class=\"vessel_x\"/>"
+               "<joint class=\"vessel_y\"/><joint class=\"vessel_yaw\"/>"
+               "<geom user=\"220 295 745 3 75 105 50 -25 2\"/><site name=\"usv3\"/></body>";
+  std::string path;
+  ASSERT_EQ(LoadError(parts, &path), "");
+  const Scene scene = Scene::Load(path);
+  EXPECT_EQ(scene.vessels()[2].hull.l, 2);
+  EXPECT_EQ(scene.named_hulls().count("usv3"), 0u);
+  EXPECT_EQ(scene.vessels()[3].hull.l, 1.4);  // its neighbours keep the type's
+}
+
+TEST(NamedHull, TheHullIsTheFirstGeomWithHullData) {
+  SceneParts parts;
+  parts.usv3 = "<body name=\"usv3\" pos=\"-2 9 0\" childclass=\"paper_usv\"><joint class=\"vessel_x\"/>"
+               "<joint class=\"vessel_y\"/><joint class=\"vessel_yaw\"/><geom class=\"main\" type=\"sphere\" "
+               "size=\"0.1\"/><geom/><site name=\"usv3\"/></body>";
+  std::string path;
+  ASSERT_EQ(LoadError(parts, &path), "");
+  const Scene scene = Scene::Load(path);
+  EXPECT_EQ(scene.named_hulls().at("usv3").geom, 1);
+  const int body = scene.vessels()[2].body;
+  EXPECT_EQ(scene.vessels()[2].hull_geom, scene.model()->body_geomadr[body] + 1);
+}
+
+TEST(NamedHullErrors, MissingParameter) {
+  std::string path;
+  std::string error = LoadError(Skiff().Remove("d23").Parts(), &path);
+  EXPECT_HAS(error, path);
+  EXPECT_HAS(error, "custom numeric 'flotilla/hull/skiff/d23': missing");
+  EXPECT_HAS(error, "needs all nine");
+  // also for a type no body uses: the model file is wrong whichever scene includes it
+  error = LoadError(Skiff().Remove("l").Parts("paper_usv"));
+  EXPECT_HAS(error, "custom numeric 'flotilla/hull/skiff/l': missing");
+}
+
+TEST(NamedHullErrors, UnknownParameterSuggestsTheName) {
+  SceneParts parts = Skiff().Parts();
+  parts.extra_custom += "<numeric name=\"flotilla/hull/skiff/d12\" data=\"7\"/>";
+  std::string path;
+  std::string error = LoadError(parts, &path);
+  EXPECT_HAS(error, path);
+  EXPECT_HAS(error, "custom numeric 'flotilla/hull/skiff/d12': 'd12' is not a hull parameter");
+  EXPECT_HAS(error, "did you mean 'flotilla/hull/skiff/d11'?");
+  // the matrices are symmetric: the names give the upper triangle
+  parts = Skiff().Parts();
+  parts.extra_custom += "<numeric name=\"flotilla/hull/skiff/m32\" data=\"3\"/>";
+  EXPECT_HAS(LoadError(parts), "did you mean 'flotilla/hull/skiff/m23'?");
+  parts = Skiff().Remove("l").Parts();
+  parts.extra_custom += "<numeric name=\"flotilla/hull/skiff/L\" data=\"1.4\"/>";
+  error = LoadError(parts);
+  EXPECT_HAS(error, "custom numeric 'flotilla/hull/skiff/L'");
+  EXPECT_HAS(error, "did you mean 'flotilla/hull/skiff/l'?");
+}
+
+TEST(NamedHullErrors, NotOneNumber) {
+  std::string path;
+  const std::string error = LoadError(Skiff().Set("d11", "75 105").Parts(), &path);
+  EXPECT_HAS(error, path);
+  EXPECT_HAS(error, "custom numeric 'flotilla/hull/skiff/d11': data=\"75 105\" has 2 numbers, needs 1");
+  EXPECT_HAS(error, "surge damping, kg/s");
+  EXPECT_HAS(LoadError(Skiff().Set("m11", "nan").Parts()), "numeric 'flotilla/hull/skiff/m11' attribute data=\"nan\"");
+  EXPECT_HAS(LoadError(Skiff().Set("m11", "1e300").Parts()), "custom numeric 'flotilla/hull/skiff/m11': data=\"1e+300\" holds 1e+300, out of range");
+}
+
+TEST(NamedHullErrors, UnknownTypeSuggestsTheClass) {
+  SceneParts parts;
+  parts.extra_custom = "<numeric name=\"flotilla/hull/paper_uvs/m11\" data=\"220\"/>";
+  std::string path;
+  const std::string error = LoadError(parts, &path);
+  EXPECT_HAS(error, path);
+  EXPECT_HAS(error, "custom numeric 'flotilla/hull/paper_uvs/m11': is for vessel type 'paper_uvs', but no default class");
+  EXPECT_HAS(error, "did you mean 'paper_usv'?");
+  parts.extra_custom = "<numeric name=\"flotilla/hull/m11\" data=\"220\"/>";
+  EXPECT_HAS(LoadError(parts), "custom numeric 'flotilla/hull/m11': is not of the form 'flotilla/hull/<vessel type>/<parameter>'");
+}
+
+TEST(NamedHullErrors, MisspeltKeyOrElement) {
+  SceneParts parts;
+  parts.extra_custom = "<numeric name=\"flotilla/hul/paper_usv/m11\" data=\"220\"/>";
+  EXPECT_HAS(LoadError(parts), "custom numeric 'flotilla/hul/paper_usv/m11': is not a key of Flotilla's (did you mean "
+                               "'flotilla/hull/paper_usv/m11'?)");
+  parts.extra_custom = "<text name=\"flotilla/hull/paper_usv\" data=\"m11=220\"/>";
+  EXPECT_HAS(LoadError(parts), "custom text 'flotilla/hull/paper_usv': must be a <numeric>");
+}
+
+TEST(NamedHullErrors, AClassWithBothForms) {
+  Skiff skiff;
+  skiff.geom = "user=\"220 295 745 3 75 105 50 -25 1.4\"";
+  std::string path;
+  const std::string error = LoadError(skiff.Parts(), &path);
+  EXPECT_HAS(error, path);
+  EXPECT_HAS(error, "default class 'skiff': gives its geom user=\"220 295 745 3 75 105 50 -25 1.4\" and also a hull by name");
+  EXPECT_HAS(error, "custom numeric 'flotilla/hull/skiff/");
+}
+
+TEST(NamedHullErrors, PhysicalChecksNameTheNumeric) {
+  std::string path;
+  std::string error = LoadError(Skiff().Set("d11", "-75").Parts(), &path);
+  EXPECT_HAS(error, path);
+  EXPECT_HAS(error, "vessel 'usv3': hull parameter d11 = -75 is negative damping (custom numeric 'flotilla/hull/skiff/d11')");
+  error = LoadError(Skiff().Set("m23", "600").Parts());
+  EXPECT_HAS(error, "m23 = 600 makes M not positive definite");
+  EXPECT_HAS(error, "custom numeric 'flotilla/hull/skiff/m23'");
+  // a type no body uses is only checked for its names: its physics are a vessel's
+  EXPECT_EQ(LoadError(Skiff().Set("d11", "-75").Parts("paper_usv")), "");
 }
 
 // every scene shipped in scenes/ loads and is rigid
