@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -336,6 +337,35 @@ TEST(BadParameters, MalformedDisturbance) {
                                         "<numeric name=\"skiff/w_u\" data=\"50 30 2\"/>");
   EXPECT_NE(error.find("vessel 'skiff'"), std::string::npos) << error;
   EXPECT_NE(error.find("skiff/w_u"), std::string::npos) << error;
+}
+
+TEST(NamedHulls, ReplaceTheUserDataOfTheirBodies) {
+  // standalone: the caller says which bodies have which hull (Scene::Load does it from the file)
+  const std::string xml = SceneXml(
+      "<body name=\"skiff\" childclass=\"paper_usv\"><joint class=\"vessel_x\"/><joint class=\"vessel_y\"/>"
+      "<joint class=\"vessel_yaw\"/><geom user=\"220 295 745 3 75 105 50 -25 1.4\"/><site name=\"skiff\"/></body>",
+      VesselMotors("skiff"));
+  ModelPtr m = LoadXml(xml);
+  ASSERT_TRUE(m);
+  std::map<std::string, NamedHull> hulls;
+  hulls["skiff"] = NamedHull{0, "skiff_type", HullParameters::FromArray(std::array<double, 9>{200, 250, 80, 0, 80, 100, 50, 0, 1}.data())};
+  HydrodynamicsOptions options;
+  options.named_hulls = &hulls;
+  EXPECT_EQ(FindVessels(m.get(), options)[0].hull.d11, 80);
+  EXPECT_EQ(FindVessels(m.get())[0].hull.d11, 75);  // without them, the user data
+  auto error = [&] {
+    try {
+      FindVessels(m.get(), options);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  hulls["skiff"].hull.d11 = -80;
+  EXPECT_NE(error().find("vessel 'skiff': hull parameter d11 = -80 is negative damping (custom numeric "
+                         "'flotilla/hull/skiff_type/d11')"), std::string::npos) << error();
+  hulls["skiff"].geom = 3;
+  EXPECT_NE(error().find("its hull geom 3 is not one of its 1 geoms"), std::string::npos) << error();
 }
 
 TEST(Disturbance, EvaluatesConstantPlusSinusoids) {
