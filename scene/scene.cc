@@ -157,7 +157,7 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
       const std::string name = raw;
       const std::string element = std::string("custom ") + kind + " '" + name + "'";
       if (name.rfind("flotilla/", 0) == 0) {
-        if (name.rfind("flotilla/hull/", 0) == 0) continue;  // ReadNamedHulls' keys
+        if (name.rfind("flotilla/hull/", 0) == 0) continue;  // ReadHullTypes' keys
         if (type == mjOBJ_TUPLE && name.rfind("flotilla/triangle/", 0) == 0) continue;
         if (type == mjOBJ_NUMERIC && kNumerics.count(name)) continue;
         if (type == mjOBJ_TEXT && kTexts.count(name)) continue;
