@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 #include <sys/wait.h>
@@ -23,8 +24,10 @@ std::string WriteTempXml(const std::string& xml) {
   static std::atomic<int> counter{0};
   std::string text = xml;
   // MuJoCo resolves includes relative to the model file: give the temp dir a link to models/
+  // per source tree too: a stale dir of a reused pid may link another tree's models/
   const auto dir = std::filesystem::temp_directory_path() /
-                   ("flotilla_test_" + std::to_string(getpid()));
+                   ("flotilla_test_" + std::to_string(getpid()) + "_" +
+                    std::to_string(std::hash<std::string>{}(SourceDir()) % 1000000));
   std::filesystem::create_directories(dir / "scenes");
   std::error_code ignored;
   std::filesystem::create_directory_symlink(SourceDir() + "/models", dir / "models", ignored);
