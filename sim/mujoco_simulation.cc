@@ -258,6 +258,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
     model->model = copy;
     HydrodynamicsOptions options;
     options.environment = &environment_;
+    options.named_hulls = &scene_.named_hulls();  // the copy keeps no class names
     const int n = static_cast<int>(scene_.agents().size());
     for (int a = 0; a < n; ++a) {
       if (prescribed && scene_.agents()[a].role == Role::kLeader) options.kinematic_bodies.insert(scene_.agents()[a].name);

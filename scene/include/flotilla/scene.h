@@ -52,6 +52,9 @@ class Scene {
   mjModel* model() const { return model_.get(); }
   // agents in body order; agent a is vessels()[a] and vertex a of formation()
   const std::vector<VesselBinding>& vessels() const { return vessels_; }
+  // body name -> its hull, for the vessels whose type gives it by name (custom numerics
+  // "flotilla/hull/<type>/..."): what HydrodynamicsOptions::named_hulls needs on a copy of model()
+  const std::map<std::string, NamedHull>& named_hulls() const { return named_hulls_; }
   // actuator ids of vessel a's motors "<name>/F" and "<name>/T" in model()
   int motor_F(size_t a) const { return motors_[a].first; }
   int motor_T(size_t a) const { return motors_[a].second; }
@@ -85,6 +88,7 @@ class Scene {
   std::string path_;
   std::unique_ptr<mjModel, ModelDelete> model_;
   std::vector<VesselBinding> vessels_;
+  std::map<std::string, NamedHull> named_hulls_;
   std::vector<std::pair<int, int>> motors_;
   std::vector<Agent> agents_;
   std::unique_ptr<Formation> formation_;
@@ -102,6 +106,12 @@ class Scene {
 // Vessel names: 1 to limits::kMaxNameLength characters, letters, digits, '_', '-' and '.'; they
 // become CSV fields, JSON strings and parts of MJCF names. Returns what is wrong, or "".
 std::string NameProblem(const std::string& name);
+
+// The hulls a model file gives by name (custom numerics "flotilla/hull/<type>/<parameter>" for
+// the bodies whose hull geom is of class <type>), for HydrodynamicsOptions::named_hulls when m,
+// compiled from path, is used without Scene::Load. Throws SceneError naming the file, the
+// element and the value.
+std::map<std::string, NamedHull> ReadNamedHulls(const std::string& path, const mjModel* m);
 
 // Hand point of a vessel pose.
 Vec2 HandPoint(const VesselKinematics& k, double l);
