@@ -196,7 +196,7 @@ FleetController::FleetController(const Formation& formation, const std::vector<H
     scratch_[a].relative_position.resize(formation.NeighboursOf(a).size());
     if (followers_[a]->needs_relative_velocity()) scratch_[a].relative_velocity.resize(formation.NeighboursOf(a).size());
   }
-  if (settings.leaders == LeaderMode::kVessel) {
+  if (settings.leaders == LeaderMotion::kVessel) {
     for (int a : formation.leaders()) leaders_[a] = std::make_unique<LeaderTracking>(hulls[a], settings.leader_gains, sgn);
   }
   for (int a = 0; a < n; ++a) {

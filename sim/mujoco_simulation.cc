@@ -109,6 +109,11 @@ class Barrier {
 // RK4's stage times and stage-state weights
 constexpr double kStageA[4] = {0, 0.5, 0.5, 1};
 
+// RK4's step x0 + h/6 (k1 + 2 k2 + 2 k3 + k4), for the vessels' and the controllers' state alike
+inline double Rk4(double x0, double h, double k1, double k2, double k3, double k4) {
+  return x0 + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+}
+
 // vessels per compiled model: a few amortise MuJoCo's fixed cost per mjData, while each model's
 // dense actuator matrix stays tiny
 constexpr int kVesselsPerModel = 8;
@@ -408,8 +413,8 @@ class MujocoFleetSimulation final : public FleetSimulation {
       Group& g = groups_[gi];
       for (size_t i = 0; i < g.q0.size(); ++i) {
         if (stage_count_ == 4) {
-          g.data->qpos[i] = g.q0[i] + h / 6 * (g.kq[0][i] + 2 * g.kq[1][i] + 2 * g.kq[2][i] + g.kq[3][i]);
-          g.data->qvel[i] = g.v0[i] + h / 6 * (g.kv[0][i] + 2 * g.kv[1][i] + 2 * g.kv[2][i] + g.kv[3][i]);
+          g.data->qpos[i] = Rk4(g.q0[i], h, g.kq[0][i], g.kq[1][i], g.kq[2][i], g.kq[3][i]);
+          g.data->qvel[i] = Rk4(g.v0[i], h, g.kv[0][i], g.kv[1][i], g.kv[2][i], g.kv[3][i]);
         } else {
           g.data->qvel[i] = g.v0[i] + h * g.kv[0][i];
           g.data->qpos[i] = g.q0[i] + h * g.data->qvel[i];
@@ -419,8 +424,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
       for (int k = 0; k < g.count; ++k) motion_[g.first + k] = MotionOfVessel(g, k);
     }
     for (int i = z_begin; i < z_end; ++i) {
-      z_stage_[i] = stage_count_ == 4 ? z0_[i] + h / 6 * (kz_[0][i] + 2 * kz_[1][i] + 2 * kz_[2][i] + kz_[3][i])
-                                      : z0_[i] + h * kz_[0][i];
+      z_stage_[i] = stage_count_ == 4 ? Rk4(z0_[i], h, kz_[0][i], kz_[1][i], kz_[2][i], kz_[3][i]) : z0_[i] + h * kz_[0][i];
     }
   }
 

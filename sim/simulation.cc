@@ -95,8 +95,7 @@ FleetController::Settings ControllerSettings(const Scene& scene, const RunSettin
     s.gains.Set("gamma", *run.gamma);
   }
   s.leader_gains = scene.leader_gains();
-  s.leaders = scene.leader_motion() == LeaderMotion::kPrescribed ? FleetController::LeaderMode::kPrescribed
-                                                                 : FleetController::LeaderMode::kVessel;
+  s.leaders = scene.leader_motion();
   s.boundary_layer = run.boundary_layer;
   s.v0 = scene.v0();
   return s;

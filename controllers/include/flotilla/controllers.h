@@ -43,6 +43,10 @@ struct LeaderObservation {
   Vec2 reference_velocity = Vec2::Zero();
 };
 
+// Leaders move as the scene prescribes (constant velocity, no forces) or as vessels that track
+// their reference with LeaderTracking.
+enum class LeaderMotion { kPrescribed, kVessel };
+
 struct ControlInput {
   double F = 0, T = 0;  // surge force (N), yaw moment (N m)
 };
@@ -180,12 +184,11 @@ AgentMotion MotionOf(double x, double y, double psi, double u, double v, double 
 // have, and the stacked internal state z. Prescribed leaders have no controller (zero input).
 class FleetController {
  public:
-  enum class LeaderMode { kPrescribed, kVessel };
   struct Settings {
     std::string law = "velocity";  // a registered law (law_registry.h)
     LawGains gains;                // the law's, by name
     VelocityLaw::Gains leader_gains{};
-    LeaderMode leaders = LeaderMode::kPrescribed;
+    LeaderMotion leaders = LeaderMotion::kPrescribed;
     double boundary_layer = 0;
     Vec2 v0 = Vec2::Zero();
   };

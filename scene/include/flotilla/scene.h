@@ -26,7 +26,6 @@ class SceneError : public std::runtime_error {
 };
 
 enum class Role { kLeader, kFollower };
-enum class LeaderMotion { kPrescribed, kVessel };
 
 const char* ToString(Role role);
 const char* ToString(LeaderMotion motion);
