@@ -98,12 +98,12 @@ void AddOverrides(CLI::App* command, flotilla::Overrides* o) {
       ->check(Real(0, kBig));
   command->add_option("--gamma", o->gamma, "override the law's switching gain γ")->check(Real(0, kBig));
   command->add_flag("--no-disturbances", o->no_disturbances, "ignore the scene's disturbances w(t)");
-  command->add_flag("--euler", o->euler, "MuJoCo's semi-implicit Euler instead of RK4");
+  command->add_flag("--euler", o->euler, "semi-implicit Euler (as MuJoCo's) instead of RK4");
   command->add_option("--threads", o->threads, "threads stepping the vessels (default 1; results are identical)")
       ->check(Integer(1, 64));
   command->add_option("--engine", o->engine,
                       "vessels (default): the vessels in small MuJoCo models of their own, 8 per model, linear in "
-                      "the fleet and parallel; single: the scene's one MuJoCo model and MuJoCo's own integrator")
+                      "the fleet and parallel; single: the scene's one MuJoCo model; both step with the same RK4")
       ->check(CLI::IsMember({"single", "vessels"}));
 }
 
@@ -114,11 +114,12 @@ int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);  // a closed stdout is an error we report, not a death mid-commit
   CLI::App app{"Flotilla: angle-based formation tracking of underactuated surface vessels on MuJoCo"};
   app.require_subcommand(1);
-  app.footer(
+  const std::string exit_status =
       "Exit status: 0 completed; 1 failed (a bad scene or option, a write error, a MuJoCo error, a replaced "
       "MuJoCo callback; for compare also a deviation above the tolerance); 2 check --strict with a guarantee that "
       "does not hold; 3 diverged (the time and the vessel are named); 105-109 the command line itself; 128 + n "
-      "interrupted by signal n (130 Ctrl-C, 143 SIGTERM, 129 SIGHUP).");
+      "interrupted by signal n (130 Ctrl-C, 143 SIGTERM, 129 SIGHUP).";
+  app.footer(exit_status);
 
   std::string scene_path;
   bool json = false, strict = false;
@@ -132,6 +133,7 @@ int main(int argc, char** argv) {
 
   flotilla::RunCommand run_command;
   CLI::App* run = app.add_subcommand("run", "Run a scene headlessly in MuJoCo; writes DIR/trajectory.csv and DIR/summary.json.");
+  run->footer(exit_status);
   run->add_option("scene", run_command.scene, "scene file (MJCF)")->required();
   run->add_option("--out", run_command.out, "output directory")->required();
   run->add_option("--sample-period", run_command.overrides.sample_period,

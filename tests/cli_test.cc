@@ -180,3 +180,19 @@ TEST(CompareCommand, PaperSceneAgreesWithBoundaryLayer) {
 
 }  // namespace
 }  // namespace flotilla
+
+namespace flotilla {
+namespace {
+
+TEST(Help, DocumentsTheRunOutcomesExitCodes) {
+  for (const char* command : {"--help", "run --help"}) {
+    const Result r = RunFlotilla(command);
+    EXPECT_EQ(r.exit_code, 0) << command;
+    for (const char* text : {"0 completed", "1 failed", "3 diverged", "128 + n interrupted"}) {
+      EXPECT_NE(r.out.find(text), std::string::npos) << command << ": " << text << "\n" << r.out;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace flotilla
