@@ -168,7 +168,9 @@ nlohmann::json SettingsJson(const Scene& scene, const RunSettings& settings, dou
                       {"disturbances", settings.disturbances},
                       {"integrator", settings.euler ? "euler" : "rk4"},
                       {"engine", settings.engine == RunSettings::Engine::kSingleModel ? "single" : "vessels"},
-                      {"threads", settings.threads}};
+                      {"threads", settings.threads},
+                      {"environment", EnvironmentEffects(scene, settings)},
+                      {"force_terms", ForceTermNames()}};
   if (scene.leader_motion() == LeaderMotion::kVessel) {
     j["leader_gains"] = {{"k", c.leader_gains.k}, {"k_P", c.leader_gains.k_P}, {"k_I", c.leader_gains.k_I},
                          {"gamma", c.leader_gains.gamma}};

@@ -101,6 +101,12 @@ FleetController::Settings ControllerSettings(const Scene& scene, const RunSettin
   return s;
 }
 
+std::vector<std::string> EnvironmentEffects(const Scene& scene, const RunSettings& settings) {
+  return internal::MakeEnvironment(scene, settings).names();
+}
+
+std::vector<std::string> ForceTermNames() { return HydrodynamicsOptions{}.terms; }
+
 namespace internal {
 namespace {
 // control callbacks are process-wide: dispatch by model (each simulation owns its models)

@@ -87,6 +87,11 @@ std::unique_ptr<Simulation> MakeSimulation(const Scene& scene, const RunSettings
 // The analytic model of every vessel and the same controllers, integrated with one RK4.
 std::unique_ptr<Simulation> MakeAnalyticSimulation(const Scene& scene, const RunSettings& settings);
 
+// What acts on the vessels in a run of the MuJoCo engines: the environment's effects and the
+// hull's force terms, by name (as summary.json records them).
+std::vector<std::string> EnvironmentEffects(const Scene& scene, const RunSettings& settings);
+std::vector<std::string> ForceTermNames();
+
 // The settings of the fleet controller for a scene and run.
 FleetController::Settings ControllerSettings(const Scene& scene, const RunSettings& settings);
 
