@@ -39,6 +39,7 @@ add_subdirectory(vessel)       # vessel parameters and disturbance signals (no M
 add_subdirectory(environment)  # what acts on the hulls from outside: disturbances (no MuJoCo)
 add_subdirectory(analytic)     # analytic 3-DOF vessel model (Eigen)
 add_subdirectory(formation)    # triangular angle rigidity (Eigen)
+add_subdirectory(leaders)      # how the leaders move: similarity motions of their group (Eigen)
 add_subdirectory(controllers)  # the paper's control laws and the fleet's controller system (Eigen)
 add_subdirectory(plugin)       # hydrodynamics on a MuJoCo model
 add_subdirectory(scene)        # scene files: vessels, formation and settings

@@ -20,13 +20,17 @@ ModelRegistry<const Hydrodynamics>& GetRegistry() {
 }
 std::once_flag g_install_once;
 mjfGeneric g_previous_passive = nullptr;
+thread_local long t_passive_calls = 0;  // how often this thread applied hydrodynamics
 
 void PassiveCallback(const mjModel* m, mjData* d) {
-  if (g_previous_passive) g_previous_passive(m, d);
   // nothing may unwind through MuJoCo's frames: a failure ends the MuJoCo call instead
   char failure[512] = "";
   try {
-    if (const Hydrodynamics* hydro = GetRegistry().Find(m)) hydro->Apply(m, d);
+    if (g_previous_passive) g_previous_passive(m, d);
+    if (const Hydrodynamics* hydro = GetRegistry().Find(m)) {
+      hydro->Apply(m, d);
+      ++t_passive_calls;
+    }
   } catch (const std::exception& e) {
     std::snprintf(failure, sizeof(failure), "hydrodynamics: %s", e.what());
   } catch (...) {
@@ -231,6 +235,8 @@ Hydrodynamics::Hydrodynamics(mjModel* m, const HydrodynamicsOptions& options)
 Hydrodynamics::~Hydrodynamics() { GetRegistry().Remove(model_); }
 
 bool HydrodynamicsCallbackInstalled() { return mjcb_passive == PassiveCallback; }
+
+long HydrodynamicsAppliedOnThisThread() { return t_passive_calls; }
 
 void Hydrodynamics::AttachData(const mjData* d, int first) { first_vessel_[d] = first; }
 

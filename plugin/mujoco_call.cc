@@ -45,7 +45,12 @@ void CallMujocoImpl(void (*body)(void*), void* context) {
   jump.outer = t_jump;
   if (setjmp(jump.buffer) == 0) {
     t_jump = &jump;
-    body(context);
+    try {
+      body(context);
+    } catch (...) {
+      t_jump = jump.outer;  // never leave a jump point into a frame that is gone
+      throw;
+    }
     t_jump = jump.outer;
     return;
   }

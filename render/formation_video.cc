@@ -66,7 +66,11 @@ struct FormationRenderer::Impl {
   bool camera_ready = false;
 
   Impl(const Scene& s, int width, int height, const std::string& l, int trail)
-      : scene(s), model(mj_copyModel(nullptr, s.model())), law(l) {
+      : scene(s), law(l) {
+    const mjModel* source = s.model();
+    mjModel* copy = nullptr;
+    CallMujoco([source, &copy] { copy = mj_copyModel(nullptr, source); });
+    model.reset(copy);
     // software rendering: no shadows or reflections (and no multisampling, see OffscreenContext)
     // colour the hulls by role, as in the paper's figures
     for (size_t a = 0; a < s.vessels().size(); ++a) {
@@ -76,14 +80,18 @@ struct FormationRenderer::Impl {
         std::memcpy(model->geom_rgba + 4 * g, rgba, sizeof(float) * 4);
       }
     }
-    data = mj_makeData(model.get());
+    const mjModel* m = model.get();
+    mjData* d = nullptr;
+    CallMujoco([m, &d] { d = mj_makeData(m); });
+    data = d;
     gl = std::make_unique<OffscreenContext>(model.get(), width, height);
     const size_t n = s.agents().size();
     trail_points = std::max<size_t>(20, std::min<size_t>(static_cast<size_t>(trail), 20000 / std::max<size_t>(n, 1)));
     trails.resize(n);
     const int maxgeom = model->ngeom + static_cast<int>(n * (trail_points + 2) + 3 * s.formation().triangles().size()) + 100;
     mjv_defaultScene(&scn);
-    mjv_makeScene(model.get(), &scn, maxgeom);
+    mjvScene* scene_out = &scn;
+    CallMujoco([m, scene_out, maxgeom] { mjv_makeScene(m, scene_out, maxgeom); });
     scn.flags[mjRND_SHADOW] = 0;
     scn.flags[mjRND_REFLECTION] = 0;
     scn.flags[mjRND_SKYBOX] = 0;
@@ -192,7 +200,13 @@ VideoSink::VideoSink(const Scene& scene, const std::string& path, const VideoSet
   }
 }
 
-VideoSink::~VideoSink() { Stop(); }
+VideoSink::~VideoSink() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    queue_.clear();  // without Finish() the MP4 is dropped: no point drawing what is queued
+  }
+  Stop();
+}
 
 void VideoSink::Stop() {
   {

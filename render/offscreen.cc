@@ -1,5 +1,7 @@
 #include "flotilla/offscreen.h"
 
+#include "flotilla/mujoco_call.h"
+
 #include <GL/osmesa.h>
 
 #include <cstring>
@@ -25,13 +27,27 @@ OffscreenContext::OffscreenContext(const mjModel* m, int width, int height, int 
     throw std::runtime_error("OSMesa: cannot make the context current");
   }
   // MuJoCo sizes its offscreen buffer from the model: give it exactly this image, no multisampling
-  mjModel* sized = mj_copyModel(nullptr, m);
+  mjModel* sized = nullptr;
+  try {
+    CallMujoco([m, &sized] { sized = mj_copyModel(nullptr, m); });
+  } catch (...) {
+    OSMesaDestroyContext(impl_->osmesa);
+    throw;
+  }
   sized->vis.global.offwidth = width;
   sized->vis.global.offheight = height;
   sized->vis.quality.offsamples = 0;
   sized->vis.quality.shadowsize = 64;  // shadows are off; the default 4096^2 map costs 64 MB
   mjr_defaultContext(&context_);
-  mjr_makeContext(sized, &context_, fontscale);
+  mjrContext* context = &context_;
+  try {
+    CallMujoco([sized, context, fontscale] { mjr_makeContext(sized, context, fontscale); });
+  } catch (...) {
+    mj_deleteModel(sized);
+    mjr_freeContext(&context_);
+    OSMesaDestroyContext(impl_->osmesa);
+    throw;
+  }
   mj_deleteModel(sized);
   mjr_setBuffer(mjFB_OFFSCREEN, &context_);
   if (context_.currentBuffer != mjFB_OFFSCREEN) {

@@ -330,6 +330,13 @@ std::vector<std::pair<int, int>> CheckEngineModel(const CustomReader& custom, co
   if (m->opt.density != 0 || m->opt.viscosity != 0 || m->opt.wind[0] != 0 || m->opt.wind[1] != 0 || m->opt.wind[2] != 0) {
     custom.Fail("option density/viscosity/wind", "MuJoCo's fluid model is not used: hydrodynamics are the hull's");
   }
+  // the plugin acts through the passive stage, the controllers through the actuators: a scene
+  // that switches either off would run other physics on its own model than on the vessel models
+  for (const auto& [flag, name] : {std::pair{mjDSBL_PASSIVE, "passive"}, {mjDSBL_ACTUATION, "actuation"}}) {
+    if (m->opt.disableflags & flag) {
+      custom.Fail(std::string("option flag ") + name, "is \"disable\": the hydrodynamics and the controllers need it enabled");
+    }
+  }
   if (!(m->opt.disableflags & mjDSBL_CONTACT)) {
     for (int g = 0; g < m->ngeom; ++g) {
       if (m->geom_contype[g] || m->geom_conaffinity[g]) {

@@ -60,6 +60,7 @@ class FleetSimulation : public Simulation {
   const FleetController& controller() const override { return controller_; }
 
   void Sample(std::vector<AgentSample>* samples) const override {
+    CheckUsable();  // a failed step leaves a stage state behind, not a state of the run
     UpdateMotion(&motion_);
     controller_.Evaluate(time(), motion_, z_.data(), &inputs_, z_dot_scratch_.data());
     const Formation& f = scene_.formation();
@@ -146,6 +147,7 @@ class ControlTarget {
 // routes mjcb_control for model m to target until UnregisterControl(m)
 void RegisterControl(const mjModel* m, ControlTarget* target);
 void UnregisterControl(const mjModel* m);
+long ControlsAppliedOnThisThread();  // how many times mjcb_control applied ours on this thread
 
 // throws std::runtime_error when mjcb_control or mjcb_passive is no longer ours: a run would
 // complete with the wrong physics and say nothing

@@ -1,4 +1,4 @@
-// The vessel-per-model MuJoCo engine (see MakeShardedSimulation).
+// Both MuJoCo engines, one stepper (see MakeMujocoSimulation and MakeShardedSimulation).
 #include <array>
 #include <atomic>
 #include <condition_variable>
@@ -66,15 +66,23 @@ mjModel* CompileXml(const std::string& xml) {
   mj_makeEmptyFileVFS(&vfs, "vessel.xml", static_cast<int>(xml.size()));
   std::memcpy(vfs.filedata[vfs.nfile - 1], xml.data(), xml.size());
   char error[1000] = "";
-  mjModel* m = mj_loadXML("vessel.xml", &vfs, error, sizeof(error));
+  mjModel* m = nullptr;
+  mjVFS* files = &vfs;
+  char* message = error;
+  try {
+    CallMujoco([files, message, &m] { m = mj_loadXML("vessel.xml", files, message, 1000); });
+  } catch (...) {
+    mj_deleteVFS(&vfs);
+    throw;
+  }
   mj_deleteVFS(&vfs);
   if (!m) throw std::runtime_error(std::string("cannot compile a vessel model: ") + error);
   return m;
 }
 
-// A barrier for a handful of threads that meet a few thousand times a second: it spins for a
-// few microseconds (the stages are that short), then sleeps, so that threads waiting for the
-// next step (while the main thread samples, writes or renders) cost nothing.
+// A barrier for a handful of threads that meet a few thousand times a second: it spins, then
+// yields, for a few thousand rounds (the stages are that short), then sleeps, so that threads
+// waiting for the next step (while the main thread samples or writes) cost nothing.
 class Barrier {
  public:
   explicit Barrier(int count) : count_(count) {}
@@ -130,63 +138,69 @@ class MujocoFleetSimulation final : public FleetSimulation {
                               : std::max(1, std::min(settings.threads, static_cast<int>((scene.agents().size() + kVesselsPerModel - 1) /
                                                                                          kVesselsPerModel)))),
         barrier_(threads_) {
-    const int n = static_cast<int>(scene.agents().size());
-    stage_count_ = settings.euler ? 1 : 4;
-    const bool prescribed = scene.leader_motion() == LeaderMotion::kPrescribed;
-    if (single_model) AddSceneModel(prescribed);
-    for (int first = 0; first < n && !single_model; first += kVesselsPerModel) {
-      Group group;
-      group.first = first;
-      group.count = std::min(kVesselsPerModel, n - first);
-      std::vector<const VesselBinding*> members;
-      std::vector<bool> kinematic;
-      for (int a = first; a < first + group.count; ++a) {
-        members.push_back(&scene.vessels()[a]);
-        kinematic.push_back(prescribed && scene.agents()[a].role == Role::kLeader);
-      }
-      const std::string xml = GroupXml(scene.model(), members, kinematic);
-      auto it = models_.find(xml);
-      if (it == models_.end()) {
-        auto model = std::make_unique<GroupModel>(this);
-        model->model = CompileXml(xml);
-        HydrodynamicsOptions options;
-        options.environment = &environment_;
-        for (int k = 0; k < group.count; ++k) {
-          if (kinematic[k]) options.kinematic_bodies.insert("v" + std::to_string(k));
-          model->motor_F.push_back(2 * k);
-          model->motor_T.push_back(2 * k + 1);
+    try {
+      const int n = static_cast<int>(scene.agents().size());
+      stage_count_ = settings.euler ? 1 : 4;
+      const bool prescribed = scene.leader_motion() == LeaderMotion::kPrescribed;
+      if (single_model) AddSceneModel(prescribed);
+      for (int first = 0; first < n && !single_model; first += kVesselsPerModel) {
+        Group group;
+        group.first = first;
+        group.count = std::min(kVesselsPerModel, n - first);
+        std::vector<const VesselBinding*> members;
+        std::vector<bool> kinematic;
+        for (int a = first; a < first + group.count; ++a) {
+          members.push_back(&scene.vessels()[a]);
+          kinematic.push_back(prescribed && scene.agents()[a].role == Role::kLeader);
         }
-        model->hydro = std::make_unique<Hydrodynamics>(model->model, options);
-        model->first_in_userdata = true;
-        internal::RegisterControl(model->model, model.get());
-        it = models_.emplace(xml, std::move(model)).first;
+        const std::string xml = GroupXml(scene.model(), members, kinematic);
+        auto it = models_.find(xml);
+        if (it == models_.end()) {
+          auto model = std::make_unique<GroupModel>(this);
+          model->model = CompileXml(xml);
+          HydrodynamicsOptions options;
+          options.environment = &environment_;
+          for (int k = 0; k < group.count; ++k) {
+            if (kinematic[k]) options.kinematic_bodies.insert("v" + std::to_string(k));
+            model->motor_F.push_back(2 * k);
+            model->motor_T.push_back(2 * k + 1);
+          }
+          model->hydro = std::make_unique<Hydrodynamics>(model->model, options);
+          model->first_in_userdata = true;
+          internal::RegisterControl(model->model, model.get());
+          model->registered = true;
+          it = models_.emplace(xml, std::move(model)).first;
+        }
+        group.model = it->second.get();
+        group.at_origin = true;
+        AddGroup(std::move(group));
       }
-      group.model = it->second.get();
-      group.at_origin = true;
-      AddGroup(std::move(group));
+      stage_motion_.resize(n);
+      stage_inputs_.resize(n);
+      for (auto& k : kz_) k = Eigen::VectorXd::Zero(controller_.state_size());
+      z0_ = z_;
+      z_stage_ = z_;
+      UpdateMotion(&motion_);
+      errors_.resize(threads_);
+      for (int w = 1; w < threads_; ++w) workers_.emplace_back([this, w] { WorkerLoop(w); });
+
+    } catch (...) {
+      Release();  // what was built so far: models, data, registrations, workers
+      throw;
     }
-    stage_motion_.resize(n);
-    stage_inputs_.resize(n);
-    for (auto& k : kz_) k = Eigen::VectorXd::Zero(controller_.state_size());
-    z0_ = z_;
-    z_stage_ = z_;
-    UpdateMotion(&motion_);
-    errors_.resize(threads_);
-    for (int w = 1; w < threads_; ++w) workers_.emplace_back([this, w] { WorkerLoop(w); });
   }
 
-  ~MujocoFleetSimulation() override {
+  ~MujocoFleetSimulation() override { Release(); }
+
+  void Release() {
     if (!workers_.empty()) {
       quit_ = true;
       barrier_.Wait();  // releases the workers waiting for a step
       for (auto& t : workers_) t.join();
     }
     for (Group& g : groups_) mj_deleteData(g.data);
-    for (auto& [xml, model] : models_) {
-      internal::UnregisterControl(model->model);
-      model->hydro.reset();
-      mj_deleteModel(model->model);
-    }
+    groups_.clear();
+    models_.clear();
   }
 
   double time() const override { return t_; }
@@ -230,6 +244,13 @@ class MujocoFleetSimulation final : public FleetSimulation {
  private:
   struct GroupModel final : ControlTarget {
     explicit GroupModel(MujocoFleetSimulation* s) : simulation(s) {}
+    ~GroupModel() override {
+      if (registered) internal::UnregisterControl(model);
+      hydro.reset();
+      if (model) mj_deleteModel(model);
+    }
+    GroupModel(const GroupModel&) = delete;
+    GroupModel& operator=(const GroupModel&) = delete;
     // MuJoCo's control stage: these vessels' inputs, computed for the stage by the controllers
     void Control(const mjModel*, mjData* d) override {
       const auto first = first_in_userdata ? static_cast<size_t>(d->userdata[0]) : 0;
@@ -244,6 +265,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
     std::unique_ptr<Hydrodynamics> hydro;
     std::vector<int> motor_F, motor_T;  // actuator ids of vessel k's inputs
     bool first_in_userdata = false;     // several data share this model: userdata[0] is the first agent
+    bool registered = false;            // with the control callback's registry
   };
   struct Group {
     GroupModel* model = nullptr;
@@ -278,6 +300,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
     }
     if (copy->nq != 3 * n || copy->nv != 3 * n) throw std::logic_error("scene model: joints other than the vessels'");
     internal::RegisterControl(model->model, model.get());
+    model->registered = true;
     Group group;
     group.first = 0;
     group.count = n;
@@ -399,7 +422,14 @@ class MujocoFleetSimulation final : public FleetSimulation {
       Group& g = groups_[gi];
       const mjModel* m = g.model->model;
       mjData* d = g.data;
+      const long controls = internal::ControlsAppliedOnThisThread(), passives = HydrodynamicsAppliedOnThisThread();
       CallMujoco([m, d] { mj_forwardSkip(m, d, mjSTAGE_NONE, 1); });
+      // the callbacks in place are ours (checked before the step); here: MuJoCo ran each once
+      if (internal::ControlsAppliedOnThisThread() != controls + 1 || HydrodynamicsAppliedOnThisThread() != passives + 1) {
+        throw std::runtime_error("MuJoCo's forward pass did not run Flotilla's control and passive callbacks once each (" +
+                                 std::to_string(internal::ControlsAppliedOnThisThread() - controls) + " and " +
+                                 std::to_string(HydrodynamicsAppliedOnThisThread() - passives) + " times)");
+      }
       std::copy(g.data->qvel, g.data->qvel + g.v0.size(), g.kq[s].begin());
       std::copy(g.data->qacc, g.data->qacc + g.v0.size(), g.kv[s].begin());
     }

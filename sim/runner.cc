@@ -135,6 +135,11 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
     char when[64];
     std::snprintf(when, sizeof(when), "failed at t = %g s: ", simulation.time());
     result.message = when + std::string(e.what());
+  } catch (...) {  // e.g. a user's law throwing something that is not a std::exception
+    result.status = RunResult::Status::kFailed;
+    char when[96];
+    std::snprintf(when, sizeof(when), "failed at t = %g s: an exception that is not a std::exception", simulation.time());
+    result.message = when;
   }
   result.end_time = simulation.time();
 

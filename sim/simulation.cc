@@ -116,13 +116,18 @@ ModelRegistry<ControlTarget>& GetControlRegistry() {
 }
 std::once_flag g_control_once;
 mjfGeneric g_previous_control = nullptr;
+thread_local long t_control_calls = 0;  // how often this thread's controls were applied
 
 void ControlCallback(const mjModel* m, mjData* d) {
   // nothing may unwind through MuJoCo's frames: a failure ends the MuJoCo call instead
   char failure[512] = "";
   try {
-    if (ControlTarget* target = GetControlRegistry().Find(m)) target->Control(m, d);
-    else if (g_previous_control) g_previous_control(m, d);
+    if (ControlTarget* target = GetControlRegistry().Find(m)) {
+      target->Control(m, d);
+      ++t_control_calls;
+    } else if (g_previous_control) {
+      g_previous_control(m, d);
+    }
   } catch (const std::exception& e) {
     std::snprintf(failure, sizeof(failure), "control: %s", e.what());
   } catch (...) {
@@ -142,6 +147,8 @@ void RegisterControl(const mjModel* m, ControlTarget* target) {
 }
 
 void UnregisterControl(const mjModel* m) { GetControlRegistry().Remove(m); }
+
+long ControlsAppliedOnThisThread() { return t_control_calls; }
 
 void CheckCallbacks() {
   if (mjcb_control != ControlCallback) {

@@ -439,7 +439,10 @@ TEST(Messages, EngineModelsWhatTheSceneSaysOrRefusesIt) {
        "actuator 'usv3/F': ctrlrange/forcerange are not modelled"},
       {"<motor name=\"usv3/T\" site=\"usv3\" class=\"vessel_yaw_moment\"/>", "", "actuator 'usv3/T': missing"},
       {"<geom name=\"sea\"", "<body name=\"buoy\" pos=\"50 50 0\"><freejoint/><geom size=\"1\"/></body><geom name=\"sea\"",
-       "body 'buoy' is not a vessel"}};
+       "body 'buoy' is not a vessel"},
+      // the single model would run without hydrodynamics or thrust, the vessel models with them
+      {"<worldbody>", "<option><flag passive=\"disable\"/></option><worldbody>", "option flag passive: is \"disable\""},
+      {"<worldbody>", "<option><flag actuation=\"disable\"/></option><worldbody>", "option flag actuation: is \"disable\""}};
   for (const auto& [from, to, message] : cases) {
     for (const char* command : {"check ", "run --out /tmp/flotilla_never_run --duration 0.1 --engine single ",
                                 "run --out /tmp/flotilla_never_run --duration 0.1 --engine vessels "}) {

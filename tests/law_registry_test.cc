@@ -68,6 +68,16 @@ class ThrowingLaw final : public FollowerController {
 const LawRegistration kThrowing{{"test-throws", {}, "fails on purpose (tests only)", nullptr,
                                  [](const LawContext& c) { return std::make_unique<ThrowingLaw>(c.agent); }}};
 
+// one that throws what is not a std::exception
+class ThrowingIntLaw final : public FollowerController {
+ public:
+  int state_size() const override { return 0; }
+  bool needs_relative_velocity() const override { return false; }
+  ControlInput Compute(const FollowerObservation&, const double*, double*) const override { throw 42; }
+};
+const LawRegistration kThrowingInt{{"test-throws-int", {}, "throws an int (tests only)", nullptr,
+                                    [](const LawContext&) { return std::make_unique<ThrowingIntLaw>(); }}};
+
 std::string PaperWithLaw(const std::string& law, const std::string& gains) {
   return testing::WriteTempXml(testing::ShippedSceneWith(
       "paper_four_usv.xml", "<text name=\"flotilla/law\" data=\"velocity\"/>",
@@ -119,7 +129,7 @@ TEST(LawRegistry, ItsGainsAreCheckedByTheLawAndNamedInErrors) {
   e = error(PaperWithLaw("test-pid", "<numeric name=\"flotilla/test_pid_gains\" data=\"1 3 2\"/>"));
   EXPECT_NE(e.find("flotilla/test_pid_gains': needs k_d k_p > k_i"), std::string::npos) << e;
   e = error(PaperWithLaw("test-pdi", ""));
-  EXPECT_NE(e.find("'test-pdi' is not a registered law ('velocity', 'no-velocity', 'test-pid', 'test-throws')"),
+  EXPECT_NE(e.find("'test-pdi' is not a registered law ('velocity', 'no-velocity', 'test-pid', 'test-throws', 'test-throws-int')"),
             std::string::npos) << e;
   e = error(PaperWithLaw("velocity", "<numeric name=\"flotilla/test_pid_gain\" data=\"1 0.2 2\"/>"));
   EXPECT_NE(e.find("did you mean 'flotilla/test_pid_gains'"), std::string::npos) << e;
@@ -147,6 +157,17 @@ TEST(LawRegistry, ALawThatThrowsFailsTheRunOnEveryEngineAndThread) {
   ASSERT_NE(xml.find(from), std::string::npos);
   xml.replace(xml.find(from), from.size(), "<text name=\"flotilla/law\" data=\"test-throws\"/>");
   const Scene scene = Scene::Load(testing::WriteTempXml(xml));
+  {
+    // not even a std::exception: failed, not terminated
+    RunSettings settings = RunSettings::FromScene(scene);
+    settings.law = "test-throws-int";
+    settings.threads = 2;
+    settings.duration = 0.1;
+    auto simulation = MakeSimulation(scene, settings);
+    const RunResult result = RunSimulation(*simulation, scene, settings, nullptr);
+    EXPECT_EQ(result.status, RunResult::Status::kFailed);
+    EXPECT_NE(result.message.find("not a std::exception"), std::string::npos) << result.message;
+  }
   for (const auto engine : {RunSettings::Engine::kVesselModels, RunSettings::Engine::kSingleModel}) {
     for (int threads : {1, 2}) {
       RunSettings settings = RunSettings::FromScene(scene);

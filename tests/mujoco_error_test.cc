@@ -107,7 +107,29 @@ TEST(MujocoErrors, OutsideARunStillThrowAndTheNextRunIsClean) {
   testing::ModelPtr model = testing::LoadXml("<mujoco><worldbody><body><freejoint/><geom size=\"1\"/></body></worldbody></mujoco>");
   ASSERT_TRUE(model);
   EXPECT_THROW(ReportFromCallback("by hand"), MujocoError);
+  EXPECT_THROW(mju_error("by hand"), MujocoError);
   EXPECT_THROW(CallMujoco([] { ReportFromCallback("inside"); }), MujocoError);
+}
+
+TEST(MujocoErrors, NestedCallsEachCatchTheirOwnAndLeaveNoStaleJumpPoint) {
+  std::string inner, outer;
+  try {
+    CallMujoco([&inner] {
+      try {
+        CallMujoco([] { mju_error("inner"); });
+      } catch (const MujocoError& e) {
+        inner = e.what();
+      }
+      mju_error("outer");  // the outer jump point is in place again
+    });
+  } catch (const MujocoError& e) {
+    outer = e.what();
+  }
+  EXPECT_EQ(inner, "MuJoCo error: inner");
+  EXPECT_EQ(outer, "MuJoCo error: outer");
+  // a C++ exception out of the body (not through MuJoCo) restores the jump point too
+  EXPECT_THROW(CallMujoco([] { throw std::runtime_error("ours"); }), std::runtime_error);
+  EXPECT_THROW(mju_error("after"), MujocoError);  // thrown, not a jump into a frame that is gone
 }
 
 }  // namespace

@@ -105,6 +105,9 @@ class Hydrodynamics {
 // Whether MuJoCo's passive callback is still ours (another library may have replaced it since a
 // Hydrodynamics was built; the simulations check before every step).
 bool HydrodynamicsCallbackInstalled();
+// How many times the passive callback applied hydrodynamics on this thread: a simulation checks
+// that each mj_forward did, once.
+long HydrodynamicsAppliedOnThisThread();
 
 // Pose and body-frame velocity of a vessel in d: [x, y, psi] from the body's model pose and its
 // joints (valid right after mj_step, when d->xpos still shows the previous state), [u, v, r].

@@ -9,6 +9,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace flotilla {
 
@@ -26,7 +27,8 @@ void CallMujocoImpl(void (*body)(void*), void* context);
 // body must hold no objects with destructors: a longjmp skips them. Nests; per thread.
 template <typename Body>
 void CallMujoco(Body&& body) {
-  internal::CallMujocoImpl([](void* b) { (*static_cast<Body*>(b))(); }, &body);
+  using Callable = std::remove_reference_t<Body>;
+  internal::CallMujocoImpl([](void* b) { (*static_cast<Callable*>(b))(); }, &body);
 }
 
 // From inside a MuJoCo callback: ends the MuJoCo call in progress, whose CallMujoco throws

@@ -1,0 +1,4 @@
+add_library(flotilla_leaders leader_motion.cc)
+target_include_directories(flotilla_leaders PUBLIC include)
+target_link_libraries(flotilla_leaders PUBLIC Eigen3::Eigen)
+flotilla_warnings(flotilla_leaders)
