@@ -158,8 +158,9 @@ ControlInput LeaderTracking::Compute(const LeaderObservation& obs, const double*
   const Vec2 e = obs.hand_point - obs.reference;
   const Vec2 e_dot = hand_velocity - obs.reference_velocity;
   const Vec2 sliding = R.transpose() * (e_dot + gains_.k_P * e + gains_.k_I * Vec2(integral[0], integral[1]));
-  // reference acceleration is zero (constant v0)
-  const Vec2 accel = -gains_.k * sliding - gains_.gamma * sgn_(sliding) - R.transpose() * (gains_.k_P * e_dot + gains_.k_I * e);
+  Vec2 accel = -gains_.k * sliding - gains_.gamma * sgn_(sliding) - R.transpose() * (gains_.k_P * e_dot + gains_.k_I * e);
+  // the reference's acceleration fed forward; none for the paper's constant v0 (not even a +0)
+  if (!obs.reference_acceleration.isZero(0)) accel += R.transpose() * obs.reference_acceleration;
   error[0] = e.x();
   error[1] = e.y();
   return model_.InputFor(s, accel);
@@ -175,7 +176,11 @@ AgentMotion MotionOf(double x, double y, double psi, double u, double v, double 
 
 FleetController::FleetController(const Formation& formation, const std::vector<HullParameters>& hulls,
                                  const std::vector<Vec2>& leader_start, Settings settings)
-    : formation_(formation), settings_(settings), leader_start_(leader_start) {
+    : formation_(formation),
+      settings_(settings),
+      leader_start_(leader_start),
+      trajectory_(settings.trajectory ? settings.trajectory
+                                      : std::make_shared<const LeaderTrajectory>(LeaderTrajectory::Constant(settings.v0))) {
   const int n = formation.agent_count();
   followers_.resize(n);
   leaders_.resize(n);
@@ -212,8 +217,10 @@ Eigen::VectorXd FleetController::InitialState(const std::vector<FollowerStart>& 
   return z;
 }
 
-Vec2 FleetController::LeaderReference(int agent, double t) const {
-  return leader_start_[agent] + settings_.v0 * t;
+Vec2 FleetController::LeaderReference(int agent, double t) const { return trajectory_->At(leader_start_[agent], t).h; }
+
+LeaderPoint FleetController::LeaderReferenceMotion(int agent, double t) const {
+  return trajectory_->At(leader_start_[agent], t);
 }
 
 void FleetController::Observe(int a, const std::vector<AgentMotion>& motion, FollowerObservation* obs) const {
@@ -243,7 +250,9 @@ void FleetController::EvaluateRange(double t, const std::vector<AgentMotion>& mo
       (*inputs)[a] = followers_[a]->Compute(scratch_[a], z + off, z_dot + off);
     } else if (leaders_[a]) {
       const AgentMotion& me = motion[a];
-      LeaderObservation obs{OwnState(me.psi, me.u, me.v, me.r, me.cos_psi, me.sin_psi), me.hand_point, LeaderReference(a, t), settings_.v0};
+      const LeaderPoint reference = LeaderReferenceMotion(a, t);
+      LeaderObservation obs{OwnState(me.psi, me.u, me.v, me.r, me.cos_psi, me.sin_psi), me.hand_point, reference.h,
+                            reference.dh, reference.ddh};
       (*inputs)[a] = leaders_[a]->Compute(obs, z + off, z_dot + off);
     } else {
       (*inputs)[a] = ControlInput{};  // prescribed leader: moves on its own

@@ -152,13 +152,13 @@ ScalarState CourseProfile::At(double t) const {
   return {path_->Course(t) - course0_, rate, accel, jerk};
 }
 
-LeaderMotion LeaderMotion::Constant(const Vec2& v0) {
-  LeaderMotion motion(Vec2::Zero(), std::make_shared<ConstantVelocityPath>(v0), std::make_shared<ConstantProfile>(0.0),
+LeaderTrajectory LeaderTrajectory::Constant(const Vec2& v0) {
+  LeaderTrajectory motion(Vec2::Zero(), std::make_shared<ConstantVelocityPath>(v0), std::make_shared<ConstantProfile>(0.0),
                       std::make_shared<ConstantProfile>(1.0));
   return motion;
 }
 
-LeaderMotion::LeaderMotion(Vec2 c0, std::shared_ptr<const Path> path, std::shared_ptr<const Profile> rotation,
+LeaderTrajectory::LeaderTrajectory(Vec2 c0, std::shared_ptr<const Path> path, std::shared_ptr<const Profile> rotation,
                            std::shared_ptr<const Profile> scale)
     : c0_(std::move(c0)), path_(std::move(path)), rotation_(std::move(rotation)), scale_(std::move(scale)) {
   const bool constant_velocity = dynamic_cast<const ConstantVelocityPath*>(path_.get()) != nullptr;
@@ -172,7 +172,7 @@ LeaderMotion::LeaderMotion(Vec2 c0, std::shared_ptr<const Path> path, std::share
   start_inverse_ = (s0.x * Rotation(th0.x)).inverse();
 }
 
-LeaderPoint LeaderMotion::At(const Vec2& h0, double t) const {
+LeaderPoint LeaderTrajectory::At(const Vec2& h0, double t) const {
   const PathState c = path_->At(t);
   LeaderPoint p;
   if (translation_only_) {
@@ -196,6 +196,27 @@ LeaderPoint LeaderMotion::At(const Vec2& h0, double t) const {
   p.ddh = c.a + A2 * q;
   p.dddh = c.j + A3 * q;
   return p;
+}
+
+PrescribedBody PrescribedBodyOf(const LeaderPoint& p, double l) {
+  const double speed2 = p.dh.squaredNorm();
+  if (!(speed2 > 1e-18)) throw std::runtime_error("a prescribed leader stands still: its heading is undefined");
+  PrescribedBody b;
+  b.psi = std::atan2(p.dh.y(), p.dh.x());
+  const double N = Cross(p.dh, p.ddh), dN = Cross(p.dh, p.dddh), dD = 2 * p.dh.dot(p.ddh);
+  b.dpsi = N / speed2;
+  b.ddpsi = (dN * speed2 - N * dD) / (speed2 * speed2);
+  const Vec2 e(std::cos(b.psi), std::sin(b.psi)), n(-e.y(), e.x());
+  const Vec2 pos = p.h - l * e;
+  const Vec2 vel = p.dh - l * b.dpsi * n;
+  const Vec2 acc = p.ddh - l * (b.ddpsi * n - b.dpsi * b.dpsi * e);
+  b.x = pos.x();
+  b.y = pos.y();
+  b.dx = vel.x();
+  b.dy = vel.y();
+  b.ddx = acc.x();
+  b.ddy = acc.y();
+  return b;
 }
 
 }  // namespace flotilla

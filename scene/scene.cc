@@ -78,6 +78,12 @@ class CustomReader {
     return *values;
   }
 
+  // numeric `name` with any number of finite values; nullopt when absent
+  std::optional<std::vector<double>> NumericList(const std::string& name, const std::string& meaning) const {
+    const int id = mj_name2id(m_, mjOBJ_NUMERIC, name.c_str());
+    return Numeric(name, id < 0 ? 0 : m_->numeric_size[id], meaning);
+  }
+
   std::optional<std::string> Text(const std::string& name) const {
     const int id = mj_name2id(m_, mjOBJ_TEXT, name.c_str());
     if (id < 0) {
@@ -137,11 +143,13 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
                const std::set<std::string>& used_shapes) {
   const std::set<std::string> kNumerics = [] {
     std::set<std::string> keys = {"flotilla/v0", "flotilla/leader_gains", "flotilla/boundary_layer", "flotilla/duration",
-                                  "flotilla/sample_period"};
+                                  "flotilla/sample_period", "flotilla/arc", "flotilla/waypoints", "flotilla/rotation_rate",
+                                  "flotilla/scale_ramp", "flotilla/scale_sine"};
     for (const std::string& law : LawNames()) keys.insert(GainsKey(law));  // also laws registered by users
     return keys;
   }();
-  const std::set<std::string> kTexts = {"flotilla/leaders", "flotilla/leader_motion", "flotilla/law"};
+  const std::set<std::string> kTexts = {"flotilla/leaders", "flotilla/leader_motion", "flotilla/law", "flotilla/leader_path",
+                                        "flotilla/rotation"};
   static const std::set<std::string> kVesselKeys = {"w_u", "w_v", "w_r", "initial_velocity", "theta0", "upsilon0", "eta0"};
   auto suggest = [&](const std::string& name) {
     std::string best;
@@ -399,6 +407,73 @@ std::vector<std::string> Words(const std::string& text) {
   return words;
 }
 
+// the leaders' trajectory from flotilla/leader_path, /arc, /waypoints, /rotation, /rotation_rate,
+// /scale_ramp, /scale_sine (all SI: m, s, rad), about c0
+std::shared_ptr<const LeaderTrajectory> ReadTrajectory(const CustomReader& custom, const std::string& path_name,
+                                                       const Vec2& v0, const Vec2& c0) {
+  auto fail = [&](const std::string& key, const std::string& what) { custom.Fail("custom numeric '" + key + "'", what); };
+  std::shared_ptr<const Path> path;
+  if (path_name == "constant") {
+    path = std::make_shared<ConstantVelocityPath>(v0);
+  } else if (path_name == "arc") {
+    const auto a = custom.RequiredNumeric("flotilla/arc", 3, "speed m/s, turn rate rad/s (> 0 to the left), course rad");
+    if (!(a[0] > 0) || a[0] >= limits::kMaxSpeed) fail("flotilla/arc", "speed " + Num(a[0]) + " m/s must be > 0 and < " + Num(limits::kMaxSpeed));
+    if (std::fabs(a[1]) >= limits::kMaxYawRate) fail("flotilla/arc", "turn rate " + Num(a[1]) + " rad/s is too fast");
+    path = std::make_shared<ArcPath>(a[0], a[1], a[2]);
+  } else {
+    const std::string meaning = "speed m/s, then x y of each waypoint after the leaders' centroid";
+    const auto w = custom.NumericList("flotilla/waypoints", meaning);
+    if (!w) custom.Fail("custom numeric 'flotilla/waypoints'", "missing (" + meaning + ")");
+    if (w->size() < 3 || w->size() % 2 == 0) {
+      fail("flotilla/waypoints", "has " + std::to_string(w->size()) + " numbers; needs a speed and x y pairs (" + meaning + ")");
+    }
+    if (!((*w)[0] > 0) || (*w)[0] >= limits::kMaxSpeed) fail("flotilla/waypoints", "speed " + Num((*w)[0]) + " m/s must be > 0");
+    std::vector<Vec2> points{c0};
+    for (size_t k = 1; k + 1 < w->size(); k += 2) points.emplace_back((*w)[k], (*w)[k + 1]);
+    for (size_t k = 1; k < points.size(); ++k) {
+      if (!((points[k] - points[k - 1]).norm() > 1e-6)) {
+        fail("flotilla/waypoints", "waypoint " + std::to_string(k) + " (" + Num(points[k].x()) + ", " + Num(points[k].y()) +
+                                       ") is where the path already is: a segment of zero length" +
+                                       (k == 1 ? " (the path starts at the leaders' centroid)" : ""));
+      }
+    }
+    path = std::make_shared<WaypointPath>(points, (*w)[0]);
+  }
+  std::shared_ptr<const Profile> rotation = std::make_shared<ConstantProfile>(0.0);
+  const auto rate = custom.Numeric("flotilla/rotation_rate", 1, "rad/s, > 0 to the left");
+  const auto how = custom.Text("flotilla/rotation");
+  if (how && *how != "none" && *how != "course") {
+    custom.Fail("custom text 'flotilla/rotation'", "'" + *how + "' is neither 'none' nor 'course' (a rate goes in flotilla/rotation_rate)");
+  }
+  if (rate && how && *how != "none") fail("flotilla/rotation_rate", "and flotilla/rotation 'course' both given: choose one");
+  if (rate) {
+    if (std::fabs((*rate)[0]) >= limits::kMaxYawRate) fail("flotilla/rotation_rate", Num((*rate)[0]) + " rad/s is too fast");
+    rotation = std::make_shared<RateProfile>(0.0, (*rate)[0]);
+  } else if (how && *how == "course") {
+    if (path_name == "constant" && v0.norm() == 0) {
+      custom.Fail("custom text 'flotilla/rotation'", "'course' needs a path that moves; v0 is zero");
+    }
+    rotation = std::make_shared<CourseProfile>(path);
+  }
+  std::shared_ptr<const Profile> scale = std::make_shared<ConstantProfile>(1.0);
+  const auto ramp = custom.Numeric("flotilla/scale_ramp", 4, "from to t0 t1: the scale goes from `from` to `to` between t0 and t1 s");
+  const auto sine = custom.Numeric("flotilla/scale_sine", 4, "mean amplitude frequency(rad/s) phase(rad)");
+  if (ramp && sine) fail("flotilla/scale_sine", "and flotilla/scale_ramp both given: choose one");
+  if (ramp) {
+    const auto& r = *ramp;
+    if (!(r[0] > 0) || !(r[1] > 0)) fail("flotilla/scale_ramp", "data=\"" + Join(r) + "\": both scales must be > 0");
+    if (!(r[3] > r[2]) || r[2] < 0) fail("flotilla/scale_ramp", "data=\"" + Join(r) + "\": needs 0 <= t0 < t1");
+    scale = std::make_shared<RampProfile>(r[0], r[1], r[2], r[3]);
+  } else if (sine) {
+    const auto& s = *sine;
+    if (!(s[0] - std::fabs(s[1]) > 0)) {
+      fail("flotilla/scale_sine", "data=\"" + Join(s) + "\": the scale would reach " + Num(s[0] - std::fabs(s[1])) + "; mean - |amplitude| must be > 0");
+    }
+    scale = std::make_shared<SineProfile>(s[0], s[1], s[2], s[3]);
+  }
+  return std::make_shared<const LeaderTrajectory>(c0, path, rotation, scale);
+}
+
 }  // namespace
 
 const char* ToString(Role role) { return role == Role::kLeader ? "leader" : "follower"; }
@@ -525,11 +600,23 @@ Scene Scene::Load(const std::string& path) {
     custom.Fail("custom text 'flotilla/leaders'", "names every vessel a leader; a formation needs at least one follower");
   }
 
-  // settings of the run
-  const auto v0 = custom.RequiredNumeric("flotilla/v0", 2, "the leaders' common velocity vx vy in m/s");
-  scene.v0_ = Vec2(v0[0], v0[1]);
-  if (scene.v0_.cwiseAbs().maxCoeff() >= limits::kMaxSpeed) {
-    custom.Fail("custom numeric 'flotilla/v0'", "data=\"" + Join(v0) + "\" is too fast (|vx|, |vy| < " + Num(limits::kMaxSpeed) + " m/s)");
+  // settings of the run; the leaders' path: the paper's constant velocity v0 unless said otherwise
+  const std::string path_name = custom.Text("flotilla/leader_path").value_or("constant");
+  if (path_name != "constant" && path_name != "arc" && path_name != "waypoints") {
+    custom.Fail("custom text 'flotilla/leader_path'", "'" + path_name + "' is none of 'constant', 'arc', 'waypoints'");
+  }
+  for (const auto& [key, owner] : {std::pair<std::string, std::string>{"flotilla/v0", "constant"}, {"flotilla/arc", "arc"},
+                                   {"flotilla/waypoints", "waypoints"}}) {
+    if (owner != path_name && custom.HasNumeric(key)) {
+      custom.Fail("custom numeric '" + key + "'", "is for flotilla/leader_path '" + owner + "', and the path is '" + path_name + "'");
+    }
+  }
+  if (path_name == "constant") {
+    const auto v0 = custom.RequiredNumeric("flotilla/v0", 2, "the leaders' common velocity vx vy in m/s");
+    scene.v0_ = Vec2(v0[0], v0[1]);
+    if (scene.v0_.cwiseAbs().maxCoeff() >= limits::kMaxSpeed) {
+      custom.Fail("custom numeric 'flotilla/v0'", "data=\"" + Join(v0) + "\" is too fast (|vx|, |vy| < " + Num(limits::kMaxSpeed) + " m/s)");
+    }
   }
   if (auto motion = custom.Text("flotilla/leader_motion")) {
     if (*motion == "prescribed") scene.leader_motion_ = LeaderMotion::kPrescribed;
@@ -604,6 +691,11 @@ Scene Scene::Load(const std::string& path) {
   const std::unique_ptr<mjData, void (*)(mjData*)> data(mj_makeData(m), mj_deleteData);
   if (!data) custom.Fail("model", "MuJoCo could not allocate its data (the scene is too large for this machine)");
   const mjData* d = data.get();
+  // the leaders' trajectory, about the centroid of their hand points at t = 0
+  Vec2 centroid = Vec2::Zero();
+  for (int a : leaders) centroid += HandPoint(GetVesselKinematics(m, d, scene.vessels_[a]), scene.vessels_[a].hull.l);
+  centroid /= static_cast<double>(leaders.size());
+  scene.trajectory_ = ReadTrajectory(custom, path_name, scene.v0_, centroid);
   for (size_t a = 0; a < scene.vessels_.size(); ++a) {
     const VesselBinding& v = scene.vessels_[a];
     Agent agent;
@@ -622,12 +714,23 @@ Scene Scene::Load(const std::string& path) {
       agent.initial.u = (*velocity)[0];
       agent.initial.v = (*velocity)[1];
       agent.initial.r = (*velocity)[2];
-    } else if (agent.role == Role::kLeader) {
+    } else if (agent.role == Role::kLeader && scene.trajectory_->is_translation()) {
       // leaders start on their reference (Assumption 2): hand point moving at v0, no turn
       const double c = std::cos(agent.initial.psi), s = std::sin(agent.initial.psi);
       agent.initial.u = c * scene.v0_.x() + s * scene.v0_.y();
       agent.initial.v = -s * scene.v0_.x() + c * scene.v0_.y();
       agent.initial.r = 0;
+    } else if (agent.role == Role::kLeader) {
+      // a maneuvering leader starts on its reference too, heading along its hand point's velocity:
+      const Vec2 h0 = HandPoint(agent.initial, v.hull.l);
+      PrescribedBody b;
+      try {
+        b = PrescribedBodyOf(scene.trajectory_->At(h0, 0), v.hull.l);
+      } catch (const std::runtime_error&) {
+        custom.Fail("body '" + v.name + "'", "a leader that stands still at t = 0 on this trajectory has no heading");
+      }
+      // its hand point stays where the file puts it; its heading is its hand point's course
+      agent.initial = {b.x, b.y, b.psi, b.u(), b.v(), b.dpsi};
     }
     const std::string meaning = "x y";
     if (auto x = custom.Numeric(v.name + "/theta0", 2, meaning)) agent.theta0 = Vec2((*x)[0], (*x)[1]);

@@ -272,6 +272,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
     mjData* data = nullptr;
     int first = 0, count = 0;  // agents first .. first + count - 1, bodies v0 ..
     bool at_origin = false;    // every vessel's body sits at the origin, unrotated: qpos is its pose
+    std::vector<int> prescribed;  // its maneuvering prescribed leaders, set on their trajectory
     std::vector<double> q0, v0;
     std::array<std::vector<double>, 4> kq, kv;  // RK4 stage derivatives
   };
@@ -310,8 +311,22 @@ class MujocoFleetSimulation final : public FleetSimulation {
     AddGroup(std::move(group));
   }
 
+  // maneuvering prescribed leaders sit exactly on their trajectory at every stage (a plain
+  // translation keeps the paper's: no forces, so RK4 moves them straight at v0)
+  void SetPrescribed(Group& g, double t) const {
+    for (int k : g.prescribed) {
+      const int a = g.first + k;
+      const PrescribedBody b = PrescribedBodyOf(controller_.LeaderReferenceMotion(a, t), hulls_[a].l);
+      SetVesselKinematics(g.model->model, g.data, g.model->hydro->vessels()[k], {b.x, b.y, b.psi, b.u(), b.v(), b.dpsi});
+    }
+  }
+
   // the group's data, at the scene's initial state
   void AddGroup(Group group) {
+    const bool maneuvering = !controller_.trajectory().is_translation() && scene_.leader_motion() == LeaderMotion::kPrescribed;
+    for (int k = 0; k < group.count && maneuvering; ++k) {
+      if (scene_.agents()[group.first + k].role == Role::kLeader) group.prescribed.push_back(k);
+    }
     const mjModel* m = group.model->model;
     mjData* data = nullptr;
     CallMujoco([m, &data] { data = mj_makeData(m); });
@@ -407,6 +422,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
         }
       }
       g.data->time = t0 + kStageA[s] * h;
+      SetPrescribed(g, g.data->time);
       for (int k = 0; k < g.count; ++k) stage_motion_[g.first + k] = MotionOfVessel(g, k);
     }
     const int z_begin = controller_.StateOffset(first_agent), z_end = StateEnd(end_agent);
@@ -451,6 +467,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
         }
       }
       g.data->time = t0 + h;
+      SetPrescribed(g, t0 + h);
       for (int k = 0; k < g.count; ++k) motion_[g.first + k] = MotionOfVessel(g, k);
     }
     for (int i = z_begin; i < z_end; ++i) {

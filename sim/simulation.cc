@@ -98,6 +98,7 @@ FleetController::Settings ControllerSettings(const Scene& scene, const RunSettin
   s.leaders = scene.leader_motion();
   s.boundary_layer = run.boundary_layer;
   s.v0 = scene.v0();
+  s.trajectory = scene.trajectory();
   return s;
 }
 
@@ -199,6 +200,7 @@ class AnalyticSimulation final : public FleetSimulation {
     x_ = Rk4Step(f, t_, x_, h);
     ++steps_;
     t_ = static_cast<double>(steps_) * h;
+    SetPrescribed(t_, &x_);
     z_ = x_.tail(controller_.state_size());
     UpdateMotion(&motion_);
     CheckFinite(motion_, t_);
@@ -216,10 +218,29 @@ class AnalyticSimulation final : public FleetSimulation {
     }
   }
 
+  // maneuvering prescribed leaders: exactly on their trajectory (as in the MuJoCo engines)
+  bool Maneuvering() const {
+    return !controller_.trajectory().is_translation() && scene_.leader_motion() == LeaderMotion::kPrescribed;
+  }
+  void SetPrescribed(double t, Eigen::VectorXd* x) const {
+    if (!Maneuvering()) return;
+    for (size_t a = 0; a < vessels_.size(); ++a) {
+      if (!kinematic_[a]) continue;
+      const PrescribedBody b = PrescribedBodyOf(controller_.LeaderReferenceMotion(static_cast<int>(a), t), hulls_[a].l);
+      x->segment<6>(static_cast<Eigen::Index>(6 * a)) << b.x, b.y, b.psi, b.u(), b.v(), b.dpsi;
+    }
+  }
+
   Eigen::VectorXd Derivative(double t, const Eigen::VectorXd& x) const {
     const size_t n = vessels_.size();
     Eigen::VectorXd dx(x.size());
-    MotionFrom(x, &stage_motion_);
+    if (Maneuvering()) {
+      Eigen::VectorXd on_track = x;
+      SetPrescribed(t, &on_track);
+      MotionFrom(on_track, &stage_motion_);
+    } else {
+      MotionFrom(x, &stage_motion_);
+    }
     const Eigen::VectorXd z = x.tail(controller_.state_size());
     Eigen::VectorXd z_dot(controller_.state_size());
     controller_.Evaluate(t, stage_motion_, z.data(), &stage_inputs_, z_dot.data());

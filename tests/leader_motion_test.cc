@@ -16,9 +16,9 @@ double Angle(const Vec2& at, const Vec2& a, const Vec2& b) {
   return std::atan2(u.x() * v.y() - u.y() * v.x(), u.dot(v));
 }
 
-TEST(LeaderMotion, ConstantVelocityIsThePapersToTheBit) {
+TEST(LeaderTrajectory, ConstantVelocityIsThePapersToTheBit) {
   const Vec2 v0(0.4, 0.1);
-  const LeaderMotion motion = LeaderMotion::Constant(v0);
+  const LeaderTrajectory motion = LeaderTrajectory::Constant(v0);
   EXPECT_TRUE(motion.is_translation());
   for (double t : {0.0, 0.001, 1.7, 39.999, 40.0}) {
     const LeaderPoint p = motion.At(kLeaders[0], t);
@@ -30,7 +30,7 @@ TEST(LeaderMotion, ConstantVelocityIsThePapersToTheBit) {
 }
 
 // h's derivatives against central differences of the next lower one
-void ExpectConsistentDerivatives(const LeaderMotion& motion, double t_end) {
+void ExpectConsistentDerivatives(const LeaderTrajectory& motion, double t_end) {
   const double e = 1e-5;
   for (double t = 0.3; t < t_end; t += t_end / 37) {
     for (const Vec2& h0 : kLeaders) {
@@ -42,7 +42,7 @@ void ExpectConsistentDerivatives(const LeaderMotion& motion, double t_end) {
   }
 }
 
-void ExpectAnglesKept(const LeaderMotion& motion, double t_end) {
+void ExpectAnglesKept(const LeaderTrajectory& motion, double t_end) {
   const double a0 = Angle(kLeaders[0], kLeaders[1], kLeaders[2]), b0 = Angle(kLeaders[1], kLeaders[2], kLeaders[0]);
   for (double t = 0; t <= t_end; t += t_end / 50) {
     const Vec2 h0 = motion.At(kLeaders[0], t).h, h1 = motion.At(kLeaders[1], t).h, h2 = motion.At(kLeaders[2], t).h;
@@ -51,9 +51,9 @@ void ExpectAnglesKept(const LeaderMotion& motion, double t_end) {
   }
 }
 
-TEST(LeaderMotion, ArcFollowingItsCourseWhileBreathing) {
+TEST(LeaderTrajectory, ArcFollowingItsCourseWhileBreathing) {
   auto path = std::make_shared<ArcPath>(0.5, 0.05, 0.3);
-  const LeaderMotion motion(Vec2(6, 7), path, std::make_shared<CourseProfile>(path),
+  const LeaderTrajectory motion(Vec2(6, 7), path, std::make_shared<CourseProfile>(path),
                             std::make_shared<SineProfile>(1.0, 0.3, 0.4, 0.0));
   EXPECT_FALSE(motion.is_translation());
   EXPECT_LT((motion.At(kLeaders[1], 0).h - kLeaders[1]).norm(), 1e-15);  // starts where the scene says
@@ -67,9 +67,9 @@ TEST(LeaderMotion, ArcFollowingItsCourseWhileBreathing) {
   EXPECT_NEAR(course.At(100).dddx, 0, 1e-15);
 }
 
-TEST(LeaderMotion, WaypointsWithARotationAndAScaleRamp) {
+TEST(LeaderTrajectory, WaypointsWithARotationAndAScaleRamp) {
   auto path = std::make_shared<WaypointPath>(std::vector<Vec2>{{6, 7}, {20, 7}, {30, 15}, {30, 30}, {10, 40}}, 0.5);
-  const LeaderMotion motion(Vec2(6, 7), path, std::make_shared<RateProfile>(0.0, 0.02),
+  const LeaderTrajectory motion(Vec2(6, 7), path, std::make_shared<RateProfile>(0.0, 0.02),
                             std::make_shared<RampProfile>(1.0, 0.5, 10, 30));
   ExpectConsistentDerivatives(motion, path->end_time() + 20);
   ExpectAnglesKept(motion, path->end_time() + 20);
@@ -98,13 +98,36 @@ TEST(WaypointPath, PassesItsPointsAndIsC2) {
   }
 }
 
-TEST(LeaderMotion, RefusesWhatCannotBeFollowed) {
+TEST(LeaderTrajectory, APrescribedBodyLeadsWithItsHandPoint) {
+  auto path = std::make_shared<ArcPath>(0.5, 0.05, 0.3);
+  const LeaderTrajectory motion(Vec2(6, 7), path, std::make_shared<RateProfile>(0.0, 0.01),
+                            std::make_shared<SineProfile>(1.0, 0.3, 0.4, 0.0));
+  const double l = 1.4, e = 1e-5;
+  for (double t = 0.5; t < 60; t += 3.1) {
+    const PrescribedBody b = PrescribedBodyOf(motion.At(kLeaders[0], t), l);
+    const PrescribedBody before = PrescribedBodyOf(motion.At(kLeaders[0], t - e), l),
+                         after = PrescribedBodyOf(motion.At(kLeaders[0], t + e), l);
+    // the hand point of that pose is h
+    EXPECT_LT((Vec2(b.x + l * std::cos(b.psi), b.y + l * std::sin(b.psi)) - motion.At(kLeaders[0], t).h).norm(), 1e-12);
+    EXPECT_NEAR(b.dx, (after.x - before.x) / (2 * e), 1e-7);
+    EXPECT_NEAR(b.dpsi, (after.psi - before.psi) / (2 * e), 1e-7);
+    EXPECT_NEAR(b.ddx, (after.dx - before.dx) / (2 * e), 1e-6);
+    EXPECT_NEAR(b.ddy, (after.dy - before.dy) / (2 * e), 1e-6);
+    EXPECT_NEAR(b.ddpsi, (after.dpsi - before.dpsi) / (2 * e), 1e-6);
+    // and it moves along its heading at the hand point: no sideways slip of h
+    const Vec2 lead = motion.At(kLeaders[0], t).dh;
+    EXPECT_NEAR(-std::sin(b.psi) * lead.x() + std::cos(b.psi) * lead.y(), 0, 1e-12);
+  }
+  EXPECT_THROW(PrescribedBodyOf(LeaderPoint{}, l), std::runtime_error);
+}
+
+TEST(LeaderTrajectory, RefusesWhatCannotBeFollowed) {
   EXPECT_THROW(WaypointPath({{1, 1}}, 1.0), std::invalid_argument);
   EXPECT_THROW(WaypointPath({{1, 1}, {2, 2}, {2, 2}}, 1.0), std::invalid_argument);  // a zero-length segment
   EXPECT_THROW(WaypointPath({{1, 1}, {2, 2}}, 0.0), std::invalid_argument);
   EXPECT_THROW(ArcPath(-1, 0.1, 0), std::invalid_argument);
   EXPECT_THROW(RampProfile(1, 0.5, 10, 10), std::invalid_argument);
-  EXPECT_THROW(LeaderMotion(Vec2::Zero(), std::make_shared<ConstantVelocityPath>(Vec2(1, 0)),
+  EXPECT_THROW(LeaderTrajectory(Vec2::Zero(), std::make_shared<ConstantVelocityPath>(Vec2(1, 0)),
                             std::make_shared<ConstantProfile>(0.0), std::make_shared<ConstantProfile>(0.0)),
                std::invalid_argument);
 }

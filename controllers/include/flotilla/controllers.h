@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "flotilla/formation.h"
+#include "flotilla/leader_motion.h"
 #include "flotilla/vessel_parameters.h"
 
 namespace flotilla {
@@ -35,12 +36,14 @@ struct FollowerObservation {
   std::vector<Vec2> relative_velocity;  // left empty for law 2
 };
 
-// A leader moving as a vessel knows its own hand point and its reference h(0) + v0 t.
+// A leader moving as a vessel knows its own hand point and its reference h_i(t) (leader_motion.h)
+// with the reference's velocity and acceleration.
 struct LeaderObservation {
   OwnState own;
   Vec2 hand_point = Vec2::Zero();
   Vec2 reference = Vec2::Zero();
   Vec2 reference_velocity = Vec2::Zero();
+  Vec2 reference_acceleration = Vec2::Zero();
 };
 
 // Leaders move as the scene prescribes (constant velocity, no forces) or as vessels that track
@@ -160,7 +163,8 @@ class NoVelocityLaw final : public FollowerController {
   SwitchingFunction sgn_;
 };
 
-// Leaders as vessels: law 1's structure on the error e = h - (h(0) + v0 t), state ∫e.
+// Leaders as vessels: law 1's structure on the error e = h - h_ref(t), state ∫e, with the
+// reference's acceleration fed forward.
 class LeaderTracking {
  public:
   LeaderTracking(const HullParameters& hull, VelocityLaw::Gains gains, SwitchingFunction sgn);
@@ -191,6 +195,8 @@ class FleetController {
     LeaderMotion leaders = LeaderMotion::kPrescribed;
     double boundary_layer = 0;
     Vec2 v0 = Vec2::Zero();
+    // how the leaders' references move; null: all at v0 (the paper's)
+    std::shared_ptr<const LeaderTrajectory> trajectory;
   };
   FleetController(const Formation& formation, const std::vector<HullParameters>& hulls,
                   const std::vector<Vec2>& leader_start, Settings settings);
@@ -212,6 +218,8 @@ class FleetController {
   void Observe(int a, const std::vector<AgentMotion>& motion, FollowerObservation* obs) const;
 
   Vec2 LeaderReference(int agent, double t) const;
+  LeaderPoint LeaderReferenceMotion(int agent, double t) const;  // with its derivatives
+  const LeaderTrajectory& trajectory() const { return *trajectory_; }
   const Formation& formation() const { return formation_; }
   const Settings& settings() const { return settings_; }
 
@@ -221,6 +229,7 @@ class FleetController {
   std::vector<std::unique_ptr<FollowerController>> followers_;  // by agent; null for leaders
   std::vector<std::unique_ptr<LeaderTracking>> leaders_;        // by agent; null unless vessel leader
   std::vector<Vec2> leader_start_;
+  std::shared_ptr<const LeaderTrajectory> trajectory_;
   std::vector<int> offset_;
   int state_size_ = 0;
   mutable std::vector<FollowerObservation> scratch_;  // one per agent, sized once

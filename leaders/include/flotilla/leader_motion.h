@@ -144,11 +144,11 @@ struct LeaderPoint {
   Vec2 h = Vec2::Zero(), dh = Vec2::Zero(), ddh = Vec2::Zero(), dddh = Vec2::Zero();
 };
 
-class LeaderMotion {
+class LeaderTrajectory {
  public:
   // the paper's: every leader at v0
-  static LeaderMotion Constant(const Vec2& v0);
-  LeaderMotion(Vec2 c0, std::shared_ptr<const Path> path, std::shared_ptr<const Profile> rotation,
+  static LeaderTrajectory Constant(const Vec2& v0);
+  LeaderTrajectory(Vec2 c0, std::shared_ptr<const Path> path, std::shared_ptr<const Profile> rotation,
                std::shared_ptr<const Profile> scale);
 
   // leader with hand point h0 at t = 0
@@ -164,6 +164,19 @@ class LeaderMotion {
   bool translation_only_ = false;
   Eigen::Matrix2d start_inverse_ = Eigen::Matrix2d::Identity();  // (s(0) R(θ(0)))^-1
 };
+
+// A prescribed leader's body: hand point on h(t), heading along h'(t) (so the hand point leads),
+// pose p = h - l [cos ψ, sin ψ]; world velocity and acceleration of [x, y, ψ]. Throws
+// std::runtime_error when h' vanishes (the heading is undefined).
+struct PrescribedBody {
+  double x = 0, y = 0, psi = 0;
+  double dx = 0, dy = 0, dpsi = 0;
+  double ddx = 0, ddy = 0, ddpsi = 0;
+  // body-frame velocity [u, v, r]
+  double u() const { return std::cos(psi) * dx + std::sin(psi) * dy; }
+  double v() const { return -std::sin(psi) * dx + std::cos(psi) * dy; }
+};
+PrescribedBody PrescribedBodyOf(const LeaderPoint& point, double l);
 
 }  // namespace flotilla
 

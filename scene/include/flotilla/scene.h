@@ -63,7 +63,9 @@ class Scene {
   const RigidityReport& rigidity() const { return rigidity_; }
   int AgentIndex(const std::string& name) const;  // -1 when absent
 
-  Vec2 v0() const { return v0_; }
+  Vec2 v0() const { return v0_; }  // zero unless the leaders' path is the constant velocity
+  // how the leaders' references move (flotilla/leader_path ...), about their centroid at t = 0
+  const std::shared_ptr<const LeaderTrajectory>& trajectory() const { return trajectory_; }
   LeaderMotion leader_motion() const { return leader_motion_; }
   // the scene's law (flotilla/law, a registered law's name) and the gains it gives for each law
   const std::string& law() const { return law_; }
@@ -93,6 +95,7 @@ class Scene {
   std::unique_ptr<Formation> formation_;
   RigidityReport rigidity_;
   Vec2 v0_ = Vec2::Zero();
+  std::shared_ptr<const LeaderTrajectory> trajectory_;
   LeaderMotion leader_motion_ = LeaderMotion::kPrescribed;
   std::string law_ = "velocity";
   std::map<std::string, LawGains> gains_;  // by law
