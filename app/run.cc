@@ -91,6 +91,8 @@ void PrintSummary(const RunResult& r, const RunSettings& s) {
     std::printf("%-10s %-9s %12.3e %10s %10s %10.1f %10.1f %9.3f\n", a.name.c_str(), ToString(a.role), a.final_error,
                 time(a.settle_time_01).c_str(), time(a.settle_time_001).c_str(), a.peak_F, a.peak_T, a.peak_sway);
   }
+  std::printf("shape error (largest triangle-angle error): %.3e rad at the end, %.3e rad at most over the second half\n",
+              r.shape_error_final, r.shape_error_late_max);
 }
 
 }  // namespace
@@ -189,6 +191,7 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
                       {"peak_T", a.peak_T}, {"peak_sway", a.peak_sway}});
   }
   j["agents"] = agents;
+  j["shape_error"] = {{"final", result.shape_error_final}, {"largest_over_second_half", result.shape_error_late_max}};
   return j;
 }
 

@@ -214,4 +214,14 @@ Eigen::VectorXd Formation::DesiredConfiguration(const Eigen::VectorXd& h) const 
   return desired;
 }
 
+double Formation::ShapeError(const Eigen::VectorXd& h) const {
+  double worst = 0;
+  for (const Triangle& t : triangles_) {
+    const Vec2 hi = h.segment<2>(2 * t.i), hj = h.segment<2>(2 * t.j), hk = h.segment<2>(2 * t.k);
+    worst = std::max({worst, std::fabs(AngleAt(hk, hi, hj) - t.angle_i), std::fabs(AngleAt(hi, hj, hk) - t.angle_j),
+                      std::fabs(AngleAt(hj, hk, hi) - t.angle_k)});
+  }
+  return worst;
+}
+
 }  // namespace flotilla

@@ -14,14 +14,23 @@ std::string CsvField(const std::string& text) {
   return quoted + "\"";
 }
 
-CsvTrajectoryWriter::CsvTrajectoryWriter(const std::string& path, const Scene& scene) : file_(path) {
+CsvTrajectoryWriter::CsvTrajectoryWriter(const std::string& path, const Scene& scene)
+    : file_(path), formation_(scene.formation()) {
   for (const Agent& a : scene.agents()) prefixes_.push_back("," + CsvField(a.name) + "," + ToString(a.role) + ",");
-  file_.Write("t,agent,role,x,y,psi,u,v,r,hx,hy,hx_des,hy_des,error,F,T\n");
+  file_.Write("t,agent,role,x,y,psi,u,v,r,hx,hy,hx_des,hy_des,error,F,T,shape_error\n");
+}
+
+double ShapeErrorOf(const Formation& formation, const std::vector<AgentSample>& samples, Eigen::VectorXd* h) {
+  h->resize(static_cast<Eigen::Index>(2 * samples.size()));
+  for (size_t a = 0; a < samples.size(); ++a) h->segment<2>(static_cast<Eigen::Index>(2 * a)) = samples[a].motion.hand_point;
+  return formation.ShapeError(*h);
 }
 
 void CsvTrajectoryWriter::Write(double t, const std::vector<AgentSample>& samples) {
   buffer_.clear();
-  char time[64], numbers[512];
+  char time[64], numbers[512], shape[32];
+  const int shape_size = std::snprintf(shape, sizeof(shape), ",%.6g\n", ShapeErrorOf(formation_, samples, &hand_points_));
+  if (shape_size < 0 || shape_size >= static_cast<int>(sizeof(shape))) throw std::logic_error("CSV shape field too long");
   // 13 numbers of at most 24 characters each: the buffers cannot overflow (checked all the same)
   const int time_size = std::snprintf(time, sizeof(time), "%.12g", t);
   if (time_size < 0 || time_size >= static_cast<int>(sizeof(time))) throw std::logic_error("CSV time field too long");
@@ -29,13 +38,14 @@ void CsvTrajectoryWriter::Write(double t, const std::vector<AgentSample>& sample
     const AgentSample& s = samples[a];
     const AgentMotion& m = s.motion;
     // positions to 1e-6 m up to the 1e9 m allowed, the rest to 9 digits
-    const int n = std::snprintf(numbers, sizeof(numbers), "%.15g,%.15g,%.9g,%.9g,%.9g,%.9g,%.15g,%.15g,%.15g,%.15g,%.6g,%.6g,%.6g\n",
+    const int n = std::snprintf(numbers, sizeof(numbers), "%.15g,%.15g,%.9g,%.9g,%.9g,%.9g,%.15g,%.15g,%.15g,%.15g,%.6g,%.6g,%.6g",
                                 m.x, m.y, m.psi, m.u, m.v, m.r, m.hand_point.x(), m.hand_point.y(), s.desired.x(),
                                 s.desired.y(), s.error, s.input.F, s.input.T);
     if (n < 0 || n >= static_cast<int>(sizeof(numbers))) throw std::logic_error("CSV row too long");
     buffer_.append(time, static_cast<size_t>(time_size));
     buffer_ += prefixes_[a];
     buffer_.append(numbers, static_cast<size_t>(n));
+    buffer_.append(shape, static_cast<size_t>(shape_size));
   }
   file_.Write(buffer_);
 }
@@ -91,6 +101,7 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
   const long steps = StepCount(settings);
   const long every = SampleEvery(settings);
   std::vector<AgentSample> samples;
+  Eigen::VectorXd hand_points;
   double next_progress = 0;
 
   auto take_sample = [&](double t) {
@@ -107,6 +118,8 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
       s.peak_T = std::max(s.peak_T, std::fabs(x.input.T));
       s.peak_sway = std::max(s.peak_sway, std::fabs(x.motion.v));
     }
+    result.shape_error_final = ShapeErrorOf(scene.formation(), samples, &hand_points);
+    if (t >= settings.duration / 2) result.shape_error_late_max = std::max(result.shape_error_late_max, result.shape_error_final);
     ++result.samples;
     if (options.after_sample) options.after_sample(simulation);
   };

@@ -81,6 +81,25 @@ TEST(Constraint, VanishesOnShapeAndUnderSimilarity) {
   EXPECT_GT((f.RigidityMatrix() * bent).norm(), 1e-3);
 }
 
+TEST(ShapeError, ZeroOnTheShapeUnderSimilarityAndNotOnAMirrorOrABend) {
+  const Formation f(4, {0, 1}, PaperTriangles());
+  const Eigen::VectorXd h = PaperShape();
+  EXPECT_LT(f.ShapeError(h), 1e-12);
+  Eigen::Matrix2d R;
+  R << std::cos(2.9), -std::sin(2.9), std::sin(2.9), std::cos(2.9);
+  Eigen::VectorXd moved(8), mirrored(8);
+  for (int a = 0; a < 4; ++a) {
+    moved.segment<2>(2 * a) = 0.3 * R * h.segment<2>(2 * a) + Vec2(1e3, -40);
+    mirrored.segment<2>(2 * a) = Vec2(-h(2 * a), h(2 * a + 1));
+  }
+  EXPECT_LT(f.ShapeError(moved), 1e-9);
+  EXPECT_GT(f.ShapeError(mirrored), 1.0);  // the same unsigned angles, the other orientation
+  // agent 3 (index 2) 0.1 m up: Δ243's right angle at 3 opens by atan(0.1/1.5) at vertex 2's side
+  Eigen::VectorXd bent = h;
+  bent(5) += 0.1;
+  EXPECT_NEAR(f.ShapeError(bent), std::atan(0.1 / 1.5), 1e-12);
+}
+
 TEST(PaperFormation, RigidWithPositiveDefiniteLffAndFollowersMoveAtV0) {
   const Formation f(4, {0, 1}, PaperTriangles());
   const RigidityReport report = f.Rigidity();

@@ -75,9 +75,10 @@ TEST(ManeuveringLeaders, PrescribedLeadersFollowTheSimilarityMotionInEveryEngine
       LeaderCheck check(scene);
       const RunResult result = RunSimulation(*simulation, scene, settings, &check);
       ASSERT_EQ(result.status, RunResult::Status::kCompleted) << result.message;
-      std::printf("%s: leaders off their trajectory by %.2e m at most, their angles by %.2e rad\n",
+      std::printf("%s: leaders off their trajectory by %.2e m at most, their angles by %.2e rad; shape error %.3f rad "
+                  "at most over 15-30 s, %.3f rad at 30 s\n",
                   analytic ? "analytic" : engine == RunSettings::Engine::kSingleModel ? "single" : "vessels",
-                  check.off_track, check.angle_drift);
+                  check.off_track, check.angle_drift, result.shape_error_late_max, result.shape_error_final);
       EXPECT_LT(check.off_track, 1e-9);
       EXPECT_LT(check.angle_drift, 1e-9);
       // the followers keep up, with a lag: the paper's laws see a maneuver only as an error (on

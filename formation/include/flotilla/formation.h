@@ -108,6 +108,11 @@ class Formation {
   // The whole desired configuration (agent order) for the leader hand points in a full h.
   Eigen::VectorXd DesiredConfiguration(const Eigen::VectorXd& h) const;
 
+  // The shape error of h (2n): over every triangle and vertex, the largest difference between
+  // the achieved and the desired interior angle (rad, oriented as the constraints are). Blind to
+  // translation, rotation and scale, so it measures a moving formation's shape.
+  double ShapeError(const Eigen::VectorXd& h) const;
+
   // F_a(α*, x) = sum over the triangles containing a of A_a^T f(α*, x): what agent a computes
   // from relative quantities x_b - x_a of its neighbours. Distributed: O(its triangles).
   // `relative(b)` returns x_b - x_a for b in NeighboursOf(a).

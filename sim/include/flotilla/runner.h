@@ -32,6 +32,9 @@ struct RunResult {
   double end_time = 0;
   long samples = 0;
   std::vector<AgentSummary> agents;
+  // the formation's shape error (Formation::ShapeError, rad) at the last sample and its largest
+  // value over the second half of the run (from duration / 2 on: after the transient)
+  double shape_error_final = 0, shape_error_late_max = 0;
 };
 
 class SampleSink {
@@ -52,9 +55,14 @@ class CsvTrajectoryWriter final : public SampleSink {
 
  private:
   OutputFile file_;
+  const Formation& formation_;
   std::vector<std::string> prefixes_;  // ",<agent>,<role>," per agent, quoted as needed
   std::string buffer_;
+  Eigen::VectorXd hand_points_;
 };
+
+// The shape error of the samples' hand points.
+double ShapeErrorOf(const Formation& formation, const std::vector<AgentSample>& samples, Eigen::VectorXd* scratch);
 
 // A CSV field: as it is, or quoted with doubled quotes when it holds a comma, quote or line break.
 std::string CsvField(const std::string& text);
