@@ -122,6 +122,10 @@ nlohmann::json CheckReport(const Scene& scene) {
     }
     if (!a["internal_stability"]["holds"].get<bool>()) failing.push_back("internal stability (Remark) for " + name);
   }
+  if (!scene.trajectory()->is_translation()) {
+    failing.push_back("Assumption 2 (leaders at one constant velocity): the leaders maneuver, so Theorems 1 and 2 "
+                      "guarantee nothing here; their conditions above are for the constant-velocity case");
+  }
   report["guarantees"] = {{"all_hold", failing.empty()}, {"not_holding", failing}};
   return report;
 }

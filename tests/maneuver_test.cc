@@ -126,6 +126,16 @@ TEST(ManeuveringLeaders, VesselLeadersTrackTheTrajectoryWithFeedForward) {
   }
 }
 
+TEST(ManeuveringLeaders, CheckSaysTheTheoremsAssumeConstantVelocity) {
+  const testing::ShellResult r =
+      testing::RunShell(std::string(FLOTILLA_BINARY) + " check --strict " + ThreeLeadersWith(kArcTurningAndBreathing));
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("Assumption 2 (leaders at one constant velocity): the leaders maneuver"), std::string::npos) << r.out;
+  const testing::ShellResult paper = testing::RunShell(std::string(FLOTILLA_BINARY) + " check --strict " +
+                                                       testing::SourceDir() + "/scenes/three_leaders.xml");
+  EXPECT_EQ(paper.out.find("Assumption 2"), std::string::npos) << paper.out;
+}
+
 TEST(ManeuveringLeaders, EveryKeyRefusesABadValue) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"<text name=\"flotilla/leader_path\" data=\"spiral\"/>", "'spiral' is none of 'constant', 'arc', 'waypoints'"},
