@@ -235,9 +235,9 @@ class AnalyticSimulation final : public FleetSimulation {
     const size_t n = vessels_.size();
     Eigen::VectorXd dx(x.size());
     if (Maneuvering()) {
-      Eigen::VectorXd on_track = x;
-      SetPrescribed(t, &on_track);
-      MotionFrom(on_track, &stage_motion_);
+      on_track_ = x;  // no allocation after the first stage: the size never changes
+      SetPrescribed(t, &on_track_);
+      MotionFrom(on_track_, &stage_motion_);
     } else {
       MotionFrom(x, &stage_motion_);
     }
@@ -265,6 +265,7 @@ class AnalyticSimulation final : public FleetSimulation {
   long steps_ = 0;
   mutable std::vector<AgentMotion> stage_motion_;
   mutable std::vector<ControlInput> stage_inputs_;
+  mutable Eigen::VectorXd on_track_;  // a stage state with the prescribed leaders on their trajectory
 };
 
 }  // namespace
