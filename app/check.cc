@@ -112,15 +112,30 @@ nlohmann::json CheckReport(const Scene& scene) {
 
   // the guarantees that do not hold, one line each
   nlohmann::json failing = nlohmann::json::array();
+  // an adaptive law picks its own γ_i: the fixed laws' theorems are reported per agent but are
+  // not what the scene runs
+  const LawDefinition* law = FindLaw(scene.law());
+  const bool adaptive = law && law->adapts_gamma;
   for (const auto& a : agents) {
     const std::string name = a["name"].get<std::string>();
-    if (a.contains("theorem1") && !a["theorem1"]["holds"].get<bool>()) {
+    if (!adaptive && a.contains("theorem1") && !a["theorem1"]["holds"].get<bool>()) {
       failing.push_back("Theorem 1 (law velocity) for " + name + ": gamma <= disturbance bound");
     }
-    if (a.contains("theorem2") && !a["theorem2"]["holds"].get<bool>()) {
+    if (!adaptive && a.contains("theorem2") && !a["theorem2"]["holds"].get<bool>()) {
       failing.push_back("Theorem 2 (law no-velocity) for " + name + ": gamma <= sqrt(2) disturbance bound");
     }
     if (!a["internal_stability"]["holds"].get<bool>()) failing.push_back("internal stability (Remark) for " + name);
+  }
+  // the bound is not needed, and no theorem of the paper covers an adaptive γ
+  if (adaptive) {
+    const LawGains& g = *scene.gains(scene.law());
+    report["adaptive_gain"] = {
+        {"law", scene.law()}, {"kappa", g["kappa"]}, {"eps_a", g["eps_a"]}, {"lambda", g["lambda"]}, {"gamma0", g["gamma0"]},
+        {"disturbance_bound_needed", false},
+        {"statement", "each follower's switching gain adapts from gamma0 (gamma' = kappa |sigma|_1 outside the dead zone "
+                      "|sigma|_inf <= eps_a, leakage lambda): the disturbance bound is not needed to choose it"}};
+    failing.push_back("Theorems 1 and 2 (a fixed gamma above the disturbance bound): law " + scene.law() +
+                      " adapts gamma, which the paper's theorems do not cover; the bounds above are for reference");
   }
   if (!scene.trajectory()->is_translation()) {
     failing.push_back("Assumption 2 (leaders at one constant velocity): the leaders maneuver, so Theorems 1 and 2 "
@@ -162,6 +177,12 @@ std::string CheckText(const nlohmann::json& r) {
     const auto& st = a["internal_stability"];
     out << "; internal stability (|v0|inf < " << st["v0_limit"].get<double>() << ", l > " << st["l_min"].get<double>()
         << "): " << (st["holds"].get<bool>() ? "holds" : "FAILS") << "\n";
+  }
+  if (r.contains("adaptive_gain")) {
+    const auto& a = r["adaptive_gain"];
+    out << "  adaptive gains (law " << a["law"].get<std::string>() << ", κ = " << a["kappa"].get<double>()
+        << ", ε_a = " << a["eps_a"].get<double>() << ", λ = " << a["lambda"].get<double>() << ", γ_0 = "
+        << a["gamma0"].get<double>() << "): the disturbance bound is not needed; each γ_i adapts\n";
   }
   const auto& g = r["guarantees"];
   if (g["all_hold"].get<bool>()) {

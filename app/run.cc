@@ -93,6 +93,14 @@ void PrintSummary(const RunResult& r, const RunSettings& s) {
   }
   std::printf("shape error (largest triangle-angle error): %.3e rad at the end, %.3e rad at most over the second half\n",
               r.shape_error_final, r.shape_error_late_max);
+  const LawDefinition* law = FindLaw(s.law);
+  if (law && law->adapts_gamma) {
+    std::printf("adapted switching gains γ_i (final, largest):");
+    for (const AgentSummary& a : r.agents) {
+      if (a.gamma_final) std::printf(" %s %.4g, %.4g;", a.name.c_str(), *a.gamma_final, *a.gamma_max);
+    }
+    std::printf("\n");
+  }
 }
 
 }  // namespace
@@ -189,6 +197,10 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
                       {"max_error", a.max_error}, {"settle_time_0.1", Optional(a.settle_time_01)},
                       {"settle_time_0.01", Optional(a.settle_time_001)}, {"peak_F", a.peak_F},
                       {"peak_T", a.peak_T}, {"peak_sway", a.peak_sway}});
+    if (a.gamma_final) {
+      agents.back()["gamma_final"] = *a.gamma_final;
+      agents.back()["gamma_max"] = *a.gamma_max;
+    }
   }
   j["agents"] = agents;
   j["shape_error"] = {{"final", result.shape_error_final}, {"largest_over_second_half", result.shape_error_late_max}};

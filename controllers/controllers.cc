@@ -62,6 +62,8 @@ void FollowerController::InitialState(const FollowerStart&, double* state) const
   std::fill(state, state + state_size(), 0.0);
 }
 
+std::optional<double> FollowerController::SwitchingGain(const double*) const { return std::nullopt; }
+
 VelocityLaw::VelocityLaw(const Formation& formation, int agent, const HullParameters& hull,
                          Gains gains, SwitchingFunction sgn)
     : gradient_(formation.LocalGradientOf(agent)), model_(hull), gains_(gains), sgn_(sgn) {}
@@ -85,8 +87,8 @@ void VelocityLaw::InitialState(const FollowerStart& start, double* theta) const 
   theta[1] = start.theta0.y();
 }
 
-ControlInput VelocityLaw::Compute(const FollowerObservation& obs, const double* theta,
-                                  double* theta_dot) const {
+ControlInput VelocityLaw::ComputeWithGain(const FollowerObservation& obs, const double* theta, double* theta_dot,
+                                          double gamma, Vec2* sigma) const {
   const OwnState& s = obs.own;
   const Eigen::Matrix2d R = Rotation(s);
   const Vec2 hand_velocity = model_.HandVelocity(s);
@@ -96,7 +98,8 @@ ControlInput VelocityLaw::Compute(const FollowerObservation& obs, const double* 
 
   // sliding variable in the body frame
   const Vec2 sliding = R.transpose() * (hand_velocity + gains_.k_P * grad_h + gains_.k_I * th);
-  const Vec2 accel = -gains_.k * sliding - gains_.gamma * sgn_(sliding) -
+  if (sigma) *sigma = sliding;
+  const Vec2 accel = -gains_.k * sliding - gamma * sgn_(sliding) -
                      R.transpose() * (gains_.k_P * grad_v + gains_.k_I * grad_h);
   theta_dot[0] = grad_h.x();
   theta_dot[1] = grad_h.y();
@@ -128,8 +131,8 @@ void NoVelocityLaw::InitialState(const FollowerStart& start, double* state) cons
   state[3] = start.eta0.y();
 }
 
-ControlInput NoVelocityLaw::Compute(const FollowerObservation& obs, const double* state,
-                                    double* state_dot) const {
+ControlInput NoVelocityLaw::ComputeWithGain(const FollowerObservation& obs, const double* state, double* state_dot,
+                                            double gamma, Vec2* sigma) const {
   const OwnState& s = obs.own;
   const Eigen::Matrix2d R = Rotation(s);
   const Vec2 hand_velocity = model_.HandVelocity(s);
@@ -139,7 +142,8 @@ ControlInput NoVelocityLaw::Compute(const FollowerObservation& obs, const double
   // auxiliary dynamics, then the virtual input ν (world frame)
   const Vec2 upsilon_dot = -gains_.k1 * (upsilon - eta);
   const Vec2 eta_dot = gains_.k2 * sv + gains_.k1 * gains_.k3 * (upsilon - eta);
-  const Vec2 nu = sv + eta_dot + gains_.gamma * sgn_(eta - hand_velocity);
+  if (sigma) *sigma = eta - hand_velocity;
+  const Vec2 nu = sv + eta_dot + gamma * sgn_(eta - hand_velocity);
   state_dot[0] = upsilon_dot.x();
   state_dot[1] = upsilon_dot.y();
   state_dot[2] = eta_dot.x();
@@ -215,6 +219,10 @@ Eigen::VectorXd FleetController::InitialState(const std::vector<FollowerStart>& 
   Eigen::VectorXd z = Eigen::VectorXd::Zero(state_size_);
   for (int a : formation_.followers()) followers_[a]->InitialState(start[a], z.data() + offset_[a]);
   return z;
+}
+
+std::optional<double> FleetController::SwitchingGain(int agent, const double* z) const {
+  return followers_[agent] ? followers_[agent]->SwitchingGain(z + offset_[agent]) : std::nullopt;
 }
 
 Vec2 FleetController::LeaderReference(int agent, double t) const { return trajectory_->At(leader_start_[agent], t).h; }

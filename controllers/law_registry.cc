@@ -1,5 +1,7 @@
 #include "flotilla/law_registry.h"
 
+#include "flotilla/adaptive.h"
+
 #include <cmath>
 #include <mutex>
 #include <sstream>
@@ -14,7 +16,7 @@ std::string Num(double x) {
   return out.str();
 }
 
-// the paper's two laws, then whatever registers itself
+// the paper's two laws and their adaptive variants, then whatever registers itself
 struct Registry {
   std::mutex mutex;
   std::vector<std::unique_ptr<LawDefinition>> laws;
@@ -39,6 +41,8 @@ Registry& GetRegistry() {
     auto* r = new Registry;  // never destroyed: registrations may run during static destruction
     r->laws.push_back(Checked(VelocityLaw::Definition()));
     r->laws.push_back(Checked(NoVelocityLaw::Definition()));
+    r->laws.push_back(Checked(VelocityAdaptiveDefinition()));
+    r->laws.push_back(Checked(NoVelocityAdaptiveDefinition()));
     return r;
   }();
   return *registry;

@@ -76,6 +76,7 @@ class FleetSimulation : public Simulation {
       s.motion = motion_[a];
       s.input = inputs_[a];
       s.error = (s.motion.hand_point - s.desired).norm();
+      s.gamma = controller_.SwitchingGain(static_cast<int>(a), z_.data());
     }
   }
 

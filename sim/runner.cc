@@ -17,7 +17,7 @@ std::string CsvField(const std::string& text) {
 CsvTrajectoryWriter::CsvTrajectoryWriter(const std::string& path, const Scene& scene)
     : file_(path), formation_(scene.formation()) {
   for (const Agent& a : scene.agents()) prefixes_.push_back("," + CsvField(a.name) + "," + ToString(a.role) + ",");
-  file_.Write("t,agent,role,x,y,psi,u,v,r,hx,hy,hx_des,hy_des,error,F,T,shape_error\n");
+  file_.Write("t,agent,role,x,y,psi,u,v,r,hx,hy,hx_des,hy_des,error,F,T,shape_error,gamma\n");
 }
 
 double ShapeErrorOf(const Formation& formation, const std::vector<AgentSample>& samples, Eigen::VectorXd* h) {
@@ -28,8 +28,8 @@ double ShapeErrorOf(const Formation& formation, const std::vector<AgentSample>& 
 
 void CsvTrajectoryWriter::Write(double t, const std::vector<AgentSample>& samples) {
   buffer_.clear();
-  char time[64], numbers[512], shape[32];
-  const int shape_size = std::snprintf(shape, sizeof(shape), ",%.6g\n", ShapeErrorOf(formation_, samples, &hand_points_));
+  char time[64], numbers[512], shape[32], gamma[32];
+  const int shape_size = std::snprintf(shape, sizeof(shape), ",%.6g,", ShapeErrorOf(formation_, samples, &hand_points_));
   if (shape_size < 0 || shape_size >= static_cast<int>(sizeof(shape))) throw std::logic_error("CSV shape field too long");
   // 13 numbers of at most 24 characters each: the buffers cannot overflow (checked all the same)
   const int time_size = std::snprintf(time, sizeof(time), "%.12g", t);
@@ -46,6 +46,11 @@ void CsvTrajectoryWriter::Write(double t, const std::vector<AgentSample>& sample
     buffer_ += prefixes_[a];
     buffer_.append(numbers, static_cast<size_t>(n));
     buffer_.append(shape, static_cast<size_t>(shape_size));
+    // empty for leaders and laws without a switching gain
+    const int gamma_size = s.gamma ? std::snprintf(gamma, sizeof(gamma), "%.9g", *s.gamma) : 0;
+    if (gamma_size < 0 || gamma_size >= static_cast<int>(sizeof(gamma))) throw std::logic_error("CSV gamma field too long");
+    buffer_.append(gamma, static_cast<size_t>(gamma_size));
+    buffer_ += '\n';
   }
   file_.Write(buffer_);
 }
@@ -117,6 +122,10 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
       s.peak_F = std::max(s.peak_F, std::fabs(x.input.F));
       s.peak_T = std::max(s.peak_T, std::fabs(x.input.T));
       s.peak_sway = std::max(s.peak_sway, std::fabs(x.motion.v));
+      if (x.gamma) {
+        s.gamma_final = *x.gamma;
+        s.gamma_max = std::max(s.gamma_max.value_or(*x.gamma), *x.gamma);
+      }
     }
     result.shape_error_final = ShapeErrorOf(scene.formation(), samples, &hand_points);
     if (t >= settings.duration / 2) result.shape_error_late_max = std::max(result.shape_error_late_max, result.shape_error_final);

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 
+#include "flotilla/law_registry.h"
 #include "flotilla/runner.h"
 #include "flotilla/simulation.h"
 #include "test_support.h"
@@ -228,7 +229,9 @@ TEST_P(ClosedLoop, ShippedScenesEveryOneRunsToItsDurationAndConverges) {
   for (const auto& entry : std::filesystem::directory_iterator(testing::SourceDir() + "/scenes")) {
     if (entry.path().extension() != ".xml") continue;
     const Scene scene = Scene::Load(entry.path().string());
-    for (const std::string law : {"velocity", "no-velocity"}) {
+    // every law the scene has gains for: the paper's two, or their adaptive variants
+    for (const std::string& law : LawNames()) {
+      if (!scene.gains(law)) continue;
       SCOPED_TRACE(entry.path().filename().string() + " " + law);
       RunSettings settings = Settings(scene);
       settings.law = law;

@@ -8,6 +8,7 @@
 
 #include <Eigen/Dense>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -114,11 +115,27 @@ class FollowerController {
   // control input and d/dt of the internal state, from the observation and the internal state
   virtual ControlInput Compute(const FollowerObservation& obs, const double* state,
                                double* state_derivative) const = 0;
+  // the switching gain γ in force at this state (logged as the CSV's gamma), if the law has one
+  virtual std::optional<double> SwitchingGain(const double* state) const;
+};
+
+// A law whose disturbance rejection is a switching term γ sgn(σ): it computes with any γ >= 0
+// given per call and reports its σ, so that AdaptiveGainLaw (adaptive.h) can make γ a state.
+class SwitchingLaw : public FollowerController {
+ public:
+  virtual double gamma() const = 0;  // the law's own, fixed γ
+  // Compute with γ = `gamma`; `sigma`, when not null, gets the argument of sgn
+  virtual ControlInput ComputeWithGain(const FollowerObservation& obs, const double* state, double* state_derivative,
+                                       double gamma, Vec2* sigma) const = 0;
+  ControlInput Compute(const FollowerObservation& obs, const double* state, double* state_derivative) const final {
+    return ComputeWithGain(obs, state, state_derivative, gamma(), nullptr);
+  }
+  std::optional<double> SwitchingGain(const double*) const override { return gamma(); }
 };
 
 // Law 1 (eq. control_velocity): sliding variable s = R^T [h' + k_P F_i(h) + k_I ϑ], ϑ' = F_i(h).
 // Lateral input coefficient b_v + b_r l (errata 3).
-class VelocityLaw final : public FollowerController {
+class VelocityLaw final : public SwitchingLaw {
  public:
   struct Gains {
     double k, k_P, k_I, gamma;
@@ -130,8 +147,10 @@ class VelocityLaw final : public FollowerController {
   int state_size() const override { return 2; }
   bool needs_relative_velocity() const override { return true; }
   void InitialState(const FollowerStart& start, double* theta) const override;
-  ControlInput Compute(const FollowerObservation& obs, const double* theta,
-                       double* theta_dot) const override;
+  double gamma() const override { return gains_.gamma; }
+  // σ: the sliding variable s (body frame)
+  ControlInput ComputeWithGain(const FollowerObservation& obs, const double* theta, double* theta_dot, double gamma,
+                               Vec2* sigma) const override;
 
  private:
   LocalGradient gradient_;
@@ -142,7 +161,7 @@ class VelocityLaw final : public FollowerController {
 
 // Law 2 (eq. virtual_law): feedback linearisation ν = s + η' + γ sgn(η - v_h), s = -F_i(h),
 // Υ' = -k1 (Υ - η), η' = k2 s + k1 k3 (Υ - η). State [Υ, η].
-class NoVelocityLaw final : public FollowerController {
+class NoVelocityLaw final : public SwitchingLaw {
  public:
   struct Gains {
     double k1, k2, k3, gamma;
@@ -153,8 +172,10 @@ class NoVelocityLaw final : public FollowerController {
   int state_size() const override { return 4; }
   bool needs_relative_velocity() const override { return false; }
   void InitialState(const FollowerStart& start, double* state) const override;
-  ControlInput Compute(const FollowerObservation& obs, const double* state,
-                       double* state_derivative) const override;
+  double gamma() const override { return gains_.gamma; }
+  // σ: η - v_h (world frame)
+  ControlInput ComputeWithGain(const FollowerObservation& obs, const double* state, double* state_derivative,
+                               double gamma, Vec2* sigma) const override;
 
  private:
   LocalGradient gradient_;
@@ -216,6 +237,9 @@ class FleetController {
 
   // the observation agent a gets (exposed so tests can see what a follower is given)
   void Observe(int a, const std::vector<AgentMotion>& motion, FollowerObservation* obs) const;
+
+  // the switching gain of follower `agent` at state z (FollowerController::SwitchingGain)
+  std::optional<double> SwitchingGain(int agent, const double* z) const;
 
   Vec2 LeaderReference(int agent, double t) const;
   LeaderPoint LeaderReferenceMotion(int agent, double t) const;  // with its derivatives

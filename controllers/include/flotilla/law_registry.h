@@ -32,13 +32,14 @@ struct LawDefinition {
   // "" when the gains are acceptable, else what is wrong ("k_P = -1 must be > 0"); may be empty
   std::function<std::string(const LawGains&)> check;
   std::function<std::unique_ptr<FollowerController>(const LawContext&)> make;
+  bool adapts_gamma = false;  // its γ is a state that adapts (adaptive.h): no disturbance bound needed
 };
 
 // Adds a law; throws std::invalid_argument for a taken or malformed name or a missing factory.
 void RegisterLaw(LawDefinition law);
 // The law called `name`, or null.
 const LawDefinition* FindLaw(const std::string& name);
-// Every registered law's name, the paper's two first, then in registration order.
+// Every registered law's name: the paper's two, their adaptive variants, then in registration order.
 std::vector<std::string> LawNames();
 // The scene's numeric that holds a law's gains: flotilla/<name, '-' as '_'>_gains.
 std::string GainsKey(const std::string& law);

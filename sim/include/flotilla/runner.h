@@ -20,6 +20,7 @@ struct AgentSummary {
   double final_error = 0, max_error = 0;
   std::optional<double> settle_time_01, settle_time_001;  // stays below 0.1 m / 0.01 m from then on
   double peak_F = 0, peak_T = 0, peak_sway = 0;           // over the samples
+  std::optional<double> gamma_final, gamma_max;           // a follower's switching gain, when its law has one
 };
 
 struct RunResult {

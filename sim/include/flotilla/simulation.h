@@ -55,6 +55,7 @@ struct AgentSample {
   Vec2 desired = Vec2::Zero();  // h*(t): leaders' reference, followers' -L_ff^{-1} L_fl h^L(t)
   double error = 0;             // |h - h*|
   ControlInput input;
+  std::optional<double> gamma;  // a follower's switching gain in force (adaptive laws: its state γ_i)
 };
 
 class Simulation {

@@ -1,0 +1,75 @@
+<!-- The paper's scene (paper_four_usv.xml) with adaptive switching gains, the paper's second
+     future direction: each follower's γ_i starts at 0 and grows as γ' = κ |σ|_1 while |σ|_inf
+     exceeds the dead zone ε_a (σ: law 1's sliding variable, law 2's η - v_h), with no leakage.
+     The disturbance bound is not used. 80 s, so that the 70-80 s error can be compared with the
+     fixed γ's. Measured (README, "Adaptive gains"): error over 70-80 s about 1e-4 m (law 1) and
+     6e-5 m (law 2); γ_i settles by 40 s at 0.59 and 0.95 (law 1), 1.29 and 1.20 (law 2). -->
+<mujoco model="paper_adaptive">
+  <include file="../models/common.xml"/>
+  <include file="../models/paper_usv.xml"/>
+
+  <worldbody>
+    <light pos="0 0 30" dir="0 0 -1" directional="true"/>
+    <geom name="sea" type="plane" size="200 200 0.1" rgba="0.75 0.85 0.92 1" contype="0" conaffinity="0"/>
+    <body name="usv1" pos="3.6418004998 4.6604501249 0" euler="0 0 14.036243467926479" childclass="paper_usv">
+      <joint class="vessel_x"/><joint class="vessel_y"/><joint class="vessel_yaw"/>
+      <geom rgba="0.85 0.2 0.2 1"/><site name="usv1"/>
+    </body>
+    <body name="usv2" pos="3.6418004998 9.6604501249 0" euler="0 0 14.036243467926479" childclass="paper_usv">
+      <joint class="vessel_x"/><joint class="vessel_y"/><joint class="vessel_yaw"/>
+      <geom rgba="0.85 0.2 0.2 1"/><site name="usv2"/>
+    </body>
+    <body name="usv3" pos="-3 12 0" euler="0 0 -30" childclass="paper_usv">
+      <joint class="vessel_x"/><joint class="vessel_y"/><joint class="vessel_yaw"/>
+      <geom/><site name="usv3"/>
+    </body>
+    <body name="usv4" pos="-3.5 2 0" euler="0 0 40" childclass="paper_usv">
+      <joint class="vessel_x"/><joint class="vessel_y"/><joint class="vessel_yaw"/>
+      <geom/><site name="usv4"/>
+    </body>
+  </worldbody>
+
+  <actuator>
+    <motor name="usv1/F" site="usv1" class="vessel_surge_force"/>
+    <motor name="usv1/T" site="usv1" class="vessel_yaw_moment"/>
+    <motor name="usv2/F" site="usv2" class="vessel_surge_force"/>
+    <motor name="usv2/T" site="usv2" class="vessel_yaw_moment"/>
+    <motor name="usv3/F" site="usv3" class="vessel_surge_force"/>
+    <motor name="usv3/T" site="usv3" class="vessel_yaw_moment"/>
+    <motor name="usv4/F" site="usv4" class="vessel_surge_force"/>
+    <motor name="usv4/T" site="usv4" class="vessel_yaw_moment"/>
+  </actuator>
+
+  <custom>
+    <text name="flotilla/leaders" data="usv1 usv2"/>
+    <text name="flotilla/leader_motion" data="prescribed"/>
+    <numeric name="flotilla/v0" data="0.4 0.1"/>
+    <text name="flotilla/law" data="velocity-adaptive"/>
+    <!-- the paper's k's, then kappa eps_a lambda gamma0 -->
+    <numeric name="flotilla/velocity_adaptive_gains" data="3 1.5 0.15  1 0.005 0 0"/>
+    <numeric name="flotilla/no_velocity_adaptive_gains" data="0.5 5 5  1 0.005 0 0"/>
+    <!-- leaders' own tracking controller, used when leader_motion is "vessel" -->
+    <numeric name="flotilla/leader_gains" data="3 1.5 0.15 2"/>
+    <numeric name="flotilla/boundary_layer" data="0"/>
+    <numeric name="flotilla/duration" data="80"/>
+
+    <!-- Δ214 and Δ243: vertices i j k (clockwise) with the interior angle at each, in degrees -->
+    <tuple name="flotilla/triangle/214">
+      <element objtype="body" objname="usv2" prm="45"/>
+      <element objtype="body" objname="usv1" prm="90"/>
+      <element objtype="body" objname="usv4" prm="45"/>
+    </tuple>
+    <tuple name="flotilla/triangle/243">
+      <element objtype="body" objname="usv2" prm="45"/>
+      <element objtype="body" objname="usv4" prm="45"/>
+      <element objtype="body" objname="usv3" prm="90"/>
+    </tuple>
+
+    <!-- w_u = 50 + 30 sin 2t + 30 sin 10t N, w_v = 0, w_r = 100 + 60 sin 2t + 40 sin 10t N m:
+         constant, then amplitude, frequency (rad/s), phase per sinusoid -->
+    <numeric name="usv3/w_u" data="50  30 2 0  30 10 0"/>
+    <numeric name="usv3/w_r" data="100  60 2 0  40 10 0"/>
+    <numeric name="usv4/w_u" data="50  30 2 0  30 10 0"/>
+    <numeric name="usv4/w_r" data="100  60 2 0  40 10 0"/>
+  </custom>
+</mujoco>
