@@ -136,6 +136,43 @@ TEST(ManeuveringLeaders, CheckSaysTheTheoremsAssumeConstantVelocity) {
   EXPECT_EQ(paper.out.find("Assumption 2"), std::string::npos) << paper.out;
 }
 
+// The paper's formation, leaders still (v0 = 0) but rotating about their centre at ω: the
+// followers' steady error (largest over 60-90 s) grows with ω, about as ω² (the desired hand
+// points circle with centripetal acceleration ω² r that neither law feeds forward), and tends to
+// the static formation's as ω -> 0.
+TEST(ManeuveringLeaders, RotatingFormationErrorGrowsWithTheRateAndVanishesWithIt) {
+  const std::vector<double> rates = {0, 0.001, 0.005, 0.02, 0.05};
+  for (const std::string law : {"velocity", "no-velocity"}) {
+    std::vector<double> steady;
+    for (double w : rates) {
+      const std::string motion = "<numeric name=\"flotilla/v0\" data=\"0 0\"/>" +
+                                 (w > 0 ? "<numeric name=\"flotilla/rotation_rate\" data=\"" + std::to_string(w) + "\"/>" : "");
+      const Scene scene = Scene::Load(
+          testing::WriteTempXml(testing::ShippedSceneWith("paper_four_usv.xml", "<numeric name=\"flotilla/v0\" data=\"0.4 0.1\"/>", motion)));
+      RunSettings settings = RunSettings::FromScene(scene);
+      settings.law = law;
+      settings.duration = 90;
+      auto simulation = MakeSimulation(scene, settings);
+      struct Late final : SampleSink {
+        void Write(double t, const std::vector<AgentSample>& samples) override {
+          if (t < 60) return;
+          for (const AgentSample& a : samples) worst = std::max(worst, a.error);
+        }
+        double worst = 0;
+      } late;
+      const RunResult result = RunSimulation(*simulation, scene, settings, &late);
+      ASSERT_EQ(result.status, RunResult::Status::kCompleted) << result.message;
+      steady.push_back(late.worst);
+      std::printf("%s, omega = %.3f rad/s: steady error (60-90 s) %.3e m, shape error %.3e rad\n", law.c_str(), w, late.worst,
+                  result.shape_error_late_max);
+    }
+    for (size_t k = 3; k < rates.size(); ++k) EXPECT_GT(steady[k], steady[k - 1]) << law << " at " << rates[k];
+    EXPECT_GT(steady[2], steady[1]) << law;
+    EXPECT_LT(steady[1], 2 * steady[0]) << law << ": slow rotation is as good as none";
+    EXPECT_GT(steady[4], 10 * steady[0]) << law;
+  }
+}
+
 TEST(ManeuveringLeaders, EveryKeyRefusesABadValue) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"<text name=\"flotilla/leader_path\" data=\"spiral\"/>", "'spiral' is none of 'constant', 'arc', 'waypoints'"},
