@@ -1,7 +1,7 @@
 <!-- The paper's four USVs (scenes/paper_four_usv.xml), the leaders moving at the paper's v0
      while the formation rotates about the leaders' centroid at 0.01 rad/s and shrinks to half its
      size and back (scale 0.75 + 0.25 sin(2π t / 60 + π/2): 1 at t = 0, 0.5 at 30 s, 1 at 60 s),
-     as if passing through a narrow channel. -->
+     passing through a narrow channel (drawn; the vessels do not touch it). -->
 <mujoco model="paper_rotate_scale">
   <include file="../models/common.xml"/>
   <include file="../models/paper_usv.xml"/>
@@ -9,6 +9,10 @@
   <worldbody>
     <light pos="0 0 30" dir="0 0 -1" directional="true"/>
     <geom name="sea" type="plane" size="200 200 0.1" rgba="0.75 0.85 0.92 1" contype="0" conaffinity="0"/>
+    <!-- the channel, for the eye only (no contacts): 4.9 m wide, where the formation is at half
+         size, between the envelope of the vessels' hulls over a run with law 2 and a 0.1-0.3 m margin -->
+    <geom name="channel_south" type="box" pos="15.4253 7.3610 0.15" size="2.25 0.15 0.15" euler="0 0 14.036243" rgba="0.45 0.42 0.38 1" contype="0" conaffinity="0"/>
+    <geom name="channel_north" type="box" pos="14.1641 12.4057 0.15" size="2.25 0.15 0.15" euler="0 0 14.036243" rgba="0.45 0.42 0.38 1" contype="0" conaffinity="0"/>
     <body name="usv1" pos="3.6418004998 4.6604501249 0" euler="0 0 14.036243467926479" childclass="paper_usv">
       <joint class="vessel_x"/><joint class="vessel_y"/><joint class="vessel_yaw"/>
       <geom rgba="0.85 0.2 0.2 1"/><site name="usv1"/>
