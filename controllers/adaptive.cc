@@ -8,7 +8,8 @@
 namespace flotilla {
 namespace {
 
-const std::vector<std::string> kAdaptationNames = {"kappa", "eps_a", "lambda", "gamma0"};
+// constant-initialised: laws register during static initialisation, from other files
+constexpr const char* kAdaptationNames[] = {"kappa", "eps_a", "lambda", "gamma0"};
 
 std::string Num(double x) {
   std::ostringstream out;
@@ -38,7 +39,7 @@ LawDefinition AdaptiveOf(const LawDefinition& base, std::string summary) {
   LawDefinition law;
   law.name = base.name + "-adaptive";
   law.gains = base_gains;
-  law.gains.insert(law.gains.end(), kAdaptationNames.begin(), kAdaptationNames.end());
+  for (const char* name : kAdaptationNames) law.gains.emplace_back(name);
   law.summary = std::move(summary);
   law.adapts_gamma = true;
   law.check = [base_gains](const LawGains& g) { return CheckAdaptive(g, base_gains); };
