@@ -11,7 +11,13 @@ AnalyticVessel::AnalyticVessel(const HullParameters& p, const Disturbance& distu
         0, p.m23, p.m33;
   D_ << p.d11, 0, 0,
         0, p.d22, p.d23,
-        0, p.d23, p.d33;
+        0, (p.d32 ? *p.d32 : p.d23), p.d33;
+  nonlinear_ = p.d11_u != 0 || p.d11_uu != 0 || p.d22_v != 0 || p.d22_r != 0 || p.d23_v != 0 || p.d23_r != 0 ||
+               p.d32_v != 0 || p.d32_r != 0 || p.d33_v != 0 || p.d33_r != 0;
+  // D_NL's coefficients by row: of |u| and u^2; of |v| and |r| in each entry
+  nl_ << p.d11_u, p.d11_uu, 0, 0,
+         p.d22_v, p.d22_r, p.d23_v, p.d23_r,
+         p.d32_v, p.d32_r, p.d33_v, p.d33_r;
   M_ldlt_.compute(M_);
 }
 
@@ -26,11 +32,22 @@ VesselState AnalyticVessel::Derivative(double t, const VesselState& s, double F,
                           (m22 - m11) * u * v + m23 * u * r);
   const Eigen::Vector3d tau(F + w_.u(t), w_.v(t), T + w_.r(t));
 
+  // D(nu) = D_L + D_NL(nu), Skjetne, Smogeli and Fossen (2004)
+  Eigen::Matrix3d D = D_;
+  if (nonlinear_) {
+    const double au = std::abs(u), av = std::abs(v), ar = std::abs(r);
+    D(0, 0) += nl_(0, 0) * au + nl_(0, 1) * u * u;
+    D(1, 1) += nl_(1, 0) * av + nl_(1, 1) * ar;
+    D(1, 2) += nl_(1, 2) * av + nl_(1, 3) * ar;
+    D(2, 1) += nl_(2, 0) * av + nl_(2, 1) * ar;
+    D(2, 2) += nl_(2, 2) * av + nl_(2, 3) * ar;
+  }
+
   VesselState ds;
   ds[0] = std::cos(psi) * u - std::sin(psi) * v;
   ds[1] = std::sin(psi) * u + std::cos(psi) * v;
   ds[2] = r;
-  ds.tail<3>() = M_ldlt_.solve(tau - c - D_ * nu);
+  ds.tail<3>() = M_ldlt_.solve(tau - c - D * nu);
   return ds;
 }
 

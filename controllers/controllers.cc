@@ -30,7 +30,7 @@ Vec2 SwitchingFunction::operator()(const Vec2& x) const {
 HandPointModel::HandPointModel(const HullParameters& hull) : hull_(hull) {
   Eigen::Matrix3d M;
   M << hull.m11, 0, 0, 0, hull.m22, hull.m23, 0, hull.m23, hull.m33;
-  D_ << hull.d11, 0, 0, 0, hull.d22, hull.d23, 0, hull.d23, hull.d33;
+  D_ << hull.d11, 0, 0, 0, hull.d22, hull.d23, 0, hull.D32(), hull.d33;
   M_inverse_ = M.inverse();
   if (hull.b_v() + hull.b_r() * hull.l <= 0) {
     throw std::invalid_argument("hand point too close: b_v + b_r l <= 0 (needs l > m23/m22)");
@@ -42,7 +42,14 @@ Vec2 HandPointModel::Drift(const OwnState& s) const {
   const Eigen::Vector3d nu(s.u, s.v, s.r);
   const Eigen::Vector3d c(-p.m22 * s.v * s.r - p.m23 * s.r * s.r, p.m11 * s.u * s.r,
                           (p.m22 - p.m11) * s.u * s.v + p.m23 * s.u * s.r);
-  const Eigen::Vector3d g = -M_inverse_ * (c + D_ * nu);
+  Eigen::Vector3d damping = D_ * nu;
+  if (hull_.has_nonlinear_damping()) {
+    const double au = std::fabs(s.u), av = std::fabs(s.v), ar = std::fabs(s.r);
+    damping += Eigen::Vector3d((p.d11_u * au + p.d11_uu * s.u * s.u) * s.u,
+                               (p.d22_v * av + p.d22_r * ar) * s.v + (p.d23_v * av + p.d23_r * ar) * s.r,
+                               (p.d32_v * av + p.d32_r * ar) * s.v + (p.d33_v * av + p.d33_r * ar) * s.r);
+  }
+  const Eigen::Vector3d g = -M_inverse_ * (c + damping);
   // full body-frame hand-point acceleration (errata 2): -r v and +r u included
   return Vec2(g[0] - s.r * s.v - s.r * s.r * p.l, g[1] + p.l * g[2] + s.r * s.u);
 }

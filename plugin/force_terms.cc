@@ -1,5 +1,6 @@
 #include "flotilla/force_terms.h"
 
+#include <cmath>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -11,7 +12,15 @@ namespace flotilla {
 void LinearDamping::Add(const HullParameters& p, const BodyVelocity& nu, double f[3]) const {
   f[0] = f[0] - p.d11 * nu.u;
   f[1] = f[1] - p.d22 * nu.v - p.d23 * nu.r;
-  f[2] = f[2] - p.d23 * nu.v - p.d33 * nu.r;
+  f[2] = f[2] - p.D32() * nu.v - p.d33 * nu.r;
+}
+
+void NonlinearDamping::Add(const HullParameters& p, const BodyVelocity& nu, double f[3]) const {
+  if (!p.has_nonlinear_damping()) return;  // linear hulls: not even a -0
+  const double au = std::fabs(nu.u), av = std::fabs(nu.v), ar = std::fabs(nu.r);
+  f[0] -= (p.d11_u * au + p.d11_uu * nu.u * nu.u) * nu.u;
+  f[1] -= (p.d22_v * av + p.d22_r * ar) * nu.v + (p.d23_v * av + p.d23_r * ar) * nu.r;
+  f[2] -= (p.d32_v * av + p.d32_r * ar) * nu.v + (p.d33_v * av + p.d33_r * ar) * nu.r;
 }
 
 void Coriolis::Add(const HullParameters& p, const BodyVelocity& nu, double f[3]) const {
@@ -33,6 +42,7 @@ TermRegistry& Terms() {
   static TermRegistry* registry = [] {
     auto* r = new TermRegistry;  // never destroyed: registrations may run during static destruction
     r->makers["damping"] = [] { return std::make_unique<LinearDamping>(); };
+    r->makers["nonlinear_damping"] = [] { return std::make_unique<NonlinearDamping>(); };
     r->makers["coriolis"] = [] { return std::make_unique<Coriolis>(); };
     return r;
   }();
@@ -55,6 +65,6 @@ std::unique_ptr<ForceTerm> MakeForceTerm(const std::string& name) {
   return it == terms.makers.end() ? nullptr : it->second();
 }
 
-std::vector<std::string> DefaultForceTerms() { return {"damping", "coriolis"}; }
+std::vector<std::string> DefaultForceTerms() { return {"damping", "nonlinear_damping", "coriolis"}; }
 
 }  // namespace flotilla

@@ -217,6 +217,10 @@ std::map<std::string, HullParameters> ReadHullTypes(const CustomReader& custom, 
                                      "sway-yaw inertia, kg m", "surge damping, kg/s", "sway damping, kg/s",
                                      "yaw damping, kg m^2/s", "sway-yaw damping, kg m/s",
                                      "hand-point offset, m"};
+  static const char* kOptionalMeanings[11] = {
+      "sway-yaw damping of yaw in the yaw equation (N_v), kg m/s", "surge |u|u damping, kg/m", "surge u^3 damping, kg s/m^2",
+      "sway |v|v damping, kg/m", "sway |r|v damping, kg/rad", "sway |v|r damping, kg", "sway |r|r damping, kg m/rad",
+      "yaw |v|v damping, kg", "yaw |r|v damping, kg m/rad", "yaw |v|r damping, kg m", "yaw |r|r damping, kg m^2/rad"};
   const auto& names = HullParameters::kNames;
   for (int type : {mjOBJ_TEXT, mjOBJ_TUPLE}) {
     for (int i = 0; i < (type == mjOBJ_TEXT ? m->ntext : m->ntuple); ++i) {
@@ -237,6 +241,7 @@ std::map<std::string, HullParameters> ReadHullTypes(const CustomReader& custom, 
     return best;
   };
   std::map<std::string, std::array<std::optional<double>, 9>> given;
+  std::map<std::string, std::vector<std::pair<int, double>>> optional;  // kOptionalNames index, value
   for (int i = 0; i < m->nnumeric; ++i) {
     const char* raw = mj_id2name(m, mjOBJ_NUMERIC, i);
     const std::string name = raw ? raw : "";
@@ -252,6 +257,14 @@ std::map<std::string, HullParameters> ReadHullTypes(const CustomReader& custom, 
       custom.Fail(element, "is for vessel type '" + type + "', but no default class has that name" +
                                (best.empty() ? std::string() : " (did you mean '" + best + "'?)"));
     }
+    const auto& optional_names = HullParameters::kOptionalNames;
+    if (const auto opt = std::find(optional_names.begin(), optional_names.end(), parameter); opt != optional_names.end()) {
+      const int index = static_cast<int>(opt - optional_names.begin());
+      const auto value = custom.Numeric(name, 1, "hull parameter " + parameter + " of vessel type '" + type + "': " +
+                                                     kOptionalMeanings[index]);
+      optional[type].emplace_back(index, (*value)[0]);
+      continue;
+    }
     const auto at = std::find(names.begin(), names.end(), parameter);
     if (at == names.end()) {
       // m32 for m23: the matrices are symmetric, the names give the upper triangle
@@ -261,7 +274,9 @@ std::map<std::string, HullParameters> ReadHullTypes(const CustomReader& custom, 
         if (std::find(names.begin(), names.end(), swapped) != names.end()) best = swapped;
       }
       if (best.empty()) best = nearest(parameter, names);
-      custom.Fail(element, "'" + parameter + "' is not a hull parameter (m11 m22 m33 m23 d11 d22 d33 d23 l)" +
+      if (best.empty()) best = nearest(parameter, optional_names);
+      custom.Fail(element, "'" + parameter + "' is not a hull parameter (m11 m22 m33 m23 d11 d22 d33 d23 l; optional d32 d11_u "
+                           "d11_uu d22_v d22_r d23_v d23_r d32_v d32_r d33_v d33_r)" +
                                (best.empty() ? std::string() : " (did you mean '" + kPrefix + type + "/" + best + "'?)"));
     }
     const int index = static_cast<int>(at - names.begin());
@@ -281,6 +296,13 @@ std::map<std::string, HullParameters> ReadHullTypes(const CustomReader& custom, 
       array[i] = *values[i];
     }
     hulls[type] = HullParameters::FromArray(array);
+    for (const auto& [index, value] : optional[type]) hulls[type].SetOptional(index, value);
+  }
+  for (const auto& [type, values] : optional) {
+    if (!given.count(type)) {
+      custom.Fail("custom numeric '" + kPrefix + type + "/" + HullParameters::kOptionalNames[values.front().first] + "'",
+                  "vessel type '" + type + "' has optional hull parameters but not the nine (m11 m22 m33 m23 d11 d22 d33 d23 l)");
+    }
   }
   return hulls;
 }

@@ -132,7 +132,7 @@ TEST(RunCommand, WritesTrajectoryAndSummary) {
   EXPECT_TRUE(j["agents"][2]["settle_time_0.01"].is_null());  // not settled in 3 s
   EXPECT_EQ(j["agents"][0]["settle_time_0.01"].get<double>(), 0.0);  // a prescribed leader
   EXPECT_EQ(j["environment"], nlohmann::json::array({"disturbance"}));
-  EXPECT_EQ(j["force_terms"], nlohmann::json::array({"damping", "coriolis"}));
+  EXPECT_EQ(j["force_terms"], nlohmann::json::array({"damping", "nonlinear_damping", "coriolis"}));
 }
 
 TEST(RunCommand, UnwritableOutputFailsClearly) {

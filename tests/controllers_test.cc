@@ -26,24 +26,36 @@ Vec2 BodyHandAcceleration(const AnalyticVessel& vessel, const VesselState& s, do
   return R.transpose() * hdd;
 }
 
+// CyberShip II (models/cybership2.xml): a non-symmetric D_L and nonlinear damping
+HullParameters CyberShip2() {
+  HullParameters p = HullParameters::FromArray(std::array<double, 9>{25.8, 33.8, 2.76, 1.0948, 0.72253, 0.88965, 1.9, 7.25, 12}.data());
+  p.d32 = -0.0313;
+  p.d11_u = 1.32742, p.d11_uu = 5.86643, p.d22_v = 36.47287, p.d22_r = 0.805, p.d23_v = 0.845, p.d23_r = 3.45;
+  p.d32_v = -3.95645, p.d32_r = -0.130, p.d33_v = -0.080, p.d33_r = 0.750;
+  return p;
+}
+
 TEST(HandPointModel, MatchesTheVesselsTrueHandPointAcceleration) {
-  // errata 2 (the -r v and +r u terms), 3 (b_v + b_r l) and 5 (b's from M^-1)
-  const AnalyticVessel vessel(kPaperHull, Disturbance{});
-  const HandPointModel model(kPaperHull);
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> x(-2, 2);
-  for (int trial = 0; trial < 100; ++trial) {
-    VesselState s;
-    s << x(rng), x(rng), x(rng), x(rng), x(rng), x(rng);
-    const double F = 300 * x(rng), T = 500 * x(rng);
-    const OwnState own{s[2], s[3], s[4], s[5]};
-    const Vec2 expected = BodyHandAcceleration(vessel, s, F, T, kPaperHull.l);
-    const Vec2 modelled = model.Drift(own) + Vec2(kPaperHull.b_u() * F, (kPaperHull.b_v() + kPaperHull.b_r() * kPaperHull.l) * T);
-    EXPECT_LT((expected - modelled).norm(), 1e-10 * (1 + expected.norm()));
-    // and InputFor inverts it
-    const ControlInput in = model.InputFor(own, expected);
-    EXPECT_NEAR(in.F, F, 1e-8 * (1 + std::fabs(F)));
-    EXPECT_NEAR(in.T, T, 1e-8 * (1 + std::fabs(T)));
+  // errata 2 (the -r v and +r u terms), 3 (b_v + b_r l) and 5 (b's from M^-1); and the model's
+  // nonlinear damping against the analytic vessel's
+  for (const HullParameters& hull : {kPaperHull, CyberShip2()}) {
+    const AnalyticVessel vessel(hull, Disturbance{});
+    const HandPointModel model(hull);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> x(-2, 2);
+    for (int trial = 0; trial < 100; ++trial) {
+      VesselState s;
+      s << x(rng), x(rng), x(rng), x(rng), x(rng), x(rng);
+      const double F = 300 * x(rng), T = 500 * x(rng);
+      const OwnState own{s[2], s[3], s[4], s[5]};
+      const Vec2 expected = BodyHandAcceleration(vessel, s, F, T, hull.l);
+      const Vec2 modelled = model.Drift(own) + Vec2(hull.b_u() * F, (hull.b_v() + hull.b_r() * hull.l) * T);
+      EXPECT_LT((expected - modelled).norm(), 1e-10 * (1 + expected.norm())) << hull.m11;
+      // and InputFor inverts it
+      const ControlInput in = model.InputFor(own, expected);
+      EXPECT_NEAR(in.F, F, 1e-8 * (1 + std::fabs(F)));
+      EXPECT_NEAR(in.T, T, 1e-8 * (1 + std::fabs(T)));
+    }
   }
 }
 

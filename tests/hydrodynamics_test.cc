@@ -133,8 +133,9 @@ TEST_P(OpenLoopRk4, MatchesAnalyticModelOver40s) {
   EXPECT_LE(dev.heading, 1e-6);
 }
 
-INSTANTIATE_TEST_SUITE_P(BothVesselTypes, OpenLoopRk4,
-                         ::testing::Values("paper_usv", "monohull_ship"));
+// cybership2: nonlinear damping and a non-symmetric D_L, driven hard by the same inputs
+INSTANTIATE_TEST_SUITE_P(EveryVesselType, OpenLoopRk4,
+                         ::testing::Values("paper_usv", "monohull_ship", "cybership2"));
 
 TEST(OpenLoopEuler, DeviationShrinksLinearlyWithTimestep) {
   std::string error;
@@ -192,6 +193,45 @@ TEST(ClosedForm, ConstantSurgeForceFromRest) {
   EXPECT_LT(worst, 1e-10);
   // v and r stay at zero up to round-off (the yaw-rotated frame rounds at 1e-16 per step)
   EXPECT_LT(sideways, 1e-9);
+}
+
+// a vessel type with quadratic surge damping only (d11 = 0, d11_u = X): a constant force F gives
+// the terminal speed sqrt(F / X)
+TEST(ClosedForm, QuadraticSurgeDampingGivesTerminalSpeed) {
+  // slow enough that straight-ahead motion is stable (at 5.5 m/s the Munk moment turns this hull)
+  const double F = 300, X = 100;
+  const std::string xml =
+      "<mujoco><include file=\"$MODELS/common.xml\"/><default><default class=\"quad\"><geom type=\"box\" "
+      "size=\"1 0.4 0.2\" mass=\"100\"/></default></default><worldbody>" +
+      VesselBody("boat", "quad", 0, 0, 20) + "</worldbody><actuator>" + VesselMotors("boat") +
+      "</actuator><custom>"
+      "<numeric name=\"flotilla/hull/quad/m11\" data=\"220\"/><numeric name=\"flotilla/hull/quad/m22\" data=\"295\"/>"
+      "<numeric name=\"flotilla/hull/quad/m33\" data=\"745\"/><numeric name=\"flotilla/hull/quad/m23\" data=\"0\"/>"
+      "<numeric name=\"flotilla/hull/quad/d11\" data=\"0\"/><numeric name=\"flotilla/hull/quad/d22\" data=\"105\"/>"
+      "<numeric name=\"flotilla/hull/quad/d33\" data=\"50\"/><numeric name=\"flotilla/hull/quad/d23\" data=\"0\"/>"
+      "<numeric name=\"flotilla/hull/quad/l\" data=\"1.4\"/><numeric name=\"flotilla/hull/quad/d11_u\" data=\"100\"/>"
+      "</custom></mujoco>";
+  std::string error;
+  Loaded m = LoadWithHulls(xml, &error);
+  ASSERT_TRUE(m) << error;
+  Hydrodynamics hydro(m.get(), m.options());
+  ASSERT_EQ(hydro.vessels()[0].hull.d11_u, X);
+  DataPtr d(mj_makeData(m.get()));
+  mjcb_control = NoControl;
+  d->ctrl[0] = F;
+  // u' = (F - X u^2) / m11 from rest: u = u_t tanh(t X u_t / m11), u_t = 1.73 m/s
+  const double terminal = std::sqrt(F / X);
+  double worst = 0;
+  for (int n = 1; n <= 40000; ++n) {
+    mj_step(m.get(), d.get());
+    const double u = GetVesselKinematics(m.get(), d.get(), hydro.vessels()[0]).u;
+    worst = std::max(worst, std::fabs(u - terminal * std::tanh(d->time * X * terminal / 220)));
+  }
+  mjcb_control = nullptr;
+  const double u = GetVesselKinematics(m.get(), d.get(), hydro.vessels()[0]).u;
+  RecordProperty("terminal_speed_relative_error", testing::Sci(u / terminal - 1));
+  EXPECT_LT(std::fabs(u / terminal - 1), 1e-6);
+  EXPECT_LT(worst, 1e-9);
 }
 
 // kinetic energy 1/2 nu^T M nu of the MuJoCo vessel

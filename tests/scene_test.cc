@@ -399,6 +399,52 @@ TEST(NamedHullErrors, UnknownParameterSuggestsTheName) {
   EXPECT_HAS(error, "did you mean 'flotilla/hull/skiff/l'?");
 }
 
+// the optional parameters: d32 and the nonlinear damping (CyberShip II's form)
+TEST(NamedHull, OptionalDampingParameters) {
+  SceneParts parts = Skiff().Parts();
+  parts.extra_custom += "<numeric name=\"flotilla/hull/skiff/d32\" data=\"-0.5\"/>"
+                        "<numeric name=\"flotilla/hull/skiff/d22_v\" data=\"36\"/>"
+                        "<numeric name=\"flotilla/hull/skiff/d33_v\" data=\"-0.08\"/>";
+  std::string path;
+  ASSERT_EQ(LoadError(parts, &path), "");
+  const HullParameters& p = Scene::Load(path).vessels()[2].hull;
+  EXPECT_EQ(p.D32(), -0.5);
+  EXPECT_EQ(p.d23, -25);
+  EXPECT_EQ(p.d22_v, 36);
+  EXPECT_EQ(p.d33_v, -0.08);  // a cross term of the published form may have either sign
+  EXPECT_TRUE(p.has_nonlinear_damping());
+  // without them: d32 is d23, no nonlinear terms
+  ASSERT_EQ(LoadError(Skiff().Parts(), &path), "");
+  const HullParameters& q = Scene::Load(path).vessels()[2].hull;
+  EXPECT_EQ(q.D32(), q.d23);
+  EXPECT_FALSE(q.has_nonlinear_damping());
+}
+
+TEST(NamedHullErrors, OptionalParametersAreChecked) {
+  auto with = [](const std::string& extra) {
+    SceneParts parts = Skiff().Parts();
+    parts.extra_custom += extra;
+    return LoadError(parts);
+  };
+  std::string error = with("<numeric name=\"flotilla/hull/skiff/d11_u\" data=\"-1\"/>");
+  EXPECT_HAS(error, "hull parameter d11_u = -1 is negative damping (custom numeric 'flotilla/hull/skiff/d11_u')");
+  EXPECT_HAS(with("<numeric name=\"flotilla/hull/skiff/d22_v\" data=\"-3\"/>"), "d22_v = -3 is negative damping");
+  EXPECT_HAS(with("<numeric name=\"flotilla/hull/skiff/d33_r\" data=\"-3\"/>"), "d33_r = -3 is negative damping");
+  error = with("<numeric name=\"flotilla/hull/skiff/d11_uu\" data=\"1 2\"/>");
+  EXPECT_HAS(error, "custom numeric 'flotilla/hull/skiff/d11_uu': data=\"1 2\" has 2 numbers, needs 1");
+  EXPECT_HAS(error, "surge u^3 damping");
+  error = with("<numeric name=\"flotilla/hull/skiff/d11_uuu\" data=\"1\"/>");
+  EXPECT_HAS(error, "'d11_uuu' is not a hull parameter");
+  EXPECT_HAS(error, "did you mean 'flotilla/hull/skiff/d11_uu'?");
+  EXPECT_HAS(with("<numeric name=\"flotilla/hull/skiff/d32\" data=\"1e300\"/>"), "holds 1e+300, out of range");
+  // optional parameters for a type that does not give the nine
+  SceneParts parts;
+  parts.defaults = Skiff().Defaults();
+  parts.extra_custom = "<numeric name=\"flotilla/hull/skiff/d32\" data=\"1\"/>";
+  EXPECT_HAS(LoadError(parts), "custom numeric 'flotilla/hull/skiff/d32': vessel type 'skiff' has optional hull parameters but "
+                               "not the nine");
+}
+
 TEST(NamedHullErrors, NotOneNumber) {
   std::string path;
   const std::string error = LoadError(Skiff().Set("d11", "75 105").Parts(), &path);

@@ -78,6 +78,7 @@ std::string SceneXml(const std::string& bodies, const std::string& motors,
                      const std::string& custom) {
   return "<mujoco><include file=\"$MODELS/common.xml\"/>"
          "<include file=\"$MODELS/paper_usv.xml\"/><include file=\"$MODELS/monohull_ship.xml\"/>"
+         "<include file=\"$MODELS/cybership2.xml\"/>"
          "<worldbody>" + bodies + "</worldbody><actuator>" + motors + "</actuator>" +
          (custom.empty() ? "" : "<custom>" + custom + "</custom>") + "</mujoco>";
 }

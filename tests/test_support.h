@@ -36,7 +36,7 @@ std::string VesselBody(const std::string& name, const std::string& type, double 
                        double yaw_deg);
 std::string VesselMotors(const std::string& name);
 
-// A whole model: common.xml, both vessel types, the given bodies, motors and custom elements.
+// A whole model: common.xml, the shipped vessel types, the given bodies, motors and custom elements.
 std::string SceneXml(const std::string& bodies, const std::string& motors,
                      const std::string& custom = "");
 

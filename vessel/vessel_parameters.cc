@@ -21,6 +21,12 @@ HullParameters HullParameters::FromArray(const double* values) {
   return p;
 }
 
+void HullParameters::SetOptional(int index, double value) {
+  double* fields[11] = {nullptr, &d11_u, &d11_uu, &d22_v, &d22_r, &d23_v, &d23_r, &d32_v, &d32_r, &d33_v, &d33_r};
+  if (index == 0) d32 = value;
+  else *fields[index] = value;
+}
+
 std::string HullParameters::Problem() const {
   const double values[9] = {m11, m22, m33, m23, d11, d22, d33, d23, l};
   std::ostringstream out;
@@ -51,11 +57,26 @@ std::string HullParameters::Problem() const {
         << m22 * m33 - m23 * m23 << " <= 0)";
     return out.str();
   }
+  const double optional[11] = {D32(), d11_u, d11_uu, d22_v, d22_r, d23_v, d23_r, d32_v, d32_r, d33_v, d33_r};
+  for (int i = 0; i < 11; ++i) {
+    if (!std::isfinite(optional[i])) {
+      out << kOptionalNames[i] << " = " << optional[i] << " is not a finite number";
+      return out.str();
+    }
+    if (std::fabs(optional[i]) > limits::kMaxMagnitude) {
+      out << kOptionalNames[i] << " = " << optional[i] << " is out of range (|value| <= " << limits::kMaxMagnitude << ")";
+      return out.str();
+    }
+  }
   // damping must dissipate: D positive semi-definite
   if (d11 < 0) { out << "d11 = " << d11 << " is negative damping"; return out.str(); }
   if (d22 < 0) { out << "d22 = " << d22 << " is negative damping"; return out.str(); }
   if (d33 < 0) { out << "d33 = " << d33 << " is negative damping"; return out.str(); }
-  if (d22 * d33 - d23 * d23 < 0) {
+  // surge damping of every order, and sway's |v|v and yaw's |r|r, must dissipate at any speed
+  for (const auto& [name, value] : {std::pair{"d11_u", d11_u}, {"d11_uu", d11_uu}, {"d22_v", d22_v}, {"d33_r", d33_r}}) {
+    if (value < 0) { out << name << " = " << value << " is negative damping"; return out.str(); }
+  }
+  if (!d32 && !has_nonlinear_damping() && d22 * d33 - d23 * d23 < 0) {
     out << "d23 = " << d23 << " makes D indefinite (d22 d33 - d23^2 = " << d22 * d33 - d23 * d23
         << " < 0): negative damping";
     return out.str();

@@ -1,5 +1,6 @@
 // The analytic vessel model, written from the paper's equations (eq. vessel and kinematics):
-//   [x y psi]' = blockdiag(R(psi), 1) [u v r],   M nu' + C(nu) nu + D nu = [F 0 T] + w(t).
+//   [x y psi]' = blockdiag(R(psi), 1) [u v r],   M nu' + C(nu) nu + D(nu) nu = [F 0 T] + w(t),
+// D(nu) = D_L + D_NL(nu) as in Skjetne, Smogeli and Fossen (2004) (vessel_parameters.h).
 // It shares no dynamics code with the MuJoCo plugin, so that comparing the two checks both.
 #ifndef FLOTILLA_ANALYTIC_VESSEL_H_
 #define FLOTILLA_ANALYTIC_VESSEL_H_
@@ -28,7 +29,9 @@ class AnalyticVessel {
   const Eigen::Matrix3d& D() const { return D_; }
 
  private:
-  Eigen::Matrix3d M_, D_;
+  Eigen::Matrix3d M_, D_;  // D_: the linear part D_L
+  Eigen::Matrix<double, 3, 4> nl_;
+  bool nonlinear_ = false;
   Eigen::LDLT<Eigen::Matrix3d> M_ldlt_;
   Disturbance w_;
 };

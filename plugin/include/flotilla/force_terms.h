@@ -27,10 +27,17 @@ class ForceTerm {
   virtual void Add(const HullParameters& hull, const BodyVelocity& nu, double force[3]) const = 0;
 };
 
-// -D nu, the linear damping with its d23 coupling.
+// -D_L nu, the linear damping with its d23 and d32 couplings.
 class LinearDamping final : public ForceTerm {
  public:
   const char* name() const override { return "damping"; }
+  void Add(const HullParameters& hull, const BodyVelocity& nu, double force[3]) const override;
+};
+
+// -D_NL(nu) nu, the quadratic and cubic damping (HullParameters); nothing for a linear hull.
+class NonlinearDamping final : public ForceTerm {
+ public:
+  const char* name() const override { return "nonlinear_damping"; }
   void Add(const HullParameters& hull, const BodyVelocity& nu, double force[3]) const override;
 };
 
@@ -43,7 +50,7 @@ class Coriolis final : public ForceTerm {
   void Add(const HullParameters& hull, const BodyVelocity& nu, double force[3]) const override;
 };
 
-// Terms by name. The defaults, in the order they act: "damping", "coriolis".
+// Terms by name. The defaults, in the order they act: "damping", "nonlinear_damping", "coriolis".
 void RegisterForceTerm(const std::string& name, std::function<std::unique_ptr<ForceTerm>()> make);
 std::unique_ptr<ForceTerm> MakeForceTerm(const std::string& name);  // null when unknown
 std::vector<std::string> DefaultForceTerms();

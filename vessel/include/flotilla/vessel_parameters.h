@@ -4,18 +4,37 @@
 #define FLOTILLA_VESSEL_PARAMETERS_H_
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace flotilla {
 
 // Hull of one vessel type. M = [[m11,0,0],[0,m22,m23],[0,m23,m33]] is the total inertia (rigid body
-// plus added mass), D = [[d11,0,0],[0,d22,d23],[0,d23,d33]] the linear damping, l the hand-point
-// offset along the body x axis. Units: kg, kg m, kg m^2, kg/s, kg m/s, kg m^2/s, m.
+// plus added mass), D_L = [[d11,0,0],[0,d22,d23],[0,d32,d33]] the linear damping (d32 = d23 unless
+// given), l the hand-point offset along the body x axis. Units: kg, kg m, kg m^2, kg/s, kg m/s,
+// kg m^2/s, m. Optionally a nonlinear damping D_NL(ν), in the form of Skjetne, Smogeli and
+// Fossen (2004) with D's sign (> 0 damps; the published X_|u|u, Y_|v|v ... are minus these):
+//   D(ν) = D_L + [[d11_u |u| + d11_uu u², 0, 0],
+//                 [0, d22_v |v| + d22_r |r|, d23_v |v| + d23_r |r|],
+//                 [0, d32_v |v| + d32_r |r|, d33_v |v| + d33_r |r|]],   force -D(ν) ν.
 struct HullParameters {
   double m11 = 0, m22 = 0, m33 = 0, m23 = 0;
   double d11 = 0, d22 = 0, d33 = 0, d23 = 0;
   double l = 0;
+  std::optional<double> d32;  // the (3,2) entry of D_L when it differs from d23 (CyberShip II: N_v != Y_r)
+  double d11_u = 0, d11_uu = 0, d22_v = 0, d22_r = 0, d23_v = 0, d23_r = 0, d32_v = 0, d32_r = 0, d33_v = 0, d33_r = 0;
+
+  double D32() const { return d32.value_or(d23); }
+  bool has_nonlinear_damping() const {
+    return d11_u != 0 || d11_uu != 0 || d22_v != 0 || d22_r != 0 || d23_v != 0 || d23_r != 0 || d32_v != 0 ||
+           d32_r != 0 || d33_v != 0 || d33_r != 0;
+  }
+  // The optional parameters, by name (named hulls only): d32, then the nonlinear coefficients.
+  static constexpr std::array<const char*, 11> kOptionalNames = {"d32",   "d11_u", "d11_uu", "d22_v", "d22_r", "d23_v",
+                                                                 "d23_r", "d32_v", "d32_r",  "d33_v", "d33_r"};
+  // sets optional parameter kOptionalNames[index]
+  void SetOptional(int index, double value);
 
   // Order of the values in MJCF geom user data (see models/README.md).
   static constexpr std::array<const char*, 9> kNames = {"m11", "m22", "m33", "m23", "d11",
@@ -24,6 +43,9 @@ struct HullParameters {
 
   // Empty when physical; otherwise "parameter: reason" for the first problem found
   // (missing or non-finite value, M not symmetric positive definite, negative damping, l <= 0).
+  // A symmetric, linear D must be positive semi-definite; with d32 or nonlinear terms only the
+  // diagonal's must be >= 0 (published hulls, CyberShip II among them, are not passive at every
+  // velocity: their cross terms are what was identified).
   std::string Problem() const;
 
   // The paper's input-affine form (errata 5): u_dot = g_u + b_u F + ..., with det = m22 m33 - m23^2.
