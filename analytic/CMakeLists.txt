@@ -1,4 +1,4 @@
 add_library(flotilla_analytic analytic_vessel.cc)
 target_include_directories(flotilla_analytic PUBLIC include)
-target_link_libraries(flotilla_analytic PUBLIC flotilla_vessel Eigen3::Eigen)
+target_link_libraries(flotilla_analytic PUBLIC flotilla_vessel flotilla_environment Eigen3::Eigen)
 flotilla_warnings(flotilla_analytic)

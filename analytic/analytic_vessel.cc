@@ -4,8 +4,8 @@
 
 namespace flotilla {
 
-AnalyticVessel::AnalyticVessel(const HullParameters& p, const Disturbance& disturbance)
-    : w_(disturbance) {
+AnalyticVessel::AnalyticVessel(const HullParameters& p, const Disturbance& disturbance, const Current* current)
+    : w_(disturbance), current_(current) {
   M_ << p.m11, 0, 0,
         0, p.m22, p.m23,
         0, p.m23, p.m33;
@@ -22,8 +22,23 @@ AnalyticVessel::AnalyticVessel(const HullParameters& p, const Disturbance& distu
 }
 
 VesselState AnalyticVessel::Derivative(double t, const VesselState& s, double F, double T) const {
-  const double psi = s[2], u = s[3], v = s[4], r = s[5];
-  const Eigen::Vector3d nu(u, v, r);
+  const double psi = s[2], r = s[5];
+  // the water's velocity in the body frame and its rate of change as the body turns
+  Eigen::Vector3d nu_c = Eigen::Vector3d::Zero(), nu_c_dot = Eigen::Vector3d::Zero();
+  if (current_) {
+    const CurrentVelocity cv = current_->At(t);
+    Eigen::Matrix2d R;
+    R << std::cos(psi), -std::sin(psi), std::sin(psi), std::cos(psi);
+    Eigen::Matrix2d R_dot;  // dR/dt = r dR/dpsi
+    R_dot << -std::sin(psi), -std::cos(psi), std::cos(psi), -std::sin(psi);
+    R_dot *= r;
+    const Eigen::Vector2d V(cv.vx, cv.vy), V_dot(cv.ax, cv.ay);
+    nu_c.head<2>() = R.transpose() * V;
+    nu_c_dot.head<2>() = R_dot.transpose() * V + R.transpose() * V_dot;
+  }
+  // relative velocity: what damping and Coriolis act on
+  const Eigen::Vector3d nu = s.tail<3>() - nu_c;
+  const double u = nu[0], v = nu[1];
 
   // Coriolis-centripetal vector as printed in the paper's eq. (vessel)
   const double m11 = M_(0, 0), m22 = M_(1, 1), m23 = M_(1, 2);
@@ -44,10 +59,11 @@ VesselState AnalyticVessel::Derivative(double t, const VesselState& s, double F,
   }
 
   VesselState ds;
-  ds[0] = std::cos(psi) * u - std::sin(psi) * v;
-  ds[1] = std::sin(psi) * u + std::cos(psi) * v;
+  ds[0] = std::cos(psi) * s[3] - std::sin(psi) * s[4];
+  ds[1] = std::sin(psi) * s[3] + std::cos(psi) * s[4];
   ds[2] = r;
   ds.tail<3>() = M_ldlt_.solve(tau - c - D * nu);
+  if (current_) ds.tail<3>() += nu_c_dot;
   return ds;
 }
 

@@ -98,6 +98,8 @@ void AddOverrides(CLI::App* command, flotilla::Overrides* o) {
       ->check(Real(0, kBig));
   command->add_option("--gamma", o->gamma, "override the law's switching gain γ")->check(Real(0, kBig));
   command->add_flag("--no-disturbances", o->no_disturbances, "ignore the scene's disturbances w(t)");
+  command->add_option("--seed", o->seed, "seed of the environment's random parts (the current's variation ...); default: the scene's flotilla/seed, else 1")
+      ->check(CLI::Range(uint64_t{0}, uint64_t{9007199254740992ull}));
   command->add_flag("--euler", o->euler, "semi-implicit Euler (as MuJoCo's) instead of RK4");
   command->add_option("--threads", o->threads, "threads stepping the vessels (default 1; results are identical)")
       ->check(Integer(1, 64));

@@ -132,6 +132,7 @@ RunSettings ApplyOverrides(const Scene& scene, const Overrides& o) {
   }
   s.gamma = o.gamma;
   s.disturbances = !o.no_disturbances;
+  if (o.seed) s.seed = *o.seed;
   if (o.euler) s.euler = true;
   if (o.threads < 1) throw std::invalid_argument("--threads must be at least 1");
   s.threads = o.threads;
@@ -180,7 +181,15 @@ nlohmann::json SettingsJson(const Scene& scene, const RunSettings& settings, dou
                       {"engine", settings.engine == RunSettings::Engine::kSingleModel ? "single" : "vessels"},
                       {"threads", settings.threads},
                       {"environment", EnvironmentEffects(scene, settings)},
+                      {"seed", settings.seed},
                       {"force_terms", ForceTermNames()}};
+  if (const auto& current = scene.current()) {
+    j["current"] = {{"speed", current->speed}, {"direction_deg", current->direction * 180 / M_PI}};
+    if (const auto& g = current->variation) {
+      j["current"]["variation"] = {{"mu", g->mu}, {"sigma", g->sigma}, {"v_min", g->v_min}, {"v_max", g->v_max},
+                                   {"interval", g->interval}};
+    }
+  }
   if (scene.leader_motion() == LeaderMotion::kVessel) {
     j["leader_gains"] = {{"k", c.leader_gains.k}, {"k_P", c.leader_gains.k_P}, {"k_I", c.leader_gains.k_I},
                          {"gamma", c.leader_gains.gamma}};

@@ -26,6 +26,7 @@ struct Overrides {
   std::optional<std::string> law;
   std::optional<double> duration, dt, boundary_layer, gamma, sample_period;
   bool no_disturbances = false;
+  std::optional<uint64_t> seed;
   bool euler = false;
   int threads = 1;
   std::string engine = "vessels";

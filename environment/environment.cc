@@ -12,6 +12,7 @@ void Environment::Force(int vessel, double t, const VesselMotionState& state, do
 std::vector<std::string> Environment::names() const {
   std::vector<std::string> names;
   for (const auto& effect : effects_) names.push_back(effect->name());
+  if (current_) names.push_back("current");
   return names;
 }
 

@@ -277,7 +277,21 @@ void Hydrodynamics::Apply(const mjModel* m, mjData* d) const {
                                   origin[1] + v.sin_yaw0 * q[0] + v.cos_yaw0 * q[1], v.yaw0 + q[2], u, vv, r};
     double f[3];
     environment_->Force(first + static_cast<int>(k), d->time, state, f);
-    const BodyVelocity nu{u, vv, r};
+    BodyVelocity nu{u, vv, r};
+    if (const Current* current = environment_->current()) {
+      // the hull's terms see the velocity relative to the water (Coriolis' frame part included:
+      // it is linear in the velocity); a varying current also drags the hull along with M R^T V_c'
+      const CurrentVelocity cv = current->At(d->time);
+      const double cp = std::cos(state.psi), sp = std::sin(state.psi);
+      nu.u -= cp * cv.vx + sp * cv.vy;
+      nu.v -= cp * cv.vy - sp * cv.vx;
+      if (!current->constant()) {
+        const double au = cp * cv.ax + sp * cv.ay, av = cp * cv.ay - sp * cv.ax;
+        f[0] += p.m11 * au;
+        f[1] += p.m22 * av;
+        f[2] += p.m23 * av;
+      }
+    }
     for (const auto& term : terms_) term->Add(p, nu, f);
     const double fu = f[0], fv = f[1], fr = f[2];
 

@@ -144,7 +144,8 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
   const std::set<std::string> kNumerics = [] {
     std::set<std::string> keys = {"flotilla/v0", "flotilla/leader_gains", "flotilla/boundary_layer", "flotilla/duration",
                                   "flotilla/sample_period", "flotilla/arc", "flotilla/waypoints", "flotilla/rotation_rate",
-                                  "flotilla/scale_ramp", "flotilla/scale_sine"};
+                                  "flotilla/scale_ramp", "flotilla/scale_sine", "flotilla/current",
+                                  "flotilla/current_variation", "flotilla/seed"};
     for (const std::string& law : LawNames()) keys.insert(GainsKey(law));  // also laws registered by users
     return keys;
   }();
@@ -678,6 +679,41 @@ Scene Scene::Load(const std::string& path) {
   if (auto eps = custom.Numeric("flotilla/boundary_layer", 1, "width of sat(x/eps); 0 for sgn")) {
     if ((*eps)[0] < 0) custom.Fail("custom numeric 'flotilla/boundary_layer'", "eps = " + Num((*eps)[0]) + " must be >= 0");
     scene.boundary_layer_ = (*eps)[0];
+  }
+  // the sea
+  if (auto seed = custom.Numeric("flotilla/seed", 1, "the environment's random seed, an integer 0 ... 2^53")) {
+    const double x = (*seed)[0];
+    if (x < 0 || x > 9007199254740992.0 || x != std::floor(x)) {
+      custom.Fail("custom numeric 'flotilla/seed'", Num(x) + " is not an integer in [0, 2^53]");
+    }
+    scene.seed_ = static_cast<uint64_t>(x);
+  }
+  if (auto c = custom.Numeric("flotilla/current", 2, "speed (m/s) and direction it flows towards (degrees, from x)")) {
+    CurrentSpec spec;
+    spec.speed = (*c)[0];
+    spec.direction = (*c)[1] * M_PI / 180;
+    if (spec.speed < 0 || spec.speed >= limits::kMaxSpeed) {
+      custom.Fail("custom numeric 'flotilla/current'", "speed " + Num(spec.speed) + " m/s must be in [0, " +
+                                                            Num(limits::kMaxSpeed) + ") m/s");
+    }
+    if (std::fabs((*c)[1]) > 360) custom.Fail("custom numeric 'flotilla/current'", "direction " + Num((*c)[1]) + " degrees must be within [-360, 360]");
+    scene.current_ = spec;
+  }
+  if (auto g = custom.Numeric("flotilla/current_variation", 5,
+                              "mu (1/s), sigma (m/s), v_min, v_max (m/s), interval (s) of the current speed's Gauss-Markov process")) {
+    const std::string key = "custom numeric 'flotilla/current_variation'";
+    if (!scene.current_) custom.Fail(key, "varies a current, and flotilla/current gives none");
+    CurrentSpec::Variation v{(*g)[0], (*g)[1], (*g)[2], (*g)[3], (*g)[4]};
+    if (!(v.mu > 0)) custom.Fail(key, "mu = " + Num(v.mu) + " 1/s must be > 0");
+    if (v.sigma < 0) custom.Fail(key, "sigma = " + Num(v.sigma) + " m/s must be >= 0");
+    if (!(v.v_min >= 0 && v.v_min <= scene.current_->speed && scene.current_->speed <= v.v_max && v.v_max < limits::kMaxSpeed)) {
+      custom.Fail(key, "needs 0 <= v_min <= the mean speed " + Num(scene.current_->speed) + " <= v_max < " +
+                           Num(limits::kMaxSpeed) + " m/s (v_min = " + Num(v.v_min) + ", v_max = " + Num(v.v_max) + ")");
+    }
+    if (!(v.interval >= m->opt.timestep)) {
+      custom.Fail(key, "interval = " + Num(v.interval) + " s must be at least one time step (" + Num(m->opt.timestep) + " s)");
+    }
+    scene.current_->variation = v;
   }
   if (auto T = custom.Numeric("flotilla/duration", 1, "seconds")) {
     if ((*T)[0] <= 0) custom.Fail("custom numeric 'flotilla/duration'", Num((*T)[0]) + " s must be > 0");

@@ -34,6 +34,7 @@ inline Environment MakeEnvironment(const Scene& scene, const RunSettings& settin
     for (const VesselBinding& v : scene.vessels()) disturbances.push_back(v.disturbance);
     environment.Add(std::make_unique<DisturbanceEffect>(std::move(disturbances)));
   }
+  if (scene.current()) environment.SetCurrent(std::make_shared<const Current>(*scene.current(), settings.seed, settings.duration));
   return environment;
 }
 
@@ -128,7 +129,7 @@ class FleetSimulation : public Simulation {
   RunSettings settings_;
   bool failed_ = false;
   std::vector<HullParameters> hulls_;
-  Environment environment_;  // for the MuJoCo engines; the analytic model has its own equations
+  Environment environment_;  // for the MuJoCo engines; the analytic model has its own equations and takes only the current
   FleetController controller_;
   Eigen::VectorXd z_;  // controller state at the current time
   mutable std::vector<AgentMotion> motion_;

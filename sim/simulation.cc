@@ -26,6 +26,7 @@ RunSettings RunSettings::FromScene(const Scene& scene) {
   s.sample_period_given = scene.sample_period_given();
   if (!s.sample_period_given) s.sample_period = std::max(s.sample_period, s.timestep);  // the default follows dt
   s.boundary_layer = scene.boundary_layer();
+  s.seed = scene.seed();
   s.euler = scene.model()->opt.integrator == mjINT_EULER;
   return s;
 }
@@ -177,7 +178,7 @@ class AnalyticSimulation final : public FleetSimulation {
     const size_t n = scene.agents().size();
     for (size_t a = 0; a < n; ++a) {
       const Disturbance w = settings.disturbances ? scene.vessels()[a].disturbance : Disturbance{};
-      vessels_.emplace_back(scene.vessels()[a].hull, w);
+      vessels_.emplace_back(scene.vessels()[a].hull, w, environment_.current());  // the same water as the MuJoCo engines
       const Role role = scene.agents()[a].role;
       kinematic_.push_back(role == Role::kLeader && scene.leader_motion() == LeaderMotion::kPrescribed);
     }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <thread>
 #include <vector>
 
@@ -75,12 +76,21 @@ VesselState ToState(const VesselKinematics& k) {
   return s;
 }
 
-// runs every vessel of the model open loop in MuJoCo and on its own analytic model
-Deviation CompareOpenLoop(const Loaded& loaded, int integrator, double dt, double duration) {
+// runs every vessel of the model open loop in MuJoCo and on its own analytic model, in still water
+// or in `current`
+Deviation CompareOpenLoop(const Loaded& loaded, int integrator, double dt, double duration,
+                          std::shared_ptr<const Current> current = nullptr) {
   mjModel* m = loaded.get();
   m->opt.integrator = integrator;
   m->opt.timestep = dt;
-  Hydrodynamics hydro(m, loaded.options());
+  std::vector<Disturbance> disturbances;
+  for (const VesselBinding& v : FindVessels(m, loaded.options())) disturbances.push_back(v.disturbance);
+  Environment environment;
+  environment.Add(std::make_unique<DisturbanceEffect>(disturbances));
+  environment.SetCurrent(current);
+  HydrodynamicsOptions options = loaded.options();
+  options.environment = &environment;
+  Hydrodynamics hydro(m, options);
   DataPtr d(mj_makeData(m));
   std::vector<AnalyticVessel> models;
   std::vector<VesselState> states;
@@ -89,7 +99,7 @@ Deviation CompareOpenLoop(const Loaded& loaded, int integrator, double dt, doubl
     VesselKinematics k = kStart;
     k.y += 10.0 * static_cast<double>(i);
     SetVesselKinematics(m, d.get(), v, k);
-    models.emplace_back(v.hull, v.disturbance);
+    models.emplace_back(v.hull, v.disturbance, current.get());
     states.push_back(ToState(k));
   }
   mjcb_control = OpenLoopControl;
@@ -193,6 +203,154 @@ TEST(ClosedForm, ConstantSurgeForceFromRest) {
   EXPECT_LT(worst, 1e-10);
   // v and r stay at zero up to round-off (the yaw-rotated frame rounds at 1e-16 per step)
   EXPECT_LT(sideways, 1e-9);
+}
+
+//---------------------------------------------------------------------------------------------
+// ocean current
+
+std::shared_ptr<const Current> ConstantCurrent(double speed, double direction_deg) {
+  CurrentSpec spec;
+  spec.speed = speed;
+  spec.direction = direction_deg * M_PI / 180;
+  return std::make_shared<const Current>(spec, 1, 0);
+}
+
+std::shared_ptr<const Current> VaryingCurrent(uint64_t seed, double duration) {
+  CurrentSpec spec;
+  spec.speed = 0.3;
+  spec.direction = 2.0;
+  spec.variation = CurrentSpec::Variation{0.1, 0.15, 0.0, 0.8, 0.5};
+  return std::make_shared<const Current>(spec, seed, duration);
+}
+
+class InACurrent : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(InACurrent, MujocoMatchesTheAnalyticModelOver40s) {
+  std::string error;
+  Loaded m = LoadWithHulls(OneVessel(GetParam()), &error);
+  ASSERT_TRUE(m) << error;
+  for (const auto& [name, current] : {std::pair{"constant", ConstantCurrent(0.4, 120)}, {"gauss_markov", VaryingCurrent(5, 40)}}) {
+    const Deviation dev = CompareOpenLoop(m, mjINT_RK4, 1e-3, 40.0, current);
+    RecordProperty(std::string(name) + "_current_max_position_deviation_m", testing::Sci(dev.position));
+    RecordProperty(std::string(name) + "_current_max_heading_deviation_rad", testing::Sci(dev.heading));
+    std::printf("%s, %s current: max position deviation %.3e m, heading %.3e rad\n", GetParam(), name, dev.position,
+                dev.heading);
+    EXPECT_LE(dev.position, 1e-6) << name;
+    EXPECT_LE(dev.heading, 1e-6) << name;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryVesselType, InACurrent, ::testing::Values("paper_usv", "monohull_ship", "cybership2"));
+
+// the world velocity of a MuJoCo vessel
+std::array<double, 2> GroundVelocity(const mjModel* m, const mjData* d, const VesselBinding& v) {
+  const VesselKinematics k = GetVesselKinematics(m, d, v);
+  return {std::cos(k.psi) * k.u - std::sin(k.psi) * k.v, std::sin(k.psi) * k.u + std::cos(k.psi) * k.v};
+}
+
+// a vessel at rest with no inputs in a constant current drifts until it moves with the water
+TEST(ClosedForm, AVesselAtRestDriftsToTheCurrentsVelocity) {
+  // (the slowest mode: the paper USV's yaw, m33 / d33 = 15 s; CyberShip II's surge, 36 s)
+  for (const auto& [type, seconds] : {std::pair{"paper_usv", 400}, {"cybership2", 600}}) {
+    std::string error;
+    Loaded m = LoadWithHulls(SceneXml(VesselBody("boat", type, 1, 2, 35), VesselMotors("boat")), &error);
+    ASSERT_TRUE(m) << error;
+    const auto current = ConstantCurrent(0.3, 60);
+    Environment environment;
+    environment.SetCurrent(current);
+    HydrodynamicsOptions options = m.options();
+    options.environment = &environment;
+    Hydrodynamics hydro(m.get(), options);
+    DataPtr d(mj_makeData(m.get()));
+    mjcb_control = NoControl;
+    for (int n = 0; n < seconds * 1000; ++n) mj_step(m.get(), d.get());
+    mjcb_control = nullptr;
+    const auto velocity = GroundVelocity(m.get(), d.get(), hydro.vessels()[0]);
+    const CurrentVelocity water = current->At(d->time);
+    std::printf("%s after %d s: ground velocity (%.9f, %.9f), current (%.9f, %.9f) m/s\n", type, seconds, velocity[0],
+                velocity[1], water.vx, water.vy);
+    EXPECT_LT(std::hypot(velocity[0] - water.vx, velocity[1] - water.vy), 1e-6) << type;
+    EXPECT_LT(std::fabs(GetVesselKinematics(m.get(), d.get(), hydro.vessels()[0]).r), 1e-6) << type;
+  }
+}
+
+// without damping or inputs, a constant current leaves 1/2 nu_r^T M nu_r where it was
+TEST(ClosedForm, RelativeKineticEnergyIsConservedInAConstantCurrent) {
+  const std::string xml = SceneXml(
+      "<body name=\"boat\" pos=\"0 0 0\" childclass=\"paper_usv\"><joint class=\"vessel_x\"/>"
+      "<joint class=\"vessel_y\"/><joint class=\"vessel_yaw\"/><geom user=\"220 295 745 3 0 0 0 0 1.4\"/><site name=\"boat\"/></body>",
+      VesselMotors("boat"));
+  std::string error;
+  ModelPtr m = LoadXml(xml, &error);
+  ASSERT_TRUE(m) << error;
+  const auto current = ConstantCurrent(0.5, -40);
+  Environment environment;
+  environment.SetCurrent(current);
+  HydrodynamicsOptions options;
+  options.environment = &environment;
+  Hydrodynamics hydro(m.get(), options);
+  const VesselBinding& v = hydro.vessels()[0];
+  DataPtr d(mj_makeData(m.get()));
+  SetVesselKinematics(m.get(), d.get(), v, {0, 0, 0.3, 1.5, -0.8, 0.4});
+  auto relative_energy = [&] {
+    const VesselKinematics k = GetVesselKinematics(m.get(), d.get(), v);
+    const CurrentVelocity c = current->At(d->time);
+    const double u = k.u - (std::cos(k.psi) * c.vx + std::sin(k.psi) * c.vy);
+    const double w = k.v - (-std::sin(k.psi) * c.vx + std::cos(k.psi) * c.vy);
+    const HullParameters& p = v.hull;
+    return 0.5 * (p.m11 * u * u + p.m22 * w * w + 2 * p.m23 * w * k.r + p.m33 * k.r * k.r);
+  };
+  mjcb_control = NoControl;
+  const double e0 = relative_energy();
+  for (int n = 0; n < 40000; ++n) mj_step(m.get(), d.get());
+  mjcb_control = nullptr;
+  const double drift = relative_energy() / e0 - 1;
+  RecordProperty("relative_energy_drift", testing::Sci(drift));
+  EXPECT_LE(std::fabs(drift), 1e-9);
+  // and the ground-frame energy is not conserved: the current does work
+  const VesselKinematics k = GetVesselKinematics(m.get(), d.get(), v);
+  const double ground = 0.5 * (220 * k.u * k.u + 295 * k.v * k.v + 6 * k.v * k.r + 745 * k.r * k.r);
+  EXPECT_GT(std::fabs(ground / e0 - 1), 1e-3);
+}
+
+// x' + mu x = w sampled exactly: stationary variance sigma^2, the same knots for the same seed
+TEST(GaussMarkovCurrent, HasItsVarianceAndIsReproducible) {
+  CurrentSpec spec;
+  spec.speed = 0.5;
+  spec.direction = 0.3;
+  spec.variation = CurrentSpec::Variation{0.05, 0.1, 0.0, 100.0, 1.0};
+  const Current a(spec, 42, 2e5), b(spec, 42, 2e5), c(spec, 43, 2e5);
+  double sum = 0, squares = 0;
+  for (double v : a.knots()) {
+    sum += v - 0.5;
+    squares += (v - 0.5) * (v - 0.5);
+  }
+  const double n = static_cast<double>(a.knots().size());
+  const double variance = squares / n - (sum / n) * (sum / n);
+  std::printf("Gauss-Markov current: %zu knots, mean %.5f m/s, variance %.6f (theory %.6f) m^2/s^2\n", a.knots().size(),
+              0.5 + sum / n, variance, 0.01);
+  RecordProperty("variance_relative_error", testing::Sci(variance / 0.01 - 1));
+  EXPECT_NEAR(variance, 0.01, 0.001);
+  EXPECT_NEAR(sum / n, 0, 0.01);
+  EXPECT_EQ(a.knots(), b.knots());
+  EXPECT_NE(a.knots(), c.knots());
+  // the lag-one correlation of exact sampling is e^{-mu interval}
+  double lag = 0;
+  for (size_t k = 1; k < a.knots().size(); ++k) lag += (a.knots()[k] - 0.5) * (a.knots()[k - 1] - 0.5);
+  EXPECT_NEAR(lag / (n - 1) / variance, std::exp(-0.05), 0.01);
+  // bounds hold, also between knots, and the acceleration is the speed's derivative
+  spec.variation->v_min = 0.45;
+  spec.variation->v_max = 0.52;
+  const Current bounded(spec, 42, 1000);
+  for (double t = 0; t < 1000; t += 0.01) {
+    ASSERT_GE(bounded.Speed(t), 0.45 - 1e-12) << t;  // to round-off
+    ASSERT_LE(bounded.Speed(t), 0.52 + 1e-12) << t;
+  }
+  const double t = 10.25, h = 1e-6;
+  const CurrentVelocity at = bounded.At(t);
+  EXPECT_NEAR(at.ax, (bounded.At(t + h).vx - bounded.At(t - h).vx) / (2 * h), 1e-6);
+  EXPECT_NEAR(bounded.At(11.0 - 1e-12).ax, bounded.At(11.0).ax, 1e-9);  // continuous at a knot
+  EXPECT_NEAR(std::hypot(at.vx, at.vy), bounded.Speed(t), 1e-15);
 }
 
 // a vessel type with quadratic surge damping only (d11 = 0, d11_u = X): a constant force F gives

@@ -1,6 +1,8 @@
 // The analytic vessel model, written from the paper's equations (eq. vessel and kinematics):
 //   [x y psi]' = blockdiag(R(psi), 1) [u v r],   M nu' + C(nu) nu + D(nu) nu = [F 0 T] + w(t),
-// D(nu) = D_L + D_NL(nu) as in Skjetne, Smogeli and Fossen (2004) (vessel_parameters.h).
+// D(nu) = D_L + D_NL(nu) as in Skjetne, Smogeli and Fossen (2004) (vessel_parameters.h). In a
+// current V_c(t) the hydrodynamics act on nu_r = nu - R(psi)^T [V_c, 0] (Fossen 2021, ch. 10):
+//   M nu_r' + C(nu_r) nu_r + D(nu_r) nu_r = tau + w,   nu' = nu_r' + d/dt (R^T [V_c, 0]).
 // It shares no dynamics code with the MuJoCo plugin, so that comparing the two checks both.
 #ifndef FLOTILLA_ANALYTIC_VESSEL_H_
 #define FLOTILLA_ANALYTIC_VESSEL_H_
@@ -8,6 +10,7 @@
 #include <Eigen/Dense>
 #include <functional>
 
+#include "flotilla/current.h"
 #include "flotilla/vessel_parameters.h"
 
 namespace flotilla {
@@ -17,7 +20,8 @@ using VesselState = Eigen::Matrix<double, 6, 1>;
 
 class AnalyticVessel {
  public:
-  AnalyticVessel(const HullParameters& hull, const Disturbance& disturbance);
+  // `current` (may be null: still water) must outlive the model
+  AnalyticVessel(const HullParameters& hull, const Disturbance& disturbance, const Current* current = nullptr);
 
   // d/dt of the state under surge force F and yaw moment T at time t.
   VesselState Derivative(double t, const VesselState& state, double F, double T) const;
@@ -34,6 +38,7 @@ class AnalyticVessel {
   bool nonlinear_ = false;
   Eigen::LDLT<Eigen::Matrix3d> M_ldlt_;
   Disturbance w_;
+  const Current* current_;
 };
 
 // Classic fourth-order Runge-Kutta step of x' = f(t, x).

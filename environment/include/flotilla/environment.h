@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "flotilla/current.h"
 #include "flotilla/vessel_parameters.h"
 
 namespace flotilla {
@@ -34,11 +35,16 @@ class Environment {
   void Add(std::unique_ptr<EnvironmentEffect> effect);
   // the sum of the effects, in the order added; zero without any
   void Force(int vessel, double t, const VesselMotionState& state, double force[3]) const;
-  std::vector<std::string> names() const;
-  bool empty() const { return effects_.empty(); }
+  std::vector<std::string> names() const;  // the effects', then "current" when there is one
+  bool empty() const { return effects_.empty() && !current_; }
+
+  // The water's own motion: the hull's terms act on the velocity relative to it. Null: still water.
+  void SetCurrent(std::shared_ptr<const Current> current) { current_ = std::move(current); }
+  const Current* current() const { return current_.get(); }
 
  private:
   std::vector<std::unique_ptr<EnvironmentEffect>> effects_;
+  std::shared_ptr<const Current> current_;
 };
 
 // The scene's disturbances w(t) = [w_u, w_v, w_r](t) per vessel, acting in the body frame.

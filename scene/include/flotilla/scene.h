@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "flotilla/controllers.h"
+#include "flotilla/current.h"
 #include "flotilla/formation.h"
 #include "flotilla/hydrodynamics.h"
 
@@ -75,6 +76,9 @@ class Scene {
   }
   VelocityLaw::Gains leader_gains() const { return leader_gains_; }
   double boundary_layer() const { return boundary_layer_; }  // 0: the paper's sgn
+  // the sea: the current (flotilla/current, flotilla/current_variation), none when absent
+  const std::optional<CurrentSpec>& current() const { return current_; }
+  uint64_t seed() const { return seed_; }  // of every random part of the environment (flotilla/seed)
   double duration() const { return duration_; }
   double timestep() const { return model_->opt.timestep; }
   double sample_period() const { return sample_period_.value_or(0.01); }
@@ -101,6 +105,8 @@ class Scene {
   std::map<std::string, LawGains> gains_;  // by law
   VelocityLaw::Gains leader_gains_{};
   double boundary_layer_ = 0;
+  std::optional<CurrentSpec> current_;
+  uint64_t seed_ = 1;
   double duration_ = 40;
   std::optional<double> sample_period_;
 };

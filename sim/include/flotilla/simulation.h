@@ -24,6 +24,7 @@ struct RunSettings {
   double boundary_layer = 0;
   std::optional<double> gamma;  // overrides the law's γ (e.g. 0 to switch rejection off)
   bool disturbances = true;
+  uint64_t seed = 1;  // of the environment's random parts (the scene's flotilla/seed, --seed)
   bool euler = false;  // MuJoCo's semi-implicit Euler instead of RK4
   int threads = 1;     // for the vessel-per-model engine
   // kVesselModels: vessels in small compiled models of their own (8 per model), one mjData per
