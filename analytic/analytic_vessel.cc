@@ -4,8 +4,8 @@
 
 namespace flotilla {
 
-AnalyticVessel::AnalyticVessel(const HullParameters& p, const Disturbance& disturbance, const Current* current)
-    : w_(disturbance), current_(current) {
+AnalyticVessel::AnalyticVessel(const HullParameters& p, const Disturbance& disturbance, AnalyticSea sea)
+    : w_(disturbance), hull_(p), current_(sea.current), wind_(sea.wind), waves_(sea.waves) {
   M_ << p.m11, 0, 0,
         0, p.m22, p.m23,
         0, p.m23, p.m33;
@@ -45,7 +45,35 @@ VesselState AnalyticVessel::Derivative(double t, const VesselState& s, double F,
   const Eigen::Vector3d c(-m22 * v * r - m23 * r * r,
                           m11 * u * r,
                           (m22 - m11) * u * v + m23 * u * r);
-  const Eigen::Vector3d tau(F + w_.u(t), w_.v(t), T + w_.r(t));
+  Eigen::Vector3d tau(F + w_.u(t), w_.v(t), T + w_.r(t));
+  if (waves_ && (hull_.K_X != 0 || hull_.K_Y != 0 || hull_.K_N != 0)) {
+    // -g grad(zeta) from the harmonics, per unit of g: the gains hold the displaced mass times g
+    const double beta = waves_->spec().direction;
+    const Eigen::Vector2d travel(std::cos(beta), std::sin(beta));
+    const double xi = travel.dot(s.head<2>());
+    double dzeta = 0;  // d zeta / d xi
+    for (const Waves::Harmonic& h : waves_->harmonics()) {
+      dzeta -= h.amplitude * std::sin(h.frequency * t - h.wavenumber * xi + h.phase) * -h.wavenumber;
+    }
+    const Eigen::Vector2d push = -dzeta * travel;  // world frame
+    const double body_x = std::cos(psi) * push.x() + std::sin(psi) * push.y();
+    const double body_y = -std::sin(psi) * push.x() + std::cos(psi) * push.y();
+    const double angle = std::atan2(std::sin(beta - psi), std::cos(beta - psi));
+    tau += Eigen::Vector3d(hull_.K_X * body_x, hull_.K_Y * body_y, hull_.K_N * std::sin(2 * angle) * -dzeta);
+  }
+  if (wind_ && (hull_.A_Fw != 0 || hull_.A_Lw != 0)) {
+    // Fossen (2021) eq. 10.3 with the relative wind formed in the world frame
+    const CurrentVelocity air = wind_->At(t);
+    Eigen::Matrix2d R;
+    R << std::cos(psi), -std::sin(psi), std::sin(psi), std::cos(psi);
+    const Eigen::Vector2d relative = R.transpose() * (R * s.segment<2>(3) - Eigen::Vector2d(air.vx, air.vy));
+    const double V = relative.norm();
+    if (V > 0) {
+      const double gamma = -std::atan2(relative.y(), relative.x()), q = 0.5 * 1.21 * V * V;
+      tau += Eigen::Vector3d(-hull_.c_x * std::cos(gamma) * hull_.A_Fw * q, hull_.c_y * std::sin(gamma) * hull_.A_Lw * q,
+                             hull_.c_n * std::sin(2 * gamma) * hull_.A_Lw * hull_.L_oa * q);
+    }
+  }
 
   // D(nu) = D_L + D_NL(nu), Skjetne, Smogeli and Fossen (2004)
   Eigen::Matrix3d D = D_;

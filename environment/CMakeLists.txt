@@ -1,4 +1,4 @@
-add_library(flotilla_environment environment.cc current.cc)
+add_library(flotilla_environment environment.cc current.cc wind.cc waves.cc)
 target_include_directories(flotilla_environment PUBLIC include)
 target_link_libraries(flotilla_environment PUBLIC flotilla_vessel)
 flotilla_warnings(flotilla_environment)

@@ -41,7 +41,7 @@ uint64_t StreamSeed(uint64_t seed, const char* part, uint64_t index) {
   return SplitMix64(seed ^ SplitMix64(h ^ SplitMix64(index)));
 }
 
-Current::Current(const CurrentSpec& spec, uint64_t seed, double duration)
+Current::Current(const CurrentSpec& spec, uint64_t seed, double duration, const char* stream)
     : spec_(spec), cos_(std::cos(spec.direction)), sin_(std::sin(spec.direction)) {
   if (!spec.variation) return;
   const CurrentSpec::Variation& g = *spec.variation;
@@ -51,11 +51,11 @@ Current::Current(const CurrentSpec& spec, uint64_t seed, double duration)
   const double spread = g.sigma * std::sqrt(1 - decay * decay);
   const double needed = std::ceil(duration / g.interval) + 2;
   if (!(needed <= 1e7)) {
-    throw std::invalid_argument("the current's variation over " + std::to_string(duration) + " s at an interval of " +
+    throw std::invalid_argument(std::string(stream) + "'s variation over " + std::to_string(duration) + " s at an interval of " +
                                 std::to_string(g.interval) + " s needs more than 1e7 knots: use a longer interval");
   }
   const size_t count = static_cast<size_t>(needed);
-  NormalStream noise(StreamSeed(seed, "current"));
+  NormalStream noise(StreamSeed(seed, stream));
   knots_.reserve(count);
   double x = g.sigma * noise.Normal();  // from the stationary distribution
   for (size_t k = 0; k < count; ++k) {

@@ -27,7 +27,12 @@
      l > m23/m22; the remark does not count it.)
 
      Shape: an ellipsoid of the hull's length and beam, 23.8 kg (inertia about z 1.98 kg m^2):
-     MuJoCo's rigid-body share, replaced in the mass matrix by the total M above. -->
+     MuJoCo's rigid-body share, replaced in the mass matrix by the total M above.
+
+     Wind and waves (not in the source; our estimates): 0.2 m above water over the hull's length and
+     beam, A_Fw = 0.058 m^2, A_Lw = 0.251 m^2, L_oa = 1.255 m, c_x = 0.7, c_y = 0.8, c_n = 0.1
+     (Fossen 2021, §10.1, mid-range); K_X = K_Y = ρ g ∇ = 9.81 x 23.8 = 233.5 N per unit slope,
+     K_N = 0.1 L_oa K_Y = 29.3 N m. -->
 <mujoco model="cybership2">
   <default>
     <default class="cybership2">
@@ -56,5 +61,14 @@
     <numeric name="flotilla/hull/cybership2/d32_r" data="-0.130"/>
     <numeric name="flotilla/hull/cybership2/d33_v" data="-0.080"/>
     <numeric name="flotilla/hull/cybership2/d33_r" data="0.750"/>
+    <numeric name="flotilla/hull/cybership2/A_Fw" data="0.058"/>
+    <numeric name="flotilla/hull/cybership2/A_Lw" data="0.251"/>
+    <numeric name="flotilla/hull/cybership2/L_oa" data="1.255"/>
+    <numeric name="flotilla/hull/cybership2/c_x" data="0.7"/>
+    <numeric name="flotilla/hull/cybership2/c_y" data="0.8"/>
+    <numeric name="flotilla/hull/cybership2/c_n" data="0.1"/>
+    <numeric name="flotilla/hull/cybership2/K_X" data="233.5"/>
+    <numeric name="flotilla/hull/cybership2/K_Y" data="233.5"/>
+    <numeric name="flotilla/hull/cybership2/K_N" data="29.3"/>
   </custom>
 </mujoco>

@@ -6,7 +6,11 @@
      stability remark, l > max(d23/d22, m23/m22), with margin).
 
      The hull, by name: one custom numeric "flotilla/hull/monohull_ship/<parameter>" each. The
-     geom's mass (150 kg, box inertia about z 31.25 kg m^2) is the rigid-body share. -->
+     geom's mass (150 kg, box inertia about z 31.25 kg m^2) is the rigid-body share.
+
+     Wind and waves (not in that source; our estimates): 1.5 m x 0.5 m with 0.2 m above water,
+     A_Fw = 0.1 m^2, A_Lw = 0.3 m^2, L_oa = 1.5 m, c_x = 0.7, c_y = 0.8, c_n = 0.1 (Fossen 2021,
+     §10.1, mid-range); K_X = K_Y = ρ g ∇ = 9.81 x 150 = 1472 N per unit slope, K_N = 0.1 L_oa K_Y. -->
 <mujoco model="monohull_ship">
   <default>
     <default class="monohull_ship">
@@ -24,5 +28,14 @@
     <numeric name="flotilla/hull/monohull_ship/d33" data="50"/>
     <numeric name="flotilla/hull/monohull_ship/d23" data="0"/>
     <numeric name="flotilla/hull/monohull_ship/l" data="1.0"/>
+    <numeric name="flotilla/hull/monohull_ship/A_Fw" data="0.1"/>
+    <numeric name="flotilla/hull/monohull_ship/A_Lw" data="0.3"/>
+    <numeric name="flotilla/hull/monohull_ship/L_oa" data="1.5"/>
+    <numeric name="flotilla/hull/monohull_ship/c_x" data="0.7"/>
+    <numeric name="flotilla/hull/monohull_ship/c_y" data="0.8"/>
+    <numeric name="flotilla/hull/monohull_ship/c_n" data="0.1"/>
+    <numeric name="flotilla/hull/monohull_ship/K_X" data="1472"/>
+    <numeric name="flotilla/hull/monohull_ship/K_Y" data="1472"/>
+    <numeric name="flotilla/hull/monohull_ship/K_N" data="221"/>
   </custom>
 </mujoco>

@@ -6,7 +6,13 @@
      The hull, by name: one custom numeric "flotilla/hull/paper_usv/<parameter>" each, for every
      geom of class paper_usv. m11 m22 m33 m23 are the total inertia, i.e. rigid body plus added
      mass. The geom's mass (here 180 kg, box inertia about z 98.55 kg m^2) is the rigid-body
-     share MuJoCo integrates; the plugin supplies exactly the rest. -->
+     share MuJoCo integrates; the plugin supplies exactly the rest.
+
+     Wind and waves (not in the paper; our estimates, for the sea-state studies): the box's 2.4 m x
+     0.9 m with 0.3 m above water, A_Fw = 0.27 m^2, A_Lw = 0.72 m^2, L_oa = 2.4 m, and mid-range
+     coefficients of Fossen (2021, §10.1), c_x = 0.7, c_y = 0.8, c_n = 0.1; wave gains of the
+     Froude-Krylov estimate K_X = K_Y = ρ g ∇ = 9.81 m/s^2 x 180 kg (displaced mass = rigid mass)
+     = 1766 N per unit slope, K_N = 0.1 L_oa K_Y = 424 N m (see environment/include/flotilla/waves.h). -->
 <mujoco model="paper_usv">
   <default>
     <default class="paper_usv">
@@ -24,5 +30,14 @@
     <numeric name="flotilla/hull/paper_usv/d33" data="50"/>
     <numeric name="flotilla/hull/paper_usv/d23" data="-25"/>
     <numeric name="flotilla/hull/paper_usv/l" data="1.4"/>
+    <numeric name="flotilla/hull/paper_usv/A_Fw" data="0.27"/>
+    <numeric name="flotilla/hull/paper_usv/A_Lw" data="0.72"/>
+    <numeric name="flotilla/hull/paper_usv/L_oa" data="2.4"/>
+    <numeric name="flotilla/hull/paper_usv/c_x" data="0.7"/>
+    <numeric name="flotilla/hull/paper_usv/c_y" data="0.8"/>
+    <numeric name="flotilla/hull/paper_usv/c_n" data="0.1"/>
+    <numeric name="flotilla/hull/paper_usv/K_X" data="1766"/>
+    <numeric name="flotilla/hull/paper_usv/K_Y" data="1766"/>
+    <numeric name="flotilla/hull/paper_usv/K_N" data="424"/>
   </custom>
 </mujoco>

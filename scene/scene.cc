@@ -145,13 +145,16 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
     std::set<std::string> keys = {"flotilla/v0", "flotilla/leader_gains", "flotilla/boundary_layer", "flotilla/duration",
                                   "flotilla/sample_period", "flotilla/arc", "flotilla/waypoints", "flotilla/rotation_rate",
                                   "flotilla/scale_ramp", "flotilla/scale_sine", "flotilla/current",
-                                  "flotilla/current_variation", "flotilla/seed"};
+                                  "flotilla/current_variation", "flotilla/seed", "flotilla/wind", "flotilla/wind_gusts",
+                                  "flotilla/waves", "flotilla/wave_harmonics", "flotilla/hull_error"};
     for (const std::string& law : LawNames()) keys.insert(GainsKey(law));  // also laws registered by users
     return keys;
   }();
   const std::set<std::string> kTexts = {"flotilla/leaders", "flotilla/leader_motion", "flotilla/law", "flotilla/leader_path",
                                         "flotilla/rotation"};
-  static const std::set<std::string> kVesselKeys = {"w_u", "w_v", "w_r", "initial_velocity", "theta0", "upsilon0", "eta0"};
+  static const std::set<std::string> kVesselKeys = {"w_u", "w_v", "w_r", "initial_velocity", "theta0", "upsilon0", "eta0",
+                                                    "hull_error"};
+  static const std::set<std::string> kVesselTexts = {"nominal_hull"};
   auto suggest = [&](const std::string& name) {
     std::string best;
     size_t distance = 3;
@@ -195,12 +198,15 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
       const size_t slash = name.find('/');
       if (slash == std::string::npos) continue;
       const std::string prefix = name.substr(0, slash), key = name.substr(slash + 1);
-      const bool vessel = vessels.count(prefix) > 0, known = kVesselKeys.count(key) > 0;
+      const bool vessel = vessels.count(prefix) > 0, numeric = kVesselKeys.count(key) > 0, text = kVesselTexts.count(key) > 0;
+      const bool known = numeric || text;
       if (known && !vessel) custom.Fail(element, "'" + prefix + "' is not a vessel of this scene");
       if (vessel && !known) {
-        custom.Fail(element, "is not a vessel key of Flotilla's (w_u, w_v, w_r, initial_velocity, theta0, upsilon0, eta0)");
+        custom.Fail(element, "is not a vessel key of Flotilla's (w_u, w_v, w_r, initial_velocity, theta0, upsilon0, eta0, "
+                             "hull_error, nominal_hull)");
       }
-      if (vessel && known && type != mjOBJ_NUMERIC) custom.Fail(element, "must be a <numeric>");
+      if (vessel && numeric && type != mjOBJ_NUMERIC) custom.Fail(element, "must be a <numeric>");
+      if (vessel && text && type != mjOBJ_TEXT) custom.Fail(element, "must be a <text>");
     }
   };
   check(mjOBJ_NUMERIC, m->nnumeric);
@@ -218,10 +224,13 @@ std::map<std::string, HullParameters> ReadHullTypes(const CustomReader& custom, 
                                      "sway-yaw inertia, kg m", "surge damping, kg/s", "sway damping, kg/s",
                                      "yaw damping, kg m^2/s", "sway-yaw damping, kg m/s",
                                      "hand-point offset, m"};
-  static const char* kOptionalMeanings[11] = {
+  static const char* kOptionalMeanings[20] = {
       "sway-yaw damping of yaw in the yaw equation (N_v), kg m/s", "surge |u|u damping, kg/m", "surge u^3 damping, kg s/m^2",
       "sway |v|v damping, kg/m", "sway |r|v damping, kg/rad", "sway |v|r damping, kg", "sway |r|r damping, kg m/rad",
-      "yaw |v|v damping, kg", "yaw |r|v damping, kg m/rad", "yaw |v|r damping, kg m", "yaw |r|r damping, kg m^2/rad"};
+      "yaw |v|v damping, kg", "yaw |r|v damping, kg m/rad", "yaw |v|r damping, kg m", "yaw |r|r damping, kg m^2/rad",
+      "frontal projected area above water, m^2", "lateral projected area above water, m^2", "length overall, m",
+      "wind coefficient c_x", "wind coefficient c_y", "wind coefficient c_n", "surge wave force per metre of elevation, N/m",
+      "sway wave force per metre of elevation, N/m", "yaw wave moment per metre of elevation, N m/m"};
   const auto& names = HullParameters::kNames;
   for (int type : {mjOBJ_TEXT, mjOBJ_TUPLE}) {
     for (int i = 0; i < (type == mjOBJ_TEXT ? m->ntext : m->ntuple); ++i) {
@@ -277,7 +286,7 @@ std::map<std::string, HullParameters> ReadHullTypes(const CustomReader& custom, 
       if (best.empty()) best = nearest(parameter, names);
       if (best.empty()) best = nearest(parameter, optional_names);
       custom.Fail(element, "'" + parameter + "' is not a hull parameter (m11 m22 m33 m23 d11 d22 d33 d23 l; optional d32 d11_u "
-                           "d11_uu d22_v d22_r d23_v d23_r d32_v d32_r d33_v d33_r)" +
+                           "d11_uu d22_v d22_r d23_v d23_r d32_v d32_r d33_v d33_r A_Fw A_Lw L_oa c_x c_y c_n K_X K_Y K_N)" +
                                (best.empty() ? std::string() : " (did you mean '" + kPrefix + type + "/" + best + "'?)"));
     }
     const int index = static_cast<int>(at - names.begin());
@@ -310,9 +319,11 @@ std::map<std::string, HullParameters> ReadHullTypes(const CustomReader& custom, 
 
 // body name -> its named hull: which bodies are of which type only the file tells
 std::map<std::string, NamedHull> NamedHullsOf(const CustomReader& custom, const mjModel* m,
-                                              const internal::MjcfFacts& facts) {
+                                              const internal::MjcfFacts& facts,
+                                              std::map<std::string, HullParameters>* types_out = nullptr) {
   if (!facts.hull_conflict.first.empty()) custom.Fail(facts.hull_conflict.first, facts.hull_conflict.second);
   const std::map<std::string, HullParameters> types = ReadHullTypes(custom, m, facts.classes);
+  if (types_out) *types_out = types;
   std::map<std::string, NamedHull> hulls;
   for (const auto& [body, hull_type] : facts.hull_types) {
     auto it = types.find(hull_type.type);
@@ -576,7 +587,8 @@ Scene Scene::Load(const std::string& path) {
   CustomReader custom(path, m);
   if (!facts.non_finite.empty()) custom.Fail(facts.non_finite, "holds a value that is not a finite number");
 
-  scene.named_hulls_ = NamedHullsOf(custom, m, facts);
+  std::map<std::string, HullParameters> hull_types;
+  scene.named_hulls_ = NamedHullsOf(custom, m, facts, &hull_types);
 
   // vessels and their hydrodynamic parameters (the plugin's own checks)
   try {
@@ -688,32 +700,53 @@ Scene Scene::Load(const std::string& path) {
     }
     scene.seed_ = static_cast<uint64_t>(x);
   }
-  if (auto c = custom.Numeric("flotilla/current", 2, "speed (m/s) and direction it flows towards (degrees, from x)")) {
-    CurrentSpec spec;
-    spec.speed = (*c)[0];
-    spec.direction = (*c)[1] * M_PI / 180;
-    if (spec.speed < 0 || spec.speed >= limits::kMaxSpeed) {
-      custom.Fail("custom numeric 'flotilla/current'", "speed " + Num(spec.speed) + " m/s must be in [0, " +
-                                                            Num(limits::kMaxSpeed) + ") m/s");
+  // a uniform flow (the current, the wind): speed and direction, and a Gauss-Markov variation
+  auto read_flow = [&](const std::string& name, const std::string& variation_name, const char* what) {
+    std::optional<CurrentSpec> flow;
+    if (auto c = custom.Numeric(name, 2, std::string("speed (m/s) and direction ") + what + " (degrees, from x)")) {
+      CurrentSpec spec;
+      spec.speed = (*c)[0];
+      spec.direction = (*c)[1] * M_PI / 180;
+      if (spec.speed < 0 || spec.speed >= limits::kMaxSpeed) {
+        custom.Fail("custom numeric '" + name + "'", "speed " + Num(spec.speed) + " m/s must be in [0, " + Num(limits::kMaxSpeed) + ") m/s");
+      }
+      if (std::fabs((*c)[1]) > 360) custom.Fail("custom numeric '" + name + "'", "direction " + Num((*c)[1]) + " degrees must be within [-360, 360]");
+      flow = spec;
     }
-    if (std::fabs((*c)[1]) > 360) custom.Fail("custom numeric 'flotilla/current'", "direction " + Num((*c)[1]) + " degrees must be within [-360, 360]");
-    scene.current_ = spec;
+    if (auto g = custom.Numeric(variation_name, 5, "mu (1/s), sigma (m/s), v_min, v_max (m/s), interval (s) of the speed's Gauss-Markov process")) {
+      const std::string key = "custom numeric '" + variation_name + "'";
+      if (!flow) custom.Fail(key, "varies a flow that " + name + " does not give");
+      CurrentSpec::Variation v{(*g)[0], (*g)[1], (*g)[2], (*g)[3], (*g)[4]};
+      if (!(v.mu > 0)) custom.Fail(key, "mu = " + Num(v.mu) + " 1/s must be > 0");
+      if (v.sigma < 0) custom.Fail(key, "sigma = " + Num(v.sigma) + " m/s must be >= 0");
+      if (!(v.v_min >= 0 && v.v_min <= flow->speed && flow->speed <= v.v_max && v.v_max < limits::kMaxSpeed)) {
+        custom.Fail(key, "needs 0 <= v_min <= the mean speed " + Num(flow->speed) + " <= v_max < " + Num(limits::kMaxSpeed) +
+                             " m/s (v_min = " + Num(v.v_min) + ", v_max = " + Num(v.v_max) + ")");
+      }
+      if (!(v.interval >= m->opt.timestep)) {
+        custom.Fail(key, "interval = " + Num(v.interval) + " s must be at least one time step (" + Num(m->opt.timestep) + " s)");
+      }
+      flow->variation = v;
+    }
+    return flow;
+  };
+  scene.current_ = read_flow("flotilla/current", "flotilla/current_variation", "it flows towards");
+  scene.wind_ = read_flow("flotilla/wind", "flotilla/wind_gusts", "it blows towards");
+  if (auto w = custom.Numeric("flotilla/waves", 4, "Hs (m), Tp (s), JONSWAP gamma, direction of travel (degrees, from x)")) {
+    const std::string key = "custom numeric 'flotilla/waves'";
+    WaveSpec spec{(*w)[0], (*w)[1], (*w)[2], (*w)[3] * M_PI / 180, 100};
+    if (!(spec.Hs > 0 && spec.Hs <= 30)) custom.Fail(key, "Hs = " + Num(spec.Hs) + " m must be in (0, 30]");
+    if (!(spec.Tp >= 0.5 && spec.Tp <= 40)) custom.Fail(key, "Tp = " + Num(spec.Tp) + " s must be in [0.5, 40]");
+    if (!(spec.gamma >= 1 && spec.gamma <= 20)) custom.Fail(key, "gamma = " + Num(spec.gamma) + " must be in [1, 20] (1: Pierson-Moskowitz)");
+    if (std::fabs((*w)[3]) > 360) custom.Fail(key, "direction " + Num((*w)[3]) + " degrees must be within [-360, 360]");
+    scene.waves_ = spec;
   }
-  if (auto g = custom.Numeric("flotilla/current_variation", 5,
-                              "mu (1/s), sigma (m/s), v_min, v_max (m/s), interval (s) of the current speed's Gauss-Markov process")) {
-    const std::string key = "custom numeric 'flotilla/current_variation'";
-    if (!scene.current_) custom.Fail(key, "varies a current, and flotilla/current gives none");
-    CurrentSpec::Variation v{(*g)[0], (*g)[1], (*g)[2], (*g)[3], (*g)[4]};
-    if (!(v.mu > 0)) custom.Fail(key, "mu = " + Num(v.mu) + " 1/s must be > 0");
-    if (v.sigma < 0) custom.Fail(key, "sigma = " + Num(v.sigma) + " m/s must be >= 0");
-    if (!(v.v_min >= 0 && v.v_min <= scene.current_->speed && scene.current_->speed <= v.v_max && v.v_max < limits::kMaxSpeed)) {
-      custom.Fail(key, "needs 0 <= v_min <= the mean speed " + Num(scene.current_->speed) + " <= v_max < " +
-                           Num(limits::kMaxSpeed) + " m/s (v_min = " + Num(v.v_min) + ", v_max = " + Num(v.v_max) + ")");
-    }
-    if (!(v.interval >= m->opt.timestep)) {
-      custom.Fail(key, "interval = " + Num(v.interval) + " s must be at least one time step (" + Num(m->opt.timestep) + " s)");
-    }
-    scene.current_->variation = v;
+  if (auto n = custom.Numeric("flotilla/wave_harmonics", 1, "how many harmonics make the sea")) {
+    const std::string key = "custom numeric 'flotilla/wave_harmonics'";
+    if (!scene.waves_) custom.Fail(key, "is for a sea that flotilla/waves does not give");
+    const double count = (*n)[0];
+    if (!(count >= 1 && count <= 10000 && count == std::floor(count))) custom.Fail(key, Num(count) + " is not an integer in [1, 10000]");
+    scene.waves_->harmonics = static_cast<int>(count);
   }
   if (auto T = custom.Numeric("flotilla/duration", 1, "seconds")) {
     if ((*T)[0] <= 0) custom.Fail("custom numeric 'flotilla/duration'", Num((*T)[0]) + " s must be > 0");
@@ -795,6 +828,51 @@ Scene Scene::Load(const std::string& path) {
     if (auto x = custom.Numeric(v.name + "/upsilon0", 2, meaning)) agent.upsilon0 = Vec2((*x)[0], (*x)[1]);
     if (auto x = custom.Numeric(v.name + "/eta0", 2, meaning)) agent.eta0 = Vec2((*x)[0], (*x)[1]);
     scene.agents_.push_back(agent);
+  }
+
+  // the hull each controller assumes: the true one, unless a mismatch is asked for
+  const std::string kErrorMeaning = "relative errors of the controller's hull: one for every inertia and damping parameter, or "
+                                    "eight, m11 m22 m33 m23 d11 d22 d33 d23";
+  auto read_errors = [&](const std::string& key) -> std::optional<std::vector<double>> {
+    auto e = custom.NumericList(key, kErrorMeaning);
+    if (!e) return std::nullopt;
+    if (e->size() != 1 && e->size() != 8) {
+      custom.Fail("custom numeric '" + key + "'", "has " + std::to_string(e->size()) + " numbers, needs 1 or 8 (" + kErrorMeaning + ")");
+    }
+    for (double x : *e) {
+      if (!(x > -1 && x <= 10)) custom.Fail("custom numeric '" + key + "'", "error " + Num(x) + " must be in (-1, 10]: a hull scaled by 1 + e");
+    }
+    return e;
+  };
+  const auto fleet_error = read_errors("flotilla/hull_error");
+  for (size_t a = 0; a < scene.vessels_.size(); ++a) {
+    const VesselBinding& v = scene.vessels_[a];
+    HullParameters nominal = v.hull;
+    const auto type = custom.Text(v.name + "/nominal_hull");
+    const auto error = read_errors(v.name + "/hull_error");
+    std::string element;
+    if (type && error) custom.Fail("custom text '" + v.name + "/nominal_hull'", "and numeric '" + v.name + "/hull_error' are both given: choose one");
+    if (type) {
+      element = "custom text '" + v.name + "/nominal_hull'";
+      auto it = hull_types.find(*type);
+      if (it == hull_types.end()) {
+        std::string known;
+        for (const auto& [name, hull] : hull_types) known += (known.empty() ? "" : ", ") + name;
+        custom.Fail(element, "'" + *type + "' is not a vessel type with a hull by name (" + known + ")");
+      }
+      nominal = it->second;
+      nominal.l = v.hull.l;  // the hand point is the vessel's own
+    } else if (error) {
+      element = "custom numeric '" + v.name + "/hull_error'";
+      nominal = v.hull.WithErrors(error->data(), static_cast<int>(error->size()));
+    } else if (fleet_error && scene.agents_[a].role == Role::kFollower) {
+      element = "custom numeric 'flotilla/hull_error'";
+      nominal = v.hull.WithErrors(fleet_error->data(), static_cast<int>(fleet_error->size()));
+    }
+    if (const std::string problem = nominal.Problem(); !problem.empty()) {
+      custom.Fail(element, "gives vessel '" + v.name + "''s controller a hull with " + problem);
+    }
+    scene.nominal_hulls_.push_back(nominal);
   }
 
   // triangles: tuples named flotilla/triangle..., three bodies each, angle in degrees as prm

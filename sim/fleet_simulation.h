@@ -10,6 +10,8 @@
 #include "flotilla/hydrodynamics.h"
 #include "flotilla/limits.h"
 #include "flotilla/simulation.h"
+#include "flotilla/waves.h"
+#include "flotilla/wind.h"
 
 namespace flotilla::internal {
 
@@ -35,6 +37,16 @@ inline Environment MakeEnvironment(const Scene& scene, const RunSettings& settin
     environment.Add(std::make_unique<DisturbanceEffect>(std::move(disturbances)));
   }
   if (scene.current()) environment.SetCurrent(std::make_shared<const Current>(*scene.current(), settings.seed, settings.duration));
+  if (scene.wind()) {
+    auto wind = std::make_shared<const Current>(*scene.wind(), settings.seed, settings.duration, "wind");
+    environment.SetWind(wind);
+    environment.Add(std::make_unique<WindEffect>(wind, Hulls(scene)));
+  }
+  if (scene.waves()) {
+    auto waves = std::make_shared<const Waves>(*scene.waves(), settings.seed);
+    environment.SetWaves(waves);
+    environment.Add(std::make_unique<WaveEffect>(waves, Hulls(scene)));
+  }
   return environment;
 }
 
@@ -46,7 +58,7 @@ class FleetSimulation : public Simulation {
         settings_(settings),
         hulls_(Hulls(scene)),
         environment_(MakeEnvironment(scene, settings)),
-        controller_(scene.formation(), hulls_, LeaderStarts(scene), ControllerSettings(scene, settings)),
+        controller_(scene.formation(), scene.nominal_hulls(), LeaderStarts(scene), ControllerSettings(scene, settings)),
         motion_(scene.agents().size()),
         inputs_(scene.agents().size()),
         z_dot_scratch_(controller_.state_size()) {

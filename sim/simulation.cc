@@ -178,7 +178,8 @@ class AnalyticSimulation final : public FleetSimulation {
     const size_t n = scene.agents().size();
     for (size_t a = 0; a < n; ++a) {
       const Disturbance w = settings.disturbances ? scene.vessels()[a].disturbance : Disturbance{};
-      vessels_.emplace_back(scene.vessels()[a].hull, w, environment_.current());  // the same water as the MuJoCo engines
+      // the same water and air as the MuJoCo engines
+      vessels_.emplace_back(scene.vessels()[a].hull, w, AnalyticSea{environment_.current(), environment_.wind(), environment_.waves()});
       const Role role = scene.agents()[a].role;
       kinematic_.push_back(role == Role::kLeader && scene.leader_motion() == LeaderMotion::kPrescribed);
     }

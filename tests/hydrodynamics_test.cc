@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "flotilla/analytic_vessel.h"
+#include "flotilla/waves.h"
+#include "flotilla/wind.h"
 #include "flotilla/scene.h"
 #include "test_support.h"
 
@@ -79,7 +81,8 @@ VesselState ToState(const VesselKinematics& k) {
 // runs every vessel of the model open loop in MuJoCo and on its own analytic model, in still water
 // or in `current`
 Deviation CompareOpenLoop(const Loaded& loaded, int integrator, double dt, double duration,
-                          std::shared_ptr<const Current> current = nullptr) {
+                          std::shared_ptr<const Current> current = nullptr, std::shared_ptr<const Current> wind = nullptr,
+                          std::shared_ptr<const Waves> waves = nullptr) {
   mjModel* m = loaded.get();
   m->opt.integrator = integrator;
   m->opt.timestep = dt;
@@ -88,6 +91,18 @@ Deviation CompareOpenLoop(const Loaded& loaded, int integrator, double dt, doubl
   Environment environment;
   environment.Add(std::make_unique<DisturbanceEffect>(disturbances));
   environment.SetCurrent(current);
+  if (wind) {
+    std::vector<HullParameters> hulls;
+    for (const VesselBinding& v : FindVessels(m, loaded.options())) hulls.push_back(v.hull);
+    environment.SetWind(wind);
+    environment.Add(std::make_unique<WindEffect>(wind, hulls));
+  }
+  if (waves) {
+    std::vector<HullParameters> hulls;
+    for (const VesselBinding& v : FindVessels(m, loaded.options())) hulls.push_back(v.hull);
+    environment.SetWaves(waves);
+    environment.Add(std::make_unique<WaveEffect>(waves, hulls));
+  }
   HydrodynamicsOptions options = loaded.options();
   options.environment = &environment;
   Hydrodynamics hydro(m, options);
@@ -99,7 +114,7 @@ Deviation CompareOpenLoop(const Loaded& loaded, int integrator, double dt, doubl
     VesselKinematics k = kStart;
     k.y += 10.0 * static_cast<double>(i);
     SetVesselKinematics(m, d.get(), v, k);
-    models.emplace_back(v.hull, v.disturbance, current.get());
+    models.emplace_back(v.hull, v.disturbance, AnalyticSea{current.get(), wind.get(), waves.get()});
     states.push_back(ToState(k));
   }
   mjcb_control = OpenLoopControl;
@@ -223,24 +238,97 @@ std::shared_ptr<const Current> VaryingCurrent(uint64_t seed, double duration) {
   return std::make_shared<const Current>(spec, seed, duration);
 }
 
-class InACurrent : public ::testing::TestWithParam<const char*> {};
+std::shared_ptr<const Current> GustyWind(uint64_t seed, double duration) {
+  CurrentSpec spec;
+  spec.speed = 8;
+  spec.direction = 200 * M_PI / 180;
+  spec.variation = CurrentSpec::Variation{0.2, 1.5, 2, 14, 0.5};
+  return std::make_shared<const Current>(spec, seed, duration, "wind");
+}
 
-TEST_P(InACurrent, MujocoMatchesTheAnalyticModelOver40s) {
+std::shared_ptr<const Waves> JonswapSea(uint64_t seed) {
+  return std::make_shared<const Waves>(WaveSpec{0.5, 4, 3.3, 30 * M_PI / 180, 100}, seed);
+}
+
+// each part of the sea on its own and all together, open loop, MuJoCo against the analytic model
+class InTheSea : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(InTheSea, MujocoMatchesTheAnalyticModelOver40s) {
   std::string error;
   Loaded m = LoadWithHulls(OneVessel(GetParam()), &error);
   ASSERT_TRUE(m) << error;
-  for (const auto& [name, current] : {std::pair{"constant", ConstantCurrent(0.4, 120)}, {"gauss_markov", VaryingCurrent(5, 40)}}) {
-    const Deviation dev = CompareOpenLoop(m, mjINT_RK4, 1e-3, 40.0, current);
-    RecordProperty(std::string(name) + "_current_max_position_deviation_m", testing::Sci(dev.position));
-    RecordProperty(std::string(name) + "_current_max_heading_deviation_rad", testing::Sci(dev.heading));
-    std::printf("%s, %s current: max position deviation %.3e m, heading %.3e rad\n", GetParam(), name, dev.position,
-                dev.heading);
-    EXPECT_LE(dev.position, 1e-6) << name;
-    EXPECT_LE(dev.heading, 1e-6) << name;
+  struct Sea {
+    const char* name;
+    std::shared_ptr<const Current> current, wind;
+    std::shared_ptr<const Waves> waves;
+  };
+  const Sea seas[] = {{"constant current", ConstantCurrent(0.4, 120), nullptr, nullptr},
+                      {"gauss_markov current", VaryingCurrent(5, 40), nullptr, nullptr},
+                      {"gusty wind", nullptr, GustyWind(5, 40), nullptr},
+                      {"jonswap waves", nullptr, nullptr, JonswapSea(5)},
+                      {"all together", VaryingCurrent(6, 40), GustyWind(6, 40), JonswapSea(6)}};
+  for (const Sea& sea : seas) {
+    const Deviation dev = CompareOpenLoop(m, mjINT_RK4, 1e-3, 40.0, sea.current, sea.wind, sea.waves);
+    std::string key = sea.name;
+    for (char& c : key) c = c == ' ' ? '_' : c;
+    RecordProperty(key + "_max_position_deviation_m", testing::Sci(dev.position));
+    RecordProperty(key + "_max_heading_deviation_rad", testing::Sci(dev.heading));
+    std::printf("%s, %s: max position deviation %.3e m, heading %.3e rad\n", GetParam(), sea.name, dev.position, dev.heading);
+    EXPECT_LE(dev.position, 1e-6) << sea.name;
+    EXPECT_LE(dev.heading, 1e-6) << sea.name;
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(EveryVesselType, InACurrent, ::testing::Values("paper_usv", "monohull_ship", "cybership2"));
+INSTANTIATE_TEST_SUITE_P(EveryVesselType, InTheSea, ::testing::Values("paper_usv", "monohull_ship", "cybership2"));
+
+// the generated sea at a point over an hour: its mean square is H_s^2/16 and its spectrum peaks at T_p
+TEST(JonswapSea, HasItsHeightAndPeakPeriodAndIsReproducible) {
+  const WaveSpec spec{0.5, 4, 3.3, 0.4, 100};
+  const Waves a(spec, 9), b(spec, 9), c(spec, 10);
+  const double dt = 0.1;
+  const int n = 36000;
+  std::vector<double> record(n);
+  double mean_square = 0;
+  for (int k = 0; k < n; ++k) {
+    record[k] = a.Elevation(3, -2, k * dt);
+    mean_square += record[k] * record[k] / n;
+  }
+  // the periodogram on a grid of 0.005 rad/s, band-averaged over +-0.1 rad/s (some five harmonics)
+  std::vector<double> omegas, power;
+  for (double w = 0.6; w < 4.0; w += 0.005) {
+    double re = 0, im = 0;
+    for (int k = 0; k < n; ++k) {
+      re += record[k] * std::cos(w * k * dt);
+      im += record[k] * std::sin(w * k * dt);
+    }
+    omegas.push_back(w);
+    power.push_back(re * re + im * im);
+  }
+  size_t peak = 0;
+  double best = 0;
+  for (size_t i = 20; i + 20 < power.size(); ++i) {
+    double smooth = 0;
+    for (size_t j = i - 20; j <= i + 20; ++j) smooth += power[j];
+    if (smooth > best) { best = smooth; peak = i; }
+  }
+  const double tp = 2 * M_PI / omegas[peak];
+  std::printf("JONSWAP Hs 0.5 m, Tp 4 s: mean square %.6f m^2 (Hs^2/16 = %.6f), peak period %.3f s\n", mean_square,
+              0.25 / 16, tp);
+  RecordProperty("mean_square_relative_error", testing::Sci(mean_square / (0.25 / 16) - 1));
+  RecordProperty("peak_period_s", testing::Sci(tp));
+  EXPECT_NEAR(mean_square / (0.25 / 16), 1, 0.05);
+  EXPECT_NEAR(tp / 4, 1, 0.05);
+  EXPECT_EQ(a.Elevation(1, 2, 33.3), b.Elevation(1, 2, 33.3));
+  EXPECT_NE(a.Elevation(1, 2, 33.3), c.Elevation(1, 2, 33.3));
+  // the harmonics hold H_s^2/16 exactly, and the slope is the elevation's derivative along the travel
+  double sum = 0;
+  for (const Waves::Harmonic& h : a.harmonics()) sum += h.amplitude * h.amplitude / 2;
+  EXPECT_NEAR(sum, 0.25 / 16, 1e-15);
+  const double e = 1e-6, x = 4, y = 1, t = 17;
+  const double along = (a.Elevation(x + e * std::cos(0.4), y + e * std::sin(0.4), t) -
+                        a.Elevation(x - e * std::cos(0.4), y - e * std::sin(0.4), t)) / (2 * e);
+  EXPECT_NEAR(a.Slope(x, y, t), along, 1e-7);
+}
 
 // the world velocity of a MuJoCo vessel
 std::array<double, 2> GroundVelocity(const mjModel* m, const mjData* d, const VesselBinding& v) {

@@ -15,9 +15,13 @@ namespace {
 
 const std::string kV0 = "<numeric name=\"flotilla/v0\" data=\"0.4 0.1\"/>";
 
-// the paper's scene with `sea` added to its custom elements
+// the paper's scene with `sea` added to its custom elements, and every vessel type included
 std::string PaperSceneWith(const std::string& sea) {
-  return testing::WriteTempXml(testing::ShippedSceneWith("paper_four_usv.xml", kV0, kV0 + sea));
+  std::string xml = testing::ShippedSceneWith("paper_four_usv.xml", kV0, kV0 + sea);
+  const std::string usv = "<include file=\"../models/paper_usv.xml\"/>";
+  xml.replace(xml.find(usv), usv.size(),
+              usv + "<include file=\"../models/monohull_ship.xml\"/><include file=\"../models/cybership2.xml\"/>");
+  return testing::WriteTempXml(xml);
 }
 
 // 0.2 m/s across the leaders' course (14.04 degrees), and a varying one
@@ -25,6 +29,90 @@ const std::string kCrossCurrent = "<numeric name=\"flotilla/current\" data=\"0.2
 const std::string kVaryingCurrent =
     "<numeric name=\"flotilla/current\" data=\"0.2 104.036\"/>"
     "<numeric name=\"flotilla/current_variation\" data=\"0.1 0.05 0 0.5 0.5\"/><numeric name=\"flotilla/seed\" data=\"7\"/>";
+
+const std::string kJonswap = "<numeric name=\"flotilla/waves\" data=\"0.5 4 3.3 104.036\"/>";
+const std::string kGustyWind =
+    "<numeric name=\"flotilla/wind\" data=\"10 104.036\"/><numeric name=\"flotilla/wind_gusts\" data=\"0.2 2 0 20 0.5\"/>";
+
+// the largest final follower error of a run of the whole scene
+double FinalError(const Scene& scene, const std::string& law) {
+  RunSettings settings = RunSettings::FromScene(scene);
+  settings.law = law;
+  auto simulation = MakeSimulation(scene, settings);
+  const RunResult result = RunSimulation(*simulation, scene, settings, nullptr);
+  EXPECT_EQ(result.status, RunResult::Status::kCompleted) << result.message;
+  double worst = 0;
+  for (const AgentSummary& a : result.agents) worst = std::max(worst, a.final_error);
+  return worst;
+}
+
+// the README's robustness table: the paper's scene, 40 s, each law, in each condition
+TEST(Robustness, ThePaperSceneInCurrentsWavesWindAndWithAWrongHull) {
+  const std::vector<std::pair<std::string, std::string>> conditions = {
+      {"none (the paper's scene)", ""},
+      {"0.2 m/s cross current", kCrossCurrent},
+      {"JONSWAP sea, Hs 0.5 m, Tp 4 s, abeam", kJonswap},
+      {"10 m/s gusty wind abeam", kGustyWind},
+      {"hull 20 % heavier and more damped than the controllers think",
+       "<numeric name=\"flotilla/hull_error\" data=\"-0.1666666666666667\"/>"},
+      {"controllers' hull +20 %", "<numeric name=\"flotilla/hull_error\" data=\"0.2\"/>"},
+      {"controllers' hull -20 %", "<numeric name=\"flotilla/hull_error\" data=\"-0.2\"/>"},
+      {"all of the sea together, hull +20 %", kVaryingCurrent + kJonswap + kGustyWind + "<numeric name=\"flotilla/hull_error\" data=\"0.2\"/>"},
+  };
+  for (const auto& [name, sea] : conditions) {
+    const Scene scene = Scene::Load(PaperSceneWith(sea));
+    for (const std::string law : {"velocity", "no-velocity"}) {
+      const double error = FinalError(scene, law);
+      std::printf("%-66s %-12s final error %.3e m\n", name.c_str(), law.c_str(), error);
+      EXPECT_LT(error, 0.01) << name << ", " << law;
+    }
+  }
+}
+
+TEST(Mismatch, NoErrorIsTheTrueHullAndANominalTypeIsUsed) {
+  const Scene exact = Scene::Load(PaperSceneWith("<numeric name=\"flotilla/hull_error\" data=\"0\"/>"));
+  const Scene paper = Scene::Load(PaperSceneWith(""));
+  EXPECT_EQ(FinalError(exact, "velocity"), FinalError(paper, "velocity"));
+  // a follower whose controller thinks it is a monohull ship: the hand point stays its own
+  const Scene wrong = Scene::Load(PaperSceneWith("<text name=\"usv3/nominal_hull\" data=\"monohull_ship\"/>"));
+  EXPECT_EQ(wrong.nominal_hulls()[2].m11, 200);
+  EXPECT_EQ(wrong.nominal_hulls()[2].l, 1.4);
+  EXPECT_EQ(wrong.nominal_hulls()[3].m11, 220);
+  EXPECT_EQ(wrong.vessels()[2].hull.m11, 220);
+  // eight errors, each on its own parameter; leaders keep theirs under the fleet's error
+  const Scene eight = Scene::Load(PaperSceneWith("<numeric name=\"usv4/hull_error\" data=\"0.1 0 0 0 0 -0.5 0 0\"/>"
+                                                 "<numeric name=\"flotilla/hull_error\" data=\"0.3\"/>"));
+  EXPECT_NEAR(eight.nominal_hulls()[3].m11, 242, 1e-12);
+  EXPECT_NEAR(eight.nominal_hulls()[3].d22, 52.5, 1e-12);
+  EXPECT_EQ(eight.nominal_hulls()[3].m22, 295);
+  EXPECT_NEAR(eight.nominal_hulls()[2].m22, 295 * 1.3, 1e-9);
+  EXPECT_EQ(eight.nominal_hulls()[0].m22, 295);
+  // MuJoCo and the analytic model run the same mismatched controllers
+  RunSettings settings = RunSettings::FromScene(wrong);
+  settings.duration = 10;
+  settings.boundary_layer = 0.01;
+  auto mujoco = MakeSimulation(wrong, settings);
+  auto analytic = MakeAnalyticSimulation(wrong, settings);
+  const std::vector<double> deviation = LargestHandPointDeviation(*mujoco, *analytic, StepCount(settings));
+  EXPECT_LE(*std::max_element(deviation.begin(), deviation.end()), 1e-6);
+}
+
+TEST(Sea, AllOfItTogetherMujocoMatchesTheAnalyticModel) {
+  const Scene scene = Scene::Load(PaperSceneWith(kVaryingCurrent + kJonswap + kGustyWind));
+  RunSettings settings = RunSettings::FromScene(scene);
+  settings.duration = 20;
+  settings.boundary_layer = 0.01;
+  for (const auto engine : {RunSettings::Engine::kVesselModels, RunSettings::Engine::kSingleModel}) {
+    settings.engine = engine;
+    auto mujoco = MakeSimulation(scene, settings);
+    auto analytic = MakeAnalyticSimulation(scene, settings);
+    const std::vector<double> deviation = LargestHandPointDeviation(*mujoco, *analytic, StepCount(settings));
+    const double worst = *std::max_element(deviation.begin(), deviation.end());
+    std::printf("current, waves and wind, %s engine: MuJoCo vs analytic %.2e m over 20 s\n",
+                engine == RunSettings::Engine::kSingleModel ? "single" : "vessels", worst);
+    EXPECT_LE(worst, 1e-6);
+  }
+}
 
 TEST(Current, MujocoMatchesTheAnalyticModelInClosedLoop) {
   const Scene scene = Scene::Load(PaperSceneWith(kVaryingCurrent));
@@ -45,23 +133,6 @@ TEST(Current, MujocoMatchesTheAnalyticModelInClosedLoop) {
                   engine == RunSettings::Engine::kSingleModel ? "single" : "vessels", worst);
       EXPECT_LE(worst, 1e-6);
     }
-  }
-}
-
-// the robustness table's current row: both laws still converge, to a few millimetres
-TEST(Current, ThePaperSceneInACrossCurrent) {
-  const Scene scene = Scene::Load(PaperSceneWith(kCrossCurrent));
-  for (const std::string law : {"velocity", "no-velocity"}) {
-    RunSettings settings = RunSettings::FromScene(scene);
-    settings.law = law;
-    auto simulation = MakeSimulation(scene, settings);
-    const RunResult result = RunSimulation(*simulation, scene, settings, nullptr);
-    ASSERT_EQ(result.status, RunResult::Status::kCompleted) << result.message;
-    double worst = 0;
-    for (const AgentSummary& a : result.agents) worst = std::max(worst, a.final_error);
-    std::printf("%s in a 0.2 m/s cross current: final error %.3e m\n", law.c_str(), worst);
-    ::testing::Test::RecordProperty(law + "_final_error_m", testing::Sci(worst));
-    EXPECT_LT(worst, 0.01) << law;
   }
 }
 
@@ -105,7 +176,7 @@ TEST(SeaKeys, EveryOneRefusesABadValue) {
       {"<numeric name=\"flotilla/current\" data=\"0.2\"/>", "'flotilla/current': data=\"0.2\" has 1 numbers, needs 2"},
       {"<numeric name=\"flotilla/current\" data=\"0.2 400\"/>", "direction 400 degrees must be within [-360, 360]"},
       {"<numeric name=\"flotilla/current_variation\" data=\"0.1 0.05 0 0.5 0.5\"/>",
-       "'flotilla/current_variation': varies a current, and flotilla/current gives none"},
+       "'flotilla/current_variation': varies a flow that flotilla/current does not give"},
       {kCrossCurrent + "<numeric name=\"flotilla/current_variation\" data=\"0 0.05 0 0.5 0.5\"/>", "mu = 0 1/s must be > 0"},
       {kCrossCurrent + "<numeric name=\"flotilla/current_variation\" data=\"0.1 -0.05 0 0.5 0.5\"/>", "sigma = -0.05 m/s must be >= 0"},
       {kCrossCurrent + "<numeric name=\"flotilla/current_variation\" data=\"0.1 0.05 0.3 0.5 0.5\"/>",
@@ -118,11 +189,35 @@ TEST(SeaKeys, EveryOneRefusesABadValue) {
       {"<numeric name=\"flotilla/seed\" data=\"-1\"/>", "'flotilla/seed': -1 is not an integer in [0, 2^53]"},
       {"<numeric name=\"flotilla/seed\" data=\"1.5\"/>", "'flotilla/seed': 1.5 is not an integer in [0, 2^53]"},
       {"<numeric name=\"flotilla/curent\" data=\"0.2 0\"/>", "did you mean 'flotilla/current'"},
+      {"<numeric name=\"flotilla/wind\" data=\"-3 0\"/>", "'flotilla/wind': speed -3 m/s must be in"},
+      {"<numeric name=\"flotilla/wind_gusts\" data=\"0.2 2 0 20 0.5\"/>", "'flotilla/wind_gusts': varies a flow that flotilla/wind does not give"},
+      {kGustyWind.substr(0, kGustyWind.find("<numeric name=\"flotilla/wind_gusts")) +
+           "<numeric name=\"flotilla/wind_gusts\" data=\"0.2 2 12 20 0.5\"/>",
+       "needs 0 <= v_min <= the mean speed 10 <= v_max"},
+      {"<numeric name=\"flotilla/waves\" data=\"0 4 3.3 0\"/>", "Hs = 0 m must be in (0, 30]"},
+      {"<numeric name=\"flotilla/waves\" data=\"0.5 0.1 3.3 0\"/>", "Tp = 0.1 s must be in [0.5, 40]"},
+      {"<numeric name=\"flotilla/waves\" data=\"0.5 4 0.5 0\"/>", "gamma = 0.5 must be in [1, 20]"},
+      {"<numeric name=\"flotilla/waves\" data=\"0.5 4 3.3\"/>", "has 3 numbers, needs 4"},
+      {"<numeric name=\"flotilla/wave_harmonics\" data=\"50\"/>", "is for a sea that flotilla/waves does not give"},
+      {kJonswap + "<numeric name=\"flotilla/wave_harmonics\" data=\"2.5\"/>", "2.5 is not an integer in [1, 10000]"},
+      {kJonswap + "<numeric name=\"flotilla/wave_harmonics\" data=\"0\"/>", "0 is not an integer in [1, 10000]"},
+      {"<numeric name=\"flotilla/hull_error\" data=\"-1\"/>", "'flotilla/hull_error': error -1 must be in (-1, 10]"},
+      {"<numeric name=\"flotilla/hull_error\" data=\"0.1 0.2\"/>", "has 2 numbers, needs 1 or 8"},
+      {"<numeric name=\"usv3/hull_error\" data=\"0 0 0 0 0 0 0 -0.99\"/>", ""},  // loads: d23 may shrink
+      {"<numeric name=\"usv3/hull_error\" data=\"0 0 0 300 0 0 0 0\"/>", "error 300 must be in (-1, 10]"},
+      {"<numeric name=\"usv3/hull_error\" data=\"0 0 0 0 0 0 0 9\"/>",
+       "'usv3/hull_error': gives vessel 'usv3''s controller a hull with d23 = -250 makes D indefinite"},
+      {"<text name=\"usv3/nominal_hull\" data=\"catamaran\"/>",
+       "'usv3/nominal_hull': 'catamaran' is not a vessel type with a hull by name (cybership2, monohull_ship, paper_usv)"},
+      {"<text name=\"usv3/nominal_hull\" data=\"monohull_ship\"/><numeric name=\"usv3/hull_error\" data=\"0.1\"/>",
+       "are both given: choose one"},
+      {"<numeric name=\"usv3/nominal_hull\" data=\"1\"/>", "'usv3/nominal_hull': must be a <text>"},
+      {"<text name=\"usv9/nominal_hull\" data=\"paper_usv\"/>", "'usv9' is not a vessel of this scene"},
   };
   for (const auto& [sea, message] : cases) {
     try {
       Scene::Load(PaperSceneWith(sea));
-      ADD_FAILURE() << "loaded: " << sea;
+      if (!message.empty()) ADD_FAILURE() << "loaded: " << sea;
     } catch (const SceneError& e) {
       EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << sea << "\n" << e.what();
     }

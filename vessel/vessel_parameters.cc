@@ -22,9 +22,22 @@ HullParameters HullParameters::FromArray(const double* values) {
 }
 
 void HullParameters::SetOptional(int index, double value) {
-  double* fields[11] = {nullptr, &d11_u, &d11_uu, &d22_v, &d22_r, &d23_v, &d23_r, &d32_v, &d32_r, &d33_v, &d33_r};
+  double* fields[20] = {nullptr, &d11_u, &d11_uu, &d22_v, &d22_r, &d23_v, &d23_r, &d32_v, &d32_r, &d33_v,
+                        &d33_r,  &A_Fw,  &A_Lw,   &L_oa,  &c_x,   &c_y,   &c_n,   &K_X,   &K_Y,   &K_N};
   if (index == 0) d32 = value;
   else *fields[index] = value;
+}
+
+HullParameters HullParameters::WithErrors(const double* errors, int count) const {
+  double f[8];
+  for (int i = 0; i < 8; ++i) f[i] = 1 + errors[count == 1 ? 0 : i];
+  HullParameters p = *this;
+  p.m11 *= f[0], p.m22 *= f[1], p.m33 *= f[2], p.m23 *= f[3];
+  p.d11 *= f[4], p.d22 *= f[5], p.d33 *= f[6], p.d23 *= f[7];
+  if (p.d32) *p.d32 *= f[7];
+  p.d11_u *= f[4], p.d11_uu *= f[4], p.d22_v *= f[5], p.d22_r *= f[5], p.d23_v *= f[7], p.d23_r *= f[7];
+  p.d32_v *= f[7], p.d32_r *= f[7], p.d33_v *= f[6], p.d33_r *= f[6];
+  return p;
 }
 
 std::string HullParameters::Problem() const {
@@ -57,8 +70,9 @@ std::string HullParameters::Problem() const {
         << m22 * m33 - m23 * m23 << " <= 0)";
     return out.str();
   }
-  const double optional[11] = {D32(), d11_u, d11_uu, d22_v, d22_r, d23_v, d23_r, d32_v, d32_r, d33_v, d33_r};
-  for (int i = 0; i < 11; ++i) {
+  const double optional[20] = {D32(), d11_u, d11_uu, d22_v, d22_r, d23_v, d23_r, d32_v, d32_r, d33_v,
+                               d33_r,  A_Fw,  A_Lw,   L_oa,  c_x,   c_y,   c_n,   K_X,   K_Y,   K_N};
+  for (int i = 0; i < 20; ++i) {
     if (!std::isfinite(optional[i])) {
       out << kOptionalNames[i] << " = " << optional[i] << " is not a finite number";
       return out.str();
@@ -72,6 +86,10 @@ std::string HullParameters::Problem() const {
   if (d11 < 0) { out << "d11 = " << d11 << " is negative damping"; return out.str(); }
   if (d22 < 0) { out << "d22 = " << d22 << " is negative damping"; return out.str(); }
   if (d33 < 0) { out << "d33 = " << d33 << " is negative damping"; return out.str(); }
+  // areas, length, coefficients and gains are sizes: none negative
+  for (int i = 11; i < 20; ++i) {
+    if (optional[i] < 0) { out << kOptionalNames[i] << " = " << optional[i] << " must be >= 0"; return out.str(); }
+  }
   // surge damping of every order, and sway's |v|v and yaw's |r|r, must dissipate at any speed
   for (const auto& [name, value] : {std::pair{"d11_u", d11_u}, {"d11_uu", d11_uu}, {"d22_v", d22_v}, {"d33_r", d33_r}}) {
     if (value < 0) { out << name << " = " << value << " is negative damping"; return out.str(); }

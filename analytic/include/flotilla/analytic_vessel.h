@@ -11,17 +11,26 @@
 #include <functional>
 
 #include "flotilla/current.h"
+#include "flotilla/waves.h"
 #include "flotilla/vessel_parameters.h"
 
 namespace flotilla {
+
+// What the vessel is in besides w(t), each null when absent; they must outlive the model. The
+// flows are the environment's inputs (deterministic functions of time); their loads on the hull
+// are computed here, from the formulas.
+struct AnalyticSea {
+  const Current* current = nullptr;  // the water's velocity
+  const Current* wind = nullptr;     // the air's
+  const Waves* waves = nullptr;      // the sea's surface
+};
 
 // [x, y, psi, u, v, r]: world position (m), heading (rad), body-frame velocities (m/s, rad/s).
 using VesselState = Eigen::Matrix<double, 6, 1>;
 
 class AnalyticVessel {
  public:
-  // `current` (may be null: still water) must outlive the model
-  AnalyticVessel(const HullParameters& hull, const Disturbance& disturbance, const Current* current = nullptr);
+  AnalyticVessel(const HullParameters& hull, const Disturbance& disturbance, AnalyticSea sea = {});
 
   // d/dt of the state under surge force F and yaw moment T at time t.
   VesselState Derivative(double t, const VesselState& state, double F, double T) const;
@@ -38,7 +47,10 @@ class AnalyticVessel {
   bool nonlinear_ = false;
   Eigen::LDLT<Eigen::Matrix3d> M_ldlt_;
   Disturbance w_;
+  HullParameters hull_;
   const Current* current_;
+  const Current* wind_;
+  const Waves* waves_;
 };
 
 // Classic fourth-order Runge-Kutta step of x' = f(t, x).

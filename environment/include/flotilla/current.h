@@ -33,8 +33,9 @@ struct CurrentVelocity {
 
 class Current {
  public:
-  // the varying speed is generated from `seed` over [0, duration]; after it the last knot holds
-  Current(const CurrentSpec& spec, uint64_t seed, double duration);
+  // the varying speed is generated from `seed` over [0, duration]; after it the last knot holds.
+  // `stream` names the random stream (StreamSeed): the wind is a flow of the same kind
+  Current(const CurrentSpec& spec, uint64_t seed, double duration, const char* stream = "current");
   CurrentVelocity At(double t) const;
   double Speed(double t) const;  // V_c(t)
   const CurrentSpec& spec() const { return spec_; }

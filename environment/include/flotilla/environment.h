@@ -15,6 +15,8 @@
 
 namespace flotilla {
 
+class Waves;
+
 // What an effect may depend on: the vessel's world pose and its body-frame velocity.
 struct VesselMotionState {
   double x = 0, y = 0, psi = 0, u = 0, v = 0, r = 0;
@@ -41,10 +43,17 @@ class Environment {
   // The water's own motion: the hull's terms act on the velocity relative to it. Null: still water.
   void SetCurrent(std::shared_ptr<const Current> current) { current_ = std::move(current); }
   const Current* current() const { return current_.get(); }
+  // the air's motion, for what else models the wind (the analytic model); the force is an effect
+  void SetWind(std::shared_ptr<const Current> wind) { wind_ = std::move(wind); }
+  const Current* wind() const { return wind_.get(); }
+  // the sea's surface, likewise (its force is an effect too)
+  void SetWaves(std::shared_ptr<const Waves> waves) { waves_ = std::move(waves); }
+  const Waves* waves() const { return waves_.get(); }
 
  private:
   std::vector<std::unique_ptr<EnvironmentEffect>> effects_;
-  std::shared_ptr<const Current> current_;
+  std::shared_ptr<const Current> current_, wind_;
+  std::shared_ptr<const Waves> waves_;
 };
 
 // The scene's disturbances w(t) = [w_u, w_v, w_r](t) per vessel, acting in the body frame.

@@ -16,6 +16,7 @@
 
 #include "flotilla/controllers.h"
 #include "flotilla/current.h"
+#include "flotilla/waves.h"
 #include "flotilla/formation.h"
 #include "flotilla/hydrodynamics.h"
 
@@ -59,6 +60,9 @@ class Scene {
   int motor_F(size_t a) const { return motors_[a].first; }
   int motor_T(size_t a) const { return motors_[a].second; }
   const std::vector<Agent>& agents() const { return agents_; }
+  // the hull vessel a's controller assumes: vessels()[a].hull unless <vessel>/nominal_hull,
+  // <vessel>/hull_error or (for followers) flotilla/hull_error say otherwise (model mismatch)
+  const std::vector<HullParameters>& nominal_hulls() const { return nominal_hulls_; }
   const Formation& formation() const { return *formation_; }
   // the rank test and L_ff's spectrum, as computed once at load
   const RigidityReport& rigidity() const { return rigidity_; }
@@ -78,6 +82,10 @@ class Scene {
   double boundary_layer() const { return boundary_layer_; }  // 0: the paper's sgn
   // the sea: the current (flotilla/current, flotilla/current_variation), none when absent
   const std::optional<CurrentSpec>& current() const { return current_; }
+  // the wind (flotilla/wind, flotilla/wind_gusts): the air's flow, none when absent
+  const std::optional<CurrentSpec>& wind() const { return wind_; }
+  // the waves (flotilla/waves, flotilla/wave_harmonics): none when absent
+  const std::optional<WaveSpec>& waves() const { return waves_; }
   uint64_t seed() const { return seed_; }  // of every random part of the environment (flotilla/seed)
   double duration() const { return duration_; }
   double timestep() const { return model_->opt.timestep; }
@@ -96,6 +104,7 @@ class Scene {
   std::map<std::string, NamedHull> named_hulls_;
   std::vector<std::pair<int, int>> motors_;
   std::vector<Agent> agents_;
+  std::vector<HullParameters> nominal_hulls_;
   std::unique_ptr<Formation> formation_;
   RigidityReport rigidity_;
   Vec2 v0_ = Vec2::Zero();
@@ -105,7 +114,8 @@ class Scene {
   std::map<std::string, LawGains> gains_;  // by law
   VelocityLaw::Gains leader_gains_{};
   double boundary_layer_ = 0;
-  std::optional<CurrentSpec> current_;
+  std::optional<CurrentSpec> current_, wind_;
+  std::optional<WaveSpec> waves_;
   uint64_t seed_ = 1;
   double duration_ = 40;
   std::optional<double> sample_period_;

@@ -24,15 +24,22 @@ struct HullParameters {
   double l = 0;
   std::optional<double> d32;  // the (3,2) entry of D_L when it differs from d23 (CyberShip II: N_v != Y_r)
   double d11_u = 0, d11_uu = 0, d22_v = 0, d22_r = 0, d23_v = 0, d23_r = 0, d32_v = 0, d32_r = 0, d33_v = 0, d33_r = 0;
+  // windage (Fossen 2021, §10.1): frontal and lateral projected areas above water (m^2), length
+  // overall (m), and the coefficients c_x, c_y, c_n; zero: the wind does not act
+  double A_Fw = 0, A_Lw = 0, L_oa = 0, c_x = 0, c_y = 0, c_n = 0;
+  // first-order wave force per metre of elevation, surge, sway (N/m) and yaw (N m/m)
+  double K_X = 0, K_Y = 0, K_N = 0;
 
   double D32() const { return d32.value_or(d23); }
   bool has_nonlinear_damping() const {
     return d11_u != 0 || d11_uu != 0 || d22_v != 0 || d22_r != 0 || d23_v != 0 || d23_r != 0 || d32_v != 0 ||
            d32_r != 0 || d33_v != 0 || d33_r != 0;
   }
-  // The optional parameters, by name (named hulls only): d32, then the nonlinear coefficients.
-  static constexpr std::array<const char*, 11> kOptionalNames = {"d32",   "d11_u", "d11_uu", "d22_v", "d22_r", "d23_v",
-                                                                 "d23_r", "d32_v", "d32_r",  "d33_v", "d33_r"};
+  // The optional parameters, by name (named hulls only): d32, the nonlinear coefficients, the
+  // windage and the wave gains.
+  static constexpr std::array<const char*, 20> kOptionalNames = {
+      "d32",   "d11_u", "d11_uu", "d22_v", "d22_r", "d23_v", "d23_r", "d32_v", "d32_r", "d33_v",
+      "d33_r", "A_Fw",  "A_Lw",   "L_oa",  "c_x",   "c_y",   "c_n",   "K_X",   "K_Y",   "K_N"};
   // sets optional parameter kOptionalNames[index]
   void SetOptional(int index, double value);
 
@@ -47,6 +54,13 @@ struct HullParameters {
   // diagonal's must be >= 0 (published hulls, CyberShip II among them, are not passive at every
   // velocity: their cross terms are what was identified).
   std::string Problem() const;
+
+  // This hull with relative errors: every inertia and damping parameter times (1 + e), from one e
+  // (count 1) or one per parameter in kNames order without l (count 8: m11 m22 m33 m23 d11 d22
+  // d33 d23; d32 and the nonlinear terms follow the entry of their row and column: d32 d23's,
+  // d11_* d11's, d22_* d22's, d23_* d23's, d32_* d23's, d33_* d33's). l, windage and wave gains
+  // stay: they are where the hand point is and what the sea does, not what a controller assumes.
+  HullParameters WithErrors(const double* errors, int count) const;
 
   // The paper's input-affine form (errata 5): u_dot = g_u + b_u F + ..., with det = m22 m33 - m23^2.
   double b_u() const { return 1.0 / m11; }
