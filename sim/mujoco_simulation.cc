@@ -52,6 +52,10 @@ std::string GroupXml(const mjModel* m, const std::vector<const VesselBinding*>& 
     motors += "<motor name=\"" + name + "/F\" site=\"" + name + "\" gear=\"1 0 0 0 0 0\"/>"
               "<motor name=\"" + name + "/T\" site=\"" + name + "\" gear=\"0 0 0 0 0 1\"/>";
     marks += kinematic[k] ? "k" : "-";
+    // the optional hull parameters travel by name (OptionalHulls); here they only tell models apart
+    double optional[HullParameters::kOptionalNames.size()];
+    for (size_t i = 0; i < HullParameters::kOptionalNames.size(); ++i) optional[i] = p.Optional(static_cast<int>(i));
+    marks += " [" + Numbers(optional, static_cast<int>(HullParameters::kOptionalNames.size())) + "]";
   }
   return "<mujoco model=\"vessels\"><compiler angle=\"radian\"/>"
          "<option gravity=\"0 0 0\"><flag contact=\"disable\" constraint=\"disable\" equality=\"disable\" "
@@ -160,6 +164,10 @@ class MujocoFleetSimulation final : public FleetSimulation {
           model->model = CompileXml(xml);
           HydrodynamicsOptions options;
           options.environment = &environment_;
+          // the whole hull, d32 and nonlinear terms included: the nine user numbers do not hold them
+          std::map<std::string, NamedHull> hulls;
+          for (int k = 0; k < group.count; ++k) hulls["v" + std::to_string(k)] = NamedHull{0, "vessel", members[k]->hull};
+          options.named_hulls = &hulls;
           for (int k = 0; k < group.count; ++k) {
             if (kinematic[k]) options.kinematic_bodies.insert("v" + std::to_string(k));
             model->motor_F.push_back(2 * k);

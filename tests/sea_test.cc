@@ -97,6 +97,35 @@ TEST(Mismatch, NoErrorIsTheTrueHullAndANominalTypeIsUsed) {
   EXPECT_LE(*std::max_element(deviation.begin(), deviation.end()), 1e-6);
 }
 
+// CyberShip II's nonlinear damping and non-symmetric D_L reach every engine (the vessel engine's
+// small models carry the whole hull, not its nine numbers), in still water and in a sea
+TEST(CyberShip2, EveryEngineMatchesTheAnalyticModelInClosedLoop) {
+  const std::string scene_path = testing::SourceDir() + "/scenes/cybership2_four.xml";
+  const std::string sea = "<numeric name=\"flotilla/current\" data=\"0.05 104\"/>"
+                          "<numeric name=\"flotilla/waves\" data=\"0.05 1.5 3.3 104\"/><numeric name=\"flotilla/wind\" data=\"3 104\"/>";
+  const std::string v0 = "<numeric name=\"flotilla/v0\" data=\"0.1 0.025\"/>";
+  for (const std::string& path : {scene_path, testing::WriteTempXml(testing::ShippedSceneWith("cybership2_four.xml", v0, v0 + sea))}) {
+    const Scene scene = Scene::Load(path);
+    ASSERT_TRUE(scene.vessels()[2].hull.has_nonlinear_damping());
+    RunSettings settings = RunSettings::FromScene(scene);
+    settings.duration = 20;
+    settings.boundary_layer = 0.01;
+    for (const std::string law : {"velocity", "no-velocity"}) {
+      for (const auto engine : {RunSettings::Engine::kVesselModels, RunSettings::Engine::kSingleModel}) {
+        settings.law = law;
+        settings.engine = engine;
+        auto mujoco = MakeSimulation(scene, settings);
+        auto analytic = MakeAnalyticSimulation(scene, settings);
+        const std::vector<double> deviation = LargestHandPointDeviation(*mujoco, *analytic, StepCount(settings));
+        const double worst = *std::max_element(deviation.begin(), deviation.end());
+        std::printf("cybership2_four%s, %s, %s engine: MuJoCo vs analytic %.2e m over 20 s\n", path == scene_path ? "" : " in a sea",
+                    law.c_str(), engine == RunSettings::Engine::kSingleModel ? "single" : "vessels", worst);
+        EXPECT_LE(worst, 1e-6);
+      }
+    }
+  }
+}
+
 TEST(Sea, AllOfItTogetherMujocoMatchesTheAnalyticModel) {
   const Scene scene = Scene::Load(PaperSceneWith(kVaryingCurrent + kJonswap + kGustyWind));
   RunSettings settings = RunSettings::FromScene(scene);

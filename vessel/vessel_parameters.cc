@@ -40,6 +40,12 @@ HullParameters HullParameters::WithErrors(const double* errors, int count) const
   return p;
 }
 
+double HullParameters::Optional(int index) const {
+  const double fields[20] = {D32(), d11_u, d11_uu, d22_v, d22_r, d23_v, d23_r, d32_v, d32_r, d33_v,
+                             d33_r, A_Fw,  A_Lw,   L_oa,  c_x,   c_y,   c_n,   K_X,   K_Y,   K_N};
+  return fields[index];
+}
+
 std::string HullParameters::Problem() const {
   const double values[9] = {m11, m22, m33, m23, d11, d22, d33, d23, l};
   std::ostringstream out;

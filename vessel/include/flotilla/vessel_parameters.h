@@ -40,8 +40,9 @@ struct HullParameters {
   static constexpr std::array<const char*, 20> kOptionalNames = {
       "d32",   "d11_u", "d11_uu", "d22_v", "d22_r", "d23_v", "d23_r", "d32_v", "d32_r", "d33_v",
       "d33_r", "A_Fw",  "A_Lw",   "L_oa",  "c_x",   "c_y",   "c_n",   "K_X",   "K_Y",   "K_N"};
-  // sets optional parameter kOptionalNames[index]
+  // optional parameter kOptionalNames[index]: set it, read it (d32: D32())
   void SetOptional(int index, double value);
+  double Optional(int index) const;
 
   // Order of the values in MJCF geom user data (see models/README.md).
   static constexpr std::array<const char*, 9> kNames = {"m11", "m22", "m33", "m23", "d11",
