@@ -7,6 +7,8 @@
 #include <sstream>
 
 #include "flotilla/simulation.h"
+#include "flotilla/waves.h"
+#include "flotilla/wind.h"
 
 namespace flotilla {
 namespace {
@@ -28,11 +30,29 @@ std::string Fixed(double x) {
 
 }  // namespace
 
-double DisturbanceBound(const HullParameters& p, const Disturbance& w) {
+double DisturbanceBound(const HullParameters& p, const Disturbance& w, const double extra[3]) {
   const double det = p.m22 * p.m33 - p.m23 * p.m23;
-  const double surge = w.u.Bound() / p.m11;
-  const double lateral = Combine((p.m33 - p.l * p.m23) / det, w.v, (p.l * p.m22 - p.m23) / det, w.r).Bound();
+  const double a = (p.m33 - p.l * p.m23) / det, b = (p.l * p.m22 - p.m23) / det;
+  const double surge = (w.u.Bound() + (extra ? extra[0] : 0)) / p.m11;
+  const double lateral = Combine(a, w.v, b, w.r).Bound() + (extra ? std::fabs(a) * extra[1] + std::fabs(b) * extra[2] : 0);
   return std::max(surge, lateral);
+}
+
+void SeaForceBounds(const Scene& scene, const HullParameters& p, double speed, double wind[3], double waves[3]) {
+  wind[0] = wind[1] = wind[2] = waves[0] = waves[1] = waves[2] = 0;
+  if (const auto& w = scene.wind()) {
+    // |V_rw| <= the wind's largest speed + the vessel's; |cos|, |sin|, |sin 2γ| <= 1
+    const double v = (w->variation ? w->variation->v_max : w->speed) + speed, q = 0.5 * kAirDensity * v * v;
+    wind[0] = q * p.c_x * p.A_Fw;
+    wind[1] = q * p.c_y * p.A_Lw;
+    wind[2] = q * p.c_n * p.A_Lw * p.L_oa;
+  }
+  if (const auto& spec = scene.waves()) {
+    const double slope = Waves(*spec, scene.seed()).SlopeBound();  // |∂ζ/∂ξ| <= Σ k_k A_k
+    waves[0] = p.K_X * slope;
+    waves[1] = p.K_Y * slope;
+    waves[2] = p.K_N * slope;
+  }
 }
 
 void CheckFirstStep(const Scene& scene) {
@@ -94,9 +114,27 @@ nlohmann::json CheckReport(const Scene& scene) {
     const double l_needed = std::max(p.d23 / p.d22, p.m23 / p.m22);
     entry["internal_stability"] = {{"v0_limit", speed_limit}, {"l_min", l_needed},
                                    {"holds", v0_inf < speed_limit && p.l > l_needed}};
+    // the vessel type (named hull) the remark is for
+    auto type = scene.named_hulls().find(agent.name);
+    entry["vessel_type"] = type == scene.named_hulls().end() ? std::string("(hull from geom user data)") : type->second.type;
     if (agent.role == Role::kFollower) {
-      const double bound = DisturbanceBound(p, scene.vessels()[a].disturbance);
+      // w(t), and the wind and wave loads at the formation's speed |v0|; what cannot be bounded so
+      double wind[3], waves[3];
+      SeaForceBounds(scene, p, scene.v0().norm(), wind, waves);
+      const double extra[3] = {wind[0] + waves[0], wind[1] + waves[1], wind[2] + waves[2]};
+      const double bound = DisturbanceBound(p, scene.vessels()[a].disturbance, extra);
       entry["disturbance_bound"] = bound;
+      entry["disturbance_bound_parts"] = {{"w", DisturbanceBound(p, scene.vessels()[a].disturbance)},
+                                          {"wind_force", {wind[0], wind[1], wind[2]}},
+                                          {"wave_force", {waves[0], waves[1], waves[2]}}};
+      nlohmann::json unbounded = nlohmann::json::array();
+      if (scene.current()) unbounded.push_back("current");
+      const HullParameters& q = scene.nominal_hulls()[a];
+      if (q.m11 != p.m11 || q.m22 != p.m22 || q.m33 != p.m33 || q.m23 != p.m23 || q.d11 != p.d11 || q.d22 != p.d22 ||
+          q.d33 != p.d33 || q.d23 != p.d23 || q.D32() != p.D32() || q.has_nonlinear_damping() != p.has_nonlinear_damping()) {
+        unbounded.push_back("hull mismatch");
+      }
+      entry["not_bounded"] = unbounded;
       if (const LawGains* gains = scene.gains("velocity")) {
         const double g = (*gains)["gamma"];
         entry["theorem1"] = {{"gamma", g}, {"needs", bound}, {"holds", g > bound}};
@@ -125,6 +163,13 @@ nlohmann::json CheckReport(const Scene& scene) {
       failing.push_back("Theorem 2 (law no-velocity) for " + name + ": gamma <= sqrt(2) disturbance bound");
     }
     if (!a["internal_stability"]["holds"].get<bool>()) failing.push_back("internal stability (Remark) for " + name);
+    if (a.contains("not_bounded") && !a["not_bounded"].empty()) {
+      std::string parts;
+      for (const auto& part : a["not_bounded"]) parts += (parts.empty() ? "" : " and the ") + part.get<std::string>();
+      failing.push_back("Theorems 1 and 2 for " + name + ": cannot be checked: check does not bound the " + parts +
+                        " (they act through the vessel's state, by the relative velocity or the controller's model, not "
+                        "as an additive w(t))");
+    }
   }
   // the bound is not needed, and no theorem of the paper covers an adaptive γ
   if (adaptive) {
@@ -165,6 +210,12 @@ std::string CheckText(const nlohmann::json& r) {
         << Fixed(a["desired"][1].get<double>()) << ")";
     if (a.contains("disturbance_bound")) {
       out << "  |[δu, δv + l δr]|inf <= " << a["disturbance_bound"].get<double>();
+      const auto& parts = a["disturbance_bound_parts"];
+      const bool sea = parts["wind_force"][0].get<double>() + parts["wind_force"][1].get<double>() + parts["wave_force"][0].get<double>() +
+                           parts["wave_force"][1].get<double>() > 0;
+      if (sea) out << " (w(t) alone " << parts["w"].get<double>() << "; with wind and waves)";
+      if (!a["not_bounded"].empty()) out << ", not bounding the " << a["not_bounded"][0].get<std::string>()
+                                         << (a["not_bounded"].size() > 1 ? " and the hull mismatch" : "");
       if (a.contains("theorem1")) {
         out << "; Thm 1 γ = " << a["theorem1"]["gamma"].get<double>() << (a["theorem1"]["holds"].get<bool>() ? " >" : " <=")
             << " " << a["theorem1"]["needs"].get<double>();

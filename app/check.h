@@ -11,7 +11,10 @@ namespace flotilla {
 
 // sup_t ||[δ_u, δ_v + l δ_r]||_inf for one vessel (errata 5), an upper bound from the
 // disturbance's constant and amplitudes.
-double DisturbanceBound(const HullParameters& hull, const Disturbance& w);
+// `extra`: bounds of more body-frame loads [X, Y, N] (wind, waves), added axis by axis
+double DisturbanceBound(const HullParameters& hull, const Disturbance& w, const double extra[3] = nullptr);
+// bounds of the wind's and the waves' loads [X, Y, N] on a hull moving at `speed` over ground
+void SeaForceBounds(const Scene& scene, const HullParameters& hull, double speed, double wind[3], double waves[3]);
 
 // Steps the scene once, as `run` would (default engine, the scene's settings, each law it has
 // gains for); throws SceneError naming the vessel when that first step already diverges (a gain,

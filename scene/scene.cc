@@ -283,6 +283,17 @@ std::map<std::string, HullParameters> ReadHullTypes(const CustomReader& custom, 
         const std::string swapped = {parameter[0], parameter[2], parameter[1]};
         if (std::find(names.begin(), names.end(), swapped) != names.end()) best = swapped;
       }
+      // then the parameter in the wrong case (K_x for K_X), then the nearest spelling
+      auto lower = [](std::string x) {
+        for (char& c : x) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        return x;
+      };
+      for (const char* candidate : names) {
+        if (best.empty() && lower(candidate) == lower(parameter)) best = candidate;
+      }
+      for (const char* candidate : optional_names) {
+        if (best.empty() && lower(candidate) == lower(parameter)) best = candidate;
+      }
       if (best.empty()) best = nearest(parameter, names);
       if (best.empty()) best = nearest(parameter, optional_names);
       custom.Fail(element, "'" + parameter + "' is not a hull parameter (m11 m22 m33 m23 d11 d22 d33 d23 l; optional d32 d11_u "

@@ -437,6 +437,13 @@ TEST(NamedHullErrors, OptionalParametersAreChecked) {
   EXPECT_HAS(error, "'d11_uuu' is not a hull parameter");
   EXPECT_HAS(error, "did you mean 'flotilla/hull/skiff/d11_uu'?");
   EXPECT_HAS(with("<numeric name=\"flotilla/hull/skiff/d32\" data=\"1e300\"/>"), "holds 1e+300, out of range");
+  // windage and wave gains are sizes
+  for (const std::string name : {"A_Fw", "A_Lw", "L_oa", "c_x", "c_y", "c_n", "K_X", "K_Y", "K_N"}) {
+    EXPECT_HAS(with("<numeric name=\"flotilla/hull/skiff/" + name + "\" data=\"-0.5\"/>"),
+               "hull parameter " + name + " = -0.5 must be >= 0 (custom numeric 'flotilla/hull/skiff/" + name + "')");
+  }
+  EXPECT_HAS(with("<numeric name=\"flotilla/hull/skiff/A_Fw\" data=\"1 2\"/>"), "frontal projected area above water, m^2");
+  EXPECT_HAS(with("<numeric name=\"flotilla/hull/skiff/K_x\" data=\"1\"/>"), "did you mean 'flotilla/hull/skiff/K_X'?");
   // optional parameters for a type that does not give the nine
   SceneParts parts;
   parts.defaults = Skiff().Defaults();

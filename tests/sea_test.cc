@@ -8,6 +8,7 @@
 
 #include "flotilla/runner.h"
 #include "flotilla/simulation.h"
+#include "flotilla/waves.h"
 #include "test_support.h"
 
 namespace flotilla {
@@ -197,6 +198,45 @@ TEST(Current, RunRecordsItAndSeedOverridesTheScenes) {
   EXPECT_NEAR(summary["current"]["direction_deg"].get<double>(), 104.036, 1e-9);
   EXPECT_EQ(summary["current"]["variation"]["interval"], 0.5);
   EXPECT_EQ(summary["environment"], nlohmann::json::array({"disturbance", "current"}));
+}
+
+nlohmann::json CheckJson(const std::string& scene) {
+  const testing::ShellResult r = testing::RunShell(std::string(FLOTILLA_BINARY) + " check --json " + scene + " 2>/dev/null");
+  return nlohmann::json::parse(r.out);
+}
+
+// check adds what it can bound of the sea to the theorems' bound, and says what it cannot
+TEST(Check, BoundsWindAndWavesAndSaysWhatItCannotBound) {
+  const nlohmann::json calm = CheckJson(PaperSceneWith(""));
+  const double w = calm["agents"][2]["disturbance_bound"].get<double>();
+  EXPECT_EQ(calm["agents"][2]["vessel_type"], "paper_usv");
+  EXPECT_TRUE(calm["agents"][2]["not_bounded"].empty());
+
+  // wind: 1/2 rho (V_max + |v0|)^2 c A, at the gusts' largest speed
+  const nlohmann::json windy = CheckJson(PaperSceneWith(kGustyWind));
+  const double v = 20 + std::hypot(0.4, 0.1), q = 0.5 * 1.21 * v * v;
+  const auto& wind = windy["agents"][2]["disturbance_bound_parts"]["wind_force"];
+  EXPECT_NEAR(wind[0].get<double>(), q * 0.7 * 0.27, 1e-9);
+  EXPECT_NEAR(wind[1].get<double>(), q * 0.8 * 0.72, 1e-9);
+  EXPECT_NEAR(wind[2].get<double>(), q * 0.1 * 0.72 * 2.4, 1e-9);
+  EXPECT_GT(windy["agents"][2]["disturbance_bound"].get<double>(), w);
+
+  // waves: K times the slope's bound sum k_k A_k, the same sea as the run's (scene's seed)
+  const nlohmann::json wavy = CheckJson(PaperSceneWith(kJonswap));
+  const double slope = Waves(WaveSpec{0.5, 4, 3.3, 104.036 * M_PI / 180, 100}, 1).SlopeBound();
+  EXPECT_NEAR(wavy["agents"][3]["disturbance_bound_parts"]["wave_force"][1].get<double>(), 1766 * slope, 1e-9);
+  EXPECT_GT(wavy["agents"][3]["disturbance_bound"].get<double>(), w);
+
+  // a current and a wrong hull: named, and the theorems cannot be checked
+  const std::string both = PaperSceneWith(kCrossCurrent + "<numeric name=\"flotilla/hull_error\" data=\"0.2\"/>");
+  const nlohmann::json j = CheckJson(both);
+  EXPECT_EQ(j["agents"][2]["not_bounded"], nlohmann::json::array({"current", "hull mismatch"}));
+  EXPECT_FALSE(j["agents"][0].contains("not_bounded"));  // leaders: no bound at all
+  const testing::ShellResult strict = testing::RunShell(std::string(FLOTILLA_BINARY) + " check --strict " + both);
+  EXPECT_EQ(strict.exit_code, 2) << strict.out;
+  EXPECT_NE(strict.out.find("Theorems 1 and 2 for usv3: cannot be checked: check does not bound the current and the hull mismatch"),
+            std::string::npos)
+      << strict.out;
 }
 
 TEST(SeaKeys, EveryOneRefusesABadValue) {
