@@ -183,13 +183,24 @@ nlohmann::json SettingsJson(const Scene& scene, const RunSettings& settings, dou
                       {"environment", EnvironmentEffects(scene, settings)},
                       {"seed", settings.seed},
                       {"force_terms", ForceTermNames()}};
-  if (const auto& current = scene.current()) {
-    j["current"] = {{"speed", current->speed}, {"direction_deg", current->direction * 180 / M_PI}};
-    if (const auto& g = current->variation) {
-      j["current"]["variation"] = {{"mu", g->mu}, {"sigma", g->sigma}, {"v_min", g->v_min}, {"v_max", g->v_max},
-                                   {"interval", g->interval}};
+  for (const auto& [name, flow] : {std::pair{"current", &scene.current()}, {"wind", &scene.wind()}}) {
+    if (!*flow) continue;
+    j[name] = {{"speed", (*flow)->speed}, {"direction_deg", (*flow)->direction * 180 / M_PI}};
+    if (const auto& g = (*flow)->variation) {
+      j[name]["variation"] = {{"mu", g->mu}, {"sigma", g->sigma}, {"v_min", g->v_min}, {"v_max", g->v_max}, {"interval", g->interval}};
     }
   }
+  if (const auto& w = scene.waves()) {
+    j["waves"] = {{"Hs", w->Hs}, {"Tp", w->Tp}, {"gamma", w->gamma}, {"direction_deg", w->direction * 180 / M_PI},
+                  {"harmonics", w->harmonics}};
+  }
+  bool mismatch = false;
+  for (size_t a = 0; a < scene.vessels().size(); ++a) {
+    const HullParameters &p = scene.vessels()[a].hull, &q = scene.nominal_hulls()[a];
+    mismatch = mismatch || p.m11 != q.m11 || p.m22 != q.m22 || p.m33 != q.m33 || p.m23 != q.m23 || p.d11 != q.d11 ||
+               p.d22 != q.d22 || p.d33 != q.d33 || p.d23 != q.d23 || p.D32() != q.D32();
+  }
+  j["hull_mismatch"] = mismatch;
   if (scene.leader_motion() == LeaderMotion::kVessel) {
     j["leader_gains"] = {{"k", c.leader_gains.k}, {"k_P", c.leader_gains.k_P}, {"k_I", c.leader_gains.k_I},
                          {"gamma", c.leader_gains.gamma}};

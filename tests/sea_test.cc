@@ -198,6 +198,19 @@ TEST(Current, RunRecordsItAndSeedOverridesTheScenes) {
   EXPECT_NEAR(summary["current"]["direction_deg"].get<double>(), 104.036, 1e-9);
   EXPECT_EQ(summary["current"]["variation"]["interval"], 0.5);
   EXPECT_EQ(summary["environment"], nlohmann::json::array({"disturbance", "current"}));
+  EXPECT_FALSE(summary["hull_mismatch"].get<bool>());
+  // and the wind, the waves and a mismatch
+  const std::string all = PaperSceneWith(kGustyWind + kJonswap + "<numeric name=\"flotilla/hull_error\" data=\"0.2\"/>");
+  const testing::ShellResult run2 =
+      testing::RunShell(std::string(FLOTILLA_BINARY) + " run " + all + " --no-plots --duration 1 --out " + out + "_all");
+  ASSERT_EQ(run2.exit_code, 0) << run2.out;
+  std::ifstream file2(out + "_all/summary.json");
+  const nlohmann::json s2 = nlohmann::json::parse(file2);
+  EXPECT_EQ(s2["environment"], nlohmann::json::array({"disturbance", "wind", "waves"}));
+  EXPECT_EQ(s2["wind"]["variation"]["v_max"], 20);
+  EXPECT_EQ(s2["waves"]["Hs"], 0.5);
+  EXPECT_EQ(s2["waves"]["harmonics"], 100);
+  EXPECT_TRUE(s2["hull_mismatch"].get<bool>());
 }
 
 nlohmann::json CheckJson(const std::string& scene) {
