@@ -13,6 +13,7 @@
 #include "flotilla/paper.h"
 #include "flotilla/runner.h"
 #include "flotilla/simulation.h"
+#include "engine_comparison.h"
 #include "test_support.h"
 
 namespace flotilla {
@@ -260,16 +261,7 @@ TEST(AdaptiveLaws, MujocoMatchesTheAnalyticModelOnEveryEngine) {
     const Scene scene = Scene::Load(PaperSceneWith(c.law, c.gains, 20));
     RunSettings settings = RunSettings::FromScene(scene);
     settings.boundary_layer = 0.01;
-    for (const auto engine : {RunSettings::Engine::kVesselModels, RunSettings::Engine::kSingleModel}) {
-      settings.engine = engine;
-      auto mujoco = MakeSimulation(scene, settings);
-      auto analytic = MakeAnalyticSimulation(scene, settings);
-      const std::vector<double> deviation = LargestHandPointDeviation(*mujoco, *analytic, StepCount(settings));
-      const double worst = *std::max_element(deviation.begin(), deviation.end());
-      std::printf("%s, %s engine: MuJoCo vs analytic %.2e m over 20 s\n", c.law.c_str(),
-                  engine == RunSettings::Engine::kSingleModel ? "single" : "vessels", worst);
-      EXPECT_LE(worst, 1e-6);
-    }
+    EXPECT_LE(testing::WorstOnEveryEngine(scene, settings, "the paper's scene", {c.law}), 1e-6);
   }
 }
 

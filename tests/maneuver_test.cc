@@ -7,6 +7,7 @@
 
 #include "flotilla/runner.h"
 #include "flotilla/simulation.h"
+#include "engine_comparison.h"
 #include "test_support.h"
 
 namespace flotilla {
@@ -92,19 +93,7 @@ TEST(ManeuveringLeaders, MujocoMatchesTheAnalyticModel) {
   const Scene scene = Scene::Load(ThreeLeadersWith(kArcTurningAndBreathing));
   RunSettings settings = RunSettings::FromScene(scene);
   settings.boundary_layer = 0.01;
-  for (const std::string law : {"velocity", "no-velocity"}) {
-    for (const auto engine : {RunSettings::Engine::kVesselModels, RunSettings::Engine::kSingleModel}) {
-      settings.law = law;
-      settings.engine = engine;
-      auto mujoco = MakeSimulation(scene, settings);
-      auto analytic = MakeAnalyticSimulation(scene, settings);
-      const std::vector<double> deviation = LargestHandPointDeviation(*mujoco, *analytic, StepCount(settings));
-      const double worst = *std::max_element(deviation.begin(), deviation.end());
-      std::printf("%s, %s engine: MuJoCo vs analytic %.2e m over %.0f s\n", law.c_str(),
-                  engine == RunSettings::Engine::kSingleModel ? "single" : "vessels", worst, settings.duration);
-      EXPECT_LE(worst, 1e-6);
-    }
-  }
+  EXPECT_LE(testing::WorstOnEveryEngine(scene, settings, "three leaders on an arc, rotating and breathing"), 1e-6);
 }
 
 TEST(ManeuveringLeaders, VesselLeadersTrackTheTrajectoryWithFeedForward) {

@@ -9,6 +9,7 @@
 #include "flotilla/runner.h"
 #include "flotilla/simulation.h"
 #include "flotilla/waves.h"
+#include "engine_comparison.h"
 #include "test_support.h"
 
 namespace flotilla {
@@ -92,10 +93,7 @@ TEST(Mismatch, NoErrorIsTheTrueHullAndANominalTypeIsUsed) {
   RunSettings settings = RunSettings::FromScene(wrong);
   settings.duration = 10;
   settings.boundary_layer = 0.01;
-  auto mujoco = MakeSimulation(wrong, settings);
-  auto analytic = MakeAnalyticSimulation(wrong, settings);
-  const std::vector<double> deviation = LargestHandPointDeviation(*mujoco, *analytic, StepCount(settings));
-  EXPECT_LE(*std::max_element(deviation.begin(), deviation.end()), 1e-6);
+  EXPECT_LE(testing::MujocoAgainstAnalytic(wrong, settings, "usv3 assuming a monohull ship"), 1e-6);
 }
 
 // CyberShip II's nonlinear damping and non-symmetric D_L reach every engine (the vessel engine's
@@ -111,19 +109,7 @@ TEST(CyberShip2, EveryEngineMatchesTheAnalyticModelInClosedLoop) {
     RunSettings settings = RunSettings::FromScene(scene);
     settings.duration = 20;
     settings.boundary_layer = 0.01;
-    for (const std::string law : {"velocity", "no-velocity"}) {
-      for (const auto engine : {RunSettings::Engine::kVesselModels, RunSettings::Engine::kSingleModel}) {
-        settings.law = law;
-        settings.engine = engine;
-        auto mujoco = MakeSimulation(scene, settings);
-        auto analytic = MakeAnalyticSimulation(scene, settings);
-        const std::vector<double> deviation = LargestHandPointDeviation(*mujoco, *analytic, StepCount(settings));
-        const double worst = *std::max_element(deviation.begin(), deviation.end());
-        std::printf("cybership2_four%s, %s, %s engine: MuJoCo vs analytic %.2e m over 20 s\n", path == scene_path ? "" : " in a sea",
-                    law.c_str(), engine == RunSettings::Engine::kSingleModel ? "single" : "vessels", worst);
-        EXPECT_LE(worst, 1e-6);
-      }
-    }
+    EXPECT_LE(testing::WorstOnEveryEngine(scene, settings, path == scene_path ? "cybership2_four" : "cybership2_four in a sea"), 1e-6);
   }
 }
 
@@ -132,16 +118,7 @@ TEST(Sea, AllOfItTogetherMujocoMatchesTheAnalyticModel) {
   RunSettings settings = RunSettings::FromScene(scene);
   settings.duration = 20;
   settings.boundary_layer = 0.01;
-  for (const auto engine : {RunSettings::Engine::kVesselModels, RunSettings::Engine::kSingleModel}) {
-    settings.engine = engine;
-    auto mujoco = MakeSimulation(scene, settings);
-    auto analytic = MakeAnalyticSimulation(scene, settings);
-    const std::vector<double> deviation = LargestHandPointDeviation(*mujoco, *analytic, StepCount(settings));
-    const double worst = *std::max_element(deviation.begin(), deviation.end());
-    std::printf("current, waves and wind, %s engine: MuJoCo vs analytic %.2e m over 20 s\n",
-                engine == RunSettings::Engine::kSingleModel ? "single" : "vessels", worst);
-    EXPECT_LE(worst, 1e-6);
-  }
+  EXPECT_LE(testing::WorstOnEveryEngine(scene, settings, "current, waves and wind", {"velocity"}), 1e-6);
 }
 
 TEST(Current, MujocoMatchesTheAnalyticModelInClosedLoop) {
@@ -151,19 +128,7 @@ TEST(Current, MujocoMatchesTheAnalyticModelInClosedLoop) {
   RunSettings settings = RunSettings::FromScene(scene);
   settings.duration = 20;
   settings.boundary_layer = 0.01;
-  for (const std::string law : {"velocity", "no-velocity"}) {
-    for (const auto engine : {RunSettings::Engine::kVesselModels, RunSettings::Engine::kSingleModel}) {
-      settings.law = law;
-      settings.engine = engine;
-      auto mujoco = MakeSimulation(scene, settings);
-      auto analytic = MakeAnalyticSimulation(scene, settings);
-      const std::vector<double> deviation = LargestHandPointDeviation(*mujoco, *analytic, StepCount(settings));
-      const double worst = *std::max_element(deviation.begin(), deviation.end());
-      std::printf("%s, %s engine, varying current: MuJoCo vs analytic %.2e m over 20 s\n", law.c_str(),
-                  engine == RunSettings::Engine::kSingleModel ? "single" : "vessels", worst);
-      EXPECT_LE(worst, 1e-6);
-    }
-  }
+  EXPECT_LE(testing::WorstOnEveryEngine(scene, settings, "varying current"), 1e-6);
 }
 
 TEST(Current, ASeedGivesOneRunOnAnyThreadCountAndAnotherSeedAnother) {
