@@ -407,7 +407,8 @@ TEST(NamedHull, OptionalDampingParameters) {
                         "<numeric name=\"flotilla/hull/skiff/d33_v\" data=\"-0.08\"/>";
   std::string path;
   ASSERT_EQ(LoadError(parts, &path), "");
-  const HullParameters& p = Scene::Load(path).vessels()[2].hull;
+  const Scene scene = Scene::Load(path);
+  const HullParameters& p = scene.vessels()[2].hull;
   EXPECT_EQ(p.D32(), -0.5);
   EXPECT_EQ(p.d23, -25);
   EXPECT_EQ(p.d22_v, 36);
@@ -415,7 +416,8 @@ TEST(NamedHull, OptionalDampingParameters) {
   EXPECT_TRUE(p.has_nonlinear_damping());
   // without them: d32 is d23, no nonlinear terms
   ASSERT_EQ(LoadError(Skiff().Parts(), &path), "");
-  const HullParameters& q = Scene::Load(path).vessels()[2].hull;
+  const Scene plain = Scene::Load(path);
+  const HullParameters& q = plain.vessels()[2].hull;
   EXPECT_EQ(q.D32(), q.d23);
   EXPECT_FALSE(q.has_nonlinear_damping());
 }
