@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdint>
@@ -194,6 +195,17 @@ nlohmann::json SettingsJson(const Scene& scene, const RunSettings& settings, dou
     j["waves"] = {{"Hs", w->Hs}, {"Tp", w->Tp}, {"gamma", w->gamma}, {"direction_deg", w->direction * 180 / M_PI},
                   {"harmonics", w->harmonics}};
   }
+  if (scene.has_actuators()) {
+    nlohmann::json actuators = nlohmann::json::array();
+    for (size_t a = 0; a < scene.actuators().size(); ++a) {
+      const ActuatorLimits& l = scene.actuators()[a];
+      auto finite = [](double x) { return std::isinf(x) ? nlohmann::json(nullptr) : nlohmann::json(x); };
+      actuators.push_back({{"name", scene.agents()[a].name}, {"F_min", finite(l.F_min)}, {"F_max", finite(l.F_max)},
+                           {"T_min", finite(l.T_min)}, {"T_max", finite(l.T_max)}, {"F_rate", finite(l.F_rate)},
+                           {"T_rate", finite(l.T_rate)}, {"tau", l.tau}});
+    }
+    j["actuators"] = actuators;
+  }
   bool mismatch = false;
   for (size_t a = 0; a < scene.vessels().size(); ++a) {
     const HullParameters &p = scene.vessels()[a].hull, &q = scene.nominal_hulls()[a];
@@ -221,6 +233,7 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
       agents.back()["gamma_final"] = *a.gamma_final;
       agents.back()["gamma_max"] = *a.gamma_max;
     }
+    if (scene.has_actuators()) agents.back()["saturated_fraction"] = {{"F", a.saturated_F}, {"T", a.saturated_T}};
   }
   j["agents"] = agents;
   j["shape_error"] = {{"final", result.shape_error_final}, {"largest_over_second_half", result.shape_error_late_max}};

@@ -1,4 +1,4 @@
-add_library(flotilla_controllers controllers.cc adaptive.cc law_registry.cc)
+add_library(flotilla_controllers controllers.cc actuators.cc adaptive.cc law_registry.cc)
 target_include_directories(flotilla_controllers PUBLIC include)
 target_link_libraries(flotilla_controllers PUBLIC flotilla_formation flotilla_leaders flotilla_vessel Eigen3::Eigen)
 flotilla_warnings(flotilla_controllers)

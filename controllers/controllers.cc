@@ -215,10 +215,24 @@ FleetController::FleetController(const Formation& formation, const std::vector<H
   if (settings.leaders == LeaderMotion::kVessel) {
     for (int a : formation.leaders()) leaders_[a] = std::make_unique<LeaderTracking>(hulls[a], settings.leader_gains, sgn);
   }
+  actuators_.resize(n);
+  actuator_offset_.assign(n, 0);
+  saturated_.assign(n, {false, false});
+  for (int a = 0; a < n && !settings.actuators.empty(); ++a) {
+    const ActuatorLimits& limits = settings.actuators[static_cast<size_t>(a)];
+    if (!limits.any() || (!followers_[a] && !leaders_[a])) continue;  // prescribed leaders have no inputs
+    if (const std::string problem = limits.Problem(); !problem.empty()) {
+      throw std::invalid_argument("agent " + std::to_string(a) + "'s actuators: " + problem);
+    }
+    actuators_[a] = std::make_unique<Actuator>(limits);
+    has_actuators_ = true;
+  }
   for (int a = 0; a < n; ++a) {
     offset_[a] = state_size_;
     if (followers_[a]) state_size_ += followers_[a]->state_size();
     if (leaders_[a]) state_size_ += 2;
+    actuator_offset_[a] = state_size_;
+    if (actuators_[a]) state_size_ += actuators_[a]->state_size();  // thrusters start at rest: zeros
   }
 }
 
@@ -271,6 +285,12 @@ void FleetController::EvaluateRange(double t, const std::vector<AgentMotion>& mo
       (*inputs)[a] = leaders_[a]->Compute(obs, z + off, z_dot + off);
     } else {
       (*inputs)[a] = ControlInput{};  // prescribed leader: moves on its own
+    }
+    if (actuators_[a]) {
+      const int at = actuator_offset_[a];
+      const Actuation applied = actuators_[a]->Apply((*inputs)[a].F, (*inputs)[a].T, z + at, z_dot + at);
+      (*inputs)[a] = ControlInput{applied.F, applied.T};
+      saturated_[a] = {applied.F_saturated, applied.T_saturated};
     }
   }
 }

@@ -153,7 +153,8 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
   const std::set<std::string> kTexts = {"flotilla/leaders", "flotilla/leader_motion", "flotilla/law", "flotilla/leader_path",
                                         "flotilla/rotation"};
   static const std::set<std::string> kVesselKeys = {"w_u", "w_v", "w_r", "initial_velocity", "theta0", "upsilon0", "eta0",
-                                                    "hull_error"};
+                                                    "hull_error", "actuators/F_min", "actuators/F_max", "actuators/T_min",
+                                                    "actuators/T_max", "actuators/F_rate", "actuators/T_rate", "actuators/tau"};
   static const std::set<std::string> kVesselTexts = {"nominal_hull"};
   auto suggest = [&](const std::string& name) {
     std::string best;
@@ -180,6 +181,7 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
       const std::string element = std::string("custom ") + kind + " '" + name + "'";
       if (name.rfind("flotilla/", 0) == 0) {
         if (name.rfind("flotilla/hull/", 0) == 0) continue;  // ReadHullTypes' keys
+        if (name.rfind("flotilla/actuators/", 0) == 0 && type == mjOBJ_NUMERIC) continue;  // ReadActuators' keys
         if (type == mjOBJ_TUPLE && name.rfind("flotilla/triangle/", 0) == 0) continue;
         if (type == mjOBJ_NUMERIC && kNumerics.count(name)) continue;
         if (type == mjOBJ_TEXT && kTexts.count(name)) continue;
@@ -203,7 +205,7 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
       if (known && !vessel) custom.Fail(element, "'" + prefix + "' is not a vessel of this scene");
       if (vessel && !known) {
         custom.Fail(element, "is not a vessel key of Flotilla's (w_u, w_v, w_r, initial_velocity, theta0, upsilon0, eta0, "
-                             "hull_error, nominal_hull)");
+                             "hull_error, nominal_hull, actuators/<F_min F_max T_min T_max F_rate T_rate tau>)");
       }
       if (vessel && numeric && type != mjOBJ_NUMERIC) custom.Fail(element, "must be a <numeric>");
       if (vessel && text && type != mjOBJ_TEXT) custom.Fail(element, "must be a <text>");
@@ -884,6 +886,67 @@ Scene Scene::Load(const std::string& path) {
       custom.Fail(element, "gives vessel '" + v.name + "''s controller a hull with " + problem);
     }
     scene.nominal_hulls_.push_back(nominal);
+  }
+
+  // actuators: per parameter, the vessel's own over its type's over the fleet's
+  {
+    static const char* kMeanings[7] = {"reverse surge force limit, N (<= 0)", "forward surge force limit, N (>= 0)",
+                                       "yaw moment limit, negative side, N m (<= 0)", "yaw moment limit, positive side, N m (>= 0)",
+                                       "surge force rate limit, N/s (> 0)", "yaw moment rate limit, N m/s (> 0)",
+                                       "thrusters' time constant, s (>= 0)"};
+    std::map<std::string, double> given;  // key -> value: one pass over the numerics, not a look-up per vessel
+    for (int i = 0; i < m->nnumeric; ++i) {
+      const char* raw = mj_id2name(m, mjOBJ_NUMERIC, i);
+      const std::string name = raw ? raw : "";
+      if (name.rfind("flotilla/actuators/", 0) != 0) continue;
+      const std::string rest = name.substr(19);
+      const size_t slash = rest.find('/');
+      const std::string parameter = slash == std::string::npos ? rest : rest.substr(slash + 1);
+      const std::string type = slash == std::string::npos ? "" : rest.substr(0, slash);
+      const auto* names = ActuatorLimits::kNames;
+      if (std::find(names, names + 7, parameter) == names + 7) {
+        custom.Fail("custom numeric '" + name + "'", "'" + parameter + "' is not an actuator parameter (F_min F_max T_min T_max F_rate T_rate tau)");
+      }
+      if (!type.empty() && !hull_types.count(type)) {
+        custom.Fail("custom numeric '" + name + "'", "is for vessel type '" + type + "', which gives no hull by name");
+      }
+      given[name] = (*custom.Numeric(name, 1, kMeanings[std::find(names, names + 7, parameter) - names]))[0];
+    }
+    for (int i = 0; i < m->nnumeric; ++i) {  // the vessels' own, "<vessel>/actuators/<parameter>"
+      const char* raw = mj_id2name(m, mjOBJ_NUMERIC, i);
+      const std::string name = raw ? raw : "";
+      const size_t at = name.find("/actuators/");
+      if (at == std::string::npos || name.rfind("flotilla/", 0) == 0) continue;
+      const std::string parameter = name.substr(at + 11);
+      const auto* names = ActuatorLimits::kNames;
+      const auto index = std::find(names, names + 7, parameter) - names;
+      if (index < 7) given[name] = (*custom.Numeric(name, 1, kMeanings[index]))[0];  // CheckKeys refuses the others
+    }
+    for (size_t a = 0; a < scene.vessels_.size() && !given.empty(); ++a) {
+      const VesselBinding& v = scene.vessels_[a];
+      auto named = scene.named_hulls_.find(v.name);
+      const std::string type = named == scene.named_hulls_.end() ? "" : named->second.type;
+      ActuatorLimits limits;
+      double* fields[7] = {&limits.F_min, &limits.F_max, &limits.T_min, &limits.T_max, &limits.F_rate, &limits.T_rate, &limits.tau};
+      std::string sources;
+      for (int i = 0; i < 7; ++i) {
+        const std::string p = ActuatorLimits::kNames[i];
+        for (const std::string& key : {"flotilla/actuators/" + p, type.empty() ? std::string() : "flotilla/actuators/" + type + "/" + p,
+                                       v.name + "/actuators/" + p}) {
+          if (key.empty()) continue;
+          if (auto x = given.find(key); x != given.end()) {
+            *fields[i] = x->second;
+            sources += (sources.empty() ? "'" : "', '") + key;
+          }
+        }
+      }
+      if (const std::string problem = limits.Problem(); !problem.empty()) {
+        custom.Fail("custom numeric " + sources + "'", "vessel '" + v.name + "''s actuators: " + problem);
+      }
+      scene.has_actuators_ = scene.has_actuators_ || limits.any();
+      scene.actuators_.push_back(limits);
+    }
+    if (!scene.has_actuators_) scene.actuators_.clear();
   }
 
   // triangles: tuples named flotilla/triangle..., three bodies each, angle in degrees as prm

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 #include "flotilla/hydrodynamics.h"
 #include "flotilla/limits.h"
@@ -90,6 +91,7 @@ class FleetSimulation : public Simulation {
       s.input = inputs_[a];
       s.error = (s.motion.hand_point - s.desired).norm();
       s.gamma = controller_.SwitchingGain(static_cast<int>(a), z_.data());
+      std::tie(s.F_saturated, s.T_saturated) = controller_.Saturated(static_cast<int>(a));
     }
   }
 

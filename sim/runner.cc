@@ -122,6 +122,8 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
       s.peak_F = std::max(s.peak_F, std::fabs(x.input.F));
       s.peak_T = std::max(s.peak_T, std::fabs(x.input.T));
       s.peak_sway = std::max(s.peak_sway, std::fabs(x.motion.v));
+      s.saturated_F += x.F_saturated ? 1 : 0;  // a count until the end
+      s.saturated_T += x.T_saturated ? 1 : 0;
       if (x.gamma) {
         s.gamma_final = *x.gamma;
         s.gamma_max = std::max(s.gamma_max.value_or(*x.gamma), *x.gamma);
@@ -175,6 +177,10 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
     };
     s.settle_time_01 = settle(last_above_01[a], 0.1);
     s.settle_time_001 = settle(last_above_001[a], 0.01);
+    if (result.samples > 0) {
+      s.saturated_F /= static_cast<double>(result.samples);
+      s.saturated_T /= static_cast<double>(result.samples);
+    }
   }
   return result;
 }

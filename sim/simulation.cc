@@ -99,6 +99,7 @@ FleetController::Settings ControllerSettings(const Scene& scene, const RunSettin
   s.leaders = scene.leader_motion();
   s.boundary_layer = run.boundary_layer;
   s.v0 = scene.v0();
+  if (scene.has_actuators()) s.actuators = scene.actuators();
   s.trajectory = scene.trajectory();
   return s;
 }

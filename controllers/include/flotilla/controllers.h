@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "flotilla/actuators.h"
 #include "flotilla/formation.h"
 #include "flotilla/leader_motion.h"
 #include "flotilla/vessel_parameters.h"
@@ -218,6 +219,8 @@ class FleetController {
     Vec2 v0 = Vec2::Zero();
     // how the leaders' references move; null: all at v0 (the paper's)
     std::shared_ptr<const LeaderTrajectory> trajectory;
+    // the actuate stage per agent (empty, or none for an agent: the command as it is)
+    std::vector<ActuatorLimits> actuators;
   };
   FleetController(const Formation& formation, const std::vector<HullParameters>& hulls,
                   const std::vector<Vec2>& leader_start, Settings settings);
@@ -240,6 +243,9 @@ class FleetController {
 
   // the switching gain of follower `agent` at state z (FollowerController::SwitchingGain)
   std::optional<double> SwitchingGain(int agent, const double* z) const;
+  // whether agent a's command was beyond its actuators' limits at the last evaluation (F, T)
+  std::pair<bool, bool> Saturated(int agent) const { return {saturated_[agent].first, saturated_[agent].second}; }
+  bool has_actuators() const { return has_actuators_; }
 
   Vec2 LeaderReference(int agent, double t) const;
   LeaderPoint LeaderReferenceMotion(int agent, double t) const;  // with its derivatives
@@ -252,6 +258,10 @@ class FleetController {
   Settings settings_;
   std::vector<std::unique_ptr<FollowerController>> followers_;  // by agent; null for leaders
   std::vector<std::unique_ptr<LeaderTracking>> leaders_;        // by agent; null unless vessel leader
+  std::vector<std::unique_ptr<Actuator>> actuators_;            // by agent; null: the command as it is
+  std::vector<int> actuator_offset_;                            // of an actuator's state in z
+  bool has_actuators_ = false;
+  mutable std::vector<std::pair<bool, bool>> saturated_;        // per agent, by the last evaluation
   std::vector<Vec2> leader_start_;
   std::shared_ptr<const LeaderTrajectory> trajectory_;
   std::vector<int> offset_;

@@ -63,6 +63,10 @@ class Scene {
   // the hull vessel a's controller assumes: vessels()[a].hull unless <vessel>/nominal_hull,
   // <vessel>/hull_error or (for followers) flotilla/hull_error say otherwise (model mismatch)
   const std::vector<HullParameters>& nominal_hulls() const { return nominal_hulls_; }
+  // each vessel's actuators (flotilla/actuators/<p>, flotilla/actuators/<type>/<p>,
+  // <vessel>/actuators/<p>, the nearer first); none unless a scene gives any
+  const std::vector<ActuatorLimits>& actuators() const { return actuators_; }
+  bool has_actuators() const { return has_actuators_; }
   const Formation& formation() const { return *formation_; }
   // the rank test and L_ff's spectrum, as computed once at load
   const RigidityReport& rigidity() const { return rigidity_; }
@@ -105,6 +109,8 @@ class Scene {
   std::vector<std::pair<int, int>> motors_;
   std::vector<Agent> agents_;
   std::vector<HullParameters> nominal_hulls_;
+  std::vector<ActuatorLimits> actuators_;
+  bool has_actuators_ = false;
   std::unique_ptr<Formation> formation_;
   RigidityReport rigidity_;
   Vec2 v0_ = Vec2::Zero();

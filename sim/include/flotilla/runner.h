@@ -21,6 +21,7 @@ struct AgentSummary {
   std::optional<double> settle_time_01, settle_time_001;  // stays below 0.1 m / 0.01 m from then on
   double peak_F = 0, peak_T = 0, peak_sway = 0;           // over the samples
   std::optional<double> gamma_final, gamma_max;           // a follower's switching gain, when its law has one
+  double saturated_F = 0, saturated_T = 0;                 // fraction of the samples at an actuator limit
 };
 
 struct RunResult {

@@ -57,6 +57,7 @@ struct AgentSample {
   double error = 0;             // |h - h*|
   ControlInput input;
   std::optional<double> gamma;  // a follower's switching gain in force (adaptive laws: its state γ_i)
+  bool F_saturated = false, T_saturated = false;  // the command was beyond the actuators' limits
 };
 
 class Simulation {
