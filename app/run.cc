@@ -234,9 +234,40 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
       agents.back()["gamma_max"] = *a.gamma_max;
     }
     if (scene.has_actuators()) agents.back()["saturated_fraction"] = {{"F", a.saturated_F}, {"T", a.saturated_T}};
+    nlohmann::json& e = agents.back();
+    e["iae"] = a.iae;
+    e["ise"] = a.ise;
+    e["rms_error_settled"] = a.rms_settled;
+    e["effort"] = {{"abs_F", a.effort_F}, {"abs_T", a.effort_T}, {"F2", a.effort_F2}, {"T2", a.effort_T2}};
+    e["step_peak_F"] = a.step_peak_F;
+    e["step_peak_T"] = a.step_peak_T;
+    nlohmann::json settle = nlohmann::json::object();
+    for (size_t k = 0; k < a.settle_times.size(); ++k) {
+      char key[32];
+      std::snprintf(key, sizeof(key), "%g", result.settle_thresholds[k]);
+      settle[key] = Optional(a.settle_times[k]);
+    }
+    e["settle_times"] = settle;
   }
   j["agents"] = agents;
   j["shape_error"] = {{"final", result.shape_error_final}, {"largest_over_second_half", result.shape_error_late_max}};
+  // the fleet's: sums over the followers, and the closest approach of any two vessels' centres
+  nlohmann::json fleet = {{"iae", 0.0}, {"ise", 0.0}, {"effort", {{"abs_F", 0.0}, {"abs_T", 0.0}, {"F2", 0.0}, {"T2", 0.0}}}};
+  for (const AgentSummary& a : result.agents) {
+    if (a.role != Role::kFollower) continue;
+    fleet["iae"] = fleet["iae"].get<double>() + a.iae;
+    fleet["ise"] = fleet["ise"].get<double>() + a.ise;
+    for (const auto& [key, value] : {std::pair{"abs_F", a.effort_F}, {"abs_T", a.effort_T}, {"F2", a.effort_F2}, {"T2", a.effort_T2}}) {
+      fleet["effort"][key] = fleet["effort"][key].get<double>() + value;
+    }
+  }
+  fleet["settling_time"] = result.settling_time;
+  if (result.closest.a >= 0) {
+    fleet["closest_approach"] = {{"distance", result.closest.distance},
+                                 {"between", {result.agents[result.closest.a].name, result.agents[result.closest.b].name}},
+                                 {"time", result.closest.time}};
+  }
+  j["fleet"] = fleet;
   return j;
 }
 

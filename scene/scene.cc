@@ -146,7 +146,8 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
                                   "flotilla/sample_period", "flotilla/arc", "flotilla/waypoints", "flotilla/rotation_rate",
                                   "flotilla/scale_ramp", "flotilla/scale_sine", "flotilla/current",
                                   "flotilla/current_variation", "flotilla/seed", "flotilla/wind", "flotilla/wind_gusts",
-                                  "flotilla/waves", "flotilla/wave_harmonics", "flotilla/hull_error"};
+                                  "flotilla/waves", "flotilla/wave_harmonics", "flotilla/hull_error",
+                                  "flotilla/settling_time", "flotilla/settle_thresholds"};
     for (const std::string& law : LawNames()) keys.insert(GainsKey(law));  // also laws registered by users
     return keys;
   }();
@@ -781,6 +782,17 @@ Scene Scene::Load(const std::string& path) {
   if (steps > limits::kMaxSteps) {
     custom.Fail("custom numeric 'flotilla/duration'", Num(scene.duration_) + " s at timestep " + Num(dt) + " s is " +
                                                           Num(steps) + " steps; at most " + Num(limits::kMaxSteps) + " are allowed");
+  }
+  if (auto t = custom.Numeric("flotilla/settling_time", 1, "seconds after which the settled RMS error counts")) {
+    if ((*t)[0] < 0) custom.Fail("custom numeric 'flotilla/settling_time'", Num((*t)[0]) + " s must be >= 0");
+    scene.settling_time_ = (*t)[0];
+  }
+  if (auto list = custom.NumericList("flotilla/settle_thresholds", "tracking errors in m whose settle times are reported")) {
+    if (list->empty() || list->size() > 16) custom.Fail("custom numeric 'flotilla/settle_thresholds'", "needs 1 to 16 thresholds");
+    for (double x : *list) {
+      if (!(x > 0)) custom.Fail("custom numeric 'flotilla/settle_thresholds'", "threshold " + Num(x) + " m must be > 0");
+    }
+    scene.settle_thresholds_ = *list;
   }
   if (auto s = custom.Numeric("flotilla/sample_period", 1, "seconds between CSV rows")) {
     if ((*s)[0] < dt * (1 - 1e-9)) {

@@ -72,6 +72,7 @@ class FleetSimulation : public Simulation {
   }
 
   const FleetController& controller() const override { return controller_; }
+  const std::vector<ControlInput>& step_inputs() const override { return step_inputs_; }
 
   void Sample(std::vector<AgentSample>* samples) const override {
     CheckUsable();  // a failed step leaves a stage state behind, not a state of the run
@@ -150,6 +151,7 @@ class FleetSimulation : public Simulation {
   mutable std::vector<ControlInput> inputs_;
   mutable Eigen::VectorXd z_dot_scratch_;
   mutable Eigen::VectorXd leader_points_;
+  mutable std::vector<ControlInput> step_inputs_ = std::vector<ControlInput>(scene_.agents().size());
 };
 
 

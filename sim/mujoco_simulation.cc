@@ -442,6 +442,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
     const double h = settings_.timestep;
     controller_.EvaluateRange(t0 + kStageA[s] * h, stage_motion_, z_stage_.data(), &stage_inputs_, kz_[s].data(),
                               first_agent, end_agent);
+    if (s == 0) std::copy(stage_inputs_.begin() + first_agent, stage_inputs_.begin() + end_agent, step_inputs_.begin() + first_agent);
     for (int gi = begin; gi < end; ++gi) {
       Group& g = groups_[gi];
       const mjModel* m = g.model->model;

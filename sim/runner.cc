@@ -92,12 +92,40 @@ const char* ToString(RunResult::Status status) {
   return "?";
 }
 
+ClosestApproach ClosestPair(const std::vector<AgentSample>& samples) {
+  ClosestApproach best;
+  std::vector<size_t> order(samples.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t i, size_t j) { return samples[i].motion.x < samples[j].motion.x; });
+  for (size_t i = 0; i < order.size(); ++i) {
+    const AgentMotion& p = samples[order[i]].motion;
+    for (size_t j = i + 1; j < order.size(); ++j) {
+      const AgentMotion& q = samples[order[j]].motion;
+      if (q.x - p.x >= best.distance) break;  // sorted by x: no nearer one further on
+      const double d = std::hypot(q.x - p.x, q.y - p.y);
+      if (d < best.distance) {
+        best.distance = d;
+        best.a = static_cast<int>(std::min(order[i], order[j]));
+        best.b = static_cast<int>(std::max(order[i], order[j]));
+      }
+    }
+  }
+  return best;
+}
+
 RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSettings& settings,
                         SampleSink* sink, const RunOptions& options) {
   RunResult result;
   const size_t n = scene.agents().size();
   result.agents.resize(n);
+  result.settling_time = settings.settling_time.value_or(settings.duration / 2);
+  result.settle_thresholds = settings.settle_thresholds;
   std::vector<double> last_above_01(n, -1), last_above_001(n, -1);
+  const size_t thresholds = settings.settle_thresholds.size();
+  std::vector<std::vector<double>> last_above(n, std::vector<double>(thresholds, -1));
+  std::vector<double> previous_error(n, 0), settled_squares(n, 0);
+  double previous_t = 0;
+  long settled_samples = 0;
   for (size_t a = 0; a < n; ++a) {
     result.agents[a].name = scene.agents()[a].name;
     result.agents[a].role = scene.agents()[a].role;
@@ -112,9 +140,20 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
   auto take_sample = [&](double t) {
     simulation.Sample(&samples);
     if (sink) sink->Write(t, samples);
+    const bool settled = t >= result.settling_time;
+    if (settled) ++settled_samples;
     for (size_t a = 0; a < n; ++a) {
       AgentSummary& s = result.agents[a];
       const AgentSample& x = samples[a];
+      if (result.samples > 0) {
+        s.iae += 0.5 * (t - previous_t) * (previous_error[a] + x.error);
+        s.ise += 0.5 * (t - previous_t) * (previous_error[a] * previous_error[a] + x.error * x.error);
+      }
+      previous_error[a] = x.error;
+      if (settled) settled_squares[a] += x.error * x.error;
+      for (size_t k = 0; k < thresholds; ++k) {
+        if (x.error >= settings.settle_thresholds[k]) last_above[a][k] = t;
+      }
       s.final_error = x.error;
       s.max_error = std::max(s.max_error, x.error);
       if (x.error >= 0.1) last_above_01[a] = t;
@@ -128,6 +167,12 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
         s.gamma_final = *x.gamma;
         s.gamma_max = std::max(s.gamma_max.value_or(*x.gamma), *x.gamma);
       }
+    }
+    previous_t = t;
+    const ClosestApproach closest = ClosestPair(samples);
+    if (closest.distance < result.closest.distance) {
+      result.closest = closest;
+      result.closest.time = t;
     }
     result.shape_error_final = ShapeErrorOf(scene.formation(), samples, &hand_points);
     if (t >= settings.duration / 2) result.shape_error_late_max = std::max(result.shape_error_late_max, result.shape_error_final);
@@ -145,6 +190,19 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
         break;
       }
       simulation.Step();
+      // the step's input, held over it: effort and peaks at every step, not only the samples'
+      const std::vector<ControlInput>& in = simulation.step_inputs();
+      const double h = settings.timestep;
+      for (size_t a = 0; a < n && a < in.size(); ++a) {
+        AgentSummary& s = result.agents[a];
+        const double F = in[a].F, T = in[a].T;
+        s.effort_F += std::fabs(F) * h;
+        s.effort_T += std::fabs(T) * h;
+        s.effort_F2 += F * F * h;
+        s.effort_T2 += T * T * h;
+        s.step_peak_F = std::max(s.step_peak_F, std::fabs(F));
+        s.step_peak_T = std::max(s.step_peak_T, std::fabs(T));
+      }
       if (k % every == 0 || k == steps) take_sample(static_cast<double>(k) * settings.timestep);
       if (options.progress && simulation.time() >= next_progress) {
         options.progress(simulation.time(), settings.duration);
@@ -177,6 +235,8 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
     };
     s.settle_time_01 = settle(last_above_01[a], 0.1);
     s.settle_time_001 = settle(last_above_001[a], 0.01);
+    for (size_t k = 0; k < thresholds; ++k) s.settle_times.push_back(settle(last_above[a][k], settings.settle_thresholds[k]));
+    s.rms_settled = settled_samples > 0 ? std::sqrt(settled_squares[a] / static_cast<double>(settled_samples)) : 0;
     if (result.samples > 0) {
       s.saturated_F /= static_cast<double>(result.samples);
       s.saturated_T /= static_cast<double>(result.samples);

@@ -27,6 +27,8 @@ RunSettings RunSettings::FromScene(const Scene& scene) {
   if (!s.sample_period_given) s.sample_period = std::max(s.sample_period, s.timestep);  // the default follows dt
   s.boundary_layer = scene.boundary_layer();
   s.seed = scene.seed();
+  s.settling_time = scene.settling_time();
+  s.settle_thresholds = scene.settle_thresholds();
   s.euler = scene.model()->opt.integrator == mjINT_EULER;
   return s;
 }
@@ -200,6 +202,7 @@ class AnalyticSimulation final : public FleetSimulation {
     const double h = settings_.timestep;
     std::function<Eigen::VectorXd(double, const Eigen::VectorXd&)> f =
         [this](double t, const Eigen::VectorXd& x) { return Derivative(t, x); };
+    capture_inputs_ = true;  // the first stage's are the step's
     x_ = Rk4Step(f, t_, x_, h);
     ++steps_;
     t_ = static_cast<double>(steps_) * h;
@@ -247,6 +250,10 @@ class AnalyticSimulation final : public FleetSimulation {
     const Eigen::VectorXd z = x.tail(controller_.state_size());
     Eigen::VectorXd z_dot(controller_.state_size());
     controller_.Evaluate(t, stage_motion_, z.data(), &stage_inputs_, z_dot.data());
+    if (capture_inputs_) {
+      step_inputs_ = stage_inputs_;
+      capture_inputs_ = false;
+    }
     for (size_t a = 0; a < n; ++a) {
       const VesselState s = x.segment<6>(6 * a);
       if (kinematic_[a]) {
@@ -269,6 +276,7 @@ class AnalyticSimulation final : public FleetSimulation {
   mutable std::vector<AgentMotion> stage_motion_;
   mutable std::vector<ControlInput> stage_inputs_;
   mutable Eigen::VectorXd on_track_;  // a stage state with the prescribed leaders on their trajectory
+  mutable bool capture_inputs_ = false;
 };
 
 }  // namespace

@@ -92,6 +92,9 @@ class Scene {
   const std::optional<WaveSpec>& waves() const { return waves_; }
   uint64_t seed() const { return seed_; }  // of every random part of the environment (flotilla/seed)
   double duration() const { return duration_; }
+  // metrics: when the settled RMS error starts (default half the run) and the settle thresholds (m)
+  const std::optional<double>& settling_time() const { return settling_time_; }
+  const std::vector<double>& settle_thresholds() const { return settle_thresholds_; }
   double timestep() const { return model_->opt.timestep; }
   double sample_period() const { return sample_period_.value_or(0.01); }
   bool sample_period_given() const { return sample_period_.has_value(); }
@@ -124,6 +127,8 @@ class Scene {
   std::optional<WaveSpec> waves_;
   uint64_t seed_ = 1;
   double duration_ = 40;
+  std::optional<double> settling_time_;
+  std::vector<double> settle_thresholds_ = {0.1, 0.01};
   std::optional<double> sample_period_;
 };
 

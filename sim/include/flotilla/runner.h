@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,6 +23,17 @@ struct AgentSummary {
   double peak_F = 0, peak_T = 0, peak_sway = 0;           // over the samples
   std::optional<double> gamma_final, gamma_max;           // a follower's switching gain, when its law has one
   double saturated_F = 0, saturated_T = 0;                 // fraction of the samples at an actuator limit
+  // ∫|e| dt and ∫e² dt over the samples (trapezoids), the RMS error from the settling time on
+  double iae = 0, ise = 0, rms_settled = 0;
+  // over every step (its first stage's input, held for the step): ∫|F|, ∫|T|, ∫F², ∫T² dt, peaks
+  double effort_F = 0, effort_T = 0, effort_F2 = 0, effort_T2 = 0, step_peak_F = 0, step_peak_T = 0;
+  std::vector<std::optional<double>> settle_times;  // for RunResult::settle_thresholds, in order
+};
+
+// The closest two vessels' centres came over the samples.
+struct ClosestApproach {
+  double distance = std::numeric_limits<double>::infinity(), time = 0;
+  int a = -1, b = -1;  // agents
 };
 
 struct RunResult {
@@ -37,7 +49,13 @@ struct RunResult {
   // the formation's shape error (Formation::ShapeError, rad) at the last sample and its largest
   // value over the second half of the run (from duration / 2 on: after the transient)
   double shape_error_final = 0, shape_error_late_max = 0;
+  double settling_time = 0;                // from which rms_settled counts (RunSettings)
+  std::vector<double> settle_thresholds;   // of AgentSummary::settle_times
+  ClosestApproach closest;
 };
+
+// The closest pair of vessel centres in a sample (a sweep along x: n log n).
+ClosestApproach ClosestPair(const std::vector<AgentSample>& samples);
 
 class SampleSink {
  public:

@@ -25,6 +25,8 @@ struct RunSettings {
   std::optional<double> gamma;  // overrides the law's γ (e.g. 0 to switch rejection off)
   bool disturbances = true;
   uint64_t seed = 1;  // of the environment's random parts (the scene's flotilla/seed, --seed)
+  std::optional<double> settling_time;                 // for the settled RMS error; default duration / 2
+  std::vector<double> settle_thresholds = {0.1, 0.01};  // m: the settle times summary.json reports
   bool euler = false;  // MuJoCo's semi-implicit Euler instead of RK4
   int threads = 1;     // for the vessel-per-model engine
   // kVesselModels: vessels in small compiled models of their own (8 per model), one mjData per
@@ -68,6 +70,9 @@ class Simulation {
   virtual void Step() = 0;
   virtual void Sample(std::vector<AgentSample>* samples) const = 0;
   virtual const FleetController& controller() const = 0;
+  // every agent's applied input at the start of the last step (its first stage): what per-step
+  // metrics (peaks, control effort) sum, without a sample's cost
+  virtual const std::vector<ControlInput>& step_inputs() const = 0;
 };
 
 // The two MuJoCo engines. Both step every vessel and controller with one RK4 (or MuJoCo's
