@@ -236,6 +236,55 @@ FleetController::FleetController(const Formation& formation, const std::vector<H
   }
 }
 
+double MeasurementNoise(uint64_t seed, int agent, long update, int slot) {
+  // SplitMix64 of (seed, agent, update, slot), then Box-Muller on two of its outputs
+  auto mix = [](uint64_t x) {
+    x += 0x9e3779b97f4a7c15ull;
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+    return x ^ (x >> 31);
+  };
+  const uint64_t key = mix(mix(mix(seed ^ 0x5e45e5ull) ^ static_cast<uint64_t>(agent)) ^ static_cast<uint64_t>(update)) ^
+                       static_cast<uint64_t>(slot) * 0xd1b54a32d192ed03ull;
+  const double u1 = (static_cast<double>(mix(key) >> 11) + 0.5) * 0x1.0p-53;
+  const double u2 = (static_cast<double>(mix(key ^ 0xa5a5a5a5a5a5a5a5ull) >> 11) + 0.5) * 0x1.0p-53;
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+void FleetController::Update(double t, const std::vector<AgentMotion>& motion, const double* z) const {
+  (void)t;
+  const Sensing& sense = settings_.sensing;
+  const long update = updates_++;
+  if (held_input_.empty()) {
+    held_input_.resize(followers_.size());
+    held_state_dot_.assign(static_cast<size_t>(state_size_), 0.0);
+    measured_.resize(followers_.size());
+  }
+  for (int a : formation_.followers()) {
+    FollowerObservation& obs = measured_[a];
+    Observe(a, motion, &obs);
+    if (sense.noise.any() || sense.bias.any()) {
+      int slot = 0;
+      auto err = [&](double sigma, double bias) { return bias + (sigma != 0 ? sigma * MeasurementNoise(sense.seed, a, update, slot++) : (slot++, 0.0)); };
+      OwnState& own = obs.own;
+      const double psi = own.psi + err(sense.noise.heading, sense.bias.heading);
+      own = OwnState(psi, own.u + err(sense.noise.body_velocity, sense.bias.body_velocity),
+                     own.v + err(sense.noise.body_velocity, sense.bias.body_velocity),
+                     own.r + err(sense.noise.yaw_rate, sense.bias.yaw_rate));
+      for (Vec2& p : obs.relative_position) {
+        p.x() += err(sense.noise.position, sense.bias.position);
+        p.y() += err(sense.noise.position, sense.bias.position);
+      }
+      for (Vec2& v : obs.relative_velocity) {
+        v.x() += err(sense.noise.velocity, sense.bias.velocity);
+        v.y() += err(sense.noise.velocity, sense.bias.velocity);
+      }
+    }
+    const int off = offset_[a];
+    held_input_[a] = followers_[a]->Compute(obs, z + off, held_state_dot_.data() + off);
+  }
+}
+
 Eigen::VectorXd FleetController::InitialState(const std::vector<FollowerStart>& start) const {
   Eigen::VectorXd z = Eigen::VectorXd::Zero(state_size_);
   for (int a : formation_.followers()) followers_[a]->InitialState(start[a], z.data() + offset_[a]);
@@ -274,7 +323,12 @@ void FleetController::EvaluateRange(double t, const std::vector<AgentMotion>& mo
                                     std::vector<ControlInput>* inputs, double* z_dot, int begin, int end) const {
   for (int a = begin; a < end; ++a) {
     const int off = offset_[a];
-    if (followers_[a]) {
+    if (followers_[a] && digital()) {
+      // zero-order hold of the last update's input and state derivative
+      if (held_input_.empty()) throw std::logic_error("a digital controller evaluated before its first update");
+      (*inputs)[a] = held_input_[a];
+      std::copy(held_state_dot_.begin() + off, held_state_dot_.begin() + off + followers_[a]->state_size(), z_dot + off);
+    } else if (followers_[a]) {
       Observe(a, motion, &scratch_[a]);
       (*inputs)[a] = followers_[a]->Compute(scratch_[a], z + off, z_dot + off);
     } else if (leaders_[a]) {

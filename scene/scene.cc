@@ -147,7 +147,8 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
                                   "flotilla/scale_ramp", "flotilla/scale_sine", "flotilla/current",
                                   "flotilla/current_variation", "flotilla/seed", "flotilla/wind", "flotilla/wind_gusts",
                                   "flotilla/waves", "flotilla/wave_harmonics", "flotilla/hull_error",
-                                  "flotilla/settling_time", "flotilla/settle_thresholds"};
+                                  "flotilla/settling_time", "flotilla/settle_thresholds", "flotilla/control_rate",
+                                  "flotilla/sensor_noise", "flotilla/sensor_bias"};
     for (const std::string& law : LawNames()) keys.insert(GainsKey(law));  // also laws registered by users
     return keys;
   }();
@@ -782,6 +783,29 @@ Scene Scene::Load(const std::string& path) {
   if (steps > limits::kMaxSteps) {
     custom.Fail("custom numeric 'flotilla/duration'", Num(scene.duration_) + " s at timestep " + Num(dt) + " s is " +
                                                           Num(steps) + " steps; at most " + Num(limits::kMaxSteps) + " are allowed");
+  }
+  // digital followers: a control rate whose period is a whole number of steps; sensors only with it
+  if (auto rate = custom.Numeric("flotilla/control_rate", 1, "Hz at which the followers' laws run (zero-order hold)")) {
+    const std::string key = "custom numeric 'flotilla/control_rate'";
+    const double hz = (*rate)[0], steps = 1 / (hz * dt);
+    if (!(hz > 0)) custom.Fail(key, Num(hz) + " Hz must be > 0");
+    if (steps < 1 - 1e-9 || std::fabs(steps - std::round(steps)) > 1e-9 * steps) {
+      custom.Fail(key, Num(hz) + " Hz is a period of " + Num(steps) + " time steps of " + Num(dt) + " s: it must be a whole number");
+    }
+    scene.sensing_.period = std::round(steps) * dt;
+  }
+  for (const auto& [key, target] : {std::pair{"flotilla/sensor_noise", &scene.sensing_.noise}, {"flotilla/sensor_bias", &scene.sensing_.bias}}) {
+    if (auto x = custom.Numeric(key, 5, "relative position (m), relative velocity (m/s), body velocity (m/s), yaw rate (rad/s), heading (rad)")) {
+      *target = SensorErrors{(*x)[0], (*x)[1], (*x)[2], (*x)[3], (*x)[4]};
+      if (std::string(key) == "flotilla/sensor_noise") {
+        for (double v : *x) {
+          if (v < 0) custom.Fail("custom numeric '" + std::string(key) + "'", "standard deviation " + Num(v) + " must be >= 0");
+        }
+      }
+      if (scene.sensing_.period == 0) {
+        custom.Fail("custom numeric '" + std::string(key) + "'", "needs flotilla/control_rate: sensors are read once per control update");
+      }
+    }
   }
   if (auto t = custom.Numeric("flotilla/settling_time", 1, "seconds after which the settled RMS error counts")) {
     if ((*t)[0] < 0) custom.Fail("custom numeric 'flotilla/settling_time'", Num((*t)[0]) + " s must be >= 0");

@@ -76,6 +76,7 @@ class FleetSimulation : public Simulation {
 
   void Sample(std::vector<AgentSample>* samples) const override {
     CheckUsable();  // a failed step leaves a stage state behind, not a state of the run
+    SyncDigital();
     UpdateMotion(&motion_);
     controller_.Evaluate(time(), motion_, z_.data(), &inputs_, z_dot_scratch_.data());
     const Formation& f = scene_.formation();
@@ -133,6 +134,17 @@ class FleetSimulation : public Simulation {
     out << " on one of the vessels";
     for (int a = begin; a < end; ++a) out << (a > begin ? ", '" : " '") << scene_.agents()[a].name << "'";
     return out.str();
+  }
+
+  // digital followers: their laws run at each control instant k * period, on the committed state
+  // (from Step before its first stage, or from Sample, whichever comes first at that instant)
+  void SyncDigital() const {
+    if (!controller_.digital()) return;
+    const double period = controller_.settings().sensing.period;
+    const long due = static_cast<long>(std::floor(time() / period + 1e-9));  // the last instant at or before now
+    if (controller_.updates() > due) return;
+    UpdateMotion(&motion_);
+    controller_.Update(time(), motion_, z_.data());
   }
 
   // a step that threw may have left MuJoCo's data mid-step: no step after it

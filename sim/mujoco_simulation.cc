@@ -216,6 +216,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
   void Step() override {
     CheckUsable();
     internal::CheckCallbacks();  // before the workers start: a throw here leaves none waiting
+    SyncDigital();               // on this thread, from the committed state
     z0_ = z_;
     if (threads_ > 1) barrier_.Wait();  // start the workers on this step
     StepRange(0);

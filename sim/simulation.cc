@@ -102,6 +102,8 @@ FleetController::Settings ControllerSettings(const Scene& scene, const RunSettin
   s.boundary_layer = run.boundary_layer;
   s.v0 = scene.v0();
   if (scene.has_actuators()) s.actuators = scene.actuators();
+  s.sensing = scene.sensing();
+  s.sensing.seed = run.seed;
   s.trajectory = scene.trajectory();
   return s;
 }
@@ -199,6 +201,7 @@ class AnalyticSimulation final : public FleetSimulation {
   double time() const override { return t_; }
 
   void Step() override {
+    SyncDigital();
     const double h = settings_.timestep;
     std::function<Eigen::VectorXd(double, const Eigen::VectorXd&)> f =
         [this](double t, const Eigen::VectorXd& x) { return Derivative(t, x); };

@@ -7,6 +7,7 @@
 #define FLOTILLA_CONTROLLERS_H_
 
 #include <Eigen/Dense>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -206,6 +207,28 @@ struct AgentMotion {
 };
 AgentMotion MotionOf(double x, double y, double psi, double u, double v, double r, double l);
 
+// What a follower's sensors add to what it measures, per control update (Sensing below).
+struct SensorErrors {
+  // standard deviations and constant biases: relative hand-point displacement (m, per axis),
+  // relative hand-point velocity (m/s, per axis), own body velocities u, v (m/s), yaw rate (rad/s),
+  // heading (rad)
+  double position = 0, velocity = 0, body_velocity = 0, yaw_rate = 0, heading = 0;
+  bool any() const { return position != 0 || velocity != 0 || body_velocity != 0 || yaw_rate != 0 || heading != 0; }
+};
+
+// The sense stage of digital controllers: each follower's law runs every `period` s on what it
+// measures then (with noise drawn once per update, seeded per agent, update and quantity), and
+// its input and state derivative are held in between (zero-order hold).
+struct Sensing {
+  double period = 0;  // s; 0: continuous, as the paper's laws
+  SensorErrors noise, bias;
+  uint64_t seed = 1;
+};
+
+// Standard normal number `slot` of agent `agent`'s update `update`: a counter-based draw, the
+// same whatever evaluates it first, on any engine or thread.
+double MeasurementNoise(uint64_t seed, int agent, long update, int slot);
+
 // The controller system of a whole fleet: one controller per agent, the observation each may
 // have, and the stacked internal state z. Prescribed leaders have no controller (zero input).
 class FleetController {
@@ -221,6 +244,7 @@ class FleetController {
     std::shared_ptr<const LeaderTrajectory> trajectory;
     // the actuate stage per agent (empty, or none for an agent: the command as it is)
     std::vector<ActuatorLimits> actuators;
+    Sensing sensing;  // digital followers (period > 0), with sensor noise and bias
   };
   FleetController(const Formation& formation, const std::vector<HullParameters>& hulls,
                   const std::vector<Vec2>& leader_start, Settings settings);
@@ -247,6 +271,16 @@ class FleetController {
   std::pair<bool, bool> Saturated(int agent) const { return {saturated_[agent].first, saturated_[agent].second}; }
   bool has_actuators() const { return has_actuators_; }
 
+  // Digital followers: Update runs every follower's law on its measurement at time t (the
+  // committed state, never an RK4 stage) and holds the result; Evaluate then hands out the held
+  // inputs and derivatives. The engines call it at every control instant, from t = 0.
+  bool digital() const { return settings_.sensing.period > 0; }
+  // (const: the held values are the sampled-data part, changed only at control instants)
+  void Update(double t, const std::vector<AgentMotion>& motion, const double* z) const;
+  long updates() const { return updates_; }
+  // the observation follower a's law got at the last update (noise and bias included)
+  const FollowerObservation& LastObservation(int a) const { return measured_[a]; }
+
   Vec2 LeaderReference(int agent, double t) const;
   LeaderPoint LeaderReferenceMotion(int agent, double t) const;  // with its derivatives
   const LeaderTrajectory& trajectory() const { return *trajectory_; }
@@ -262,6 +296,10 @@ class FleetController {
   std::vector<int> actuator_offset_;                            // of an actuator's state in z
   bool has_actuators_ = false;
   mutable std::vector<std::pair<bool, bool>> saturated_;        // per agent, by the last evaluation
+  mutable std::vector<ControlInput> held_input_;                // digital followers: by agent
+  mutable std::vector<double> held_state_dot_;                  // in z's layout
+  mutable std::vector<FollowerObservation> measured_;
+  mutable long updates_ = 0;
   std::vector<Vec2> leader_start_;
   std::shared_ptr<const LeaderTrajectory> trajectory_;
   std::vector<int> offset_;

@@ -66,6 +66,8 @@ class Scene {
   // each vessel's actuators (flotilla/actuators/<p>, flotilla/actuators/<type>/<p>,
   // <vessel>/actuators/<p>, the nearer first); none unless a scene gives any
   const std::vector<ActuatorLimits>& actuators() const { return actuators_; }
+  // digital followers and their sensors (flotilla/control_rate, flotilla/sensor_noise, flotilla/sensor_bias)
+  const Sensing& sensing() const { return sensing_; }
   bool has_actuators() const { return has_actuators_; }
   const Formation& formation() const { return *formation_; }
   // the rank test and L_ff's spectrum, as computed once at load
@@ -113,6 +115,7 @@ class Scene {
   std::vector<Agent> agents_;
   std::vector<HullParameters> nominal_hulls_;
   std::vector<ActuatorLimits> actuators_;
+  Sensing sensing_;
   bool has_actuators_ = false;
   std::unique_ptr<Formation> formation_;
   RigidityReport rigidity_;
