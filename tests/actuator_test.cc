@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 
 #include "engine_comparison.h"
 #include "flotilla/runner.h"
@@ -182,6 +183,45 @@ TEST(Actuators, SummaryRecordsLimitsAndSaturation) {
   EXPECT_GT(f, 0);
   EXPECT_LT(f, 1);
   EXPECT_EQ(j["agents"][0]["saturated_fraction"]["F"], 0);  // prescribed leaders have no actuators
+}
+
+// The README's table: the paper's scene, 60 s, with the realistic actuators, 20 Hz digital
+// control and 5 cm noise on relative positions (links with delay and loss are still to come).
+TEST(Robustness, RealisticActuatorsAndSensors) {
+  const std::string digital = "<numeric name=\"flotilla/control_rate\" data=\"20\"/>"
+                              "<numeric name=\"flotilla/sensor_noise\" data=\"0.05 0 0 0 0\"/>";
+  const std::vector<std::pair<std::string, std::string>> conditions = {
+      {"none", ""}, {"actuators", kRealistic}, {"20 Hz, noise", digital}, {"both", kRealistic + digital}};
+  std::map<std::string, double> final_error;
+  for (const auto& [name, keys] : conditions) {
+    const Scene scene = Scene::Load(PaperSceneWith(keys));
+    for (const std::string law : {"velocity", "no-velocity"}) {
+      RunSettings settings = RunSettings::FromScene(scene);
+      settings.law = law;
+      settings.duration = 60;
+      auto simulation = MakeSimulation(scene, settings);
+      const RunResult r = RunSimulation(*simulation, scene, settings, nullptr);
+      ASSERT_EQ(r.status, RunResult::Status::kCompleted) << r.message;
+      double worst = 0, rms = 0, iae = 0, effort = 0, saturated = 0;
+      for (const AgentSummary& a : r.agents) {
+        if (a.role != Role::kFollower) continue;
+        worst = std::max(worst, a.final_error);
+        rms = std::max(rms, a.rms_settled);
+        iae += a.iae;
+        effort += a.effort_T;
+        saturated = std::max(saturated, a.saturated_T);
+      }
+      std::printf("%-14s %-12s final %.2e m, RMS after 30 s %.2e m, IAE %.1f m s, effort |T| %.0f N m s, T saturated %.0f %%\n",
+                  name.c_str(), law.c_str(), worst, rms, iae, effort, 100 * saturated);
+      final_error[name + " " + law] = worst;
+    }
+  }
+  // law 1 holds the formation under all of it; law 2 does not with the limits (it asks for more
+  // than they give nearly all the time and never settles)
+  for (const char* name : {"none", "actuators", "20 Hz, noise", "both"}) EXPECT_LT(final_error[std::string(name) + " velocity"], 0.1) << name;
+  EXPECT_LT(final_error["20 Hz, noise no-velocity"], 0.2);
+  EXPECT_GT(final_error["actuators no-velocity"], 1.0);
+  EXPECT_GT(final_error["both no-velocity"], 1.0);
 }
 
 TEST(Actuators, EveryKeyRefusesABadValue) {
