@@ -251,18 +251,65 @@ double MeasurementNoise(uint64_t seed, int agent, long update, int slot) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
 }
 
+const LinkSpec& FleetController::LinkBetween(int a, int b) const {
+  for (const auto& [pair, spec] : settings_.sensing.pair_links) {
+    if ((pair.first == a && pair.second == b) || (pair.first == b && pair.second == a)) return spec;
+  }
+  return settings_.sensing.links;
+}
+
 void FleetController::Update(double t, const std::vector<AgentMotion>& motion, const double* z) const {
   (void)t;
   const Sensing& sense = settings_.sensing;
   const long update = updates_++;
+  const int n = formation_.agent_count();
+  bool links = sense.links.any();
+  for (const auto& p : sense.pair_links) links = links || p.second.any();
   if (held_input_.empty()) {
     held_input_.resize(followers_.size());
     held_state_dot_.assign(static_cast<size_t>(state_size_), 0.0);
     measured_.resize(followers_.size());
+    if (links) {
+      // enough past updates for the longest delay a link may have
+      double longest = sense.links.delay + sense.links.delay_per_metre * sense.links.range;
+      for (const auto& p : sense.pair_links) longest = std::max(longest, p.second.delay + p.second.delay_per_metre * p.second.range);
+      history_size_ = static_cast<size_t>(std::lround(longest / sense.period)) + 1;
+      history_.assign(history_size_, std::vector<Message>(static_cast<size_t>(n)));
+      held_message_.resize(static_cast<size_t>(n));
+      for (int a : formation_.followers()) {
+        for (int b : formation_.NeighboursOf(a)) held_message_[a].push_back({motion[b].hand_point, motion[b].hand_velocity});
+      }
+    }
+  }
+  if (links) {
+    std::vector<Message>& now = history_[static_cast<size_t>(update) % history_size_];
+    for (int b = 0; b < n; ++b) now[b] = {motion[b].hand_point, motion[b].hand_velocity};
   }
   for (int a : formation_.followers()) {
     FollowerObservation& obs = measured_[a];
     Observe(a, motion, &obs);
+    if (links) {
+      const std::vector<int>& neighbours = formation_.NeighboursOf(a);
+      for (size_t k = 0; k < neighbours.size(); ++k) {
+        const int b = neighbours[k];
+        const LinkSpec& link = LinkBetween(a, b);
+        const double distance = (motion[b].hand_point - motion[a].hand_point).norm();
+        const bool in_range = link.range == 0 || distance <= link.range;
+        // a counter-based draw per follower, update and neighbour: uniform from two normals' signs would be poor
+        const double u = 0.5 * (1 + std::erf(MeasurementNoise(sense.seed ^ 0x11a4c5ull, a, update, 1000 + static_cast<int>(k)) / std::sqrt(2.0)));
+        const bool lost = link.loss > 0 && u < link.loss;
+        if (in_range && !lost) {
+          const long late = std::lround((link.delay + link.delay_per_metre * distance) / sense.period);
+          const long sent = std::max(0L, update - std::min<long>(late, static_cast<long>(history_size_) - 1));
+          held_message_[a][k] = history_[static_cast<size_t>(sent) % history_size_][b];
+          ++delivered_;
+        } else {
+          ++lost_;
+        }
+        obs.relative_position[k] = held_message_[a][k].h - motion[a].hand_point;
+        if (!obs.relative_velocity.empty()) obs.relative_velocity[k] = held_message_[a][k].v - motion[a].hand_velocity;
+      }
+    }
     if (sense.noise.any() || sense.bias.any()) {
       int slot = 0;
       auto err = [&](double sigma, double bias) { return bias + (sigma != 0 ? sigma * MeasurementNoise(sense.seed, a, update, slot++) : (slot++, 0.0)); };

@@ -148,7 +148,7 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
                                   "flotilla/current_variation", "flotilla/seed", "flotilla/wind", "flotilla/wind_gusts",
                                   "flotilla/waves", "flotilla/wave_harmonics", "flotilla/hull_error",
                                   "flotilla/settling_time", "flotilla/settle_thresholds", "flotilla/control_rate",
-                                  "flotilla/sensor_noise", "flotilla/sensor_bias"};
+                                  "flotilla/sensor_noise", "flotilla/sensor_bias", "flotilla/links"};
     for (const std::string& law : LawNames()) keys.insert(GainsKey(law));  // also laws registered by users
     return keys;
   }();
@@ -184,6 +184,7 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
       if (name.rfind("flotilla/", 0) == 0) {
         if (name.rfind("flotilla/hull/", 0) == 0) continue;  // ReadHullTypes' keys
         if (name.rfind("flotilla/actuators/", 0) == 0 && type == mjOBJ_NUMERIC) continue;  // ReadActuators' keys
+        if (name.rfind("flotilla/link/", 0) == 0 && type == mjOBJ_NUMERIC) continue;       // the links' pairs
         if (type == mjOBJ_TUPLE && name.rfind("flotilla/triangle/", 0) == 0) continue;
         if (type == mjOBJ_NUMERIC && kNumerics.count(name)) continue;
         if (type == mjOBJ_TEXT && kTexts.count(name)) continue;
@@ -806,6 +807,39 @@ Scene Scene::Load(const std::string& path) {
         custom.Fail("custom numeric '" + std::string(key) + "'", "needs flotilla/control_rate: sensors are read once per control update");
       }
     }
+  }
+  // links: every link's, then pairs "flotilla/link/<a>/<b>"
+  const std::string kLinkMeaning = "delay (s), delay per metre (s/m), loss probability, range (m; 0: any)";
+  auto read_link = [&](const std::string& key) -> std::optional<LinkSpec> {
+    auto x = custom.Numeric(key, 4, kLinkMeaning);
+    if (!x) return std::nullopt;
+    const LinkSpec link{(*x)[0], (*x)[1], (*x)[2], (*x)[3]};
+    const std::string element = "custom numeric '" + key + "'";
+    if (link.delay < 0 || link.delay_per_metre < 0) custom.Fail(element, "delays must be >= 0");
+    if (!(link.loss >= 0 && link.loss < 1)) custom.Fail(element, "loss probability " + Num(link.loss) + " must be in [0, 1)");
+    if (link.range < 0) custom.Fail(element, "range " + Num(link.range) + " m must be >= 0 (0: any distance)");
+    if (link.delay_per_metre > 0 && link.range == 0) custom.Fail(element, "a delay growing with distance needs a range");
+    if (link.delay + link.delay_per_metre * link.range > 600) custom.Fail(element, "the longest delay is over 600 s");
+    if (scene.sensing_.period == 0) custom.Fail(element, "needs flotilla/control_rate: messages go at control updates");
+    return link;
+  };
+  if (auto link = read_link("flotilla/links")) scene.sensing_.links = *link;
+  for (int i = 0; i < m->nnumeric; ++i) {
+    const char* raw = mj_id2name(m, mjOBJ_NUMERIC, i);
+    const std::string name = raw ? raw : "";
+    if (name.rfind("flotilla/link/", 0) != 0) continue;
+    const std::string rest = name.substr(14);
+    const size_t slash = rest.find('/');
+    auto index = [&](const std::string& vessel) {
+      for (size_t k = 0; k < scene.vessels_.size(); ++k) {
+        if (scene.vessels_[k].name == vessel) return static_cast<int>(k);
+      }
+      return -1;
+    };
+    const int a = slash == std::string::npos ? -1 : index(rest.substr(0, slash));
+    const int b = slash == std::string::npos ? -1 : index(rest.substr(slash + 1));
+    if (a < 0 || b < 0 || a == b) custom.Fail("custom numeric '" + name + "'", "is not of the form 'flotilla/link/<vessel>/<other vessel>'");
+    scene.sensing_.pair_links.push_back({{a, b}, *read_link(name)});
   }
   if (auto t = custom.Numeric("flotilla/settling_time", 1, "seconds after which the settled RMS error counts")) {
     if ((*t)[0] < 0) custom.Fail("custom numeric 'flotilla/settling_time'", Num((*t)[0]) + " s must be >= 0");

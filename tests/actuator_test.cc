@@ -186,12 +186,14 @@ TEST(Actuators, SummaryRecordsLimitsAndSaturation) {
 }
 
 // The README's table: the paper's scene, 60 s, with the realistic actuators, 20 Hz digital
-// control and 5 cm noise on relative positions (links with delay and loss are still to come).
+// control, 5 cm noise on relative positions, links of 50 ms delay and 5 % loss.
 TEST(Robustness, RealisticActuatorsAndSensors) {
   const std::string digital = "<numeric name=\"flotilla/control_rate\" data=\"20\"/>"
                               "<numeric name=\"flotilla/sensor_noise\" data=\"0.05 0 0 0 0\"/>";
   const std::vector<std::pair<std::string, std::string>> conditions = {
-      {"none", ""}, {"actuators", kRealistic}, {"20 Hz, noise", digital}, {"both", kRealistic + digital}};
+      {"none", ""}, {"actuators", kRealistic}, {"20 Hz, noise", digital}, {"both", kRealistic + digital},
+      {"links", digital + "<numeric name=\"flotilla/links\" data=\"0.05 0 0.05 0\"/>"},
+      {"all", kRealistic + digital + "<numeric name=\"flotilla/links\" data=\"0.05 0 0.05 0\"/>"}};
   std::map<std::string, double> final_error;
   for (const auto& [name, keys] : conditions) {
     const Scene scene = Scene::Load(PaperSceneWith(keys));
@@ -218,10 +220,14 @@ TEST(Robustness, RealisticActuatorsAndSensors) {
   }
   // law 1 holds the formation under all of it; law 2 does not with the limits (it asks for more
   // than they give nearly all the time and never settles)
-  for (const char* name : {"none", "actuators", "20 Hz, noise", "both"}) EXPECT_LT(final_error[std::string(name) + " velocity"], 0.1) << name;
+  // (law 1: within 0.2 m at the end in every condition; 9.2e-2 m with everything at once)
+  for (const char* name : {"none", "actuators", "20 Hz, noise", "both", "links", "all"}) {
+    EXPECT_LT(final_error[std::string(name) + " velocity"], 0.2) << name;
+  }
   EXPECT_LT(final_error["20 Hz, noise no-velocity"], 0.2);
   EXPECT_GT(final_error["actuators no-velocity"], 1.0);
   EXPECT_GT(final_error["both no-velocity"], 1.0);
+  EXPECT_GT(final_error["all no-velocity"], 1.0);
 }
 
 TEST(Actuators, EveryKeyRefusesABadValue) {

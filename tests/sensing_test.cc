@@ -148,6 +148,77 @@ TEST(Sensing, OneSeedOneRunOnEveryEngineAndThreadCountAndTheAnalyticModelAgrees)
   EXPECT_LE(testing::WorstOnEveryEngine(scene, settings, "20 Hz, noisy sensors"), 1e-6);
 }
 
+// a probe on what a law measured: with a 50 ms link at 20 Hz, the neighbour's hand point is the
+// one of the update before, exactly
+TEST(Links, ADelayIsExactlyTheDelay) {
+  const Scene scene = Scene::Load(PaperSceneWith("<numeric name=\"flotilla/control_rate\" data=\"20\"/>"
+                                                 "<numeric name=\"flotilla/links\" data=\"0.05 0 0 0\"/>"));
+  RunSettings settings = RunSettings::FromScene(scene);
+  settings.duration = 10;
+  settings.sample_period = 0.05;
+  auto simulation = MakeSimulation(scene, settings);
+  struct Probe final : SampleSink {
+    Probe(const Simulation& s, const Formation& f) : simulation(s), formation(f) {}
+    void Write(double, const std::vector<AgentSample>& samples) override {
+      if (!previous.empty()) {
+        for (int a : formation.followers()) {
+          const std::vector<int>& neighbours = formation.NeighboursOf(a);
+          for (size_t k = 0; k < neighbours.size(); ++k) {
+            const Vec2 expected = previous[neighbours[k]].motion.hand_point - samples[a].motion.hand_point;
+            worst = std::max(worst, (simulation.controller().LastObservation(a).relative_position[k] - expected).norm());
+            const Vec2 undelayed = samples[neighbours[k]].motion.hand_point - samples[a].motion.hand_point;
+            moved = std::max(moved, (undelayed - expected).norm());
+          }
+        }
+      }
+      previous = samples;
+    }
+    const Simulation& simulation;
+    const Formation& formation;
+    std::vector<AgentSample> previous;
+    double worst = 0, moved = 0;
+  } probe(*simulation, scene.formation());
+  ASSERT_EQ(RunSimulation(*simulation, scene, settings, &probe).status, RunResult::Status::kCompleted);
+  EXPECT_EQ(probe.worst, 0.0);   // the very message of 50 ms before
+  EXPECT_GT(probe.moved, 0.01);  // and that is not what it would be undelayed
+}
+
+TEST(Links, LossHasItsRateAndRangeIsARange) {
+  const Scene lossy = Scene::Load(PaperSceneWith("<numeric name=\"flotilla/control_rate\" data=\"100\"/>"
+                                                 "<numeric name=\"flotilla/links\" data=\"0 0 0.3 0\"/>"));
+  RunSettings settings = RunSettings::FromScene(lossy);
+  settings.duration = 120;
+  auto simulation = MakeSimulation(lossy, settings);
+  ASSERT_EQ(RunSimulation(*simulation, lossy, settings, nullptr).status, RunResult::Status::kCompleted);
+  const double lost = static_cast<double>(simulation->controller().messages_lost());
+  const double rate = lost / (lost + static_cast<double>(simulation->controller().messages_delivered()));
+  std::printf("%.0f messages, %.4f lost (0.3 set)\n", lost / rate, rate);
+  EXPECT_NEAR(rate, 0.3, 0.02 * 0.3);
+  // 1 m of range: no neighbour is that close, none is ever heard after t = 0
+  const Scene deaf = Scene::Load(PaperSceneWith("<numeric name=\"flotilla/control_rate\" data=\"20\"/>"
+                                                "<numeric name=\"flotilla/links\" data=\"0 0 0 1\"/>"));
+  RunSettings d = RunSettings::FromScene(deaf);
+  d.duration = 2;
+  auto quiet = MakeSimulation(deaf, d);
+  std::vector<AgentSample> start;
+  quiet->Sample(&start);
+  for (long k = 0; k < StepCount(d); ++k) quiet->Step();
+  std::vector<AgentSample> now;
+  quiet->Sample(&now);
+  EXPECT_EQ(quiet->controller().messages_delivered(), 0);
+  const int a = deaf.formation().followers()[0];
+  const int b = deaf.formation().NeighboursOf(a)[0];
+  const Vec2 stale = start[b].motion.hand_point - now[a].motion.hand_point;
+  EXPECT_EQ(quiet->controller().LastObservation(a).relative_position[0], stale);
+  // a pair may have its own link: usv3 hears usv4 at any distance
+  const Scene pair = Scene::Load(PaperSceneWith("<numeric name=\"flotilla/control_rate\" data=\"20\"/>"
+                                                "<numeric name=\"flotilla/links\" data=\"0 0 0 1\"/>"
+                                                "<numeric name=\"flotilla/link/usv3/usv4\" data=\"0 0 0 0\"/>"));
+  auto heard = MakeSimulation(pair, d);
+  for (long k = 0; k < StepCount(d); ++k) heard->Step();
+  EXPECT_GT(heard->controller().messages_delivered(), 0);
+}
+
 TEST(Sensing, KeysRefuseBadValues) {
   for (const auto& [key, message] : std::vector<std::pair<std::string, std::string>>{
            {"<numeric name=\"flotilla/control_rate\" data=\"300\"/>", "300 Hz is a period of 3.33333 time steps"},
@@ -157,7 +228,18 @@ TEST(Sensing, KeysRefuseBadValues) {
            {"<numeric name=\"flotilla/control_rate\" data=\"10\"/><numeric name=\"flotilla/sensor_noise\" data=\"0.05 -1 0 0 0\"/>",
             "standard deviation -1 must be >= 0"},
            {"<numeric name=\"flotilla/control_rate\" data=\"10\"/><numeric name=\"flotilla/sensor_bias\" data=\"0.05 0\"/>",
-            "has 2 numbers, needs 5"}}) {
+            "has 2 numbers, needs 5"},
+           {"<numeric name=\"flotilla/links\" data=\"0.05 0 0 0\"/>", "needs flotilla/control_rate"},
+           {"<numeric name=\"flotilla/control_rate\" data=\"10\"/><numeric name=\"flotilla/links\" data=\"0 0 1 0\"/>",
+            "loss probability 1 must be in [0, 1)"},
+           {"<numeric name=\"flotilla/control_rate\" data=\"10\"/><numeric name=\"flotilla/links\" data=\"-0.1 0 0 0\"/>",
+            "delays must be >= 0"},
+           {"<numeric name=\"flotilla/control_rate\" data=\"10\"/><numeric name=\"flotilla/links\" data=\"0 0.01 0 0\"/>",
+            "a delay growing with distance needs a range"},
+           {"<numeric name=\"flotilla/control_rate\" data=\"10\"/><numeric name=\"flotilla/links\" data=\"0 0 0 -3\"/>",
+            "range -3 m must be >= 0"},
+           {"<numeric name=\"flotilla/control_rate\" data=\"10\"/><numeric name=\"flotilla/link/usv3/usv9\" data=\"0 0 0 0\"/>",
+            "is not of the form 'flotilla/link/<vessel>/<other vessel>'"}}) {
     try {
       Scene::Load(PaperSceneWith(key));
       ADD_FAILURE() << "loaded: " << key;

@@ -219,10 +219,21 @@ struct SensorErrors {
 // The sense stage of digital controllers: each follower's law runs every `period` s on what it
 // measures then (with noise drawn once per update, seeded per agent, update and quantity), and
 // its input and state derivative are held in between (zero-order hold).
+// What a follower gets from a neighbour travels a link: the neighbour's hand point and velocity
+// arrive `delay + delay_per_metre * distance` late (in whole control periods, rounded), each
+// message is lost with probability `loss`, and none arrives beyond `range` (0: any distance);
+// the last message that arrived is held (at t = 0 every link has delivered one).
+struct LinkSpec {
+  double delay = 0, delay_per_metre = 0, loss = 0, range = 0;
+  bool any() const { return delay != 0 || delay_per_metre != 0 || loss != 0 || range != 0; }
+};
+
 struct Sensing {
   double period = 0;  // s; 0: continuous, as the paper's laws
   SensorErrors noise, bias;
   uint64_t seed = 1;
+  LinkSpec links;                                        // every link's
+  std::vector<std::pair<std::pair<int, int>, LinkSpec>> pair_links;  // overrides, agents (a, b) either way
 };
 
 // Standard normal number `slot` of agent `agent`'s update `update`: a counter-based draw, the
@@ -278,6 +289,9 @@ class FleetController {
   // (const: the held values are the sampled-data part, changed only at control instants)
   void Update(double t, const std::vector<AgentMotion>& motion, const double* z) const;
   long updates() const { return updates_; }
+  // links: how many messages did not arrive (lost, or out of range), and how many did
+  long messages_lost() const { return lost_; }
+  long messages_delivered() const { return delivered_; }
   // the observation follower a's law got at the last update (noise and bias included)
   const FollowerObservation& LastObservation(int a) const { return measured_[a]; }
 
@@ -300,6 +314,16 @@ class FleetController {
   mutable std::vector<double> held_state_dot_;                  // in z's layout
   mutable std::vector<FollowerObservation> measured_;
   mutable long updates_ = 0;
+  // links: every agent's hand point and velocity at past updates (newest last), and per follower
+  // and neighbour slot the message held
+  struct Message {
+    Vec2 h = Vec2::Zero(), v = Vec2::Zero();
+  };
+  const LinkSpec& LinkBetween(int a, int b) const;
+  mutable std::vector<std::vector<Message>> history_;  // by update (ring of history_size_), by agent
+  mutable std::vector<std::vector<Message>> held_message_;  // by agent, by neighbour slot
+  mutable size_t history_size_ = 1;
+  mutable long lost_ = 0, delivered_ = 0;
   std::vector<Vec2> leader_start_;
   std::shared_ptr<const LeaderTrajectory> trajectory_;
   std::vector<int> offset_;
