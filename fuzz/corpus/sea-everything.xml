@@ -52,6 +52,15 @@
     <numeric name="flotilla/waves" data="0.05 1.5 3.3 104"/>
     <numeric name="flotilla/wave_harmonics" data="20"/>
     <numeric name="flotilla/seed" data="3"/>
+    <numeric name="flotilla/actuators/F_min" data="-2"/>
+    <numeric name="flotilla/actuators/F_max" data="300"/>
+    <numeric name="flotilla/actuators/tau" data="0.1"/>
+    <numeric name="usv3/actuators/T_rate" data="50"/>
+    <numeric name="flotilla/control_rate" data="20"/>
+    <numeric name="flotilla/sensor_noise" data="0.01 0.01 0 0 0"/>
+    <numeric name="flotilla/links" data="0.05 0 0.05 0"/>
+    <numeric name="flotilla/link/usv3/usv4" data="0 0 0 0"/>
+    <numeric name="flotilla/settle_thresholds" data="0.5 0.05"/>
     <numeric name="flotilla/hull_error" data="0.2"/>
     <text name="usv3/nominal_hull" data="cybership2"/>
     <text name="flotilla/law" data="velocity-adaptive"/>
