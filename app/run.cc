@@ -203,6 +203,10 @@ nlohmann::json SettingsJson(const Scene& scene, const RunSettings& settings, dou
       actuators.push_back({{"name", scene.agents()[a].name}, {"F_min", finite(l.F_min)}, {"F_max", finite(l.F_max)},
                            {"T_min", finite(l.T_min)}, {"T_max", finite(l.T_max)}, {"F_rate", finite(l.F_rate)},
                            {"T_rate", finite(l.T_rate)}, {"tau", l.tau}});
+      if (l.propellers()) {
+        actuators.back()["propellers"] = {{"arm", l.prop_arm}, {"k_forward", l.prop_k_forward}, {"k_reverse", l.prop_k_reverse},
+                                          {"n_max", l.prop_n_max}, {"n_min", l.prop_n_min}, {"tau", l.prop_tau}};
+      }
     }
     j["actuators"] = actuators;
   }

@@ -156,7 +156,9 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
                                         "flotilla/rotation"};
   static const std::set<std::string> kVesselKeys = {"w_u", "w_v", "w_r", "initial_velocity", "theta0", "upsilon0", "eta0",
                                                     "hull_error", "actuators/F_min", "actuators/F_max", "actuators/T_min",
-                                                    "actuators/T_max", "actuators/F_rate", "actuators/T_rate", "actuators/tau"};
+                                                    "actuators/T_max", "actuators/F_rate", "actuators/T_rate", "actuators/tau",
+                                                    "actuators/prop_arm", "actuators/prop_k_forward", "actuators/prop_k_reverse",
+                                                    "actuators/prop_n_max", "actuators/prop_n_min", "actuators/prop_tau"};
   static const std::set<std::string> kVesselTexts = {"nominal_hull"};
   auto suggest = [&](const std::string& name) {
     std::string best;
@@ -960,10 +962,14 @@ Scene Scene::Load(const std::string& path) {
 
   // actuators: per parameter, the vessel's own over its type's over the fleet's
   {
-    static const char* kMeanings[7] = {"reverse surge force limit, N (<= 0)", "forward surge force limit, N (>= 0)",
-                                       "yaw moment limit, negative side, N m (<= 0)", "yaw moment limit, positive side, N m (>= 0)",
-                                       "surge force rate limit, N/s (> 0)", "yaw moment rate limit, N m/s (> 0)",
-                                       "thrusters' time constant, s (>= 0)"};
+    static const char* kMeanings[ActuatorLimits::kCount] = {
+        "reverse surge force limit, N (<= 0)", "forward surge force limit, N (>= 0)",
+        "yaw moment limit, negative side, N m (<= 0)", "yaw moment limit, positive side, N m (>= 0)",
+        "surge force rate limit, N/s (> 0)", "yaw moment rate limit, N m/s (> 0)", "thrusters' time constant, s (>= 0)",
+        "twin propellers' lateral arm, m", "propeller thrust coefficient forward, N s^2/rad^2",
+        "propeller thrust coefficient in reverse, N s^2/rad^2", "largest propeller speed, rad/s",
+        "largest reverse propeller speed, rad/s (< 0)", "propeller shaft time constant, s"};
+    constexpr int kCount = ActuatorLimits::kCount;
     std::map<std::string, double> given;  // key -> value: one pass over the numerics, not a look-up per vessel
     for (int i = 0; i < m->nnumeric; ++i) {
       const char* raw = mj_id2name(m, mjOBJ_NUMERIC, i);
@@ -974,13 +980,14 @@ Scene Scene::Load(const std::string& path) {
       const std::string parameter = slash == std::string::npos ? rest : rest.substr(slash + 1);
       const std::string type = slash == std::string::npos ? "" : rest.substr(0, slash);
       const auto* names = ActuatorLimits::kNames;
-      if (std::find(names, names + 7, parameter) == names + 7) {
-        custom.Fail("custom numeric '" + name + "'", "'" + parameter + "' is not an actuator parameter (F_min F_max T_min T_max F_rate T_rate tau)");
+      if (std::find(names, names + kCount, parameter) == names + kCount) {
+        custom.Fail("custom numeric '" + name + "'", "'" + parameter + "' is not an actuator parameter (F_min F_max T_min T_max F_rate T_rate "
+                                                     "tau prop_arm prop_k_forward prop_k_reverse prop_n_max prop_n_min prop_tau)");
       }
       if (!type.empty() && !hull_types.count(type)) {
         custom.Fail("custom numeric '" + name + "'", "is for vessel type '" + type + "', which gives no hull by name");
       }
-      given[name] = (*custom.Numeric(name, 1, kMeanings[std::find(names, names + 7, parameter) - names]))[0];
+      given[name] = (*custom.Numeric(name, 1, kMeanings[std::find(names, names + kCount, parameter) - names]))[0];
     }
     for (int i = 0; i < m->nnumeric; ++i) {  // the vessels' own, "<vessel>/actuators/<parameter>"
       const char* raw = mj_id2name(m, mjOBJ_NUMERIC, i);
@@ -989,23 +996,22 @@ Scene Scene::Load(const std::string& path) {
       if (at == std::string::npos || name.rfind("flotilla/", 0) == 0) continue;
       const std::string parameter = name.substr(at + 11);
       const auto* names = ActuatorLimits::kNames;
-      const auto index = std::find(names, names + 7, parameter) - names;
-      if (index < 7) given[name] = (*custom.Numeric(name, 1, kMeanings[index]))[0];  // CheckKeys refuses the others
+      const auto index = std::find(names, names + kCount, parameter) - names;
+      if (index < kCount) given[name] = (*custom.Numeric(name, 1, kMeanings[index]))[0];  // CheckKeys refuses the others
     }
     for (size_t a = 0; a < scene.vessels_.size() && !given.empty(); ++a) {
       const VesselBinding& v = scene.vessels_[a];
       auto named = scene.named_hulls_.find(v.name);
       const std::string type = named == scene.named_hulls_.end() ? "" : named->second.type;
       ActuatorLimits limits;
-      double* fields[7] = {&limits.F_min, &limits.F_max, &limits.T_min, &limits.T_max, &limits.F_rate, &limits.T_rate, &limits.tau};
       std::string sources;
-      for (int i = 0; i < 7; ++i) {
+      for (int i = 0; i < kCount; ++i) {
         const std::string p = ActuatorLimits::kNames[i];
         for (const std::string& key : {"flotilla/actuators/" + p, type.empty() ? std::string() : "flotilla/actuators/" + type + "/" + p,
                                        v.name + "/actuators/" + p}) {
           if (key.empty()) continue;
           if (auto x = given.find(key); x != given.end()) {
-            *fields[i] = x->second;
+            *limits.Field(i) = x->second;
             sources += (sources.empty() ? "'" : "', '") + key;
           }
         }

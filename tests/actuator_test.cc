@@ -94,6 +94,63 @@ TEST(Actuator, FirstOrderStepResponseAndRateLimit) {
   EXPECT_NEAR(slow[0], 100, 1e-9);  // at the rate limit all the way
 }
 
+ActuatorLimits OtterPropellers(double tau) {
+  ActuatorLimits l;
+  l.prop_arm = 0.395, l.prop_k_forward = 0.01108, l.prop_k_reverse = 0.006445;
+  l.prop_n_max = 103.93086427398005, l.prop_n_min = -101.73666550381692, l.prop_tau = tau;
+  return l;
+}
+
+// the Otter's allocation: inside what the propellers can give, exactly the command; outside,
+// saturated at the propellers with the signs kept
+TEST(TwinPropellers, AllocationReproducesTheCommandAndSaturatesWithoutSignErrors) {
+  const Actuator otter(OtterPropellers(0));
+  EXPECT_EQ(otter.state_size(), 0);
+  ASSERT_EQ(otter.limits().Problem(), "");
+  const double fwd = 0.01108 * 103.93086427398005 * 103.93086427398005, rev = 0.006445 * 101.73666550381692 * 101.73666550381692;
+  int inside = 0;
+  for (double F = -300; F <= 300; F += 7.5) {
+    for (double T = -100; T <= 100; T += 2.5) {
+      const double t1 = F / 2 - T / 0.79, t2 = F / 2 + T / 0.79;  // what each propeller must give
+      const bool reachable = t1 <= fwd && t1 >= -rev && t2 <= fwd && t2 >= -rev;
+      const Actuation a = otter.Apply(F, T, nullptr, nullptr);
+      if (reachable) {
+        ++inside;
+        EXPECT_NEAR(a.F, F, 1e-9) << F << " " << T;
+        EXPECT_NEAR(a.T, T, 1e-9) << F << " " << T;
+        EXPECT_FALSE(a.F_saturated);
+      } else {
+        EXPECT_TRUE(a.F_saturated && a.T_saturated);
+        // each propeller pushes the way it was asked to, as far as it can
+        const double g1 = a.F / 2 - a.T / 0.79, g2 = a.F / 2 + a.T / 0.79;
+        EXPECT_TRUE(g1 == 0 || (g1 > 0) == (t1 > 0)) << F << " " << T;
+        EXPECT_TRUE(g2 == 0 || (g2 > 0) == (t2 > 0)) << F << " " << T;
+        EXPECT_LE(std::fabs(g1), std::fabs(t1) + 1e-9);
+        EXPECT_LE(std::fabs(g2), std::fabs(t2) + 1e-9);
+        EXPECT_LE(std::max(g1, g2), fwd + 1e-9);
+        EXPECT_GE(std::min(g1, g2), -rev - 1e-9);
+      }
+    }
+  }
+  EXPECT_GT(inside, 100);
+  // the extremes: full ahead, full astern, and turning on the spot
+  EXPECT_NEAR(otter.Apply(1e4, 0, nullptr, nullptr).F, 2 * fwd, 1e-9);
+  EXPECT_NEAR(otter.Apply(-1e4, 0, nullptr, nullptr).F, -2 * rev, 1e-9);
+  const Actuation spin = otter.Apply(0, 1e4, nullptr, nullptr);
+  EXPECT_NEAR(spin.T, 0.395 * (fwd + rev), 1e-9);  // right ahead, left astern
+  EXPECT_NEAR(spin.F, fwd - rev, 1e-9);
+  // with shaft dynamics: the thrust follows the shafts, which follow the allocation at 0.1 s
+  const Actuator lagging(OtterPropellers(0.1));
+  EXPECT_EQ(lagging.state_size(), 2);
+  double n[2] = {0, 0}, dn[2];
+  const Actuation start = lagging.Apply(100, 20, n, dn);
+  EXPECT_EQ(start.F, 0);
+  double target[2];
+  EXPECT_FALSE(lagging.Allocate(100, 20, target));
+  EXPECT_NEAR(dn[0], target[0] / 0.1, 1e-12);
+  EXPECT_NEAR(dn[1], target[1] / 0.1, 1e-12);
+}
+
 // every step's applied input within the limits, in the paper's scene, both laws
 TEST(Actuators, LimitsHoldAtEveryStepOfThePaperScene) {
   const Scene scene = Scene::Load(PaperSceneWith(kRealistic + Limits("usv4/actuators/", {{"F_rate", 2000}, {"T_rate", 5000}})));
@@ -167,6 +224,15 @@ TEST(Actuators, MujocoMatchesTheAnalyticModelWithThrusterDynamics) {
   settings.duration = 20;
   settings.boundary_layer = 0.01;
   EXPECT_LE(testing::WorstOnEveryEngine(scene, settings, "saturated thrusters of 0.2 s"), 1e-6);
+}
+
+TEST(TwinPropellers, TheOtterSceneMatchesTheAnalyticModel) {
+  const Scene scene = Scene::Load(testing::SourceDir() + "/scenes/otter_four.xml");
+  ASSERT_TRUE(scene.actuators()[2].propellers());
+  RunSettings settings = RunSettings::FromScene(scene);
+  settings.duration = 10;
+  settings.boundary_layer = 0.01;
+  EXPECT_LE(testing::WorstOnEveryEngine(scene, settings, "otter_four", {"velocity"}), 1e-6);
 }
 
 TEST(Actuators, SummaryRecordsLimitsAndSaturation) {
@@ -243,6 +309,13 @@ TEST(Actuators, EveryKeyRefusesABadValue) {
       {"<numeric name=\"flotilla/actuators/F_max\" data=\"1 2\"/>", "has 2 numbers, needs 1 (forward surge force limit, N (>= 0))"},
       {Limits("usv3/actuators/", {{"F_max", -3}}), "custom numeric 'usv3/actuators/F_max': vessel 'usv3''s actuators"},
       {Limits("flotilla/actuators/paper_usv/", {{"T_min", 1}}), "custom numeric 'flotilla/actuators/paper_usv/T_min': vessel 'usv1''s"},
+      {Limits("flotilla/actuators/", {{"prop_arm", 0.4}}), "propellers need prop_k_forward and prop_k_reverse > 0"},
+      {Limits("flotilla/actuators/", {{"prop_arm", 0.4}, {"prop_k_forward", 0.01}, {"prop_k_reverse", 0.01}, {"prop_n_max", 100}}),
+       "propellers need prop_n_min < 0 < prop_n_max"},
+      {Limits("flotilla/actuators/", {{"prop_arm", 0.4}, {"prop_k_forward", 0.01}, {"prop_k_reverse", 0.01}, {"prop_n_max", 100},
+                                      {"prop_n_min", -100}, {"F_max", 10}}),
+       "propellers give their own limits and dynamics"},
+      {Limits("flotilla/actuators/", {{"prop_arm", -1}}), "prop_arm = -1 m must be > 0"},
   };
   for (const auto& [keys, message] : cases) {
     try {
