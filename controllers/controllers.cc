@@ -295,7 +295,7 @@ void FleetController::Update(double t, const std::vector<AgentMotion>& motion, c
         const LinkSpec& link = LinkBetween(a, b);
         const double distance = (motion[b].hand_point - motion[a].hand_point).norm();
         const bool in_range = link.range == 0 || distance <= link.range;
-        // a counter-based draw per follower, update and neighbour: uniform from two normals' signs would be poor
+        // a uniform draw per follower, update and neighbour: the normal CDF of a counter-based normal
         const double u = 0.5 * (1 + std::erf(MeasurementNoise(sense.seed ^ 0x11a4c5ull, a, update, 1000 + static_cast<int>(k)) / std::sqrt(2.0)));
         const bool lost = link.loss > 0 && u < link.loss;
         if (in_range && !lost) {
@@ -313,11 +313,13 @@ void FleetController::Update(double t, const std::vector<AgentMotion>& motion, c
     if (sense.noise.any() || sense.bias.any()) {
       int slot = 0;
       auto err = [&](double sigma, double bias) { return bias + (sigma != 0 ? sigma * MeasurementNoise(sense.seed, a, update, slot++) : (slot++, 0.0)); };
+      // one statement per draw: the slots must not depend on the order a compiler evaluates arguments in
       OwnState& own = obs.own;
       const double psi = own.psi + err(sense.noise.heading, sense.bias.heading);
-      own = OwnState(psi, own.u + err(sense.noise.body_velocity, sense.bias.body_velocity),
-                     own.v + err(sense.noise.body_velocity, sense.bias.body_velocity),
-                     own.r + err(sense.noise.yaw_rate, sense.bias.yaw_rate));
+      const double surge = own.u + err(sense.noise.body_velocity, sense.bias.body_velocity);
+      const double sway = own.v + err(sense.noise.body_velocity, sense.bias.body_velocity);
+      const double yaw_rate = own.r + err(sense.noise.yaw_rate, sense.bias.yaw_rate);
+      own = OwnState(psi, surge, sway, yaw_rate);
       for (Vec2& p : obs.relative_position) {
         p.x() += err(sense.noise.position, sense.bias.position);
         p.y() += err(sense.noise.position, sense.bias.position);
