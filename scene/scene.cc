@@ -790,12 +790,12 @@ Scene Scene::Load(const std::string& path) {
   // digital followers: a control rate whose period is a whole number of steps; sensors only with it
   if (auto rate = custom.Numeric("flotilla/control_rate", 1, "Hz at which the followers' laws run (zero-order hold)")) {
     const std::string key = "custom numeric 'flotilla/control_rate'";
-    const double hz = (*rate)[0], steps = 1 / (hz * dt);
+    const double hz = (*rate)[0], period_steps = 1 / (hz * dt);
     if (!(hz > 0)) custom.Fail(key, Num(hz) + " Hz must be > 0");
-    if (steps < 1 - 1e-9 || std::fabs(steps - std::round(steps)) > 1e-9 * steps) {
-      custom.Fail(key, Num(hz) + " Hz is a period of " + Num(steps) + " time steps of " + Num(dt) + " s: it must be a whole number");
+    if (period_steps < 1 - 1e-9 || std::fabs(period_steps - std::round(period_steps)) > 1e-9 * period_steps) {
+      custom.Fail(key, Num(hz) + " Hz is a period of " + Num(period_steps) + " time steps of " + Num(dt) + " s: it must be a whole number");
     }
-    scene.sensing_.period = std::round(steps) * dt;
+    scene.sensing_.period = std::round(period_steps) * dt;
   }
   for (const auto& [key, target] : {std::pair{"flotilla/sensor_noise", &scene.sensing_.noise}, {"flotilla/sensor_bias", &scene.sensing_.bias}}) {
     if (auto x = custom.Numeric(key, 5, "relative position (m), relative velocity (m/s), body velocity (m/s), yaw rate (rad/s), heading (rad)")) {
@@ -832,14 +832,14 @@ Scene Scene::Load(const std::string& path) {
     if (name.rfind("flotilla/link/", 0) != 0) continue;
     const std::string rest = name.substr(14);
     const size_t slash = rest.find('/');
-    auto index = [&](const std::string& vessel) {
+    auto vessel_index = [&](const std::string& vessel) {
       for (size_t k = 0; k < scene.vessels_.size(); ++k) {
         if (scene.vessels_[k].name == vessel) return static_cast<int>(k);
       }
       return -1;
     };
-    const int a = slash == std::string::npos ? -1 : index(rest.substr(0, slash));
-    const int b = slash == std::string::npos ? -1 : index(rest.substr(slash + 1));
+    const int a = slash == std::string::npos ? -1 : vessel_index(rest.substr(0, slash));
+    const int b = slash == std::string::npos ? -1 : vessel_index(rest.substr(slash + 1));
     if (a < 0 || b < 0 || a == b) custom.Fail("custom numeric '" + name + "'", "is not of the form 'flotilla/link/<vessel>/<other vessel>'");
     scene.sensing_.pair_links.push_back({{a, b}, *read_link(name)});
   }
@@ -996,8 +996,8 @@ Scene Scene::Load(const std::string& path) {
       if (at == std::string::npos || name.rfind("flotilla/", 0) == 0) continue;
       const std::string parameter = name.substr(at + 11);
       const auto* names = ActuatorLimits::kNames;
-      const auto index = std::find(names, names + kCount, parameter) - names;
-      if (index < kCount) given[name] = (*custom.Numeric(name, 1, kMeanings[index]))[0];  // CheckKeys refuses the others
+      const auto which = std::find(names, names + kCount, parameter) - names;
+      if (which < kCount) given[name] = (*custom.Numeric(name, 1, kMeanings[which]))[0];  // CheckKeys refuses the others
     }
     for (size_t a = 0; a < scene.vessels_.size() && !given.empty(); ++a) {
       const VesselBinding& v = scene.vessels_[a];

@@ -122,7 +122,7 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
   result.settle_thresholds = settings.settle_thresholds;
   std::vector<double> last_above_01(n, -1), last_above_001(n, -1);
   const size_t thresholds = settings.settle_thresholds.size();
-  std::vector<std::vector<double>> last_above(n, std::vector<double>(thresholds, -1));
+  std::vector<std::vector<double>> last_above_threshold(n, std::vector<double>(thresholds, -1));
   std::vector<double> previous_error(n, 0), settled_squares(n, 0);
   double previous_t = 0;
   long settled_samples = 0;
@@ -152,7 +152,7 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
       previous_error[a] = x.error;
       if (settled) settled_squares[a] += x.error * x.error;
       for (size_t k = 0; k < thresholds; ++k) {
-        if (x.error >= settings.settle_thresholds[k]) last_above[a][k] = t;
+        if (x.error >= settings.settle_thresholds[k]) last_above_threshold[a][k] = t;
       }
       s.final_error = x.error;
       s.max_error = std::max(s.max_error, x.error);
@@ -235,7 +235,7 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
     };
     s.settle_time_01 = settle(last_above_01[a], 0.1);
     s.settle_time_001 = settle(last_above_001[a], 0.01);
-    for (size_t k = 0; k < thresholds; ++k) s.settle_times.push_back(settle(last_above[a][k], settings.settle_thresholds[k]));
+    for (size_t k = 0; k < thresholds; ++k) s.settle_times.push_back(settle(last_above_threshold[a][k], settings.settle_thresholds[k]));
     s.rms_settled = settled_samples > 0 ? std::sqrt(settled_squares[a] / static_cast<double>(settled_samples)) : 0;
     if (result.samples > 0) {
       s.saturated_F /= static_cast<double>(result.samples);

@@ -72,7 +72,7 @@ TEST(Metrics, AreTheSumsTheySayTheyAre) {
       }
       EXPECT_NEAR(s.iae, iae, 1e-12 * iae) << law;
       EXPECT_NEAR(s.ise, ise, 1e-12 * ise) << law;
-      EXPECT_NEAR(s.rms_settled, std::sqrt(squares / settled), 1e-12) << law;
+      EXPECT_NEAR(s.rms_settled, std::sqrt(squares / static_cast<double>(settled)), 1e-12) << law;
       EXPECT_NEAR(s.effort_T, effort, 1e-9 * effort) << law;
       EXPECT_NEAR(s.effort_F2, effort2, 1e-9 * effort2) << law;
       EXPECT_EQ(s.step_peak_F, peak) << law;
