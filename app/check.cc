@@ -130,8 +130,7 @@ nlohmann::json CheckReport(const Scene& scene) {
       nlohmann::json unbounded = nlohmann::json::array();
       if (scene.current()) unbounded.push_back("current");
       const HullParameters& q = scene.nominal_hulls()[a];
-      if (q.m11 != p.m11 || q.m22 != p.m22 || q.m33 != p.m33 || q.m23 != p.m23 || q.d11 != p.d11 || q.d22 != p.d22 ||
-          q.d33 != p.d33 || q.d23 != p.d23 || q.D32() != p.D32() || q.has_nonlinear_damping() != p.has_nonlinear_damping()) {
+      if (!q.SameModel(p)) {
         unbounded.push_back("hull mismatch");
       }
       entry["not_bounded"] = unbounded;

@@ -212,9 +212,7 @@ nlohmann::json SettingsJson(const Scene& scene, const RunSettings& settings, dou
   }
   bool mismatch = false;
   for (size_t a = 0; a < scene.vessels().size(); ++a) {
-    const HullParameters &p = scene.vessels()[a].hull, &q = scene.nominal_hulls()[a];
-    mismatch = mismatch || p.m11 != q.m11 || p.m22 != q.m22 || p.m33 != q.m33 || p.m23 != q.m23 || p.d11 != q.d11 ||
-               p.d22 != q.d22 || p.d33 != q.d33 || p.d23 != q.d23 || p.D32() != q.D32();
+    mismatch = mismatch || !scene.nominal_hulls()[a].SameModel(scene.vessels()[a].hull);
   }
   j["hull_mismatch"] = mismatch;
   if (scene.leader_motion() == LeaderMotion::kVessel) {

@@ -46,6 +46,17 @@ double HullParameters::Optional(int index) const {
   return fields[index];
 }
 
+bool HullParameters::SameModel(const HullParameters& o) const {
+  if (m11 != o.m11 || m22 != o.m22 || m33 != o.m33 || m23 != o.m23 || d11 != o.d11 || d22 != o.d22 || d33 != o.d33 ||
+      d23 != o.d23) {
+    return false;
+  }
+  for (int i = 0; i <= 10; ++i) {  // d32 and the nonlinear damping (kOptionalNames' first eleven)
+    if (Optional(i) != o.Optional(i)) return false;
+  }
+  return true;
+}
+
 std::string HullParameters::Problem() const {
   const double values[9] = {m11, m22, m33, m23, d11, d22, d33, d23, l};
   std::ostringstream out;

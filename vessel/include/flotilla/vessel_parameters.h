@@ -62,6 +62,8 @@ struct HullParameters {
   // d11_* d11's, d22_* d22's, d23_* d23's, d32_* d23's, d33_* d33's). l, windage and wave gains
   // stay: they are where the hand point is and what the sea does, not what a controller assumes.
   HullParameters WithErrors(const double* errors, int count) const;
+  // the same inertia and damping (linear and nonlinear) as `other`: what a controller's model needs
+  bool SameModel(const HullParameters& other) const;
 
   // The paper's input-affine form (errata 5): u_dot = g_u + b_u F + ..., with det = m22 m33 - m23^2.
   double b_u() const { return 1.0 / m11; }
