@@ -8,9 +8,12 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# the installed libraries are linked into law libraries (shared objects)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Dependencies)
+include(FlotillaLawLibrary)
 
 # Warnings for our own targets only.
 function(flotilla_warnings target)
@@ -46,6 +49,8 @@ add_subdirectory(scene)        # scene files: vessels, formation and settings
 add_subdirectory(sim)          # closed-loop simulation on MuJoCo or the analytic model
 add_subdirectory(render)       # offscreen video and plots (OSMesa, libav)
 add_subdirectory(app)          # the flotilla command-line app
+
+include(Install)               # the CMake package law libraries build against (examples/custom_law)
 
 if(FLOTILLA_FUZZ)
   add_subdirectory(fuzz)       # libFuzzer targets only: no benchmarks, no tests in the fuzz build

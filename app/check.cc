@@ -59,7 +59,7 @@ void CheckFirstStep(const Scene& scene) {
   // each law the scene has gains for, since `run --law` may pick either; the first second (at
   // least three steps): a gain too large typically diverges within milliseconds
   for (const std::string& law : LawNames()) {
-    if (!scene.gains(law)) continue;
+    if (!scene.gains(law) && law != scene.law()) continue;  // the scene's own law may run on its defaults
     RunSettings settings = RunSettings::FromScene(scene);
     settings.law = law;
     try {
@@ -153,6 +153,8 @@ nlohmann::json CheckReport(const Scene& scene) {
   // not what the scene runs
   const LawDefinition* law = FindLaw(scene.law());
   const bool adaptive = law && law->adapts_gamma;
+  const bool papers = scene.law() == "velocity" || scene.law() == "no-velocity" || scene.law() == "velocity-adaptive" ||
+                      scene.law() == "no-velocity-adaptive";
   for (const auto& a : agents) {
     const std::string name = a["name"].get<std::string>();
     if (!adaptive && a.contains("theorem1") && !a["theorem1"]["holds"].get<bool>()) {
@@ -171,7 +173,7 @@ nlohmann::json CheckReport(const Scene& scene) {
     }
   }
   // the bound is not needed, and no theorem of the paper covers an adaptive γ
-  if (adaptive) {
+  if (adaptive && papers) {
     const LawGains& g = *scene.gains(scene.law());
     report["adaptive_gain"] = {
         {"law", scene.law()}, {"kappa", g["kappa"]}, {"eps_a", g["eps_a"]}, {"lambda", g["lambda"]}, {"gamma0", g["gamma0"]},
@@ -180,6 +182,10 @@ nlohmann::json CheckReport(const Scene& scene) {
                       "|sigma|_inf <= eps_a, leakage lambda): the disturbance bound is not needed to choose it"}};
     failing.push_back("Theorems 1 and 2 (a fixed gamma above the disturbance bound): law " + scene.law() +
                       " adapts gamma, which the paper's theorems do not cover; the bounds above are for reference");
+  }
+  if (!papers) {
+    failing.push_back("Theorems 1 and 2: law " + scene.law() + " is not one of the paper's, which they are about; "
+                      "the conditions above are for laws velocity and no-velocity");
   }
   if (!scene.trajectory()->is_translation()) {
     failing.push_back("Assumption 2 (leaders at one constant velocity): the leaders maneuver, so Theorems 1 and 2 "

@@ -15,6 +15,7 @@
 #include "check.h"
 #include "flotilla/generate.h"
 #include "flotilla/hydrodynamics.h"
+#include "flotilla/law_library.h"
 #include "flotilla/law_registry.h"
 #include "flotilla/limits.h"
 #include "flotilla/output_file.h"
@@ -89,8 +90,8 @@ void AddOverrides(CLI::App* command, flotilla::Overrides* o) {
   for (const std::string& name : flotilla::LawNames()) laws += (laws.empty() ? "" : ", ") + name;
   command->add_option("--law", o->law, "a registered law: velocity (law 1), no-velocity (law 2)" +
                                            std::string(flotilla::LawNames().size() > 2 ? ", ... (" + laws + ")" : "") +
-                                           "; default: the scene's")
-      ->check(CLI::IsMember(flotilla::LawNames()));
+                                           "; default: the scene's");  // checked once law libraries are loaded
+  command->add_option("--gain", o->gains, "override one of the law's gains: NAME=VALUE (repeatable)");
   command->add_option("--duration", o->duration, "simulated seconds; default: the scene's")->check(Real(0, kBig, true));
   command->add_option("--dt", o->dt, "time step in seconds; default: the scene's (1 ms)")
       ->check(Real(flotilla::limits::kMinTimestep, flotilla::limits::kMaxTimestep));
@@ -125,12 +126,15 @@ int main(int argc, char** argv) {
 
   std::string scene_path;
   bool json = false, strict = false;
+  std::vector<std::string> law_libraries;
+  const std::string library_help = "load a law library (law_api.h) before the scene; repeatable";
   CLI::App* check = app.add_subcommand(
       "check", "Check a scene: rigidity of its formation, desired hand points, the theorems' gain "
                "conditions and the internal-stability remark, and that a first step stays finite. Exit code 0 when "
                "well posed (even when a guarantee does not hold: --strict makes that exit code 2), 1 when not.");
   check->add_option("scene", scene_path, "scene file (MJCF)")->required();
   check->add_flag("--json", json, "print one JSON object instead of text");
+  check->add_option("--law-library", law_libraries, library_help);
   check->add_flag("--strict", strict, "exit 2 when Theorem 1 or 2 or the internal-stability remark does not hold");
 
   flotilla::RunCommand run_command;
@@ -142,6 +146,7 @@ int main(int argc, char** argv) {
                   "seconds between CSV samples, at least dt (default: the scene's, else 0.01)")
       ->check(Real(0, kBig, true));
   AddOverrides(run, &run_command.overrides);
+  run->add_option("--law-library", law_libraries, library_help);
   run->add_flag("--video", run_command.video, "also write DIR/video.mp4 (H.264, yuv420p)");
   bool no_plots = false;
   run->add_flag("--no-plots", no_plots, "skip DIR/trajectories.png and DIR/errors.png");
@@ -168,6 +173,7 @@ int main(int argc, char** argv) {
       ->check(Real(0, kBig, true));
   compare->add_flag("--json", compare_command.json, "print one JSON object instead of text");
   AddOverrides(compare, &compare_command.overrides);
+  compare->add_option("--law-library", law_libraries, library_help);
 
   flotilla::GenerateOptions generate_options;
   std::string generate_out;
@@ -188,6 +194,7 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
+    for (const std::string& library : law_libraries) flotilla::LoadLawLibrary(library);
     if (check->parsed()) return CheckedExit(Check(scene_path, json, strict));
     if (run->parsed()) {
       run_command.plots = !no_plots;

@@ -109,7 +109,12 @@ void PrintSummary(const RunResult& r, const RunSettings& s) {
 RunSettings ApplyOverrides(const Scene& scene, const Overrides& o) {
   RunSettings s = RunSettings::FromScene(scene);
   if (o.law) {
-    if (!FindLaw(*o.law)) throw std::invalid_argument("--law '" + *o.law + "' is not a registered law");
+    if (!FindLaw(*o.law)) {
+      std::string names;
+      for (const std::string& name : LawNames()) names += (names.empty() ? "" : ", ") + name;
+      throw std::invalid_argument("--law '" + *o.law + "' is not a registered law (" + names +
+                                  "; a law library's laws need --law-library)");
+    }
     s.law = *o.law;
   }
   if (o.duration) {
@@ -132,6 +137,16 @@ RunSettings ApplyOverrides(const Scene& scene, const Overrides& o) {
     s.boundary_layer = *o.boundary_layer;
   }
   s.gamma = o.gamma;
+  for (const std::string& text : o.gains) {
+    const size_t eq = text.find('=');
+    char* end = nullptr;
+    const std::string value = eq == std::string::npos ? "" : text.substr(eq + 1);
+    const double x = value.empty() ? 0 : std::strtod(value.c_str(), &end);
+    if (eq == std::string::npos || eq == 0 || value.empty() || *end != '\0' || !std::isfinite(x)) {
+      throw std::invalid_argument("--gain '" + text + "' is not NAME=VALUE with a finite number");
+    }
+    s.gains.emplace_back(text.substr(0, eq), x);
+  }
   s.disturbances = !o.no_disturbances;
   if (o.seed) s.seed = *o.seed;
   if (o.euler) s.euler = true;
@@ -146,6 +161,11 @@ RunSettings ApplyOverrides(const Scene& scene, const Overrides& o) {
       if (value) given += std::string(given.empty() ? "" : ", ") + name + " " + Optional(value).dump();
     }
     throw std::invalid_argument(scene.path() + ": " + e.what() + (given.empty() ? "" : " (with " + given + ")"));
+  }
+  try {
+    ControllerSettings(scene, s);  // the law's gains, as overridden, before anything starts
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(scene.path() + ": " + e.what());
   }
   return s;
 }

@@ -4,6 +4,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -25,6 +26,7 @@ constexpr int kSignal = 128;  // + the signal's number
 struct Overrides {
   std::optional<std::string> law;
   std::optional<double> duration, dt, boundary_layer, gamma, sample_period;
+  std::vector<std::string> gains;  // "NAME=VALUE", the law's gains by name (after gamma)
   bool no_disturbances = false;
   std::optional<uint64_t> seed;
   bool euler = false;

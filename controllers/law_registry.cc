@@ -33,6 +33,17 @@ std::unique_ptr<LawDefinition> Checked(LawDefinition law) {
       if (law.gains[i] == law.gains[j]) throw std::invalid_argument("law '" + law.name + "' lists gain '" + law.gains[i] + "' twice");
     }
   }
+  if (!law.defaults.empty()) {
+    if (law.defaults.size() != law.gains.size()) {
+      throw std::invalid_argument("law '" + law.name + "' has " + std::to_string(law.defaults.size()) + " default gains for " +
+                                  std::to_string(law.gains.size()) + " gains");
+    }
+    if (law.check) {
+      if (const std::string problem = law.check(LawGains(law.gains, law.defaults)); !problem.empty()) {
+        throw std::invalid_argument("law '" + law.name + "': its default gains are refused by its own check: " + problem);
+      }
+    }
+  }
   return std::make_unique<LawDefinition>(std::move(law));
 }
 
@@ -80,17 +91,29 @@ void LawGains::Set(const std::string& name, double value) {
 }
 
 void RegisterLaw(LawDefinition law) {
-  std::unique_ptr<LawDefinition> checked = Checked(std::move(law));
+  std::vector<LawDefinition> laws;
+  laws.push_back(std::move(law));
+  RegisterLaws(std::move(laws));
+}
+
+void RegisterLaws(std::vector<LawDefinition> laws) {
+  std::vector<std::unique_ptr<LawDefinition>> checked;
+  for (LawDefinition& law : laws) checked.push_back(Checked(std::move(law)));
   Registry& registry = GetRegistry();
   std::lock_guard<std::mutex> lock(registry.mutex);
-  for (const auto& existing : registry.laws) {
-    if (existing->name == checked->name) throw std::invalid_argument("a law named '" + checked->name + "' is already registered");
-    if (GainsKey(existing->name) == GainsKey(checked->name)) {
-      throw std::invalid_argument("law '" + checked->name + "' would share the scene key " + GainsKey(checked->name) +
-                                  " with law '" + existing->name + "'");
-    }
+  for (size_t i = 0; i < checked.size(); ++i) {
+    const LawDefinition& law = *checked[i];
+    auto clash = [&](const LawDefinition& existing) {
+      if (existing.name == law.name) throw std::invalid_argument("a law named '" + law.name + "' is already registered");
+      if (GainsKey(existing.name) == GainsKey(law.name)) {
+        throw std::invalid_argument("law '" + law.name + "' would share the scene key " + GainsKey(law.name) +
+                                    " with law '" + existing.name + "'");
+      }
+    };
+    for (const auto& existing : registry.laws) clash(*existing);
+    for (size_t j = 0; j < i; ++j) clash(*checked[j]);
   }
-  registry.laws.push_back(std::move(checked));
+  for (auto& law : checked) registry.laws.push_back(std::move(law));
 }
 
 const LawDefinition* FindLaw(const std::string& name) {
@@ -127,6 +150,25 @@ std::string PositiveGains(const LawGains& gains) {
     }
   }
   return "";
+}
+
+LawGains WithGains(const LawDefinition& law, LawGains gains, const std::vector<std::pair<std::string, double>>& overrides) {
+  for (const auto& [name, value] : overrides) {
+    if (!gains.Has(name)) {
+      std::string names;
+      for (const std::string& n : law.gains) names += (names.empty() ? "" : ", ") + n;
+      throw std::invalid_argument("gain '" + name + "': law '" + law.name + "' has " +
+                                  (names.empty() ? std::string("no gains") : "the gains " + names));
+    }
+    if (!std::isfinite(value)) throw std::invalid_argument("gain " + name + " = " + Num(value) + " is not finite");
+    gains.Set(name, value);
+  }
+  if (law.check && !overrides.empty()) {
+    if (const std::string problem = law.check(gains); !problem.empty()) {
+      throw std::invalid_argument("law '" + law.name + "': " + problem);
+    }
+  }
+  return gains;
 }
 
 }  // namespace flotilla

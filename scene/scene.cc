@@ -14,6 +14,7 @@
 #include <set>
 #include <sstream>
 
+#include "flotilla/law_library.h"
 #include "flotilla/law_registry.h"
 #include "flotilla/limits.h"
 #include "mjcf_facts.h"
@@ -153,7 +154,7 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
     return keys;
   }();
   const std::set<std::string> kTexts = {"flotilla/leaders", "flotilla/leader_motion", "flotilla/law", "flotilla/leader_path",
-                                        "flotilla/rotation"};
+                                        "flotilla/rotation", "flotilla/law_library"};
   static const std::set<std::string> kVesselKeys = {"w_u", "w_v", "w_r", "initial_velocity", "theta0", "upsilon0", "eta0",
                                                     "hull_error", "actuators/F_min", "actuators/F_max", "actuators/T_min",
                                                     "actuators/T_max", "actuators/F_rate", "actuators/T_rate", "actuators/tau",
@@ -676,6 +677,18 @@ Scene Scene::Load(const std::string& path) {
     else if (*motion == "vessel") scene.leader_motion_ = LeaderMotion::kVessel;
     else custom.Fail("custom text 'flotilla/leader_motion'", "'" + *motion + "' is neither 'prescribed' nor 'vessel'");
   }
+  // the scene's law libraries (paths relative to the scene file), before its law is looked up
+  if (auto libraries = custom.Text("flotilla/law_library")) {
+    const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+    for (const std::string& word : Words(*libraries)) {
+      const std::filesystem::path library = std::filesystem::path(word).is_absolute() ? std::filesystem::path(word) : dir / word;
+      try {
+        LoadLawLibrary(library.string());
+      } catch (const LawLibraryError& e) {
+        custom.Fail("custom text 'flotilla/law_library'", e.what());
+      }
+    }
+  }
   if (auto law = custom.Text("flotilla/law")) {
     if (!FindLaw(*law)) custom.Fail("custom text 'flotilla/law'", "'" + *law + "' is not a registered law (" + LawList() + ")");
     scene.law_ = *law;
@@ -696,7 +709,7 @@ Scene Scene::Load(const std::string& path) {
     if (auto gains = read_gains(law, GainsKey(name), "")) scene.gains_.emplace(name, *gains);
     else if (law.gains.empty()) scene.gains_.emplace(name, LawGains{});  // a law without gains needs no key
   }
-  if (!scene.gains_.count(scene.law_)) {
+  if (!scene.gains_.count(scene.law_) && FindLaw(scene.law_)->defaults.empty()) {
     custom.Fail("custom numeric '" + GainsKey(scene.law_) + "'",
                 "missing (" + JoinNames(FindLaw(scene.law_)->gains) + "), needed by law '" + scene.law_ + "'");
   }

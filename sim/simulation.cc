@@ -86,17 +86,18 @@ FleetController::Settings ControllerSettings(const Scene& scene, const RunSettin
   if (!law) throw std::invalid_argument("law '" + run.law + "' is not a registered law");
   s.law = run.law;
   const LawGains* gains = scene.gains(run.law);
-  if (!gains) {
+  if (!gains && law->defaults.empty()) {
     std::string names;
     for (const std::string& n : law->gains) names += (names.empty() ? "" : " ") + n;
     throw SceneError(scene.path() + ": custom numeric '" + GainsKey(run.law) + "': missing (" + names + "), needed by law '" +
                      run.law + "'");
   }
-  s.gains = *gains;
+  s.gains = gains ? *gains : LawGains(law->gains, law->defaults);
   if (run.gamma) {
     if (!s.gains.Has("gamma")) throw std::invalid_argument("--gamma: law '" + run.law + "' has no gain gamma");
     s.gains.Set("gamma", *run.gamma);
   }
+  s.gains = WithGains(*law, s.gains, run.gains);
   s.leader_gains = scene.leader_gains();
   s.leaders = scene.leader_motion();
   s.boundary_layer = run.boundary_layer;

@@ -66,3 +66,18 @@ if(MUJOCO_COMPILE)
     endforeach()
   endforeach()
 endif()
+
+# law libraries loaded by path (law_api.h)
+add_subdirectory(law_libraries)
+flotilla_test(law_library_test flotilla_sim)
+target_compile_definitions(law_library_test PRIVATE FLOTILLA_BINARY="$<TARGET_FILE:flotilla>"
+                           LAW_LIBRARY_DIR="${CMAKE_BINARY_DIR}/tests/law_libraries")
+add_dependencies(law_library_test flotilla test_gradient_law test_bad_version test_no_entry_points test_no_laws
+                 test_throwing test_taken_name)
+
+# examples/custom_law out of tree against the installed package (not under sanitizers: the
+# installed libraries would be instrumented and the example's link is not)
+if(NOT FLOTILLA_SANITIZE)
+  add_test(NAME custom_law_example COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/custom_law_example.sh ${CMAKE_BINARY_DIR} ${FLOTILLA_SOURCE_DIR})
+  set_tests_properties(custom_law_example PROPERTIES TIMEOUT 300)
+endif()

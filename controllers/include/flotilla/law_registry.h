@@ -33,10 +33,15 @@ struct LawDefinition {
   std::function<std::string(const LawGains&)> check;
   std::function<std::unique_ptr<FollowerController>(const LawContext&)> make;
   bool adapts_gamma = false;  // its γ is a state that adapts (adaptive.h): no disturbance bound needed
+  // gains used when a scene gives none for this law (one per name), or empty: the scene must
+  std::vector<double> defaults = {};
 };
 
-// Adds a law; throws std::invalid_argument for a taken or malformed name or a missing factory.
+// Adds a law; throws std::invalid_argument for a taken or malformed name, a missing factory, a
+// repeated gain name, or defaults that are not one per gain or that the law's check refuses.
 void RegisterLaw(LawDefinition law);
+// Adds several laws, all or none (the same checks, and no two of them may clash).
+void RegisterLaws(std::vector<LawDefinition> laws);
 // The law called `name`, or null.
 const LawDefinition* FindLaw(const std::string& name);
 // Every registered law's name: the paper's two, their adaptive variants, then in registration order.
@@ -53,6 +58,10 @@ struct LawRegistration {
 
 // A check for gains that must all be > 0, except gamma which may also be 0.
 std::string PositiveGains(const LawGains& gains);
+
+// `gains` with the values of `overrides` (by name) in place; throws std::invalid_argument naming
+// a gain the law does not have (and listing those it has) or a value its check refuses
+LawGains WithGains(const LawDefinition& law, LawGains gains, const std::vector<std::pair<std::string, double>>& overrides);
 
 }  // namespace flotilla
 

@@ -23,6 +23,7 @@ struct RunSettings {
   bool sample_period_given = false;  // from the scene or the command line, not the default
   double boundary_layer = 0;
   std::optional<double> gamma;  // overrides the law's γ (e.g. 0 to switch rejection off)
+  std::vector<std::pair<std::string, double>> gains;  // override the law's gains by name (after gamma)
   bool disturbances = true;
   uint64_t seed = 1;  // of the environment's random parts (the scene's flotilla/seed, --seed)
   std::optional<double> settling_time;                 // for the settled RMS error; default duration / 2
