@@ -50,6 +50,12 @@ add_subdirectory(sim)          # closed-loop simulation on MuJoCo or the analyti
 add_subdirectory(render)       # offscreen video and plots (OSMesa, libav)
 add_subdirectory(app)          # the flotilla command-line app
 
+enable_testing()
+if(pybind11_FOUND AND Python3_FOUND AND NOT FLOTILLA_SANITIZE AND NOT FLOTILLA_FUZZ)
+  add_subdirectory(python)     # the flotilla Python module, into build/python
+elseif(NOT FLOTILLA_SANITIZE AND NOT FLOTILLA_FUZZ)
+  message(WARNING "pybind11 or Python 3 not found: no Python module (scripts/setup installs pybind11-dev, python3-dev)")
+endif()
 include(Install)               # the CMake package law libraries build against (examples/custom_law)
 
 if(FLOTILLA_FUZZ)
@@ -59,6 +65,5 @@ else()
     add_subdirectory(bench)    # Google Benchmark programs, built into build/bench/
   endif()
 
-  enable_testing()
   add_subdirectory(tests)
 endif()

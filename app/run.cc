@@ -396,12 +396,9 @@ int Run(const RunCommand& command) {
   return exit_status::kCompleted;
 }
 
-int Compare(const CompareCommand& command) {
-  const Scene scene = Scene::Load(command.scene);
-  const RunSettings settings = ApplyOverrides(scene, command.overrides);
+nlohmann::json CompareJson(const Scene& scene, const RunSettings& settings, double tolerance) {
   auto mujoco = MakeSimulation(scene, settings);
   auto analytic = MakeAnalyticSimulation(scene, settings);
-  const size_t n = scene.agents().size();
   std::vector<double> deviation;
   try {
     deviation = LargestHandPointDeviation(*mujoco, *analytic, StepCount(settings));
@@ -409,21 +406,34 @@ int Compare(const CompareCommand& command) {
     throw DivergenceError(scene.path() + ": " + e.what());
   }
   const double worst = *std::max_element(deviation.begin(), deviation.end());
-  const bool pass = worst <= command.tolerance;
+  nlohmann::json j = SettingsJson(scene, settings, settings.duration);
+  j["tolerance"] = tolerance;
+  j["max_deviation_m"] = worst;
+  j["pass"] = worst <= tolerance;
+  nlohmann::json agents = nlohmann::json::array();
+  for (size_t i = 0; i < deviation.size(); ++i) {
+    agents.push_back({{"name", scene.agents()[i].name}, {"max_deviation_m", deviation[i]}});
+  }
+  j["agents"] = agents;
+  return j;
+}
+
+int Compare(const CompareCommand& command) {
+  const Scene scene = Scene::Load(command.scene);
+  const RunSettings settings = ApplyOverrides(scene, command.overrides);
+  const nlohmann::json j = CompareJson(scene, settings, command.tolerance);
+  const bool pass = j["pass"].get<bool>();
   if (command.json) {
-    nlohmann::json j = SettingsJson(scene, settings, settings.duration);
-    j["tolerance"] = command.tolerance;
-    j["max_deviation_m"] = worst;
-    j["pass"] = pass;
-    nlohmann::json agents = nlohmann::json::array();
-    for (size_t i = 0; i < n; ++i) agents.push_back({{"name", scene.agents()[i].name}, {"max_deviation_m", deviation[i]}});
-    j["agents"] = agents;
     std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   } else {
     std::printf("MuJoCo against the analytic model, law %s, %.1f s, dt %g s, boundary layer %g\n", settings.law.c_str(),
                 settings.duration, settings.timestep, settings.boundary_layer);
-    for (size_t i = 0; i < n; ++i) std::printf("  %-10s max hand-point deviation %.3e m\n", scene.agents()[i].name.c_str(), deviation[i]);
-    std::printf("  overall %.3e m: %s (tolerance %g m)\n", worst, pass ? "agree" : "DISAGREE", command.tolerance);
+    for (const auto& a : j["agents"]) {
+      std::printf("  %-10s max hand-point deviation %.3e m\n", a["name"].get<std::string>().c_str(),
+                  a["max_deviation_m"].get<double>());
+    }
+    std::printf("  overall %.3e m: %s (tolerance %g m)\n", j["max_deviation_m"].get<double>(), pass ? "agree" : "DISAGREE",
+                command.tolerance);
   }
   return pass ? exit_status::kCompleted : exit_status::kFailed;
 }

@@ -54,6 +54,10 @@ struct CompareCommand {
 };
 int Compare(const CompareCommand& command);
 
+// what `compare --json` prints: the settings, each agent's largest deviation, and whether all are
+// within the tolerance (a divergence is thrown, naming the scene)
+nlohmann::json CompareJson(const Scene& scene, const RunSettings& settings, double tolerance);
+
 nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, const RunResult& result);
 
 }  // namespace flotilla

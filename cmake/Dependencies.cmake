@@ -21,3 +21,11 @@ else()
 endif()
 
 find_program(MUJOCO_COMPILE mujoco-compile)
+
+# The Python module (python/): pybind11 and numpy from Debian; scripts/setup installs them.
+# Debian's python3, which has Debian's numpy, rather than another one first on PATH
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG)

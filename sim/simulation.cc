@@ -86,13 +86,13 @@ FleetController::Settings ControllerSettings(const Scene& scene, const RunSettin
   if (!law) throw std::invalid_argument("law '" + run.law + "' is not a registered law");
   s.law = run.law;
   const LawGains* gains = scene.gains(run.law);
-  if (!gains && law->defaults.empty()) {
+  if (!gains && law->defaults.empty() && !law->gains.empty()) {
     std::string names;
     for (const std::string& n : law->gains) names += (names.empty() ? "" : " ") + n;
     throw SceneError(scene.path() + ": custom numeric '" + GainsKey(run.law) + "': missing (" + names + "), needed by law '" +
                      run.law + "'");
   }
-  s.gains = gains ? *gains : LawGains(law->gains, law->defaults);
+  s.gains = gains ? *gains : law->defaults.empty() ? LawGains() : LawGains(law->gains, law->defaults);
   if (run.gamma) {
     if (!s.gains.Has("gamma")) throw std::invalid_argument("--gamma: law '" + run.law + "' has no gain gamma");
     s.gains.Set("gamma", *run.gamma);

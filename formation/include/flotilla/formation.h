@@ -65,6 +65,15 @@ class LocalGradient {
     for (const Term& t : terms_) g += t.first * relative[t.first_slot] + t.second * relative[t.second_slot];
     return g;
   }
+  // the same as a 2 x 2k matrix G on the k relative vectors stacked: F = G [x_1; ...; x_k]
+  Eigen::MatrixXd Matrix(int slots) const {
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(2, 2 * slots);
+    for (const Term& t : terms_) {
+      G.block<2, 2>(0, 2 * t.first_slot) += t.first;
+      G.block<2, 2>(0, 2 * t.second_slot) += t.second;
+    }
+    return G;
+  }
 
  private:
   friend class Formation;

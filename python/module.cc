@@ -1,0 +1,678 @@
+// The flotilla Python module: scenes, runs and comparisons as the command line has them, results
+// as numpy arrays, and formation laws written in Python. The GIL is released while C++ runs; a
+// Python law takes it for each evaluation.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <atomic>
+#include <csignal>
+#include <mutex>
+
+#include "check.h"
+#include "flotilla/formation_video.h"
+#include "flotilla/law_api.h"
+#include "flotilla/law_library.h"
+#include "flotilla/law_registry.h"
+#include "flotilla/mujoco_call.h"
+#include "flotilla/runner.h"
+#include "run.h"
+
+namespace py = pybind11;
+
+namespace flotilla::python {
+namespace {
+
+py::object ToPython(const nlohmann::json& j) {
+  return py::module_::import("json").attr("loads")(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+}
+
+// A Python object that C++ may copy and drop without holding the GIL.
+using Shared = std::shared_ptr<py::object>;
+Shared Share(py::object o) {
+  return Shared(new py::object(std::move(o)), [](py::object* p) {
+    py::gil_scoped_acquire gil;
+    delete p;
+  });
+}
+
+// The first Python exception of a run (its laws', or Ctrl-C), raised again when the run returns.
+class PythonErrors {
+ public:
+  // keeps the current Python error (the GIL held); later ones are dropped
+  void Keep(py::error_already_set&& error, std::string note = "") {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (error_) return;
+    error_ = std::make_unique<py::error_already_set>(std::move(error));
+    note_ = std::move(note);
+  }
+  bool any() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return error_ != nullptr;
+  }
+  [[noreturn]] void Raise(const std::string& when = "") {
+    std::unique_ptr<py::error_already_set> error;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      error = std::move(error_);
+    }
+    // where it came from, as a note on the exception itself (Python 3.11)
+    const std::string note = note_ + (note_.empty() || when.empty() ? "" : "; ") + when;
+    if (!note.empty() && py::hasattr(error->value(), "add_note")) error->value().attr("add_note")(note);
+    throw py::error_already_set(std::move(*error));
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::unique_ptr<py::error_already_set> error_;
+  std::string note_;
+};
+
+// the run on this thread that Python laws made now report to
+thread_local std::shared_ptr<PythonErrors> t_run_errors;
+
+class RunScope {
+ public:
+  explicit RunScope(std::shared_ptr<PythonErrors> errors) : previous_(std::move(t_run_errors)) { t_run_errors = std::move(errors); }
+  ~RunScope() { t_run_errors = std::move(previous_); }
+  RunScope(const RunScope&) = delete;
+  RunScope& operator=(const RunScope&) = delete;
+
+ private:
+  std::shared_ptr<PythonErrors> previous_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Laws written in Python
+
+// What a Python law's compute() gets.
+struct Observation {
+  double psi = 0, u = 0, v = 0, r = 0, cos_psi = 1, sin_psi = 0;
+  py::array_t<double> relative_position, relative_velocity;  // (k, 2); relative_velocity (0, 2) for laws without
+};
+
+// What a Python law's constructor gets.
+struct Context {
+  int agent = 0;
+  std::vector<int> neighbours;
+  py::dict gains, hull;
+  double boundary_layer = 0;
+  LocalGradient gradient;
+  py::array_t<double> gradient_matrix;
+};
+
+py::array_t<double> Pairs(const std::vector<Vec2>& vectors) {
+  py::array_t<double> a({static_cast<py::ssize_t>(vectors.size()), py::ssize_t{2}});
+  auto view = a.mutable_unchecked<2>();
+  for (size_t i = 0; i < vectors.size(); ++i) {
+    view(static_cast<py::ssize_t>(i), 0) = vectors[i].x();
+    view(static_cast<py::ssize_t>(i), 1) = vectors[i].y();
+  }
+  return a;
+}
+
+py::dict HullDict(const HullParameters& h) {
+  py::dict d;
+  const std::pair<const char*, double> base[] = {{"m11", h.m11}, {"m22", h.m22}, {"m33", h.m33}, {"m23", h.m23},
+                                                 {"d11", h.d11}, {"d22", h.d22}, {"d33", h.d33}, {"d23", h.d23},
+                                                 {"l", h.l}};
+  for (const auto& [name, value] : base) d[name] = value;
+  for (size_t i = 0; i < HullParameters::kOptionalNames.size(); ++i) d[HullParameters::kOptionalNames[i]] = h.Optional(static_cast<int>(i));
+  return d;
+}
+
+class PythonLaw final : public FollowerController {
+ public:
+  PythonLaw(std::string law, int agent, Shared instance, int state_size, bool relative_velocity,
+            std::shared_ptr<PythonErrors> errors)
+      : law_(std::move(law)), agent_(agent), instance_(std::move(instance)), state_size_(state_size),
+        relative_velocity_(relative_velocity), errors_(std::move(errors)) {
+    py::gil_scoped_acquire gil;
+    has_initial_ = py::hasattr(*instance_, "initial_state");
+    has_gain_ = py::hasattr(*instance_, "switching_gain");
+    compute_ = Share(instance_->attr("compute"));
+  }
+
+  int state_size() const override { return state_size_; }
+  bool needs_relative_velocity() const override { return relative_velocity_; }
+
+  void InitialState(const FollowerStart& start, double* state) const override {
+    if (!has_initial_) return FollowerController::InitialState(start, state);
+    Call("initial_state", [&] {
+      py::dict s;
+      s["theta0"] = Pairs({start.theta0}).attr("reshape")(2);
+      s["upsilon0"] = Pairs({start.upsilon0}).attr("reshape")(2);
+      s["eta0"] = Pairs({start.eta0}).attr("reshape")(2);
+      Values(instance_->attr("initial_state")(s), "initial_state", state);
+    });
+  }
+
+  ControlInput Compute(const FollowerObservation& obs, const double* state, double* state_derivative) const override {
+    ControlInput input;
+    Call("compute", [&] {
+      Observation o;
+      o.psi = obs.own.psi, o.u = obs.own.u, o.v = obs.own.v, o.r = obs.own.r;
+      o.cos_psi = obs.own.cos_psi, o.sin_psi = obs.own.sin_psi;
+      o.relative_position = Pairs(obs.relative_position);
+      o.relative_velocity = Pairs(obs.relative_velocity);
+      py::array_t<double> z(state_size_);
+      std::copy(state, state + state_size_, z.mutable_data());
+      const py::object out = (*compute_)(std::move(o), std::move(z));
+      if (!py::isinstance<py::tuple>(out) || py::len(out) != 3) {
+        throw std::runtime_error("compute() must return (F, T, state_derivative), got " + py::repr(out).cast<std::string>());
+      }
+      const py::tuple t = out;
+      input.F = Real(t[0], "F");
+      input.T = Real(t[1], "T");
+      if (state_size_ > 0 || !t[2].is_none()) Values(t[2], "compute()'s state_derivative", state_derivative);
+    });
+    return input;
+  }
+
+  std::optional<double> SwitchingGain(const double* state) const override {
+    if (!has_gain_) return std::nullopt;
+    double gamma = 0;
+    Call("switching_gain", [&] {
+      py::array_t<double> z(state_size_);
+      std::copy(state, state + state_size_, z.mutable_data());
+      gamma = Real(instance_->attr("switching_gain")(std::move(z)), "switching_gain()");
+    });
+    return gamma;
+  }
+
+ private:
+  // runs `body` with the GIL; a Python exception is kept for the run and becomes a C++ one
+  template <typename Body>
+  void Call(const char* what, Body&& body) const {
+    py::gil_scoped_acquire gil;
+    try {
+      body();
+    } catch (py::error_already_set& e) {
+      const std::string where = "raised in " + std::string(what) + "() of Python law '" + law_ + "' for agent " +
+                                std::to_string(agent_);
+      const std::string message = where + ": " + e.what();
+      errors_->Keep(std::move(e), where);
+      throw std::runtime_error(message);
+    } catch (const py::cast_error& e) {
+      throw std::runtime_error("Python law '" + law_ + "' (agent " + std::to_string(agent_) + "): " + what +
+                               "() returned a value of the wrong type: " + e.what());
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error("Python law '" + law_ + "' (agent " + std::to_string(agent_) + "): " + e.what());
+    }
+  }
+
+  static double Real(py::handle x, const char* what) {
+    try {
+      return x.cast<double>();
+    } catch (const py::cast_error&) {
+      throw std::runtime_error(std::string(what) + " must be a number, got " + py::repr(x).cast<std::string>());
+    }
+  }
+
+  void Values(py::handle x, const std::string& what, double* out) const {
+    const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(x);
+    if (!a || a.ndim() != 1 || a.shape(0) != state_size_) {
+      throw std::runtime_error(what + " must hold state_size = " + std::to_string(state_size_) + " numbers, got " +
+                               py::repr(x).cast<std::string>());
+    }
+    std::copy(a.data(), a.data() + state_size_, out);
+  }
+
+  std::string law_;
+  int agent_;
+  Shared instance_, compute_;
+  int state_size_;
+  bool relative_velocity_;
+  bool has_initial_ = false, has_gain_ = false;
+  std::shared_ptr<PythonErrors> errors_;
+};
+
+void RegisterPythonLaw(const std::string& name, py::object factory, std::vector<std::string> gains,
+                       std::optional<std::vector<double>> defaults, py::object check, const std::string& summary) {
+  if (!PyCallable_Check(factory.ptr())) throw py::type_error("register_law: the factory must be callable (a class)");
+  if (!check.is_none() && !PyCallable_Check(check.ptr())) throw py::type_error("register_law: check must be callable or None");
+  LawDefinition law;
+  law.name = name;
+  law.gains = std::move(gains);
+  law.summary = summary.empty() ? "a law written in Python" : summary;
+  if (defaults) law.defaults = *defaults;
+  const Shared make = Share(std::move(factory));
+  if (!check.is_none()) {
+    const Shared checker = Share(std::move(check));
+    law.check = [checker, name](const LawGains& g) -> std::string {
+      py::gil_scoped_acquire gil;
+      py::dict d;
+      for (size_t i = 0; i < g.names().size(); ++i) d[py::str(g.names()[i])] = g.values()[i];
+      try {
+        const py::object problem = (*checker)(d);
+        return problem.is_none() ? std::string() : py::str(problem).cast<std::string>();
+      } catch (py::error_already_set& e) {
+        return "its check raised " + std::string(e.what());
+      }
+    };
+  }
+  law.make = [make, name](const LawContext& c) -> std::unique_ptr<FollowerController> {
+    std::shared_ptr<PythonErrors> errors = t_run_errors ? t_run_errors : std::make_shared<PythonErrors>();
+    py::gil_scoped_acquire gil;
+    try {
+      auto context = std::make_unique<Context>();
+      context->agent = c.agent;
+      context->neighbours = c.formation.NeighboursOf(c.agent);
+      for (size_t i = 0; i < c.gains.names().size(); ++i) context->gains[py::str(c.gains.names()[i])] = c.gains.values()[i];
+      context->hull = HullDict(c.hull);
+      context->boundary_layer = c.sgn.boundary_layer;
+      context->gradient = c.formation.LocalGradientOf(c.agent);
+      const Eigen::MatrixXd G = context->gradient.Matrix(static_cast<int>(context->neighbours.size()));
+      py::array_t<double> matrix({py::ssize_t{2}, static_cast<py::ssize_t>(G.cols())});
+      for (Eigen::Index i = 0; i < 2; ++i) {
+        for (Eigen::Index j = 0; j < G.cols(); ++j) matrix.mutable_at(i, j) = G(i, j);
+      }
+      context->gradient_matrix = matrix;
+      py::object instance = (*make)(py::cast(std::move(context)));
+      const int size = instance.attr("state_size").cast<int>();
+      if (size < 0 || size > 64) throw std::runtime_error("state_size = " + std::to_string(size) + " is not in 0 ... 64");
+      const bool relative_velocity = instance.attr("needs_relative_velocity").cast<bool>();
+      return std::make_unique<PythonLaw>(name, c.agent, Share(std::move(instance)), size, relative_velocity, errors);
+    } catch (py::error_already_set& e) {
+      const std::string where = "raised by the constructor of Python law '" + name + "' for agent " + std::to_string(c.agent);
+      const std::string message = where + ": " + e.what();
+      errors->Keep(std::move(e), where);
+      throw std::runtime_error(message);
+    } catch (const py::cast_error& e) {
+      throw std::runtime_error("Python law '" + name + "': state_size must be an int and needs_relative_velocity a bool (" +
+                               e.what() + ")");
+    }
+  };
+  RegisterLaw(std::move(law));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scenes, runs and results
+
+struct PyScene {
+  std::shared_ptr<const Scene> scene;
+  RunSettings settings;
+};
+
+const char* EngineName(RunSettings::Engine e) { return e == RunSettings::Engine::kSingleModel ? "single" : "vessels"; }
+
+// every setting the run uses, checked as `flotilla run` checks its options
+void Validate(const Scene& scene, const RunSettings& s) {
+  try {
+    ValidateRunSettings(s);
+    ControllerSettings(scene, s);
+  } catch (const std::exception& e) {
+    const std::string message = e.what();
+    throw py::value_error(message.rfind(scene.path(), 0) == 0 ? message : scene.path() + ": " + message);
+  }
+}
+
+void Set(const Scene& scene, RunSettings* s, const std::string& key, py::handle value) {
+  auto real = [&] { return value.cast<double>(); };
+  if (key == "law") {
+    const std::string law = value.cast<std::string>();
+    if (!FindLaw(law)) {
+      std::string names;
+      for (const std::string& n : LawNames()) names += (names.empty() ? "" : ", ") + n;
+      throw py::value_error("law '" + law + "' is not a registered law (" + names + ")");
+    }
+    if (law != s->law) s->gains.clear();  // another law's gains by name
+    s->law = law;
+  } else if (key == "gains") {
+    // by name, on top of the scene's (or the law's defaults); {} drops the overrides
+    std::vector<std::pair<std::string, double>> gains;
+    for (const auto& [name, x] : value.cast<py::dict>()) gains.emplace_back(name.cast<std::string>(), x.cast<double>());
+    s->gains = std::move(gains);
+  } else if (key == "gamma") {
+    s->gamma = value.is_none() ? std::nullopt : std::optional<double>(real());
+    if (s->gamma && !(*s->gamma >= 0)) throw py::value_error("gamma must be >= 0");
+  } else if (key == "duration") {
+    s->duration = real();
+  } else if (key == "dt") {
+    s->timestep = real();
+    if (!s->sample_period_given) s->sample_period = std::max(RunSettings::FromScene(scene).sample_period, s->timestep);
+  } else if (key == "sample_period") {
+    s->sample_period = real();
+    s->sample_period_given = true;
+  } else if (key == "boundary_layer") {
+    s->boundary_layer = real();
+    if (!(s->boundary_layer >= 0)) throw py::value_error("boundary_layer must be >= 0");
+  } else if (key == "disturbances") {
+    s->disturbances = value.cast<bool>();
+  } else if (key == "seed") {
+    const long long seed = value.cast<long long>();
+    if (seed < 0 || seed > (1ll << 53)) throw py::value_error("seed must be in 0 ... 2^53");
+    s->seed = static_cast<uint64_t>(seed);
+  } else if (key == "euler") {
+    s->euler = value.cast<bool>();
+  } else if (key == "threads") {
+    const int threads = value.cast<int>();
+    if (threads < 1 || threads > 64) throw py::value_error("threads must be in 1 ... 64");
+    s->threads = threads;
+  } else if (key == "engine") {
+    const std::string engine = value.cast<std::string>();
+    if (engine != "vessels" && engine != "single") throw py::value_error("engine must be 'vessels' or 'single'");
+    s->engine = engine == "single" ? RunSettings::Engine::kSingleModel : RunSettings::Engine::kVesselModels;
+  } else {
+    throw py::type_error("unknown setting '" + key +
+                         "' (law, gains, gamma, duration, dt, sample_period, boundary_layer, disturbances, seed, euler, "
+                         "threads, engine)");
+  }
+}
+
+RunSettings WithOverrides(const PyScene& s, const py::kwargs& overrides) {
+  RunSettings settings = s.settings;
+  if (overrides.contains("law")) Set(*s.scene, &settings, "law", overrides["law"]);  // first: it drops gains
+  for (const auto& [key, value] : overrides) {
+    const std::string name = key.cast<std::string>();
+    if (name != "law") Set(*s.scene, &settings, name, value);
+  }
+  Validate(*s.scene, settings);
+  return settings;
+}
+
+py::dict SettingsDict(const Scene& scene, const RunSettings& s) {
+  py::dict d;
+  d["law"] = s.law;
+  py::dict gains;
+  const FleetController::Settings c = ControllerSettings(scene, s);
+  for (size_t i = 0; i < c.gains.names().size(); ++i) gains[py::str(c.gains.names()[i])] = c.gains.values()[i];
+  d["gains"] = gains;
+  d["gamma"] = s.gamma ? py::cast(*s.gamma) : py::none();
+  d["duration"] = s.duration;
+  d["dt"] = s.timestep;
+  d["sample_period"] = s.sample_period;
+  d["boundary_layer"] = s.boundary_layer;
+  d["disturbances"] = s.disturbances;
+  d["seed"] = s.seed;
+  d["euler"] = s.euler;
+  d["threads"] = s.threads;
+  d["engine"] = EngineName(s.engine);
+  return d;
+}
+
+// Every sample of a run, as the CSV has them.
+class Recorder final : public SampleSink {
+ public:
+  void Write(double t, const std::vector<AgentSample>& samples) override {
+    times.push_back(t);
+    this->samples.push_back(samples);
+  }
+  std::vector<double> times;
+  std::vector<std::vector<AgentSample>> samples;
+};
+
+struct PyResult {
+  std::shared_ptr<const Scene> scene;
+  RunSettings settings;
+  RunResult result;
+  std::shared_ptr<Recorder> record;
+
+  py::ssize_t rows() const { return static_cast<py::ssize_t>(record->times.size()); }
+  py::ssize_t agents() const { return static_cast<py::ssize_t>(scene->agents().size()); }
+  // (samples, agents) of one number per agent sample
+  template <typename Get>
+  py::array_t<double> PerAgent(Get get) const {
+    py::array_t<double> a({rows(), agents()});
+    auto view = a.mutable_unchecked<2>();
+    for (py::ssize_t i = 0; i < rows(); ++i) {
+      for (py::ssize_t j = 0; j < agents(); ++j) view(i, j) = get(record->samples[static_cast<size_t>(i)][static_cast<size_t>(j)]);
+    }
+    return a;
+  }
+  // (samples, agents, 2)
+  template <typename Get>
+  py::array_t<double> PerAgent2(Get get) const {
+    py::array_t<double> a({rows(), agents(), py::ssize_t{2}});
+    auto view = a.mutable_unchecked<3>();
+    for (py::ssize_t i = 0; i < rows(); ++i) {
+      for (py::ssize_t j = 0; j < agents(); ++j) {
+        const Vec2 v = get(record->samples[static_cast<size_t>(i)][static_cast<size_t>(j)]);
+        view(i, j, 0) = v.x();
+        view(i, j, 1) = v.y();
+      }
+    }
+    return a;
+  }
+};
+
+// Runs `body` with the GIL released; Ctrl-C (checked at every sample) ends the run.
+RunResult RunReleased(const PyScene& s, const RunSettings& settings, SampleSink* sink) {
+  auto errors = std::make_shared<PythonErrors>();
+  std::atomic<int> stop{0};
+  RunResult result;
+  try {
+    py::gil_scoped_release release;
+    RunScope scope(errors);
+    auto simulation = MakeSimulation(*s.scene, settings);
+    RunOptions options;
+    options.stop = &stop;
+    options.after_sample = [&](const Simulation&) {
+      py::gil_scoped_acquire gil;
+      if (PyErr_CheckSignals() != 0) {
+        errors->Keep(py::error_already_set());
+        stop.store(SIGINT);
+      }
+    };
+    result = RunSimulation(*simulation, *s.scene, settings, sink, options);
+  } catch (const py::error_already_set&) {
+    throw;
+  } catch (const std::exception&) {
+    if (errors->any()) errors->Raise();  // the Python law's own exception
+    throw;
+  }
+  if (errors->any()) {
+    char when[64];
+    std::snprintf(when, sizeof(when), "the run stopped at t = %g s", result.end_time);
+    errors->Raise(when);
+  }
+  if (result.status == RunResult::Status::kFailed) throw std::runtime_error(s.scene->path() + ": " + result.message);
+  return result;
+}
+
+PyResult RunScene(const PyScene& s, const py::kwargs& overrides) {
+  PyResult r;
+  r.scene = s.scene;
+  r.settings = WithOverrides(s, overrides);
+  r.record = std::make_shared<Recorder>();
+  r.result = RunReleased(s, r.settings, r.record.get());
+  return r;
+}
+
+py::object CompareScene(const PyScene& s, double tolerance, const py::kwargs& overrides) {
+  if (!(tolerance > 0)) throw py::value_error("tolerance must be > 0");
+  const RunSettings settings = WithOverrides(s, overrides);
+  auto errors = std::make_shared<PythonErrors>();
+  nlohmann::json j;
+  try {
+    py::gil_scoped_release release;
+    RunScope scope(errors);
+    j = CompareJson(*s.scene, settings, tolerance);
+  } catch (const py::error_already_set&) {
+    throw;
+  } catch (const std::exception&) {
+    if (errors->any()) errors->Raise();
+    throw;
+  }
+  return ToPython(j);
+}
+
+void ToCsv(const PyResult& r, const std::string& path) {
+  py::gil_scoped_release release;
+  CsvTrajectoryWriter csv(path, *r.scene);
+  for (size_t i = 0; i < r.record->times.size(); ++i) csv.Write(r.record->times[i], r.record->samples[i]);
+  csv.Close();
+  csv.Commit();
+}
+
+void WriteVideo(const PyResult& r, const std::string& path, int width, int height, int fps, const std::string& encoder,
+                const std::string& preset) {
+  VideoSettings settings;
+  settings.width = width;
+  settings.height = height;
+  settings.fps = fps;
+  settings.encoder = encoder;
+  settings.preset = preset;
+  py::gil_scoped_release release;
+  CheckVideoSettings(settings);
+  VideoSink video(*r.scene, path, settings, r.settings.law, r.result.end_time);
+  for (size_t i = 0; i < r.record->times.size(); ++i) video.Write(r.record->times[i], r.record->samples[i]);
+  video.Finish();
+  video.Commit();
+}
+
+}  // namespace
+}  // namespace flotilla::python
+
+PYBIND11_MODULE(_flotilla, m) {
+  using namespace flotilla;
+  using namespace flotilla::python;
+  InstallMujocoErrorHandlers();
+  m.doc() = "Flotilla: angle-based formation tracking of underactuated surface vessels on MuJoCo";
+  m.attr("__version__") = FLOTILLA_VERSION;
+  m.attr("law_api_version") = FLOTILLA_LAW_API_VERSION;
+
+  py::class_<Observation>(m, "Observation", "what a follower measures: own state, neighbours' relative hand points")
+      .def_readonly("psi", &Observation::psi)
+      .def_readonly("u", &Observation::u)
+      .def_readonly("v", &Observation::v)
+      .def_readonly("r", &Observation::r)
+      .def_readonly("cos_psi", &Observation::cos_psi)
+      .def_readonly("sin_psi", &Observation::sin_psi)
+      .def_readonly("relative_position", &Observation::relative_position, "(k, 2): h_j - h_i per neighbour")
+      .def_readonly("relative_velocity", &Observation::relative_velocity, "(k, 2), or (0, 2) without needs_relative_velocity");
+
+  py::class_<Context>(m, "LawContext", "what a law's constructor gets for one follower")
+      .def_readonly("agent", &Context::agent)
+      .def_readonly("neighbours", &Context::neighbours, "agent indices, in the order of the observation's rows")
+      .def_readonly("gains", &Context::gains)
+      .def_readonly("hull", &Context::hull, "the hull the controller assumes, by parameter name")
+      .def_readonly("boundary_layer", &Context::boundary_layer, "0: sgn, else sat(x / boundary_layer)")
+      .def_readonly("gradient_matrix", &Context::gradient_matrix, "G (2 x 2k): F_i(x) = G @ x.ravel()")
+      .def("gradient", [](const Context& c, py::array_t<double, py::array::c_style | py::array::forcecast> x) {
+             if (x.ndim() != 2 || x.shape(1) != 2 || x.shape(0) != static_cast<py::ssize_t>(c.neighbours.size())) {
+               throw py::value_error("gradient: needs a (" + std::to_string(c.neighbours.size()) + ", 2) array");
+             }
+             std::vector<Vec2> relative;
+             for (py::ssize_t i = 0; i < x.shape(0); ++i) relative.emplace_back(x.at(i, 0), x.at(i, 1));
+             const Vec2 g = c.gradient(relative);
+             py::array_t<double> out(2);
+             out.mutable_at(0) = g.x();
+             out.mutable_at(1) = g.y();
+             return out;
+           },
+           "F_i(x): the angle potential's gradient on relative vectors (k, 2)");
+
+  m.def("register_law", &RegisterPythonLaw, py::arg("name"), py::arg("factory"), py::arg("gains") = std::vector<std::string>{},
+        py::arg("defaults") = py::none(), py::arg("check") = py::none(), py::arg("summary") = "",
+        "Registers a law written in Python under `name`; see flotilla.Law for the contract.");
+  m.def("load_law_library", &LoadLawLibrary, py::arg("path"), "Loads a C++ law library (law_api.h); returns its laws' names.");
+  m.def("law_names", &LawNames);
+  m.def("law_info", [](const std::string& name) {
+    const LawDefinition* law = FindLaw(name);
+    if (!law) throw py::key_error("no law '" + name + "'");
+    py::dict d;
+    d["name"] = law->name;
+    d["gains"] = law->gains;
+    d["defaults"] = law->defaults;
+    d["summary"] = law->summary;
+    d["adapts_gamma"] = law->adapts_gamma;
+    return d;
+  });
+
+  py::class_<PyScene> scene_class(m, "Scene", "a scene file, loaded and validated once, with its run settings");
+  scene_class.def_static("load", [](const std::string& path) {
+            std::shared_ptr<const Scene> scene;
+            {
+              py::gil_scoped_release release;
+              scene = std::make_shared<const Scene>(Scene::Load(path));
+            }
+            return PyScene{scene, RunSettings::FromScene(*scene)};
+          }, py::arg("path"))
+      .def_property_readonly("path", [](const PyScene& s) { return s.scene->path(); })
+      .def_property_readonly("agents", [](const PyScene& s) {
+        std::vector<std::string> names;
+        for (const Agent& a : s.scene->agents()) names.push_back(a.name);
+        return names;
+      })
+      .def_property_readonly("roles", [](const PyScene& s) {
+        std::vector<std::string> roles;
+        for (const Agent& a : s.scene->agents()) roles.push_back(ToString(a.role));
+        return roles;
+      })
+      .def_property_readonly("settings", [](const PyScene& s) { return SettingsDict(*s.scene, s.settings); })
+      .def("set", [](PyScene& s, const py::kwargs& settings) { s.settings = WithOverrides(s, settings); },
+           "changes settings by name (law, gains, gamma, duration, dt, sample_period, boundary_layer, disturbances, "
+           "seed, euler, threads, engine)")
+      .def("check", [](const PyScene& s) {
+            nlohmann::json report;
+            auto errors = std::make_shared<PythonErrors>();
+            try {
+              py::gil_scoped_release release;
+              RunScope scope(errors);
+              CheckFirstStep(*s.scene);
+              report = CheckReport(*s.scene);
+            } catch (const py::error_already_set&) {
+              throw;
+            } catch (const std::exception&) {
+              if (errors->any()) errors->Raise();
+              throw;
+            }
+            return ToPython(report);
+          }, "what `flotilla check --json` prints, as a dict")
+      .def("run", &RunScene, "runs the scene with its settings and these overrides; returns a Result")
+      .def("__repr__", [](const PyScene& s) { return "<flotilla.Scene '" + s.scene->path() + "', law " + s.settings.law + ">"; });
+
+  // the settings as attributes too: set one and it is checked at once
+  for (const char* name : {"law", "gains", "gamma", "duration", "dt", "sample_period", "boundary_layer", "disturbances", "seed",
+                           "euler", "threads", "engine"}) {
+    const std::string key = name;
+    scene_class.def_property(
+        name, [key](const PyScene& s) { return py::object(SettingsDict(*s.scene, s.settings)[py::str(key)]); },
+        [key](PyScene& s, py::object value) {
+          RunSettings next = s.settings;
+          Set(*s.scene, &next, key, value);
+          Validate(*s.scene, next);
+          s.settings = next;
+        });
+  }
+
+  m.def("compare", &CompareScene, py::arg("scene"), py::arg("tolerance") = 1e-4,
+        "MuJoCo against the analytic model, as `flotilla compare --json`: a dict");
+
+  py::class_<PyResult>(m, "Result", "a finished run: numpy arrays by sample (rows) and agent (columns)")
+      .def_property_readonly("status", [](const PyResult& r) { return ToString(r.result.status); })
+      .def_property_readonly("message", [](const PyResult& r) { return r.result.message; })
+      .def_property_readonly("end_time", [](const PyResult& r) { return r.result.end_time; })
+      .def_property_readonly("agents", [](const PyResult& r) {
+        std::vector<std::string> names;
+        for (const Agent& a : r.scene->agents()) names.push_back(a.name);
+        return names;
+      })
+      .def_property_readonly("t", [](const PyResult& r) { return py::array_t<double>(r.rows(), r.record->times.data()); })
+      .def_property_readonly("x", [](const PyResult& r) { return r.PerAgent([](const AgentSample& s) { return s.motion.x; }); })
+      .def_property_readonly("y", [](const PyResult& r) { return r.PerAgent([](const AgentSample& s) { return s.motion.y; }); })
+      .def_property_readonly("psi", [](const PyResult& r) { return r.PerAgent([](const AgentSample& s) { return s.motion.psi; }); })
+      .def_property_readonly("u", [](const PyResult& r) { return r.PerAgent([](const AgentSample& s) { return s.motion.u; }); })
+      .def_property_readonly("v", [](const PyResult& r) { return r.PerAgent([](const AgentSample& s) { return s.motion.v; }); })
+      .def_property_readonly("r", [](const PyResult& r) { return r.PerAgent([](const AgentSample& s) { return s.motion.r; }); })
+      .def_property_readonly("h", [](const PyResult& r) { return r.PerAgent2([](const AgentSample& s) { return s.motion.hand_point; }); })
+      .def_property_readonly("h_desired", [](const PyResult& r) { return r.PerAgent2([](const AgentSample& s) { return s.desired; }); })
+      .def_property_readonly("error", [](const PyResult& r) { return r.PerAgent([](const AgentSample& s) { return s.error; }); })
+      .def_property_readonly("F", [](const PyResult& r) { return r.PerAgent([](const AgentSample& s) { return s.input.F; }); })
+      .def_property_readonly("T", [](const PyResult& r) { return r.PerAgent([](const AgentSample& s) { return s.input.T; }); })
+      .def_property_readonly("gamma", [](const PyResult& r) {
+        return r.PerAgent([](const AgentSample& s) { return s.gamma.value_or(std::numeric_limits<double>::quiet_NaN()); });
+      })
+      .def_property_readonly("summary", [](const PyResult& r) { return ToPython(SummaryJson(*r.scene, r.settings, r.result)); },
+                             "what summary.json holds, as a dict")
+      .def("to_csv", &ToCsv, py::arg("path"), "writes trajectory.csv as `flotilla run` does")
+      .def("write_summary", [](const PyResult& r, const std::string& path) {
+            OutputFile file(path);
+            file.Write(SummaryJson(*r.scene, r.settings, r.result).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+            file.Close();
+            file.Commit();
+          }, py::arg("path"), "writes summary.json as `flotilla run` does")
+      .def("write_video", &WriteVideo, py::arg("path"), py::arg("width") = 1280, py::arg("height") = 720, py::arg("fps") = 30,
+           py::arg("encoder") = "libx264", py::arg("preset") = "veryfast", "renders the run into an MP4 as `flotilla run --video` does");
+}
