@@ -26,6 +26,7 @@ def main():
     parser.add_argument("--scene", default=os.path.join(HERE, "..", "..", "scenes", "paper_four_usv.xml"))
     parser.add_argument("--duration", type=float, default=40)
     parser.add_argument("--out", default="python_law.png")
+    parser.add_argument("--dpi", type=int, default=120)
     args = parser.parse_args()
 
     law1.register()
@@ -52,7 +53,7 @@ def main():
     axis.grid(True, which="both", alpha=0.3)
     axis.legend()
     figure.tight_layout()
-    figure.savefig(args.out, dpi=120)
+    figure.savefig(args.out, dpi=args.dpi)
     print("wrote", args.out)
 
 
