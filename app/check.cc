@@ -59,7 +59,8 @@ void CheckFirstStep(const Scene& scene) {
   // each law the scene has gains for, since `run --law` may pick either; the first second (at
   // least three steps): a gain too large typically diverges within milliseconds
   for (const std::string& law : LawNames()) {
-    if (!scene.gains(law) && law != scene.law()) continue;  // the scene's own law may run on its defaults
+    // the laws the scene gives gains for, and its own law (which may run on its defaults)
+    if (law != scene.law() && (!scene.gains(law) || FindLaw(law)->gains.empty())) continue;
     RunSettings settings = RunSettings::FromScene(scene);
     settings.law = law;
     try {

@@ -91,7 +91,8 @@ void AddOverrides(CLI::App* command, flotilla::Overrides* o) {
   command->add_option("--law", o->law, "a registered law: velocity (law 1), no-velocity (law 2)" +
                                            std::string(flotilla::LawNames().size() > 2 ? ", ... (" + laws + ")" : "") +
                                            "; default: the scene's");  // checked once law libraries are loaded
-  command->add_option("--gain", o->gains, "override one of the law's gains: NAME=VALUE (repeatable)");
+  command->add_option("--gain", o->gains, "override one of the law's gains: NAME=VALUE (repeatable)")
+      ->allow_extra_args(false);
   command->add_option("--duration", o->duration, "simulated seconds; default: the scene's")->check(Real(0, kBig, true));
   command->add_option("--dt", o->dt, "time step in seconds; default: the scene's (1 ms)")
       ->check(Real(flotilla::limits::kMinTimestep, flotilla::limits::kMaxTimestep));
@@ -108,6 +109,12 @@ void AddOverrides(CLI::App* command, flotilla::Overrides* o) {
                       "vessels (default): the vessels in small MuJoCo models of their own, 8 per model, linear in "
                       "the fleet and parallel; single: the scene's one MuJoCo model; both step with the same RK4")
       ->check(CLI::IsMember({"single", "vessels"}));
+}
+
+// one path per --law-library, so that the scene after it stays the scene
+void AddLawLibraries(CLI::App* command, std::vector<std::string>* libraries) {
+  command->add_option("--law-library", *libraries, "load a law library (law_api.h) before the scene; repeatable")
+      ->allow_extra_args(false);
 }
 
 }  // namespace
@@ -127,14 +134,13 @@ int main(int argc, char** argv) {
   std::string scene_path;
   bool json = false, strict = false;
   std::vector<std::string> law_libraries;
-  const std::string library_help = "load a law library (law_api.h) before the scene; repeatable";
   CLI::App* check = app.add_subcommand(
       "check", "Check a scene: rigidity of its formation, desired hand points, the theorems' gain "
                "conditions and the internal-stability remark, and that a first step stays finite. Exit code 0 when "
                "well posed (even when a guarantee does not hold: --strict makes that exit code 2), 1 when not.");
   check->add_option("scene", scene_path, "scene file (MJCF)")->required();
   check->add_flag("--json", json, "print one JSON object instead of text");
-  check->add_option("--law-library", law_libraries, library_help);
+  AddLawLibraries(check, &law_libraries);
   check->add_flag("--strict", strict, "exit 2 when Theorem 1 or 2 or the internal-stability remark does not hold");
 
   flotilla::RunCommand run_command;
@@ -146,7 +152,7 @@ int main(int argc, char** argv) {
                   "seconds between CSV samples, at least dt (default: the scene's, else 0.01)")
       ->check(Real(0, kBig, true));
   AddOverrides(run, &run_command.overrides);
-  run->add_option("--law-library", law_libraries, library_help);
+  AddLawLibraries(run, &law_libraries);
   run->add_flag("--video", run_command.video, "also write DIR/video.mp4 (H.264, yuv420p)");
   bool no_plots = false;
   run->add_flag("--no-plots", no_plots, "skip DIR/trajectories.png and DIR/errors.png");
@@ -173,7 +179,7 @@ int main(int argc, char** argv) {
       ->check(Real(0, kBig, true));
   compare->add_flag("--json", compare_command.json, "print one JSON object instead of text");
   AddOverrides(compare, &compare_command.overrides);
-  compare->add_option("--law-library", law_libraries, library_help);
+  AddLawLibraries(compare, &law_libraries);
 
   flotilla::GenerateOptions generate_options;
   std::string generate_out;

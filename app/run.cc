@@ -396,12 +396,13 @@ int Run(const RunCommand& command) {
   return exit_status::kCompleted;
 }
 
-nlohmann::json CompareJson(const Scene& scene, const RunSettings& settings, double tolerance) {
+nlohmann::json CompareJson(const Scene& scene, const RunSettings& settings, double tolerance,
+                           const std::function<bool()>& stop) {
   auto mujoco = MakeSimulation(scene, settings);
   auto analytic = MakeAnalyticSimulation(scene, settings);
   std::vector<double> deviation;
   try {
-    deviation = LargestHandPointDeviation(*mujoco, *analytic, StepCount(settings));
+    deviation = LargestHandPointDeviation(*mujoco, *analytic, StepCount(settings), "MuJoCo", "analytic model", stop);
   } catch (const DivergenceError& e) {
     throw DivergenceError(scene.path() + ": " + e.what());
   }

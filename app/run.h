@@ -2,6 +2,7 @@
 #ifndef FLOTILLA_APP_RUN_H_
 #define FLOTILLA_APP_RUN_H_
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -56,7 +57,9 @@ int Compare(const CompareCommand& command);
 
 // what `compare --json` prints: the settings, each agent's largest deviation, and whether all are
 // within the tolerance (a divergence is thrown, naming the scene)
-nlohmann::json CompareJson(const Scene& scene, const RunSettings& settings, double tolerance);
+// (`stop` as LargestHandPointDeviation's)
+nlohmann::json CompareJson(const Scene& scene, const RunSettings& settings, double tolerance,
+                           const std::function<bool()>& stop = {});
 
 nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, const RunResult& result);
 

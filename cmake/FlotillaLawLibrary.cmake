@@ -7,6 +7,10 @@ function(flotilla_add_law_library name)
   target_link_libraries(${name} PRIVATE Flotilla::controllers)
   target_compile_features(${name} PRIVATE cxx_std_17)
   set_target_properties(${name} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-  target_link_options(${name} PRIVATE "LINKER:--exclude-libs,ALL" "LINKER:--no-undefined")
+  target_link_options(${name} PRIVATE "LINKER:--exclude-libs,ALL")
+  # every symbol resolved at link time; not under sanitizers, whose runtime is the program's
+  if(NOT FLOTILLA_SANITIZE)
+    target_link_options(${name} PRIVATE "LINKER:--no-undefined")
+  endif()
 endfunction()
 

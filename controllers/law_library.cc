@@ -27,6 +27,7 @@ class Collector final : public LawRegistrar {
 struct Loaded {
   std::mutex mutex;
   std::map<std::pair<dev_t, ino_t>, std::vector<std::string>> names;  // by file
+  std::map<void*, std::string> handles;                              // the files loaded, by dlopen handle
 };
 
 Loaded& GetLoaded() {
@@ -62,6 +63,13 @@ std::vector<std::string> LoadLawLibrary(const std::string& path) {
     const char* error = dlerror();
     throw LawLibraryError(what + ": cannot be loaded: " + (error ? error : "unknown error"));
   }
+  // dlopen hands back a loaded library for a path it has seen, even when the file was replaced since
+  if (auto it = loaded.handles.find(handle.library); it != loaded.handles.end()) {
+    dlclose(handle.library);
+    handle.library = nullptr;
+    throw LawLibraryError(what + ": another file was loaded from this path before ('" + it->second +
+                          "'), and a process loads a library once: start a new process to load the new file");
+  }
   auto version = reinterpret_cast<int (*)()>(dlsym(handle.library, "flotilla_law_api_version"));
   auto layout = reinterpret_cast<uint64_t (*)()>(dlsym(handle.library, "flotilla_law_api_layout"));
   auto enter = reinterpret_cast<void (*)(LawRegistrar*)>(dlsym(handle.library, "flotilla_register_laws"));
@@ -92,6 +100,7 @@ std::vector<std::string> LoadLawLibrary(const std::string& path) {
   } catch (const std::invalid_argument& e) {
     throw LawLibraryError(what + ": " + e.what());
   }
+  loaded.handles.emplace(handle.library, path);
   handle.library = nullptr;  // its code is in the registry now: never unloaded
   loaded.names.emplace(key, names);
   return names;

@@ -29,6 +29,12 @@ std::unique_ptr<LawDefinition> Checked(LawDefinition law) {
   }
   if (!law.make) throw std::invalid_argument("law '" + law.name + "' has no factory");
   for (size_t i = 0; i < law.gains.size(); ++i) {
+    const std::string& gain = law.gains[i];
+    // a gain is named on command lines (NAME=VALUE) and in messages
+    if (gain.empty() || gain.size() > 64 ||
+        gain.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") != std::string::npos) {
+      throw std::invalid_argument("law '" + law.name + "': gain name '" + gain + "' must be 1-64 letters, digits or '_'");
+    }
     for (size_t j = 0; j < i; ++j) {
       if (law.gains[i] == law.gains[j]) throw std::invalid_argument("law '" + law.name + "' lists gain '" + law.gains[i] + "' twice");
     }
@@ -37,6 +43,12 @@ std::unique_ptr<LawDefinition> Checked(LawDefinition law) {
     if (law.defaults.size() != law.gains.size()) {
       throw std::invalid_argument("law '" + law.name + "' has " + std::to_string(law.defaults.size()) + " default gains for " +
                                   std::to_string(law.gains.size()) + " gains");
+    }
+    for (size_t i = 0; i < law.defaults.size(); ++i) {
+      if (!std::isfinite(law.defaults[i])) {
+        throw std::invalid_argument("law '" + law.name + "': default " + law.gains[i] + " = " + Num(law.defaults[i]) +
+                                    " is not finite");
+      }
     }
     if (law.check) {
       if (const std::string problem = law.check(LawGains(law.gains, law.defaults)); !problem.empty()) {

@@ -5,9 +5,14 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <mutex>
+#include <type_traits>
 
 #include "check.h"
 #include "flotilla/formation_video.h"
@@ -25,6 +30,11 @@ namespace {
 
 py::object ToPython(const nlohmann::json& j) {
   return py::module_::import("json").attr("loads")(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+}
+
+// "ValueError: message", without the traceback that what() appends (the GIL held)
+std::string Short(const py::error_already_set& e) {
+  return py::str(e.type().attr("__name__")).cast<std::string>() + ": " + py::str(e.value()).cast<std::string>();
 }
 
 // A Python object that C++ may copy and drop without holding the GIL.
@@ -190,7 +200,7 @@ class PythonLaw final : public FollowerController {
     } catch (py::error_already_set& e) {
       const std::string where = "raised in " + std::string(what) + "() of Python law '" + law_ + "' for agent " +
                                 std::to_string(agent_);
-      const std::string message = where + ": " + e.what();
+      const std::string message = where + ": " + Short(e);
       errors_->Keep(std::move(e), where);
       throw std::runtime_error(message);
     } catch (const py::cast_error& e) {
@@ -245,9 +255,13 @@ void RegisterPythonLaw(const std::string& name, py::object factory, std::vector<
       for (size_t i = 0; i < g.names().size(); ++i) d[py::str(g.names()[i])] = g.values()[i];
       try {
         const py::object problem = (*checker)(d);
-        return problem.is_none() ? std::string() : py::str(problem).cast<std::string>();
+        if (problem.is_none()) return "";
+        if (!py::isinstance<py::str>(problem)) {
+          return "its check returned " + py::repr(problem).cast<std::string>() + ", not None or a string";
+        }
+        return problem.cast<std::string>();
       } catch (py::error_already_set& e) {
-        return "its check raised " + std::string(e.what());
+        return "its check raised " + Short(e);
       }
     };
   }
@@ -270,12 +284,15 @@ void RegisterPythonLaw(const std::string& name, py::object factory, std::vector<
       context->gradient_matrix = matrix;
       py::object instance = (*make)(py::cast(std::move(context)));
       const int size = instance.attr("state_size").cast<int>();
-      if (size < 0 || size > 64) throw std::runtime_error("state_size = " + std::to_string(size) + " is not in 0 ... 64");
+      if (size < 0 || size > 64) {
+        throw std::runtime_error("Python law '" + name + "' (agent " + std::to_string(c.agent) + "): state_size = " +
+                                 std::to_string(size) + " is not in 0 ... 64");
+      }
       const bool relative_velocity = instance.attr("needs_relative_velocity").cast<bool>();
       return std::make_unique<PythonLaw>(name, c.agent, Share(std::move(instance)), size, relative_velocity, errors);
     } catch (py::error_already_set& e) {
       const std::string where = "raised by the constructor of Python law '" + name + "' for agent " + std::to_string(c.agent);
-      const std::string message = where + ": " + e.what();
+      const std::string message = where + ": " + Short(e);
       errors->Keep(std::move(e), where);
       throw std::runtime_error(message);
     } catch (const py::cast_error& e) {
@@ -307,10 +324,24 @@ void Validate(const Scene& scene, const RunSettings& s) {
   }
 }
 
+// a setting's value as type T, or a TypeError naming the setting and what it got
+template <typename T>
+T As(const std::string& key, py::handle value, const char* type) {
+  // bool is an int to Python: a number setting must not take True, nor an int setting 1.5
+  const bool is_bool = py::isinstance<py::bool_>(value);
+  bool ok = false;
+  if constexpr (std::is_same_v<T, bool>) ok = is_bool;
+  else if constexpr (std::is_same_v<T, double>) ok = !is_bool && (py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value));
+  else if constexpr (std::is_integral_v<T>) ok = !is_bool && py::isinstance<py::int_>(value);
+  else ok = py::isinstance<py::str>(value);
+  if (!ok) throw py::type_error("setting '" + key + "' must be " + type + ", got " + py::repr(value).cast<std::string>());
+  return value.cast<T>();
+}
+
 void Set(const Scene& scene, RunSettings* s, const std::string& key, py::handle value) {
-  auto real = [&] { return value.cast<double>(); };
+  auto real = [&] { return As<double>(key, value, "a number"); };
   if (key == "law") {
-    const std::string law = value.cast<std::string>();
+    const std::string law = As<std::string>(key, value, "a law's name");
     if (!FindLaw(law)) {
       std::string names;
       for (const std::string& n : LawNames()) names += (names.empty() ? "" : ", ") + n;
@@ -319,13 +350,16 @@ void Set(const Scene& scene, RunSettings* s, const std::string& key, py::handle 
     if (law != s->law) s->gains.clear();  // another law's gains by name
     s->law = law;
   } else if (key == "gains") {
-    // by name, on top of the scene's (or the law's defaults); {} drops the overrides
+    // by name, on top of the scene's (or the law's defaults)
+    if (!py::isinstance<py::dict>(value)) throw py::type_error("setting 'gains' must be a dict of numbers by name");
     std::vector<std::pair<std::string, double>> gains;
-    for (const auto& [name, x] : value.cast<py::dict>()) gains.emplace_back(name.cast<std::string>(), x.cast<double>());
+    for (const auto& [name, x] : value.cast<py::dict>()) {
+      const std::string gain = As<std::string>("gains", name, "a dict keyed by gain names");
+      gains.emplace_back(gain, As<double>("gains['" + gain + "']", x, "a number"));
+    }
     s->gains = std::move(gains);
   } else if (key == "gamma") {
     s->gamma = value.is_none() ? std::nullopt : std::optional<double>(real());
-    if (s->gamma && !(*s->gamma >= 0)) throw py::value_error("gamma must be >= 0");
   } else if (key == "duration") {
     s->duration = real();
   } else if (key == "dt") {
@@ -336,21 +370,20 @@ void Set(const Scene& scene, RunSettings* s, const std::string& key, py::handle 
     s->sample_period_given = true;
   } else if (key == "boundary_layer") {
     s->boundary_layer = real();
-    if (!(s->boundary_layer >= 0)) throw py::value_error("boundary_layer must be >= 0");
   } else if (key == "disturbances") {
-    s->disturbances = value.cast<bool>();
+    s->disturbances = As<bool>(key, value, "True or False");
   } else if (key == "seed") {
-    const long long seed = value.cast<long long>();
+    const long long seed = As<long long>(key, value, "an int");
     if (seed < 0 || seed > (1ll << 53)) throw py::value_error("seed must be in 0 ... 2^53");
     s->seed = static_cast<uint64_t>(seed);
   } else if (key == "euler") {
-    s->euler = value.cast<bool>();
+    s->euler = As<bool>(key, value, "True or False");
   } else if (key == "threads") {
-    const int threads = value.cast<int>();
+    const long long threads = As<long long>(key, value, "an int");
     if (threads < 1 || threads > 64) throw py::value_error("threads must be in 1 ... 64");
-    s->threads = threads;
+    s->threads = static_cast<int>(threads);
   } else if (key == "engine") {
-    const std::string engine = value.cast<std::string>();
+    const std::string engine = As<std::string>(key, value, "'vessels' or 'single'");
     if (engine != "vessels" && engine != "single") throw py::value_error("engine must be 'vessels' or 'single'");
     s->engine = engine == "single" ? RunSettings::Engine::kSingleModel : RunSettings::Engine::kVesselModels;
   } else {
@@ -360,12 +393,24 @@ void Set(const Scene& scene, RunSettings* s, const std::string& key, py::handle 
   }
 }
 
+// The scene's settings with these on top; gains add to the scene's gain overrides, by name.
 RunSettings WithOverrides(const PyScene& s, const py::kwargs& overrides) {
   RunSettings settings = s.settings;
   if (overrides.contains("law")) Set(*s.scene, &settings, "law", overrides["law"]);  // first: it drops gains
   for (const auto& [key, value] : overrides) {
     const std::string name = key.cast<std::string>();
-    if (name != "law") Set(*s.scene, &settings, name, value);
+    if (name == "law") continue;
+    if (name != "gains") {
+      Set(*s.scene, &settings, name, value);
+      continue;
+    }
+    std::vector<std::pair<std::string, double>> earlier = settings.gains;
+    Set(*s.scene, &settings, name, value);
+    for (const auto& gain : earlier) {
+      const bool replaced = std::any_of(settings.gains.begin(), settings.gains.end(),
+                                        [&](const auto& g) { return g.first == gain.first; });
+      if (!replaced) settings.gains.push_back(gain);
+    }
   }
   Validate(*s.scene, settings);
   return settings;
@@ -436,7 +481,29 @@ struct PyResult {
   }
 };
 
-// Runs `body` with the GIL released; Ctrl-C (checked at every sample) ends the run.
+// Whether Ctrl-C (or another signal handler's exception) asks C++ to stop: takes the GIL.
+bool Interrupted(PythonErrors& errors) {
+  py::gil_scoped_acquire gil;
+  if (PyErr_CheckSignals() == 0) return false;
+  errors.Keep(py::error_already_set());
+  return true;
+}
+
+// The samples a run keeps, and a refusal when they would not fit in half the machine's memory.
+void CheckRecordFits(const Scene& scene, const RunSettings& settings) {
+  const double rows = std::floor(static_cast<double>(StepCount(settings)) / static_cast<double>(SampleEvery(settings))) + 2;
+  const double bytes = rows * static_cast<double>(scene.agents().size()) * (sizeof(AgentSample) + 16);
+  const double memory = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
+  if (memory > 0 && bytes > memory / 2) {
+    char text[256];
+    std::snprintf(text, sizeof(text), "%.0f samples of %zu agents would take %.3g GB to keep, more than half of this "
+                  "machine's %.3g GB: raise sample_period or shorten duration", rows, scene.agents().size(), bytes / 1e9,
+                  memory / 1e9);
+    throw py::value_error(scene.path() + ": " + text);
+  }
+}
+
+// Runs with the GIL released; Ctrl-C (checked at every sample) ends the run.
 RunResult RunReleased(const PyScene& s, const RunSettings& settings, SampleSink* sink) {
   auto errors = std::make_shared<PythonErrors>();
   std::atomic<int> stop{0};
@@ -448,11 +515,7 @@ RunResult RunReleased(const PyScene& s, const RunSettings& settings, SampleSink*
     RunOptions options;
     options.stop = &stop;
     options.after_sample = [&](const Simulation&) {
-      py::gil_scoped_acquire gil;
-      if (PyErr_CheckSignals() != 0) {
-        errors->Keep(py::error_already_set());
-        stop.store(SIGINT);
-      }
+      if (Interrupted(*errors)) stop.store(SIGINT);
     };
     result = RunSimulation(*simulation, *s.scene, settings, sink, options);
   } catch (const py::error_already_set&) {
@@ -474,6 +537,7 @@ PyResult RunScene(const PyScene& s, const py::kwargs& overrides) {
   PyResult r;
   r.scene = s.scene;
   r.settings = WithOverrides(s, overrides);
+  CheckRecordFits(*s.scene, r.settings);
   r.record = std::make_shared<Recorder>();
   r.result = RunReleased(s, r.settings, r.record.get());
   return r;
@@ -487,7 +551,7 @@ py::object CompareScene(const PyScene& s, double tolerance, const py::kwargs& ov
   try {
     py::gil_scoped_release release;
     RunScope scope(errors);
-    j = CompareJson(*s.scene, settings, tolerance);
+    j = CompareJson(*s.scene, settings, tolerance, [&errors] { return Interrupted(*errors); });
   } catch (const py::error_already_set&) {
     throw;
   } catch (const std::exception&) {
@@ -497,10 +561,23 @@ py::object CompareScene(const PyScene& s, double tolerance, const py::kwargs& ov
   return ToPython(j);
 }
 
+// Feeds every sample to `sink` with the GIL released, stopping for Ctrl-C (then nothing is kept).
+void Replay(const PyResult& r, SampleSink* sink) {
+  PythonErrors errors;
+  {
+    py::gil_scoped_release release;
+    for (size_t i = 0; i < r.record->times.size(); ++i) {
+      if (i % 100 == 0 && Interrupted(errors)) break;
+      sink->Write(r.record->times[i], r.record->samples[i]);
+    }
+  }
+  if (errors.any()) errors.Raise();
+}
+
 void ToCsv(const PyResult& r, const std::string& path) {
-  py::gil_scoped_release release;
   CsvTrajectoryWriter csv(path, *r.scene);
-  for (size_t i = 0; i < r.record->times.size(); ++i) csv.Write(r.record->times[i], r.record->samples[i]);
+  Replay(r, &csv);
+  py::gil_scoped_release release;
   csv.Close();
   csv.Commit();
 }
@@ -513,10 +590,10 @@ void WriteVideo(const PyResult& r, const std::string& path, int width, int heigh
   settings.fps = fps;
   settings.encoder = encoder;
   settings.preset = preset;
-  py::gil_scoped_release release;
   CheckVideoSettings(settings);
   VideoSink video(*r.scene, path, settings, r.settings.law, r.result.end_time);
-  for (size_t i = 0; i < r.record->times.size(); ++i) video.Write(r.record->times[i], r.record->samples[i]);
+  Replay(r, &video);
+  py::gil_scoped_release release;
   video.Finish();
   video.Commit();
 }

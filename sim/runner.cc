@@ -56,7 +56,7 @@ void CsvTrajectoryWriter::Write(double t, const std::vector<AgentSample>& sample
 }
 
 std::vector<double> LargestHandPointDeviation(Simulation& a, Simulation& b, long steps, const std::string& a_name,
-                                              const std::string& b_name) {
+                                              const std::string& b_name, const std::function<bool()>& stop) {
   std::vector<AgentSample> sa, sb;
   std::vector<double> deviation;
   auto step = [](Simulation& s, const std::string& name) {
@@ -71,6 +71,11 @@ std::vector<double> LargestHandPointDeviation(Simulation& a, Simulation& b, long
     if (k > 0) {
       step(a, a_name);
       step(b, b_name);
+    }
+    if (stop && k % 100 == 0 && stop()) {
+      char when[64];
+      std::snprintf(when, sizeof(when), "interrupted at t = %g s", a.time());
+      throw std::runtime_error(when);
     }
     a.Sample(&sa);
     b.Sample(&sb);

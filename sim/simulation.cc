@@ -70,6 +70,12 @@ void ValidateRunSettings(const RunSettings& s) {
                                 Num(s.timestep) + " s");
   }
   if (s.threads < 1) throw std::invalid_argument("threads = " + std::to_string(s.threads) + " must be at least 1");
+  if (s.gamma && (!std::isfinite(*s.gamma) || *s.gamma < 0 || *s.gamma > limits::kMaxMagnitude)) {
+    throw std::invalid_argument("gamma = " + Num(*s.gamma) + " must be a finite number >= 0");
+  }
+  if (!std::isfinite(s.boundary_layer) || s.boundary_layer < 0 || s.boundary_layer > limits::kMaxMagnitude) {
+    throw std::invalid_argument("boundary layer " + Num(s.boundary_layer) + " must be a finite number >= 0");
+  }
 }
 
 long StepCount(const RunSettings& s) { return static_cast<long>(std::round(s.duration / s.timestep)); }
@@ -95,6 +101,9 @@ FleetController::Settings ControllerSettings(const Scene& scene, const RunSettin
   s.gains = gains ? *gains : law->defaults.empty() ? LawGains() : LawGains(law->gains, law->defaults);
   if (run.gamma) {
     if (!s.gains.Has("gamma")) throw std::invalid_argument("--gamma: law '" + run.law + "' has no gain gamma");
+    for (const auto& [name, value] : run.gains) {
+      if (name == "gamma") throw std::invalid_argument("gamma is given twice: as --gamma and as the gain gamma");
+    }
     s.gains.Set("gamma", *run.gamma);
   }
   s.gains = WithGains(*law, s.gains, run.gains);

@@ -77,6 +77,16 @@ TEST(LawLibrary, BrokenLibrariesAreRefusedNamingTheFile) {
   EXPECT_NE(e.find("registering its laws failed: no licence for this law"), std::string::npos) << e;
   EXPECT_EQ(FindLaw("throwing-first"), nullptr);
   // all or none: the library's fresh law is not registered beside the refused one
+  // a library replaced at a path loaded before: dlopen would hand back the old one
+  const std::string copy = std::filesystem::path(text).parent_path() / "libreplaced.so";
+  std::filesystem::copy_file(Library("gradient_law"), copy, std::filesystem::copy_options::overwrite_existing);
+  if (!FindLaw("gradient")) {
+    EXPECT_EQ(LoadLawLibrary(copy), std::vector<std::string>{"gradient"});
+    std::filesystem::remove(copy);
+    std::filesystem::copy_file(Library("no_laws"), copy);
+    e = LoadError(copy);
+    EXPECT_NE(e.find("another file was loaded from this path before"), std::string::npos) << e;
+  }
   e = LoadError(Library("taken_name"));
   EXPECT_NE(e.find("libtest_taken_name.so': a law named 'velocity' is already registered"), std::string::npos) << e;
   EXPECT_EQ(FindLaw("fresh-law"), nullptr);
@@ -100,10 +110,17 @@ TEST(LawLibrary, TheCommandLineLoadsLibrariesAndNamesWhatIsWrong) {
   EXPECT_NE(r.out.find("need --law-library"), std::string::npos) << r.out;
   r = Flotilla("compare " + Paper() + library + " --law gradient --gain k_P=-1");
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.out.find("paper_four_usv.xml: law 'gradient': k_P = -1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("paper_four_usv.xml: law 'gradient': k_P = -1 must be > 0"), std::string::npos) << r.out;
   r = Flotilla("compare " + Paper() + library + " --law gradient --gain gamma=1");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.out.find("gain 'gamma': law 'gradient' has the gains k_P, k_D"), std::string::npos) << r.out;
+  // each option takes one value: the scene may come after them
+  r = Flotilla("compare" + library + " --gain k_P=2 " + Paper() + " --law gradient --duration 1 --gain k_D=3 --json");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("\"gains\": {\n    \"k_D\": 3.0,\n    \"k_P\": 2.0\n  }"), std::string::npos) << r.out;
+  r = Flotilla("compare " + Paper() + " --duration 1 --gamma 1 --gain gamma=2");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("gamma is given twice"), std::string::npos) << r.out;
   r = Flotilla("compare " + Paper() + " --gain k_P");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.out.find("--gain 'k_P' is not NAME=VALUE"), std::string::npos) << r.out;
@@ -133,7 +150,7 @@ TEST(LawLibrary, ASceneNamesItsLibraryAndTheLawsGainsAreChecked) {
   const std::string bad = SceneWithLibrary(Library("gradient_law"), "<numeric name=\"flotilla/gradient_gains\" data=\"-1 3\"/>");
   r = Flotilla("check " + bad);
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.out.find("custom numeric 'flotilla/gradient_gains': k_P = -1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("custom numeric 'flotilla/gradient_gains': k_P = -1 must be > 0"), std::string::npos) << r.out;
   const std::string broken = SceneWithLibrary(Library("no_laws"), "");
   r = Flotilla("check " + broken);
   EXPECT_EQ(r.exit_code, 1);

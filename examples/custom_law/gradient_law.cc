@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <memory>
+#include <sstream>
 #include <string>
 
 namespace {
@@ -36,7 +37,11 @@ class GradientLaw final : public flotilla::FollowerController {
     law.summary = "h'' = -k_P F_i(h) - k_D F_i(h'): a smooth gradient law without disturbance rejection";
     law.check = [](const flotilla::LawGains& g) -> std::string {
       for (const std::string& name : g.names()) {
-        if (!(g[name] > 0) || !std::isfinite(g[name])) return name + " = " + std::to_string(g[name]) + " must be > 0";
+        if (!(g[name] > 0) || !std::isfinite(g[name])) {
+          std::ostringstream problem;
+          problem << name << " = " << g[name] << " must be > 0";
+          return problem.str();
+        }
       }
       return "";
     };

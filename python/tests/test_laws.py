@@ -132,15 +132,45 @@ sys.path.insert(0, {os.path.join(source, 'examples', 'python')!r})
 import flotilla, law1
 law1.register()
 scene = flotilla.Scene.load({os.path.join(source, 'scenes', 'paper_four_usv.xml')!r})
-for law in ("velocity", "python-velocity"):
+for what, call in [("velocity", lambda: scene.run(law="velocity", duration=3600)),
+                   ("python-velocity", lambda: scene.run(law="python-velocity", duration=3600)),
+                   ("compare", lambda: flotilla.compare(scene, duration=3600))]:
     threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
     start = time.time()
     try:
-        scene.run(law=law, duration=3600)
+        call()
     except KeyboardInterrupt:
-        print(law, "interrupted", time.time() - start)
+        print(what, "interrupted", time.time() - start)
+    except Exception as e:
+        print(what, "raised", repr(e))
 """
-    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
     lines = out.stdout.split("\n")
-    assert lines[0].startswith("velocity interrupted") and lines[1].startswith("python-velocity interrupted"), out
-    assert all(float(line.split()[-1]) < 10 for line in lines[:2])
+    for line, what in zip(lines, ("velocity", "python-velocity", "compare")):
+        assert line.startswith(what + " interrupted"), out
+        assert float(line.split()[-1]) < 10, line
+
+
+def test_gain_names_defaults_and_checks_are_checked(paper):
+    class Nothing(flotilla.Law):
+        def compute(self, obs, state):
+            return 0.0, 0.0, None
+
+    for gains in ([""], ["a b"], ["x=y"]):
+        with pytest.raises(Exception, match="must be 1-64 letters, digits or '_'"):
+            flotilla.register_law("odd-gains", Nothing, gains=gains)
+    with pytest.raises(Exception, match="default a = nan is not finite"):
+        flotilla.register_law("nan-default", Nothing, gains=["a"], defaults=[float("nan")])
+    flotilla.register_law("zero-check", Nothing, gains=["a"], defaults=[1.0], check=lambda g: None if g["a"] == 1 else 0)
+    with pytest.raises(ValueError, match="its check returned 0, not None or a string"):
+        flotilla.Scene.load(paper).run(law="zero-check", duration=0.1, gains={"a": 2})
+    flotilla.register_law("raising-check", Nothing, gains=["a"], defaults=[1.0], check=lambda g: None if g["a"] == 1 else str(1 / (g["a"] - 2)))
+    with pytest.raises(ValueError, match="its check raised ZeroDivisionError: float division by zero$"):
+        flotilla.Scene.load(paper).run(law="raising-check", duration=0.1, gains={"a": 2})
+
+    class NegativeState(flotilla.Law):
+        state_size = -1
+
+    flotilla.register_law("negative-state", NegativeState)
+    with pytest.raises(RuntimeError, match=r"Python law 'negative-state' \(agent 2\): state_size = -1 is not in 0 ... 64"):
+        flotilla.Scene.load(paper).run(law="negative-state", duration=0.1)

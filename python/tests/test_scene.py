@@ -59,3 +59,48 @@ def test_compare_is_what_compare_json_prints(paper, binary):
     mine = flotilla.compare(flotilla.Scene.load(paper), duration=2, law="velocity")
     assert mine == cli
     assert mine["max_deviation_m"] < 1e-4 and mine["pass"]
+
+
+def test_settings_of_the_wrong_type_name_the_setting(paper):
+    scene = flotilla.Scene.load(paper)
+    for key, value, message in [("duration", "abc", "setting 'duration' must be a number, got 'abc'"),
+                                ("seed", 1.5, "setting 'seed' must be an int, got 1.5"),
+                                ("threads", 1.0, "setting 'threads' must be an int"),
+                                ("engine", 1, "setting 'engine' must be 'vessels' or 'single', got 1"),
+                                ("disturbances", 0, "setting 'disturbances' must be True or False"),
+                                ("dt", True, "setting 'dt' must be a number, got True"),
+                                ("gains", {"k": "x"}, r"setting 'gains\['k'\]' must be a number"),
+                                ("gains", [1], "setting 'gains' must be a dict")]:
+        with pytest.raises(TypeError, match=message):
+            scene.set(**{key: value})
+    with pytest.raises(TypeError, match="setting 'duration' must be a number"):
+        flotilla.compare(scene, duration="x")
+    for key, value in [("gamma", float("inf")), ("boundary_layer", float("inf")), ("duration", float("nan")),
+                       ("gamma", -1)]:
+        with pytest.raises(ValueError, match="finite|must be"):
+            scene.set(**{key: value})
+
+
+def test_gains_given_to_run_add_to_the_scenes(paper):
+    scene = flotilla.Scene.load(paper)
+    scene.gains = {"k": 4}
+    result = scene.run(gains={"k_P": 2}, duration=0.1)
+    assert result.summary["gains"] == {"k": 4.0, "k_P": 2.0, "k_I": 0.15, "gamma": 2.0}
+    with pytest.raises(ValueError, match="gamma is given twice"):
+        scene.run(gamma=1, gains={"gamma": 2}, duration=0.1)
+
+
+def test_check_runs_only_the_laws_the_scene_gives_and_its_own(paper):
+    class Raising(flotilla.Law):
+        def compute(self, obs, state):
+            raise RuntimeError("must not run")
+
+    flotilla.register_law("raising-unused", Raising)
+    assert flotilla.Scene.load(paper).check()["law"] == "velocity"
+    with pytest.raises(RuntimeError, match="must not run"):
+        flotilla.Scene.load(paper).run(law="raising-unused", duration=0.1)
+
+
+def test_a_run_too_large_to_keep_is_refused_before_it_starts(paper):
+    with pytest.raises(ValueError, match="raise sample_period or shorten duration"):
+        flotilla.Scene.load(paper).run(duration=1e7, dt=0.01, sample_period=0.01)

@@ -48,7 +48,8 @@ constexpr uint64_t LawApiLayout() {
   uint64_t h = 1469598103934665603ull;
   for (uint64_t size : {sizeof(FollowerObservation), sizeof(OwnState), sizeof(LawContext), sizeof(LawDefinition),
                         sizeof(LawGains), sizeof(HullParameters), sizeof(FollowerStart), sizeof(ControlInput),
-                        sizeof(SwitchingFunction)}) {
+                        sizeof(SwitchingFunction), sizeof(Formation), sizeof(LocalGradient), sizeof(HandPointModel),
+                        sizeof(Triangle)}) {
     h = (h ^ size) * 1099511628211ull;
   }
   return h;

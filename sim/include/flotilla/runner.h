@@ -95,9 +95,11 @@ struct RunOptions {
 
 // Steps two simulations of the same scene side by side for `steps` steps and returns each agent's
 // largest hand-point distance between them (what `flotilla compare` reports). A divergence is
-// rethrown with the simulation's name in front.
+// rethrown with the simulation's name in front. `stop`, asked every 100 steps, ends it early
+// with a std::runtime_error when it returns true.
 std::vector<double> LargestHandPointDeviation(Simulation& a, Simulation& b, long steps, const std::string& a_name = "MuJoCo",
-                                              const std::string& b_name = "analytic model");
+                                              const std::string& b_name = "analytic model",
+                                              const std::function<bool()>& stop = {});
 
 // "completed", "interrupted", "diverged", "failed"
 const char* ToString(RunResult::Status status);
