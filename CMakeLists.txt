@@ -48,6 +48,7 @@ add_subdirectory(plugin)       # hydrodynamics on a MuJoCo model
 add_subdirectory(scene)        # scene files: vessels, formation and settings
 add_subdirectory(sim)          # closed-loop simulation on MuJoCo or the analytic model
 add_subdirectory(render)       # offscreen video and plots (OSMesa, libav)
+add_subdirectory(study)        # studies: sweeps and Monte-Carlo over threads and MPI ranks
 add_subdirectory(app)          # the flotilla command-line app
 
 enable_testing()

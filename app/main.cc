@@ -181,6 +181,21 @@ int main(int argc, char** argv) {
   AddOverrides(compare, &compare_command.overrides);
   AddLawLibraries(compare, &law_libraries);
 
+  flotilla::SweepCommand sweep_command;
+  CLI::App* sweep = app.add_subcommand(
+      "sweep", "Run a study (a JSON file: a base scene, parameters on a grid or drawn at random, metrics) into DIR: "
+               "DIR/results.csv (one row per run), DIR/study.json and DIR/plots. Resumable: run it again to do the runs "
+               "that are missing. Under mpirun / srun the runs are spread over the processes.");
+  sweep->footer(exit_status);
+  sweep->add_option("study", sweep_command.study, "study file (JSON)")->required();
+  sweep->add_option("--out", sweep_command.out, "output directory")->required();
+  sweep->add_option("--threads", sweep_command.threads, "runs at a time in this process (default 1)")->check(Integer(1, 256));
+  sweep->add_flag("--restart", sweep_command.restart, "discard the results of another (or a changed) study in DIR");
+  bool no_sweep_plots = false;
+  sweep->add_flag("--no-plots", no_sweep_plots, "skip DIR/plots");
+  sweep->add_flag("--test-instant-runs", sweep_command.instant, "benchmarks: runs that simulate nothing")->group("");
+  AddLawLibraries(sweep, &law_libraries);
+
   flotilla::GenerateOptions generate_options;
   std::string generate_out;
   CLI::App* generate = app.add_subcommand("generate", "Write an angle-rigid scene of N vessels (a triangulated nominal shape).");
@@ -207,6 +222,10 @@ int main(int argc, char** argv) {
       return CheckedExit(flotilla::Run(run_command));
     }
     if (compare->parsed()) return CheckedExit(flotilla::Compare(compare_command));
+    if (sweep->parsed()) {
+      sweep_command.plots = !no_sweep_plots;
+      return CheckedExit(flotilla::Sweep(sweep_command));
+    }
     if (generate->parsed()) {
       // models/ relative to where the scene goes
       const std::filesystem::path out = std::filesystem::absolute(generate_out);

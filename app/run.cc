@@ -15,6 +15,7 @@
 #include "flotilla/formation_video.h"
 #include "flotilla/law_registry.h"
 #include "flotilla/output_file.h"
+#include "flotilla/sweep.h"
 
 namespace flotilla {
 namespace {
@@ -437,6 +438,59 @@ int Compare(const CompareCommand& command) {
                 command.tolerance);
   }
   return pass ? exit_status::kCompleted : exit_status::kFailed;
+}
+
+int Sweep(const SweepCommand& command) {
+  const Study study = Study::Load(command.study);
+  ScopedSignals signals;
+  SweepOptions options;
+  options.out = command.out;
+  options.threads = command.threads;
+  options.restart = command.restart;
+  options.instant = command.instant;
+  options.stop = &g_signal;
+  const bool mpi = LaunchedByMpi();
+  if (mpi && !BuiltWithMpi()) {
+    throw std::runtime_error("started by mpirun, but this Flotilla was built without MPI (scripts/setup installs "
+                             "libopenmpi-dev; then rebuild)");
+  }
+  const bool terminal = isatty(STDERR_FILENO);
+  if (terminal) {
+    options.progress = [](long done, long total, long diverged, long failed, double elapsed) {
+      static long first = -1;
+      static double first_time = 0;
+      if (first < 0) first = done, first_time = elapsed;
+      const double rate = elapsed > first_time ? static_cast<double>(done - first) / (elapsed - first_time) : 0;
+      const int width = 30, filled = total > 0 ? static_cast<int>(width * done / total) : width;
+      char eta[32] = "-";
+      if (rate > 0) std::snprintf(eta, sizeof(eta), "%.0f s", static_cast<double>(total - done) / rate);
+      std::fprintf(stderr, "\r  [%.*s%*s] %ld/%ld runs (%ld diverged, %ld failed), %.1f runs/s, ETA %s   ", filled,
+                   "##############################", width - filled, "", done, total, diverged, failed, rate, eta);
+    };
+  }
+  const SweepTotals totals = mpi ? RunSweepMpi(study, options) : RunSweep(study, options);
+  if (terminal) std::fprintf(stderr, "\r%100s\r", "");
+  if (totals.processes == 0) return exit_status::kCompleted;  // a worker rank: rank 0 reports
+  std::printf("study %s: %ld runs, %ld done before, %ld now (%ld completed, %ld diverged, %ld failed) in %.1f s on %d "
+              "process(es) x %d thread(s)\n",
+              study.path().c_str(), totals.runs, totals.done_before, totals.done, totals.completed, totals.diverged,
+              totals.failed, totals.wall, totals.processes, command.threads);
+  if (totals.interrupted) {
+    const int signal = g_signal.load();
+    std::fprintf(stderr, "flotilla: interrupted by %s: %s/results.journal holds the runs done; run the same command "
+                 "again to do the rest\n", SignalName(signal), command.out.c_str());
+    return exit_status::kSignal + signal;
+  }
+  std::printf("wrote %s/results.csv and %s/study.json\n", command.out.c_str(), command.out.c_str());
+  if (command.plots) {
+    const std::string plots = StudyPlots(command.out);
+    if (!plots.empty()) {
+      std::fprintf(stderr, "flotilla: %s\n", plots.c_str());
+      return exit_status::kFailed;
+    }
+    std::printf("wrote the plots in %s/plots\n", command.out.c_str());
+  }
+  return exit_status::kCompleted;
 }
 
 }  // namespace flotilla

@@ -61,6 +61,16 @@ int Compare(const CompareCommand& command);
 nlohmann::json CompareJson(const Scene& scene, const RunSettings& settings, double tolerance,
                            const std::function<bool()>& stop = {});
 
+// `flotilla sweep`: a study (flotilla/study.h) into a directory, resumable, over threads and,
+// under mpirun, over processes
+struct SweepCommand {
+  std::string study, out;
+  int threads = 1;
+  bool restart = false, plots = true;
+  bool instant = false;  // benchmarks only: runs that simulate nothing
+};
+int Sweep(const SweepCommand& command);
+
 nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, const RunResult& result);
 
 }  // namespace flotilla

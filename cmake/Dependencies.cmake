@@ -29,3 +29,6 @@ if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
 endif()
 find_package(Python3 COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG)
+
+# MPI for studies across processes and machines (study/mpi.cc): Debian's OpenMPI, optional
+find_package(MPI COMPONENTS CXX)

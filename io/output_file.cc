@@ -276,4 +276,72 @@ void OutputDirectory::Claim(const std::vector<std::string>& names, const std::ve
   }
 }
 
+AppendFile::AppendFile(const std::string& path) : path_(path) {
+  CheckReplaceable(path);
+  fd_ = open(path.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw OutputError("cannot open '" + path + "': " + Reason(errno));
+  struct stat st;
+  if (fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+    close(fd_);
+    fd_ = -1;
+    throw OutputError("refusing to write '" + path + "': not a regular file");
+  }
+  std::string all(static_cast<size_t>(st.st_size), '\0');
+  size_t done = 0;
+  while (done < all.size()) {
+    const ssize_t n = pread(fd_, all.data() + done, all.size() - done, static_cast<off_t>(done));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int error = n < 0 ? errno : EIO;
+      close(fd_);
+      fd_ = -1;
+      throw OutputError("reading '" + path + "' failed: " + Reason(error));
+    }
+    done += static_cast<size_t>(n);
+  }
+  const size_t end = all.rfind('\n');
+  kept_ = end == std::string::npos ? std::string() : all.substr(0, end + 1);
+  if (kept_.size() != all.size() && ftruncate(fd_, static_cast<off_t>(kept_.size())) != 0) {
+    const int error = errno;
+    close(fd_);
+    fd_ = -1;
+    throw OutputError("cutting the partial last line of '" + path + "' failed: " + Reason(error));
+  }
+  if (lseek(fd_, 0, SEEK_END) < 0) {
+    const int error = errno;
+    close(fd_);
+    fd_ = -1;
+    throw OutputError("seeking in '" + path + "' failed: " + Reason(error));
+  }
+}
+
+AppendFile::~AppendFile() {
+  if (fd_ >= 0) close(fd_);
+}
+
+void AppendFile::Append(std::string_view lines) {
+  if (fd_ < 0) throw OutputError("writing '" + path_ + "' failed: the file is already closed");
+  size_t done = 0;
+  while (done < lines.size()) {
+    const ssize_t n = ::write(fd_, lines.data() + done, lines.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw OutputError("writing '" + path_ + "' failed: " + Reason(errno));
+    }
+    done += static_cast<size_t>(n);
+  }
+}
+
+void AppendFile::Close() {
+  if (fd_ < 0) return;
+  const int fd = fd_;
+  fd_ = -1;
+  if (fsync(fd) != 0) {
+    const int error = errno;
+    close(fd);
+    throw OutputError("syncing '" + path_ + "' failed: " + Reason(error));
+  }
+  if (close(fd) != 0) throw OutputError("closing '" + path_ + "' failed: " + Reason(errno));
+}
+
 }  // namespace flotilla

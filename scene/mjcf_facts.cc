@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 
 namespace flotilla::internal {
 namespace {
@@ -227,6 +228,39 @@ MjcfFacts ReadMjcfFacts(const std::string& path) {
   }
   Walk(&model, root, "", "");
   return model.facts;
+}
+
+std::string WithCustomElements(const std::string& path, const std::map<std::string, CustomValue>& elements) {
+  XMLDocument doc;
+  if (doc.LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS) throw std::runtime_error(std::string("does not parse: ") + doc.ErrorStr());
+  XMLElement* root = doc.FirstChildElement("mujoco");
+  if (!root) throw std::runtime_error("has no <mujoco> element");
+  XMLElement* custom = root->FirstChildElement("custom");
+  if (!custom) custom = root->InsertNewChildElement("custom");
+  for (const auto& [name, value] : elements) {
+    std::string data = value.data;
+    if (!value.text) {
+      std::ostringstream out;
+      out.precision(17);
+      for (size_t i = 0; i < value.numbers.size(); ++i) out << (i ? " " : "") << value.numbers[i];
+      data = out.str();
+    }
+    // the file's element of that name, of either kind, in any <custom>, goes
+    for (XMLElement* c = root->FirstChildElement("custom"); c; c = c->NextSiblingElement("custom")) {
+      for (XMLElement* e = c->FirstChildElement(); e;) {
+        XMLElement* next = e->NextSiblingElement();
+        const char* n = e->Attribute("name");
+        if (n && name == n && (std::strcmp(e->Name(), "numeric") == 0 || std::strcmp(e->Name(), "text") == 0)) c->DeleteChild(e);
+        e = next;
+      }
+    }
+    XMLElement* e = custom->InsertNewChildElement(value.text ? "text" : "numeric");
+    e->SetAttribute("name", name.c_str());
+    e->SetAttribute("data", data.c_str());
+  }
+  tinyxml2::XMLPrinter printer;
+  doc.Print(&printer);
+  return printer.CStr();
 }
 
 }  // namespace flotilla::internal

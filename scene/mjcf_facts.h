@@ -12,6 +12,8 @@
 #include <utility>
 #include <vector>
 
+#include "flotilla/scene.h"
+
 namespace flotilla::internal {
 
 struct MjcfFacts {
@@ -38,6 +40,11 @@ struct MjcfFacts {
 
 // Best effort: a file that does not parse gives no facts (MuJoCo's own parser reports it).
 MjcfFacts ReadMjcfFacts(const std::string& path);
+
+// The file's text with these custom elements in place of the file's (numerics with the numbers,
+// texts with the text), added to its <custom> when it has none of that name. Throws
+// std::runtime_error when the file does not parse.
+std::string WithCustomElements(const std::string& path, const std::map<std::string, CustomValue>& elements);
 
 }  // namespace flotilla::internal
 

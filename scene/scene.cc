@@ -149,13 +149,15 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
                                   "flotilla/current_variation", "flotilla/seed", "flotilla/wind", "flotilla/wind_gusts",
                                   "flotilla/waves", "flotilla/wave_harmonics", "flotilla/hull_error",
                                   "flotilla/settling_time", "flotilla/settle_thresholds", "flotilla/control_rate",
-                                  "flotilla/sensor_noise", "flotilla/sensor_bias", "flotilla/links"};
+                                  "flotilla/sensor_noise", "flotilla/sensor_bias", "flotilla/links",
+                                  "flotilla/disturbance_scale"};
     for (const std::string& law : LawNames()) keys.insert(GainsKey(law));  // also laws registered by users
     return keys;
   }();
   const std::set<std::string> kTexts = {"flotilla/leaders", "flotilla/leader_motion", "flotilla/law", "flotilla/leader_path",
                                         "flotilla/rotation", "flotilla/law_library"};
-  static const std::set<std::string> kVesselKeys = {"w_u", "w_v", "w_r", "initial_velocity", "theta0", "upsilon0", "eta0",
+  static const std::set<std::string> kVesselKeys = {"w_u", "w_v", "w_r", "initial_velocity", "initial_offset", "theta0",
+                                                    "upsilon0", "eta0",
                                                     "hull_error", "actuators/F_min", "actuators/F_max", "actuators/T_min",
                                                     "actuators/T_max", "actuators/F_rate", "actuators/T_rate", "actuators/tau",
                                                     "actuators/prop_arm", "actuators/prop_k_forward", "actuators/prop_k_reverse",
@@ -210,7 +212,7 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
       const bool known = numeric || text;
       if (known && !vessel) custom.Fail(element, "'" + prefix + "' is not a vessel of this scene");
       if (vessel && !known) {
-        custom.Fail(element, "is not a vessel key of Flotilla's (w_u, w_v, w_r, initial_velocity, theta0, upsilon0, eta0, "
+        custom.Fail(element, "is not a vessel key of Flotilla's (w_u, w_v, w_r, initial_velocity, initial_offset, theta0, upsilon0, eta0, "
                              "hull_error, nominal_hull, actuators/<F_min F_max T_min T_max F_rate T_rate tau>)");
       }
       if (vessel && numeric && type != mjOBJ_NUMERIC) custom.Fail(element, "must be a <numeric>");
@@ -580,7 +582,9 @@ Eigen::VectorXd Scene::InitialHandPoints() const {
 
 Eigen::VectorXd Scene::DesiredAtStart() const { return formation_->DesiredConfiguration(InitialHandPoints()); }
 
-Scene Scene::Load(const std::string& path) {
+Scene Scene::Load(const std::string& path) { return Load(path, {}); }
+
+Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
   Scene scene;
   scene.path_ = path;
 
@@ -600,8 +604,28 @@ Scene Scene::Load(const std::string& path) {
   const internal::MjcfFacts facts = internal::ReadMjcfFacts(path);
   if (!facts.bad_include.empty()) throw SceneError(path + ": " + facts.bad_include + ": is not a regular file");
   char message[1024] = "";
-  mjModel* m = mj_loadXML(path.c_str(), nullptr, message, sizeof(message));
-  if (!m) throw SceneError(path + ": not a loadable MJCF model: " + message);
+  mjModel* m = nullptr;
+  if (overrides.empty()) {
+    m = mj_loadXML(path.c_str(), nullptr, message, sizeof(message));
+  } else {
+    // the patched file in a VFS under the file's own name: MuJoCo resolves includes as for the file
+    std::string xml;
+    try {
+      xml = internal::WithCustomElements(path, overrides);
+    } catch (const std::runtime_error& e) {
+      throw SceneError(path + ": " + e.what());
+    }
+    mjVFS vfs;
+    mj_defaultVFS(&vfs);
+    if (mj_makeEmptyFileVFS(&vfs, path.c_str(), static_cast<int>(xml.size())) != 0) {
+      throw SceneError(path + ": MuJoCo's VFS refused the file");
+    }
+    std::memcpy(vfs.filedata[vfs.nfile - 1], xml.data(), xml.size());
+    m = mj_loadXML(path.c_str(), &vfs, message, sizeof(message));
+    mj_deleteVFS(&vfs);
+  }
+  if (!m) throw SceneError(path + ": not a loadable MJCF model" + (overrides.empty() ? "" : " with the values given for it") +
+                           ": " + message);
   scene.model_.reset(m);
   CustomReader custom(path, m);
   if (!facts.non_finite.empty()) custom.Fail(facts.non_finite, "holds a value that is not a finite number");
@@ -619,6 +643,17 @@ Scene Scene::Load(const std::string& path) {
     throw SceneError(path + ": " + e.what());
   }
   scene.motors_ = CheckEngineModel(custom, m, scene.vessels_);
+  // every vessel's w(t) scaled (a study's disturbance strength); the bounds check reports scale too
+  if (auto scale = custom.Numeric("flotilla/disturbance_scale", 1, "factor on every vessel's disturbance w(t), >= 0")) {
+    const double k = (*scale)[0];
+    if (k < 0) custom.Fail("custom numeric 'flotilla/disturbance_scale'", Num(k) + " must be >= 0");
+    for (VesselBinding& v : scene.vessels_) {
+      for (AxisDisturbance* axis : {&v.disturbance.u, &v.disturbance.v, &v.disturbance.r}) {
+        axis->constant *= k;
+        for (AxisDisturbance::Sinusoid& sine : axis->sinusoids) sine.amplitude *= k;
+      }
+    }
+  }
   if (scene.vessels_.size() < 3) {
     custom.Fail("worldbody", "has " + std::to_string(scene.vessels_.size()) +
                                  " vessels; a formation needs at least 3 (2 leaders and a follower)");
@@ -891,6 +926,17 @@ Scene Scene::Load(const std::string& path) {
     agent.name = v.name;
     agent.role = leader_set.count(static_cast<int>(a)) ? Role::kLeader : Role::kFollower;
     agent.initial = GetVesselKinematics(m, d, v);
+    // a follower's start moved from where the file puts it (dx, dy in m, dψ in degrees): for studies
+    if (auto offset = custom.Numeric(v.name + "/initial_offset", 3, "dx dy in m and dpsi in degrees, from the body's pose")) {
+      const std::string element = "custom numeric '" + v.name + "/initial_offset'";
+      if (agent.role == Role::kLeader) custom.Fail(element, "is for followers; leaders start on their reference");
+      if (std::fabs((*offset)[0]) > limits::kMaxPosition || std::fabs((*offset)[1]) > limits::kMaxPosition) {
+        custom.Fail(element, "data=\"" + Join(*offset) + "\" moves the vessel beyond " + Num(limits::kMaxPosition) + " m");
+      }
+      agent.initial.x += (*offset)[0];
+      agent.initial.y += (*offset)[1];
+      agent.initial.psi += (*offset)[2] * M_PI / 180;
+    }
     const auto velocity = custom.Numeric(v.name + "/initial_velocity", 3, "u v r in the body frame");
     const bool prescribed = agent.role == Role::kLeader && scene.leader_motion_ == LeaderMotion::kPrescribed;
     if (velocity && (std::fabs((*velocity)[0]) >= limits::kMaxSpeed || std::fabs((*velocity)[1]) >= limits::kMaxSpeed ||

@@ -58,6 +58,24 @@ class OutputFile {
   bool closed_ = false, committed_ = false;
 };
 
+// A journal: a file that grows by whole lines, each written at once (a process killed between two
+// leaves the earlier ones whole). Opening keeps what is there up to its last complete line and
+// cuts off a partial one; the path must be absent or a regular file of this user's.
+class AppendFile {
+ public:
+  explicit AppendFile(const std::string& path);  // throws OutputError
+  ~AppendFile();
+  AppendFile(const AppendFile&) = delete;
+  AppendFile& operator=(const AppendFile&) = delete;
+  const std::string& kept() const { return kept_; }  // the complete lines found at opening
+  void Append(std::string_view lines);  // whole lines; throws OutputError
+  void Close();                         // syncs and closes, checked
+
+ private:
+  std::string path_, kept_;
+  int fd_ = -1;
+};
+
 // Writes a whole file atomically: OutputFile, Write, Commit.
 void WriteFileAtomically(const std::string& path, std::string_view bytes);
 

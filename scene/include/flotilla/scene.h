@@ -41,6 +41,15 @@ struct Agent {
   Vec2 eta0 = Vec2::Zero();
 };
 
+// A scene setting given in place of the file's (what a study varies): a custom numeric's
+// numbers, or a custom text's text, under the element's name.
+struct CustomValue {
+  bool text = false;
+  std::vector<double> numbers;
+  std::string data;
+};
+using CustomValues = std::map<std::string, CustomValue>;
+
 struct ModelDelete {
   void operator()(mjModel* m) const { mj_deleteModel(m); }
 };
@@ -48,6 +57,10 @@ struct ModelDelete {
 class Scene {
  public:
   static Scene Load(const std::string& path);
+  // the file with these custom elements in place of its own (or added), validated as if the file
+  // said so; messages name the file and the element. Elements that an included file defines
+  // cannot be given (MuJoCo refuses the repeated name).
+  static Scene Load(const std::string& path, const CustomValues& overrides);
 
   const std::string& path() const { return path_; }
   mjModel* model() const { return model_.get(); }

@@ -1,0 +1,12 @@
+add_library(flotilla_study study.cc sweep.cc)
+target_include_directories(flotilla_study PUBLIC include)
+target_link_libraries(flotilla_study PUBLIC flotilla_sim flotilla_render flotilla_io PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(flotilla_study PRIVATE FLOTILLA_VERSION="${PROJECT_VERSION}"
+                           FLOTILLA_PYTHON="${Python3_EXECUTABLE}" FLOTILLA_PYTHON_DIR="${CMAKE_BINARY_DIR}/python")
+flotilla_warnings(flotilla_study)
+# over processes with OpenMPI when its development files are there (scripts/setup installs them)
+if(MPI_CXX_FOUND)
+  target_sources(flotilla_study PRIVATE mpi.cc)
+  target_link_libraries(flotilla_study PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(flotilla_study PRIVATE FLOTILLA_WITH_MPI)
+endif()

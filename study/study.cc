@@ -1,0 +1,555 @@
+#include "flotilla/study.h"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "flotilla/current.h"
+#include "flotilla/formation_video.h"
+#include "flotilla/law_registry.h"
+
+namespace flotilla {
+namespace {
+
+using nlohmann::json;
+
+std::string Num(double x) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.17g", x);
+  return text;
+}
+
+std::string Fnv(const std::string& bytes, uint64_t h = 14695981039346656037ull) {
+  for (char c : bytes) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  char text[17];
+  std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
+std::string ReadFile(const std::string& path, const std::string& what) {
+  struct stat st;
+  if (stat(path.c_str(), &st) != 0) throw StudyError(path + ": cannot read the " + what + ": " + std::strerror(errno));
+  if (!S_ISREG(st.st_mode)) throw StudyError(path + ": the " + what + " is not a regular file");
+  if (st.st_size > (off_t{16} << 20)) throw StudyError(path + ": the " + what + " is larger than 16 MiB");
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (!in && !in.eof()) throw StudyError(path + ": cannot read the " + what);
+  return text.str();
+}
+
+const std::set<std::string> kRunSettings = {"law", "gamma", "boundary_layer", "dt", "seed", "disturbances"};
+
+bool IsSceneKey(const std::string& name) { return name.find('/') != std::string::npos && name.rfind("gain/", 0) != 0; }
+
+// a parameter value from JSON, typed by what the parameter addresses
+ParameterValue ValueOf(const std::string& name, const json& j, const std::string& where) {
+  ParameterValue v;
+  auto fail = [&](const std::string& what) { throw StudyError(where + " (" + name + "): " + what + ", got " + j.dump()); };
+  if (name == "law") {
+    if (!j.is_string()) fail("a law's name is a string");
+    v.kind = ParameterValue::Kind::kText;
+    v.text = j.get<std::string>();
+    if (!FindLaw(v.text)) fail("'" + v.text + "' is not a registered law");
+  } else if (name == "disturbances") {
+    if (!j.is_boolean()) fail("disturbances is true or false");
+    v.kind = ParameterValue::Kind::kBool;
+    v.truth = j.get<bool>();
+  } else if (name == "seed") {
+    if (!j.is_number_integer() || j.get<long long>() < 0) fail("a seed is an integer >= 0");
+    v.numbers = {static_cast<double>(j.get<long long>())};
+  } else if (kRunSettings.count(name) || name.rfind("gain/", 0) == 0) {
+    if (!j.is_number()) fail("a number is needed");
+    v.numbers = {j.get<double>()};
+  } else if (IsSceneKey(name)) {
+    if (j.is_string()) {
+      v.kind = ParameterValue::Kind::kText;
+      v.text = j.get<std::string>();
+    } else if (j.is_number()) {
+      v.numbers = {j.get<double>()};
+    } else if (j.is_array() && !j.empty() && std::all_of(j.begin(), j.end(), [](const json& x) { return x.is_number(); })) {
+      v.kind = ParameterValue::Kind::kNumbers;
+      for (const json& x : j) v.numbers.push_back(x.get<double>());
+    } else {
+      fail("a scene key takes a number, an array of numbers or a string");
+    }
+  } else {
+    throw StudyError(where + ": unknown parameter '" + name +
+                     "' (law, gamma, gain/<name>, boundary_layer, dt, seed, disturbances, or a scene key: flotilla/... or "
+                     "<vessel>/...)");
+  }
+  for (double x : v.numbers) {
+    if (!std::isfinite(x)) fail("values are finite numbers");
+  }
+  return v;
+}
+
+std::string ValueText(const ParameterValue& v) {
+  switch (v.kind) {
+    case ParameterValue::Kind::kText: return v.text;
+    case ParameterValue::Kind::kBool: return v.truth ? "true" : "false";
+    default: {
+      std::string out;
+      for (size_t i = 0; i < v.numbers.size(); ++i) out += (i ? " " : "") + Num(v.numbers[i]);
+      return out;
+    }
+  }
+}
+
+// the scene keys and run settings a run's values give
+void Apply(const std::string& name, const ParameterValue& v, CustomValues* scene_values,
+           std::vector<std::pair<std::string, ParameterValue>>* run_values) {
+  if (IsSceneKey(name)) {
+    CustomValue c;
+    c.text = v.kind == ParameterValue::Kind::kText;
+    c.data = v.text;
+    c.numbers = v.numbers;
+    (*scene_values)[name] = c;
+  } else {
+    run_values->emplace_back(name, v);
+  }
+}
+
+void SetRunValue(RunSettings* s, const std::string& name, const ParameterValue& v) {
+  if (name == "law") {
+    if (s->law != v.text) s->gains.clear();
+    s->law = v.text;
+  } else if (name == "gamma") {
+    s->gamma = v.numbers[0];
+  } else if (name == "boundary_layer") {
+    s->boundary_layer = v.numbers[0];
+  } else if (name == "dt") {
+    s->timestep = v.numbers[0];
+    if (!s->sample_period_given) s->sample_period = std::max(s->sample_period, s->timestep);
+  } else if (name == "seed") {
+    s->seed = static_cast<uint64_t>(v.numbers[0]);
+  } else if (name == "disturbances") {
+    s->disturbances = v.truth;
+  } else if (name.rfind("gain/", 0) == 0) {
+    s->gains.emplace_back(name.substr(5), v.numbers[0]);
+  }
+}
+
+double Uniform(uint64_t* state) {
+  *state += 0x9e3779b97f4a7c15ull;
+  return (static_cast<double>(SplitMix64(*state) >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+}
+
+}  // namespace
+
+const std::vector<std::string>& StudyMetricNames() {
+  static const std::vector<std::string> names = {
+      "converged", "final_error_max", "final_error_mean", "max_error_max", "rms_settled_max", "settle_time_0.1_max",
+      "settle_time_0.01_max", "iae", "ise", "effort_F", "effort_T", "effort_F2", "effort_T2", "peak_F_max", "peak_T_max",
+      "step_peak_F_max", "step_peak_T_max", "shape_error_final", "shape_error_late_max", "closest_approach",
+      "gamma_final_max", "saturated_F_max", "saturated_T_max"};
+  return names;
+}
+
+std::vector<double> StudyMetrics(const RunResult& r, double converged_below) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  double final_max = 0, final_sum = 0, max_error = 0, rms = 0, iae = 0, ise = 0, eF = 0, eT = 0, eF2 = 0, eT2 = 0;
+  double peak_F = 0, peak_T = 0, step_F = 0, step_T = 0, gamma = nan, sat_F = 0, sat_T = 0, settle01 = 0, settle001 = 0;
+  int followers = 0;
+  for (const AgentSummary& a : r.agents) {
+    if (a.role != Role::kFollower) continue;
+    ++followers;
+    final_max = std::max(final_max, a.final_error);
+    final_sum += a.final_error;
+    max_error = std::max(max_error, a.max_error);
+    rms = std::max(rms, a.rms_settled);
+    iae += a.iae, ise += a.ise, eF += a.effort_F, eT += a.effort_T, eF2 += a.effort_F2, eT2 += a.effort_T2;
+    peak_F = std::max(peak_F, a.peak_F), peak_T = std::max(peak_T, a.peak_T);
+    step_F = std::max(step_F, a.step_peak_F), step_T = std::max(step_T, a.step_peak_T);
+    if (a.gamma_final) gamma = std::isnan(gamma) ? *a.gamma_final : std::max(gamma, *a.gamma_final);
+    sat_F = std::max(sat_F, a.saturated_F), sat_T = std::max(sat_T, a.saturated_T);
+    settle01 = a.settle_time_01 ? std::max(settle01, *a.settle_time_01) : nan;
+    settle001 = a.settle_time_001 ? std::max(settle001, *a.settle_time_001) : nan;
+  }
+  const bool completed = r.status == RunResult::Status::kCompleted;
+  return {completed && final_max < converged_below ? 1.0 : 0.0,
+          final_max,
+          followers ? final_sum / followers : 0.0,
+          max_error,
+          rms,
+          settle01,
+          settle001,
+          iae,
+          ise,
+          eF,
+          eT,
+          eF2,
+          eT2,
+          peak_F,
+          peak_T,
+          step_F,
+          step_T,
+          r.shape_error_final,
+          r.shape_error_late_max,
+          r.closest.a >= 0 ? r.closest.distance : nan,
+          gamma,
+          sat_F,
+          sat_T};
+}
+
+Study Study::Load(const std::string& path) {
+  Study study;
+  study.path_ = path;
+  study.text_ = ReadFile(path, "study file");
+  json j;
+  try {
+    j = json::parse(study.text_);
+  } catch (const json::parse_error& e) {
+    throw StudyError(path + ": not JSON: " + e.what());
+  }
+  if (!j.is_object()) throw StudyError(path + ": a study is a JSON object");
+  static const std::set<std::string> kKeys = {"scene", "seed", "duration", "settings", "grid", "samples", "random",
+                                              "vary_seed", "converged_below", "metrics", "save", "comment"};
+  for (const auto& [key, value] : j.items()) {
+    if (!kKeys.count(key)) {
+      throw StudyError(path + ": unknown entry '" + key +
+                       "' (scene, seed, duration, settings, grid, samples, random, vary_seed, converged_below, metrics, "
+                       "save, comment)");
+    }
+  }
+  auto entry = [&](const std::string& name) { return path + ": '" + name + "'"; };
+
+  // the base scene, relative to the study
+  if (!j.contains("scene") || !j["scene"].is_string()) throw StudyError(entry("scene") + ": the base scene's path is needed");
+  std::filesystem::path scene = j["scene"].get<std::string>();
+  if (scene.is_relative()) scene = std::filesystem::path(path).parent_path() / scene;
+  study.scene_path_ = scene.lexically_normal().string();
+  try {
+    study.base_scene_ = std::make_shared<const Scene>(Scene::Load(study.scene_path_));
+  } catch (const SceneError& e) {
+    throw StudyError(entry("scene") + ": " + e.what());
+  }
+  const Scene& base = *study.base_scene_;
+  study.base_settings_ = RunSettings::FromScene(base);
+  study.duration_ = base.duration();
+  if (j.contains("duration")) {
+    if (!j["duration"].is_number() || !(j["duration"].get<double>() > 0)) throw StudyError(entry("duration") + ": seconds > 0");
+    study.duration_ = j["duration"].get<double>();
+  }
+  study.base_settings_.duration = study.duration_;
+  if (j.contains("seed")) {
+    if (!j["seed"].is_number_integer() || j["seed"].get<long long>() < 0) throw StudyError(entry("seed") + ": an integer >= 0");
+    study.seed_ = j["seed"].get<uint64_t>();
+  }
+  if (j.contains("vary_seed")) {
+    if (!j["vary_seed"].is_boolean()) throw StudyError(entry("vary_seed") + ": true or false");
+    study.vary_seed_ = j["vary_seed"].get<bool>();
+  }
+  if (j.contains("converged_below")) {
+    if (!j["converged_below"].is_number() || !(j["converged_below"].get<double>() > 0)) {
+      throw StudyError(entry("converged_below") + ": a tracking error in m, > 0");
+    }
+    study.converged_below_ = j["converged_below"].get<double>();
+  }
+
+  // a run's settings from its values, checked as a run would check them
+  auto settings_for = [&](const Scene& s, const std::vector<std::pair<std::string, ParameterValue>>& run_values) {
+    RunSettings settings = RunSettings::FromScene(s);
+    settings.duration = study.duration_;
+    for (const auto& [name, value] : run_values) SetRunValue(&settings, name, value);
+    ValidateRunSettings(settings);
+    ControllerSettings(s, settings);
+    return settings;
+  };
+  // one value tried on the scene: a wrong key, type or value fails here, before any run
+  auto try_value = [&](const std::string& where, const std::string& name, const ParameterValue& v) {
+    CustomValues values = study.base_values_;
+    std::vector<std::pair<std::string, ParameterValue>> run_values;
+    Apply(name, v, &values, &run_values);
+    try {
+      if (values.empty()) {
+        settings_for(base, run_values);
+      } else {
+        const Scene s = Scene::Load(study.scene_path_, values);
+        settings_for(s, run_values);
+      }
+    } catch (const std::exception& e) {
+      throw StudyError(path + ": " + where + " (" + name + ") = " + ValueText(v) + ": " + e.what());
+    }
+  };
+
+  // fixed settings for every run
+  if (j.contains("settings")) {
+    if (!j["settings"].is_object()) throw StudyError(entry("settings") + ": an object of parameter values by name");
+    std::vector<std::pair<std::string, ParameterValue>> run_values;
+    for (const auto& [name, value] : j["settings"].items()) {
+      const ParameterValue v = ValueOf(name, value, path + ": settings");
+      try_value("settings", name, v);
+      Apply(name, v, &study.base_values_, &run_values);
+    }
+    for (const auto& [name, value] : run_values) study.base_run_values_.emplace_back(name, value);
+  }
+
+  std::set<std::string> names;
+  auto add_parameter = [&](Parameter p) {
+    if (!names.insert(p.name).second) throw StudyError(path + ": " + p.entry + ": parameter '" + p.name + "' is varied twice");
+    study.parameters_.push_back(std::move(p));
+  };
+  if (j.contains("grid")) {
+    if (!j["grid"].is_array() || j["grid"].empty()) throw StudyError(entry("grid") + ": a non-empty array of {parameter, values}");
+    for (size_t g = 0; g < j["grid"].size(); ++g) {
+      const json& e = j["grid"][g];
+      Parameter p;
+      p.entry = "grid[" + std::to_string(g) + "]";
+      if (!e.is_object() || !e.contains("parameter") || !e["parameter"].is_string()) {
+        throw StudyError(path + ": " + p.entry + ": needs \"parameter\" (a name) and \"values\"");
+      }
+      p.name = e["parameter"].get<std::string>();
+      if (!e.contains("values") || !e["values"].is_array() || e["values"].empty()) {
+        throw StudyError(path + ": " + p.entry + " (" + p.name + "): \"values\" must be a non-empty array");
+      }
+      for (const json& x : e["values"]) {
+        p.values.push_back(ValueOf(p.name, x, path + ": " + p.entry));
+        try_value(p.entry, p.name, p.values.back());
+      }
+      study.grid_points_ *= static_cast<long>(p.values.size());
+      if (study.grid_points_ > 100000000) throw StudyError(path + ": the grid has more than 1e8 points");
+      add_parameter(std::move(p));
+    }
+  }
+  study.grid_parameters_ = study.parameters_.size();
+  if (j.contains("samples")) {
+    if (!j["samples"].is_number_integer() || j["samples"].get<long long>() < 1 || j["samples"].get<long long>() > 100000000) {
+      throw StudyError(entry("samples") + ": the number of Monte-Carlo samples per grid point, an integer 1 ... 1e8; got " +
+                       j["samples"].dump());
+    }
+    study.samples_ = j["samples"].get<long>();
+  }
+  if (j.contains("random")) {
+    if (!j["random"].is_array() || j["random"].empty()) throw StudyError(entry("random") + ": a non-empty array of distributions");
+    for (size_t r = 0; r < j["random"].size(); ++r) {
+      const json& e = j["random"][r];
+      Parameter p;
+      p.entry = "random[" + std::to_string(r) + "]";
+      if (!e.is_object() || !e.contains("parameter") || !e["parameter"].is_string() || !e.contains("distribution") ||
+          !e["distribution"].is_string()) {
+        throw StudyError(path + ": " + p.entry + ": needs \"parameter\" and \"distribution\"");
+      }
+      p.name = e["parameter"].get<std::string>();
+      p.distribution = e["distribution"].get<std::string>();
+      const std::string where = path + ": " + p.entry + " (" + p.name + ")";
+      auto numbers = [&](const char* key) {
+        if (!e.contains(key)) throw StudyError(where + ": " + p.distribution + " needs \"" + key + "\"");
+        const json& x = e[key];
+        std::vector<double> out;
+        if (x.is_number()) out.push_back(x.get<double>());
+        else if (x.is_array() && !x.empty() && std::all_of(x.begin(), x.end(), [](const json& y) { return y.is_number(); })) {
+          for (const json& y : x) out.push_back(y.get<double>());
+        } else {
+          throw StudyError(where + ": \"" + key + "\" must be a number or an array of numbers, got " + x.dump());
+        }
+        for (double v : out) {
+          if (!std::isfinite(v)) throw StudyError(where + ": \"" + key + "\" holds a value that is not finite");
+        }
+        return out;
+      };
+      if (p.distribution == "uniform" || p.distribution == "log-uniform") {
+        p.low = numbers("low");
+        p.high = numbers("high");
+        if (p.low.size() != p.high.size()) throw StudyError(where + ": \"low\" and \"high\" need as many numbers");
+        for (size_t k = 0; k < p.low.size(); ++k) {
+          if (!(p.low[k] <= p.high[k])) throw StudyError(where + ": low " + Num(p.low[k]) + " > high " + Num(p.high[k]));
+          if (p.distribution == "log-uniform" && !(p.low[k] > 0)) throw StudyError(where + ": log-uniform needs low > 0");
+        }
+      } else if (p.distribution == "normal") {
+        p.mean = numbers("mean");
+        p.std = numbers("std");
+        if (p.mean.size() != p.std.size()) throw StudyError(where + ": \"mean\" and \"std\" need as many numbers");
+        for (double s : p.std) {
+          if (!(s >= 0)) throw StudyError(where + ": std must be >= 0");
+        }
+      } else if (p.distribution == "choice") {
+        if (!e.contains("values") || !e["values"].is_array() || e["values"].empty()) {
+          throw StudyError(where + ": choice needs a non-empty array \"values\"");
+        }
+        for (const json& x : e["values"]) {
+          p.values.push_back(ValueOf(p.name, x, path + ": " + p.entry));
+          try_value(p.entry, p.name, p.values.back());
+        }
+      } else {
+        throw StudyError(where + ": unknown distribution '" + p.distribution + "' (uniform, normal, log-uniform, choice)");
+      }
+      if (p.distribution != "choice") {
+        // typed as its parameter: a template value of the right shape, tried on the scene
+        const size_t n = p.low.empty() ? p.mean.size() : p.low.size();
+        json shape = n == 1 ? json(0.0) : json(std::vector<double>(n, 0.0));
+        if (p.name == "seed") throw StudyError(where + ": a seed is varied with \"vary_seed\": true");
+        ParameterValue probe = ValueOf(p.name, shape, path + ": " + p.entry);
+        (void)probe;
+      }
+      add_parameter(std::move(p));
+    }
+    if (!j.contains("samples")) throw StudyError(entry("samples") + ": a study with random parameters needs a sample count");
+  }
+  study.runs_ = study.grid_points_ * study.samples_;
+  if (study.runs_ > 100000000) throw StudyError(path + ": more than 1e8 runs");
+  // each random parameter's first draw, tried on the scene
+  for (size_t p = study.grid_parameters_; p < study.parameters_.size(); ++p) {
+    const StudyRun first = study.Run(0);
+    try_value(study.parameters_[p].entry, study.parameters_[p].name, first.values[p]);
+  }
+
+  if (j.contains("metrics")) {
+    if (!j["metrics"].is_array() || j["metrics"].empty()) throw StudyError(entry("metrics") + ": a non-empty array of names");
+    for (const json& m : j["metrics"]) {
+      const auto& all = StudyMetricNames();
+      if (!m.is_string() || std::find(all.begin(), all.end(), m.get<std::string>()) == all.end()) {
+        std::string known;
+        for (const std::string& n : all) known += (known.empty() ? "" : ", ") + n;
+        throw StudyError(entry("metrics") + ": " + m.dump() + " is not a metric (" + known + ")");
+      }
+      study.metrics_.push_back(m.get<std::string>());
+    }
+  } else {
+    study.metrics_ = StudyMetricNames();
+  }
+  if (j.contains("save")) {
+    const json& save = j["save"];
+    if (!save.is_object()) throw StudyError(entry("save") + ": {\"csv\": [run indices], \"video\": [run indices]}");
+    for (const auto& [key, value] : save.items()) {
+      std::vector<long>* target = key == "csv" ? &study.save_csv_ : key == "video" ? &study.save_video_ : nullptr;
+      if (!target) throw StudyError(entry("save") + ": unknown entry '" + key + "' (csv, video)");
+      if (!value.is_array()) throw StudyError(entry("save") + ": \"" + key + "\" is an array of run indices");
+      for (const json& i : value) {
+        if (!i.is_number_integer() || i.get<long long>() < 0 || i.get<long long>() >= study.runs_) {
+          throw StudyError(entry("save") + ": \"" + key + "\": " + i.dump() + " is not a run index (0 ... " +
+                           std::to_string(study.runs_ - 1) + ")");
+        }
+        target->push_back(i.get<long>());
+      }
+    }
+  }
+  study.fingerprint_ = Fnv(ReadFile(study.scene_path_, "base scene"), std::stoull(Fnv(j.dump()), nullptr, 16));
+  return study;
+}
+
+StudyRun Study::Run(long index) const {
+  StudyRun run;
+  run.index = index;
+  long grid = index / samples_;
+  // the grid's last parameter varies fastest
+  std::vector<ParameterValue> grid_values(grid_parameters_);
+  for (size_t p = grid_parameters_; p-- > 0;) {
+    const long n = static_cast<long>(parameters_[p].values.size());
+    grid_values[p] = parameters_[p].values[static_cast<size_t>(grid % n)];
+    grid /= n;
+  }
+  run.values = grid_values;
+  for (size_t p = grid_parameters_; p < parameters_.size(); ++p) {
+    const Parameter& q = parameters_[p];
+    // run i's draws: the study's seed, i and the parameter, nothing else
+    uint64_t state = StreamSeed(StreamSeed(seed_, "study run", static_cast<uint64_t>(index)), "parameter", p);
+    ParameterValue v;
+    if (q.distribution == "choice") {
+      v = q.values[std::min(q.values.size() - 1, static_cast<size_t>(Uniform(&state) * static_cast<double>(q.values.size())))];
+    } else {
+      const size_t n = q.low.empty() ? q.mean.size() : q.low.size();
+      v.kind = n == 1 ? ParameterValue::Kind::kNumber : ParameterValue::Kind::kNumbers;
+      for (size_t k = 0; k < n; ++k) {
+        double x = 0;
+        if (q.distribution == "uniform") {
+          x = q.low[k] + (q.high[k] - q.low[k]) * Uniform(&state);
+        } else if (q.distribution == "log-uniform") {
+          x = std::exp(std::log(q.low[k]) + (std::log(q.high[k]) - std::log(q.low[k])) * Uniform(&state));
+        } else {
+          // Box-Muller, one draw per element
+          const double u1 = Uniform(&state), u2 = Uniform(&state);
+          x = q.mean[k] + q.std[k] * std::sqrt(-2 * std::log(u1)) * std::cos(2 * M_PI * u2);
+        }
+        v.numbers.push_back(x);
+      }
+    }
+    run.values.push_back(v);
+  }
+  return run;
+}
+
+std::string Study::Header() const {
+  std::string h = "index";
+  for (const Parameter& p : parameters_) h += "," + CsvField(p.name);
+  for (const std::string& m : metrics_) h += "," + m;
+  return h + ",outcome,end_time,reason\n";
+}
+
+StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, const std::atomic<int>* stop) const {
+  const StudyRun run = Run(index);
+  std::string row = std::to_string(index);
+  for (const ParameterValue& v : run.values) row += "," + CsvField(ValueText(v));
+  const auto& all = StudyMetricNames();
+  std::vector<size_t> kept;
+  for (const std::string& m : metrics_) kept.push_back(static_cast<size_t>(std::find(all.begin(), all.end(), m) - all.begin()));
+  auto finish = [&](const std::vector<double>& metrics, StudyRow::Outcome outcome, double end, const std::string& reason) {
+    for (size_t k : kept) row += "," + (k < metrics.size() && !std::isnan(metrics[k]) ? Num(metrics[k]) : std::string());
+    static const char* kNames[4] = {"completed", "diverged", "failed", "interrupted"};
+    row += std::string(",") + kNames[outcome] + "," + Num(end) + "," + CsvField(reason) + "\n";
+    return StudyRow{index, outcome, row};
+  };
+  if (instant) return finish({}, StudyRow::kCompleted, 0, "");  // dispatch benchmarks: no simulation
+  try {
+    CustomValues values = base_values_;
+    std::vector<std::pair<std::string, ParameterValue>> run_values = base_run_values_;
+    for (size_t p = 0; p < parameters_.size(); ++p) Apply(parameters_[p].name, run.values[p], &values, &run_values);
+    std::shared_ptr<const Scene> scene = base_scene_;
+    if (!values.empty()) scene = std::make_shared<const Scene>(Scene::Load(scene_path_, values));
+    RunSettings settings = RunSettings::FromScene(*scene);
+    settings.duration = duration_;
+    if (vary_seed_) settings.seed = StreamSeed(seed_, "study environment", static_cast<uint64_t>(index)) >> 11;
+    for (const auto& [name, value] : run_values) SetRunValue(&settings, name, value);
+    ValidateRunSettings(settings);
+    auto simulation = MakeSimulation(*scene, settings);
+    TeeSink sinks;
+    std::unique_ptr<CsvTrajectoryWriter> csv;
+    std::unique_ptr<VideoSink> video;
+    const bool save_csv = std::find(save_csv_.begin(), save_csv_.end(), index) != save_csv_.end();
+    const bool save_video = std::find(save_video_.begin(), save_video_.end(), index) != save_video_.end();
+    if (!save_dir.empty() && (save_csv || save_video)) std::filesystem::create_directories(save_dir);
+    if (!save_dir.empty() && save_csv) {
+      csv = std::make_unique<CsvTrajectoryWriter>(save_dir + "/trajectory.csv", *scene);
+      sinks.Add(csv.get());
+    }
+    if (!save_dir.empty() && save_video) {
+      video = std::make_unique<VideoSink>(*scene, save_dir + "/video.mp4", VideoSettings{}, settings.law, settings.duration);
+      sinks.Add(video.get());
+    }
+    RunOptions options;
+    options.stop = stop;
+    const RunResult result = RunSimulation(*simulation, *scene, settings, &sinks, options);
+    if (result.status == RunResult::Status::kCompleted || result.status == RunResult::Status::kDiverged) {
+      if (csv) {
+        csv->Close();
+        csv->Commit();
+      }
+      if (video && result.status == RunResult::Status::kCompleted) {
+        video->Finish();
+        video->Commit();
+      }
+    }
+    const std::vector<double> metrics = StudyMetrics(result, converged_below_);
+    const StudyRow::Outcome outcome = result.status == RunResult::Status::kCompleted   ? StudyRow::kCompleted
+                                      : result.status == RunResult::Status::kDiverged  ? StudyRow::kDiverged
+                                      : result.status == RunResult::Status::kInterrupted ? StudyRow::kInterrupted
+                                                                                         : StudyRow::kFailed;
+    return finish(metrics, outcome, result.end_time, result.message);
+  } catch (const std::exception& e) {
+    return finish({}, StudyRow::kFailed, 0, e.what());
+  }
+}
+
+}  // namespace flotilla

@@ -1,0 +1,247 @@
+#include "flotilla/sweep.h"
+
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include <cerrno>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+extern char** environ;
+
+namespace flotilla {
+namespace {
+
+using nlohmann::json;
+
+const char* kJournal = "results.journal";
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// a journal row's outcome: the field after the metrics (a reason may hold quoted commas, so the
+// outcome is found after the parameters and metrics, which never hold one unquoted)
+int OutcomeOf(const Study& study, const std::string& row) {
+  size_t at = 0;
+  const size_t fields = 1 + study.parameters().size() + study.metrics().size();
+  for (size_t f = 0; f < fields; ++f) {
+    if (at < row.size() && row[at] == '"') {
+      at = row.find('"', at + 1);
+      while (at != std::string::npos && at + 1 < row.size() && row[at + 1] == '"') at = row.find('"', at + 2);
+      if (at == std::string::npos) return -1;
+    }
+    at = row.find(',', at);
+    if (at == std::string::npos) return -1;
+    ++at;
+  }
+  for (const auto& [name, code] : {std::pair{"completed,", 0}, {"diverged,", 1}, {"failed,", 2}}) {
+    if (row.compare(at, std::strlen(name), name) == 0) return code;
+  }
+  return -1;
+}
+
+}  // namespace
+
+SweepDirectory::SweepDirectory(const Study& study, const std::string& path, bool restart)
+    : study_(study), directory_(path) {
+  const std::string meta = File("study.json"), journal = File(kJournal);
+  struct stat st;
+  const bool has_meta = stat(meta.c_str(), &st) == 0, has_journal = stat(journal.c_str(), &st) == 0;
+  if (!restart && (has_meta || has_journal)) {
+    std::string fingerprint;
+    try {
+      fingerprint = json::parse(ReadAll(meta)).at("fingerprint").get<std::string>();
+    } catch (const std::exception&) {
+      throw OutputError("'" + path + "' holds results that are not of a study this Flotilla can read (" + meta +
+                        "): use another directory, or --restart to discard them");
+    }
+    if (fingerprint != study.fingerprint()) {
+      throw OutputError("'" + path + "' holds the results of another study (or of this one before its study file or base "
+                        "scene changed): use another directory, or --restart to discard them");
+    }
+  }
+  if (restart) {
+    for (const char* name : {"study.json", "results.csv", "results.journal"}) {
+      CheckReplaceable(File(name));
+      std::remove(File(name).c_str());
+    }
+  }
+  journal_ = std::make_unique<AppendFile>(journal);
+  // the rows of earlier attempts: the header, then one line per finished run
+  std::istringstream lines(journal_->kept());
+  std::string line;
+  if (std::getline(lines, line) && line + "\n" != study.Header()) {
+    throw OutputError("'" + journal + "' has another header than this study's: use --restart");
+  }
+  if (journal_->kept().empty()) journal_->Append(study.Header());
+  while (std::getline(lines, line)) {
+    const long index = std::strtol(line.c_str(), nullptr, 10);
+    const int outcome = OutcomeOf(study, line);
+    if (index < 0 || index >= study.run_count() || outcome < 0) continue;  // not a row of this study's: run again
+    if (done_.insert(index).second) ++counts_[outcome];
+  }
+  // study.json now, so that a resumed study can tell its directory
+  SweepTotals totals;
+  totals.runs = study.run_count();
+  Finish(totals, false);
+}
+
+void SweepDirectory::Record(const StudyRow& row) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (row.outcome == StudyRow::kInterrupted) return;  // stopped by a signal: not a result
+  if (!done_.insert(row.index).second) return;
+  journal_->Append(row.text);
+  ++counts_[row.outcome];
+}
+
+void SweepDirectory::Finish(SweepTotals totals, bool plots) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const bool complete = static_cast<long>(done_.size()) == study_.run_count();
+  if (complete && totals.runs > 0) {
+    // the journal's rows by index, each once
+    std::map<long, std::string> rows;
+    std::istringstream lines(ReadAll(File(kJournal)));
+    std::string line;
+    std::getline(lines, line);
+    while (std::getline(lines, line)) {
+      const long index = std::strtol(line.c_str(), nullptr, 10);
+      if (done_.count(index) && OutcomeOf(study_, line) >= 0) rows.emplace(index, line);
+    }
+    OutputFile csv(File("results.csv"));
+    csv.Write(study_.Header());
+    for (const auto& [index, text] : rows) csv.Write(text + "\n");
+    csv.Commit();
+  }
+  json j = {{"study_file", study_.path()},
+            {"scene", study_.scene_path()},
+            {"fingerprint", study_.fingerprint()},
+            {"flotilla_version", FLOTILLA_VERSION},
+            {"study", json::parse(study_.text())},
+            {"runs", study_.run_count()},
+            {"grid_points", study_.grid_points()},
+            {"samples", study_.samples()},
+            {"done", done_.size()},
+            {"completed", counts_[0]},
+            {"diverged", counts_[1]},
+            {"failed", counts_[2]},
+            {"complete", complete},
+            {"wall_time_s", totals.wall},
+            {"processes", totals.processes},
+            {"runs_this_time", totals.done}};
+  WriteFileAtomically(File("study.json"), j.dump(2, ' ', false, json::error_handler_t::replace) + "\n");
+  (void)plots;
+}
+
+SweepTotals RunSweep(const Study& study, const SweepOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  SweepDirectory directory(study, options.out, options.restart);
+  std::vector<long> todo;
+  for (long i = 0; i < study.run_count(); ++i) {
+    if (!directory.done().count(i)) todo.push_back(i);
+  }
+  SweepTotals totals;
+  totals.runs = study.run_count();
+  totals.done_before = study.run_count() - static_cast<long>(todo.size());
+  std::atomic<size_t> next{0};
+  std::atomic<long> done{0}, diverged{0}, failed{0};
+  std::atomic<int> active{options.threads};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto worker = [&] {
+    try {
+      for (size_t k = next++; k < todo.size(); k = next++) {
+        if (options.stop && options.stop->load()) break;
+        const long i = todo[k];
+        const StudyRow row = study.Execute(i, directory.File("runs/" + std::to_string(i)), options.instant, options.stop);
+        if (row.outcome == StudyRow::kInterrupted) break;
+        directory.Record(row);
+        if (row.outcome == StudyRow::kDiverged) ++diverged;
+        if (row.outcome == StudyRow::kFailed) ++failed;
+        ++done;
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+      next = todo.size();  // a journal that cannot be written ends the study
+    }
+    --active;
+  };
+  std::vector<std::thread> threads;
+  for (int t = 0; t < options.threads; ++t) threads.emplace_back(worker);
+  while (options.progress && active.load() > 0) {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    options.progress(totals.done_before + done.load(), totals.runs, diverged.load(), failed.load(), elapsed);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  for (auto& t : threads) t.join();
+  if (error) std::rethrow_exception(error);
+  totals.done = done.load();
+  totals.diverged = diverged.load();
+  totals.failed = failed.load();
+  totals.completed = totals.done - totals.diverged - totals.failed;
+  totals.interrupted = options.stop && options.stop->load();
+  totals.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  directory.Finish(totals, true);
+  return totals;
+}
+
+bool LaunchedByMpi() {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE", "SLURM_NTASKS"}) {
+    if (const char* value = std::getenv(name); value && std::atol(value) > 1) return true;
+  }
+  return false;
+}
+
+#ifndef FLOTILLA_WITH_MPI
+bool BuiltWithMpi() { return false; }
+SweepTotals RunSweepMpi(const Study&, const SweepOptions&) {
+  throw std::runtime_error("this Flotilla was built without MPI (scripts/setup installs libopenmpi-dev; then rebuild)");
+}
+#endif
+
+std::string StudyPlots(const std::string& dir) {
+  // matplotlib, through the Python module's plotting script: off the study's path, after it
+  const std::string python = FLOTILLA_PYTHON, path = FLOTILLA_PYTHON_DIR;
+  // by path: the script needs matplotlib only, not the flotilla module it sits in
+  std::vector<std::string> args = {python, path + "/flotilla/study_plots.py", dir};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::vector<std::string> env_strings;
+  for (char** e = environ; *e; ++e) {
+    if (std::strncmp(*e, "MPLBACKEND=", 11) != 0) env_strings.push_back(*e);
+  }
+  env_strings.push_back("MPLBACKEND=Agg");
+  std::vector<char*> envp;
+  for (std::string& e : env_strings) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  pid_t pid = 0;
+  if (const int error = posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), envp.data()); error != 0) {
+    return "plots not made: cannot start " + python + " (" + std::strerror(error) +
+           "): they need Python 3 with matplotlib (Debian's python3-matplotlib); results.csv is complete";
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return std::string("plots not made: waiting for the plotting process failed: ") + std::strerror(errno);
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    return "plots not made: the plotting script (" + args[1] + " " + dir + ") failed, see above; results.csv is complete";
+  }
+  return "";
+}
+
+}  // namespace flotilla
