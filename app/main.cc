@@ -190,6 +190,9 @@ int main(int argc, char** argv) {
   sweep->add_option("study", sweep_command.study, "study file (JSON)")->required();
   sweep->add_option("--out", sweep_command.out, "output directory")->required();
   sweep->add_option("--threads", sweep_command.threads, "runs at a time in this process (default 1)")->check(Integer(1, 256));
+  sweep->add_option("--rank0-threads", sweep_command.rank0_threads,
+                    "under MPI: rank 0's own runs at a time (default: --threads; 0: it only hands out runs)")
+      ->check(Integer(0, 256));
   sweep->add_flag("--restart", sweep_command.restart, "discard the results of another (or a changed) study in DIR");
   bool no_sweep_plots = false;
   sweep->add_flag("--no-plots", no_sweep_plots, "skip DIR/plots");

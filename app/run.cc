@@ -446,6 +446,7 @@ int Sweep(const SweepCommand& command) {
   SweepOptions options;
   options.out = command.out;
   options.threads = command.threads;
+  options.rank0_threads = command.rank0_threads;
   options.restart = command.restart;
   options.instant = command.instant;
   options.stop = &g_signal;

@@ -65,7 +65,7 @@ nlohmann::json CompareJson(const Scene& scene, const RunSettings& settings, doub
 // under mpirun, over processes
 struct SweepCommand {
   std::string study, out;
-  int threads = 1;
+  int threads = 1, rank0_threads = -1;
   bool restart = false, plots = true;
   bool instant = false;  // benchmarks only: runs that simulate nothing
 };

@@ -3,3 +3,8 @@ add_executable(step_benchmark step_benchmark.cc)
 target_link_libraries(step_benchmark PRIVATE flotilla_sim benchmark::benchmark)
 target_compile_definitions(step_benchmark PRIVATE FLOTILLA_MODELS_DIR="${FLOTILLA_SOURCE_DIR}/models")
 flotilla_warnings(step_benchmark)
+
+add_executable(study_benchmark study_benchmark.cc)
+target_link_libraries(study_benchmark PRIVATE flotilla_study benchmark::benchmark)
+target_compile_definitions(study_benchmark PRIVATE FLOTILLA_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+flotilla_warnings(study_benchmark)

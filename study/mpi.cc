@@ -42,8 +42,8 @@ StudyRow Unpack(const std::vector<char>& bytes) {
 // Runs handed to this process's threads, and the rows they give back.
 class Pool {
  public:
-  Pool(const Study& study, const SweepOptions& options) : study_(study), options_(options) {
-    for (int t = 0; t < options.threads; ++t) threads_.emplace_back([this] { Work(); });
+  Pool(const Study& study, const SweepOptions& options, int threads) : study_(study), options_(options), size_(threads) {
+    for (int t = 0; t < threads; ++t) threads_.emplace_back([this] { Work(); });
   }
   ~Pool() { Close(); }
   void Give(long index) {
@@ -69,7 +69,7 @@ class Pool {
   }
   int idle() {
     std::lock_guard<std::mutex> lock(mutex_);
-    return options_.threads - busy_ - static_cast<int>(queue_.size());
+    return size_ - busy_ - static_cast<int>(queue_.size());
   }
   std::exception_ptr error() {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -104,6 +104,7 @@ class Pool {
 
   const Study& study_;
   const SweepOptions& options_;
+  int size_;
   std::mutex mutex_;
   std::condition_variable changed_;
   std::deque<long> queue_;
@@ -139,7 +140,7 @@ SweepTotals RunSweepMpi(const Study& study, const SweepOptions& options) {
 
   if (rank != 0) {
     // ask for a run whenever a thread is free; an empty answer: no more
-    Pool pool(study, options);
+    Pool pool(study, options, options.threads);
     int asked = 0, outstanding = 0;
     bool more = true;
     while (more || outstanding > 0) {
@@ -183,7 +184,7 @@ SweepTotals RunSweepMpi(const Study& study, const SweepOptions& options) {
   }
   totals.done_before = study.run_count() - static_cast<long>(todo.size());
   totals.processes = size;
-  Pool pool(study, options);
+  Pool pool(study, options, options.rank0_threads < 0 ? options.threads : options.rank0_threads);
   int local = 0;                                  // runs given to this rank's threads, not yet back
   std::vector<int> outstanding(static_cast<size_t>(size), 0);
   int finished_ranks = 0;                         // told that there is no more

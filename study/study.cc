@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -25,9 +26,13 @@ namespace {
 
 using nlohmann::json;
 
+// the shortest text that reads back as x
 std::string Num(double x) {
   char text[32];
-  std::snprintf(text, sizeof(text), "%.17g", x);
+  for (int digits = 15; digits <= 17; ++digits) {
+    std::snprintf(text, sizeof(text), "%.*g", digits, x);
+    if (std::strtod(text, nullptr) == x) break;
+  }
   return text;
 }
 
@@ -271,7 +276,7 @@ Study Study::Load(const std::string& path) {
   // one value tried on the scene: a wrong key, type or value fails here, before any run
   auto try_value = [&](const std::string& where, const std::string& name, const ParameterValue& v) {
     CustomValues values = study.base_values_;
-    std::vector<std::pair<std::string, ParameterValue>> run_values;
+    std::vector<std::pair<std::string, ParameterValue>> run_values = study.base_run_values_;
     Apply(name, v, &values, &run_values);
     try {
       if (values.empty()) {

@@ -81,3 +81,7 @@ if(NOT FLOTILLA_SANITIZE)
   add_test(NAME custom_law_example COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/custom_law_example.sh ${CMAKE_BINARY_DIR} ${FLOTILLA_SOURCE_DIR})
   set_tests_properties(custom_law_example PROPERTIES TIMEOUT 300)
 endif()
+
+flotilla_test(study_test flotilla_study nlohmann_json::nlohmann_json)
+target_compile_definitions(study_test PRIVATE FLOTILLA_BINARY="$<TARGET_FILE:flotilla>")
+add_dependencies(study_test flotilla)

@@ -21,6 +21,7 @@ namespace flotilla {
 struct SweepOptions {
   std::string out;
   int threads = 1;
+  int rank0_threads = -1;  // MPI: rank 0's own runs at a time (0: it only hands out runs); -1: threads
   bool restart = false;  // start over in a directory that holds another study's results
   bool instant = false;  // runs that simulate nothing: what the dispatch costs (benchmarks)
   const std::atomic<int>* stop = nullptr;  // non-zero: no new runs; those in flight end as interrupted
