@@ -3,6 +3,7 @@
 // rank whose runs are short (a diverging run stops early) simply asks more often.
 #include <mpi.h>
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstring>
@@ -61,15 +62,24 @@ class Pool {
       if (t.joinable()) t.join();
     }
   }
+  // waits until a run is done (or none is queued or running), then takes the rows
+  std::vector<StudyRow> WaitRows() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, [this] { return !rows_.empty() || (busy_ == 0 && queue_.empty()); });
+    std::vector<StudyRow> rows(std::make_move_iterator(rows_.begin()), std::make_move_iterator(rows_.end()));
+    rows_.clear();
+    return rows;
+  }
   std::vector<StudyRow> TakeRows() {
     std::lock_guard<std::mutex> lock(mutex_);
     std::vector<StudyRow> rows(std::make_move_iterator(rows_.begin()), std::make_move_iterator(rows_.end()));
     rows_.clear();
     return rows;
   }
-  int idle() {
+  // how many more runs it takes now; `ahead` queued beyond one per thread hide the round trip
+  int wanted(int ahead = 0) {
     std::lock_guard<std::mutex> lock(mutex_);
-    return size_ - busy_ - static_cast<int>(queue_.size());
+    return size_ > 0 ? size_ + ahead - busy_ - static_cast<int>(queue_.size()) : 0;
   }
   std::exception_ptr error() {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -99,6 +109,7 @@ class Pool {
       std::lock_guard<std::mutex> lock(mutex_);
       rows_.push_back(std::move(row));
       --busy_;
+      done_.notify_all();
     }
   }
 
@@ -106,7 +117,7 @@ class Pool {
   const SweepOptions& options_;
   int size_;
   std::mutex mutex_;
-  std::condition_variable changed_;
+  std::condition_variable changed_, done_;
   std::deque<long> queue_;
   std::vector<StudyRow> rows_;
   int busy_ = 0;
@@ -114,8 +125,6 @@ class Pool {
   std::exception_ptr error_;
   std::vector<std::thread> threads_;
 };
-
-void Pause() { std::this_thread::sleep_for(std::chrono::microseconds(100)); }
 
 struct MpiSession {
   MpiSession() {
@@ -139,23 +148,17 @@ SweepTotals RunSweepMpi(const Study& study, const SweepOptions& options) {
   totals.runs = study.run_count();
 
   if (rank != 0) {
-    // ask for a run whenever a thread is free; an empty answer: no more
+    // one run queued beyond one per thread, so that a thread finds its next run waiting; every
+    // wait blocks (MPI's or the pool's): no polling
     Pool pool(study, options, options.threads);
-    int asked = 0, outstanding = 0;
+    int outstanding = 0;
     bool more = true;
     while (more || outstanding > 0) {
-      while (more && asked == 0 && pool.idle() > 0) {
-        const int free = 1;
-        MPI_Send(&free, 1, MPI_INT, 0, kRequest, MPI_COMM_WORLD);
-        ++asked;
-      }
-      int flag = 0;
-      MPI_Status status;
-      MPI_Iprobe(0, kAssign, MPI_COMM_WORLD, &flag, &status);
-      if (flag) {
+      while (more && pool.wanted(1) > 0) {
+        const int ask = 1;
+        MPI_Send(&ask, 1, MPI_INT, 0, kRequest, MPI_COMM_WORLD);
         long long index = -1;
         MPI_Recv(&index, 1, MPI_LONG_LONG, 0, kAssign, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-        --asked;
         if (index < 0) {
           more = false;
         } else {
@@ -163,12 +166,12 @@ SweepTotals RunSweepMpi(const Study& study, const SweepOptions& options) {
           ++outstanding;
         }
       }
-      for (const StudyRow& row : pool.TakeRows()) {
+      if (outstanding == 0) break;
+      for (const StudyRow& row : pool.WaitRows()) {
         const std::vector<char> bytes = Pack(row);
         MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, 0, kResult, MPI_COMM_WORLD);
         --outstanding;
       }
-      if (!flag) Pause();
     }
     pool.Close();
     totals.processes = 0;
@@ -176,7 +179,8 @@ SweepTotals RunSweepMpi(const Study& study, const SweepOptions& options) {
     return totals;
   }
 
-  // rank 0: the directory, the runs still to do, its own threads and everybody's rows
+  // rank 0: the directory and the runs still to do; its own threads take runs straight from the
+  // list, and its main thread answers the other ranks
   SweepDirectory directory(study, options.out, options.restart);
   std::deque<long> todo;
   for (long i = 0; i < study.run_count(); ++i) {
@@ -184,13 +188,10 @@ SweepTotals RunSweepMpi(const Study& study, const SweepOptions& options) {
   }
   totals.done_before = study.run_count() - static_cast<long>(todo.size());
   totals.processes = size;
-  Pool pool(study, options, options.rank0_threads < 0 ? options.threads : options.rank0_threads);
-  int local = 0;                                  // runs given to this rank's threads, not yet back
-  std::vector<int> outstanding(static_cast<size_t>(size), 0);
-  int finished_ranks = 0;                         // told that there is no more
-  std::vector<bool> told(static_cast<size_t>(size), false);
+  std::mutex mutex;  // todo and the totals
   auto stopping = [&] { return options.stop && options.stop->load(); };
   auto next = [&]() -> long {
+    std::lock_guard<std::mutex> lock(mutex);
     if (todo.empty() || stopping()) return -1;
     const long i = todo.front();
     todo.pop_front();
@@ -199,64 +200,72 @@ SweepTotals RunSweepMpi(const Study& study, const SweepOptions& options) {
   auto record = [&](const StudyRow& row) {
     if (row.outcome == StudyRow::kInterrupted) return;
     directory.Record(row);
+    std::lock_guard<std::mutex> lock(mutex);
     ++totals.done;
     if (row.outcome == StudyRow::kDiverged) ++totals.diverged;
     if (row.outcome == StudyRow::kFailed) ++totals.failed;
   };
-  auto last_progress = start;
-  for (;;) {
-    bool busy = false;
-    // this rank's threads, one run each at a time
-    while (pool.idle() > 0) {
-      const long i = next();
-      if (i < 0) break;
-      pool.Give(i);
-      ++local;
-    }
-    for (const StudyRow& row : pool.TakeRows()) {
-      record(row);
-      --local;
-      busy = true;
-    }
-    int flag = 0;
-    MPI_Status status;
-    MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status);
-    if (flag) {
-      busy = true;
-      const int source = status.MPI_SOURCE;
-      if (status.MPI_TAG == kRequest) {
-        int free = 0;
-        MPI_Recv(&free, 1, MPI_INT, source, kRequest, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-        const long long index = next();
-        MPI_Send(&index, 1, MPI_LONG_LONG, source, kAssign, MPI_COMM_WORLD);
-        if (index >= 0) {
-          ++outstanding[static_cast<size_t>(source)];
-        } else if (!told[static_cast<size_t>(source)]) {
-          told[static_cast<size_t>(source)] = true;
-          ++finished_ranks;
+  std::exception_ptr error;
+  std::vector<std::thread> local;
+  const int local_threads = options.rank0_threads < 0 ? options.threads : options.rank0_threads;
+  for (int t = 0; t < local_threads; ++t) {
+    local.emplace_back([&] {
+      try {
+        for (long i = next(); i >= 0; i = next()) {
+          record(study.Execute(i, options.out + "/runs/" + std::to_string(i), options.instant, options.stop));
         }
-      } else if (status.MPI_TAG == kResult) {
-        int count = 0;
-        MPI_Get_count(&status, MPI_BYTE, &count);
-        std::vector<char> bytes(static_cast<size_t>(count));
-        MPI_Recv(bytes.data(), count, MPI_BYTE, source, kResult, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-        record(Unpack(bytes));
-        --outstanding[static_cast<size_t>(source)];
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!error) error = std::current_exception();
+        todo.clear();
       }
+    });
+  }
+  int outstanding = 0, finished_ranks = 0;
+  auto last_progress = start;
+  long pause = 20;  // µs
+  while (finished_ranks < size - 1 || outstanding > 0) {
+    MPI_Status status;
+    if (local_threads == 0) {
+      MPI_Probe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &status);  // MPI's wait: it may spin
+    } else {
+      // beside runs of its own, rank 0 sleeps between polls (20 µs, doubling to 200 µs while
+      // idle) rather than spin on a core they need; the other ranks queue a run ahead
+      int flag = 0;
+      MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status);
+      if (!flag) {
+        std::this_thread::sleep_for(std::chrono::microseconds(pause));
+        pause = std::min(2 * pause, 200L);
+        continue;
+      }
+      pause = 20;
+    }
+    const int source = status.MPI_SOURCE;
+    if (status.MPI_TAG == kRequest) {
+      int ask = 0;
+      MPI_Recv(&ask, 1, MPI_INT, source, kRequest, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      const long long index = next();
+      MPI_Send(&index, 1, MPI_LONG_LONG, source, kAssign, MPI_COMM_WORLD);
+      if (index >= 0) ++outstanding;
+      else ++finished_ranks;
+    } else {
+      int count = 0;
+      MPI_Get_count(&status, MPI_BYTE, &count);
+      std::vector<char> bytes(static_cast<size_t>(count));
+      MPI_Recv(bytes.data(), count, MPI_BYTE, source, kResult, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      record(Unpack(bytes));
+      --outstanding;
     }
     const auto now = std::chrono::steady_clock::now();
     if (options.progress && now - last_progress > std::chrono::milliseconds(200)) {
       last_progress = now;
+      std::lock_guard<std::mutex> lock(mutex);
       options.progress(totals.done_before + totals.done, totals.runs, totals.diverged, totals.failed,
                        std::chrono::duration<double>(now - start).count());
     }
-    int in_flight = local;
-    for (int o : outstanding) in_flight += o;
-    if (finished_ranks == size - 1 && in_flight == 0 && (todo.empty() || stopping())) break;
-    if (!busy) Pause();
   }
-  pool.Close();
-  if (std::exception_ptr error = pool.error()) std::rethrow_exception(error);
+  for (auto& t : local) t.join();
+  if (error) std::rethrow_exception(error);
   totals.completed = totals.done - totals.diverged - totals.failed;
   totals.interrupted = stopping();
   totals.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
