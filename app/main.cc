@@ -193,6 +193,9 @@ int main(int argc, char** argv) {
   sweep->add_option("--rank0-threads", sweep_command.rank0_threads,
                     "under MPI: rank 0's own runs at a time (default: --threads; 0: it only hands out runs)")
       ->check(Integer(0, 256));
+  sweep->add_option("--runs", sweep_command.runs, "FIRST:END: only these runs (a part of a split study)");
+  sweep->add_option("--merge", sweep_command.merge, "take in the rows of a part's directory first (repeatable)")
+      ->allow_extra_args(false);
   sweep->add_flag("--restart", sweep_command.restart, "discard the results of another (or a changed) study in DIR");
   bool no_sweep_plots = false;
   sweep->add_flag("--no-plots", no_sweep_plots, "skip DIR/plots");

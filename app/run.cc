@@ -448,6 +448,18 @@ int Sweep(const SweepCommand& command) {
   options.threads = command.threads;
   options.rank0_threads = command.rank0_threads;
   options.restart = command.restart;
+  options.merge = command.merge;
+  if (!command.runs.empty()) {
+    char* end = nullptr;
+    const size_t colon = command.runs.find(':');
+    options.first = std::strtol(command.runs.c_str(), &end, 10);
+    const bool first_ok = colon != std::string::npos && end == command.runs.c_str() + colon;
+    options.end = first_ok ? std::strtol(command.runs.c_str() + colon + 1, &end, 10) : -1;
+    if (!first_ok || *end != '\0' || options.first < 0 || options.end <= options.first || options.end > study.run_count()) {
+      throw std::invalid_argument("--runs '" + command.runs + "' is not FIRST:END with 0 <= FIRST < END <= " +
+                                  std::to_string(study.run_count()) + " (the study's runs)");
+    }
+  }
   options.instant = command.instant;
   options.stop = &g_signal;
   const bool mpi = LaunchedByMpi();
@@ -481,6 +493,12 @@ int Sweep(const SweepCommand& command) {
     std::fprintf(stderr, "flotilla: interrupted by %s: %s/results.journal holds the runs done; run the same command "
                  "again to do the rest\n", SignalName(signal), command.out.c_str());
     return exit_status::kSignal + signal;
+  }
+  if (totals.done_before + totals.done < totals.runs) {
+    std::printf("%ld of the study's %ld runs are in %s/results.journal; results.csv comes when all are there (run the "
+                "rest, or --merge the other parts' directories)\n", totals.done_before + totals.done, totals.runs,
+                command.out.c_str());
+    return exit_status::kCompleted;
   }
   std::printf("wrote %s/results.csv and %s/study.json\n", command.out.c_str(), command.out.c_str());
   if (command.plots) {

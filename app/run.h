@@ -66,6 +66,8 @@ nlohmann::json CompareJson(const Scene& scene, const RunSettings& settings, doub
 struct SweepCommand {
   std::string study, out;
   int threads = 1, rank0_threads = -1;
+  std::string runs;                 // "FIRST:END": a part of the study
+  std::vector<std::string> merge;   // parts' directories to take in
   bool restart = false, plots = true;
   bool instant = false;  // benchmarks only: runs that simulate nothing
 };

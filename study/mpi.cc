@@ -182,11 +182,9 @@ SweepTotals RunSweepMpi(const Study& study, const SweepOptions& options) {
   // rank 0: the directory and the runs still to do; its own threads take runs straight from the
   // list, and its main thread answers the other ranks
   SweepDirectory directory(study, options.out, options.restart);
-  std::deque<long> todo;
-  for (long i = 0; i < study.run_count(); ++i) {
-    if (!directory.done().count(i)) todo.push_back(i);
-  }
-  totals.done_before = study.run_count() - static_cast<long>(todo.size());
+  const std::vector<long> runs = directory.Todo(options);
+  std::deque<long> todo(runs.begin(), runs.end());
+  totals.done_before = static_cast<long>(directory.done().size());
   totals.processes = size;
   std::mutex mutex;  // todo and the totals
   auto stopping = [&] { return options.stop && options.stop->load(); };

@@ -100,6 +100,47 @@ SweepDirectory::SweepDirectory(const Study& study, const std::string& path, bool
   Finish(totals, false);
 }
 
+long SweepDirectory::Merge(const std::string& other) {
+  std::string fingerprint;
+  try {
+    fingerprint = json::parse(ReadAll(other + "/study.json")).at("fingerprint").get<std::string>();
+  } catch (const std::exception&) {
+    throw OutputError("--merge '" + other + "': not a study's directory (no readable study.json)");
+  }
+  if (fingerprint != study_.fingerprint()) {
+    throw OutputError("--merge '" + other + "': holds the results of another study (or of another version of this one)");
+  }
+  std::istringstream lines(ReadAll(other + "/" + kJournal));
+  std::string line;
+  if (!std::getline(lines, line) || line + "\n" != study_.Header()) {
+    throw OutputError("--merge '" + other + "': its journal has another header than this study's");
+  }
+  long merged = 0;
+  std::lock_guard<std::mutex> lock(mutex_);
+  // whole lines only: a journal still being written may end in a partial one
+  for (std::string rest; std::getline(lines, line);) {
+    if (lines.eof()) break;
+    const long index = std::strtol(line.c_str(), nullptr, 10);
+    const int outcome = OutcomeOf(study_, line);
+    if (index < 0 || index >= study_.run_count() || outcome < 0 || done_.count(index)) continue;
+    journal_->Append(line + "\n");
+    done_.insert(index);
+    ++counts_[outcome];
+    ++merged;
+  }
+  return merged;
+}
+
+std::vector<long> SweepDirectory::Todo(const SweepOptions& options) {
+  for (const std::string& other : options.merge) Merge(other);
+  const long end = options.end < 0 ? study_.run_count() : std::min(options.end, study_.run_count());
+  std::vector<long> todo;
+  for (long i = std::max(0L, options.first); i < end; ++i) {
+    if (!done_.count(i)) todo.push_back(i);
+  }
+  return todo;
+}
+
 void SweepDirectory::Record(const StudyRow& row) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (row.outcome == StudyRow::kInterrupted) return;  // stopped by a signal: not a result
@@ -149,13 +190,10 @@ void SweepDirectory::Finish(SweepTotals totals, bool plots) {
 SweepTotals RunSweep(const Study& study, const SweepOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   SweepDirectory directory(study, options.out, options.restart);
-  std::vector<long> todo;
-  for (long i = 0; i < study.run_count(); ++i) {
-    if (!directory.done().count(i)) todo.push_back(i);
-  }
+  const std::vector<long> todo = directory.Todo(options);
   SweepTotals totals;
   totals.runs = study.run_count();
-  totals.done_before = study.run_count() - static_cast<long>(todo.size());
+  totals.done_before = static_cast<long>(directory.done().size());
   std::atomic<size_t> next{0};
   std::atomic<long> done{0}, diverged{0}, failed{0};
   std::atomic<int> active{options.threads};

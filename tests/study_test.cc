@@ -150,6 +150,26 @@ TEST(Study, TheTableIsTheSameOnOneAndTwoThreadsAndTwoProcesses) {
   }
 }
 
+TEST(Study, AStudySplitInPartsAndMergedIsTheWholeStudy) {
+  const std::string study = WriteStudy("split", SmallStudy());
+  const std::string whole = Sweep(study, TempDir("whole"), "--threads 2");
+  std::string log;
+  const std::string a = TempDir("part_a"), b = TempDir("part_b"), merged = TempDir("merged");
+  Sweep(study, a, "--runs 0:3", &log);
+  EXPECT_NE(log.find("3 of the study's 8 runs are in"), std::string::npos) << log;
+  EXPECT_FALSE(std::filesystem::exists(a + "/results.csv"));
+  Sweep(study, b, "--runs 3:8 --threads 2", &log);
+  EXPECT_EQ(Sweep(study, merged, "--merge " + a + " --merge " + b, &log), whole);
+  EXPECT_NE(log.find("8 done before, 0 now"), std::string::npos) << log;
+  testing::ShellResult r = Flotilla("sweep " + study + " --out " + TempDir("bad_runs") + " --runs 5:2 --no-plots");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("--runs '5:2' is not FIRST:END with 0 <= FIRST < END <= 8"), std::string::npos) << r.out;
+  r = Flotilla("sweep " + WriteStudy("other", SmallStudy("\"seed\": 12, ")) + " --out " + TempDir("other") +
+               " --merge " + a + " --no-plots");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("holds the results of another study"), std::string::npos) << r.out;
+}
+
 TEST(Study, AStudyKilledMidwayAndResumedHasEveryRunOnce) {
   // 12 runs of 3 s: killed after a few, resumed
   const std::string study = WriteStudy("killed", "{\"scene\": \"" + Paper() + "\", \"duration\": 3, \"samples\": 12, "
@@ -273,6 +293,31 @@ TEST(Study, ARowsMetricsAreThoseOfASingleRun) {
     EXPECT_EQ(std::stod(cell["effort_F2"]), effort) << row;
     EXPECT_EQ(std::stod(cell["iae"]), summary["fleet"]["iae"].get<double>()) << row;
     EXPECT_EQ(std::stod(cell["closest_approach"]), summary["fleet"]["closest_approach"]["distance"].get<double>()) << row;
+  }
+}
+
+TEST(Study, PlotsAreMadeForGridsAndMonteCarlo) {
+  if (!std::filesystem::exists(std::string(FLOTILLA_PYTHON_DIR) + "/flotilla/study_plots.py")) {
+    GTEST_SKIP() << "no Python module in this build (sanitizer builds)";
+  }
+  auto png = [](const std::string& path) { return Read(path).substr(0, 8) == "\x89PNG\r\n\x1a\n"; };
+  const std::string out = TempDir("plots");
+  const testing::ShellResult r = Flotilla("sweep " + WriteStudy("plots", SmallStudy("\"metrics\": [\"converged\", "
+                                                                                   "\"final_error_max\"], ")) +
+                                          " --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  for (const char* name : {"final_error_max.png", "converged.png", "final_error_max_histogram.png", "convergence.png"}) {
+    EXPECT_TRUE(png(out + "/plots/" + name)) << name;
+  }
+  const std::string two = TempDir("plots2");
+  const testing::ShellResult heat = Flotilla(
+      "sweep " + WriteStudy("plots2", "{\"scene\": \"" + Paper() + "\", \"duration\": 0.5, \"metrics\": [\"iae\"], "
+                            "\"grid\": [{\"parameter\": \"gamma\", \"values\": [1, 2]}, {\"parameter\": \"law\", "
+                            "\"values\": [\"velocity\", \"no-velocity\"]}]}") + " --out " + two);
+  ASSERT_EQ(heat.exit_code, 0) << heat.out;
+  EXPECT_TRUE(png(two + "/plots/iae.png"));
+  for (const auto& entry : std::filesystem::directory_iterator(two + "/plots")) {
+    EXPECT_NE(entry.path().filename().string()[0], '.') << "a temporary file left: " << entry.path();
   }
 }
 

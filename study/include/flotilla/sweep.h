@@ -23,6 +23,8 @@ struct SweepOptions {
   int threads = 1;
   int rank0_threads = -1;  // MPI: rank 0's own runs at a time (0: it only hands out runs); -1: threads
   bool restart = false;  // start over in a directory that holds another study's results
+  long first = 0, end = -1;  // only runs [first, end) (end -1: all): a part of a split study
+  std::vector<std::string> merge;  // directories of parts of this study whose rows to take in first
   bool instant = false;  // runs that simulate nothing: what the dispatch costs (benchmarks)
   const std::atomic<int>* stop = nullptr;  // non-zero: no new runs; those in flight end as interrupted
   // called on the coordinating thread as runs finish
@@ -43,6 +45,10 @@ class SweepDirectory {
   SweepDirectory(const Study& study, const std::string& path, bool restart);
   const std::set<long>& done() const { return done_; }
   void Record(const StudyRow& row);
+  // takes in the rows of another directory of this study (a part run elsewhere); returns how many
+  long Merge(const std::string& other);
+  // the runs of options' range that are not done yet, after merging options.merge
+  std::vector<long> Todo(const SweepOptions& options);
   // results.csv (by index) and study.json, when every run is done; study.json with the totals
   // either way. Throws OutputError.
   void Finish(SweepTotals totals, bool plots);
