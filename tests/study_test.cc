@@ -303,9 +303,15 @@ TEST(Study, PlotsAreMadeForGridsAndMonteCarlo) {
   auto png = [](const std::string& path) { return Read(path).substr(0, 8) == "\x89PNG\r\n\x1a\n"; };
   const std::string out = TempDir("plots");
   const testing::ShellResult r = Flotilla("sweep " + WriteStudy("plots", SmallStudy("\"metrics\": [\"converged\", "
-                                                                                   "\"final_error_max\"], ")) +
+                                                                                   "\"final_error_max\"], \"save\": "
+                                                                                   "{\"csv\": [2], \"video\": [5]}, ")) +
                                           " --out " + out);
   ASSERT_EQ(r.exit_code, 0) << r.out;
+  // the runs asked for, saved whole; no others
+  const std::string saved = Read(out + "/runs/2/trajectory.csv");
+  EXPECT_EQ(std::count(saved.begin(), saved.end(), '\n'), 1 + 101 * 4);
+  EXPECT_EQ(Read(out + "/runs/5/video.mp4").substr(4, 4), "ftyp");
+  EXPECT_FALSE(std::filesystem::exists(out + "/runs/0"));
   for (const char* name : {"final_error_max.png", "converged.png", "final_error_max_histogram.png", "convergence.png"}) {
     EXPECT_TRUE(png(out + "/plots/" + name)) << name;
   }
