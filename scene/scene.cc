@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <array>
 #include <cerrno>
 #include <cctype>
@@ -608,7 +609,13 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
   if (overrides.empty()) {
     m = mj_loadXML(path.c_str(), nullptr, message, sizeof(message));
   } else {
-    // the patched file in a VFS under the file's own name: MuJoCo resolves includes as for the file
+    // the patched file in a VFS, under a name of its own in the file's directory: MuJoCo resolves
+    // includes as for the file (its VFS matches by base name, so not the file's own, which an
+    // included file may share)
+    static std::atomic<unsigned long> counter{0};
+    const std::string name = (std::filesystem::path(path).parent_path() /
+                              (".flotilla-values-" + std::to_string(getpid()) + "-" + std::to_string(counter++) + ".xml"))
+                                 .string();
     std::string xml;
     try {
       xml = internal::WithCustomElements(path, overrides);
@@ -617,11 +624,11 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
     }
     mjVFS vfs;
     mj_defaultVFS(&vfs);
-    if (mj_makeEmptyFileVFS(&vfs, path.c_str(), static_cast<int>(xml.size())) != 0) {
+    if (mj_makeEmptyFileVFS(&vfs, name.c_str(), static_cast<int>(xml.size())) != 0) {
       throw SceneError(path + ": MuJoCo's VFS refused the file");
     }
     std::memcpy(vfs.filedata[vfs.nfile - 1], xml.data(), xml.size());
-    m = mj_loadXML(path.c_str(), &vfs, message, sizeof(message));
+    m = mj_loadXML(name.c_str(), &vfs, message, sizeof(message));
     mj_deleteVFS(&vfs);
   }
   if (!m) throw SceneError(path + ": not a loadable MJCF model" + (overrides.empty() ? "" : " with the values given for it") +

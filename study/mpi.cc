@@ -6,7 +6,10 @@
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <deque>
 #include <thread>
 
@@ -134,12 +137,30 @@ struct MpiSession {
   ~MpiSession() { MPI_Finalize(); }
 };
 
+SweepTotals Sweep(const Study& study, const SweepOptions& options);
+
 }  // namespace
 
 bool BuiltWithMpi() { return true; }
 
+// A failure on any rank ends every rank: the others would wait for it forever.
 SweepTotals RunSweepMpi(const Study& study, const SweepOptions& options) {
   MpiSession session;
+  try {
+    return Sweep(study, options);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "flotilla: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "flotilla: failed with an exception that is not a std::exception\n");
+  }
+  std::fflush(stderr);
+  MPI_Abort(MPI_COMM_WORLD, 1);
+  std::abort();  // MPI_Abort does not return
+}
+
+namespace {
+
+SweepTotals Sweep(const Study& study, const SweepOptions& options) {
   int rank = 0, size = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
@@ -181,7 +202,7 @@ SweepTotals RunSweepMpi(const Study& study, const SweepOptions& options) {
 
   // rank 0: the directory and the runs still to do; its own threads take runs straight from the
   // list, and its main thread answers the other ranks
-  SweepDirectory directory(study, options.out, options.restart);
+  SweepDirectory directory(study, options.out, options.restart, options.instant);
   const std::vector<long> runs = directory.Todo(options);
   std::deque<long> todo(runs.begin(), runs.end());
   totals.done_before = static_cast<long>(directory.done().size());
@@ -222,6 +243,19 @@ SweepTotals RunSweepMpi(const Study& study, const SweepOptions& options) {
   int outstanding = 0, finished_ranks = 0;
   auto last_progress = start;
   long pause = 20;  // µs
+  struct Joiner {  // a throw below (a journal that cannot be written) still joins rank 0's threads
+    std::vector<std::thread>& threads;
+    std::function<void()> stop;
+    ~Joiner() {
+      stop();
+      for (auto& t : threads) {
+        if (t.joinable()) t.join();
+      }
+    }
+  } joiner{local, [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    todo.clear();
+  }};
   while (finished_ranks < size - 1 || outstanding > 0) {
     MPI_Status status;
     if (local_threads == 0) {
@@ -271,4 +305,5 @@ SweepTotals RunSweepMpi(const Study& study, const SweepOptions& options) {
   return totals;
 }
 
+}  // namespace
 }  // namespace flotilla

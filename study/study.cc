@@ -59,6 +59,35 @@ const std::set<std::string> kRunSettings = {"law", "gamma", "boundary_layer", "d
 
 bool IsSceneKey(const std::string& name) { return name.find('/') != std::string::npos && name.rfind("gain/", 0) != 0; }
 
+// the run settings in the order they apply: the law before the gains that are its
+std::vector<std::pair<std::string, ParameterValue>> LawFirst(std::vector<std::pair<std::string, ParameterValue>> values) {
+  std::stable_partition(values.begin(), values.end(), [](const auto& v) { return v.first == "law"; });
+  return values;
+}
+
+// a CSV field that stays on its line: the journal and results.csv are read line by line
+std::string Field(std::string text) {
+  for (char& c : text) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  return CsvField(text);
+}
+
+size_t Distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
 // a parameter value from JSON, typed by what the parameter addresses
 ParameterValue ValueOf(const std::string& name, const json& j, const std::string& where) {
   ParameterValue v;
@@ -73,8 +102,9 @@ ParameterValue ValueOf(const std::string& name, const json& j, const std::string
     v.kind = ParameterValue::Kind::kBool;
     v.truth = j.get<bool>();
   } else if (name == "seed") {
-    if (!j.is_number_integer() || j.get<long long>() < 0) fail("a seed is an integer >= 0");
-    v.numbers = {static_cast<double>(j.get<long long>())};
+    if (!j.is_number_unsigned() && !(j.is_number_integer() && j.get<long long>() >= 0)) fail("a seed is an integer >= 0");
+    v.kind = ParameterValue::Kind::kInteger;
+    v.integer = j.get<uint64_t>();
   } else if (kRunSettings.count(name) || name.rfind("gain/", 0) == 0) {
     if (!j.is_number()) fail("a number is needed");
     v.numbers = {j.get<double>()};
@@ -91,9 +121,13 @@ ParameterValue ValueOf(const std::string& name, const json& j, const std::string
       fail("a scene key takes a number, an array of numbers or a string");
     }
   } else {
-    throw StudyError(where + ": unknown parameter '" + name +
-                     "' (law, gamma, gain/<name>, boundary_layer, dt, seed, disturbances, or a scene key: flotilla/... or "
-                     "<vessel>/...)");
+    std::string suggestion;
+    for (const std::string& known : kRunSettings) {
+      if (Distance(name, known) <= 2) suggestion = " (did you mean '" + known + "'?)";
+    }
+    throw StudyError(where + ": unknown parameter '" + name + "'" + suggestion +
+                     "; parameters are law, gamma, gain/<name>, boundary_layer, dt, seed, disturbances, or a scene key: "
+                     "flotilla/... or <vessel>/...");
   }
   for (double x : v.numbers) {
     if (!std::isfinite(x)) fail("values are finite numbers");
@@ -103,6 +137,7 @@ ParameterValue ValueOf(const std::string& name, const json& j, const std::string
 
 std::string ValueText(const ParameterValue& v) {
   switch (v.kind) {
+    case ParameterValue::Kind::kInteger: return std::to_string(v.integer);
     case ParameterValue::Kind::kText: return v.text;
     case ParameterValue::Kind::kBool: return v.truth ? "true" : "false";
     default: {
@@ -129,8 +164,7 @@ void Apply(const std::string& name, const ParameterValue& v, CustomValues* scene
 
 void SetRunValue(RunSettings* s, const std::string& name, const ParameterValue& v) {
   if (name == "law") {
-    if (s->law != v.text) s->gains.clear();
-    s->law = v.text;
+    s->law = v.text;  // applied before any gain (LawFirst)
   } else if (name == "gamma") {
     s->gamma = v.numbers[0];
   } else if (name == "boundary_layer") {
@@ -139,7 +173,7 @@ void SetRunValue(RunSettings* s, const std::string& name, const ParameterValue& 
     s->timestep = v.numbers[0];
     if (!s->sample_period_given) s->sample_period = std::max(s->sample_period, s->timestep);
   } else if (name == "seed") {
-    s->seed = static_cast<uint64_t>(v.numbers[0]);
+    s->seed = v.integer;
   } else if (name == "disturbances") {
     s->disturbances = v.truth;
   } else if (name.rfind("gain/", 0) == 0) {
@@ -216,7 +250,7 @@ Study Study::Load(const std::string& path) {
   json j;
   try {
     j = json::parse(study.text_);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw StudyError(path + ": not JSON: " + e.what());
   }
   if (!j.is_object()) throw StudyError(path + ": a study is a JSON object");
@@ -243,12 +277,10 @@ Study Study::Load(const std::string& path) {
   }
   const Scene& base = *study.base_scene_;
   study.base_settings_ = RunSettings::FromScene(base);
-  study.duration_ = base.duration();
   if (j.contains("duration")) {
     if (!j["duration"].is_number() || !(j["duration"].get<double>() > 0)) throw StudyError(entry("duration") + ": seconds > 0");
     study.duration_ = j["duration"].get<double>();
   }
-  study.base_settings_.duration = study.duration_;
   if (j.contains("seed")) {
     if (!j["seed"].is_number_integer() || j["seed"].get<long long>() < 0) throw StudyError(entry("seed") + ": an integer >= 0");
     study.seed_ = j["seed"].get<uint64_t>();
@@ -267,8 +299,8 @@ Study Study::Load(const std::string& path) {
   // a run's settings from its values, checked as a run would check them
   auto settings_for = [&](const Scene& s, const std::vector<std::pair<std::string, ParameterValue>>& run_values) {
     RunSettings settings = RunSettings::FromScene(s);
-    settings.duration = study.duration_;
-    for (const auto& [name, value] : run_values) SetRunValue(&settings, name, value);
+    if (study.duration_) settings.duration = *study.duration_;
+    for (const auto& [name, value] : LawFirst(run_values)) SetRunValue(&settings, name, value);
     ValidateRunSettings(settings);
     ControllerSettings(s, settings);
     return settings;
@@ -290,20 +322,43 @@ Study Study::Load(const std::string& path) {
     }
   };
 
+  // a parameter that the study itself sets for every run would be overridden silently
+  auto conflict = [&](const std::string& name, const std::string& where) {
+    if (name == "flotilla/duration" && study.duration_) {
+      throw StudyError(path + ": " + where + " (" + name + "): the study's \"duration\" is every run's; leave it out to "
+                       "take each run's from its scene");
+    }
+    if ((name == "flotilla/seed" || name == "seed") && study.vary_seed_) {
+      throw StudyError(path + ": " + where + " (" + name + "): \"vary_seed\" gives each run its own seed");
+    }
+  };
   // fixed settings for every run
   if (j.contains("settings")) {
     if (!j["settings"].is_object()) throw StudyError(entry("settings") + ": an object of parameter values by name");
+    // all of them at once, then tried together: a law and its gains may come in any order
     std::vector<std::pair<std::string, ParameterValue>> run_values;
+    std::string given;
     for (const auto& [name, value] : j["settings"].items()) {
+      conflict(name, "settings");
       const ParameterValue v = ValueOf(name, value, path + ": settings");
-      try_value("settings", name, v);
       Apply(name, v, &study.base_values_, &run_values);
+      given += (given.empty() ? "" : ", ") + name + " = " + ValueText(v);
     }
-    for (const auto& [name, value] : run_values) study.base_run_values_.emplace_back(name, value);
+    study.base_run_values_ = run_values;
+    try {
+      if (study.base_values_.empty()) {
+        settings_for(base, run_values);
+      } else {
+        settings_for(Scene::Load(study.scene_path_, study.base_values_), run_values);
+      }
+    } catch (const std::exception& e) {
+      throw StudyError(path + ": settings (" + given + "): " + e.what());
+    }
   }
 
   std::set<std::string> names;
   auto add_parameter = [&](Parameter p) {
+    conflict(p.name, p.entry);
     if (!names.insert(p.name).second) throw StudyError(path + ": " + p.entry + ": parameter '" + p.name + "' is varied twice");
     study.parameters_.push_back(std::move(p));
   };
@@ -404,7 +459,7 @@ Study Study::Load(const std::string& path) {
     if (!j.contains("samples")) throw StudyError(entry("samples") + ": a study with random parameters needs a sample count");
   }
   study.runs_ = study.grid_points_ * study.samples_;
-  if (study.runs_ > 100000000) throw StudyError(path + ": more than 1e8 runs");
+  if (study.runs_ > 10000000) throw StudyError(path + ": more than 1e7 runs (split the study)");
   // each random parameter's first draw, tried on the scene
   for (size_t p = study.grid_parameters_; p < study.parameters_.size(); ++p) {
     const StudyRun first = study.Run(0);
@@ -419,6 +474,9 @@ Study Study::Load(const std::string& path) {
         std::string known;
         for (const std::string& n : all) known += (known.empty() ? "" : ", ") + n;
         throw StudyError(entry("metrics") + ": " + m.dump() + " is not a metric (" + known + ")");
+      }
+      if (std::find(study.metrics_.begin(), study.metrics_.end(), m.get<std::string>()) != study.metrics_.end()) {
+        throw StudyError(entry("metrics") + ": " + m.dump() + " is listed twice");
       }
       study.metrics_.push_back(m.get<std::string>());
     }
@@ -441,8 +499,17 @@ Study Study::Load(const std::string& path) {
       }
     }
   }
-  study.fingerprint_ = Fnv(ReadFile(study.scene_path_, "base scene"), std::stoull(Fnv(j.dump()), nullptr, 16));
+  // the compiled model holds what the included files say too (the vessel types' hulls ...)
+  const mjModel* m = base.model();
+  std::string model(static_cast<size_t>(mj_sizeModel(m)), '\0');
+  mj_saveModel(m, nullptr, model.data(), static_cast<int>(model.size()));
+  const uint64_t h = std::stoull(Fnv(j.dump()), nullptr, 16);
+  study.fingerprint_ = Fnv(model, std::stoull(Fnv(ReadFile(study.scene_path_, "base scene"), h), nullptr, 16));
   return study;
+}
+
+uint64_t Study::RunSeed(long index) const {
+  return StreamSeed(seed_, "study environment", static_cast<uint64_t>(index)) >> 11;  // within the 2^53 scenes allow
 }
 
 StudyRun Study::Run(long index) const {
@@ -488,7 +555,8 @@ StudyRun Study::Run(long index) const {
 
 std::string Study::Header() const {
   std::string h = "index";
-  for (const Parameter& p : parameters_) h += "," + CsvField(p.name);
+  for (const Parameter& p : parameters_) h += "," + Field(p.name);
+  if (vary_seed_) h += ",seed";
   for (const std::string& m : metrics_) h += "," + m;
   return h + ",outcome,end_time,reason\n";
 }
@@ -496,14 +564,15 @@ std::string Study::Header() const {
 StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, const std::atomic<int>* stop) const {
   const StudyRun run = Run(index);
   std::string row = std::to_string(index);
-  for (const ParameterValue& v : run.values) row += "," + CsvField(ValueText(v));
+  for (const ParameterValue& v : run.values) row += "," + Field(ValueText(v));
+  if (vary_seed_) row += "," + std::to_string(RunSeed(index));
   const auto& all = StudyMetricNames();
   std::vector<size_t> kept;
   for (const std::string& m : metrics_) kept.push_back(static_cast<size_t>(std::find(all.begin(), all.end(), m) - all.begin()));
   auto finish = [&](const std::vector<double>& metrics, StudyRow::Outcome outcome, double end, const std::string& reason) {
     for (size_t k : kept) row += "," + (k < metrics.size() && !std::isnan(metrics[k]) ? Num(metrics[k]) : std::string());
     static const char* kNames[4] = {"completed", "diverged", "failed", "interrupted"};
-    row += std::string(",") + kNames[outcome] + "," + Num(end) + "," + CsvField(reason) + "\n";
+    row += std::string(",") + kNames[outcome] + "," + Num(end) + "," + Field(reason) + "\n";
     return StudyRow{index, outcome, row};
   };
   if (instant) return finish({}, StudyRow::kCompleted, 0, "");  // dispatch benchmarks: no simulation
@@ -514,9 +583,9 @@ StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, c
     std::shared_ptr<const Scene> scene = base_scene_;
     if (!values.empty()) scene = std::make_shared<const Scene>(Scene::Load(scene_path_, values));
     RunSettings settings = RunSettings::FromScene(*scene);
-    settings.duration = duration_;
-    if (vary_seed_) settings.seed = StreamSeed(seed_, "study environment", static_cast<uint64_t>(index)) >> 11;
-    for (const auto& [name, value] : run_values) SetRunValue(&settings, name, value);
+    if (duration_) settings.duration = *duration_;
+    if (vary_seed_) settings.seed = RunSeed(index);
+    for (const auto& [name, value] : LawFirst(run_values)) SetRunValue(&settings, name, value);
     ValidateRunSettings(settings);
     auto simulation = MakeSimulation(*scene, settings);
     TeeSink sinks;

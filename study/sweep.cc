@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -37,7 +38,7 @@ std::string ReadAll(const std::string& path) {
 // outcome is found after the parameters and metrics, which never hold one unquoted)
 int OutcomeOf(const Study& study, const std::string& row) {
   size_t at = 0;
-  const size_t fields = 1 + study.parameters().size() + study.metrics().size();
+  const size_t fields = study.fields_before_outcome();
   for (size_t f = 0; f < fields; ++f) {
     if (at < row.size() && row[at] == '"') {
       at = row.find('"', at + 1);
@@ -56,8 +57,10 @@ int OutcomeOf(const Study& study, const std::string& row) {
 
 }  // namespace
 
-SweepDirectory::SweepDirectory(const Study& study, const std::string& path, bool restart)
-    : study_(study), directory_(path) {
+SweepDirectory::SweepDirectory(const Study& study, const std::string& path, bool restart, bool instant)
+    : study_(study), directory_(path), fingerprint_(study.fingerprint() + (instant ? "-instant" : "")) {
+  // what the study writes must be replaceable before any run, not only at the end
+  for (const char* name : {"study.json", "results.csv", kJournal}) CheckReplaceable(File(name));
   const std::string meta = File("study.json"), journal = File(kJournal);
   struct stat st;
   const bool has_meta = stat(meta.c_str(), &st) == 0, has_journal = stat(journal.c_str(), &st) == 0;
@@ -69,15 +72,23 @@ SweepDirectory::SweepDirectory(const Study& study, const std::string& path, bool
       throw OutputError("'" + path + "' holds results that are not of a study this Flotilla can read (" + meta +
                         "): use another directory, or --restart to discard them");
     }
-    if (fingerprint != study.fingerprint()) {
+    if (fingerprint != fingerprint_) {
       throw OutputError("'" + path + "' holds the results of another study (or of this one before its study file or base "
                         "scene changed): use another directory, or --restart to discard them");
     }
   }
   if (restart) {
-    for (const char* name : {"study.json", "results.csv", "results.journal"}) {
-      CheckReplaceable(File(name));
-      std::remove(File(name).c_str());
+    // the earlier study's files and its runs/ and plots/ (directories of ours, never followed)
+    for (const char* name : {"runs", "plots"}) {
+      struct stat d;
+      if (lstat(File(name).c_str(), &d) == 0 && !S_ISDIR(d.st_mode)) {
+        throw OutputError("--restart: '" + File(name) + "' is not a directory of a study's; remove it yourself");
+      }
+    }
+    for (const char* name : {"study.json", "results.csv", kJournal}) std::remove(File(name).c_str());
+    for (const char* name : {"runs", "plots"}) {
+      std::error_code ignored;
+      std::filesystem::remove_all(File(name), ignored);
     }
   }
   journal_ = std::make_unique<AppendFile>(journal);
@@ -107,7 +118,7 @@ long SweepDirectory::Merge(const std::string& other) {
   } catch (const std::exception&) {
     throw OutputError("--merge '" + other + "': not a study's directory (no readable study.json)");
   }
-  if (fingerprint != study_.fingerprint()) {
+  if (fingerprint != fingerprint_) {
     throw OutputError("--merge '" + other + "': holds the results of another study (or of another version of this one)");
   }
   std::istringstream lines(ReadAll(other + "/" + kJournal));
@@ -153,23 +164,35 @@ void SweepDirectory::Finish(SweepTotals totals, bool plots) {
   std::lock_guard<std::mutex> lock(mutex_);
   const bool complete = static_cast<long>(done_.size()) == study_.run_count();
   if (complete && totals.runs > 0) {
-    // the journal's rows by index, each once
-    std::map<long, std::string> rows;
-    std::istringstream lines(ReadAll(File(kJournal)));
+    // the journal's rows by index, each once: where each row is, then the rows in that order
+    std::ifstream in(File(kJournal), std::ios::binary);
+    std::vector<std::pair<long, std::pair<std::streamoff, size_t>>> rows;
     std::string line;
-    std::getline(lines, line);
-    while (std::getline(lines, line)) {
+    std::getline(in, line);
+    for (std::streamoff at = in.tellg(); std::getline(in, line); at = in.tellg()) {
       const long index = std::strtol(line.c_str(), nullptr, 10);
-      if (done_.count(index) && OutcomeOf(study_, line) >= 0) rows.emplace(index, line);
+      if (done_.count(index) && OutcomeOf(study_, line) >= 0) rows.push_back({index, {at, line.size()}});
     }
+    std::stable_sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     OutputFile csv(File("results.csv"));
     csv.Write(study_.Header());
-    for (const auto& [index, text] : rows) csv.Write(text + "\n");
+    in.clear();
+    long previous = -1;
+    for (const auto& [index, where] : rows) {
+      if (index == previous) continue;  // a merged part's row and our own: the first
+      previous = index;
+      line.resize(where.second);
+      in.seekg(where.first);
+      if (!in.read(line.data(), static_cast<std::streamsize>(line.size()))) {
+        throw OutputError("reading '" + File(kJournal) + "' failed");
+      }
+      csv.Write(line + "\n");
+    }
     csv.Commit();
   }
   json j = {{"study_file", study_.path()},
             {"scene", study_.scene_path()},
-            {"fingerprint", study_.fingerprint()},
+            {"fingerprint", fingerprint_},
             {"flotilla_version", FLOTILLA_VERSION},
             {"study", json::parse(study_.text())},
             {"runs", study_.run_count()},
@@ -189,7 +212,7 @@ void SweepDirectory::Finish(SweepTotals totals, bool plots) {
 
 SweepTotals RunSweep(const Study& study, const SweepOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  SweepDirectory directory(study, options.out, options.restart);
+  SweepDirectory directory(study, options.out, options.restart, options.instant);
   const std::vector<long> todo = directory.Todo(options);
   SweepTotals totals;
   totals.runs = study.run_count();

@@ -296,6 +296,80 @@ TEST(Study, ARowsMetricsAreThoseOfASingleRun) {
   }
 }
 
+TEST(Study, ValuesApplyAsTheyWouldInASingleRun) {
+  // a law's gains in any order; each run's duration from its scene; fields with line breaks
+  std::string log;
+  const std::string table = Sweep(
+      WriteStudy("order", "{\"scene\": \"" + Paper() + "\", \"settings\": {\"gain/k1\": 0.7, \"law\": \"no-velocity\"}, "
+                 "\"grid\": [{\"parameter\": \"flotilla/duration\", \"values\": [0.5, 1]}, "
+                 "{\"parameter\": \"flotilla/leaders\", \"values\": [\"usv1\\nusv2\", \"usv1 usv2\"]}], "
+                 "\"metrics\": [\"final_error_max\"]}"),
+      TempDir("order"), "", &log);
+  EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 5) << table;
+  EXPECT_NE(table.find("0,0.5,usv1 usv2,"), std::string::npos) << table;  // the line break, a space
+  EXPECT_NE(table.find(",completed,0.5,"), std::string::npos) << table;
+  EXPECT_NE(table.find(",completed,1,"), std::string::npos) << table;
+  const std::string out = TempDir("order_run");
+  const testing::ShellResult r = Flotilla("run " + Paper() + " --out " + out + " --no-plots --duration 1 --law no-velocity --gain k1=0.7");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const nlohmann::json summary = nlohmann::json::parse(Read(out + "/summary.json"));
+  double final_max = 0;
+  for (const auto& a : summary["agents"]) {
+    if (a["role"] == "follower") final_max = std::max(final_max, a["final_error"].get<double>());
+  }
+  std::istringstream lines(table);
+  std::string line;
+  std::getline(lines, line);
+  std::getline(lines, line);
+  std::getline(lines, line);
+  std::getline(lines, line);  // run 2: duration 1, the first leaders text
+  EXPECT_EQ(line.substr(0, 2), "2,") << line;
+  EXPECT_EQ(std::stod(line.substr(line.find(",", line.find(",", 2) + 1) + 1)), final_max) << line;
+  // a parameter the study sets itself is refused, not overridden
+  EXPECT_NE(StudyError("{\"scene\": \"" + Paper() + "\", \"duration\": 2, \"grid\": [{\"parameter\": \"flotilla/duration\", "
+                       "\"values\": [1]}]}").find("the study's \"duration\" is every run's"),
+            std::string::npos);
+  EXPECT_NE(StudyError("{\"scene\": \"" + Paper() + "\", \"vary_seed\": true, \"grid\": [{\"parameter\": \"seed\", "
+                       "\"values\": [1]}]}").find("\"vary_seed\" gives each run its own seed"),
+            std::string::npos);
+  // with vary_seed, each row says its seed
+  const std::string seeded = Sweep(WriteStudy("seeded", "{\"scene\": \"" + Paper() + "\", \"duration\": 0.2, \"vary_seed\": true, "
+                                              "\"samples\": 2, \"metrics\": [\"iae\"]}"),
+                                   TempDir("seeded"), "");
+  EXPECT_EQ(seeded.substr(0, seeded.find('\n')), "index,seed,iae,outcome,end_time,reason");
+}
+
+TEST(Study, AnIncludedFileThatChangedMakesItAnotherStudy) {
+  const std::string dir = TempDir("included");
+  std::filesystem::create_directories(dir);
+  std::filesystem::create_directory_symlink(testing::SourceDir() + "/models", dir + "/models");
+  std::filesystem::create_directories(dir + "/scenes");
+  std::string scene = Read(Paper());
+  scene.replace(scene.find("</mujoco>"), 9, "<include file=\"extra.xml\"/></mujoco>");
+  std::ofstream(dir + "/scenes/scene.xml") << scene;
+  std::ofstream(dir + "/scenes/extra.xml") << "<mujoco><custom><numeric name=\"flotilla/sample_period\" data=\"0.01\"/></custom></mujoco>";
+  const std::string study = WriteStudy("included", "{\"scene\": \"" + dir + "/scenes/scene.xml\", \"duration\": 0.2, \"samples\": 2}");
+  const std::string out = TempDir("included_out");
+  Sweep(study, out, "");
+  std::ofstream(dir + "/scenes/extra.xml") << "<mujoco><custom><numeric name=\"flotilla/sample_period\" data=\"0.02\"/></custom></mujoco>";
+  const testing::ShellResult r = Flotilla("sweep " + study + " --out " + out + " --no-plots");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("holds the results of another study"), std::string::npos) << r.out;
+}
+
+TEST(Study, AFailureOnRankZeroEndsEveryRank) {
+  if (std::system("command -v mpirun > /dev/null 2>&1") != 0) GTEST_SKIP() << "no mpirun";
+  const std::string out = TempDir("mpi_fail");
+  Sweep(WriteStudy("mpi_fail_a", SmallStudy()), out, "");
+  const testing::ShellResult r = testing::RunShell(
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout -s KILL 120 mpirun -n 2 --oversubscribe " +
+      std::string(FLOTILLA_BINARY) + " sweep " + WriteStudy("mpi_fail_b", SmallStudy("\"seed\": 5, ")) + " --out " + out +
+      " --no-plots");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.exit_code, 137) << "killed by the timeout: a rank waited forever";
+  EXPECT_NE(r.out.find("holds the results of another study"), std::string::npos) << r.out;
+}
+
 TEST(Study, PlotsAreMadeForGridsAndMonteCarlo) {
   if (!std::filesystem::exists(std::string(FLOTILLA_PYTHON_DIR) + "/flotilla/study_plots.py")) {
     GTEST_SKIP() << "no Python module in this build (sanitizer builds)";

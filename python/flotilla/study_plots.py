@@ -63,7 +63,8 @@ def plot(directory):
     grid = [g["parameter"] for g in study.get("grid", [])]
     random = [r["parameter"] for r in study.get("random", [])]
     header = list(rows[0].keys())
-    metrics = [h for h in header[1 + len(grid) + len(random):] if h not in ("outcome", "end_time", "reason")]
+    first = 1 + len(grid) + len(random) + (1 if study.get("vary_seed") else 0)  # index, parameters, seed
+    metrics = [h for h in header[first:] if h not in ("outcome", "end_time", "reason")]
     out = os.path.join(directory, "plots")
     os.makedirs(out, exist_ok=True)
     written = []
@@ -117,6 +118,7 @@ def plot(directory):
             axis.hist(values, bins=min(50, max(5, len(values) // 5)))
             axis.set(xlabel=m, ylabel="runs", title=f"{m} over {len(values)} runs")
             written.append(_save(figure, os.path.join(out, f"{m}_histogram.png")))
+    if random and "converged" in header:
         groups = {}
         for r in rows:
             key = " ".join(r[g] for g in grid) or "all runs"

@@ -26,9 +26,10 @@ class StudyError : public std::runtime_error {
 
 // A parameter's value: a number, several numbers (a vector scene key), a text or a truth value.
 struct ParameterValue {
-  enum class Kind { kNumber, kNumbers, kText, kBool };
+  enum class Kind { kNumber, kNumbers, kText, kBool, kInteger };
   Kind kind = Kind::kNumber;
   std::vector<double> numbers;  // one for kNumber
+  uint64_t integer = 0;         // a seed, exactly
   std::string text;
   bool truth = false;
 };
@@ -73,9 +74,16 @@ class Study {
   long samples() const { return samples_; }
   const std::vector<Parameter>& parameters() const { return parameters_; }
   const std::vector<std::string>& metrics() const { return metrics_; }
-  double duration() const { return duration_; }
+  // every run's duration: the study's, else each run's scene's
+  double duration() const { return duration_.value_or(base_scene_->duration()); }
+  // the environment seed of run i when the study varies it (vary_seed), a results.csv column then
+  bool varies_seed() const { return vary_seed_; }
+  uint64_t RunSeed(long index) const;
+  // the fields of a row before its outcome: index, parameters, the run's seed (vary_seed), metrics
+  size_t fields_before_outcome() const { return 1 + parameters_.size() + (vary_seed_ ? 1 : 0) + metrics_.size(); }
   uint64_t seed() const { return seed_; }
-  // an FNV-1a hash of the study's content and the base scene file: a results directory is for one
+  // an FNV-1a hash of the study's content, the base scene file and its compiled model (so its
+  // included files too): a results directory is for one
   const std::string& fingerprint() const { return fingerprint_; }
   const std::string& text() const { return text_; }  // the study file as read
   const std::vector<long>& save_csv() const { return save_csv_; }
@@ -103,7 +111,7 @@ class Study {
   std::vector<std::string> metrics_;
   std::vector<long> save_csv_, save_video_;
   long runs_ = 0, grid_points_ = 1, samples_ = 1;
-  double duration_ = 0;
+  std::optional<double> duration_;
   uint64_t seed_ = 1;
   bool vary_seed_ = false;
   double converged_below_ = 0.01;

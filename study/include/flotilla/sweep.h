@@ -42,7 +42,8 @@ struct SweepTotals {
 // journal of finished rows. Thread-safe Record.
 class SweepDirectory {
  public:
-  SweepDirectory(const Study& study, const std::string& path, bool restart);
+  // `instant`: a benchmark's rows, of no use to a real study: kept apart by the fingerprint
+  SweepDirectory(const Study& study, const std::string& path, bool restart, bool instant = false);
   const std::set<long>& done() const { return done_; }
   void Record(const StudyRow& row);
   // takes in the rows of another directory of this study (a part run elsewhere); returns how many
@@ -57,6 +58,7 @@ class SweepDirectory {
  private:
   const Study& study_;
   OutputDirectory directory_;
+  std::string fingerprint_;
   std::unique_ptr<AppendFile> journal_;
   std::mutex mutex_;
   std::set<long> done_;
