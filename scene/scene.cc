@@ -123,21 +123,6 @@ std::string Num(double x) {
   return out.str();
 }
 
-// edits needed to turn a into b, for "did you mean"
-size_t Distance(const std::string& a, const std::string& b) {
-  std::vector<size_t> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    size_t diagonal = row[0];
-    row[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j) {
-      const size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
 
 // Every key of Flotilla's: "flotilla/..." and "<vessel>/...". A misspelt, misplaced or mistyped one
 // is an error rather than a default silently used; other custom elements are the user's own.
@@ -169,13 +154,13 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
     size_t distance = 3;
     for (const auto* keys : {&kNumerics, &kTexts}) {
       for (const std::string& key : *keys) {
-        if (const size_t d = Distance(name, key); d < distance) { distance = d; best = key; }
+        if (const size_t d = EditDistance(name, key); d < distance) { distance = d; best = key; }
       }
     }
     // a misspelt "flotilla/hull/<type>/<parameter>"
     const size_t second = name.find('/', 9);
     if (best.empty() && second != std::string::npos && name.find('/', second + 1) != std::string::npos &&
-        Distance(name.substr(9, second - 9), "hull") < 3) {
+        EditDistance(name.substr(9, second - 9), "hull") < 3) {
       best = "flotilla/hull" + name.substr(second);
     }
     return best.empty() ? std::string() : " (did you mean '" + best + "'?)";
@@ -257,7 +242,7 @@ std::map<std::string, HullParameters> ReadHullTypes(const CustomReader& custom, 
     std::string best;
     size_t distance = 3;
     for (const auto& candidate : candidates) {
-      if (const size_t d = Distance(word, candidate); d < distance) { distance = d; best = candidate; }
+      if (const size_t d = EditDistance(word, candidate); d < distance) { distance = d; best = candidate; }
     }
     return best;
   };
@@ -1187,6 +1172,21 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
     custom.Fail("custom tuples 'flotilla/triangle...'", what.str());
   }
   return scene;
+}
+
+size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
 }
 
 }  // namespace flotilla

@@ -73,21 +73,6 @@ std::string Field(std::string text) {
   return CsvField(text);
 }
 
-size_t Distance(const std::string& a, const std::string& b) {
-  std::vector<size_t> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    size_t diagonal = row[0];
-    row[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j) {
-      const size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
-
 // a parameter value from JSON, typed by what the parameter addresses
 ParameterValue ValueOf(const std::string& name, const json& j, const std::string& where) {
   ParameterValue v;
@@ -123,7 +108,7 @@ ParameterValue ValueOf(const std::string& name, const json& j, const std::string
   } else {
     std::string suggestion;
     for (const std::string& known : kRunSettings) {
-      if (Distance(name, known) <= 2) suggestion = " (did you mean '" + known + "'?)";
+      if (EditDistance(name, known) <= 2) suggestion = " (did you mean '" + known + "'?)";
     }
     throw StudyError(where + ": unknown parameter '" + name + "'" + suggestion +
                      "; parameters are law, gamma, gain/<name>, boundary_layer, dt, seed, disturbances, or a scene key: "

@@ -158,6 +158,9 @@ std::string NameProblem(const std::string& name);
 // element and the value.
 std::map<std::string, NamedHull> ReadNamedHulls(const std::string& path, const mjModel* m);
 
+// The edits that turn a into b (Levenshtein), for "did you mean" in messages.
+size_t EditDistance(const std::string& a, const std::string& b);
+
 // Hand point of a vessel pose.
 Vec2 HandPoint(const VesselKinematics& k, double l);
 
