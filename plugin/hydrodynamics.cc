@@ -9,6 +9,7 @@
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_map>
 
 namespace flotilla {
 namespace {
@@ -58,14 +59,25 @@ bool IsYawRotation(const mjtNum* quat) {
   return std::fabs(quat[1]) < 1e-9 && std::fabs(quat[2]) < 1e-9;
 }
 
-void ReadDisturbance(const mjModel* m, const std::string& vessel, VesselBinding* binding) {
+// the model's custom numerics by name, indexed once (mj_name2id scans them all)
+std::unordered_map<std::string, int> NumericIndex(const mjModel* m) {
+  std::unordered_map<std::string, int> index;
+  for (int i = 0; i < m->nnumeric; ++i) {
+    if (const char* name = mj_id2name(m, mjOBJ_NUMERIC, i)) index.emplace(name, i);
+  }
+  return index;
+}
+
+void ReadDisturbance(const mjModel* m, const std::unordered_map<std::string, int>& numerics, const std::string& vessel,
+                     VesselBinding* binding) {
   const char* axes[3] = {"w_u", "w_v", "w_r"};
   AxisDisturbance* targets[3] = {&binding->disturbance.u, &binding->disturbance.v,
                                  &binding->disturbance.r};
   for (int a = 0; a < 3; ++a) {
     const std::string name = vessel + "/" + axes[a];
-    const int id = mj_name2id(m, mjOBJ_NUMERIC, name.c_str());
-    if (id < 0) continue;  // no disturbance on this axis
+    const auto found = numerics.find(name);
+    if (found == numerics.end()) continue;  // no disturbance on this axis
+    const int id = found->second;
     const std::string problem = AxisDisturbance::Parse(m->numeric_data + m->numeric_adr[id],
                                                        m->numeric_size[id], targets[a]);
     if (!problem.empty()) Fail(vessel, "custom numeric '" + name + "' " + problem);
@@ -106,6 +118,7 @@ void ReadUserHull(const mjModel* m, const HydrodynamicsOptions& options, VesselB
 
 std::vector<VesselBinding> FindVessels(const mjModel* m, const HydrodynamicsOptions& options) {
   std::vector<VesselBinding> vessels;
+  const std::unordered_map<std::string, int> numerics = options.disturbances ? NumericIndex(m) : std::unordered_map<std::string, int>{};
   for (int b = 1; b < m->nbody; ++b) {
     // a vessel is a body on exactly slide, slide, hinge
     const int jnt = m->body_jntadr[b];
@@ -196,7 +209,7 @@ std::vector<VesselBinding> FindVessels(const mjModel* m, const HydrodynamicsOpti
       Fail(v.name, "hull parameter " + problem + where);
     }
 
-    if (options.disturbances) ReadDisturbance(m, v.name, &v);
+    if (options.disturbances) ReadDisturbance(m, numerics, v.name, &v);
     vessels.push_back(v);
   }
   return vessels;

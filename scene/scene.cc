@@ -14,6 +14,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <unordered_map>
 
 #include "flotilla/law_library.h"
 #include "flotilla/law_registry.h"
@@ -37,23 +38,31 @@ std::string JoinNames(const std::vector<std::string>& names) {
   return out;
 }
 
-// reads the <custom> section with messages that name the file and the element
+// reads the <custom> section with messages that name the file and the element; the names are
+// indexed once (mj_name2id scans every name: per-vessel keys made loading quadratic in the fleet)
 class CustomReader {
  public:
-  CustomReader(const std::string& path, const mjModel* m) : path_(path), m_(m) {}
+  CustomReader(const std::string& path, const mjModel* m) : path_(path), m_(m) {
+    for (int i = 0; i < m->nnumeric; ++i) {
+      if (const char* name = mj_id2name(m, mjOBJ_NUMERIC, i)) numerics_.emplace(name, i);
+    }
+    for (int i = 0; i < m->ntext; ++i) {
+      if (const char* name = mj_id2name(m, mjOBJ_TEXT, i)) texts_.emplace(name, i);
+    }
+  }
 
   [[noreturn]] void Fail(const std::string& element, const std::string& what) const {
     throw SceneError(path_ + ": " + element + ": " + what);
   }
 
-  bool HasNumeric(const std::string& name) const { return mj_name2id(m_, mjOBJ_NUMERIC, name.c_str()) >= 0; }
+  bool HasNumeric(const std::string& name) const { return numerics_.count(name) > 0; }
 
   // numeric `name` with exactly `count` finite values; nullopt when absent
   std::optional<std::vector<double>> Numeric(const std::string& name, int count,
                                              const std::string& meaning) const {
-    const int id = mj_name2id(m_, mjOBJ_NUMERIC, name.c_str());
+    const int id = Find(numerics_, name);
     if (id < 0) {
-      if (mj_name2id(m_, mjOBJ_TEXT, name.c_str()) >= 0) Fail("custom text '" + name + "'", "must be a <numeric> (" + meaning + ")");
+      if (Find(texts_, name) >= 0) Fail("custom text '" + name + "'", "must be a <numeric> (" + meaning + ")");
       return std::nullopt;
     }
     const int size = m_->numeric_size[id];
@@ -82,22 +91,28 @@ class CustomReader {
 
   // numeric `name` with any number of finite values; nullopt when absent
   std::optional<std::vector<double>> NumericList(const std::string& name, const std::string& meaning) const {
-    const int id = mj_name2id(m_, mjOBJ_NUMERIC, name.c_str());
+    const int id = Find(numerics_, name);
     return Numeric(name, id < 0 ? 0 : m_->numeric_size[id], meaning);
   }
 
   std::optional<std::string> Text(const std::string& name) const {
-    const int id = mj_name2id(m_, mjOBJ_TEXT, name.c_str());
+    const int id = Find(texts_, name);
     if (id < 0) {
-      if (mj_name2id(m_, mjOBJ_NUMERIC, name.c_str()) >= 0) Fail("custom numeric '" + name + "'", "must be a <text>");
+      if (Find(numerics_, name) >= 0) Fail("custom numeric '" + name + "'", "must be a <text>");
       return std::nullopt;
     }
     return std::string(m_->text_data + m_->text_adr[id]);
   }
 
  private:
+  static int Find(const std::unordered_map<std::string, int>& index, const std::string& name) {
+    auto it = index.find(name);
+    return it == index.end() ? -1 : it->second;
+  }
+
   std::string path_;
   const mjModel* m_;
+  std::unordered_map<std::string, int> numerics_, texts_;  // by name (MuJoCo refuses repeated names)
 };
 
 // why a named body is not a vessel, for messages that would otherwise say "no such vessel"
@@ -397,11 +412,16 @@ std::vector<std::pair<int, int>> CheckEngineModel(const CustomReader& custom, co
   // motors: exactly "<name>/F" and "<name>/T" per vessel, plain and unlimited
   std::vector<std::pair<int, int>> motors;
   std::vector<bool> used(m->nu, false);
+  std::unordered_map<std::string, int> actuators;  // by name, once: not a scan per vessel
+  for (int i = 0; i < m->nu; ++i) {
+    if (const char* name = mj_id2name(m, mjOBJ_ACTUATOR, i)) actuators.emplace(name, i);
+  }
   for (const VesselBinding& v : vessels) {
     int ids[2];
     for (int c = 0; c < 2; ++c) {
       const std::string name = v.name + (c == 0 ? "/F" : "/T");
-      const int id = mj_name2id(m, mjOBJ_ACTUATOR, name.c_str());
+      const auto found = actuators.find(name);
+      const int id = found == actuators.end() ? -1 : found->second;
       const std::string element = "actuator '" + name + "'";
       if (id < 0) custom.Fail(element, "missing (each vessel needs motors <name>/F and <name>/T)");
       if (m->actuator_trntype[id] != mjTRN_SITE || m->site_bodyid[m->actuator_trnid[2 * id]] != v.body) {
