@@ -129,7 +129,7 @@ long SweepDirectory::Merge(const std::string& other) {
   long merged = 0;
   std::lock_guard<std::mutex> lock(mutex_);
   // whole lines only: a journal still being written may end in a partial one
-  for (std::string rest; std::getline(lines, line);) {
+  while (std::getline(lines, line)) {
     if (lines.eof()) break;
     const long index = std::strtol(line.c_str(), nullptr, 10);
     const int outcome = OutcomeOf(study_, line);
