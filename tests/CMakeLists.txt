@@ -83,6 +83,8 @@ if(NOT FLOTILLA_SANITIZE)
 endif()
 
 flotilla_test(study_test flotilla_study nlohmann_json::nlohmann_json)
-target_compile_definitions(study_test PRIVATE FLOTILLA_BINARY="$<TARGET_FILE:flotilla>"
-                           FLOTILLA_PYTHON_DIR="${CMAKE_BINARY_DIR}/python")
+target_compile_definitions(study_test PRIVATE FLOTILLA_BINARY="$<TARGET_FILE:flotilla>")
+if(MPI_CXX_FOUND)
+  target_compile_definitions(study_test PRIVATE FLOTILLA_TEST_MPI)
+endif()
 add_dependencies(study_test flotilla)

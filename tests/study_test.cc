@@ -24,6 +24,16 @@ namespace {
 
 std::string Paper() { return testing::SourceDir() + "/scenes/paper_four_usv.xml"; }
 
+// Built with MPI (scripts/setup installs OpenMPI), mpirun must be there: its absence fails, not skips.
+bool MpiAvailable() {
+#ifdef FLOTILLA_TEST_MPI
+  EXPECT_EQ(std::system("command -v mpirun > /dev/null 2>&1"), 0) << "built with MPI, but no mpirun (openmpi-bin)";
+  return true;
+#else
+  return false;
+#endif
+}
+
 std::string Read(const std::string& path) {
   std::ifstream in(path);
   std::stringstream text;
@@ -140,7 +150,7 @@ TEST(Study, TheTableIsTheSameOnOneAndTwoThreadsAndTwoProcesses) {
   const std::string two = Sweep(study, TempDir("two"), "--threads 2");
   EXPECT_EQ(std::count(one.begin(), one.end(), '\n'), 9);
   EXPECT_EQ(one, two);
-  if (std::system("command -v mpirun > /dev/null 2>&1") == 0) {
+  if (MpiAvailable()) {
     const std::string out = TempDir("mpi");
     const std::string mpi = testing::RunShell("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -n 2 --oversubscribe " +
                                               std::string(FLOTILLA_BINARY) + " sweep " + study + " --out " + out +
@@ -358,7 +368,7 @@ TEST(Study, AnIncludedFileThatChangedMakesItAnotherStudy) {
 }
 
 TEST(Study, AFailureOnRankZeroEndsEveryRank) {
-  if (std::system("command -v mpirun > /dev/null 2>&1") != 0) GTEST_SKIP() << "no mpirun";
+  if (!MpiAvailable()) GTEST_SKIP() << "this build has no MPI (OpenMPI's development files were not found)";
   const std::string out = TempDir("mpi_fail");
   Sweep(WriteStudy("mpi_fail_a", SmallStudy()), out, "");
   const testing::ShellResult r = testing::RunShell(
@@ -371,9 +381,6 @@ TEST(Study, AFailureOnRankZeroEndsEveryRank) {
 }
 
 TEST(Study, PlotsAreMadeForGridsAndMonteCarlo) {
-  if (!std::filesystem::exists(std::string(FLOTILLA_PYTHON_DIR) + "/flotilla/study_plots.py")) {
-    GTEST_SKIP() << "no Python module in this build (sanitizer builds)";
-  }
   auto png = [](const std::string& path) { return Read(path).substr(0, 8) == "\x89PNG\r\n\x1a\n"; };
   const std::string out = TempDir("plots");
   const testing::ShellResult r = Flotilla("sweep " + WriteStudy("plots", SmallStudy("\"metrics\": [\"converged\", "
