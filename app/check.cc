@@ -2,7 +2,9 @@
 
 #include "flotilla/law_registry.h"
 
+#include <algorithm>
 #include <cmath>
+#include <thread>
 #include <iomanip>
 #include <sstream>
 
@@ -55,43 +57,51 @@ void SeaForceBounds(const Scene& scene, const HullParameters& p, double speed, d
   }
 }
 
-void CheckFirstStep(const Scene& scene) {
-  // each law the scene has gains for, since `run --law` may pick either; the first second (at
-  // least three steps): a gain too large typically diverges within milliseconds
+double CheckFirstStep(const Scene& scene) {
+  double seconds = 0;
+  const long n = static_cast<long>(scene.agents().size());
+  const int cores = static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 8u));
   for (const std::string& law : LawNames()) {
     // the laws the scene gives gains for, and its own law (which may run on its defaults)
     if (law != scene.law() && (!scene.gains(law) || FindLaw(law)->gains.empty())) continue;
     RunSettings settings = RunSettings::FromScene(scene);
     settings.law = law;
+    settings.threads = cores;
     try {
-      const long steps = std::min(StepCount(settings), std::max(3L, std::lround(1.0 / settings.timestep)));
+      const long second = std::max(3L, std::lround(1.0 / settings.timestep));
+      const long steps = std::min(StepCount(settings), std::clamp(kCheckVesselSteps / n, 3L, second));
       auto simulation = MakeSimulation(scene, settings);
       for (long k = 0; k < steps; ++k) simulation->Step();
+      seconds = static_cast<double>(steps) * settings.timestep;
     } catch (const DivergenceError& e) {
-      throw SceneError(scene.path() + ": with law " + law + ", the run diverges in its first second (" +
+      throw SceneError(scene.path() + ": with law " + law + ", the run diverges at its start (" +
                        e.what() + "): check that vessel's gains, γ, hull, disturbance and initial velocity, and v0");
     } catch (const std::invalid_argument& e) {
       throw SceneError(scene.path() + ": " + e.what());
     }
   }
+  return seconds;
 }
 
-nlohmann::json CheckReport(const Scene& scene) {
+nlohmann::json CheckReport(const Scene& scene, double checked_seconds) {
   const Formation& f = scene.formation();
   const RigidityReport& rigidity = scene.rigidity();
   const Eigen::VectorXd desired = scene.DesiredAtStart();
   nlohmann::json report;
   report["scene"] = scene.path();
   report["agents_count"] = scene.agents().size();
+  report["checked_seconds"] = checked_seconds;  // simulated from the start without diverging, per law
   report["leaders_count"] = f.leaders().size();
   report["followers_count"] = f.followers().size();
   report["triangles_count"] = f.triangles().size();
-  report["rank"] = rigidity.rank;
+  // above the rank test's size with more than two leaders: rank and rigidity unknown (null)
+  const bool known = rigidity.rank_computed || rigidity.rigid;
+  report["rank"] = known ? nlohmann::json(rigidity.rank) : nlohmann::json();
   report["expected_rank"] = rigidity.expected_rank;
   report["rank_tolerance"] = rigidity.tolerance;
   report["rank_method"] = rigidity.method;
   report["lff_smallest_eigenvalue"] = rigidity.lff_smallest_eigenvalue;
-  report["rigid"] = rigidity.rigid;
+  report["rigid"] = known ? nlohmann::json(rigidity.rigid) : nlohmann::json();
   report["lff_positive_definite"] = rigidity.lff_positive_definite;
   report["lff_eigenvalues"] = std::vector<double>(rigidity.lff_eigenvalues.data(),
                                                   rigidity.lff_eigenvalues.data() + rigidity.lff_eigenvalues.size());
@@ -202,8 +212,12 @@ std::string CheckText(const nlohmann::json& r) {
   out << r["scene"].get<std::string>() << "\n"
       << "  agents " << r["agents_count"] << " (" << r["leaders_count"] << " leaders, "
       << r["followers_count"] << " followers), triangles " << r["triangles_count"] << "\n"
-      << "  rank R_A = " << r["rank"] << ", needs 2n - 4 = " << r["expected_rank"] << ": "
-      << (r["rigid"].get<bool>() ? "angle rigid" : "NOT angle rigid") << " (" << r["rank_method"].get<std::string>() << ")\n"
+      << "  start simulated without divergence: " << r["checked_seconds"].get<double>() << " s per law\n"
+      << (r["rank"].is_null() ? "  rank R_A not computed at this size: the followers are pinned by the leaders ("
+                              : "  rank R_A = " + r["rank"].dump() + ", needs 2n - 4 = " + r["expected_rank"].dump() + ": " +
+                                    (r["rigid"].get<bool>() ? "angle rigid (" : "NOT angle rigid ("))
+      << r["rank_method"].get<std::string>() << (r["rank_method"].get<std::string>().rfind("L_ff", 0) == 0 && !r["rank"].is_null()
+                                                  ? ", which with two leaders is rank 2n - 4)\n" : ")\n")
       << "  eigenvalues of L_ff:";
   if (r["lff_eigenvalues"].empty()) out << " smallest " << r["lff_smallest_eigenvalue"].get<double>() << " (the full list is printed up to 500 followers)";
   for (double e : r["lff_eigenvalues"]) out << " " << e;

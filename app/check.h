@@ -16,14 +16,18 @@ double DisturbanceBound(const HullParameters& hull, const Disturbance& w, const 
 // bounds of the wind's and the waves' loads [X, Y, N] on a hull moving at `speed` over ground
 void SeaForceBounds(const Scene& scene, const HullParameters& hull, double speed, double wind[3], double waves[3]);
 
-// Steps the scene once, as `run` would (default engine, the scene's settings, each law it has
-// gains for); throws SceneError naming the vessel when that first step already diverges (a gain,
-// γ, v0 or velocity too large).
-void CheckFirstStep(const Scene& scene);
+// Simulates the start of the run as `run` would (default engine, the scene's settings, each law
+// it has gains for): the first second, or for a large fleet the first kCheckVesselSteps / n
+// steps (at least 3: a gain too large typically diverges within milliseconds), on all cores
+// (results do not depend on them). Throws SceneError naming the vessel when that diverges (a
+// gain, γ, v0 or velocity too large). Returns the simulated seconds.
+double CheckFirstStep(const Scene& scene);
+constexpr long kCheckVesselSteps = 500000;
 
 // The whole report as JSON; the text form prints the same content. "guarantees" lists what does
 // not hold: Theorem 1 or 2 (γ against the disturbance bound) or the internal-stability remark.
-nlohmann::json CheckReport(const Scene& scene);
+// `checked_seconds`: what CheckFirstStep simulated.
+nlohmann::json CheckReport(const Scene& scene, double checked_seconds);
 std::string CheckText(const nlohmann::json& report);
 
 }  // namespace flotilla

@@ -25,8 +25,8 @@ namespace {
 
 int Check(const std::string& path, bool json, bool strict) {
   const flotilla::Scene scene = flotilla::Scene::Load(path);
-  flotilla::CheckFirstStep(scene);
-  const nlohmann::json report = flotilla::CheckReport(scene);
+  const double checked = flotilla::CheckFirstStep(scene);
+  const nlohmann::json report = flotilla::CheckReport(scene, checked);
   if (json) std::cout << report.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   else std::cout << flotilla::CheckText(report);
   return strict && !report["guarantees"]["all_hold"].get<bool>() ? flotilla::exit_status::kStrict

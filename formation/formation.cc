@@ -160,7 +160,7 @@ RigidityReport Formation::Rigidity(double relative_tolerance) const {
     const double largest = report.singular_values.size() ? report.singular_values.maxCoeff() : 0.0;
     report.tolerance = relative_tolerance * size * largest;
     report.rank = static_cast<int>((report.singular_values.array() > report.tolerance).count());
-  } else {
+  } else if (R_.cols() <= kRankTestColumns) {
     report.method = "sparse QR";
     Eigen::SparseMatrix<double> R = R_;
     R.makeCompressed();
@@ -170,6 +170,14 @@ RigidityReport Formation::Rigidity(double relative_tolerance) const {
     qr.setPivotThreshold(report.tolerance);
     qr.compute(R);
     report.rank = static_cast<int>(qr.rank());
+  } else {
+    // Above this size the QR costs minutes; what tracking needs is L_ff > 0, a unique h^F* for
+    // any leaders. ker R_A holds the four similarity motions; L_ff > 0 says no nonzero motion
+    // fixes the leaders. With two leaders that is rank 2n - 4 exactly (a similarity fixing two
+    // distinct points is the identity); with more it is the weaker property that suffices.
+    report.method = "L_ff positive definite (sparse LDLT)";
+    report.rank_computed = false;
+    report.rank = -1;
   }
   report.rigid = report.rank == report.expected_rank;
 
@@ -191,6 +199,10 @@ RigidityReport Formation::Rigidity(double relative_tolerance) const {
       }
       report.lff_smallest_eigenvalue = lambda;
     }
+  }
+  if (!report.rank_computed && leaders_.size() == 2 && report.lff_positive_definite) {
+    report.rank = report.expected_rank;
+    report.rigid = true;
   }
   if (lff_.rows() > 0 && lff_.rows() <= 1000) {
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig{Eigen::MatrixXd(lff_)};

@@ -72,7 +72,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
   try {
     const flotilla::Scene scene = flotilla::Scene::Load(g_scene);
-    const nlohmann::json report = flotilla::CheckReport(scene);
+    const nlohmann::json report = flotilla::CheckReport(scene, 0);
     const std::string text = flotilla::CheckText(report);
     const std::string json = report.dump();
     if (g_verbose) std::fprintf(stderr, "scene_fuzzer: loaded, %zu + %zu bytes of report\n", text.size(), json.size());

@@ -687,8 +687,8 @@ PYBIND11_MODULE(_flotilla, m) {
             try {
               py::gil_scoped_release release;
               RunScope scope(errors);
-              CheckFirstStep(*s.scene);
-              report = CheckReport(*s.scene);
+              const double checked = CheckFirstStep(*s.scene);
+              report = CheckReport(*s.scene, checked);
             } catch (const py::error_already_set&) {
               throw;
             } catch (const std::exception&) {

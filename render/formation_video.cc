@@ -74,9 +74,9 @@ struct FormationRenderer::Impl {
     // software rendering: no shadows or reflections (and no multisampling, see OffscreenContext)
     // colour the hulls by role, as in the paper's figures
     for (size_t a = 0; a < s.vessels().size(); ++a) {
-      const VesselBinding& v = s.vessels()[a];
+      const int body = s.model_body(a);
       const float* rgba = s.agents()[a].role == Role::kLeader ? kLeaderRgba : kFollowerRgba;
-      for (int g = model->body_geomadr[v.body]; g < model->body_geomadr[v.body] + model->body_geomnum[v.body]; ++g) {
+      for (int g = model->body_geomadr[body]; g < model->body_geomadr[body] + model->body_geomnum[body]; ++g) {
         std::memcpy(model->geom_rgba + 4 * g, rgba, sizeof(float) * 4);
       }
     }
@@ -286,7 +286,7 @@ void PlotRecorder::Write(double t, const std::vector<AgentSample>& samples) {
 
 void PlotRecorder::WritePlots(OutputFile* trajectories_file, OutputFile* errors_file, int width, int height) const {
   if (times_.empty()) throw std::runtime_error("no samples to plot");
-  OffscreenContext gl(scene_.model(), width, height, mjFONTSCALE_200);
+  OffscreenContext gl(scene_.parts().front(), width, height, mjFONTSCALE_200);  // any model: figures only
   auto figure = std::make_unique<mjvFigure>();
   std::vector<uint8_t> rgb;
   const size_t n = scene_.agents().size();

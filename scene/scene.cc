@@ -11,7 +11,9 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <mutex>
 #include <set>
 #include <sstream>
 #include <unordered_map>
@@ -20,6 +22,7 @@
 #include "flotilla/law_registry.h"
 #include "flotilla/limits.h"
 #include "mjcf_facts.h"
+#include "split.h"
 
 namespace flotilla {
 namespace {
@@ -42,18 +45,20 @@ std::string JoinNames(const std::vector<std::string>& names) {
 // indexed once (mj_name2id scans every name: per-vessel keys made loading quadratic in the fleet)
 class CustomReader {
  public:
-  CustomReader(const std::string& path, const mjModel* m) : path_(path), m_(m) {
-    for (int i = 0; i < m->nnumeric; ++i) {
-      if (const char* name = mj_id2name(m, mjOBJ_NUMERIC, i)) numerics_.emplace(name, i);
-    }
-    for (int i = 0; i < m->ntext; ++i) {
-      if (const char* name = mj_id2name(m, mjOBJ_TEXT, i)) texts_.emplace(name, i);
+  CustomReader(const std::string& path, internal::CustomSection section) : path_(path), section_(std::move(section)) {
+    for (size_t i = 0; i < section_.size(); ++i) {
+      const internal::CustomElement& e = section_[i];
+      if (e.kind == internal::CustomElement::kNumeric) numerics_.emplace(e.name, static_cast<int>(i));
+      if (e.kind == internal::CustomElement::kText) texts_.emplace(e.name, static_cast<int>(i));
     }
   }
 
   [[noreturn]] void Fail(const std::string& element, const std::string& what) const {
     throw SceneError(path_ + ": " + element + ": " + what);
   }
+
+  // every element, each kind in the file's order
+  const internal::CustomSection& section() const { return section_; }
 
   bool HasNumeric(const std::string& name) const { return numerics_.count(name) > 0; }
 
@@ -65,9 +70,8 @@ class CustomReader {
       if (Find(texts_, name) >= 0) Fail("custom text '" + name + "'", "must be a <numeric> (" + meaning + ")");
       return std::nullopt;
     }
-    const int size = m_->numeric_size[id];
-    std::vector<double> values(m_->numeric_data + m_->numeric_adr[id],
-                               m_->numeric_data + m_->numeric_adr[id] + size);
+    const std::vector<double>& values = section_[static_cast<size_t>(id)].numbers;
+    const int size = static_cast<int>(values.size());
     const std::string element = "custom numeric '" + name + "'";
     if (size != count) {
       Fail(element, "data=\"" + Join(values) + "\" has " + std::to_string(size) + " numbers, needs " +
@@ -92,7 +96,7 @@ class CustomReader {
   // numeric `name` with any number of finite values; nullopt when absent
   std::optional<std::vector<double>> NumericList(const std::string& name, const std::string& meaning) const {
     const int id = Find(numerics_, name);
-    return Numeric(name, id < 0 ? 0 : m_->numeric_size[id], meaning);
+    return Numeric(name, id < 0 ? 0 : static_cast<int>(section_[static_cast<size_t>(id)].numbers.size()), meaning);
   }
 
   std::optional<std::string> Text(const std::string& name) const {
@@ -101,7 +105,7 @@ class CustomReader {
       if (Find(numerics_, name) >= 0) Fail("custom numeric '" + name + "'", "must be a <text>");
       return std::nullopt;
     }
-    return std::string(m_->text_data + m_->text_adr[id]);
+    return section_[static_cast<size_t>(id)].text;
   }
 
  private:
@@ -111,13 +115,51 @@ class CustomReader {
   }
 
   std::string path_;
-  const mjModel* m_;
+  internal::CustomSection section_;
   std::unordered_map<std::string, int> numerics_, texts_;  // by name (MuJoCo refuses repeated names)
 };
 
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in.good() && !in.eof()) throw SceneError(path + ": cannot read the scene file: " + std::strerror(errno));
+  return text;
+}
+
+// MuJoCo's compiler on the file itself, or on a text in a VFS under a name of its own in the
+// file's directory: MuJoCo then resolves includes as for the file (its VFS matches by base name,
+// so not the file's own, which an included file may share)
+mjModel* CompileText(const std::string& path, const std::string& text, bool from_file, const std::string& where) {
+  char message[1024] = "";
+  mjModel* m = nullptr;
+  if (from_file) {
+    m = mj_loadXML(path.c_str(), nullptr, message, sizeof(message));
+  } else {
+    static std::atomic<unsigned long> counter{0};
+    const std::string name = (std::filesystem::path(path).parent_path() /
+                              (".flotilla-values-" + std::to_string(getpid()) + "-" + std::to_string(counter++) + ".xml"))
+                                 .string();
+    mjVFS vfs;
+    mj_defaultVFS(&vfs);
+    if (mj_makeEmptyFileVFS(&vfs, name.c_str(), static_cast<int>(text.size())) != 0) {
+      throw SceneError(path + ": MuJoCo's VFS refused the file");
+    }
+    std::memcpy(vfs.filedata[vfs.nfile - 1], text.data(), text.size());
+    m = mj_loadXML(name.c_str(), &vfs, message, sizeof(message));
+    mj_deleteVFS(&vfs);
+  }
+  if (!m) throw SceneError(path + ": not a loadable MJCF model" + where + ": " + message);
+  return m;
+}
+
 // why a named body is not a vessel, for messages that would otherwise say "no such vessel"
-std::string NotAVessel(const mjModel* m, const std::string& name) {
-  const int b = mj_name2id(m, mjOBJ_BODY, name.c_str());
+std::string NotAVessel(const std::vector<const mjModel*>& parts, const std::string& name) {
+  const mjModel* m = nullptr;
+  int b = -1;
+  for (size_t p = 0; p < parts.size() && b < 0; ++p) {
+    m = parts[p];
+    b = mj_name2id(m, mjOBJ_BODY, name.c_str());
+  }
   if (b < 0) return "'" + name + "' is not a vessel of this scene (no body has that name)";
   std::ostringstream out;
   out << "body '" << name << "' is not a vessel: a vessel's joints are slide (axis 1 0 0), slide (0 1 0) and hinge "
@@ -139,9 +181,13 @@ std::string Num(double x) {
 }
 
 
+int KindOf(const internal::CustomElement& e) {
+  return e.kind == internal::CustomElement::kNumeric ? mjOBJ_NUMERIC : e.kind == internal::CustomElement::kText ? mjOBJ_TEXT : mjOBJ_TUPLE;
+}
+
 // Every key of Flotilla's: "flotilla/..." and "<vessel>/...". A misspelt, misplaced or mistyped one
 // is an error rather than a default silently used; other custom elements are the user's own.
-void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std::string, int>& vessels,
+void CheckKeys(const CustomReader& custom, const std::map<std::string, int>& vessels,
                const std::set<std::string>& used_shapes) {
   const std::set<std::string> kNumerics = [] {
     std::set<std::string> keys = {"flotilla/v0", "flotilla/leader_gains", "flotilla/boundary_layer", "flotilla/duration",
@@ -180,12 +226,11 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
     }
     return best.empty() ? std::string() : " (did you mean '" + best + "'?)";
   };
-  auto check = [&](int type, int count) {
+  auto check = [&](int type) {
     const char* kind = type == mjOBJ_NUMERIC ? "numeric" : type == mjOBJ_TEXT ? "text" : "tuple";
-    for (int i = 0; i < count; ++i) {
-      const char* raw = mj_id2name(m, type, i);
-      if (!raw) continue;
-      const std::string name = raw;
+    for (const internal::CustomElement& e : custom.section()) {
+      if (KindOf(e) != type || e.name.empty()) continue;
+      const std::string& name = e.name;
       const std::string element = std::string("custom ") + kind + " '" + name + "'";
       if (name.rfind("flotilla/", 0) == 0) {
         if (name.rfind("flotilla/hull/", 0) == 0) continue;  // ReadHullTypes' keys
@@ -220,16 +265,15 @@ void CheckKeys(const CustomReader& custom, const mjModel* m, const std::map<std:
       if (vessel && text && type != mjOBJ_TEXT) custom.Fail(element, "must be a <text>");
     }
   };
-  check(mjOBJ_NUMERIC, m->nnumeric);
-  check(mjOBJ_TEXT, m->ntext);
-  check(mjOBJ_TUPLE, m->ntuple);
+  check(mjOBJ_NUMERIC);
+  check(mjOBJ_TEXT);
+  check(mjOBJ_TUPLE);
 }
 
 // Hulls given by name: custom numerics "flotilla/hull/<type>/<parameter>", one value each, all
 // nine for a type that gives any. Returns type -> hull; the physical checks are FindVessels', per
 // vessel, as for the nine-number form.
-std::map<std::string, HullParameters> ReadHullTypes(const CustomReader& custom, const mjModel* m,
-                                                    const std::set<std::string>& classes) {
+std::map<std::string, HullParameters> ReadHullTypes(const CustomReader& custom, const std::set<std::string>& classes) {
   static const std::string kPrefix = "flotilla/hull/";
   static const char* kMeanings[9] = {"surge inertia, kg", "sway inertia, kg", "yaw inertia, kg m^2",
                                      "sway-yaw inertia, kg m", "surge damping, kg/s", "sway damping, kg/s",
@@ -244,10 +288,9 @@ std::map<std::string, HullParameters> ReadHullTypes(const CustomReader& custom, 
       "sway wave force per metre of elevation, N/m", "yaw wave moment per metre of elevation, N m/m"};
   const auto& names = HullParameters::kNames;
   for (int type : {mjOBJ_TEXT, mjOBJ_TUPLE}) {
-    for (int i = 0; i < (type == mjOBJ_TEXT ? m->ntext : m->ntuple); ++i) {
-      const char* name = mj_id2name(m, type, i);
-      if (name && std::string(name).rfind(kPrefix, 0) == 0) {
-        custom.Fail(std::string("custom ") + (type == mjOBJ_TEXT ? "text" : "tuple") + " '" + name + "'",
+    for (const internal::CustomElement& e : custom.section()) {
+      if (KindOf(e) == type && e.name.rfind(kPrefix, 0) == 0) {
+        custom.Fail(std::string("custom ") + (type == mjOBJ_TEXT ? "text" : "tuple") + " '" + e.name + "'",
                     "must be a <numeric> holding one hull parameter (e.g. <numeric name=\"" + kPrefix +
                         "paper_usv/m11\" data=\"220\"/>)");
       }
@@ -263,10 +306,9 @@ std::map<std::string, HullParameters> ReadHullTypes(const CustomReader& custom, 
   };
   std::map<std::string, std::array<std::optional<double>, 9>> given;
   std::map<std::string, std::vector<std::pair<int, double>>> optional;  // kOptionalNames index, value
-  for (int i = 0; i < m->nnumeric; ++i) {
-    const char* raw = mj_id2name(m, mjOBJ_NUMERIC, i);
-    const std::string name = raw ? raw : "";
-    if (name.rfind(kPrefix, 0) != 0) continue;
+  for (const internal::CustomElement& e : custom.section()) {
+    const std::string& name = e.name;
+    if (e.kind != internal::CustomElement::kNumeric || name.rfind(kPrefix, 0) != 0) continue;
     const std::string element = "custom numeric '" + name + "'";
     const size_t slash = name.rfind('/');
     if (slash < kPrefix.size() + 1) {
@@ -340,11 +382,10 @@ std::map<std::string, HullParameters> ReadHullTypes(const CustomReader& custom, 
 }
 
 // body name -> its named hull: which bodies are of which type only the file tells
-std::map<std::string, NamedHull> NamedHullsOf(const CustomReader& custom, const mjModel* m,
-                                              const internal::MjcfFacts& facts,
+std::map<std::string, NamedHull> NamedHullsOf(const CustomReader& custom, const internal::MjcfFacts& facts,
                                               std::map<std::string, HullParameters>* types_out = nullptr) {
   if (!facts.hull_conflict.first.empty()) custom.Fail(facts.hull_conflict.first, facts.hull_conflict.second);
-  const std::map<std::string, HullParameters> types = ReadHullTypes(custom, m, facts.classes);
+  const std::map<std::string, HullParameters> types = ReadHullTypes(custom, facts.classes);
   if (types_out) *types_out = types;
   std::map<std::string, NamedHull> hulls;
   for (const auto& [body, hull_type] : facts.hull_types) {
@@ -388,7 +429,7 @@ std::vector<std::pair<int, int>> CheckEngineModel(const CustomReader& custom, co
     if (owner[j] >= 0) continue;
     const char* body = mj_id2name(m, mjOBJ_BODY, m->jnt_bodyid[j]);
     custom.Fail("body '" + std::string(body ? body : std::to_string(m->jnt_bodyid[j])) + "'",
-                (body ? NotAVessel(m, body) : std::string("it is not a vessel")) + "; only vessels may have joints");
+                (body ? NotAVessel({m}, body) : std::string("it is not a vessel")) + "; only vessels may have joints");
   }
   if (m->neq || m->ntendon) custom.Fail("equality/tendon", "constraints and tendons are not modelled");
   if (m->opt.density != 0 || m->opt.viscosity != 0 || m->opt.wind[0] != 0 || m->opt.wind[1] != 0 || m->opt.wind[2] != 0) {
@@ -566,11 +607,82 @@ std::string NameProblem(const std::string& name) {
 }
 
 std::map<std::string, NamedHull> ReadNamedHulls(const std::string& path, const mjModel* m) {
-  return NamedHullsOf(CustomReader(path, m), m, internal::ReadMjcfFacts(path));
+  return NamedHullsOf(CustomReader(path, internal::CustomOfModel(m)), internal::ReadMjcfFacts(path));
 }
 
 Vec2 HandPoint(const VesselKinematics& k, double l) {
   return Vec2(k.x + l * std::cos(k.psi), k.y + l * std::sin(k.psi));
+}
+
+struct Scene::WholeModel {
+  std::once_flag once;
+  std::unique_ptr<mjModel, ModelDelete> model;  // a split scene's, once compiled
+  CustomValues overrides;                       // what the scene was loaded with
+  std::vector<int> bodies;                      // in model(), by agent; a split scene's
+  std::vector<std::pair<int, int>> motors;      // idem, F and T
+};
+
+mjModel* Scene::model() const {
+  if (!split()) return parts_.front().get();
+  std::call_once(whole_->once, [this] {
+    double nu = 0, nv = 0;
+    for (const auto& part : parts_) { nu += part->nu; nv += part->nv; }
+    const double bytes = 8 * nu * nv;  // MuJoCo 2.2.2's actuator_moment; the rest is linear
+    const double physical = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
+    const double cap = std::min(4.0 * (1 << 30), physical > 0 ? physical / 2 : 4.0 * (1 << 30));
+    if (bytes > cap) {
+      std::ostringstream what;
+      what.precision(3);
+      what << path_ << ": " << vessels_.size() << " vessels are too many for one MuJoCo model (the single-model engine "
+           << "and videos need one): MuJoCo 2.2.2's mjData would hold a dense " << nu << " x " << nv
+           << " actuator matrix, " << bytes / (1 << 30) << " GiB, over this machine's limit of " << cap / (1 << 30)
+           << " GiB; the vessel-model engine (the default) runs it";
+      throw SceneError(what.str());
+    }
+    const std::string text = whole_->overrides.empty() ? ReadText(path_) : internal::WithCustomElements(path_, whole_->overrides);
+    std::unique_ptr<mjModel, ModelDelete> m(CompileText(path_, text, whole_->overrides.empty(), " (the whole fleet as one model)"));
+    std::unordered_map<std::string, int> bodies, actuators;
+    for (int b = 0; b < m->nbody; ++b) {
+      if (const char* name = mj_id2name(m.get(), mjOBJ_BODY, b)) bodies.emplace(name, b);
+    }
+    for (int u = 0; u < m->nu; ++u) {
+      if (const char* name = mj_id2name(m.get(), mjOBJ_ACTUATOR, u)) actuators.emplace(name, u);
+    }
+    whole_->bodies.clear();
+    whole_->motors.clear();
+    for (const VesselBinding& v : vessels_) {
+      auto b = bodies.find(v.name), f = actuators.find(v.name + "/F"), t = actuators.find(v.name + "/T");
+      if (b == bodies.end() || f == actuators.end() || t == actuators.end()) {
+        throw SceneError(path_ + ": the whole model lacks vessel '" + v.name + "' or its motors, which its parts had");
+      }
+      whole_->bodies.push_back(b->second);
+      whole_->motors.emplace_back(f->second, t->second);
+    }
+    whole_->model = std::move(m);
+  });
+  return whole_->model.get();
+}
+
+int Scene::model_body(size_t a) const {
+  if (!split()) return vessels_[a].body;
+  model();
+  return whole_->bodies[a];
+}
+
+int Scene::motor_F(size_t a) const {
+  model();
+  return whole_->motors[a].first;
+}
+
+int Scene::motor_T(size_t a) const {
+  model();
+  return whole_->motors[a].second;
+}
+
+std::vector<const mjModel*> Scene::parts() const {
+  std::vector<const mjModel*> out;
+  for (const auto& part : parts_) out.push_back(part.get());
+  return out;
 }
 
 int Scene::AgentIndex(const std::string& name) const {
@@ -609,52 +721,65 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
   // what MuJoCo compiles silently (a NaN becomes 0, missing user values zeros) or would block on
   const internal::MjcfFacts facts = internal::ReadMjcfFacts(path);
   if (!facts.bad_include.empty()) throw SceneError(path + ": " + facts.bad_include + ": is not a regular file");
-  char message[1024] = "";
-  mjModel* m = nullptr;
+  // the text MuJoCo compiles: the file's, or with the values given for it
+  std::string text;
   if (overrides.empty()) {
-    m = mj_loadXML(path.c_str(), nullptr, message, sizeof(message));
+    text = ReadText(path);
   } else {
-    // the patched file in a VFS, under a name of its own in the file's directory: MuJoCo resolves
-    // includes as for the file (its VFS matches by base name, so not the file's own, which an
-    // included file may share)
-    static std::atomic<unsigned long> counter{0};
-    const std::string name = (std::filesystem::path(path).parent_path() /
-                              (".flotilla-values-" + std::to_string(getpid()) + "-" + std::to_string(counter++) + ".xml"))
-                                 .string();
-    std::string xml;
     try {
-      xml = internal::WithCustomElements(path, overrides);
+      text = internal::WithCustomElements(path, overrides);
     } catch (const std::runtime_error& e) {
       throw SceneError(path + ": " + e.what());
     }
-    mjVFS vfs;
-    mj_defaultVFS(&vfs);
-    if (mj_makeEmptyFileVFS(&vfs, name.c_str(), static_cast<int>(xml.size())) != 0) {
-      throw SceneError(path + ": MuJoCo's VFS refused the file");
-    }
-    std::memcpy(vfs.filedata[vfs.nfile - 1], xml.data(), xml.size());
-    m = mj_loadXML(name.c_str(), &vfs, message, sizeof(message));
-    mj_deleteVFS(&vfs);
   }
-  if (!m) throw SceneError(path + ": not a loadable MJCF model" + (overrides.empty() ? "" : " with the values given for it") +
-                           ": " + message);
-  scene.model_.reset(m);
-  CustomReader custom(path, m);
-  if (!facts.non_finite.empty()) custom.Fail(facts.non_finite, "holds a value that is not a finite number");
-
-  std::map<std::string, HullParameters> hull_types;
-  scene.named_hulls_ = NamedHullsOf(custom, m, facts, &hull_types);
-
-  // vessels and their hydrodynamic parameters (the plugin's own checks)
+  const std::string directory = std::filesystem::path(path).parent_path().string();
+  std::optional<internal::SplitScene> split;
   try {
-    HydrodynamicsOptions options;
-    options.geom_user_counts = &facts.geom_user_counts;
-    options.named_hulls = &scene.named_hulls_;
-    scene.vessels_ = FindVessels(m, options);
+    split = internal::Split(text, directory, kSplitAbove, kBodiesPerPart);
   } catch (const std::runtime_error& e) {
     throw SceneError(path + ": " + e.what());
   }
-  scene.motors_ = CheckEngineModel(custom, m, scene.vessels_);
+  const std::string with_values = overrides.empty() ? "" : " with the values given for it";
+  if (!split) {
+    scene.parts_.emplace_back(CompileText(path, text, overrides.empty(), with_values));
+  } else {
+    for (size_t p = 0; p < split->parts.size(); ++p) {
+      const std::string where = with_values + " (compiled in parts of " + std::to_string(kBodiesPerPart) +
+                                " top-level bodies: this is part " + std::to_string(p + 1) + ", its text on one line)";
+      scene.parts_.emplace_back(CompileText(path, split->parts[p], false, where));
+    }
+  }
+  scene.whole_ = std::make_shared<WholeModel>();
+  scene.whole_->overrides = overrides;
+  const mjModel* m = scene.parts_.front().get();
+  CustomReader custom(path, split ? std::move(split->custom) : internal::CustomOfModel(m));
+  split.reset();
+  if (!facts.non_finite.empty()) custom.Fail(facts.non_finite, "holds a value that is not a finite number");
+
+  std::map<std::string, HullParameters> hull_types;
+  scene.named_hulls_ = NamedHullsOf(custom, facts, &hull_types);
+
+  // vessels and their hydrodynamic parameters (the plugin's own checks), part after part
+  std::vector<std::pair<int, int>> motors;
+  for (size_t p = 0; p < scene.parts_.size(); ++p) {
+    const mjModel* part = scene.parts_[p].get();
+    std::vector<VesselBinding> found;
+    try {
+      HydrodynamicsOptions options;
+      options.geom_user_counts = &facts.geom_user_counts;
+      options.named_hulls = &scene.named_hulls_;
+      found = FindVessels(part, options);
+    } catch (const std::runtime_error& e) {
+      throw SceneError(path + ": " + e.what());
+    }
+    for (const auto& ids : CheckEngineModel(custom, part, found)) motors.push_back(ids);
+    for (VesselBinding& v : found) {
+      scene.vessels_.push_back(std::move(v));
+      scene.vessel_part_.push_back(static_cast<int>(p));
+    }
+  }
+  if (!scene.split()) scene.whole_->motors = motors;
+  const std::vector<const mjModel*> parts = scene.parts();
   // every vessel's w(t) scaled (a study's disturbance strength); the bounds check reports scale too
   if (auto scale = custom.Numeric("flotilla/disturbance_scale", 1, "factor on every vessel's disturbance w(t), >= 0")) {
     const double k = (*scale)[0];
@@ -687,7 +812,7 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
   std::vector<int> leaders;
   for (const std::string& name : Words(*leader_text)) {
     auto it = index.find(name);
-    if (it == index.end()) custom.Fail("custom text 'flotilla/leaders'", NotAVessel(m, name));
+    if (it == index.end()) custom.Fail("custom text 'flotilla/leaders'", NotAVessel(parts, name));
     if (std::find(leaders.begin(), leaders.end(), it->second) != leaders.end()) {
       custom.Fail("custom text 'flotilla/leaders'", "names '" + name + "' twice");
     }
@@ -886,10 +1011,9 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
     return link;
   };
   if (auto link = read_link("flotilla/links")) scene.sensing_.links = *link;
-  for (int i = 0; i < m->nnumeric; ++i) {
-    const char* raw = mj_id2name(m, mjOBJ_NUMERIC, i);
-    const std::string name = raw ? raw : "";
-    if (name.rfind("flotilla/link/", 0) != 0) continue;
+  for (const internal::CustomElement& e : custom.section()) {
+    const std::string& name = e.name;
+    if (e.kind != internal::CustomElement::kNumeric || name.rfind("flotilla/link/", 0) != 0) continue;
     const std::string rest = name.substr(14);
     const size_t slash = rest.find('/');
     auto vessel_index = [&](const std::string& vessel) {
@@ -923,13 +1047,19 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
 
   // agents: pose from the body, velocity and controller states from custom numerics
   const std::set<int> leader_set(leaders.begin(), leaders.end());
-  // owned: a refused value below throws
-  const std::unique_ptr<mjData, void (*)(mjData*)> data(mj_makeData(m), mj_deleteData);
-  if (!data) custom.Fail("model", "MuJoCo could not allocate its data (the scene is too large for this machine)");
-  const mjData* d = data.get();
+  // each part's qpos0 through an mjData of its own (small: the part's vessels only)
+  std::vector<VesselKinematics> initial(scene.vessels_.size());
+  for (size_t p = 0, a = 0; p < scene.parts_.size(); ++p) {
+    const mjModel* part = scene.parts_[p].get();
+    const std::unique_ptr<mjData, void (*)(mjData*)> data(mj_makeData(part), mj_deleteData);  // owned: a refusal below throws
+    if (!data) custom.Fail("model", "MuJoCo could not allocate its data (the scene is too large for this machine)");
+    for (; a < scene.vessels_.size() && scene.vessel_part_[a] == static_cast<int>(p); ++a) {
+      initial[a] = GetVesselKinematics(part, data.get(), scene.vessels_[a]);
+    }
+  }
   // the leaders' trajectory, about the centroid of their hand points at t = 0
   Vec2 centroid = Vec2::Zero();
-  for (int a : leaders) centroid += HandPoint(GetVesselKinematics(m, d, scene.vessels_[a]), scene.vessels_[a].hull.l);
+  for (int a : leaders) centroid += HandPoint(initial[static_cast<size_t>(a)], scene.vessels_[a].hull.l);
   centroid /= static_cast<double>(leaders.size());
   scene.trajectory_ = ReadTrajectory(custom, path_name, scene.v0_, centroid);
   for (size_t a = 0; a < scene.vessels_.size(); ++a) {
@@ -937,7 +1067,7 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
     Agent agent;
     agent.name = v.name;
     agent.role = leader_set.count(static_cast<int>(a)) ? Role::kLeader : Role::kFollower;
-    agent.initial = GetVesselKinematics(m, d, v);
+    agent.initial = initial[a];
     // a follower's start moved from where the file puts it (dx, dy in m, dψ in degrees): for studies
     if (auto offset = custom.Numeric(v.name + "/initial_offset", 3, "dx dy in m and dpsi in degrees, from the body's pose")) {
       const std::string element = "custom numeric '" + v.name + "/initial_offset'";
@@ -1042,10 +1172,9 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
         "largest reverse propeller speed, rad/s (< 0)", "propeller shaft time constant, s"};
     constexpr int kCount = ActuatorLimits::kCount;
     std::map<std::string, double> given;  // key -> value: one pass over the numerics, not a look-up per vessel
-    for (int i = 0; i < m->nnumeric; ++i) {
-      const char* raw = mj_id2name(m, mjOBJ_NUMERIC, i);
-      const std::string name = raw ? raw : "";
-      if (name.rfind("flotilla/actuators/", 0) != 0) continue;
+    for (const internal::CustomElement& e : custom.section()) {
+      const std::string& name = e.name;
+      if (e.kind != internal::CustomElement::kNumeric || name.rfind("flotilla/actuators/", 0) != 0) continue;
       const std::string rest = name.substr(19);
       const size_t slash = rest.find('/');
       const std::string parameter = slash == std::string::npos ? rest : rest.substr(slash + 1);
@@ -1060,11 +1189,10 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
       }
       given[name] = (*custom.Numeric(name, 1, kMeanings[std::find(names, names + kCount, parameter) - names]))[0];
     }
-    for (int i = 0; i < m->nnumeric; ++i) {  // the vessels' own, "<vessel>/actuators/<parameter>"
-      const char* raw = mj_id2name(m, mjOBJ_NUMERIC, i);
-      const std::string name = raw ? raw : "";
+    for (const internal::CustomElement& e : custom.section()) {  // the vessels' own, "<vessel>/actuators/<parameter>"
+      const std::string& name = e.name;
       const size_t at = name.find("/actuators/");
-      if (at == std::string::npos || name.rfind("flotilla/", 0) == 0) continue;
+      if (e.kind != internal::CustomElement::kNumeric || at == std::string::npos || name.rfind("flotilla/", 0) == 0) continue;
       const std::string parameter = name.substr(at + 11);
       const auto* names = ActuatorLimits::kNames;
       const auto which = std::find(names, names + kCount, parameter) - names;
@@ -1101,24 +1229,22 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
   std::vector<Triangle> triangles;
   std::map<std::array<int, 3>, std::string> triangle_names;  // sorted vertices: one triangle each
   std::set<std::string> used_shapes;
-  for (int t = 0; t < m->ntuple; ++t) {
-    const char* raw_name = mj_id2name(m, mjOBJ_TUPLE, t);
-    const std::string name = raw_name ? raw_name : "";
-    if (name.rfind("flotilla/triangle/", 0) != 0) continue;
+  for (const internal::CustomElement& tuple : custom.section()) {
+    const std::string& name = tuple.name;
+    if (tuple.kind != internal::CustomElement::kTuple || name.rfind("flotilla/triangle/", 0) != 0) continue;
     const std::string element = "custom tuple '" + name + "'";
-    if (m->tuple_size[t] != 3) custom.Fail(element, "has " + std::to_string(m->tuple_size[t]) + " elements; a triangle has 3");
+    if (tuple.items.size() != 3) custom.Fail(element, "has " + std::to_string(tuple.items.size()) + " elements; a triangle has 3");
     int vertex[3];
     double prm[3];
     for (int e = 0; e < 3; ++e) {
-      const int adr = m->tuple_adr[t] + e;
-      const char* objname = mj_id2name(m, m->tuple_objtype[adr], m->tuple_objid[adr]);
-      const std::string obj = objname ? objname : "?";
-      if (m->tuple_objtype[adr] != mjOBJ_BODY) {
+      const internal::CustomElement::Item& item = tuple.items[static_cast<size_t>(e)];
+      const std::string obj = item.objname.empty() ? "?" : item.objname;
+      if (item.objtype != "body") {
         custom.Fail(element, "element '" + obj + "' is not a body (objtype must be \"body\")");
       }
-      if (!index.count(obj)) custom.Fail(element, NotAVessel(m, obj));
+      if (!index.count(obj)) custom.Fail(element, NotAVessel(parts, obj));
       vertex[e] = index[obj];
-      prm[e] = m->tuple_objprm[adr];
+      prm[e] = item.prm;
     }
     Triangle tri;
     if (prm[0] == 0 && prm[1] == 0 && prm[2] == 0) {
@@ -1159,7 +1285,7 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
     triangles.push_back(tri);
   }
   if (triangles.empty()) custom.Fail("custom", "no tuple named 'flotilla/triangle/...': the formation has no triangles");
-  CheckKeys(custom, m, index, used_shapes);
+  CheckKeys(custom, index, used_shapes);
 
   // every follower must be constrained
   std::vector<int> in_triangles(n, 0);
@@ -1173,11 +1299,16 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
   scene.formation_ = std::make_unique<Formation>(n, leaders, triangles);
   scene.rigidity_ = scene.formation_->Rigidity();
   const RigidityReport& report = scene.rigidity_;
-  if (!report.rigid || !report.lff_positive_definite) {
+  if ((report.rank_computed && !report.rigid) || !report.lff_positive_definite) {
     std::ostringstream what;
-    what << "the formation is not angle rigid: rank of R_A is " << report.rank << ", needs 2n - 4 = "
-         << report.expected_rank;
-    if (report.rigid) what << ", and L_ff is not positive definite (the leaders do not pin the followers)";
+    if (report.rank_computed) {
+      what << "the formation is not angle rigid: rank of R_A is " << report.rank << ", needs 2n - 4 = "
+           << report.expected_rank;
+      if (report.rigid) what << ", and L_ff is not positive definite (the leaders do not pin the followers)";
+    } else {
+      what << "L_ff is not positive definite: the leaders and triangles do not pin the followers (above "
+           << Formation::kRankTestColumns / 2 << " vessels this replaces the rank test)";
+    }
     custom.Fail("custom tuples 'flotilla/triangle...'", what.str());
   }
 

@@ -35,11 +35,12 @@ std::string Numbers(const double* x, int count) {
 // MJCF of a few vessels at the origin (they never touch: no contacts), with the same rigid
 // bodies, hulls and motors as in the scene; body k is "v<k>". Groups with equal text share a
 // compiled model; the environment (disturbances) is the fleet's, not the model's.
-std::string GroupXml(const mjModel* m, const std::vector<const VesselBinding*>& vessels,
+std::string GroupXml(const std::vector<std::pair<const mjModel*, const VesselBinding*>>& vessels,
                      const std::vector<bool>& kinematic) {
   std::string bodies, motors, marks;
   for (size_t k = 0; k < vessels.size(); ++k) {
-    const VesselBinding& v = *vessels[k];
+    const auto& [m, vessel] = vessels[k];  // the compiled model that holds it, and its ids there
+    const VesselBinding& v = *vessel;
     const HullParameters& p = v.hull;
     const double hull[9] = {p.m11, p.m22, p.m33, p.m23, p.d11, p.d22, p.d33, p.d23, p.l};
     const std::string name = "v" + std::to_string(k);
@@ -151,13 +152,13 @@ class MujocoFleetSimulation final : public FleetSimulation {
         Group group;
         group.first = first;
         group.count = std::min(kVesselsPerModel, n - first);
-        std::vector<const VesselBinding*> members;
+        std::vector<std::pair<const mjModel*, const VesselBinding*>> members;
         std::vector<bool> kinematic;
         for (int a = first; a < first + group.count; ++a) {
-          members.push_back(&scene.vessels()[a]);
+          members.emplace_back(scene.part_model(static_cast<size_t>(a)), &scene.vessels()[a]);
           kinematic.push_back(prescribed && scene.agents()[a].role == Role::kLeader);
         }
-        const std::string xml = GroupXml(scene.model(), members, kinematic);
+        const std::string xml = GroupXml(members, kinematic);
         auto it = models_.find(xml);
         if (it == models_.end()) {
           auto model = std::make_unique<GroupModel>(this);
@@ -166,7 +167,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
           options.environment = &environment_;
           // the whole hull, d32 and nonlinear terms included: the nine user numbers do not hold them
           std::map<std::string, NamedHull> hulls;
-          for (int k = 0; k < group.count; ++k) hulls["v" + std::to_string(k)] = NamedHull{0, "vessel", members[k]->hull};
+          for (int k = 0; k < group.count; ++k) hulls["v" + std::to_string(k)] = NamedHull{0, "vessel", members[k].second->hull};
           options.named_hulls = &hulls;
           for (int k = 0; k < group.count; ++k) {
             if (kinematic[k]) options.kinematic_bodies.insert("v" + std::to_string(k));

@@ -29,7 +29,7 @@ RunSettings RunSettings::FromScene(const Scene& scene) {
   s.seed = scene.seed();
   s.settling_time = scene.settling_time();
   s.settle_thresholds = scene.settle_thresholds();
-  s.euler = scene.model()->opt.integrator == mjINT_EULER;
+  s.euler = scene.option().integrator == mjINT_EULER;
   return s;
 }
 

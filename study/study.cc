@@ -485,9 +485,12 @@ Study Study::Load(const std::string& path) {
     }
   }
   // the compiled model holds what the included files say too (the vessel types' hulls ...)
-  const mjModel* m = base.model();
-  std::string model(static_cast<size_t>(mj_sizeModel(m)), '\0');
-  mj_saveModel(m, nullptr, model.data(), static_cast<int>(model.size()));
+  std::string model;
+  for (const mjModel* m : base.parts()) {
+    std::string part(static_cast<size_t>(mj_sizeModel(m)), '\0');
+    mj_saveModel(m, nullptr, part.data(), static_cast<int>(part.size()));
+    model += part;
+  }
   const uint64_t h = std::stoull(Fnv(j.dump()), nullptr, 16);
   study.fingerprint_ = Fnv(model, std::stoull(Fnv(ReadFile(study.scene_path_, "base scene"), h), nullptr, 16));
   return study;

@@ -303,7 +303,7 @@ TEST(Numbers, NonFiniteOrAbsurdSceneValuesAreRefusedByCheck) {
        "vessel 'usv3': hull parameter m11"},
       // a gain that passes every range but makes the first step diverge
       {"data=\"3 1.5 0.15 2\"/>\n    <numeric name=\"flotilla/no", "data=\"3 1.5 0.15 1e15\"/>\n    <numeric name=\"flotilla/no",
-       "diverges in its first second"}};
+       "diverges at its start"}};
   ExpectCheckRefuses(cases);
 }
 
@@ -423,7 +423,7 @@ TEST(Messages, KeysOfFlotillasAreCheckedNotIgnored) {
        "k = -1e-300 must be > 0"},
       // a gain that the first step survives and the first second does not
       {"data=\"3 1.5 0.15 2\"/>\n    <numeric name=\"flotilla/no", "data=\"3e3 1.5 0.15 2\"/>\n    <numeric name=\"flotilla/no",
-       "the run diverges in its first second"},
+       "the run diverges at its start"},
       {"<numeric name=\"flotilla/duration\" data=\"40\"/>", "<numeric name=\"flotilla/duration\" data=\"40.0005\"/>",
        "is not a whole number of time steps"}};
   ExpectCheckRefuses(cases);

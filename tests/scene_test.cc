@@ -126,7 +126,7 @@ TEST(SceneLoad, PaperScene) {
   EXPECT_EQ((*scene.gains("velocity"))["gamma"], 2);
   EXPECT_EQ((*scene.gains("no-velocity"))["k2"], 5);
   // the paper's disturbance bound: |δu| <= 110/220 dominates (l m22 - m23) 200 / det = 0.373
-  const nlohmann::json report_json = CheckReport(scene);
+  const nlohmann::json report_json = CheckReport(scene, 0);
   EXPECT_NEAR(report_json["agents"][2]["disturbance_bound"].get<double>(), 0.5, 1e-12);
   EXPECT_TRUE(report_json["agents"][2]["theorem1"]["holds"].get<bool>());
   EXPECT_TRUE(report_json["agents"][2]["theorem2"]["holds"].get<bool>());

@@ -46,7 +46,11 @@ struct RigidityReport {
   int rank = 0;
   int expected_rank = 0;  // 2n - 4
   double tolerance = 0;   // singular values below this count as zero
-  std::string method;            // "singular values" (small frameworks) or "sparse QR"
+  // "singular values" (2n <= 600), "sparse QR" (2n <= Formation::kRankTestColumns) or, above,
+  // "L_ff positive definite (sparse LDLT)": the rank then follows from it with two leaders and
+  // is not computed with more (rank_computed false, rank -1, rigid false)
+  std::string method;
+  bool rank_computed = true;
   Eigen::VectorXd singular_values;  // when computed
   Eigen::VectorXd lff_eigenvalues;  // all of them up to 500 followers, else empty
   double lff_smallest_eigenvalue = 0;
@@ -108,8 +112,11 @@ class Formation {
   Eigen::MatrixXd Lfl() const { return Eigen::MatrixXd(lfl_); }
 
   // Rank of R_A: singular values (tolerance relative_tolerance * max(2q, 2n) * sigma_max) up to
-  // 2n = 600, above that a sparse rank-revealing QR with the same relative threshold.
+  // 2n = 600, then a sparse rank-revealing QR with the same relative threshold up to
+  // kRankTestColumns (1,000 vessels, about a second; 3,000 took 50 s), above that only L_ff's
+  // positive definiteness (see RigidityReport::method).
   RigidityReport Rigidity(double relative_tolerance = 1e-10) const;
+  static constexpr int kRankTestColumns = 2000;
 
   // Desired follower hand points (in followers() order) for the leaders' hand points (in
   // leaders() order), solving L_ff x = -L_fl h^L. Requires L_ff positive definite.

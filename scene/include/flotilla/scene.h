@@ -63,15 +63,28 @@ class Scene {
   static Scene Load(const std::string& path, const CustomValues& overrides);
 
   const std::string& path() const { return path_; }
-  mjModel* model() const { return model_.get(); }
+  // The whole fleet as one MuJoCo model (the single-model engine and videos use it). A scene of
+  // more than kSplitAbove vessels is loaded in parts (see split.h) and compiles this on first
+  // use, or throws SceneError when its mjData would not fit (MuJoCo 2.2.2's dense actuator
+  // matrix). Thread-safe.
+  mjModel* model() const;
+  // vessel a's body and its motors "<name>/F" and "<name>/T" in model()
+  int model_body(size_t a) const;
+  int motor_F(size_t a) const;
+  int motor_T(size_t a) const;
+  // the compiled models that hold the vessels (one, model() itself, unless the scene is split),
+  // and the one that holds vessel a: vessels()[a]'s ids index it
+  std::vector<const mjModel*> parts() const;
+  const mjModel* part_model(size_t a) const { return parts_[static_cast<size_t>(vessel_part_[a])].get(); }
+  bool split() const { return parts_.size() > 1; }
+  const mjOption& option() const { return parts_.front()->opt; }
+  static constexpr int kSplitAbove = 512;   // top-level bodies; fewer: one model as before
+  static constexpr int kBodiesPerPart = 64;  // MuJoCo's quadratic costs stay small in each
   // agents in body order; agent a is vessels()[a] and vertex a of formation()
   const std::vector<VesselBinding>& vessels() const { return vessels_; }
   // body name -> its hull, for the vessels whose type gives it by name (custom numerics
   // "flotilla/hull/<type>/..."): what HydrodynamicsOptions::named_hulls needs on a copy of model()
   const std::map<std::string, NamedHull>& named_hulls() const { return named_hulls_; }
-  // actuator ids of vessel a's motors "<name>/F" and "<name>/T" in model()
-  int motor_F(size_t a) const { return motors_[a].first; }
-  int motor_T(size_t a) const { return motors_[a].second; }
   const std::vector<Agent>& agents() const { return agents_; }
   // the hull vessel a's controller assumes: vessels()[a].hull unless <vessel>/nominal_hull,
   // <vessel>/hull_error or (for followers) flotilla/hull_error say otherwise (model mismatch)
@@ -110,7 +123,7 @@ class Scene {
   // metrics: when the settled RMS error starts (default half the run) and the settle thresholds (m)
   const std::optional<double>& settling_time() const { return settling_time_; }
   const std::vector<double>& settle_thresholds() const { return settle_thresholds_; }
-  double timestep() const { return model_->opt.timestep; }
+  double timestep() const { return option().timestep; }
   double sample_period() const { return sample_period_.value_or(0.01); }
   bool sample_period_given() const { return sample_period_.has_value(); }
 
@@ -121,10 +134,12 @@ class Scene {
  private:
   Scene() = default;
   std::string path_;
-  std::unique_ptr<mjModel, ModelDelete> model_;
+  struct WholeModel;
+  std::vector<std::unique_ptr<mjModel, ModelDelete>> parts_;
+  std::vector<int> vessel_part_;         // vessel -> its part
+  std::shared_ptr<WholeModel> whole_;    // model(): parts_[0], or compiled on first use
   std::vector<VesselBinding> vessels_;
   std::map<std::string, NamedHull> named_hulls_;
-  std::vector<std::pair<int, int>> motors_;
   std::vector<Agent> agents_;
   std::vector<HullParameters> nominal_hulls_;
   std::vector<ActuatorLimits> actuators_;

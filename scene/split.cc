@@ -1,0 +1,304 @@
+#include "split.h"
+
+#include <sys/stat.h>
+#include <tinyxml2.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace flotilla::internal {
+namespace {
+
+using tinyxml2::XMLDocument;
+using tinyxml2::XMLElement;
+
+std::string Print(const XMLElement* e) {
+  tinyxml2::XMLPrinter printer(nullptr, true);
+  e->Accept(&printer);
+  return printer.CStr();
+}
+
+std::string Attribute(const XMLElement* e, const char* name) {
+  const char* value = e->Attribute(name);
+  return value ? value : "";
+}
+
+std::string Escape(const char* text) {
+  std::string out;
+  for (const char* c = text; *c; ++c) {
+    switch (*c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += *c;
+    }
+  }
+  return out;
+}
+
+// MuJoCo's reading of a list of reals: whitespace-separated, each a whole number
+std::vector<double> Reals(const std::string& text, const std::string& element) {
+  std::vector<double> values;
+  std::istringstream in(text);
+  for (std::string word; in >> word;) {
+    char* end = nullptr;
+    const double x = std::strtod(word.c_str(), &end);
+    if (end == word.c_str() || *end != '\0') throw std::runtime_error(element + ": '" + word + "' is not a number");
+    values.push_back(x);
+  }
+  return values;
+}
+
+void ReadCustom(const XMLElement* custom, CustomSection* out) {
+  for (const XMLElement* e = custom->FirstChildElement(); e; e = e->NextSiblingElement()) {
+    CustomElement element;
+    element.name = Attribute(e, "name");
+    const std::string tag = e->Name();
+    const std::string what = "custom " + tag + " '" + element.name + "'";
+    if (tag == "numeric") {
+      element.kind = CustomElement::kNumeric;
+      element.numbers = Reals(Attribute(e, "data"), what + " data");
+      const int size = e->IntAttribute("size", -1);
+      if (size >= 0 && static_cast<size_t>(size) < element.numbers.size()) {
+        throw std::runtime_error(what + ": has more data than its size=\"" + std::to_string(size) + "\"");
+      }
+      if (size > 0) element.numbers.resize(static_cast<size_t>(size), 0.0);
+      if (element.numbers.empty()) throw std::runtime_error(what + ": has neither data nor a size");
+    } else if (tag == "text") {
+      element.kind = CustomElement::kText;
+      element.text = Attribute(e, "data");
+      if (element.text.empty()) throw std::runtime_error(what + ": has no data");
+    } else if (tag == "tuple") {
+      element.kind = CustomElement::kTuple;
+      for (const XMLElement* item = e->FirstChildElement("element"); item; item = item->NextSiblingElement("element")) {
+        element.items.push_back({Attribute(item, "objtype"), Attribute(item, "objname"), item->DoubleAttribute("prm", 0.0)});
+      }
+    } else {
+      throw std::runtime_error("custom: <" + tag + "> is not a custom element (numeric, text or tuple)");
+    }
+    out->push_back(std::move(element));
+  }
+}
+
+// whether an element or any of its descendants is an <include>
+bool HasInclude(const XMLElement* e) {
+  for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+    if (std::strcmp(c->Name(), "include") == 0 || HasInclude(c)) return true;
+  }
+  return false;
+}
+
+struct Reader {
+  std::filesystem::path directory;
+  std::vector<std::unique_ptr<XMLDocument>> documents;
+  CustomSection custom;
+  int depth = 0;
+
+  // an included file: what it may hold in a split scene, and its custom elements in place
+  bool Include(const XMLElement* include) {
+    const std::string file = Attribute(include, "file");
+    const std::string path = (directory / file).string();
+    struct stat st;
+    if (file.empty() || stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode) || depth > 20 || documents.size() > 1000) return false;
+    auto doc = std::make_unique<XMLDocument>();
+    if (doc->LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS || !doc->RootElement()) return false;
+    const XMLElement* root = doc->RootElement();
+    documents.push_back(std::move(doc));
+    for (const XMLElement* e = root->FirstChildElement(); e; e = e->NextSiblingElement()) {
+      const std::string tag = e->Name();
+      if (tag == "include") {
+        ++depth;
+        const bool ok = Include(e);
+        --depth;
+        if (!ok) return false;
+      } else if (tag == "custom") {
+        for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+          if (std::strcmp(c->Name(), "tuple") == 0) return false;  // it would name bodies of every part
+        }
+        ReadCustom(e, &custom);
+      } else if (tag != "compiler" && tag != "option" && tag != "size" && tag != "visual" && tag != "statistic" &&
+                 tag != "default" && tag != "asset") {
+        return false;
+      } else if (HasInclude(e)) {
+        return false;
+      }
+    }
+    return true;
+  }
+};
+
+// names of one type in a subtree -> its part; false when a name repeats (MuJoCo then says so)
+bool Collect(const XMLElement* e, int part, std::unordered_map<std::string, int>* bodies,
+             std::unordered_map<std::string, int>* joints, std::unordered_map<std::string, int>* sites) {
+  const std::string tag = e->Name();
+  auto* names = tag == "body" ? bodies : tag == "joint" || tag == "freejoint" ? joints : tag == "site" ? sites : nullptr;
+  if (names) {
+    if (const char* name = e->Attribute("name"); name && !names->emplace(name, part).second) return false;
+  }
+  for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+    if (!Collect(c, part, bodies, joints, sites)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+CustomSection CustomOfModel(const mjModel* m) {
+  CustomSection section;
+  auto name = [m](int type, int id) {
+    const char* n = mj_id2name(m, type, id);
+    return std::string(n ? n : "");
+  };
+  for (int i = 0; i < m->nnumeric; ++i) {
+    CustomElement e;
+    e.kind = CustomElement::kNumeric;
+    e.name = name(mjOBJ_NUMERIC, i);
+    e.numbers.assign(m->numeric_data + m->numeric_adr[i], m->numeric_data + m->numeric_adr[i] + m->numeric_size[i]);
+    section.push_back(std::move(e));
+  }
+  for (int i = 0; i < m->ntext; ++i) {
+    CustomElement e;
+    e.kind = CustomElement::kText;
+    e.name = name(mjOBJ_TEXT, i);
+    e.text = m->text_data + m->text_adr[i];
+    section.push_back(std::move(e));
+  }
+  for (int i = 0; i < m->ntuple; ++i) {
+    CustomElement e;
+    e.kind = CustomElement::kTuple;
+    e.name = name(mjOBJ_TUPLE, i);
+    for (int k = 0; k < m->tuple_size[i]; ++k) {
+      const int adr = m->tuple_adr[i] + k;
+      const char* type = mju_type2Str(m->tuple_objtype[adr]);
+      e.items.push_back({type ? type : "", name(m->tuple_objtype[adr], m->tuple_objid[adr]), m->tuple_objprm[adr]});
+    }
+    section.push_back(std::move(e));
+  }
+  return section;
+}
+
+std::optional<SplitScene> Split(const std::string& text, const std::string& directory, int split_above,
+                                int bodies_per_part) {
+  XMLDocument doc;
+  if (doc.Parse(text.c_str(), text.size()) != tinyxml2::XML_SUCCESS) return std::nullopt;
+  const XMLElement* root = doc.RootElement();
+  if (!root || std::strcmp(root->Name(), "mujoco") != 0) return std::nullopt;
+  const XMLElement* world = nullptr;
+  for (const XMLElement* e = root->FirstChildElement("worldbody"); e; e = e->NextSiblingElement("worldbody")) {
+    if (world) return std::nullopt;
+    world = e;
+  }
+  if (!world) return std::nullopt;
+  std::vector<const XMLElement*> bodies, statics;  // the world's top-level bodies; its geoms, lights ...
+  for (const XMLElement* e = world->FirstChildElement(); e; e = e->NextSiblingElement()) {
+    (std::strcmp(e->Name(), "body") == 0 ? bodies : statics).push_back(e);
+  }
+  if (static_cast<int>(bodies.size()) <= split_above || HasInclude(world)) return std::nullopt;
+  for (const XMLElement* e : statics) {
+    if (std::strcmp(e->Name(), "frame") == 0 || e->FirstChildElement()) return std::nullopt;
+  }
+
+  Reader reader;
+  reader.directory = directory;
+  const int parts = static_cast<int>((bodies.size() + bodies_per_part - 1) / bodies_per_part);
+  std::unordered_map<std::string, int> body_part, joint_part, site_part;
+  for (size_t b = 0; b < bodies.size(); ++b) {
+    if (!Collect(bodies[b], static_cast<int>(b) / bodies_per_part, &body_part, &joint_part, &site_part)) return std::nullopt;
+  }
+  // the part of a custom element named "<body>/...", -1 for the scene's own keys
+  auto custom_part = [&](const std::string& name) {
+    const size_t slash = name.find('/');
+    if (slash == std::string::npos) return -1;
+    auto it = body_part.find(name.substr(0, slash));
+    return it == body_part.end() ? -1 : it->second;
+  };
+
+  // the text around the parts' bodies, actuators and custom elements, in the file's order
+  struct Piece {
+    std::string text;
+    int part = -1;  // -1: every part
+  };
+  std::vector<Piece> pieces;
+  std::string head = "<mujoco";
+  for (const tinyxml2::XMLAttribute* a = root->FirstAttribute(); a; a = a->Next()) {
+    head += std::string(" ") + a->Name() + "=\"" + Escape(a->Value()) + "\"";
+  }
+  pieces.push_back({head + ">", -1});
+  for (const XMLElement* e = root->FirstChildElement(); e; e = e->NextSiblingElement()) {
+    const std::string tag = e->Name();
+    if (tag == "include") {
+      if (!reader.Include(e)) return std::nullopt;
+      pieces.push_back({Print(e), -1});
+    } else if (tag == "worldbody") {
+      std::string open = "<worldbody>";
+      for (const XMLElement* s : statics) open += Print(s);
+      pieces.push_back({open, -1});
+      for (size_t b = 0; b < bodies.size(); ++b) pieces.push_back({Print(bodies[b]), static_cast<int>(b) / bodies_per_part});
+      pieces.push_back({"</worldbody>", -1});
+    } else if (tag == "actuator") {
+      pieces.push_back({"<actuator>", -1});
+      for (const XMLElement* a = e->FirstChildElement(); a; a = a->NextSiblingElement()) {
+        // with the body it drives; one that names nothing of a body goes to the first part
+        int part = 0;
+        for (const auto& [attribute, names] : {std::pair{"joint", &joint_part}, {"jointinparent", &joint_part},
+                                               {"site", &site_part}, {"refsite", &site_part}, {"body", &body_part},
+                                               {"cranksite", &site_part}, {"slidersite", &site_part}}) {
+          if (const char* name = a->Attribute(attribute)) {
+            if (auto it = names->find(name); it != names->end()) part = it->second;
+          }
+        }
+        if (a->Attribute("tendon")) return std::nullopt;
+        pieces.push_back({Print(a), part});
+      }
+      pieces.push_back({"</actuator>", -1});
+    } else if (tag == "custom") {
+      ReadCustom(e, &reader.custom);
+      // a vessel's own numerics go with it (its disturbance is read with the vessel)
+      pieces.push_back({"<custom>", -1});
+      for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+        if (std::strcmp(c->Name(), "tuple") == 0) continue;
+        if (const int part = custom_part(Attribute(c, "name")); part >= 0) pieces.push_back({Print(c), part});
+      }
+      pieces.push_back({"</custom>", -1});
+    } else if (tag == "size") {
+      // the stack the file asks for is for the whole fleet: a part gets its share
+      XMLDocument scratch;
+      XMLElement* size = e->DeepClone(&scratch)->ToElement();
+      const long nstack = e->Int64Attribute("nstack", -1);
+      if (nstack > 0) {
+        const long share = nstack / parts + 1000L * bodies_per_part;
+        size->SetAttribute("nstack", static_cast<int64_t>(std::min(nstack, share)));
+      }
+      pieces.push_back({Print(size), -1});
+    } else if (tag == "compiler" || tag == "option" || tag == "visual" || tag == "statistic" || tag == "default" ||
+               tag == "asset") {
+      if (HasInclude(e)) return std::nullopt;
+      pieces.push_back({Print(e), -1});
+    } else {
+      return std::nullopt;  // sensors, tendons, equalities, contacts, keyframes: they may join bodies
+    }
+  }
+  pieces.push_back({"</mujoco>", -1});
+
+  SplitScene split;
+  split.custom = std::move(reader.custom);
+  split.parts.resize(static_cast<size_t>(parts));
+  for (const Piece& piece : pieces) {
+    if (piece.part >= 0) {
+      split.parts[static_cast<size_t>(piece.part)] += piece.text;
+    } else {
+      for (std::string& part : split.parts) part += piece.text;
+    }
+  }
+  return split;
+}
+
+}  // namespace flotilla::internal
