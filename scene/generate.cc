@@ -59,7 +59,8 @@ double SmallestAngle(const Vec2& a, const Vec2& b, const Vec2& c) {
 
 
 // Bowyer-Watson: insert points one by one into a super-triangle, re-triangulating the cavity of
-// triangles whose circumcircle holds the new point. O(n^2), fine for a few thousand vessels.
+// triangles whose circumcircle holds the new point. O(n^2), fine up to some 20,000 vessels (ring
+// and random shapes; the lattice has its own).
 template <typename Tri>
 std::vector<Tri> DelaunayImpl(const std::vector<Vec2>& input) {
   std::vector<Vec2> p = input;
@@ -140,8 +141,10 @@ std::string GenerateScene(const GenerateOptions& options) {
     for (int k = 0; k < n; ++k) distance[k] = std::min(distance[k], (points[k] - points[next]).norm());
     next = static_cast<int>(std::max_element(distance.begin(), distance.end()) - distance.begin());
   }
+  std::vector<bool> chosen(n, false);
+  for (int k : order) chosen[k] = true;
   for (int k = 0; k < n; ++k) {
-    if (std::find(order.begin(), order.end(), k) == order.end()) order.push_back(k);
+    if (!chosen[k]) order.push_back(k);
   }
   std::vector<Vec2> shape;
   for (int k : order) shape.push_back(points[k]);
@@ -149,7 +152,41 @@ std::string GenerateScene(const GenerateOptions& options) {
   // Delaunay triangulation (Bowyer-Watson): every triangle of the shape, not just a spanning set,
   // so L_ff is well conditioned and the formation converges in reasonable time
   struct Tri { int a, b, c; };
-  std::vector<Tri> triangles = DelaunayImpl<Tri>(shape);
+  std::vector<Tri> triangles;
+  if (o.shape == "lattice") {
+    // the lattice's own triangles, in O(n): what Delaunay gives (checked for 3 ... 130, 200,
+    // 401, 1000, 3000 vessels) but without its round-off, which at 99 vessels gave other
+    // triangles and at 100,000 lost a vertex
+    std::vector<int> slot(n);  // point -> its place in shape
+    for (int k = 0; k < n; ++k) slot[order[k]] = k;
+    const int columns = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
+    auto at = [&](int row, int column) { return column < columns && row * columns + column < n ? slot[row * columns + column] : -1; };
+    auto add = [&](int a, int b, int c) {
+      if (a >= 0 && b >= 0 && c >= 0) triangles.push_back({a, b, c});
+    };
+    for (int row = 0; (row + 1) * columns < n; ++row) {
+      for (int c = 0; c < columns; ++c) {
+        if (row % 2 == 0) {  // the next row sits half a spacing further along
+          add(at(row, c), at(row, c + 1), at(row + 1, c));
+          add(at(row, c + 1), at(row + 1, c), at(row + 1, c + 1));
+        } else {
+          add(at(row, c), at(row + 1, c), at(row + 1, c + 1));
+          add(at(row, c), at(row, c + 1), at(row + 1, c + 1));
+        }
+      }
+      // the notches of the zig-zag sides, as Delaunay fills them
+      if (row % 2 == 1) add(at(row - 1, 0), at(row, 0), at(row + 1, 0));
+      if (row % 2 == 0 && row > 0) add(at(row - 1, columns - 1), at(row, columns - 1), at(row + 1, columns - 1));
+    }
+    // and the end of a partial last row
+    const int last = (n - 1) / columns, m = n - last * columns;
+    if (last > 0 && m < columns) {
+      if (last % 2 == 0) add(at(last - 1, m - 1), at(last - 1, m), at(last, m - 1));
+      else add(at(last - 1, m), at(last - 1, m + 1), at(last, m - 1));
+    }
+  } else {
+    triangles = DelaunayImpl<Tri>(shape);
+  }
   for (Tri& t : triangles) {
     // the paper's convention: (i, j, k) clockwise
     const Vec2 ab = shape[t.b] - shape[t.a], ac = shape[t.c] - shape[t.a];
