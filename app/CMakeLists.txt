@@ -1,11 +1,16 @@
 add_library(flotilla_app_lib STATIC check.cc run.cc)
 target_include_directories(flotilla_app_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(flotilla_app_lib PRIVATE FLOTILLA_VERSION="${PROJECT_VERSION}")
-target_link_libraries(flotilla_app_lib PUBLIC flotilla_scene flotilla_sim flotilla_render flotilla_study nlohmann_json::nlohmann_json)
+target_link_libraries(flotilla_app_lib PUBLIC flotilla_scene flotilla_sim flotilla_render_api flotilla_study nlohmann_json::nlohmann_json)
 flotilla_warnings(flotilla_app_lib)
 
 add_executable(flotilla main.cc)
 target_link_libraries(flotilla PRIVATE flotilla_app_lib CLI11::CLI11)
 target_compile_definitions(flotilla PRIVATE FLOTILLA_MODELS_DIR="${FLOTILLA_SOURCE_DIR}/models")
-set_target_properties(flotilla PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# the render module, loaded on the first video or plot, links against the executable's symbols
+set_target_properties(flotilla PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} ENABLE_EXPORTS ON)
+add_dependencies(flotilla flotilla_render_module)
+if(TARGET flotilla_mpi_module)
+  add_dependencies(flotilla flotilla_mpi_module)
+endif()
 flotilla_warnings(flotilla)

@@ -12,7 +12,7 @@
 #include <fstream>
 #include <iostream>
 
-#include "flotilla/formation_video.h"
+#include "flotilla/render_api.h"
 #include "flotilla/law_registry.h"
 #include "flotilla/output_file.h"
 #include "flotilla/sweep.h"
@@ -297,7 +297,7 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
 int Run(const RunCommand& command) {
   const Scene scene = Scene::Load(command.scene);
   const RunSettings settings = ApplyOverrides(scene, command.overrides);
-  if (command.video) CheckVideoSettings(command.video_settings);  // size, rate, encoder and preset
+  if (command.video) GetRenderer().check_video_settings(command.video_settings);  // size, rate, encoder and preset
   auto simulation = MakeSimulation(scene, settings);
   ScopedSignals signals;
 
@@ -309,18 +309,17 @@ int Run(const RunCommand& command) {
   CheckSceneIsNotAnOutput(command.scene, out, kRunOutputs);
   out.Claim(outputs, kRunOutputs);
   // the video first: a bad size or a missing encoder must stop the run before it starts
-  std::unique_ptr<VideoSink> video;
+  std::unique_ptr<VideoOutput> video;
   if (command.video) {
-    video = std::make_unique<VideoSink>(scene, out.File("video.mp4"), command.video_settings, settings.law,
-                                        settings.duration);
+    video = GetRenderer().video(scene, out.File("video.mp4"), command.video_settings, settings.law, settings.duration);
   }
   CsvTrajectoryWriter csv(out.File("trajectory.csv"), scene);
   TeeSink sinks;
   sinks.Add(&csv);
   if (video) sinks.Add(video.get());
-  std::unique_ptr<PlotRecorder> plots;
+  std::unique_ptr<PlotOutput> plots;
   if (command.plots) {
-    plots = std::make_unique<PlotRecorder>(scene, settings.duration);
+    plots = GetRenderer().plots(scene, settings.duration);
     sinks.Add(plots.get());
   }
 

@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "flotilla/encoders.h"
+#include "flotilla/render_api.h"
 #include "flotilla/runner.h"
 
 namespace flotilla {

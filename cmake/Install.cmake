@@ -14,6 +14,11 @@ set_target_properties(flotilla PROPERTIES EXPORT_NAME flotilla)
 install(TARGETS ${flotilla_api_libraries} flotilla EXPORT FlotillaTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# the modules the app opens on first use (module_loader.h): bindir/../lib/flotilla
+install(TARGETS flotilla_render_module LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/flotilla)
+if(TARGET flotilla_mpi_module)
+  install(TARGETS flotilla_mpi_module LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/flotilla)
+endif()
 foreach(dir vessel formation leaders controllers)
   install(DIRECTORY ${FLOTILLA_SOURCE_DIR}/${dir}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endforeach()

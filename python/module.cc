@@ -605,6 +605,7 @@ PYBIND11_MODULE(_flotilla, m) {
   using namespace flotilla;
   using namespace flotilla::python;
   InstallMujocoErrorHandlers();
+  UseRenderer(LinkedRenderer());  // linked in: the render module would need symbols Python does not export
   m.doc() = "Flotilla: angle-based formation tracking of underactuated surface vessels on MuJoCo";
   m.attr("__version__") = FLOTILLA_VERSION;
   m.attr("law_api_version") = FLOTILLA_LAW_API_VERSION;

@@ -1,7 +1,24 @@
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
 
-add_library(flotilla_render offscreen.cc encoders.cc formation_video.cc)
-target_include_directories(flotilla_render PUBLIC include)
-target_link_libraries(flotilla_render PUBLIC flotilla_sim mujoco::mujoco PRIVATE PkgConfig::OSMESA PkgConfig::LIBAV)
-flotilla_warnings(flotilla_render)
+# What the app and studies link: the interface, and the loader of the render module
+add_library(flotilla_render_api api/render_api.cc)
+target_include_directories(flotilla_render_api PUBLIC api/include)
+target_link_libraries(flotilla_render_api PUBLIC flotilla_sim flotilla_io)
+flotilla_warnings(flotilla_render_api)
+
+add_library(flotilla_render_objects OBJECT offscreen.cc encoders.cc formation_video.cc module.cc)
+target_include_directories(flotilla_render_objects PUBLIC include)
+target_link_libraries(flotilla_render_objects PUBLIC flotilla_render_api mujoco::mujoco PRIVATE PkgConfig::OSMESA PkgConfig::LIBAV)
+flotilla_warnings(flotilla_render_objects)
+
+# the renderer linked in (the Python module, tests)
+add_library(flotilla_render STATIC)
+target_link_libraries(flotilla_render PUBLIC flotilla_render_objects PkgConfig::OSMESA PkgConfig::LIBAV)
+
+# the render module, next to the flotilla executable, which it takes everything else from
+# (the executable exports its symbols): one copy of Flotilla's code and state in the process
+add_library(flotilla_render_module MODULE $<TARGET_OBJECTS:flotilla_render_objects>)
+target_link_libraries(flotilla_render_module PRIVATE mujoco::mujoco PkgConfig::OSMESA PkgConfig::LIBAV)
+set_target_properties(flotilla_render_module PROPERTIES PREFIX "lib" OUTPUT_NAME flotilla_render_module
+                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -31,20 +31,6 @@ void Convert(SwsContext* sws, const std::vector<uint8_t>& rgb, int width, int he
 
 }  // namespace
 
-std::string VideoSettings::Problem() const {
-  if (width < kMinSize || width > kMaxWidth || height < kMinSize || height > kMaxHeight) {
-    return "video size " + std::to_string(width) + "x" + std::to_string(height) + " is outside " +
-           std::to_string(kMinSize) + "x" + std::to_string(kMinSize) + " to " + std::to_string(kMaxWidth) + "x" +
-           std::to_string(kMaxHeight);
-  }
-  if (width % 2 || height % 2) {
-    return "video size " + std::to_string(width) + "x" + std::to_string(height) +
-           " must be even in both directions for yuv420p";
-  }
-  if (fps < 1 || fps > kMaxFps) return "video frame rate " + std::to_string(fps) + " is outside 1 to " + std::to_string(kMaxFps);
-  return {};
-}
-
 namespace {
 
 // the encoder, checked to be H.264 (the README's and --help's promise)

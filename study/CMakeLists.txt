@@ -1,14 +1,20 @@
 add_library(flotilla_study study.cc sweep.cc)
 target_include_directories(flotilla_study PUBLIC include)
-target_link_libraries(flotilla_study PUBLIC flotilla_sim flotilla_render flotilla_io PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(flotilla_study PUBLIC flotilla_sim flotilla_render_api flotilla_io PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(flotilla_study PRIVATE FLOTILLA_VERSION="${PROJECT_VERSION}"
                            FLOTILLA_PYTHON="${Python3_EXECUTABLE}" FLOTILLA_PYTHON_DIR="${CMAKE_BINARY_DIR}/python")
 flotilla_warnings(flotilla_study)
 # over processes with OpenMPI when its development files are there (scripts/setup installs them)
+# as a module beside the executable, which it takes the rest from: Open MPI's libraries load
+# only when a sweep runs under mpirun
 if(MPI_CXX_FOUND)
-  target_sources(flotilla_study PRIVATE mpi.cc)
-  target_link_libraries(flotilla_study PRIVATE MPI::MPI_CXX)
   target_compile_definitions(flotilla_study PRIVATE FLOTILLA_WITH_MPI)
+  add_library(flotilla_mpi_objects OBJECT mpi.cc)
+  target_link_libraries(flotilla_mpi_objects PRIVATE flotilla_study MPI::MPI_CXX)
+  flotilla_warnings(flotilla_mpi_objects)
+  add_library(flotilla_mpi_module MODULE $<TARGET_OBJECTS:flotilla_mpi_objects>)
+  target_link_libraries(flotilla_mpi_module PRIVATE MPI::MPI_CXX)
+  set_target_properties(flotilla_mpi_module PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 endif()
 # the plots' script needs matplotlib, not the Python module: there in every build (sanitized too)
 configure_file(${FLOTILLA_SOURCE_DIR}/python/flotilla/study_plots.py ${CMAKE_BINARY_DIR}/python/flotilla/study_plots.py COPYONLY)

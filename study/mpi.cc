@@ -141,10 +141,10 @@ SweepTotals Sweep(const Study& study, const SweepOptions& options);
 
 }  // namespace
 
-bool BuiltWithMpi() { return true; }
+SweepTotals RunOverRanks(const Study& study, const SweepOptions& options);
 
 // A failure on any rank ends every rank: the others would wait for it forever.
-SweepTotals RunSweepMpi(const Study& study, const SweepOptions& options) {
+SweepTotals RunOverRanks(const Study& study, const SweepOptions& options) {
   MpiSession session;
   try {
     return Sweep(study, options);
@@ -307,3 +307,10 @@ SweepTotals Sweep(const Study& study, const SweepOptions& options) {
 
 }  // namespace
 }  // namespace flotilla
+
+// the MPI module's entry (RunSweepMpi in sweep.cc loads it)
+extern "C" __attribute__((visibility("default"))) void flotilla_run_sweep_mpi(const flotilla::Study* study,
+                                                                              const flotilla::SweepOptions* options,
+                                                                              flotilla::SweepTotals* totals) {
+  *totals = flotilla::RunOverRanks(*study, *options);
+}

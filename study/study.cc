@@ -18,7 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flotilla/current.h"
-#include "flotilla/formation_video.h"
+#include "flotilla/render_api.h"
 #include "flotilla/law_registry.h"
 
 namespace flotilla {
@@ -578,7 +578,7 @@ StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, c
     auto simulation = MakeSimulation(*scene, settings);
     TeeSink sinks;
     std::unique_ptr<CsvTrajectoryWriter> csv;
-    std::unique_ptr<VideoSink> video;
+    std::unique_ptr<VideoOutput> video;
     const bool save_csv = std::find(save_csv_.begin(), save_csv_.end(), index) != save_csv_.end();
     const bool save_video = std::find(save_video_.begin(), save_video_.end(), index) != save_video_.end();
     if (!save_dir.empty() && (save_csv || save_video)) std::filesystem::create_directories(save_dir);
@@ -587,7 +587,7 @@ StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, c
       sinks.Add(csv.get());
     }
     if (!save_dir.empty() && save_video) {
-      video = std::make_unique<VideoSink>(*scene, save_dir + "/video.mp4", VideoSettings{}, settings.law, settings.duration);
+      video = GetRenderer().video(*scene, save_dir + "/video.mp4", VideoSettings{}, settings.law, settings.duration);
       sinks.Add(video.get());
     }
     RunOptions options;

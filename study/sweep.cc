@@ -1,4 +1,5 @@
 #include "flotilla/sweep.h"
+#include "flotilla/module_loader.h"
 
 #include <spawn.h>
 #include <sys/stat.h>
@@ -267,7 +268,18 @@ bool LaunchedByMpi() {
   return false;
 }
 
-#ifndef FLOTILLA_WITH_MPI
+#ifdef FLOTILLA_WITH_MPI
+bool BuiltWithMpi() { return true; }
+// Open MPI is a module (mpi.cc): its libraries load only under mpirun
+SweepTotals RunSweepMpi(const Study& study, const SweepOptions& options) {
+  using Entry = void (*)(const Study*, const SweepOptions*, SweepTotals*);
+  const auto entry = reinterpret_cast<Entry>(
+      OpenModule("libflotilla_mpi_module.so", "FLOTILLA_MPI_MODULE", "flotilla_run_sweep_mpi", /*global=*/true));
+  SweepTotals totals;
+  entry(&study, &options, &totals);
+  return totals;
+}
+#else
 bool BuiltWithMpi() { return false; }
 SweepTotals RunSweepMpi(const Study&, const SweepOptions&) {
   throw std::runtime_error("this Flotilla was built without MPI (scripts/setup installs libopenmpi-dev; then rebuild)");

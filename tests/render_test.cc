@@ -171,5 +171,42 @@ TEST(Video, InterruptedRunLeavesNoTruncatedMp4) {
   }
 }
 
+// which shared objects a command loads (the dynamic loader's own account)
+std::string LoadedLibraries(const std::string& arguments) {
+  return RunShell("(LD_DEBUG=libs " + Flotilla() + " " + arguments + " 2>&1 >/dev/null | grep 'calling init:')").out;
+}
+
+TEST(RenderModule, RenderingAndMpiLibrariesLoadOnlyWhenUsed) {
+  for (const std::string& arguments : {std::string("--help"), "check " + PaperScene(),
+                                       "run " + PaperScene() + " --duration 0.5 --no-plots --out " + TempDir("noplots")}) {
+    const std::string loaded = LoadedLibraries(arguments);
+    EXPECT_NE(loaded.find("libmujoco"), std::string::npos) << arguments << "\n" << loaded;
+    for (const char* library : {"libOSMesa", "libavcodec", "libLLVM", "libmpi", "flotilla_render_module"}) {
+      EXPECT_EQ(loaded.find(library), std::string::npos) << arguments << " loads " << library;
+    }
+  }
+  const std::string dir = TempDir("plots");
+  const std::string loaded = LoadedLibraries("run " + PaperScene() + " --duration 0.5 --out " + dir);
+  EXPECT_NE(loaded.find("flotilla_render_module"), std::string::npos) << loaded;
+  EXPECT_NE(loaded.find("libOSMesa"), std::string::npos) << loaded;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/trajectories.png"));
+}
+
+TEST(RenderModule, AMissingModuleIsAClearErrorAndLeavesNoOutputs) {
+  const std::string dir = TempDir("missing");
+  const auto r = RunShell("FLOTILLA_RENDER_MODULE=/nonexistent/librender.so " + Flotilla() + " run " + PaperScene() +
+                          " --duration 0.5 --out " + dir + " 2>&1");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("cannot load libflotilla_render_module.so: /nonexistent/librender.so: no such file"), std::string::npos)
+      << r.out;
+  for (const char* name : {"trajectory.csv", "summary.json", "trajectories.png"}) {
+    EXPECT_FALSE(std::filesystem::exists(dir + "/" + name)) << name;
+  }
+  // without plots the renderer is not needed
+  const auto plain = RunShell("FLOTILLA_RENDER_MODULE=/nonexistent/librender.so " + Flotilla() + " run " + PaperScene() +
+                              " --duration 0.5 --no-plots --out " + dir + " 2>&1");
+  EXPECT_EQ(plain.exit_code, 0) << plain.out;
+}
+
 }  // namespace
 }  // namespace flotilla

@@ -12,20 +12,9 @@
 #include <vector>
 
 #include "flotilla/output_file.h"
+#include "flotilla/render_api.h"
 
 namespace flotilla {
-
-struct VideoSettings {
-  int width = 1280, height = 720, fps = 30;
-  std::string encoder = "libx264";  // libavcodec encoder name
-  std::string preset = "veryfast";
-  int crf = 23;
-
-  // sizes and rates outside these are refused before anything is rendered
-  static constexpr int kMinSize = 16, kMaxWidth = 7680, kMaxHeight = 4320, kMaxFps = 240;
-  // what is wrong, naming the option, or ""
-  std::string Problem() const;
-};
 
 // Checks the size and rate, and that the encoder exists, is an H.264 encoder and opens with the
 // preset and crf, by opening it once; throws std::invalid_argument naming what is wrong.

@@ -37,7 +37,7 @@ class FormationRenderer {
 // A sample sink that renders a frame every 1/fps seconds and streams it to an MP4. Frames are
 // drawn on a thread of its own (which owns the renderer and its GL context), fed through a
 // bounded queue, so that the simulation only waits when rendering falls several frames behind.
-class VideoSink final : public SampleSink {
+class VideoSink final : public VideoOutput {
  public:
   VideoSink(const Scene& scene, const std::string& path, const VideoSettings& settings, const std::string& law,
             double duration);
@@ -47,9 +47,9 @@ class VideoSink final : public SampleSink {
 
   // queues the frames due by t (each copies the samples); rethrows the renderer's error
   void Write(double t, const std::vector<AgentSample>& samples) override;
-  void Finish();                       // renders what is queued, completes the MP4 in its temporary file
-  void Commit() { writer_.Commit(); }  // the MP4 appears only now
-  long frames() const { return writer_.frames(); }
+  void Finish() override;                       // renders what is queued, completes the MP4 in its temporary file
+  void Commit() override { writer_.Commit(); }  // the MP4 appears only now
+  long frames() const override { return writer_.frames(); }
 
  private:
   struct Frame {
@@ -72,13 +72,14 @@ class VideoSink final : public SampleSink {
 };
 
 // Keeps a thinned history of the run for the plots.
-class PlotRecorder final : public SampleSink {
+class PlotRecorder final : public PlotOutput {
  public:
   PlotRecorder(const Scene& scene, double duration);
   void Write(double t, const std::vector<AgentSample>& samples) override;
   // trajectories.png (paths, formation at a few instants) and errors.png (error vs t), into
   // files the caller commits
-  void WritePlots(OutputFile* trajectories, OutputFile* errors, int width = 1280, int height = 960) const;
+  void WritePlots(OutputFile* trajectories, OutputFile* errors, int width, int height) const;
+  void WritePlots(OutputFile* trajectories, OutputFile* errors) const override { WritePlots(trajectories, errors, 1280, 960); }
 
  private:
   const Scene& scene_;
@@ -87,18 +88,6 @@ class PlotRecorder final : public SampleSink {
   std::vector<double> times_;
   std::vector<std::vector<Vec2>> hand_points_;  // by agent
   std::vector<std::vector<double>> errors_;     // by agent
-};
-
-// Forwards each sample to several sinks.
-class TeeSink final : public SampleSink {
- public:
-  void Add(SampleSink* sink) { sinks_.push_back(sink); }
-  void Write(double t, const std::vector<AgentSample>& samples) override {
-    for (SampleSink* s : sinks_) s->Write(t, samples);
-  }
-
- private:
-  std::vector<SampleSink*> sinks_;
 };
 
 }  // namespace flotilla

@@ -63,6 +63,18 @@ class SampleSink {
   virtual void Write(double t, const std::vector<AgentSample>& samples) = 0;
 };
 
+// Forwards each sample to several sinks.
+class TeeSink final : public SampleSink {
+ public:
+  void Add(SampleSink* sink) { sinks_.push_back(sink); }
+  void Write(double t, const std::vector<AgentSample>& samples) override {
+    for (SampleSink* s : sinks_) s->Write(t, samples);
+  }
+
+ private:
+  std::vector<SampleSink*> sinks_;
+};
+
 // Writes trajectory.csv (RFC 4180) into a temporary file; Commit() puts it under its name, whole
 // samples only. Without Commit() nothing appears. Throws OutputError naming the file.
 class CsvTrajectoryWriter final : public SampleSink {
