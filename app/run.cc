@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <future>
 #include <iostream>
 
 #include "flotilla/render_api.h"
@@ -296,6 +297,10 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
 
 int Run(const RunCommand& command) {
   const Scene scene = Scene::Load(command.scene);
+  // the render module (some 130 libraries), then the plots' OpenGL context, made while the run
+  // goes; one thread for both: threads made while dlopen runs wait for it (glibc's TLS lock)
+  std::future<std::unique_ptr<PlotDrawer>> drawer;
+  if (command.plots) drawer = std::async(std::launch::async, [&scene] { return GetRenderer().plot_drawer(scene); });
   const RunSettings settings = ApplyOverrides(scene, command.overrides);
   if (command.video) GetRenderer().check_video_settings(command.video_settings);  // size, rate, encoder and preset
   auto simulation = MakeSimulation(scene, settings);
@@ -317,9 +322,9 @@ int Run(const RunCommand& command) {
   TeeSink sinks;
   sinks.Add(&csv);
   if (video) sinks.Add(video.get());
-  std::unique_ptr<PlotOutput> plots;
+  std::unique_ptr<PlotSamples> plots;
   if (command.plots) {
-    plots = GetRenderer().plots(scene, settings.duration);
+    plots = std::make_unique<PlotSamples>(scene, settings.duration);
     sinks.Add(plots.get());
   }
 
@@ -359,7 +364,7 @@ int Run(const RunCommand& command) {
   if (plots && !g_signal.load()) {
     trajectories_png = std::make_unique<OutputFile>(out.File("trajectories.png"));
     errors_png = std::make_unique<OutputFile>(out.File("errors.png"));
-    plots->WritePlots(trajectories_png.get(), errors_png.get());
+    drawer.get()->Draw(*plots, trajectories_png.get(), errors_png.get());
   }
   OutputFile summary(out.File("summary.json"));
   summary.Write(SummaryJson(scene, settings, result).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");

@@ -258,7 +258,18 @@ void Hydrodynamics::Apply(const mjModel* m, mjData* d) const {
   const int first = attached == first_vessel_.end() ? 0 : attached->second;
   for (size_t k = 0; k < vessels_.size(); ++k) {
     const VesselBinding& v = vessels_[k];
-    if (v.kinematic) continue;
+    if (v.kinematic) {
+      // moved by hand, no forces; its block still gets MuJoCo's rigid one, which a forward pass
+      // without mj_crb (VesselForward) does not write
+      const double rigid[3] = {v.rigid_mass, v.rigid_mass, v.rigid_inertia_z};
+      for (int i = 0; i < 3; ++i) {
+        int adr = m->dof_Madr[v.dof_adr + i];
+        for (int j = v.dof_adr + i; j >= v.dof_adr; j = m->dof_parentid[j], ++adr) {
+          d->qM[adr] = j == v.dof_adr + i ? rigid[i] + m->dof_armature[j] : 0.0;
+        }
+      }
+      continue;
+    }
     const HullParameters& p = v.hull;
     const mjtNum* qvel = d->qvel + v.dof_adr;
 

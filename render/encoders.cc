@@ -229,6 +229,7 @@ void WritePng(OutputFile* file, int width, int height, const std::vector<uint8_t
   context->height = height;
   context->pix_fmt = AV_PIX_FMT_RGB24;
   context->time_base = AVRational{1, 1};
+  context->compression_level = 3;  // zlib's 6 takes twice as long for a few per cent on flat figures
   AVFrame* frame = av_frame_alloc();
   AVPacket* packet = av_packet_alloc();
   std::string error;

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstring>
 #include <deque>
+#include <future>
 #include <stdexcept>
 
 namespace flotilla {
@@ -271,22 +272,68 @@ void VideoSink::Finish() {
   writer_.Finish();
 }
 
-PlotRecorder::PlotRecorder(const Scene& scene, double duration)
-    : scene_(scene), interval_(duration / 900), hand_points_(scene.agents().size()), errors_(scene.agents().size()) {}
-
-void PlotRecorder::Write(double t, const std::vector<AgentSample>& samples) {
-  if (t + 1e-9 < next_) return;
-  next_ = t + interval_;
-  times_.push_back(t);
-  for (size_t a = 0; a < samples.size(); ++a) {
-    hand_points_[a].push_back(samples[a].motion.hand_point);
-    errors_[a].push_back(samples[a].error);
-  }
+OffscreenPlotDrawer::OffscreenPlotDrawer(const Scene& scene, int width, int height) {
+  thread_ = std::thread([this, &scene, width, height] { Loop(scene, width, height); });
 }
 
-void PlotRecorder::WritePlots(OutputFile* trajectories_file, OutputFile* errors_file, int width, int height) const {
-  if (times_.empty()) throw std::runtime_error("no samples to plot");
-  OffscreenContext gl(scene_.parts().front(), width, height, mjFONTSCALE_200);  // any model: figures only
+OffscreenPlotDrawer::~OffscreenPlotDrawer() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    quit_ = true;
+  }
+  changed_.notify_all();
+  thread_.join();
+}
+
+void OffscreenPlotDrawer::Loop(const Scene& scene, int width, int height) {
+  std::unique_ptr<OffscreenContext> gl;
+  std::exception_ptr failed;
+  try {
+    gl = std::make_unique<OffscreenContext>(scene.parts().front(), width, height, mjFONTSCALE_200);  // any model: figures only
+    // llvmpipe compiles its shaders at the first draw: a figure of nothing, while the run goes
+    auto figure = std::make_unique<mjvFigure>();
+    mjv_defaultFigure(figure.get());
+    figure->linepnt[0] = 2;
+    figure->linedata[0][2] = figure->linedata[0][3] = 1;
+    mjr_rectangle(gl->viewport(), 1, 1, 1, 1);
+    mjr_figure(gl->viewport(), figure.get(), gl->context());
+    std::vector<uint8_t> rgb;
+    gl->ReadRgb(&rgb);
+  } catch (...) {
+    failed = std::current_exception();
+  }
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [this] { return requested_ || quit_; });
+  if (!requested_) return;
+  try {
+    if (failed) std::rethrow_exception(failed);
+    DrawPlots(*gl, *samples_, trajectories_, errors_);
+  } catch (...) {
+    error_ = std::current_exception();
+  }
+  done_ = true;
+  changed_.notify_all();
+}
+
+void OffscreenPlotDrawer::Draw(const PlotSamples& samples, OutputFile* trajectories, OutputFile* errors) {
+  if (samples.times().empty()) throw std::runtime_error("no samples to plot");
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (requested_) throw std::logic_error("OffscreenPlotDrawer::Draw: the plots are drawn once");
+  samples_ = &samples;
+  trajectories_ = trajectories;
+  errors_ = errors;
+  requested_ = true;
+  changed_.notify_all();
+  changed_.wait(lock, [this] { return done_; });
+  if (error_) std::rethrow_exception(error_);
+}
+
+void DrawPlots(OffscreenContext& gl, const PlotSamples& samples, OutputFile* trajectories_file, OutputFile* errors_file) {
+  const int width = gl.width(), height = gl.height();
+  const Scene& scene_ = samples.scene();
+  const std::vector<double>& times_ = samples.times();
+  const std::vector<std::vector<Vec2>>& hand_points_ = samples.hand_points();
+  const std::vector<std::vector<double>>& errors_ = samples.errors();
   auto figure = std::make_unique<mjvFigure>();
   std::vector<uint8_t> rgb;
   const size_t n = scene_.agents().size();
@@ -338,7 +385,9 @@ void PlotRecorder::WritePlots(OutputFile* trajectories_file, OutputFile* errors_
   mjr_rectangle(gl.viewport(), 1, 1, 1, 1);
   mjr_figure(gl.viewport(), figure.get(), gl.context());
   gl.ReadRgb(&rgb);
-  WritePng(errors_file, width, height, rgb);
+  // encoded while the other figure is drawn
+  std::vector<uint8_t> errors_rgb = std::move(rgb);
+  auto errors_png = std::async(std::launch::async, [&] { WritePng(errors_file, width, height, errors_rgb); });
 
   // hand-point paths with the formation at a few instants (the paper's Fig. 3a/4a)
   style(figure.get());
@@ -402,6 +451,7 @@ void PlotRecorder::WritePlots(OutputFile* trajectories_file, OutputFile* errors_
   mjr_figure(gl.viewport(), figure.get(), gl.context());
   gl.ReadRgb(&rgb);
   WritePng(trajectories_file, width, height, rgb);
+  errors_png.get();
 }
 
 }  // namespace flotilla

@@ -10,11 +10,9 @@ std::unique_ptr<VideoOutput> MakeVideo(const Scene& scene, const std::string& pa
   return std::make_unique<VideoSink>(scene, path, settings, law, duration);
 }
 
-std::unique_ptr<PlotOutput> MakePlots(const Scene& scene, double duration) {
-  return std::make_unique<PlotRecorder>(scene, duration);
-}
+std::unique_ptr<PlotDrawer> MakePlotDrawer(const Scene& scene) { return std::make_unique<OffscreenPlotDrawer>(scene); }
 
-const Renderer kRenderer{kRendererAbi, CheckVideoSettings, MakeVideo, MakePlots};
+const Renderer kRenderer{kRendererAbi, CheckVideoSettings, MakeVideo, MakePlotDrawer};
 
 }  // namespace
 

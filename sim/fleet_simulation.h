@@ -183,6 +183,9 @@ long ControlsAppliedOnThisThread();  // how many times mjcb_control applied ours
 // complete with the wrong physics and say nothing
 void CheckCallbacks();
 
+// one forward pass of a vessels-only model (see mujoco_simulation.cc)
+void VesselForward(const mjModel* m, mjData* d);
+
 }  // namespace flotilla::internal
 
 #endif  // FLOTILLA_SIM_FLEET_SIMULATION_H_

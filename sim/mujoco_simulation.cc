@@ -45,13 +45,13 @@ std::string GroupXml(const std::vector<std::pair<const mjModel*, const VesselBin
     const double hull[9] = {p.m11, p.m22, p.m33, p.m23, p.d11, p.d22, p.d33, p.d23, p.l};
     const std::string name = "v" + std::to_string(k);
     bodies += "<body name=\"" + name + "\">"
-              "<joint type=\"slide\" axis=\"1 0 0\"/><joint type=\"slide\" axis=\"0 1 0\"/><joint type=\"hinge\" axis=\"0 0 1\"/>"
+              "<joint type=\"slide\" axis=\"1 0 0\"/><joint type=\"slide\" axis=\"0 1 0\"/><joint name=\"" + name + "\" type=\"hinge\" axis=\"0 0 1\"/>"
               "<inertial pos=\"0 0 0\" quat=\"" + Numbers(m->body_iquat + 4 * v.body, 4) + "\" mass=\"" +
               Number(m->body_mass[v.body]) + "\" diaginertia=\"" + Numbers(m->body_inertia + 3 * v.body, 3) + "\"/>"
               "<geom type=\"sphere\" size=\"0.1\" mass=\"0\" contype=\"0\" conaffinity=\"0\" user=\"" + Numbers(hull, 9) + "\"/>"
               "<site name=\"" + name + "\"/></body>";
     motors += "<motor name=\"" + name + "/F\" site=\"" + name + "\" gear=\"1 0 0 0 0 0\"/>"
-              "<motor name=\"" + name + "/T\" site=\"" + name + "\" gear=\"0 0 0 0 0 1\"/>";
+              "<motor name=\"" + name + "/T\" joint=\"" + name + "\" gear=\"1\"/>";
     marks += kinematic[k] ? "k" : "-";
     // the optional hull parameters travel by name (OptionalHulls); here they only tell models apart
     double optional[HullParameters::kOptionalNames.size()];
@@ -64,6 +64,29 @@ std::string GroupXml(const std::vector<std::pair<const mjModel*, const VesselBin
          "<size nstack=\"" + std::to_string(2000 + 2000 * vessels.size()) + "\" njmax=\"1\" nconmax=\"1\" nuserdata=\"1\" nuser_geom=\"9\"/>"
          "<worldbody>" + bodies + "</worldbody><actuator>" + motors + "</actuator><!-- kinematic " + marks + " --></mujoco>";
 }
+
+}  // namespace
+
+// MuJoCo's forward pass without what a fleet's model never uses: cameras and lights, tendons,
+// the rigid mass matrix and its factorisation (the hydrodynamics callback writes the whole
+// M = M_RB + M_A of each vessel into qM and factors it), collisions and constraints (disabled),
+// sensors and energy (none). What is left runs in mj_forward's order; mjcb_control is called
+// here, where mj_forward calls it. Half the cost of mj_forward for a group of vessels.
+void internal::VesselForward(const mjModel* m, mjData* d) {
+  mj_kinematics(m, d);
+  mj_comPos(m, d);
+  mj_transmission(m, d);
+  mju_mulMatVec(d->actuator_velocity, d->actuator_moment, d->qvel, m->nu, m->nv);
+  mj_comVel(m, d);
+  mj_passive(m, d);  // ends with mjcb_passive: the hydrodynamics
+  mj_rne(m, d, 0, d->qfrc_bias);
+  if (mjcb_control) mjcb_control(m, d);
+  mj_fwdActuation(m, d);
+  mj_fwdAcceleration(m, d);
+  mj_fwdConstraint(m, d);
+}
+
+namespace {
 
 mjModel* CompileXml(const std::string& xml) {
   mjVFS vfs;
@@ -450,7 +473,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
       const mjModel* m = g.model->model;
       mjData* d = g.data;
       const long controls = internal::ControlsAppliedOnThisThread(), passives = HydrodynamicsAppliedOnThisThread();
-      CallMujoco([m, d] { mj_forwardSkip(m, d, mjSTAGE_NONE, 1); });
+      CallMujoco([m, d] { internal::VesselForward(m, d); });
       // the callbacks in place are ours (checked before the step); here: MuJoCo ran each once
       if (internal::ControlsAppliedOnThisThread() != controls + 1 || HydrodynamicsAppliedOnThisThread() != passives + 1) {
         throw std::runtime_error("MuJoCo's forward pass did not run Flotilla's control and passive callbacks once each (" +

@@ -1,7 +1,8 @@
 #include "flotilla/runner.h"
 
-#include <cmath>
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
@@ -26,30 +27,36 @@ double ShapeErrorOf(const Formation& formation, const std::vector<AgentSample>& 
   return formation.ShapeError(*h);
 }
 
+// x as printf's %.<precision>g writes it (std::to_chars promises the same text), without
+// printf's cost: formatting was a tenth of a small run
+void AppendG(std::string* out, double x, int precision) {
+  char text[64];
+  const auto [end, error] = std::to_chars(text, text + sizeof(text), x, std::chars_format::general, precision);
+  if (error != std::errc()) throw std::logic_error("CSV field too long");
+  out->append(text, static_cast<size_t>(end - text));
+}
+
 void CsvTrajectoryWriter::Write(double t, const std::vector<AgentSample>& samples) {
   buffer_.clear();
-  char time[64], numbers[512], shape[32], gamma[32];
-  const int shape_size = std::snprintf(shape, sizeof(shape), ",%.6g,", ShapeErrorOf(formation_, samples, &hand_points_));
-  if (shape_size < 0 || shape_size >= static_cast<int>(sizeof(shape))) throw std::logic_error("CSV shape field too long");
-  // 13 numbers of at most 24 characters each: the buffers cannot overflow (checked all the same)
-  const int time_size = std::snprintf(time, sizeof(time), "%.12g", t);
-  if (time_size < 0 || time_size >= static_cast<int>(sizeof(time))) throw std::logic_error("CSV time field too long");
+  std::string time, shape = ",";
+  AppendG(&time, t, 12);
+  AppendG(&shape, ShapeErrorOf(formation_, samples, &hand_points_), 6);
+  shape += ',';
   for (size_t a = 0; a < samples.size(); ++a) {
     const AgentSample& s = samples[a];
     const AgentMotion& m = s.motion;
-    // positions to 1e-6 m up to the 1e9 m allowed, the rest to 9 digits
-    const int n = std::snprintf(numbers, sizeof(numbers), "%.15g,%.15g,%.9g,%.9g,%.9g,%.9g,%.15g,%.15g,%.15g,%.15g,%.6g,%.6g,%.6g",
-                                m.x, m.y, m.psi, m.u, m.v, m.r, m.hand_point.x(), m.hand_point.y(), s.desired.x(),
-                                s.desired.y(), s.error, s.input.F, s.input.T);
-    if (n < 0 || n >= static_cast<int>(sizeof(numbers))) throw std::logic_error("CSV row too long");
-    buffer_.append(time, static_cast<size_t>(time_size));
+    buffer_ += time;
     buffer_ += prefixes_[a];
-    buffer_.append(numbers, static_cast<size_t>(n));
-    buffer_.append(shape, static_cast<size_t>(shape_size));
-    // empty for leaders and laws without a switching gain
-    const int gamma_size = s.gamma ? std::snprintf(gamma, sizeof(gamma), "%.9g", *s.gamma) : 0;
-    if (gamma_size < 0 || gamma_size >= static_cast<int>(sizeof(gamma))) throw std::logic_error("CSV gamma field too long");
-    buffer_.append(gamma, static_cast<size_t>(gamma_size));
+    // positions to 1e-6 m up to the 1e9 m allowed, the rest to 9 digits
+    const std::pair<double, int> fields[13] = {{m.x, 15}, {m.y, 15}, {m.psi, 9}, {m.u, 9}, {m.v, 9}, {m.r, 9},
+                                               {m.hand_point.x(), 15}, {m.hand_point.y(), 15}, {s.desired.x(), 15},
+                                               {s.desired.y(), 15}, {s.error, 6}, {s.input.F, 6}, {s.input.T, 6}};
+    for (int i = 0; i < 13; ++i) {
+      if (i) buffer_ += ',';
+      AppendG(&buffer_, fields[i].first, fields[i].second);
+    }
+    buffer_ += shape;
+    if (s.gamma) AppendG(&buffer_, *s.gamma, 9);  // empty for leaders and laws without a switching gain
     buffer_ += '\n';
   }
   file_.Write(buffer_);

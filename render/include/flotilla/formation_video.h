@@ -71,24 +71,31 @@ class VideoSink final : public VideoOutput {
   std::thread thread_;
 };
 
-// Keeps a thinned history of the run for the plots.
-class PlotRecorder final : public PlotOutput {
+// The plots (PlotDrawer) on OSMesa: the context is made, and the drawing warmed up, on a thread
+// of its own, which then draws when asked.
+class OffscreenPlotDrawer final : public PlotDrawer {
  public:
-  PlotRecorder(const Scene& scene, double duration);
-  void Write(double t, const std::vector<AgentSample>& samples) override;
-  // trajectories.png (paths, formation at a few instants) and errors.png (error vs t), into
-  // files the caller commits
-  void WritePlots(OutputFile* trajectories, OutputFile* errors, int width, int height) const;
-  void WritePlots(OutputFile* trajectories, OutputFile* errors) const override { WritePlots(trajectories, errors, 1280, 960); }
+  explicit OffscreenPlotDrawer(const Scene& scene, int width = kWidth, int height = kHeight);
+  ~OffscreenPlotDrawer() override;
+  OffscreenPlotDrawer(const OffscreenPlotDrawer&) = delete;
+  OffscreenPlotDrawer& operator=(const OffscreenPlotDrawer&) = delete;
+  void Draw(const PlotSamples& samples, OutputFile* trajectories, OutputFile* errors) override;
+  static constexpr int kWidth = 1280, kHeight = 960;
 
  private:
-  const Scene& scene_;
-  double interval_;
-  double next_ = 0;
-  std::vector<double> times_;
-  std::vector<std::vector<Vec2>> hand_points_;  // by agent
-  std::vector<std::vector<double>> errors_;     // by agent
+  void Loop(const Scene& scene, int width, int height);
+
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  const PlotSamples* samples_ = nullptr;
+  OutputFile *trajectories_ = nullptr, *errors_ = nullptr;
+  bool requested_ = false, done_ = false, quit_ = false;
+  std::exception_ptr error_;
+  std::thread thread_;
 };
+
+// Both figures of `samples` into the files, on gl (current on this thread).
+void DrawPlots(OffscreenContext& gl, const PlotSamples& samples, OutputFile* trajectories, OutputFile* errors);
 
 }  // namespace flotilla
 
