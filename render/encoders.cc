@@ -143,7 +143,7 @@ Mp4Writer::Mp4Writer(const std::string& path, const VideoSettings& settings)
   av_frame_get_buffer(c.frame, 0);
   c.packet = av_packet_alloc();
   c.sws = sws_getContext(settings.width, settings.height, AV_PIX_FMT_RGB24, settings.width, settings.height,
-                         AV_PIX_FMT_YUV420P, SWS_BILINEAR, nullptr, nullptr, nullptr);
+                         AV_PIX_FMT_YUV420P, SWS_FAST_BILINEAR, nullptr, nullptr, nullptr);
   thread_ = std::thread(&Mp4Writer::EncoderLoop, this);
 }
 
@@ -158,14 +158,19 @@ Mp4Writer::~Mp4Writer() {
   if (!finished_) codec_.reset();  // before file_ removes the temporary file
 }
 
-void Mp4Writer::Push(std::vector<uint8_t> rgb) {
-  if (rgb.size() != static_cast<size_t>(settings_.width) * settings_.height * 3) {
+void Mp4Writer::Push(std::vector<uint8_t>* rgb) {
+  if (rgb->size() != static_cast<size_t>(settings_.width) * settings_.height * 3) {
     throw std::invalid_argument("video frame of the wrong size");
   }
   std::unique_lock<std::mutex> lock(mutex_);
   changed_.wait(lock, [&] { return queue_.size() < 8 || !error_.empty(); });
   if (!error_.empty()) throw std::runtime_error(error_);
-  queue_.push_back(std::move(rgb));
+  queue_.push_back(std::move(*rgb));
+  rgb->clear();
+  if (!spare_.empty()) {
+    rgb->swap(spare_.front());
+    spare_.pop_front();
+  }
   ++frames_;
   changed_.notify_all();
 }
@@ -190,6 +195,8 @@ void Mp4Writer::EncoderLoop() {
       changed_.notify_all();
       return;
     }
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (spare_.size() < 2) spare_.push_back(std::move(rgb));
   }
 }
 

@@ -64,6 +64,8 @@ struct FormationRenderer::Impl {
   std::string law;
   size_t trail_points;
   std::vector<std::deque<Vec2>> trails;
+  static constexpr size_t kTrailStride = 3;
+  size_t frames = 0;
   bool camera_ready = false;
 
   Impl(const Scene& s, int width, int height, const std::string& l, int trail)
@@ -136,10 +138,12 @@ struct FormationRenderer::Impl {
     for (size_t a = 0; a < samples.size(); ++a) {
       const AgentMotion& m = samples[a].motion;
       SetVesselKinematics(model.get(), data, scene.vessels()[a], {m.x, m.y, m.psi, m.u, m.v, m.r});
+      // a point every kTrailStride frames (each segment is a geom that llvmpipe draws on its own)
       auto& trail = trails[a];
-      trail.push_back(m.hand_point);
-      if (trail.size() > trail_points) trail.pop_front();
+      if (frames % kTrailStride == 0) trail.push_back(m.hand_point);
+      if (trail.size() > trail_points / kTrailStride) trail.pop_front();
     }
+    ++frames;
     mj_kinematics(model.get(), data);
     mj_camlight(model.get(), data);
     FollowFleet(samples);
@@ -151,6 +155,7 @@ struct FormationRenderer::Impl {
       const bool leader = scene.agents()[a].role == Role::kLeader;
       const auto& trail = trails[a];
       for (size_t k = 1; k < trail.size(); ++k) AddLine(&scn, trail[k - 1], trail[k], leader ? kLeaderTrail : kFollowerTrail, 2);
+      if (!trail.empty()) AddLine(&scn, trail.back(), samples[a].motion.hand_point, leader ? kLeaderTrail : kFollowerTrail, 2);
       if (!leader) {
         AddMarker(&scn, samples[a].desired, 0.3, kDesiredRgba);
         worst = std::max(worst, samples[a].error);
@@ -238,7 +243,7 @@ void VideoSink::RenderLoop(const Scene& scene, const std::string& law) {
       }
       changed_.notify_all();  // room in the queue
       renderer.Render(frame.t, frame.samples, &rgb);
-      writer_.Push(rgb);
+      writer_.Push(&rgb);
     }
   } catch (...) {
     std::lock_guard<std::mutex> lock(mutex_);

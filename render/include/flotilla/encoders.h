@@ -31,7 +31,10 @@ class Mp4Writer {
   Mp4Writer(const Mp4Writer&) = delete;
   Mp4Writer& operator=(const Mp4Writer&) = delete;
 
-  void Push(std::vector<uint8_t> rgb);  // blocks when the encoder is several frames behind
+  // takes the frame, leaving in *rgb a buffer the encoder is done with (frames are megabytes:
+  // reused, not allocated, copied and zeroed each time); blocks when the encoder is several
+  // frames behind
+  void Push(std::vector<uint8_t>* rgb);
   void Finish();                         // flushes and closes, checked; rethrows encoder errors
   void Commit() { file_.Commit(); }      // after Finish(): the MP4 appears under its name
   long frames() const { return frames_; }
@@ -46,7 +49,7 @@ class Mp4Writer {
   std::unique_ptr<Codec> codec_;
   std::mutex mutex_;
   std::condition_variable changed_;
-  std::deque<std::vector<uint8_t>> queue_;
+  std::deque<std::vector<uint8_t>> queue_, spare_;
   bool closing_ = false, finished_ = false;
   std::string error_;
   std::thread thread_;
