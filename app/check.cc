@@ -101,6 +101,7 @@ nlohmann::json CheckReport(const Scene& scene, double checked_seconds) {
   report["rank_tolerance"] = rigidity.tolerance;
   report["rank_method"] = rigidity.method;
   report["lff_smallest_eigenvalue"] = rigidity.lff_smallest_eigenvalue;
+  report["lff_smallest_eigenvalue_converged"] = rigidity.lff_smallest_converged;  // false: an upper bound
   report["rigid"] = known ? nlohmann::json(rigidity.rigid) : nlohmann::json();
   report["lff_positive_definite"] = rigidity.lff_positive_definite;
   report["lff_eigenvalues"] = std::vector<double>(rigidity.lff_eigenvalues.data(),
@@ -219,7 +220,10 @@ std::string CheckText(const nlohmann::json& r) {
       << r["rank_method"].get<std::string>() << (r["rank_method"].get<std::string>().rfind("L_ff", 0) == 0 && !r["rank"].is_null()
                                                   ? ", which with two leaders is rank 2n - 4)\n" : ")\n")
       << "  eigenvalues of L_ff:";
-  if (r["lff_eigenvalues"].empty()) out << " smallest " << r["lff_smallest_eigenvalue"].get<double>() << " (the full list is printed up to 500 followers)";
+  if (r["lff_eigenvalues"].empty()) {
+    out << " smallest " << (r["lff_smallest_eigenvalue_converged"].get<bool>() ? "" : "at most ")
+        << r["lff_smallest_eigenvalue"].get<double>() << " (the full list is printed up to 500 followers)";
+  }
   for (double e : r["lff_eigenvalues"]) out << " " << e;
   out << (r["lff_positive_definite"].get<bool>() ? "  (positive definite)" : "  (NOT positive definite)") << "\n"
       << "  v0 = (" << r["v0"][0].get<double>() << ", " << r["v0"][1].get<double>() << ") m/s, leaders "

@@ -185,16 +185,19 @@ RigidityReport Formation::Rigidity(double relative_tolerance) const {
   if (lff_.rows() > 0 && lff_ldlt_.info() == Eigen::Success) {
     report.lff_positive_definite = lff_ldlt_.vectorD().minCoeff() > relative_tolerance * size;
     if (report.lff_positive_definite) {
-      // smallest eigenvalue by inverse iteration on the factorisation
-      Eigen::VectorXd x(lff_.rows());
+      // smallest eigenvalue by inverse iteration on the factorisation, estimated by the Rayleigh
+      // quotient (its error falls with the square of the eigenvalue ratio), in place: fresh
+      // vectors of a 100,000-vessel fleet cost more in page clearing than the solves
+      Eigen::VectorXd x(lff_.rows()), y(lff_.rows());
       for (Eigen::Index k = 0; k < x.size(); ++k) x(k) = std::sin(1.0 + static_cast<double>(k));  // generic start
       x.normalize();
       double lambda = 0;
-      for (int k = 0; k < 200; ++k) {
-        Eigen::VectorXd y = lff_ldlt_.solve(x);
-        const double next = 1.0 / y.norm();
-        x = y * next;
-        if (std::fabs(next - lambda) < 1e-12 * next) { lambda = next; break; }
+      report.lff_smallest_converged = false;
+      for (int k = 0; k < 100 && !report.lff_smallest_converged; ++k) {
+        y = lff_ldlt_.solve(x);  // into y's storage
+        const double next = 1.0 / x.dot(y);  // x unit: x^T L_ff^-1 x -> 1 / lambda_min, from above
+        x = y / y.norm();
+        report.lff_smallest_converged = std::fabs(next - lambda) < 1e-10 * next;  // printed to 6 digits
         lambda = next;
       }
       report.lff_smallest_eigenvalue = lambda;

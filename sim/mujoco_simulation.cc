@@ -61,7 +61,7 @@ std::string GroupXml(const std::vector<std::pair<const mjModel*, const VesselBin
   return "<mujoco model=\"vessels\"><compiler angle=\"radian\"/>"
          "<option gravity=\"0 0 0\"><flag contact=\"disable\" constraint=\"disable\" equality=\"disable\" "
          "frictionloss=\"disable\" limit=\"disable\" gravity=\"disable\"/></option>"
-         "<size nstack=\"" + std::to_string(2000 + 2000 * vessels.size()) + "\" njmax=\"1\" nconmax=\"1\" nuserdata=\"1\" nuser_geom=\"9\"/>"
+         "<size nstack=\"" + std::to_string(1000 + 250 * vessels.size()) + "\" njmax=\"1\" nconmax=\"1\" nuserdata=\"1\" nuser_geom=\"9\"/>"
          "<worldbody>" + bodies + "</worldbody><actuator>" + motors + "</actuator><!-- kinematic " + marks + " --></mujoco>";
 }
 

@@ -54,6 +54,9 @@ struct RigidityReport {
   Eigen::VectorXd singular_values;  // when computed
   Eigen::VectorXd lff_eigenvalues;  // all of them up to 500 followers, else empty
   double lff_smallest_eigenvalue = 0;
+  // false: inverse iteration stopped at 100 steps (close eigenvalues of a large fleet), and the
+  // value is an upper bound (a Rayleigh quotient)
+  bool lff_smallest_converged = true;
   bool rigid = false;            // rank == 2n - 4
   bool lff_positive_definite = false;
 };
