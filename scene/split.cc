@@ -288,6 +288,11 @@ std::optional<SplitScene> Split(const std::string& text, const std::string& dire
   }
   pieces.push_back({"</mujoco>", -1});
 
+  // a repeated custom name: MuJoCo refuses it, so the whole file goes to MuJoCo
+  std::unordered_set<std::string> names[3];
+  for (const CustomElement& e : reader.custom) {
+    if (!names[e.kind].insert(e.name).second) return std::nullopt;
+  }
   SplitScene split;
   split.custom = std::move(reader.custom);
   split.parts.resize(static_cast<size_t>(parts));
