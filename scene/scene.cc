@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -738,6 +739,21 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
     split = internal::Split(text, directory, kSplitAbove, kBodiesPerPart);
   } catch (const std::runtime_error& e) {
     throw SceneError(path + ": " + e.what());
+  }
+  // a fleet this machine cannot hold is refused before MuJoCo allocates (measured: 2.7 GB to
+  // load, check and run 100,000 vessels; FLOTILLA_MEMORY_LIMIT_MB sets a lower or higher limit)
+  if (split) {
+    const double needed = 30e3 * split->bodies;
+    double limit = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
+    if (const char* cap = std::getenv("FLOTILLA_MEMORY_LIMIT_MB"); cap && std::atof(cap) > 0) limit = std::atof(cap) * (1 << 20);
+    if (limit > 0 && needed > limit) {
+      std::ostringstream what;
+      what.precision(3);
+      what << path << ": " << split->bodies << " vessels need about " << needed / (1 << 30)
+           << " GiB to load and run (30 kB each), more than the " << limit / (1 << 30) << " GiB "
+           << (std::getenv("FLOTILLA_MEMORY_LIMIT_MB") ? "FLOTILLA_MEMORY_LIMIT_MB allows" : "this machine has");
+      throw SceneError(what.str());
+    }
   }
   const std::string with_values = overrides.empty() ? "" : " with the values given for it";
   if (!split) {

@@ -294,6 +294,7 @@ std::optional<SplitScene> Split(const std::string& text, const std::string& dire
     if (!names[e.kind].insert(e.name).second) return std::nullopt;
   }
   SplitScene split;
+  split.bodies = static_cast<int>(bodies.size());
   split.custom = std::move(reader.custom);
   split.parts.resize(static_cast<size_t>(parts));
   for (const Piece& piece : pieces) {

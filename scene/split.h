@@ -37,6 +37,7 @@ CustomSection CustomOfModel(const mjModel* m);
 
 struct SplitScene {
   std::vector<std::string> parts;  // MJCF texts, the file's top-level bodies in order across them
+  int bodies = 0;                  // top-level bodies
   CustomSection custom;            // read from the file and its includes
 };
 

@@ -204,6 +204,17 @@ TEST(SplitScenes, AFleetTooLargeForOneModelIsRefusedWithItsSize) {
   EXPECT_FALSE(std::filesystem::exists(dir / "trajectory.csv"));
 }
 
+TEST(SplitScenes, AFleetTooLargeForTheMachineIsRefusedBeforeMujocoAllocates) {
+  const std::string path = testing::WriteTempXml(Generated(600));
+  const auto r = testing::RunShell("FLOTILLA_MEMORY_LIMIT_MB=10 " + std::string(FLOTILLA_BINARY) + " check " + path + " 2>&1");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("600 vessels need about 0.0168 GiB to load and run (30 kB each), more than the 0.00977 GiB "
+                       "FLOTILLA_MEMORY_LIMIT_MB allows"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(testing::RunShell("FLOTILLA_MEMORY_LIMIT_MB=100 " + std::string(FLOTILLA_BINARY) + " check " + path).exit_code, 0);
+}
+
 TEST(Generate, TenThousandVesselsCheckAndRun) {
   const std::string path = testing::WriteTempXml(Generated(10000));
   auto r = testing::RunShell(std::string(FLOTILLA_BINARY) + " check --json " + path);
