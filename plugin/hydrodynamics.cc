@@ -191,11 +191,11 @@ std::vector<VesselBinding> FindVessels(const mjModel* m, const HydrodynamicsOpti
       if (it != options.named_hulls->end()) named = &it->second;
     }
     if (named) {
-      if (named->geom < 0 || named->geom >= m->body_geomnum[b]) {
+      if (named->geom < NamedHull::kNoGeom || named->geom >= m->body_geomnum[b]) {
         Fail(v.name, "its hull geom " + std::to_string(named->geom) + " is not one of its " +
                          std::to_string(m->body_geomnum[b]) + " geoms");
       }
-      v.hull_geom = m->body_geomadr[b] + named->geom;
+      v.hull_geom = named->geom == NamedHull::kNoGeom ? -1 : m->body_geomadr[b] + named->geom;
       v.hull = named->hull;
     } else {
       ReadUserHull(m, options, &v);

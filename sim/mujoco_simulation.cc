@@ -33,8 +33,9 @@ std::string Numbers(const double* x, int count) {
 }
 
 // MJCF of a few vessels at the origin (they never touch: no contacts), with the same rigid
-// bodies, hulls and motors as in the scene; body k is "v<k>". Groups with equal text share a
-// compiled model; the environment (disturbances) is the fleet's, not the model's.
+// bodies, hulls and motors as in the scene; body k is "v<k>". No geoms: nothing collides or is
+// drawn here, and the hulls go by name (HydrodynamicsOptions::named_hulls). Groups with equal
+// text share a compiled model; the environment (disturbances) is the fleet's, not the model's.
 std::string GroupXml(const std::vector<std::pair<const mjModel*, const VesselBinding*>>& vessels,
                      const std::vector<bool>& kinematic) {
   std::string bodies, motors, marks;
@@ -48,12 +49,12 @@ std::string GroupXml(const std::vector<std::pair<const mjModel*, const VesselBin
               "<joint type=\"slide\" axis=\"1 0 0\"/><joint type=\"slide\" axis=\"0 1 0\"/><joint name=\"" + name + "\" type=\"hinge\" axis=\"0 0 1\"/>"
               "<inertial pos=\"0 0 0\" quat=\"" + Numbers(m->body_iquat + 4 * v.body, 4) + "\" mass=\"" +
               Number(m->body_mass[v.body]) + "\" diaginertia=\"" + Numbers(m->body_inertia + 3 * v.body, 3) + "\"/>"
-              "<geom type=\"sphere\" size=\"0.1\" mass=\"0\" contype=\"0\" conaffinity=\"0\" user=\"" + Numbers(hull, 9) + "\"/>"
               "<site name=\"" + name + "\"/></body>";
     motors += "<motor name=\"" + name + "/F\" site=\"" + name + "\" gear=\"1 0 0 0 0 0\"/>"
               "<motor name=\"" + name + "/T\" joint=\"" + name + "\" gear=\"1\"/>";
     marks += kinematic[k] ? "k" : "-";
-    // the optional hull parameters travel by name (OptionalHulls); here they only tell models apart
+    // the hull travels by name (OptionalHulls too); here it only tells models apart
+    marks += " {" + Numbers(hull, 9) + "}";
     double optional[HullParameters::kOptionalNames.size()];
     for (size_t i = 0; i < HullParameters::kOptionalNames.size(); ++i) optional[i] = p.Optional(static_cast<int>(i));
     marks += " [" + Numbers(optional, static_cast<int>(HullParameters::kOptionalNames.size())) + "]";
@@ -61,7 +62,7 @@ std::string GroupXml(const std::vector<std::pair<const mjModel*, const VesselBin
   return "<mujoco model=\"vessels\"><compiler angle=\"radian\"/>"
          "<option gravity=\"0 0 0\"><flag contact=\"disable\" constraint=\"disable\" equality=\"disable\" "
          "frictionloss=\"disable\" limit=\"disable\" gravity=\"disable\"/></option>"
-         "<size nstack=\"" + std::to_string(1000 + 250 * vessels.size()) + "\" njmax=\"1\" nconmax=\"1\" nuserdata=\"1\" nuser_geom=\"9\"/>"
+         "<size nstack=\"" + std::to_string(1000 + 250 * vessels.size()) + "\" njmax=\"1\" nconmax=\"1\" nuserdata=\"1\"/>"
          "<worldbody>" + bodies + "</worldbody><actuator>" + motors + "</actuator><!-- kinematic " + marks + " --></mujoco>";
 }
 
@@ -188,9 +189,9 @@ class MujocoFleetSimulation final : public FleetSimulation {
           model->model = CompileXml(xml);
           HydrodynamicsOptions options;
           options.environment = &environment_;
-          // the whole hull, d32 and nonlinear terms included: the nine user numbers do not hold them
+          // the whole hull by name, d32 and nonlinear terms included (the models have no geoms)
           std::map<std::string, NamedHull> hulls;
-          for (int k = 0; k < group.count; ++k) hulls["v" + std::to_string(k)] = NamedHull{0, "vessel", members[k].second->hull};
+          for (int k = 0; k < group.count; ++k) hulls["v" + std::to_string(k)] = NamedHull{NamedHull::kNoGeom, "vessel", members[k].second->hull};
           options.named_hulls = &hulls;
           for (int k = 0; k < group.count; ++k) {
             if (kinematic[k]) options.kinematic_bodies.insert("v" + std::to_string(k));

@@ -44,7 +44,8 @@ struct VesselBinding {
 // A hull given by name in the file: custom numerics "flotilla/hull/<type>/<parameter>", one per
 // HullParameters::kNames, for a vessel type (default class) <type> (see models/README.md).
 struct NamedHull {
-  int geom = 0;      // which of the body's geoms is the hull, in element order
+  static constexpr int kNoGeom = -1;  // a body with no geom (the vessel engine's own models)
+  int geom = 0;      // which of the body's geoms is the hull, in element order; or kNoGeom
   std::string type;  // the vessel type, for messages
   HullParameters hull;
 };
