@@ -300,7 +300,10 @@ int Run(const RunCommand& command) {
   // the render module (some 130 libraries), then the plots' OpenGL context, made while the run
   // goes; one thread for both: threads made while dlopen runs wait for it (glibc's TLS lock)
   std::future<std::unique_ptr<PlotDrawer>> drawer;
-  if (command.plots) drawer = std::async(std::launch::async, [&scene] { return GetRenderer().plot_drawer(scene); });
+  if (command.plots) {
+    CheckRendererExists();  // not only after the run
+    drawer = std::async(std::launch::async, [&scene] { return GetRenderer().plot_drawer(scene); });
+  }
   const RunSettings settings = ApplyOverrides(scene, command.overrides);
   if (command.video) GetRenderer().check_video_settings(command.video_settings);  // size, rate, encoder and preset
   auto simulation = MakeSimulation(scene, settings);

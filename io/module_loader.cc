@@ -11,7 +11,9 @@
 
 namespace flotilla {
 
-void* OpenModule(const std::string& file_name, const char* env, const char* entry, bool global) {
+namespace {
+
+std::vector<std::string> Candidates(const std::string& file_name, const char* env) {
   std::vector<std::string> candidates;
   if (const char* file = std::getenv(env); file && *file) {
     candidates.push_back(file);
@@ -21,6 +23,22 @@ void* OpenModule(const std::string& file_name, const char* env, const char* entr
     const std::string here = n > 0 ? std::filesystem::path(std::string(self, static_cast<size_t>(n))).parent_path().string() : ".";
     candidates = {here + "/" + file_name, here + "/" FLOTILLA_MODULE_RELATIVE "/" + file_name};
   }
+  return candidates;
+}
+
+}  // namespace
+
+void CheckModuleExists(const std::string& file_name, const char* env) {
+  std::string tried;
+  for (const std::string& file : Candidates(file_name, env)) {
+    if (std::filesystem::exists(file)) return;
+    tried += (tried.empty() ? "" : "; ") + file + ": no such file";
+  }
+  throw std::runtime_error("cannot load " + file_name + ": " + tried);
+}
+
+void* OpenModule(const std::string& file_name, const char* env, const char* entry, bool global) {
+  const std::vector<std::string> candidates = Candidates(file_name, env);
   std::string tried;
   for (const std::string& file : candidates) {
     if (!std::filesystem::exists(file)) {

@@ -194,8 +194,10 @@ TEST(RenderModule, RenderingAndMpiLibrariesLoadOnlyWhenUsed) {
 
 TEST(RenderModule, AMissingModuleIsAClearErrorAndLeavesNoOutputs) {
   const std::string dir = TempDir("missing");
+  // refused before the run, not after it (40 s here)
   const auto r = RunShell("FLOTILLA_RENDER_MODULE=/nonexistent/librender.so " + Flotilla() + " run " + PaperScene() +
-                          " --duration 0.5 --out " + dir + " 2>&1");
+                          " --out " + dir + " 2>&1");
+  EXPECT_EQ(r.out.find("final err"), std::string::npos) << r.out;
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.out.find("cannot load libflotilla_render_module.so: /nonexistent/librender.so: no such file"), std::string::npos)
       << r.out;

@@ -56,6 +56,14 @@ const Renderer& GetRenderer() {
   return *g_renderer;
 }
 
+void CheckRendererExists() {
+  {
+    std::lock_guard<std::mutex> lock(g_mutex);
+    if (g_renderer) return;
+  }
+  CheckModuleExists(kRenderModuleName, "FLOTILLA_RENDER_MODULE");
+}
+
 void UseRenderer(const Renderer& linked) {
   std::lock_guard<std::mutex> lock(g_mutex);
   g_renderer = &linked;

@@ -14,6 +14,10 @@ namespace flotilla {
 // `global`: its libraries' symbols for what they open in turn (Open MPI's components).
 void* OpenModule(const std::string& file_name, const char* env, const char* entry, bool global = false);
 
+// Throws OpenModule's error when none of the files it would try exists: a cheap early check
+// before a long run that opens the module at its end.
+void CheckModuleExists(const std::string& file_name, const char* env);
+
 }  // namespace flotilla
 
 #endif  // FLOTILLA_MODULE_LOADER_H_

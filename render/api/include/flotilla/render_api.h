@@ -80,6 +80,8 @@ constexpr int kRendererAbi = 1000 * static_cast<int>(sizeof(Renderer)) + static_
 // FLOTILLA_RENDER_MODULE names another file). Throws std::runtime_error naming the file and
 // what the loader said.
 const Renderer& GetRenderer();
+// throws GetRenderer's error now when the module's file is missing (it would load later)
+void CheckRendererExists();
 void UseRenderer(const Renderer& linked);
 // the module's file name, for messages and the build
 constexpr const char* kRenderModuleName = "libflotilla_render_module.so";
