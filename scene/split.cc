@@ -135,16 +135,21 @@ struct Reader {
   }
 };
 
-// names of one type in a subtree -> its part; false when a name repeats (MuJoCo then says so)
+// names of one type in a subtree -> its part; false when a name of any element repeats within
+// its kind, which MuJoCo refuses but could not see across parts
 bool Collect(const XMLElement* e, int part, std::unordered_map<std::string, int>* bodies,
-             std::unordered_map<std::string, int>* joints, std::unordered_map<std::string, int>* sites) {
+             std::unordered_map<std::string, int>* joints, std::unordered_map<std::string, int>* sites,
+             std::unordered_set<std::string>* all) {
   const std::string tag = e->Name();
+  if (const char* name = e->Attribute("name"); name && !all->insert((tag == "freejoint" ? "joint" : tag) + ":" + name).second) {
+    return false;
+  }
   auto* names = tag == "body" ? bodies : tag == "joint" || tag == "freejoint" ? joints : tag == "site" ? sites : nullptr;
   if (names) {
-    if (const char* name = e->Attribute("name"); name && !names->emplace(name, part).second) return false;
+    if (const char* name = e->Attribute("name")) names->emplace(name, part);
   }
   for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
-    if (!Collect(c, part, bodies, joints, sites)) return false;
+    if (!Collect(c, part, bodies, joints, sites, all)) return false;
   }
   return true;
 }
@@ -210,9 +215,16 @@ std::optional<SplitScene> Split(const std::string& text, const std::string& dire
   reader.directory = directory;
   const int parts = static_cast<int>((bodies.size() + bodies_per_part - 1) / bodies_per_part);
   std::unordered_map<std::string, int> body_part, joint_part, site_part;
-  for (size_t b = 0; b < bodies.size(); ++b) {
-    if (!Collect(bodies[b], static_cast<int>(b) / bodies_per_part, &body_part, &joint_part, &site_part)) return std::nullopt;
+  std::unordered_set<std::string> element_names;  // "<tag>:<name>" of every named element in the world
+  for (const XMLElement* e : statics) {
+    if (const char* name = e->Attribute("name")) element_names.insert(std::string(e->Name()) + ":" + name);
   }
+  for (size_t b = 0; b < bodies.size(); ++b) {
+    if (!Collect(bodies[b], static_cast<int>(b) / bodies_per_part, &body_part, &joint_part, &site_part, &element_names)) {
+      return std::nullopt;
+    }
+  }
+  std::unordered_set<std::string> actuators;  // every actuator kind shares one name space
   // the part of a custom element named "<body>/...", -1 for the scene's own keys
   auto custom_part = [&](const std::string& name) {
     const size_t slash = name.find('/');
@@ -256,6 +268,7 @@ std::optional<SplitScene> Split(const std::string& text, const std::string& dire
           }
         }
         if (a->Attribute("tendon")) return std::nullopt;
+        if (const char* name = a->Attribute("name"); name && !actuators.insert(name).second) return std::nullopt;
         pieces.push_back({Print(a), part});
       }
       pieces.push_back({"</actuator>", -1});
@@ -289,9 +302,9 @@ std::optional<SplitScene> Split(const std::string& text, const std::string& dire
   pieces.push_back({"</mujoco>", -1});
 
   // a repeated custom name: MuJoCo refuses it, so the whole file goes to MuJoCo
-  std::unordered_set<std::string> names[3];
+  std::unordered_set<std::string> custom_names[3];
   for (const CustomElement& e : reader.custom) {
-    if (!names[e.kind].insert(e.name).second) return std::nullopt;
+    if (!custom_names[e.kind].insert(e.name).second) return std::nullopt;
   }
   SplitScene split;
   split.bodies = static_cast<int>(bodies.size());

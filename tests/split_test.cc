@@ -180,6 +180,11 @@ TEST(SplitScenes, ErrorsNameTheFileTheElementAndThePart) {
   bad.replace(bad.find("<body name=\"v500\""), 17, "<body name=\"v100\"");
   what = load_error(bad);
   EXPECT_NE(what.find("repeated name"), std::string::npos) << what;
+  // a motor's name used twice, in two parts
+  bad = xml;
+  bad.replace(bad.find("<motor name=\"v500/F\""), 20, "<motor name=\"v100/F\"");
+  what = load_error(bad);
+  EXPECT_NE(what.find("repeated name"), std::string::npos) << what;
   // a setting given twice: the whole file goes to MuJoCo, which refuses it
   bad = xml;
   bad.insert(bad.find("<custom>") + 8, "<numeric name=\"flotilla/duration\" data=\"5\"/>");
