@@ -618,30 +618,30 @@ Vec2 HandPoint(const VesselKinematics& k, double l) {
 struct Scene::WholeModel {
   std::once_flag once;
   std::unique_ptr<mjModel, ModelDelete> model;  // a split scene's, once compiled
-  CustomValues overrides;                       // what the scene was loaded with
+  std::string text;                             // what the parts were made from (a split scene's)
   std::vector<int> bodies;                      // in model(), by agent; a split scene's
   std::vector<std::pair<int, int>> motors;      // idem, F and T
 };
 
 mjModel* Scene::model() const {
   if (!split()) return parts_.front().get();
+  // refused outside call_once: a callable that throws there is best avoided
+  double nu = 0, nv = 0;
+  for (const auto& part : parts_) { nu += part->nu; nv += part->nv; }
+  const double bytes = 8 * nu * nv;  // MuJoCo 2.2.2's actuator_moment; the rest is linear
+  const double physical = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
+  const double cap = std::min(4.0 * (1 << 30), physical > 0 ? physical / 2 : 4.0 * (1 << 30));
+  if (bytes > cap) {
+    std::ostringstream what;
+    what.precision(3);
+    what << path_ << ": " << vessels_.size() << " vessels are too many for one MuJoCo model (the single-model engine "
+         << "and videos need one): MuJoCo 2.2.2's mjData would hold a dense " << nu << " x " << nv
+         << " actuator matrix, " << bytes / (1 << 30) << " GiB, over this machine's limit of " << cap / (1 << 30)
+         << " GiB; the vessel-model engine (the default) runs it";
+    throw SceneError(what.str());
+  }
   std::call_once(whole_->once, [this] {
-    double nu = 0, nv = 0;
-    for (const auto& part : parts_) { nu += part->nu; nv += part->nv; }
-    const double bytes = 8 * nu * nv;  // MuJoCo 2.2.2's actuator_moment; the rest is linear
-    const double physical = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
-    const double cap = std::min(4.0 * (1 << 30), physical > 0 ? physical / 2 : 4.0 * (1 << 30));
-    if (bytes > cap) {
-      std::ostringstream what;
-      what.precision(3);
-      what << path_ << ": " << vessels_.size() << " vessels are too many for one MuJoCo model (the single-model engine "
-           << "and videos need one): MuJoCo 2.2.2's mjData would hold a dense " << nu << " x " << nv
-           << " actuator matrix, " << bytes / (1 << 30) << " GiB, over this machine's limit of " << cap / (1 << 30)
-           << " GiB; the vessel-model engine (the default) runs it";
-      throw SceneError(what.str());
-    }
-    const std::string text = whole_->overrides.empty() ? ReadText(path_) : internal::WithCustomElements(path_, whole_->overrides);
-    std::unique_ptr<mjModel, ModelDelete> m(CompileText(path_, text, whole_->overrides.empty(), " (the whole fleet as one model)"));
+    std::unique_ptr<mjModel, ModelDelete> m(CompileText(path_, whole_->text, false, " (the whole fleet as one model)"));
     std::unordered_map<std::string, int> bodies, actuators;
     for (int b = 0; b < m->nbody; ++b) {
       if (const char* name = mj_id2name(m.get(), mjOBJ_BODY, b)) bodies.emplace(name, b);
@@ -766,7 +766,7 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
     }
   }
   scene.whole_ = std::make_shared<WholeModel>();
-  scene.whole_->overrides = overrides;
+  if (split) scene.whole_->text = text;  // model() compiles what the parts were, not the file as it is then
   const mjModel* m = scene.parts_.front().get();
   CustomReader custom(path, split ? std::move(split->custom) : internal::CustomOfModel(m));
   split.reset();

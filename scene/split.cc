@@ -4,6 +4,7 @@
 #include <tinyxml2.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -66,9 +67,13 @@ void ReadCustom(const XMLElement* custom, CustomSection* out) {
     if (tag == "numeric") {
       element.kind = CustomElement::kNumeric;
       element.numbers = Reals(Attribute(e, "data"), what + " data");
-      const int size = e->IntAttribute("size", -1);
-      if (size >= 0 && static_cast<size_t>(size) < element.numbers.size()) {
-        throw std::runtime_error(what + ": has more data than its size=\"" + std::to_string(size) + "\"");
+      // MuJoCo compiles every numeric in some part and refuses a bad size there; this only keeps
+      // a huge one from being allocated first
+      const std::vector<double> sizes = Reals(Attribute(e, "size"), what + " size");
+      const double size = sizes.empty() ? -1 : sizes[0];
+      if (sizes.size() > 1 || (size >= 0 && size < static_cast<double>(element.numbers.size())) || size > 1e6 ||
+          size != std::floor(size)) {
+        throw std::runtime_error(what + ": size=\"" + Attribute(e, "size") + "\" does not hold its data");
       }
       if (size > 0) element.numbers.resize(static_cast<size_t>(size), 0.0);
       if (element.numbers.empty()) throw std::runtime_error(what + ": has neither data nor a size");
@@ -79,13 +84,20 @@ void ReadCustom(const XMLElement* custom, CustomSection* out) {
     } else if (tag == "tuple") {
       element.kind = CustomElement::kTuple;
       for (const XMLElement* item = e->FirstChildElement("element"); item; item = item->NextSiblingElement("element")) {
-        element.items.push_back({Attribute(item, "objtype"), Attribute(item, "objname"), item->DoubleAttribute("prm", 0.0)});
+        const std::vector<double> prm = Reals(Attribute(item, "prm"), what + " element prm");
+        if (prm.size() > 1) throw std::runtime_error(what + ": element prm=\"" + Attribute(item, "prm") + "\" has too much data");
+        element.items.push_back({Attribute(item, "objtype"), Attribute(item, "objname"), prm.empty() ? 0.0 : prm[0]});
       }
     } else {
       throw std::runtime_error("custom: <" + tag + "> is not a custom element (numeric, text or tuple)");
     }
     out->push_back(std::move(element));
   }
+}
+
+// <compiler settotalmass>: MuJoCo would scale each part to the whole fleet's mass
+bool ScalesMass(const XMLElement* e) {
+  return std::strcmp(e->Name(), "compiler") == 0 && e->DoubleAttribute("settotalmass", -1) > 0;
 }
 
 // whether an element or any of its descendants is an <include>
@@ -127,7 +139,7 @@ struct Reader {
       } else if (tag != "compiler" && tag != "option" && tag != "size" && tag != "visual" && tag != "statistic" &&
                  tag != "default" && tag != "asset") {
         return false;
-      } else if (HasInclude(e)) {
+      } else if (HasInclude(e) || ScalesMass(e)) {
         return false;
       }
     }
@@ -207,8 +219,10 @@ std::optional<SplitScene> Split(const std::string& text, const std::string& dire
     (std::strcmp(e->Name(), "body") == 0 ? bodies : statics).push_back(e);
   }
   if (static_cast<int>(bodies.size()) <= split_above || HasInclude(world)) return std::nullopt;
+  if (world->FirstAttribute()) return std::nullopt;  // MuJoCo refuses them; a part would not see them
   for (const XMLElement* e : statics) {
-    if (std::strcmp(e->Name(), "frame") == 0 || e->FirstChildElement()) return std::nullopt;
+    // a camera or light aimed at a body would miss it in the other parts
+    if (std::strcmp(e->Name(), "frame") == 0 || e->FirstChildElement() || e->Attribute("target")) return std::nullopt;
   }
 
   Reader reader;
@@ -225,12 +239,17 @@ std::optional<SplitScene> Split(const std::string& text, const std::string& dire
     }
   }
   std::unordered_set<std::string> actuators;  // every actuator kind shares one name space
-  // the part of a custom element named "<body>/...", -1 for the scene's own keys
+  // where MuJoCo compiles a numeric or text: "<body>/..." and "flotilla/shape/<body>" with the
+  // body, the rest (a few: the scene's settings, the user's own) in the first part
   auto custom_part = [&](const std::string& name) {
+    const std::string shape = "flotilla/shape/";
+    if (name.rfind(shape, 0) == 0) {
+      auto it = body_part.find(name.substr(shape.size()));
+      return it == body_part.end() ? 0 : it->second;
+    }
     const size_t slash = name.find('/');
-    if (slash == std::string::npos) return -1;
-    auto it = body_part.find(name.substr(0, slash));
-    return it == body_part.end() ? -1 : it->second;
+    auto it = slash == std::string::npos ? body_part.end() : body_part.find(name.substr(0, slash));
+    return it == body_part.end() ? 0 : it->second;
   };
 
   // the text around the parts' bodies, actuators and custom elements, in the file's order
@@ -256,6 +275,7 @@ std::optional<SplitScene> Split(const std::string& text, const std::string& dire
       for (size_t b = 0; b < bodies.size(); ++b) pieces.push_back({Print(bodies[b]), static_cast<int>(b) / bodies_per_part});
       pieces.push_back({"</worldbody>", -1});
     } else if (tag == "actuator") {
+      if (HasInclude(e)) return std::nullopt;
       pieces.push_back({"<actuator>", -1});
       for (const XMLElement* a = e->FirstChildElement(); a; a = a->NextSiblingElement()) {
         // with the body it drives; one that names nothing of a body goes to the first part
@@ -273,12 +293,12 @@ std::optional<SplitScene> Split(const std::string& text, const std::string& dire
       }
       pieces.push_back({"</actuator>", -1});
     } else if (tag == "custom") {
+      if (HasInclude(e)) return std::nullopt;
       ReadCustom(e, &reader.custom);
       // a vessel's own numerics go with it (its disturbance is read with the vessel)
       pieces.push_back({"<custom>", -1});
       for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
-        if (std::strcmp(c->Name(), "tuple") == 0) continue;
-        if (const int part = custom_part(Attribute(c, "name")); part >= 0) pieces.push_back({Print(c), part});
+        if (std::strcmp(c->Name(), "tuple") != 0) pieces.push_back({Print(c), custom_part(Attribute(c, "name"))});
       }
       pieces.push_back({"</custom>", -1});
     } else if (tag == "size") {
@@ -293,7 +313,7 @@ std::optional<SplitScene> Split(const std::string& text, const std::string& dire
       pieces.push_back({Print(size), -1});
     } else if (tag == "compiler" || tag == "option" || tag == "visual" || tag == "statistic" || tag == "default" ||
                tag == "asset") {
-      if (HasInclude(e)) return std::nullopt;
+      if (HasInclude(e) || ScalesMass(e)) return std::nullopt;
       pieces.push_back({Print(e), -1});
     } else {
       return std::nullopt;  // sensors, tendons, equalities, contacts, keyframes: they may join bodies
@@ -301,10 +321,20 @@ std::optional<SplitScene> Split(const std::string& text, const std::string& dire
   }
   pieces.push_back({"</mujoco>", -1});
 
-  // a repeated custom name: MuJoCo refuses it, so the whole file goes to MuJoCo
+  // a repeated custom name: MuJoCo refuses it, so the whole file goes to MuJoCo; so do tuples
+  // of objects other than bodies, which only MuJoCo resolves (no part compiles tuples)
   std::unordered_set<std::string> custom_names[3];
   for (const CustomElement& e : reader.custom) {
     if (!custom_names[e.kind].insert(e.name).second) return std::nullopt;
+    if (e.kind != CustomElement::kTuple) continue;
+    if (e.name.empty()) return std::nullopt;
+    for (const CustomElement::Item& item : e.items) {
+      if (item.objtype != "body") return std::nullopt;
+      // MuJoCo refuses an unknown object too; the scene names a triangle's own way
+      if (!element_names.count("body:" + item.objname) && e.name.rfind("flotilla/triangle/", 0) != 0) {
+        throw std::runtime_error("custom tuple '" + e.name + "': element '" + item.objname + "': no body has that name");
+      }
+    }
   }
   SplitScene split;
   split.bodies = static_cast<int>(bodies.size());

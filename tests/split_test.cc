@@ -138,6 +138,45 @@ TEST(SplitScenes, TheCustomSectionReadFromTheFileIsWhatMujocoCompiles) {
   }
 }
 
+TEST(SplitScenes, WhatAPartCouldNotCompileAsTheWholeFileGoesToMujocoWhole) {
+  const std::string xml = Generated(600);
+  const std::string dir = std::filesystem::path(testing::WriteTempXml(xml)).parent_path().string();
+  auto split = [&](const std::string& text) { return internal::Split(text, dir, Scene::kSplitAbove, Scene::kBodiesPerPart); };
+  auto with = [&](const std::string& before, const std::string& insert) {
+    std::string text = xml;
+    text.insert(text.find(before), insert);
+    return text;
+  };
+  ASSERT_TRUE(split(xml).has_value());
+  EXPECT_EQ(split(xml)->bodies, 600);
+  // each part would be scaled to the whole fleet's mass
+  EXPECT_FALSE(split(with("<worldbody>", "<compiler settotalmass=\"6000\"/>")).has_value());
+  // a camera aimed at a body of one part
+  EXPECT_FALSE(split(with("<light", "<camera mode=\"targetbody\" target=\"v1\"/>")).has_value());
+  // includes inside sections, attributes of the world
+  EXPECT_FALSE(split(with("<motor", "<include file=\"x.xml\"/>")).has_value());
+  std::string world = xml;
+  world.replace(world.find("<worldbody>"), 11, "<worldbody name=\"w\">");
+  EXPECT_FALSE(split(world).has_value());
+  // a tuple of other objects than bodies: only MuJoCo resolves them
+  EXPECT_FALSE(split(with("</custom>", "<tuple name=\"mine\"><element objtype=\"site\" objname=\"v1\"/></tuple>")).has_value());
+  // what MuJoCo refuses is refused
+  auto refusal = [&](const std::string& text) {
+    try {
+      split(text);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(refusal(with("</custom>", "<tuple name=\"mine\"><element objtype=\"body\" objname=\"nope\"/></tuple>")),
+            "custom tuple 'mine': element 'nope': no body has that name");
+  EXPECT_EQ(refusal(with("</custom>", "<tuple name=\"mine\"><element objtype=\"body\" objname=\"v1\" prm=\"45 45\"/></tuple>")),
+            "custom tuple 'mine': element prm=\"45 45\" has too much data");
+  EXPECT_EQ(refusal(with("</custom>", "<numeric name=\"mine\" size=\"2000000000\"/>")),
+            "custom numeric 'mine': size=\"2000000000\" does not hold its data");
+}
+
 TEST(SplitScenes, ValuesGivenForTheFileReachTheParts) {
   const std::string path = testing::WriteTempXml(Generated(600));
   CustomValues values;
