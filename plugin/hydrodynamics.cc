@@ -253,6 +253,20 @@ long HydrodynamicsAppliedOnThisThread() { return t_passive_calls; }
 
 void Hydrodynamics::AttachData(const mjData* d, int first) { first_vessel_[d] = first; }
 
+namespace {
+
+// a vessel's 3x3 block of the sparse qM (its armature on the diagonal), written, not added
+void WriteMassBlock(const mjModel* m, mjData* d, int dof, const double w[3][3]) {
+  for (int i = 0; i < 3; ++i) {
+    int adr = m->dof_Madr[dof + i];
+    for (int j = dof + i; j >= dof; j = m->dof_parentid[j], ++adr) {
+      d->qM[adr] = w[i][j - dof] + (j == dof + i ? m->dof_armature[j] : 0.0);
+    }
+  }
+}
+
+}  // namespace
+
 void Hydrodynamics::Apply(const mjModel* m, mjData* d) const {
   auto attached = first_vessel_.find(d);
   const int first = attached == first_vessel_.end() ? 0 : attached->second;
@@ -261,13 +275,8 @@ void Hydrodynamics::Apply(const mjModel* m, mjData* d) const {
     if (v.kinematic) {
       // moved by hand, no forces; its block still gets MuJoCo's rigid one, which a forward pass
       // without mj_crb (VesselForward) does not write
-      const double rigid[3] = {v.rigid_mass, v.rigid_mass, v.rigid_inertia_z};
-      for (int i = 0; i < 3; ++i) {
-        int adr = m->dof_Madr[v.dof_adr + i];
-        for (int j = v.dof_adr + i; j >= v.dof_adr; j = m->dof_parentid[j], ++adr) {
-          d->qM[adr] = j == v.dof_adr + i ? rigid[i] + m->dof_armature[j] : 0.0;
-        }
-      }
+      const double rigid[3][3] = {{v.rigid_mass, 0, 0}, {0, v.rigid_mass, 0}, {0, 0, v.rigid_inertia_z}};
+      WriteMassBlock(m, d, v.dof_adr, rigid);
       continue;
     }
     const HullParameters& p = v.hull;
@@ -287,12 +296,7 @@ void Hydrodynamics::Apply(const mjModel* m, mjData* d) const {
         {c * c * p.m11 + s * s * p.m22, c * s * (p.m11 - p.m22), -s * p.m23},
         {c * s * (p.m11 - p.m22), s * s * p.m11 + c * c * p.m22, c * p.m23},
         {-s * p.m23, c * p.m23, p.m33}};
-    for (int i = 0; i < 3; ++i) {
-      int adr = m->dof_Madr[v.dof_adr + i];
-      for (int j = v.dof_adr + i; j >= v.dof_adr; j = m->dof_parentid[j], ++adr) {
-        d->qM[adr] = w[i][j - v.dof_adr] + (j == v.dof_adr + i ? m->dof_armature[j] : 0.0);
-      }
-    }
+    WriteMassBlock(m, d, v.dof_adr, w);
 
     // body-frame force: the environment's, then each term's (what MuJoCo's rigid dynamics lack)
     const mjtNum* origin = m->body_pos + 3 * v.body;
