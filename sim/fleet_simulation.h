@@ -184,7 +184,7 @@ long ControlsAppliedOnThisThread();  // how many times mjcb_control applied ours
 void CheckCallbacks();
 
 // one forward pass of a vessels-only model (see mujoco_simulation.cc)
-void VesselForward(const mjModel* m, mjData* d);
+void VesselForward(const mjModel* m, mjData* d, bool bias_free);
 
 }  // namespace flotilla::internal
 

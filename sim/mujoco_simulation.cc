@@ -73,14 +73,24 @@ std::string GroupXml(const std::vector<std::pair<const mjModel*, const VesselBin
 // M = M_RB + M_A of each vessel into qM and factors it), collisions and constraints (disabled),
 // sensors and energy (none). What is left runs in mj_forward's order; mjcb_control is called
 // here, where mj_forward calls it. Half the cost of mj_forward for a group of vessels.
-void internal::VesselForward(const mjModel* m, mjData* d) {
+// `bias_free`: a model of vessels alone with gravity off and plain motors (GroupXml). A vessel's
+// rigid mass matrix is the constant diag(m, m, I_z) (the hydrodynamics refuses any other), so
+// MuJoCo's bias force C(q, q')q' + g(q) is identically zero; mj_comVel (cvel, cdof_dot) and the
+// actuators' velocities feed nothing else there.
+void internal::VesselForward(const mjModel* m, mjData* d, bool bias_free) {
   mj_kinematics(m, d);
   mj_comPos(m, d);
   mj_transmission(m, d);
-  mju_mulMatVec(d->actuator_velocity, d->actuator_moment, d->qvel, m->nu, m->nv);
-  mj_comVel(m, d);
+  if (!bias_free) {
+    mju_mulMatVec(d->actuator_velocity, d->actuator_moment, d->qvel, m->nu, m->nv);
+    mj_comVel(m, d);
+  }
   mj_passive(m, d);  // ends with mjcb_passive: the hydrodynamics
-  mj_rne(m, d, 0, d->qfrc_bias);
+  if (bias_free) {
+    mju_zero(d->qfrc_bias, m->nv);
+  } else {
+    mj_rne(m, d, 0, d->qfrc_bias);
+  }
   if (mjcb_control) mjcb_control(m, d);
   mj_fwdActuation(m, d);
   mj_fwdAcceleration(m, d);
@@ -199,6 +209,17 @@ class MujocoFleetSimulation final : public FleetSimulation {
             model->motor_T.push_back(2 * k + 1);
           }
           model->hydro = std::make_unique<Hydrodynamics>(model->model, options);
+          // no gravity, no fluid forces (the only other users of cvel), nothing but vessels, motors
+          // whose force is gear * ctrl
+          const mjModel* built = model->model;
+          bool plain = !(built->opt.disableflags & mjDSBL_GRAVITY) || built->opt.density != 0 || built->opt.viscosity != 0 ||
+                       static_cast<size_t>(built->nbody) != members.size() + 1;
+          for (int i = 0; i < built->nu; ++i) {
+            plain = plain || built->actuator_dyntype[i] != mjDYN_NONE || built->actuator_gaintype[i] != mjGAIN_FIXED ||
+                    built->actuator_biastype[i] != mjBIAS_NONE;
+          }
+          if (plain) throw std::logic_error("a vessel model is not bias-free");
+          model->bias_free = true;
           model->first_in_userdata = true;
           internal::RegisterControl(model->model, model.get());
           model->registered = true;
@@ -208,7 +229,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
         group.at_origin = true;
         AddGroup(std::move(group));
       }
-      stage_motion_.resize(n);
+      for (auto& motion : stage_motion_) motion.resize(n);
       stage_inputs_.resize(n);
       for (auto& k : kz_) k = Eigen::VectorXd::Zero(controller_.state_size());
       z0_ = z_;
@@ -299,6 +320,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
     std::unique_ptr<Hydrodynamics> hydro;
     std::vector<int> motor_F, motor_T;  // actuator ids of vessel k's inputs
     bool first_in_userdata = false;     // several data share this model: userdata[0] is the first agent
+    bool bias_free = false;             // GroupXml's vessels alone: see VesselForward
     bool registered = false;            // with the control callback's registry
   };
   struct Group {
@@ -435,11 +457,12 @@ class MujocoFleetSimulation final : public FleetSimulation {
       std::copy(g.data->qpos, g.data->qpos + g.q0.size(), g.q0.begin());
       std::copy(g.data->qvel, g.data->qvel + g.v0.size(), g.v0.begin());
     }
+    // one barrier a stage: everything else a thread writes is its own (vessels, controller
+    // state, inputs), and the motion its neighbours read alternates between two buffers
     for (int s = 0; s < stage_count_; ++s) {
       Guarded(w, [&] { StageState(s, begin, end, first_agent, end_agent, t0); });
       if (threads_ > 1) barrier_.Wait();  // every vessel's stage state is known
       Guarded(w, [&] { StageDerivative(s, begin, end, first_agent, end_agent, t0); });
-      if (threads_ > 1) barrier_.Wait();  // nobody still reads this stage's motion
     }
     Guarded(w, [&] { Combine(begin, end, first_agent, end_agent, t0); });
   }
@@ -457,7 +480,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
       }
       g.data->time = t0 + kStageA[s] * h;
       SetPrescribed(g, g.data->time);
-      for (int k = 0; k < g.count; ++k) stage_motion_[g.first + k] = MotionOfVessel(g, k);
+      for (int k = 0; k < g.count; ++k) stage_motion_[s % 2][g.first + k] = MotionOfVessel(g, k);
     }
     const int z_begin = controller_.StateOffset(first_agent), z_end = StateEnd(end_agent);
     for (int i = z_begin; i < z_end; ++i) z_stage_[i] = z0_[i] + (s > 0 ? kStageA[s] * h * kz_[s - 1][i] : 0.0);
@@ -466,7 +489,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
   // my agents' inputs and controller derivatives, then MuJoCo's accelerations of my vessels
   void StageDerivative(int s, int begin, int end, int first_agent, int end_agent, double t0) {
     const double h = settings_.timestep;
-    controller_.EvaluateRange(t0 + kStageA[s] * h, stage_motion_, z_stage_.data(), &stage_inputs_, kz_[s].data(),
+    controller_.EvaluateRange(t0 + kStageA[s] * h, stage_motion_[s % 2], z_stage_.data(), &stage_inputs_, kz_[s].data(),
                               first_agent, end_agent);
     if (s == 0) std::copy(stage_inputs_.begin() + first_agent, stage_inputs_.begin() + end_agent, step_inputs_.begin() + first_agent);
     for (int gi = begin; gi < end; ++gi) {
@@ -474,7 +497,8 @@ class MujocoFleetSimulation final : public FleetSimulation {
       const mjModel* m = g.model->model;
       mjData* d = g.data;
       const long controls = internal::ControlsAppliedOnThisThread(), passives = HydrodynamicsAppliedOnThisThread();
-      CallMujoco([m, d] { internal::VesselForward(m, d); });
+      const bool bias_free = g.model->bias_free;
+      CallMujoco([m, d, bias_free] { internal::VesselForward(m, d, bias_free); });
       // the callbacks in place are ours (checked before the step); here: MuJoCo ran each once
       if (internal::ControlsAppliedOnThisThread() != controls + 1 || HydrodynamicsAppliedOnThisThread() != passives + 1) {
         throw std::runtime_error("MuJoCo's forward pass did not run Flotilla's control and passive callbacks once each (" +
@@ -517,7 +541,8 @@ class MujocoFleetSimulation final : public FleetSimulation {
 
   std::map<std::string, std::unique_ptr<GroupModel>> models_;
   std::vector<Group> groups_;
-  std::vector<AgentMotion> stage_motion_;
+  // by stage parity: a thread may write stage s + 1's while another still reads stage s's
+  std::array<std::vector<AgentMotion>, 2> stage_motion_;
   std::vector<ControlInput> stage_inputs_;
   std::array<Eigen::VectorXd, 4> kz_;
   Eigen::VectorXd z0_, z_stage_;

@@ -542,6 +542,31 @@ TEST(AddedMass, MassMatrixHoldsFullInertiaAndEnergyMatches) {
   for (int i = 0; i < 9; ++i) EXPECT_DOUBLE_EQ(again[i], dense[i]);
 }
 
+// MuJoCo's bias force qfrc_bias for a lone body on slide x, slide y, hinge z with its centre of
+// mass at `ipos`, gravity off, at a moving state
+std::vector<double> RigidBias(const std::string& ipos) {
+  ModelPtr m = LoadXml(
+      "<mujoco><option><flag gravity=\"disable\"/></option><worldbody><body name=\"v\">"
+      "<joint type=\"slide\" axis=\"1 0 0\"/><joint type=\"slide\" axis=\"0 1 0\"/><joint type=\"hinge\" axis=\"0 0 1\"/>"
+      "<inertial pos=\"" + ipos + "\" quat=\"0.9 0 0 0.3\" mass=\"180\" diaginertia=\"10 90 98.55\"/>"
+      "</body></worldbody></mujoco>");
+  DataPtr d(mj_makeData(m.get()));
+  const double q[3] = {3.0, -2.0, 0.7}, v[3] = {1.5, -0.8, 0.9};
+  std::copy(q, q + 3, d->qpos);
+  std::copy(v, v + 3, d->qvel);
+  mj_forward(m.get(), d.get());
+  return std::vector<double>(d->qfrc_bias, d->qfrc_bias + 3);
+}
+
+// The vessel engine skips mj_comVel and mj_rne for its vessel models (VesselForward's
+// bias_free): what the hydrodynamics accepts, a centre of mass at the body origin, has a constant
+// rigid mass matrix and so no bias force at all. Off the origin, the same body has one.
+TEST(RigidBias, IsZeroWithTheCentreOfMassAtTheBodyOrigin) {
+  for (double f : RigidBias("0 0 0")) EXPECT_LE(std::fabs(f), 1e-12);
+  const std::vector<double> offset = RigidBias("0.3 0 0");
+  EXPECT_GT(std::fabs(offset[0]) + std::fabs(offset[1]), 10.0);  // m * x_g * r^2 = 43.7 N
+}
+
 // runs one vessel for a few seconds and returns its final qpos
 std::vector<double> RunAlone(const std::string& type) {
   Loaded m = LoadWithHulls(OneVessel(type));
