@@ -133,6 +133,7 @@ Formation::Formation(int n, std::vector<int> leaders, std::vector<Triangle> tria
 LocalGradient Formation::LocalGradientOf(int a) const {
   LocalGradient g;
   const std::vector<int>& nb = neighbours_[a];
+  g.slots_.assign(nb.size(), Eigen::Matrix2d::Zero());
   auto slot = [&](int b) { return static_cast<int>(std::find(nb.begin(), nb.end(), b) - nb.begin()); };
   for (int t : triangles_of_[a]) {
     const Triangle& tri = triangles_[t];
@@ -144,7 +145,8 @@ LocalGradient Formation::LocalGradientOf(int a) const {
     if (tri.i != a) { others[k] = tri.i; blocks[k++] = &b.A_i; }
     if (tri.j != a) { others[k] = tri.j; blocks[k++] = &b.A_j; }
     if (tri.k != a) { others[k] = tri.k; blocks[k++] = &b.A_k; }
-    g.terms_.push_back({own.transpose() * *blocks[0], own.transpose() * *blocks[1], slot(others[0]), slot(others[1])});
+    g.slots_[slot(others[0])] += own.transpose() * *blocks[0];
+    g.slots_[slot(others[1])] += own.transpose() * *blocks[1];
   }
   return g;
 }

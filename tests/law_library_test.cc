@@ -69,7 +69,7 @@ TEST(LawLibrary, BrokenLibrariesAreRefusedNamingTheFile) {
   e = LoadError(Library("no_entry_points"));
   EXPECT_NE(e.find("not a Flotilla law library"), std::string::npos) << e;
   e = LoadError(Library("bad_version"));
-  EXPECT_NE(e.find("built against law API version 999, and this Flotilla's is 1: rebuild the library"), std::string::npos)
+  EXPECT_NE(e.find("built against law API version 999, and this Flotilla's is " + std::to_string(FLOTILLA_LAW_API_VERSION) + ": rebuild the library"), std::string::npos)
       << e;
   e = LoadError(Library("no_laws"));
   EXPECT_NE(e.find("libtest_no_laws.so': registers no laws"), std::string::npos) << e;

@@ -69,26 +69,20 @@ class LocalGradient {
   LocalGradient() = default;
   Vec2 operator()(const std::vector<Vec2>& relative) const {
     Vec2 g = Vec2::Zero();
-    for (const Term& t : terms_) g += t.first * relative[t.first_slot] + t.second * relative[t.second_slot];
+    for (size_t s = 0; s < slots_.size(); ++s) g += slots_[s] * relative[s];
     return g;
   }
   // the same as a 2 x 2k matrix G on the k relative vectors stacked: F = G [x_1; ...; x_k]
   Eigen::MatrixXd Matrix(int slots) const {
     Eigen::MatrixXd G = Eigen::MatrixXd::Zero(2, 2 * slots);
-    for (const Term& t : terms_) {
-      G.block<2, 2>(0, 2 * t.first_slot) += t.first;
-      G.block<2, 2>(0, 2 * t.second_slot) += t.second;
-    }
+    for (size_t s = 0; s < slots_.size(); ++s) G.block<2, 2>(0, 2 * static_cast<int>(s)) = slots_[s];
     return G;
   }
 
  private:
   friend class Formation;
-  struct Term {
-    Eigen::Matrix2d first, second;
-    int first_slot, second_slot;
-  };
-  std::vector<Term> terms_;
+  // one block per neighbour slot, its triangles' terms summed: half the products of a term each
+  std::vector<Eigen::Matrix2d> slots_;
 };
 
 class Formation {

@@ -33,20 +33,29 @@ class ModelRegistry {
   T* Find(const mjModel* m) {
     thread_local Cache cache;
     const unsigned long generation = generation_.load(std::memory_order_acquire);
-    if (cache.owner != this || cache.model != m || cache.generation != generation) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      auto it = map_.find(m);
-      cache = {this, m, it == map_.end() ? nullptr : it->second, generation_.load(std::memory_order_relaxed)};
+    if (cache.owner != this || cache.generation != generation) cache = Cache{this, generation};
+    for (const Entry& e : cache.entries) {
+      if (e.model == m) return e.value;
     }
-    return cache.value;
+    // a miss: a fleet steps a few distinct models in turn, so a handful of entries serve it
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = map_.find(m);
+    Entry& slot = cache.entries[cache.next++ % kCacheEntries];
+    slot = {m, it == map_.end() ? nullptr : it->second};
+    return slot.value;
   }
 
  private:
-  struct Cache {
-    const void* owner = nullptr;
+  static constexpr unsigned kCacheEntries = 8;
+  struct Entry {
     const mjModel* model = nullptr;
     T* value = nullptr;
+  };
+  struct Cache {
+    const void* owner = nullptr;
     unsigned long generation = 0;
+    Entry entries[kCacheEntries] = {};
+    unsigned next = 0;
   };
   std::mutex mutex_;
   std::unordered_map<const mjModel*, T*> map_;
