@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "engine_comparison.h"
+#include "flotilla/law_api.h"
 #include "flotilla/law_library.h"
 #include "flotilla/law_registry.h"
 #include "test_support.h"
