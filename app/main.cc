@@ -19,6 +19,7 @@
 #include "flotilla/law_registry.h"
 #include "flotilla/limits.h"
 #include "flotilla/output_file.h"
+#include "flotilla/figures.h"
 #include "run.h"
 
 namespace {
@@ -155,7 +156,9 @@ int main(int argc, char** argv) {
   AddLawLibraries(run, &law_libraries);
   run->add_flag("--video", run_command.video, "also write DIR/video.mp4 (H.264, yuv420p)");
   bool no_plots = false;
-  run->add_flag("--no-plots", no_plots, "skip DIR/trajectories.png and DIR/errors.png");
+  run->add_flag("--no-plots", no_plots, "skip the figures (DIR/trajectories.png, errors.png, ...)");
+  std::string figure_formats = "png";
+  run->add_option("--figures", figure_formats, "the figures' formats, from png, svg, pdf (default png), e.g. png,svg,pdf");
   using flotilla::VideoSettings;
   run->add_option("--width", run_command.video_settings.width, "video width in pixels (even; default 1280)")
       ->check(Integer(VideoSettings::kMinSize, VideoSettings::kMaxWidth));
@@ -169,6 +172,16 @@ int main(int argc, char** argv) {
                   "for tests: raise this signal when the simulation has finished")
       ->check(CLI::IsMember({"INT", "TERM", "HUP"}))
       ->group("");  // hidden from --help
+
+  flotilla::PlotCommand plot_command;
+  CLI::App* plot = app.add_subcommand(
+      "plot", "Draw a finished run's figures again from DIR/trajectory.csv and DIR/summary.json (into DIR), or, given "
+              "several run directories, their tracking errors on one figure (comparison_errors*.png, in the current "
+              "directory or --out). Needs gnuplot.");
+  plot->footer(exit_status);
+  plot->add_option("dirs", plot_command.dirs, "run directories")->required();
+  plot->add_option("--out", plot_command.out, "where the figures go (default: DIR for one run, else .)");
+  plot->add_option("--figures", plot_command.formats, "formats, from png, svg, pdf (default png)");
 
   flotilla::CompareCommand compare_command;
   CLI::App* compare = app.add_subcommand(
@@ -225,8 +238,10 @@ int main(int argc, char** argv) {
     if (check->parsed()) return CheckedExit(Check(scene_path, json, strict));
     if (run->parsed()) {
       run_command.plots = !no_plots;
+      run_command.figure_formats = flotilla::ParseFigureFormats(figure_formats);
       return CheckedExit(flotilla::Run(run_command));
     }
+    if (plot->parsed()) return CheckedExit(flotilla::Plot(plot_command));
     if (compare->parsed()) return CheckedExit(flotilla::Compare(compare_command));
     if (sweep->parsed()) {
       sweep_command.plots = !no_sweep_plots;

@@ -9,10 +9,11 @@
 #include <cstdio>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
-#include <future>
 #include <iostream>
 
+#include "flotilla/figures.h"
 #include "flotilla/render_api.h"
 #include "flotilla/law_registry.h"
 #include "flotilla/output_file.h"
@@ -63,8 +64,42 @@ const char* SignalName(int signal) {
 
 // the files a run may write, the summary first: an earlier run's are removed before a new one
 // starts, and a summary must never outlive the files it describes
-const std::vector<std::string> kRunOutputs = {"summary.json", "trajectory.csv", "video.mp4", "trajectories.png",
-                                              "errors.png"};
+const std::vector<std::string> kRunOutputs = [] {
+  std::vector<std::string> names = {"summary.json", "trajectory.csv", "video.mp4"};
+  for (const std::string& f : AllFigureFileNames()) names.push_back(f);
+  return names;
+}();
+
+// the figures drawn by `draw`, written (checked) into temporary files beside path_of(file), not
+// yet committed; a failure leaves nothing
+std::vector<std::unique_ptr<OutputFile>> DrawFigureFiles(const std::vector<std::string>& names, const std::vector<std::string>& formats,
+                                                         const std::function<std::string(const std::string&)>& path_of,
+                                                         const std::function<void(std::vector<FigureJob>*)>& draw) {
+  std::vector<std::unique_ptr<OutputFile>> files;
+  std::vector<FigureJob> jobs;
+  for (const std::string& name : names) {
+    FigureJob job;
+    job.name = name;
+    job.formats = formats;
+    for (const std::string& format : formats) files.push_back(std::make_unique<OutputFile>(path_of(name + "." + format)));
+    jobs.push_back(job);
+  }
+  draw(&jobs);
+  size_t i = 0;
+  for (FigureJob& job : jobs) {
+    for (const std::string& format : formats) {
+      files[i]->Write(job.bytes[format]);
+      files[i++]->Close();
+    }
+  }
+  return files;
+}
+
+std::string FileList(const std::vector<std::unique_ptr<OutputFile>>& files) {
+  std::string list;
+  for (size_t i = 0; i < files.size(); ++i) list += (i ? ", " : "") + files[i]->path();
+  return list;
+}
 
 // the scene must not be among the files the run replaces
 void CheckSceneIsNotAnOutput(const std::string& scene, const OutputDirectory& out, const std::vector<std::string>& names) {
@@ -274,6 +309,11 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
     e["settle_times"] = settle;
   }
   j["agents"] = agents;
+  // the formation's triangles, as indices into "agents" (the figures draw the shape)
+  nlohmann::json triangles = nlohmann::json::array();
+  for (const Triangle& t : scene.formation().triangles()) triangles.push_back({t.i, t.j, t.k});
+  j["triangles"] = triangles;
+  j["maneuvering"] = scene.trajectory() && !scene.trajectory()->is_translation();
   j["shape_error"] = {{"final", result.shape_error_final}, {"largest_over_second_half", result.shape_error_late_max}};
   // the fleet's: sums over the followers, and the closest approach of any two vessels' centres
   nlohmann::json fleet = {{"iae", 0.0}, {"ise", 0.0}, {"effort", {{"abs_F", 0.0}, {"abs_T", 0.0}, {"F2", 0.0}, {"T2", 0.0}}}};
@@ -297,13 +337,8 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
 
 int Run(const RunCommand& command) {
   const Scene scene = Scene::Load(command.scene);
-  // the render module (some 130 libraries), then the plots' OpenGL context, made while the run
-  // goes; one thread for both: threads made while dlopen runs wait for it (glibc's TLS lock)
-  std::future<std::unique_ptr<PlotDrawer>> drawer;
-  if (command.plots) {
-    CheckRendererExists();  // not only after the run
-    drawer = std::async(std::launch::async, [&scene] { return GetRenderer().plot_drawer(scene); });
-  }
+  // gnuplot draws the figures after the run, from its files: a missing one stops it before
+  const std::string gnuplot = command.plots ? FindGnuplot() : "";
   const RunSettings settings = ApplyOverrides(scene, command.overrides);
   if (command.video) GetRenderer().check_video_settings(command.video_settings);  // size, rate, encoder and preset
   auto simulation = MakeSimulation(scene, settings);
@@ -313,7 +348,16 @@ int Run(const RunCommand& command) {
   OutputDirectory out(command.out);
   std::vector<std::string> outputs = {"summary.json", "trajectory.csv"};
   if (command.video) outputs.push_back("video.mp4");
-  if (command.plots) outputs.insert(outputs.end(), {"trajectories.png", "errors.png"});
+  if (command.plots) {
+    // every figure this run may draw: which ones depends on the run (e.g. an adaptive γ)
+    for (const std::string& name : AllFigureFileNames()) {
+      for (const std::string& format : command.figure_formats) {
+        if (name.size() > format.size() && name.compare(name.size() - format.size() - 1, std::string::npos, "." + format) == 0) {
+          outputs.push_back(name);
+        }
+      }
+    }
+  }
   CheckSceneIsNotAnOutput(command.scene, out, kRunOutputs);
   out.Claim(outputs, kRunOutputs);
   // the video first: a bad size or a missing encoder must stop the run before it starts
@@ -325,11 +369,6 @@ int Run(const RunCommand& command) {
   TeeSink sinks;
   sinks.Add(&csv);
   if (video) sinks.Add(video.get());
-  std::unique_ptr<PlotSamples> plots;
-  if (command.plots) {
-    plots = std::make_unique<PlotSamples>(scene, settings.duration);
-    sinks.Add(plots.get());
-  }
 
   RunOptions options;
   options.stop = &g_signal;
@@ -361,46 +400,66 @@ int Run(const RunCommand& command) {
                                                               : exit_status::kDiverged;
   }
 
-  // the other outputs, each into its temporary file; a signal stops before the next one
-  if (video && !g_signal.load()) video->Finish();
-  std::unique_ptr<OutputFile> trajectories_png, errors_png;
-  if (plots && !g_signal.load()) {
-    trajectories_png = std::make_unique<OutputFile>(out.File("trajectories.png"));
-    errors_png = std::make_unique<OutputFile>(out.File("errors.png"));
-    drawer.get()->Draw(*plots, trajectories_png.get(), errors_png.get());
-  }
-  OutputFile summary(out.File("summary.json"));
-  summary.Write(SummaryJson(scene, settings, result).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   // a signal after the simulation: the CSV is complete, nothing else is written
   auto interrupted = [&](const char* when) {
     const int signal = g_signal.load();
     csv.Commit();
-    std::fprintf(stderr, "flotilla: %s: interrupted by %s %s; %s is complete, no video, plots or summary written\n",
+    std::fprintf(stderr, "flotilla: %s: interrupted by %s %s; %s is complete, no video, figures or summary written\n",
                  scene.path().c_str(), SignalName(signal), when, csv.path().c_str());
     return exit_status::kSignal + signal;
   };
-  if (g_signal.load()) return interrupted("after the simulation");
-
+  // the other outputs, each into its temporary file; a signal stops before the next one
+  if (video && !g_signal.load()) video->Finish();
   // all written and closed (a full disk shows here), then under their names, the summary last:
   // its presence means all are there
+  const nlohmann::json summary_json = SummaryJson(scene, settings, result);
   csv.Close();
-  if (plots) {
-    trajectories_png->Close();
-    errors_png->Close();
+  if (g_signal.load()) return interrupted("after the simulation");
+  // the figures from the CSV as written, as `flotilla plot` draws them
+  std::vector<std::unique_ptr<OutputFile>> figures;
+  if (command.plots) {
+    const RunRecord record = ReadRun(csv.temporary_path(), summary_json, std::filesystem::path(command.out).lexically_normal().filename().string());
+    figures = DrawFigureFiles(RunFigureNames(record), command.figure_formats, [&](const std::string& f) { return out.File(f); },
+                              [&](std::vector<FigureJob>* jobs) { DrawRunFigures(record, gnuplot, jobs); });
   }
+  OutputFile summary(out.File("summary.json"));
+  summary.Write(summary_json.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   summary.Close();
   if (g_signal.load()) return interrupted("while finishing the outputs");  // fsync can take seconds
   csv.Commit();
   if (video) video->Commit();
-  if (plots) {
-    trajectories_png->Commit();
-    errors_png->Commit();
-  }
+  for (auto& f : figures) f->Commit();
   summary.Commit();
   std::printf("wrote %s\n", csv.path().c_str());
   if (video) std::printf("wrote %s (%ld frames)\n", out.File("video.mp4").c_str(), video->frames());
-  if (plots) std::printf("wrote %s and %s\n", trajectories_png->path().c_str(), errors_png->path().c_str());
+  if (!figures.empty()) std::printf("wrote %s\n", FileList(figures).c_str());
   std::printf("wrote %s\n", summary.path().c_str());
+  return exit_status::kCompleted;
+}
+
+int Plot(const PlotCommand& command) {
+  const std::vector<std::string> formats = ParseFigureFormats(command.formats);
+  const std::string gnuplot = FindGnuplot();
+  std::vector<RunRecord> runs;
+  for (const std::string& dir : command.dirs) {
+    runs.push_back(ReadRunDirectory(dir));
+    if (!runs.back().truncation.empty()) std::fprintf(stderr, "flotilla: warning: %s\n", runs.back().truncation.c_str());
+  }
+  const std::string out = !command.out.empty() ? command.out : runs.size() == 1 ? command.dirs[0] : std::string(".");
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (!std::filesystem::is_directory(out)) throw OutputError(out + ": cannot be made a directory" + (ec ? " (" + ec.message() + ")" : ""));
+  auto path_of = [&](const std::string& f) { return (std::filesystem::path(out) / f).string(); };
+  std::vector<std::unique_ptr<OutputFile>> figures;
+  if (runs.size() == 1) {
+    figures = DrawFigureFiles(RunFigureNames(runs[0]), formats, path_of,
+                              [&](std::vector<FigureJob>* jobs) { DrawRunFigures(runs[0], gnuplot, jobs); });
+  } else {
+    figures = DrawFigureFiles(ComparisonFigureNames(), formats, path_of,
+                              [&](std::vector<FigureJob>* jobs) { DrawComparisonFigures(runs, gnuplot, jobs); });
+  }
+  for (auto& f : figures) f->Commit();
+  std::printf("wrote %s\n", FileList(figures).c_str());
   return exit_status::kCompleted;
 }
 

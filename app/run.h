@@ -42,10 +42,20 @@ struct RunCommand {
   Overrides overrides;
   bool video = false;
   bool plots = true;
+  std::vector<std::string> figure_formats = {"png"};  // ParseFigureFormats'
   VideoSettings video_settings;
   std::string raise_after_simulation;  // tests only: INT, TERM or HUP raised when the loop ends
 };
 int Run(const RunCommand& command);
+
+// `flotilla plot DIR...`: one run's figures again (into DIR, or `out`), or several runs' error
+// curves on one figure (into `out`, else the current directory)
+struct PlotCommand {
+  std::vector<std::string> dirs;
+  std::string out;
+  std::string formats = "png";
+};
+int Plot(const PlotCommand& command);
 
 struct CompareCommand {
   std::string scene;

@@ -22,3 +22,9 @@ add_library(flotilla_render_module MODULE $<TARGET_OBJECTS:flotilla_render_objec
 target_link_libraries(flotilla_render_module PRIVATE mujoco::mujoco PkgConfig::OSMESA PkgConfig::LIBAV)
 set_target_properties(flotilla_render_module PROPERTIES PREFIX "lib" OUTPUT_NAME flotilla_render_module
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# a finished run's figures, drawn by gnuplot from the run's files: no MuJoCo, no OpenGL
+add_library(flotilla_figures figures/figures.cc)
+target_include_directories(flotilla_figures PUBLIC figures/include)
+target_link_libraries(flotilla_figures PUBLIC nlohmann_json::nlohmann_json)
+flotilla_warnings(flotilla_figures)

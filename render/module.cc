@@ -10,9 +10,7 @@ std::unique_ptr<VideoOutput> MakeVideo(const Scene& scene, const std::string& pa
   return std::make_unique<VideoSink>(scene, path, settings, law, duration);
 }
 
-std::unique_ptr<PlotDrawer> MakePlotDrawer(const Scene& scene) { return std::make_unique<OffscreenPlotDrawer>(scene); }
-
-const Renderer kRenderer{kRendererAbi, CheckVideoSettings, MakeVideo, MakePlotDrawer};
+const Renderer kRenderer{kRendererAbi, CheckVideoSettings, MakeVideo};
 
 }  // namespace
 

@@ -16,9 +16,9 @@ std::string CsvField(const std::string& text) {
 }
 
 CsvTrajectoryWriter::CsvTrajectoryWriter(const std::string& path, const Scene& scene)
-    : file_(path), formation_(scene.formation()) {
+    : file_(path), formation_(scene.formation()), actuated_(scene.has_actuators()) {
   for (const Agent& a : scene.agents()) prefixes_.push_back("," + CsvField(a.name) + "," + ToString(a.role) + ",");
-  file_.Write("t,agent,role,x,y,psi,u,v,r,hx,hy,hx_des,hy_des,error,F,T,shape_error,gamma\n");
+  file_.Write("t,agent,role,x,y,psi,u,v,r,hx,hy,hx_des,hy_des,error,F,T,shape_error,gamma,F_saturated,T_saturated\n");
 }
 
 double ShapeErrorOf(const Formation& formation, const std::vector<AgentSample>& samples, Eigen::VectorXd* h) {
@@ -57,7 +57,12 @@ void CsvTrajectoryWriter::Write(double t, const std::vector<AgentSample>& sample
     }
     buffer_ += shape;
     if (s.gamma) AppendG(&buffer_, *s.gamma, 9);  // empty for leaders and laws without a switching gain
-    buffer_ += '\n';
+    if (actuated_) {
+      buffer_ += s.F_saturated ? ",1" : ",0";
+      buffer_ += s.T_saturated ? ",1\n" : ",0\n";
+    } else {
+      buffer_ += ",,\n";
+    }
   }
   file_.Write(buffer_);
 }

@@ -292,10 +292,12 @@ TEST(AdaptiveLaws, RunLogsGammaAndCheckSaysTheBoundIsNotNeeded) {
   std::ifstream csv(out + "/trajectory.csv");
   std::string line;
   std::getline(csv, line);
-  ASSERT_EQ(line.substr(line.size() - 17), "shape_error,gamma");
+  ASSERT_EQ(line.substr(line.size() - 41), "shape_error,gamma,F_saturated,T_saturated");
   double first = -1, last = -1;
   while (std::getline(csv, line)) {
-    const std::string gamma = line.substr(line.rfind(',') + 1);
+    const std::string before_flags = line.substr(0, line.size() - 2);  // ",," : no actuator models
+    ASSERT_EQ(line.substr(line.size() - 2), ",,") << line;
+    const std::string gamma = before_flags.substr(before_flags.rfind(',') + 1);
     if (line.find(",leader,") != std::string::npos) {
       EXPECT_EQ(gamma, "") << line;
     } else if (line.find(",usv3,") != std::string::npos) {

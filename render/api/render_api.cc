@@ -37,19 +37,6 @@ std::string VideoSettings::Problem() const {
   return {};
 }
 
-PlotSamples::PlotSamples(const Scene& scene, double duration)
-    : scene_(scene), interval_(duration / 900), hand_points_(scene.agents().size()), errors_(scene.agents().size()) {}
-
-void PlotSamples::Write(double t, const std::vector<AgentSample>& samples) {
-  if (t + 1e-9 < next_) return;
-  next_ = t + interval_;
-  times_.push_back(t);
-  for (size_t a = 0; a < samples.size(); ++a) {
-    hand_points_[a].push_back(samples[a].motion.hand_point);
-    errors_[a].push_back(samples[a].error);
-  }
-}
-
 const Renderer& GetRenderer() {
   std::lock_guard<std::mutex> lock(g_mutex);
   if (!g_renderer) g_renderer = Load();

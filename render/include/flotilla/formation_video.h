@@ -71,32 +71,6 @@ class VideoSink final : public VideoOutput {
   std::thread thread_;
 };
 
-// The plots (PlotDrawer) on OSMesa: the context is made, and the drawing warmed up, on a thread
-// of its own, which then draws when asked.
-class OffscreenPlotDrawer final : public PlotDrawer {
- public:
-  explicit OffscreenPlotDrawer(const Scene& scene, int width = kWidth, int height = kHeight);
-  ~OffscreenPlotDrawer() override;
-  OffscreenPlotDrawer(const OffscreenPlotDrawer&) = delete;
-  OffscreenPlotDrawer& operator=(const OffscreenPlotDrawer&) = delete;
-  void Draw(const PlotSamples& samples, OutputFile* trajectories, OutputFile* errors) override;
-  static constexpr int kWidth = 1280, kHeight = 960;
-
- private:
-  void Loop(const Scene& scene, int width, int height);
-
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  const PlotSamples* samples_ = nullptr;
-  OutputFile *trajectories_ = nullptr, *errors_ = nullptr;
-  bool requested_ = false, done_ = false, quit_ = false;
-  std::exception_ptr error_;
-  std::thread thread_;
-};
-
-// Both figures of `samples` into the files, on gl (current on this thread).
-void DrawPlots(OffscreenContext& gl, const PlotSamples& samples, OutputFile* trajectories, OutputFile* errors);
-
 }  // namespace flotilla
 
 #endif  // FLOTILLA_FORMATION_VIDEO_H_

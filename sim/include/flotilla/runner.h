@@ -84,10 +84,12 @@ class CsvTrajectoryWriter final : public SampleSink {
   void Close() { file_.Close(); }  // all written and closed; Commit() only renames
   void Commit() { file_.Commit(); }
   const std::string& path() const { return file_.path(); }
+  const std::string& temporary_path() const { return file_.temporary_path(); }  // whole after Close()
 
  private:
   OutputFile file_;
   const Formation& formation_;
+  bool actuated_ = false;  // F_saturated, T_saturated are 0 or 1, else empty
   std::vector<std::string> prefixes_;  // ",<agent>,<role>," per agent, quoted as needed
   std::string buffer_;
   Eigen::VectorXd hand_points_;

@@ -35,42 +35,12 @@ class VideoOutput : public SampleSink {
   virtual long frames() const = 0;
 };
 
-// A run's history for the plots, thinned to some 900 instants: recorded without the renderer,
-// which draws it at the end.
-class PlotSamples final : public SampleSink {
- public:
-  PlotSamples(const Scene& scene, double duration);
-  void Write(double t, const std::vector<AgentSample>& samples) override;
-  const Scene& scene() const { return scene_; }
-  const std::vector<double>& times() const { return times_; }
-  const std::vector<std::vector<Vec2>>& hand_points() const { return hand_points_; }  // by agent
-  const std::vector<std::vector<double>>& errors() const { return errors_; }          // by agent
-
- private:
-  const Scene& scene_;
-  double interval_;
-  double next_ = 0;
-  std::vector<double> times_;
-  std::vector<std::vector<Vec2>> hand_points_;
-  std::vector<std::vector<double>> errors_;
-};
-
-// Draws trajectories.png (paths, the formation at a few instants) and errors.png (error against
-// time) into files the caller commits; made before the run, so that its OpenGL context starts
-// (some 0.1 s on llvmpipe) while the run goes.
-class PlotDrawer {
- public:
-  virtual ~PlotDrawer() = default;
-  virtual void Draw(const PlotSamples& samples, OutputFile* trajectories, OutputFile* errors) = 0;
-};
-
 struct Renderer {
   int abi = 0;  // kRendererAbi of the build that made it
   // size, rate, and that the encoder opens; throws std::invalid_argument naming what is wrong
   void (*check_video_settings)(const VideoSettings& settings) = nullptr;
   std::unique_ptr<VideoOutput> (*video)(const Scene& scene, const std::string& path, const VideoSettings& settings,
                                         const std::string& law, double duration) = nullptr;
-  std::unique_ptr<PlotDrawer> (*plot_drawer)(const Scene& scene) = nullptr;
 };
 
 // the layout both sides must agree on
