@@ -53,7 +53,7 @@ target_compile_definitions(split_test PRIVATE FLOTILLA_BINARY="$<TARGET_FILE:flo
 add_dependencies(split_test flotilla)
 target_compile_definitions(scale_test PRIVATE FLOTILLA_BINARY="$<TARGET_FILE:flotilla>")
 add_dependencies(scale_test flotilla)
-flotilla_test(render_test nlohmann_json::nlohmann_json)
+flotilla_test(render_test flotilla_figures nlohmann_json::nlohmann_json)
 target_compile_definitions(render_test PRIVATE FLOTILLA_BINARY="$<TARGET_FILE:flotilla>")
 add_dependencies(render_test flotilla)
 

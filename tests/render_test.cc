@@ -6,6 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "flotilla/figures.h"
 #include "test_support.h"
 
 namespace flotilla {
@@ -15,9 +16,9 @@ using testing::RunShell;
 
 std::string Flotilla() { return FLOTILLA_BINARY; }
 std::string PaperScene() { return testing::SourceDir() + "/scenes/paper_four_usv.xml"; }
-std::string TempDir(const std::string& name) {
+std::string TempDir(const std::string& name, bool fresh = true) {
   const std::string dir = std::filesystem::temp_directory_path() / ("flotilla_render_" + std::to_string(getpid()) + "_" + name);
-  std::filesystem::remove_all(dir);
+  if (fresh) std::filesystem::remove_all(dir);
   return dir;
 }
 
@@ -98,30 +99,6 @@ TEST(Video, SizeAndFrameRateAreSettable) {
   EXPECT_FALSE(std::filesystem::exists(out + "/errors.png"));
 }
 
-TEST(Plots, ValidPngsOfTheStatedSizeAndNotBlank) {
-  const std::string out = TempDir("plots");
-  const auto r = RunShell(Flotilla() + " run " + PaperScene() + " --out " + out + " --duration 5");
-  ASSERT_EQ(r.exit_code, 0) << r.out;
-  for (const char* name : {"trajectories.png", "errors.png"}) {
-    const std::string png = out + "/" + name;
-    const nlohmann::json stream = Probe(png, false);
-    EXPECT_EQ(stream["codec_name"], "png") << name;
-    EXPECT_EQ(stream["width"], 1280) << name;
-    EXPECT_EQ(stream["height"], 960) << name;
-    std::ifstream in(png, std::ios::binary);
-    char magic[8];
-    in.read(magic, 8);
-    EXPECT_EQ(std::string(magic + 1, 3), "PNG");
-    const Colours c = Count(DecodeRgb(png, 0, 1280, 960));
-    EXPECT_GT(c.distinct, 4) << name;
-    EXPECT_GT(c.non_white, 1280 * 960 / 100) << name << ": axes, labels and lines cover over 1 %";
-    if (std::string(name) == "trajectories.png") {
-      EXPECT_GT(c.red, 200) << "leaders' paths";
-      EXPECT_GT(c.blue, 200) << "followers' paths";
-    }
-  }
-}
-
 TEST(Video, UnwritableDirectoryFailsClearlyWithNoMp4) {
   const std::string out = TempDir("readonly");
   std::filesystem::create_directories(out);
@@ -177,37 +154,242 @@ std::string LoadedLibraries(const std::string& arguments) {
 }
 
 TEST(RenderModule, RenderingAndMpiLibrariesLoadOnlyWhenUsed) {
+  // the figures are gnuplot's, in processes of their own: a run with them loads no renderer
   for (const std::string& arguments : {std::string("--help"), "check " + PaperScene(),
-                                       "run " + PaperScene() + " --duration 0.5 --no-plots --out " + TempDir("noplots")}) {
+                                       "run " + PaperScene() + " --duration 0.5 --no-plots --out " + TempDir("noplots"),
+                                       "run " + PaperScene() + " --duration 0.5 --out " + TempDir("figures")}) {
     const std::string loaded = LoadedLibraries(arguments);
     EXPECT_NE(loaded.find("libmujoco"), std::string::npos) << arguments << "\n" << loaded;
-    for (const char* library : {"libOSMesa", "libavcodec", "libLLVM", "libmpi", "flotilla_render_module"}) {
+    for (const char* library : {"libOSMesa", "libavcodec", "libLLVM", "libmpi", "flotilla_render_module", "libcairo"}) {
       EXPECT_EQ(loaded.find(library), std::string::npos) << arguments << " loads " << library;
     }
   }
-  const std::string dir = TempDir("plots");
-  const std::string loaded = LoadedLibraries("run " + PaperScene() + " --duration 0.5 --out " + dir);
+  EXPECT_TRUE(std::filesystem::exists(TempDir("figures", false) + "/trajectories.png"));
+  const std::string dir = TempDir("video_module");
+  const std::string loaded = LoadedLibraries("run " + PaperScene() + " --duration 0.5 --no-plots --video --out " + dir);
   EXPECT_NE(loaded.find("flotilla_render_module"), std::string::npos) << loaded;
   EXPECT_NE(loaded.find("libOSMesa"), std::string::npos) << loaded;
-  EXPECT_TRUE(std::filesystem::exists(dir + "/trajectories.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/video.mp4"));
 }
 
 TEST(RenderModule, AMissingModuleIsAClearErrorAndLeavesNoOutputs) {
   const std::string dir = TempDir("missing");
-  // refused before the run, not after it (40 s here)
+  // a video needs the module: refused before the run, not after it (40 s here)
   const auto r = RunShell("FLOTILLA_RENDER_MODULE=/nonexistent/librender.so " + Flotilla() + " run " + PaperScene() +
-                          " --out " + dir + " 2>&1");
+                          " --video --out " + dir + " 2>&1");
   EXPECT_EQ(r.out.find("final err"), std::string::npos) << r.out;
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.out.find("cannot load libflotilla_render_module.so: /nonexistent/librender.so: no such file"), std::string::npos)
       << r.out;
-  for (const char* name : {"trajectory.csv", "summary.json", "trajectories.png"}) {
+  for (const char* name : {"trajectory.csv", "summary.json", "trajectories.png", "video.mp4"}) {
     EXPECT_FALSE(std::filesystem::exists(dir + "/" + name)) << name;
   }
-  // without plots the renderer is not needed
+  // figures do not need it
   const auto plain = RunShell("FLOTILLA_RENDER_MODULE=/nonexistent/librender.so " + Flotilla() + " run " + PaperScene() +
-                              " --duration 0.5 --no-plots --out " + dir + " 2>&1");
+                              " --duration 0.5 --out " + dir + " 2>&1");
   EXPECT_EQ(plain.exit_code, 0) << plain.out;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/trajectories.png"));
+}
+
+
+// ---- figures (gnuplot, render/figures) ----
+
+const char* const kRunFigures[] = {"trajectories", "errors", "errors_log", "inputs", "sway"};
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// no file at all under dir that a figure or a temporary file would be
+void ExpectNoFigures(const std::string& dir) {
+  if (!std::filesystem::exists(dir)) return;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    for (const char* ext : {".png", ".svg", ".pdf", "flotilla-tmp"}) EXPECT_EQ(name.find(ext), std::string::npos) << name;
+  }
+}
+
+// a short run of the paper scene with its figures in all three formats (shared by the tests)
+const std::string& PaperRun() {
+  static const std::string dir = [] {
+    const std::string out = TempDir("figures_paper");
+    const auto r = RunShell(Flotilla() + " run " + PaperScene() + " --out " + out + " --duration 12 --figures png,svg,pdf");
+    EXPECT_EQ(r.exit_code, 0) << r.out;
+    return out;
+  }();
+  return dir;
+}
+
+TEST(Figures, EachFigureExistsInEachFormatValidAndNotBlank) {
+  const std::string out = PaperRun();
+  for (const char* name : kRunFigures) {
+    const std::string base = out + "/" + name;
+    const nlohmann::json stream = Probe(base + ".png", false);
+    EXPECT_EQ(stream["codec_name"], "png") << name;
+    EXPECT_EQ(stream["width"], 1050) << name << ": 3.5 in at 300 dpi";
+    const int height = stream["height"];
+    const Colours c = Count(DecodeRgb(base + ".png", 0, 1050, height));
+    EXPECT_GT(c.distinct, 8) << name;
+    EXPECT_GT(c.non_white, 1050L * height / 100) << name << ": axes, labels and curves cover over 1 %";
+    EXPECT_GT(c.blue, 200) << name << ": the first follower's curve is blue";
+    if (std::string(name) == "trajectories") {
+      EXPECT_GT(c.red, 200) << "the leaders' paths are red";
+    }
+    const std::string svg = Read(base + ".svg");
+    EXPECT_NE(svg.find("<svg"), std::string::npos) << name;
+    EXPECT_NE(svg.find("</svg>"), std::string::npos) << name;
+    EXPECT_GT(std::count(svg.begin(), svg.end(), 'M'), 20) << name << ": paths drawn";
+    const std::string pdf = Read(base + ".pdf");
+    EXPECT_EQ(pdf.rfind("%PDF-", 0), 0u) << name;
+    EXPECT_NE(pdf.find("%%EOF", pdf.size() - 16), std::string::npos) << name;
+    EXPECT_GT(pdf.size(), 5000u) << name;
+  }
+  // what the paper scene does not have
+  for (const char* name : {"gamma", "shape_error", "saturation"}) EXPECT_FALSE(std::filesystem::exists(out + "/" + name + ".png"));
+  // the legend and the thresholds are text in the SVG
+  const std::string errors = Read(out + "/errors_log.svg");
+  for (const char* text : {"usv3", "usv4", "0.1 m", "0.01 m", "t [s]"}) EXPECT_NE(errors.find(text), std::string::npos) << text;
+}
+
+TEST(Figures, TheTrajectoryFigureHasEqualScales) {
+  // gnuplot's own account of the plot area (pixels) and the axes' ranges (m), for the run's data
+  const std::string out = PaperRun();
+  const RunRecord run = ReadRunDirectory(out);
+  std::vector<FigureJob> jobs(1);
+  jobs[0].name = "trajectories";
+  jobs[0].formats = {"png"};
+  DrawRunFigures(run, FindGnuplot(), &jobs);
+  const FigureAxes& a = jobs[0].axes;
+  ASSERT_GT(a.x_max, a.x_min);
+  ASSERT_GT(a.y_max, a.y_min);
+  EXPECT_NEAR(a.x_per_unit() / a.y_per_unit(), 1.0, 0.01) << a.x_per_unit() << " px/m across, " << a.y_per_unit() << " up";
+  EXPECT_GT(a.x_per_unit(), 10);  // the fleet fills the width, not a corner
+  // the image is what was measured: the plot area lies inside the PNG's width
+  const nlohmann::json stream = Probe(out + "/trajectories.png", false);
+  EXPECT_LE(a.term_x_max, stream["width"].get<double>());
+  EXPECT_EQ(jobs[0].bytes["png"], Read(out + "/trajectories.png")) << "the run's figure is this drawing";
+  // the errors figure, by contrast, is not scaled equally: the check can tell
+  std::vector<FigureJob> errors(1);
+  errors[0].name = "errors";
+  errors[0].formats = {"png"};
+  DrawRunFigures(run, FindGnuplot(), &errors);
+  EXPECT_GT(std::fabs(errors[0].axes.x_per_unit() / errors[0].axes.y_per_unit() - 1), 0.5);
+}
+
+TEST(Figures, PlotRedrawsTheRunsFiguresFromItsFiles) {
+  const std::string copy = TempDir("figures_copy");
+  std::filesystem::create_directories(copy);
+  for (const char* f : {"trajectory.csv", "summary.json"}) std::filesystem::copy_file(PaperRun() + "/" + f, copy + "/" + f);
+  const auto r = RunShell(Flotilla() + " plot " + copy + " --figures png,svg 2>&1");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  for (const char* name : kRunFigures) {
+    for (const char* ext : {".png", ".svg"}) {
+      EXPECT_EQ(Read(copy + "/" + name + ext), Read(PaperRun() + "/" + name + ext)) << name << ext << " differs from the run's";
+    }
+  }
+  EXPECT_FALSE(std::filesystem::exists(copy + "/trajectories.pdf")) << "only the formats asked for";
+}
+
+TEST(Figures, ATruncatedCsvIsPlottedAsFarAsItIsWholeAndSaysSo) {
+  const std::string dir = TempDir("figures_truncated");
+  std::filesystem::create_directories(dir);
+  std::filesystem::copy_file(PaperRun() + "/summary.json", dir + "/summary.json");
+  std::string csv = Read(PaperRun() + "/trajectory.csv");
+  csv.resize(csv.size() / 2 + 37);  // mid-line, mid-sample
+  { std::ofstream(dir + "/trajectory.csv", std::ios::binary) << csv; }
+  const auto r = RunShell(Flotilla() + " plot " + dir + " 2>&1");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("trajectory.csv is truncated (its last line is cut off"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("whole samples, up to t = "), std::string::npos) << r.out;
+  for (const char* name : kRunFigures) EXPECT_TRUE(std::filesystem::exists(dir + "/" + name + ".png")) << name;
+  // the whole samples: up to about half the run
+  const RunRecord run = ReadRunDirectory(dir);
+  EXPECT_GT(run.t.back(), 4.0);
+  EXPECT_LT(run.t.back(), 8.0);
+  EXPECT_EQ(run.x.size(), run.t.size() * run.agents());
+}
+
+TEST(Figures, ADirectoryThatIsNotARunFailsClearly) {
+  const std::string dir = TempDir("figures_not_a_run");
+  std::filesystem::create_directories(dir);
+  auto r = RunShell(Flotilla() + " plot " + dir + " 2>&1");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find(dir + " is not a finished run's directory: it has no trajectory.csv"), std::string::npos) << r.out;
+  { std::ofstream(dir + "/trajectory.csv") << "a,b,c\n1,2,3\n"; }
+  { std::ofstream(dir + "/summary.json") << R"({"law": "velocity", "agents": [{"name": "x", "role": "leader"}]})"; }
+  r = RunShell(Flotilla() + " plot " + dir + " 2>&1");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find(dir + "/trajectory.csv: not a run's trajectory"), std::string::npos) << r.out;
+  r = RunShell(Flotilla() + " plot " + dir + "/nothing 2>&1");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("nothing: not a directory"), std::string::npos) << r.out;
+  r = RunShell(Flotilla() + " plot " + PaperRun() + " --figures png,gif 2>&1");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("'gif' is not a figure format (png, svg, pdf)"), std::string::npos) << r.out;
+  ExpectNoFigures(dir);
+}
+
+TEST(Figures, AMissingOrFailingGnuplotIsAClearErrorAndNoPartialFiles) {
+  // a run is refused before it simulates
+  const std::string dir = TempDir("figures_no_gnuplot");
+  auto r = RunShell("FLOTILLA_GNUPLOT=/nonexistent/gnuplot " + Flotilla() + " run " + PaperScene() + " --out " + dir + " 2>&1");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("FLOTILLA_GNUPLOT=/nonexistent/gnuplot is not an executable file"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("final err"), std::string::npos) << "refused before the run: " << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/trajectory.csv"));
+  r = RunShell("PATH=/nonexistent " + Flotilla() + " run " + PaperScene() + " --out " + dir + " 2>&1");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("gnuplot is not installed (Debian's gnuplot-nox"), std::string::npos) << r.out;
+  // one that fails draws nothing, and no file of the run appears
+  r = RunShell("FLOTILLA_GNUPLOT=/bin/false " + Flotilla() + " run " + PaperScene() + " --duration 1 --out " + dir + " 2>&1");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("gnuplot failed on the figures"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/summary.json"));
+  ExpectNoFigures(dir);
+  // and `plot` alike
+  const std::string copy = TempDir("figures_no_gnuplot_copy");
+  std::filesystem::create_directories(copy);
+  for (const char* f : {"trajectory.csv", "summary.json"}) std::filesystem::copy_file(PaperRun() + "/" + f, copy + "/" + f);
+  r = RunShell("FLOTILLA_GNUPLOT=/bin/false " + Flotilla() + " plot " + copy + " 2>&1");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  ExpectNoFigures(copy);
+}
+
+TEST(Figures, SeveralRunsOverlayTheirErrorCurves) {
+  const std::string a = TempDir("figures_law1"), b = TempDir("figures_law2"), out = TempDir("figures_comparison");
+  ASSERT_EQ(RunShell(Flotilla() + " run " + PaperScene() + " --duration 6 --no-plots --out " + a).exit_code, 0);
+  ASSERT_EQ(RunShell(Flotilla() + " run " + PaperScene() + " --duration 6 --no-plots --law no-velocity --out " + b).exit_code, 0);
+  const auto r = RunShell(Flotilla() + " plot " + a + " " + b + " --out " + out + " --figures svg,png 2>&1");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  for (const char* name : {"comparison_errors", "comparison_errors_log"}) {
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + std::string(name) + ".png")) << name;
+    const std::string svg = Read(out + "/" + std::string(name) + ".svg");
+    for (const std::string label : {"figures_law1 (velocity): usv3", "figures_law2 (no-velocity): usv4"}) {
+      EXPECT_NE(svg.find(label), std::string::npos) << name << ": " << label;
+    }
+  }
+  ExpectNoFigures(a);  // the runs' own directories are left alone
+}
+
+TEST(Figures, AdaptiveManeuveringAndActuatedRunsGetTheirFigures) {
+  struct Case {
+    std::string scene, figure;
+  };
+  const std::string actuated = testing::WriteTempXml(testing::ShippedSceneWith(
+      "paper_four_usv.xml", "<custom>",
+      "<custom><numeric name=\"flotilla/actuators/F_max\" data=\"300\"/><numeric name=\"flotilla/actuators/F_min\" data=\"-300\"/>"));
+  for (const Case& c : {Case{testing::SourceDir() + "/scenes/paper_adaptive.xml", "gamma"},
+                        Case{testing::SourceDir() + "/scenes/paper_turning.xml", "shape_error"}, Case{actuated, "saturation"}}) {
+    const std::string out = TempDir("figures_" + c.figure);
+    const auto r = RunShell(Flotilla() + " run " + c.scene + " --duration 4 --out " + out + " 2>&1");
+    ASSERT_EQ(r.exit_code, 0) << r.out;
+    const std::string png = out + "/" + c.figure + ".png";
+    ASSERT_TRUE(std::filesystem::exists(png)) << c.figure;
+    const nlohmann::json stream = Probe(png, false);
+    const Colours colours = Count(DecodeRgb(png, 0, 1050, stream["height"].get<int>()));
+    EXPECT_GT(colours.blue, 200) << c.figure << ": a curve is drawn";
+  }
 }
 
 }  // namespace
