@@ -350,7 +350,8 @@ Script ComparisonScript(const std::vector<RunRecord>& runs, bool logarithmic) {
     }
   }
   plot.resize(plot.size() - 2);
-  s.body = "set xlabel 't [s]'\nset ylabel 'tracking error [m]'\nset key top right\n" + ThresholdLines(runs[0]);
+  s.height_in = 3.1;
+  s.body = "set xlabel 't [s]'\nset ylabel 'tracking error [m]'\nset key outside below center maxcols 2\n" + ThresholdLines(runs[0]);
   if (logarithmic) s.body += "set logscale y\nset format y '10^{%L}'\n";
   s.body += plot + "\n";
   return s;
@@ -592,7 +593,7 @@ RunRecord ReadRun(const std::string& csv_path, const nlohmann::json& summary, co
   run.label = label;
   try {
     run.law = summary.at("law").get<std::string>();
-    run.label = label + " (" + run.law + ")";
+    if (label.find(run.law) == std::string::npos) run.label = label + " (" + run.law + ")";  // else it says so
     for (const auto& a : summary.at("agents")) {
       run.names.push_back(a.at("name").get<std::string>());
       run.leader.push_back(a.at("role").get<std::string>() == "leader");
