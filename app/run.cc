@@ -11,6 +11,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <future>
+#include <map>
 #include <iostream>
 
 #include "flotilla/figures.h"
@@ -336,9 +338,12 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
 }
 
 int Run(const RunCommand& command) {
-  const Scene scene = Scene::Load(command.scene);
-  // gnuplot draws the figures after the run, from its files: a missing one stops it before
+  // gnuplot draws the figures after the run, from its files: a missing one, or one without the
+  // terminals, stops the run before it starts (the test of its terminals runs beside the loading)
   const std::string gnuplot = command.plots ? FindGnuplot() : "";
+  std::future<std::string> gnuplot_problem;
+  if (command.plots) gnuplot_problem = std::async(std::launch::async, [gnuplot] { return GnuplotProblem(gnuplot); });
+  const Scene scene = Scene::Load(command.scene);
   const RunSettings settings = ApplyOverrides(scene, command.overrides);
   if (command.video) GetRenderer().check_video_settings(command.video_settings);  // size, rate, encoder and preset
   auto simulation = MakeSimulation(scene, settings);
@@ -348,16 +353,9 @@ int Run(const RunCommand& command) {
   OutputDirectory out(command.out);
   std::vector<std::string> outputs = {"summary.json", "trajectory.csv"};
   if (command.video) outputs.push_back("video.mp4");
-  if (command.plots) {
-    // every figure this run may draw: which ones depends on the run (e.g. an adaptive γ)
-    for (const std::string& name : AllFigureFileNames()) {
-      for (const std::string& format : command.figure_formats) {
-        if (name.size() > format.size() && name.compare(name.size() - format.size() - 1, std::string::npos, "." + format) == 0) {
-          outputs.push_back(name);
-        }
-      }
-    }
-  }
+  // every figure file, drawn or not (which ones depends on the run and --figures): none of an
+  // earlier run's, or of an earlier `plot`'s, may sit beside this run's summary
+  for (const std::string& name : AllFigureFileNames()) outputs.push_back(name);
   CheckSceneIsNotAnOutput(command.scene, out, kRunOutputs);
   out.Claim(outputs, kRunOutputs);
   // the video first: a bad size or a missing encoder must stop the run before it starts
@@ -369,6 +367,10 @@ int Run(const RunCommand& command) {
   TeeSink sinks;
   sinks.Add(&csv);
   if (video) sinks.Add(video.get());
+
+  if (gnuplot_problem.valid()) {
+    if (const std::string problem = gnuplot_problem.get(); !problem.empty()) throw FigureError(problem);
+  }
 
   RunOptions options;
   options.stop = &g_signal;
@@ -417,11 +419,18 @@ int Run(const RunCommand& command) {
   if (g_signal.load()) return interrupted("after the simulation");
   // the figures from the CSV as written, as `flotilla plot` draws them
   std::vector<std::unique_ptr<OutputFile>> figures;
+  std::string figures_failed;
   if (command.plots) {
-    const RunRecord record = ReadRun(csv.temporary_path(), summary_json, std::filesystem::path(command.out).lexically_normal().filename().string());
-    figures = DrawFigureFiles(RunFigureNames(record), command.figure_formats, [&](const std::string& f) { return out.File(f); },
-                              [&](std::vector<FigureJob>* jobs) { DrawRunFigures(record, gnuplot, jobs); });
+    try {
+      const RunRecord record = ReadRun(csv.temporary_path(), summary_json, std::filesystem::path(command.out).lexically_normal().filename().string());
+      figures = DrawFigureFiles(RunFigureNames(record), command.figure_formats, [&](const std::string& f) { return out.File(f); },
+                                [&](std::vector<FigureJob>* jobs) { DrawRunFigures(record, gnuplot, jobs); });
+    } catch (const FigureError& e) {
+      figures_failed = e.what();  // gnuplot's trouble, not the run's: its CSV and summary are kept
+      figures.clear();
+    }
   }
+  if (g_signal.load()) return interrupted("while the figures were drawn");
   OutputFile summary(out.File("summary.json"));
   summary.Write(summary_json.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   summary.Close();
@@ -434,21 +443,28 @@ int Run(const RunCommand& command) {
   if (video) std::printf("wrote %s (%ld frames)\n", out.File("video.mp4").c_str(), video->frames());
   if (!figures.empty()) std::printf("wrote %s\n", FileList(figures).c_str());
   std::printf("wrote %s\n", summary.path().c_str());
+  if (!figures_failed.empty()) {
+    std::fprintf(stderr, "flotilla: no figures: %s; %s and %s are complete (flotilla plot %s draws them)\n", figures_failed.c_str(),
+                 csv.path().c_str(), summary.path().c_str(), command.out.c_str());
+    return exit_status::kFailed;
+  }
   return exit_status::kCompleted;
 }
 
 int Plot(const PlotCommand& command) {
   const std::vector<std::string> formats = ParseFigureFormats(command.formats);
   const std::string gnuplot = FindGnuplot();
+  // legends name runs by their directories' names, or, where two share one, by the paths given
+  std::map<std::string, int> named;
+  for (const std::string& dir : command.dirs) ++named[std::filesystem::path(dir).lexically_normal().filename().string()];
   std::vector<RunRecord> runs;
   for (const std::string& dir : command.dirs) {
-    runs.push_back(ReadRunDirectory(dir));
+    const bool shared = named[std::filesystem::path(dir).lexically_normal().filename().string()] > 1;
+    runs.push_back(ReadRunDirectory(dir, shared ? dir : ""));
     if (!runs.back().truncation.empty()) std::fprintf(stderr, "flotilla: warning: %s\n", runs.back().truncation.c_str());
   }
   const std::string out = !command.out.empty() ? command.out : runs.size() == 1 ? command.dirs[0] : std::string(".");
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (!std::filesystem::is_directory(out)) throw OutputError(out + ": cannot be made a directory" + (ec ? " (" + ec.message() + ")" : ""));
+  OutputDirectory lock(out);  // not while a run writes there
   auto path_of = [&](const std::string& f) { return (std::filesystem::path(out) / f).string(); };
   std::vector<std::unique_ptr<OutputFile>> figures;
   if (runs.size() == 1) {

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "flotilla/figures.h"
@@ -330,8 +331,16 @@ TEST(Figures, ADirectoryThatIsNotARunFailsClearly) {
   ExpectNoFigures(dir);
 }
 
+// a gnuplot that passes the test of its terminals (gnuplot -d SCRIPT) and fails on any figure
+std::string FailingGnuplot() {
+  const std::string path = TempDir("failing_gnuplot.sh");
+  std::ofstream(path) << "#!/bin/sh\ngrep -q 'set output' \"$2\" && { echo 'cannot draw this' >&2; exit 1; }\nexec gnuplot \"$@\"\n";
+  std::filesystem::permissions(path, std::filesystem::perms::owner_all);
+  return path;
+}
+
 TEST(Figures, AMissingOrFailingGnuplotIsAClearErrorAndNoPartialFiles) {
-  // a run is refused before it simulates
+  // a run is refused before it simulates: no gnuplot, or one without the cairo terminals
   const std::string dir = TempDir("figures_no_gnuplot");
   auto r = RunShell("FLOTILLA_GNUPLOT=/nonexistent/gnuplot " + Flotilla() + " run " + PaperScene() + " --out " + dir + " 2>&1");
   EXPECT_EQ(r.exit_code, 1) << r.out;
@@ -341,19 +350,103 @@ TEST(Figures, AMissingOrFailingGnuplotIsAClearErrorAndNoPartialFiles) {
   r = RunShell("PATH=/nonexistent " + Flotilla() + " run " + PaperScene() + " --out " + dir + " 2>&1");
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.out.find("gnuplot is not installed (Debian's gnuplot-nox"), std::string::npos) << r.out;
-  // one that fails draws nothing, and no file of the run appears
-  r = RunShell("FLOTILLA_GNUPLOT=/bin/false " + Flotilla() + " run " + PaperScene() + " --duration 1 --out " + dir + " 2>&1");
+  r = RunShell("FLOTILLA_GNUPLOT=/bin/false " + Flotilla() + " run " + PaperScene() + " --out " + dir + " 2>&1");
   EXPECT_EQ(r.exit_code, 1) << r.out;
-  EXPECT_NE(r.out.find("gnuplot failed on the figures"), std::string::npos) << r.out;
-  EXPECT_FALSE(std::filesystem::exists(dir + "/summary.json"));
+  EXPECT_NE(r.out.find("/bin/false does not draw PNG, PDF and SVG through cairo"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("final err"), std::string::npos) << "refused before the run: " << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/trajectory.csv"));
+  // one that fails on the figures after the run: no figure, but the run's CSV and summary stay
+  r = RunShell("FLOTILLA_GNUPLOT=" + FailingGnuplot() + " " + Flotilla() + " run " + PaperScene() + " --duration 1 --out " + dir + " 2>&1");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("no figures: gnuplot failed on the figures"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cannot draw this"), std::string::npos) << "gnuplot's own words: " << r.out;
+  EXPECT_NE(r.out.find("(flotilla plot " + dir + " draws them)"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/trajectory.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/summary.json"));
   ExpectNoFigures(dir);
-  // and `plot` alike
+  // `plot` alike: nothing half-made
   const std::string copy = TempDir("figures_no_gnuplot_copy");
   std::filesystem::create_directories(copy);
   for (const char* f : {"trajectory.csv", "summary.json"}) std::filesystem::copy_file(PaperRun() + "/" + f, copy + "/" + f);
-  r = RunShell("FLOTILLA_GNUPLOT=/bin/false " + Flotilla() + " plot " + copy + " 2>&1");
+  const std::string scratch = TempDir("figures_scratch");
+  std::filesystem::create_directories(scratch);
+  r = RunShell("TMPDIR=" + scratch + " FLOTILLA_GNUPLOT=" + FailingGnuplot() + " " + Flotilla() + " plot " + copy + " 2>&1");
   EXPECT_EQ(r.exit_code, 1) << r.out;
   ExpectNoFigures(copy);
+  EXPECT_TRUE(std::filesystem::is_empty(scratch)) << "gnuplot's scripts and files are removed";
+}
+
+TEST(Figures, TheSameRunGivesTheSameFilesWhateverTheUsersGnuplotSettings) {
+  const std::string copy = TempDir("figures_same"), home = TempDir("figures_home");
+  std::filesystem::create_directories(copy);
+  std::filesystem::create_directories(home);
+  for (const char* f : {"trajectory.csv", "summary.json"}) std::filesystem::copy_file(PaperRun() + "/" + f, copy + "/" + f);
+  std::ofstream(home + "/.gnuplot") << "set decimalsign ','\nset linetype 1 lc rgb 'green'\n";
+  const auto r = RunShell("HOME=" + home + " " + Flotilla() + " plot " + copy + " --figures png,svg,pdf 2>&1");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  for (const char* name : kRunFigures) {
+    for (const char* ext : {".png", ".svg", ".pdf"}) {
+      EXPECT_EQ(Read(copy + "/" + name + ext), Read(PaperRun() + "/" + name + ext)) << name << ext;
+    }
+  }
+}
+
+TEST(Figures, BadValuesAndCutsAtASampleAreNamed) {
+  const std::string dir = TempDir("figures_values");
+  std::filesystem::create_directories(dir);
+  std::filesystem::copy_file(PaperRun() + "/summary.json", dir + "/summary.json");
+  const std::string csv = Read(PaperRun() + "/trajectory.csv");
+  // a cut between two samples (4 agents a sample): the samples end before the summary's run
+  size_t at = 0;
+  for (int line = 0; line < 1 + 4 * 300; ++line) at = csv.find('\n', at) + 1;
+  { std::ofstream(dir + "/trajectory.csv", std::ios::binary) << csv.substr(0, at); }
+  auto r = RunShell(Flotilla() + " plot " + dir + " 2>&1");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("is truncated (its samples end at t = 2.99 s, and its summary's run at 12 s)"), std::string::npos) << r.out;
+  // a non-finite number: named with its line and column
+  std::string bad = csv;
+  const size_t row = bad.find('\n', bad.find('\n') + 1) + 1;  // line 3
+  const size_t hx = [&] {
+    size_t p = row;
+    for (int comma = 0; comma < 9; ++comma) p = bad.find(',', p) + 1;
+    return p;
+  }();
+  bad.replace(hx, bad.find(',', hx) - hx, "inf");
+  { std::ofstream(dir + "/trajectory.csv", std::ios::binary) << bad; }
+  r = RunShell(Flotilla() + " plot " + dir + " 2>&1");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("trajectory.csv: line 3: hx is 'inf', not a finite number"), std::string::npos) << r.out;
+  // every error exactly 0: the logarithmic figure falls back to a linear axis instead of failing
+  std::string zero;
+  std::istringstream lines(csv);
+  for (std::string line; std::getline(lines, line);) {
+    if (zero.empty()) {
+      zero = line + "\n";
+      continue;
+    }
+    std::vector<std::string> f;
+    std::stringstream fields(line + ",");
+    for (std::string x; std::getline(fields, x, ',');) f.push_back(x);
+    f[13] = "0";
+    for (size_t i = 0; i < f.size(); ++i) zero += (i ? "," : "") + f[i];
+    zero += "\n";
+  }
+  { std::ofstream(dir + "/trajectory.csv", std::ios::binary) << zero; }
+  r = RunShell(Flotilla() + " plot " + dir + " 2>&1");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/errors_log.png"));
+  r = RunShell(Flotilla() + " plot " + dir + " --figures png, 2>&1");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("'png,' ends with a comma"), std::string::npos) << r.out;
+}
+
+TEST(Figures, ARunRemovesEveryEarlierFigure) {
+  const std::string dir = TempDir("figures_stale");
+  ASSERT_EQ(RunShell(Flotilla() + " run " + PaperScene() + " --duration 1 --out " + dir).exit_code, 0);
+  ASSERT_EQ(RunShell(Flotilla() + " plot " + dir + " --figures svg").exit_code, 0);
+  ASSERT_TRUE(std::filesystem::exists(dir + "/errors.svg"));
+  ASSERT_EQ(RunShell(Flotilla() + " run " + PaperScene() + " --duration 0.5 --no-plots --out " + dir).exit_code, 0);
+  ExpectNoFigures(dir);  // neither the run's PNGs nor plot's SVGs describe this run
 }
 
 TEST(Figures, SeveralRunsOverlayTheirErrorCurves) {

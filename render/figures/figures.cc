@@ -251,9 +251,20 @@ Script TrajectoriesScript(const RunRecord& run) {
   return s;
 }
 
+// a logarithmic axis needs a positive value to show
+bool AnyPositive(const RunRecord& run, const std::vector<size_t>& agents, const std::vector<double>& values) {
+  for (size_t k = 0; k < run.samples(); ++k) {
+    for (size_t a : agents) {
+      if (values[k * run.agents() + a] > 0) return true;
+    }
+  }
+  return false;
+}
+
 Script ErrorsScript(const RunRecord& run, bool logarithmic) {
   Script s;
   const std::vector<size_t> f = Followers(run);
+  logarithmic = logarithmic && AnyPositive(run, f, run.error);  // else linear: all errors are 0
   s.data = TimeBlock("E", run, f, run.error);
   if (f.size() > kMaxLabelledCurves) s.data += MaxBlock("E_MAX", run, f, run.error);
   s.body = "set xlabel 't [s]'\nset ylabel 'tracking error |h_i - h_i^*| [m]'\nset key top right\n" + ThresholdLines(run);
@@ -290,7 +301,9 @@ Script ShapeErrorScript(const RunRecord& run) {
   s.data = "$S << EOD\n";
   for (size_t k : Thinned(run.samples())) s.data += Num(run.t[k]) + " " + Num(run.shape_error[k]) + "\n";
   s.data += "EOD\n";
-  s.body = "set xlabel 't [s]'\nset ylabel 'shape error'\nset logscale y\nset format y '10^{%L}'\nunset key\n"
+  const bool logarithmic = *std::max_element(run.shape_error.begin(), run.shape_error.end()) > 0;
+  s.body = std::string("set xlabel 't [s]'\nset ylabel 'shape error [rad]'\n") +
+           (logarithmic ? "set logscale y\nset format y '10^{%L}'\n" : "") + "unset key\n"
            "plot $S with lines lw 1.2 lc rgb '" + std::string(kFollowerColour) + "'\n";
   return s;
 }
@@ -349,7 +362,11 @@ Script ComparisonScript(const std::vector<RunRecord>& runs, bool logarithmic) {
       plot += "$" + block + " with lines lw 1.2 lc rgb '" + colour + "' title " + Quote(r.label + ", largest") + " noenhanced, ";
     }
   }
+  if (curves == 0) throw FigureError("the runs have no followers whose errors could be compared");
   plot.resize(plot.size() - 2);
+  bool positive = false;
+  for (const RunRecord& r : runs) positive = positive || AnyPositive(r, Followers(r), r.error);
+  logarithmic = logarithmic && positive;
   s.height_in = 3.1;
   s.body = "set xlabel 't [s]'\nset ylabel 'tracking error [m]'\nset key outside below center maxcols 2\n" + ThresholdLines(runs[0]);
   if (logarithmic) s.body += "set logscale y\nset format y '10^{%L}'\n";
@@ -399,11 +416,18 @@ void Start(const std::string& gnuplot, const std::string& text, Process* p) {
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
   posix_spawn_file_actions_addopen(&actions, 1, p->messages.c_str(), O_WRONLY | O_APPEND, 0);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  std::vector<std::string> args = {gnuplot, p->script};
+  // -d: none of the user's ~/.gnuplot (the same data make the same figure); a process group of
+  // its own: a Ctrl-C at the terminal is ours to handle, not gnuplot's to die of
+  std::vector<std::string> args = {gnuplot, "-d", p->script};
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
-  const int error = posix_spawn(&p->pid, gnuplot.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP);
+  posix_spawnattr_setpgroup(&attributes, 0);
+  const int error = posix_spawn(&p->pid, gnuplot.c_str(), &actions, &attributes, argv.data(), environ);
+  posix_spawnattr_destroy(&attributes);
   posix_spawn_file_actions_destroy(&actions);
   if (error != 0) {
     p->pid = -1;
@@ -468,6 +492,20 @@ bool Whole(const std::string& format, const std::string& bytes) {
   return bytes.find("<svg") != std::string::npos && ends_with("</svg>");
 }
 
+// cairo stamps a PDF with the time it was made: a fixed one, digit for digit (the offsets of the
+// file's cross-reference table stay right), so that the same run gives the same file
+void FixPdfDates(std::string* pdf) {
+  for (const char* key : {"/CreationDate (D:", "/ModDate (D:"}) {
+    size_t at = pdf->find(key);
+    if (at == std::string::npos) continue;
+    at += std::strlen(key);
+    const char fixed[] = "20000101000000";
+    for (size_t i = 0; i < 14 && at + i < pdf->size() && std::isdigit(static_cast<unsigned char>((*pdf)[at + i])); ++i) {
+      (*pdf)[at + i] = fixed[i];
+    }
+  }
+}
+
 // a private directory for gnuplot's files, removed with everything in it
 struct ScratchDirectory {
   std::string path;
@@ -522,6 +560,7 @@ void DrawAll(const std::vector<Script>& scripts, const std::string& gnuplot, std
         if (problem.empty() && !Whole(job.formats[f], job.bytes[job.formats[f]])) {
           problem = "gnuplot's " + job.name + "." + job.formats[f] + " is incomplete (is " + scratch.path + " full?)";
         }
+        if (problem.empty() && job.formats[f] == "pdf") FixPdfDates(&job.bytes["pdf"]);
       }
     }
     if (failure.empty()) failure = problem;
@@ -537,6 +576,7 @@ bool Executable(const std::string& path) {
 }  // namespace
 
 std::vector<std::string> ParseFigureFormats(const std::string& list) {
+  if (!list.empty() && list.back() == ',') throw FigureError("--figures: '" + list + "' ends with a comma");
   std::vector<std::string> formats;
   std::stringstream in(list);
   std::string f;
@@ -551,7 +591,12 @@ std::vector<std::string> ParseFigureFormats(const std::string& list) {
 }
 
 std::vector<std::string> RunFigureNames(const RunRecord& run) {
-  std::vector<std::string> names = {"trajectories", "errors", "errors_log", "inputs", "sway"};
+  std::vector<std::string> names = {"trajectories"};
+  if (Followers(run).empty()) {  // a hand-made summary: a run always has followers
+    if (run.maneuvering) names.push_back("shape_error");
+    return names;
+  }
+  for (const char* n : {"errors", "errors_log", "inputs", "sway"}) names.push_back(n);
   if (run.gamma) names.push_back("gamma");
   if (run.maneuvering) names.push_back("shape_error");
   if (run.actuated) names.push_back("saturation");
@@ -588,14 +633,34 @@ std::string FindGnuplot() {
   return path;
 }
 
+std::string GnuplotProblem(const std::string& gnuplot) {
+  Process p;
+  std::vector<FigureJob> none;
+  try {
+    Start(gnuplot, "set terminal pngcairo\nset terminal pdfcairo\nset terminal svg\n", &p);
+  } catch (const FigureError& e) {
+    return std::string("cannot make figures: ") + e.what();
+  }
+  const std::string problem = Finish(&p, "(a test of its terminals)", &none);
+  if (problem.empty()) return "";
+  return "cannot make figures: " + gnuplot + " does not draw PNG, PDF and SVG through cairo (pngcairo, pdfcairo, svg: "
+         "Debian's gnuplot-nox has them; --no-plots runs without figures): " + problem;
+}
+
 RunRecord ReadRun(const std::string& csv_path, const nlohmann::json& summary, const std::string& label) {
   RunRecord run;
   run.label = label;
+  for (char& c : run.label) {
+    if (static_cast<unsigned char>(c) < 0x20) c = '?';  // a legend is one line
+  }
   try {
     run.law = summary.at("law").get<std::string>();
-    if (label.find(run.law) == std::string::npos) run.label = label + " (" + run.law + ")";  // else it says so
+    if (label.find(run.law) == std::string::npos) run.label += " (" + run.law + ")";  // else it says so
     for (const auto& a : summary.at("agents")) {
       run.names.push_back(a.at("name").get<std::string>());
+      for (char c : run.names.back()) {
+        if (static_cast<unsigned char>(c) < 0x20) throw FigureError("summary of " + csv_path + ": an agent's name holds a control character");
+      }
       run.leader.push_back(a.at("role").get<std::string>() == "leader");
       if (run.thresholds.empty() && a.contains("settle_times")) {
         for (const auto& [key, value] : a.at("settle_times").items()) {
@@ -614,6 +679,8 @@ RunRecord ReadRun(const std::string& csv_path, const nlohmann::json& summary, co
       }
     }
     run.maneuvering = summary.value("maneuvering", false);
+    run.duration = summary.value("duration", 0.0);
+    run.sample_period = summary.value("sample_period", 0.0);
     run.actuated = summary.contains("actuators");
   } catch (const nlohmann::json::exception& e) {
     throw FigureError("summary of " + csv_path + ": not a run's summary (" + e.what() + ")");
@@ -674,10 +741,14 @@ RunRecord ReadRun(const std::string& csv_path, const nlohmann::json& summary, co
     }
     double t = 0;
     double* p = pending.data() + 11 * agent;
-    const char* names[8] = {"x", "y", "hx", "hy", "error", "F", "T", "v"};
-    bool ok = ParseNumber(fields[column["t"]], &t);
-    for (int i = 0; i < 8 && ok; ++i) ok = ParseNumber(fields[column[names[i]]], p + i);
-    if (!ok) throw FigureError(csv_path + ": line " + std::to_string(line) + ": a field that must be a number is not one");
+    const char* names[9] = {"x", "y", "hx", "hy", "error", "F", "T", "v", "t"};
+    for (int i = 0; i < 9; ++i) {
+      const std::string& field = fields[column[names[i]]];
+      double* value = i < 8 ? p + i : &t;
+      if (!ParseNumber(field, value) || !std::isfinite(*value)) {
+        throw FigureError(csv_path + ": line " + std::to_string(line) + ": " + names[i] + " is '" + field + "', not a finite number");
+      }
+    }
     const std::string& g = fields[column["gamma"]];
     p[8] = NAN;
     if (!g.empty() && !ParseNumber(g, p + 8)) throw FigureError(csv_path + ": line " + std::to_string(line) + ": gamma is not a number");
@@ -714,6 +785,11 @@ RunRecord ReadRun(const std::string& csv_path, const nlohmann::json& summary, co
   }
   if (sample > 0 && !kept_last) keep(last, t_last, shape_last);  // the last whole sample is always drawn
   if (run.t.empty()) throw FigureError(csv_path + ": no whole sample to plot");
+  // cut at a line break between two samples: the samples end before the run did
+  if (whole && run.duration > 0 && t_last < run.duration - 0.5 * std::max(run.sample_period, 1e-9)) {
+    whole = false;
+    cut = "its samples end at t = " + Num(t_last) + " s, and its summary's run at " + Num(run.duration) + " s";
+  }
   if (!whole) {
     run.truncation = csv_path + " is truncated (" + cut + "): the figures show its " + std::to_string(sample) +
                      " whole samples, up to t = " + Num(t_last) + " s (line " + std::to_string(last_whole_line) + ")";
@@ -722,7 +798,7 @@ RunRecord ReadRun(const std::string& csv_path, const nlohmann::json& summary, co
   return run;
 }
 
-RunRecord ReadRunDirectory(const std::string& dir) {
+RunRecord ReadRunDirectory(const std::string& dir, const std::string& label_given) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw FigureError(dir + ": not a directory");
@@ -736,7 +812,7 @@ RunRecord ReadRunDirectory(const std::string& dir) {
   } catch (const nlohmann::json::exception& e) {
     throw FigureError(summary + ": not JSON (" + e.what() + ")");
   }
-  std::string label = fs::path(dir).lexically_normal().filename().string();
+  std::string label = label_given.empty() ? fs::path(dir).lexically_normal().filename().string() : label_given;
   if (label.empty() || label == ".") label = fs::weakly_canonical(dir, ec).filename().string();
   return ReadRun(csv, j, label);
 }

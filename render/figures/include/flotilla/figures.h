@@ -35,6 +35,7 @@ struct RunRecord {
   // per sample k and agent a at [k * n + a]
   std::vector<double> x, y, hx, hy, error, F, T, v, gamma_value, F_saturated, T_saturated;
   std::vector<double> shape_error;  // per sample
+  double duration = 0, sample_period = 0;  // the summary's
   std::string truncation;          // "" when the CSV is whole
 
   size_t agents() const { return names.size(); }
@@ -43,7 +44,8 @@ struct RunRecord {
 
 // Reads DIR/trajectory.csv and DIR/summary.json; throws FigureError naming the file when DIR is
 // not a run's directory or a file is not what a run writes.
-RunRecord ReadRunDirectory(const std::string& dir);
+// `label`: for legends, instead of the directory's name.
+RunRecord ReadRunDirectory(const std::string& dir, const std::string& label = "");
 // The same from a CSV file and the summary as a run has it in memory (`flotilla run`).
 RunRecord ReadRun(const std::string& csv_path, const nlohmann::json& summary, const std::string& label);
 
@@ -59,8 +61,9 @@ std::vector<std::string> AllFigureFileNames();
 std::vector<std::string> ComparisonFigureNames();
 
 // gnuplot's path (FLOTILLA_GNUPLOT, else gnuplot on PATH); throws FigureError when there is none
-// or it lacks the cairo terminals
 std::string FindGnuplot();
+// "" when that gnuplot starts and has the terminals the figures use (some 40 ms), else why not
+std::string GnuplotProblem(const std::string& gnuplot);
 
 // What gnuplot reported of a drawn figure: its canvas and the plot area in terminal units, and
 // the axes' ranges (the trajectory figure's scales are equal when px per m agree).
