@@ -338,11 +338,17 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
 }
 
 int Run(const RunCommand& command) {
-  // gnuplot draws the figures after the run, from its files: a missing one, or one without the
-  // terminals, stops the run before it starts (the test of its terminals runs beside the loading)
+  // gnuplot draws the figures after the run, from its files: a missing one stops the run before
+  // it starts; one without the terminals is found beside the run (40 ms) and said at once
   const std::string gnuplot = command.plots ? FindGnuplot() : "";
   std::future<std::string> gnuplot_problem;
-  if (command.plots) gnuplot_problem = std::async(std::launch::async, [gnuplot] { return GnuplotProblem(gnuplot); });
+  if (command.plots) {
+    gnuplot_problem = std::async(std::launch::async, [gnuplot] {
+      std::string problem = GnuplotProblem(gnuplot);
+      if (!problem.empty()) std::fprintf(stderr, "flotilla: warning: %s; the run goes on, without its figures\n", problem.c_str());
+      return problem;
+    });
+  }
   const Scene scene = Scene::Load(command.scene);
   const RunSettings settings = ApplyOverrides(scene, command.overrides);
   if (command.video) GetRenderer().check_video_settings(command.video_settings);  // size, rate, encoder and preset
@@ -367,10 +373,6 @@ int Run(const RunCommand& command) {
   TeeSink sinks;
   sinks.Add(&csv);
   if (video) sinks.Add(video.get());
-
-  if (gnuplot_problem.valid()) {
-    if (const std::string problem = gnuplot_problem.get(); !problem.empty()) throw FigureError(problem);
-  }
 
   RunOptions options;
   options.stop = &g_signal;
@@ -422,6 +424,7 @@ int Run(const RunCommand& command) {
   std::string figures_failed;
   if (command.plots) {
     try {
+      if (const std::string problem = gnuplot_problem.get(); !problem.empty()) throw FigureError(problem);
       const RunRecord record = ReadRun(csv.temporary_path(), summary_json, std::filesystem::path(command.out).lexically_normal().filename().string());
       figures = DrawFigureFiles(RunFigureNames(record), command.figure_formats, [&](const std::string& f) { return out.File(f); },
                                 [&](std::vector<FigureJob>* jobs) { DrawRunFigures(record, gnuplot, jobs); });

@@ -340,7 +340,7 @@ std::string FailingGnuplot() {
 }
 
 TEST(Figures, AMissingOrFailingGnuplotIsAClearErrorAndNoPartialFiles) {
-  // a run is refused before it simulates: no gnuplot, or one without the cairo terminals
+  // a run is refused before it simulates when there is no gnuplot
   const std::string dir = TempDir("figures_no_gnuplot");
   auto r = RunShell("FLOTILLA_GNUPLOT=/nonexistent/gnuplot " + Flotilla() + " run " + PaperScene() + " --out " + dir + " 2>&1");
   EXPECT_EQ(r.exit_code, 1) << r.out;
@@ -350,11 +350,15 @@ TEST(Figures, AMissingOrFailingGnuplotIsAClearErrorAndNoPartialFiles) {
   r = RunShell("PATH=/nonexistent " + Flotilla() + " run " + PaperScene() + " --out " + dir + " 2>&1");
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.out.find("gnuplot is not installed (Debian's gnuplot-nox"), std::string::npos) << r.out;
-  r = RunShell("FLOTILLA_GNUPLOT=/bin/false " + Flotilla() + " run " + PaperScene() + " --out " + dir + " 2>&1");
+  // one without the cairo terminals: said at once, the run goes on and keeps its CSV and summary
+  r = RunShell("FLOTILLA_GNUPLOT=/bin/false " + Flotilla() + " run " + PaperScene() + " --duration 1 --out " + dir + " 2>&1");
   EXPECT_EQ(r.exit_code, 1) << r.out;
-  EXPECT_NE(r.out.find("/bin/false does not draw PNG, PDF and SVG through cairo"), std::string::npos) << r.out;
-  EXPECT_EQ(r.out.find("final err"), std::string::npos) << "refused before the run: " << r.out;
-  EXPECT_FALSE(std::filesystem::exists(dir + "/trajectory.csv"));
+  EXPECT_NE(r.out.find("warning: cannot make figures: /bin/false does not draw PNG, PDF and SVG through cairo"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("the run goes on, without its figures"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/trajectory.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/summary.json"));
+  ExpectNoFigures(dir);
   // one that fails on the figures after the run: no figure, but the run's CSV and summary stay
   r = RunShell("FLOTILLA_GNUPLOT=" + FailingGnuplot() + " " + Flotilla() + " run " + PaperScene() + " --duration 1 --out " + dir + " 2>&1");
   EXPECT_EQ(r.exit_code, 1) << r.out;
