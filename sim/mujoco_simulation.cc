@@ -492,22 +492,22 @@ class MujocoFleetSimulation final : public FleetSimulation {
     controller_.EvaluateRange(t0 + kStageA[s] * h, stage_motion_[s % 2], z_stage_.data(), &stage_inputs_, kz_[s].data(),
                               first_agent, end_agent);
     if (s == 0) std::copy(stage_inputs_.begin() + first_agent, stage_inputs_.begin() + end_agent, step_inputs_.begin() + first_agent);
-    for (int gi = begin; gi < end; ++gi) {
-      Group& g = groups_[gi];
-      const mjModel* m = g.model->model;
-      mjData* d = g.data;
-      const long controls = internal::ControlsAppliedOnThisThread(), passives = HydrodynamicsAppliedOnThisThread();
-      const bool bias_free = g.model->bias_free;
-      CallMujoco([m, d, bias_free] { internal::VesselForward(m, d, bias_free); });
-      // the callbacks in place are ours (checked before the step); here: MuJoCo ran each once
-      if (internal::ControlsAppliedOnThisThread() != controls + 1 || HydrodynamicsAppliedOnThisThread() != passives + 1) {
-        throw std::runtime_error("MuJoCo's forward pass did not run Flotilla's control and passive callbacks once each (" +
-                                 std::to_string(internal::ControlsAppliedOnThisThread() - controls) + " and " +
-                                 std::to_string(HydrodynamicsAppliedOnThisThread() - passives) + " times)");
+    // one jump point for the thread's groups: a MuJoCo error in any of them ends the step
+    CallMujoco([this, s, begin, end] {
+      for (int gi = begin; gi < end; ++gi) {
+        Group& g = groups_[gi];
+        const long controls = internal::ControlsAppliedOnThisThread(), passives = HydrodynamicsAppliedOnThisThread();
+        internal::VesselForward(g.model->model, g.data, g.model->bias_free);
+        // the callbacks in place are ours (checked before the step); here: MuJoCo ran each once
+        if (internal::ControlsAppliedOnThisThread() != controls + 1 || HydrodynamicsAppliedOnThisThread() != passives + 1) {
+          throw std::runtime_error("MuJoCo's forward pass did not run Flotilla's control and passive callbacks once each (" +
+                                   std::to_string(internal::ControlsAppliedOnThisThread() - controls) + " and " +
+                                   std::to_string(HydrodynamicsAppliedOnThisThread() - passives) + " times)");
+        }
+        std::copy(g.data->qvel, g.data->qvel + g.v0.size(), g.kq[s].begin());
+        std::copy(g.data->qacc, g.data->qacc + g.v0.size(), g.kv[s].begin());
       }
-      std::copy(g.data->qvel, g.data->qvel + g.v0.size(), g.kq[s].begin());
-      std::copy(g.data->qacc, g.data->qacc + g.v0.size(), g.kv[s].begin());
-    }
+    });
   }
 
   // combine, as MuJoCo's RK4 and Euler do
