@@ -24,7 +24,7 @@ extern char** environ;
 namespace flotilla {
 namespace {
 
-// a figure's curves keep at most this many samples (an evenly thinned run, the last one kept)
+// a run is read thinned to about this many samples (every stride-th, the last one kept)
 constexpr size_t kMaxSamples = 1000;
 // above this many followers their curves are drawn alike, with the largest on top
 constexpr size_t kMaxLabelledCurves = 8;
@@ -97,15 +97,6 @@ std::string Num(double x) {
   return text;
 }
 
-// the sample indices a figure draws: every stride-th and the last
-std::vector<size_t> Thinned(size_t samples) {
-  std::vector<size_t> keep;
-  const size_t stride = std::max<size_t>(1, (samples + kMaxSamples - 1) / kMaxSamples);
-  for (size_t k = 0; k < samples; k += stride) keep.push_back(k);
-  if (samples && keep.back() != samples - 1) keep.push_back(samples - 1);
-  return keep;
-}
-
 std::vector<size_t> Followers(const RunRecord& run) {
   std::vector<size_t> f;
   for (size_t a = 0; a < run.agents(); ++a) {
@@ -118,9 +109,8 @@ std::vector<size_t> Followers(const RunRecord& run) {
 std::string TimeBlock(const std::string& name, const RunRecord& run, const std::vector<size_t>& agents,
                       const std::vector<double>& values) {
   std::string out = "$" + name + " << EOD\n";
-  const std::vector<size_t> keep = Thinned(run.samples());
   for (size_t a : agents) {
-    for (size_t k : keep) out += Num(run.t[k]) + " " + Num(values[k * run.agents() + a]) + "\n";
+    for (size_t k = 0; k < run.samples(); ++k) out += Num(run.t[k]) + " " + Num(values[k * run.agents() + a]) + "\n";
     out += "\n\n";  // a data set per agent: `index i` picks one
   }
   return out + "EOD\n";
@@ -129,7 +119,7 @@ std::string TimeBlock(const std::string& name, const RunRecord& run, const std::
 // the largest value over the agents at each kept sample
 std::string MaxBlock(const std::string& name, const RunRecord& run, const std::vector<size_t>& agents, const std::vector<double>& values) {
   std::string out = "$" + name + " << EOD\n";
-  for (size_t k : Thinned(run.samples())) {
+  for (size_t k = 0; k < run.samples(); ++k) {
     double m = 0;
     for (size_t a : agents) m = std::max(m, values[k * run.agents() + a]);
     out += Num(run.t[k]) + " " + Num(m) + "\n";
@@ -208,10 +198,9 @@ Script TrajectoriesScript(const RunRecord& run) {
   x0 -= pad, x1 += pad, y0 -= pad, y1 += pad;
   s.height_in = std::clamp(2.7 * (y1 - y0) / (x1 - x0) + 1.2, 2.0, 4.8);
   std::string leaders = "$LEADERS << EOD\n", followers = "$FOLLOWERS << EOD\n";
-  const std::vector<size_t> keep = Thinned(run.samples());
   for (size_t a = 0; a < n; ++a) {
     std::string& out = run.leader[a] ? leaders : followers;
-    for (size_t k : keep) out += Num(run.hx[k * n + a]) + " " + Num(run.hy[k * n + a]) + "\n";
+    for (size_t k = 0; k < run.samples(); ++k) out += Num(run.hx[k * n + a]) + " " + Num(run.hy[k * n + a]) + "\n";
     out += "\n";
   }
   s.data += leaders + "EOD\n" + followers + "EOD\n";
@@ -285,21 +274,19 @@ Script InputsScript(const RunRecord& run) {
   return s;
 }
 
-Script PerFollowerScript(const RunRecord& run, const std::vector<double>& values, const std::string& ylabel, bool logarithmic) {
+Script PerFollowerScript(const RunRecord& run, const std::vector<double>& values, const std::string& ylabel) {
   Script s;
   const std::vector<size_t> f = Followers(run);
   s.data = TimeBlock("V", run, f, values);
   if (f.size() > kMaxLabelledCurves) s.data += MaxBlock("V_MAX", run, f, values);
-  s.body = "set xlabel 't [s]'\nset ylabel " + Quote(ylabel) + "\nset key top right\n";
-  if (logarithmic) s.body += "set logscale y\nset format y '10^{%L}'\n";
-  s.body += "plot " + FollowerCurves(run, "V", false) + "\n";
+  s.body = "set xlabel 't [s]'\nset ylabel " + Quote(ylabel) + "\nset key top right\nplot " + FollowerCurves(run, "V", false) + "\n";
   return s;
 }
 
 Script ShapeErrorScript(const RunRecord& run) {
   Script s;
   s.data = "$S << EOD\n";
-  for (size_t k : Thinned(run.samples())) s.data += Num(run.t[k]) + " " + Num(run.shape_error[k]) + "\n";
+  for (size_t k = 0; k < run.samples(); ++k) s.data += Num(run.t[k]) + " " + Num(run.shape_error[k]) + "\n";
   s.data += "EOD\n";
   const bool logarithmic = *std::max_element(run.shape_error.begin(), run.shape_error.end()) > 0;
   s.body = std::string("set xlabel 't [s]'\nset ylabel 'shape error [rad]'\n") +
@@ -312,7 +299,7 @@ Script SaturationScript(const RunRecord& run) {
   Script s;
   const std::vector<size_t> f = Followers(run);
   s.data = "$SAT << EOD\n";
-  for (size_t k : Thinned(run.samples())) {
+  for (size_t k = 0; k < run.samples(); ++k) {
     double sf = 0, st = 0;
     for (size_t a : f) {
       sf += run.F_saturated[k * run.agents() + a];
@@ -333,8 +320,8 @@ Script RunScript(const RunRecord& run, const std::string& name) {
   if (name == "errors") return ErrorsScript(run, false);
   if (name == "errors_log") return ErrorsScript(run, true);
   if (name == "inputs") return InputsScript(run);
-  if (name == "sway") return PerFollowerScript(run, run.v, "sway speed v [m/s]", false);
-  if (name == "gamma") return PerFollowerScript(run, run.gamma_value, "switching gain γ_i", false);
+  if (name == "sway") return PerFollowerScript(run, run.v, "sway speed v [m/s]");
+  if (name == "gamma") return PerFollowerScript(run, run.gamma_value, "switching gain γ_i");
   if (name == "shape_error") return ShapeErrorScript(run);
   if (name == "saturation") return SaturationScript(run);
   throw std::logic_error("no figure named " + name);
@@ -344,6 +331,7 @@ Script ComparisonScript(const std::vector<RunRecord>& runs, bool logarithmic) {
   Script s;
   size_t curves = 0;
   for (const RunRecord& r : runs) curves += Followers(r).size();
+  if (curves == 0) throw FigureError("the runs have no followers whose errors could be compared");
   const bool each = curves <= kMaxLabelledCurves;
   std::string plot = "plot ";
   for (size_t i = 0; i < runs.size(); ++i) {
@@ -362,7 +350,6 @@ Script ComparisonScript(const std::vector<RunRecord>& runs, bool logarithmic) {
       plot += "$" + block + " with lines lw 1.2 lc rgb '" + colour + "' title " + Quote(r.label + ", largest") + " noenhanced, ";
     }
   }
-  if (curves == 0) throw FigureError("the runs have no followers whose errors could be compared");
   plot.resize(plot.size() - 2);
   bool positive = false;
   for (const RunRecord& r : runs) positive = positive || AnyPositive(r, Followers(r), r.error);

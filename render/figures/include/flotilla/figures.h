@@ -21,8 +21,9 @@ class FigureError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// A run as its files hold it: the whole samples of trajectory.csv (a cut-off end is dropped and
-// said in `truncation`) and what the figures need from summary.json.
+// A run as its files hold it: the whole samples of trajectory.csv, evenly thinned to some 1,000
+// with the last kept (what a figure draws; a cut-off end is dropped and said in `truncation`),
+// and what the figures need from summary.json.
 struct RunRecord {
   std::string label;  // for legends: the directory's name and the law
   std::string law;
