@@ -24,8 +24,8 @@
 
 namespace {
 
-int Check(const std::string& path, bool json, bool strict) {
-  const flotilla::Scene scene = flotilla::Scene::Load(path);
+int Check(const std::string& path, const flotilla::LoadOptions& load, bool json, bool strict) {
+  const flotilla::Scene scene = flotilla::Scene::Load(path, {}, load);
   const double checked = flotilla::CheckFirstStep(scene);
   const nlohmann::json report = flotilla::CheckReport(scene, checked);
   if (json) std::cout << report.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
@@ -113,9 +113,11 @@ void AddOverrides(CLI::App* command, flotilla::Overrides* o) {
 }
 
 // one path per --law-library, so that the scene after it stays the scene
-void AddLawLibraries(CLI::App* command, std::vector<std::string>* libraries) {
+void AddLawLibraries(CLI::App* command, std::vector<std::string>* libraries, flotilla::LoadOptions* load) {
   command->add_option("--law-library", *libraries, "load a law library (law_api.h) before the scene; repeatable")
       ->allow_extra_args(false);
+  command->add_flag("--allow-scene-libraries", load->allow_scene_libraries,
+                    "load the law libraries the scene names (flotilla/law_library): native code, refused without this");
 }
 
 }  // namespace
@@ -141,7 +143,8 @@ int main(int argc, char** argv) {
                "well posed (even when a guarantee does not hold: --strict makes that exit code 2), 1 when not.");
   check->add_option("scene", scene_path, "scene file (MJCF)")->required();
   check->add_flag("--json", json, "print one JSON object instead of text");
-  AddLawLibraries(check, &law_libraries);
+  flotilla::LoadOptions check_load;
+  AddLawLibraries(check, &law_libraries, &check_load);
   check->add_flag("--strict", strict, "exit 2 when Theorem 1 or 2 or the internal-stability remark does not hold");
 
   flotilla::RunCommand run_command;
@@ -153,7 +156,7 @@ int main(int argc, char** argv) {
                   "seconds between CSV samples, at least dt (default: the scene's, else 0.01)")
       ->check(Real(0, kBig, true));
   AddOverrides(run, &run_command.overrides);
-  AddLawLibraries(run, &law_libraries);
+  AddLawLibraries(run, &law_libraries, &run_command.load);
   run->add_flag("--video", run_command.video, "also write DIR/video.mp4 (H.264, yuv420p)");
   bool no_plots = false;
   run->add_flag("--no-plots", no_plots, "skip the figures (DIR/trajectories.png, errors.png, ...)");
@@ -192,7 +195,7 @@ int main(int argc, char** argv) {
       ->check(Real(0, kBig, true));
   compare->add_flag("--json", compare_command.json, "print one JSON object instead of text");
   AddOverrides(compare, &compare_command.overrides);
-  AddLawLibraries(compare, &law_libraries);
+  AddLawLibraries(compare, &law_libraries, &compare_command.load);
 
   flotilla::SweepCommand sweep_command;
   CLI::App* sweep = app.add_subcommand(
@@ -213,7 +216,7 @@ int main(int argc, char** argv) {
   bool no_sweep_plots = false;
   sweep->add_flag("--no-plots", no_sweep_plots, "skip DIR/plots");
   sweep->add_flag("--test-instant-runs", sweep_command.instant, "benchmarks: runs that simulate nothing")->group("");
-  AddLawLibraries(sweep, &law_libraries);
+  AddLawLibraries(sweep, &law_libraries, &sweep_command.load);
 
   flotilla::GenerateOptions generate_options;
   std::string generate_out;
@@ -235,7 +238,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     for (const std::string& library : law_libraries) flotilla::LoadLawLibrary(library);
-    if (check->parsed()) return CheckedExit(Check(scene_path, json, strict));
+    if (check->parsed()) return CheckedExit(Check(scene_path, check_load, json, strict));
     if (run->parsed()) {
       run_command.plots = !no_plots;
       run_command.figure_formats = flotilla::ParseFigureFormats(figure_formats);

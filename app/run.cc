@@ -349,7 +349,7 @@ int Run(const RunCommand& command) {
       return problem;
     });
   }
-  const Scene scene = Scene::Load(command.scene);
+  const Scene scene = Scene::Load(command.scene, {}, command.load);
   const RunSettings settings = ApplyOverrides(scene, command.overrides);
   if (command.video) GetRenderer().check_video_settings(command.video_settings);  // size, rate, encoder and preset
   auto simulation = MakeSimulation(scene, settings);
@@ -506,7 +506,7 @@ nlohmann::json CompareJson(const Scene& scene, const RunSettings& settings, doub
 }
 
 int Compare(const CompareCommand& command) {
-  const Scene scene = Scene::Load(command.scene);
+  const Scene scene = Scene::Load(command.scene, {}, command.load);
   const RunSettings settings = ApplyOverrides(scene, command.overrides);
   const nlohmann::json j = CompareJson(scene, settings, command.tolerance);
   const bool pass = j["pass"].get<bool>();
@@ -526,7 +526,7 @@ int Compare(const CompareCommand& command) {
 }
 
 int Sweep(const SweepCommand& command) {
-  const Study study = Study::Load(command.study);
+  const Study study = Study::Load(command.study, command.load);
   ScopedSignals signals;
   SweepOptions options;
   options.out = command.out;

@@ -38,6 +38,7 @@ RunSettings ApplyOverrides(const Scene& scene, const Overrides& overrides);
 
 struct RunCommand {
   std::string scene;
+  LoadOptions load;
   std::string out;
   Overrides overrides;
   bool video = false;
@@ -59,6 +60,7 @@ int Plot(const PlotCommand& command);
 
 struct CompareCommand {
   std::string scene;
+  LoadOptions load;
   Overrides overrides;
   double tolerance = 1e-4;
   bool json = false;
@@ -75,6 +77,7 @@ nlohmann::json CompareJson(const Scene& scene, const RunSettings& settings, doub
 // under mpirun, over processes
 struct SweepCommand {
   std::string study, out;
+  LoadOptions load;
   int threads = 1, rank0_threads = -1;
   std::string runs;                 // "FIRST:END": a part of the study
   std::vector<std::string> merge;   // parts' directories to take in

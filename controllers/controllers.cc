@@ -208,7 +208,10 @@ FleetController::FleetController(const Formation& formation, const std::vector<H
   for (int a : formation.followers()) {
     followers_[a] = law->make(LawContext{formation, a, hulls[a], settings.gains, sgn});
     if (!followers_[a]) throw std::invalid_argument("law '" + law->name + "' made no controller for agent " + std::to_string(a));
-    if (followers_[a]->state_size() < 0) throw std::invalid_argument("law '" + law->name + "': negative state size");
+    if (const int size = followers_[a]->state_size(); size < 0 || size > kMaxLawStateSize) {
+      throw std::invalid_argument("law '" + law->name + "' (agent " + std::to_string(a) + "): state_size() = " + std::to_string(size) +
+                                  " is not in 0 ... " + std::to_string(kMaxLawStateSize));
+    }
     scratch_[a].relative_position.resize(formation.NeighboursOf(a).size());
     if (followers_[a]->needs_relative_velocity()) scratch_[a].relative_velocity.resize(formation.NeighboursOf(a).size());
   }

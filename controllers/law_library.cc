@@ -3,6 +3,8 @@
 #include <dlfcn.h>
 #include <sys/stat.h>
 
+#include <cxxabi.h>
+
 #include <cerrno>
 #include <cstring>
 #include <map>
@@ -43,6 +45,14 @@ struct Handle {
 };
 
 }  // namespace
+
+bool IsLawLibraryLoaded(const std::string& path) {
+  struct stat file;
+  if (path.empty() || stat(path.c_str(), &file) != 0) return false;
+  Loaded& loaded = GetLoaded();
+  std::lock_guard<std::mutex> lock(loaded.mutex);
+  return loaded.names.count(std::make_pair(file.st_dev, file.st_ino)) > 0;
+}
 
 std::vector<std::string> LoadLawLibrary(const std::string& path) {
   const std::string what = "law library '" + path + "'";
@@ -94,7 +104,23 @@ std::vector<std::string> LoadLawLibrary(const std::string& path) {
                           "RegisterLaw or LawRegistration inside a library reach the library's own copy)");
   }
   std::vector<std::string> names;
-  for (const LawDefinition& law : collector.laws) names.push_back(law.name);
+  for (LawDefinition& law : collector.laws) {
+    names.push_back(law.name);
+    // a check that throws is a refusal that names the law and its library, not a bare what()
+    if (law.check) {
+      law.check = [check = std::move(law.check), origin = "law '" + law.name + "' of " + what](const LawGains& gains) {
+        try {
+          return check(gains);
+        } catch (const std::exception& e) {
+          return origin + ": its gain check threw: " + e.what();
+        } catch (abi::__forced_unwind&) {
+          throw;  // a thread being ended
+        } catch (...) {
+          return origin + ": its gain check threw an exception that is not a std::exception";
+        }
+      };
+    }
+  }
   try {
     RegisterLaws(std::move(collector.laws));
   } catch (const std::invalid_argument& e) {

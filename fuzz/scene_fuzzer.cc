@@ -9,6 +9,7 @@
 // <include file="../models/..."/> resolve (as tests/test_support.cc does). Set FLOTILLA_MODELS_DIR
 // to use another models/ folder, FLOTILLA_FUZZ_VERBOSE=1 to see MuJoCo's warnings and the errors.
 #include <mujoco/mujoco.h>
+#include <sys/stat.h>
 
 #include <cstdint>
 #include <cstdio>
@@ -56,6 +57,19 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   g_dir = pattern;
   std::filesystem::create_directory(g_dir / "scenes");
   std::filesystem::create_directory_symlink(std::filesystem::absolute(models_dir), g_dir / "models");
+  // what a hostile scene may point at beside itself: FIFOs (opening one blocks), a directory, and
+  // an OBJ whose material library is a FIFO (a refusal is a pass, a hang a finding)
+  for (const char* fifo : {"fifo.xml", "fifo.stl", "fifo.png", "fifo.obj", "fifo.mtl", "fifo"}) {
+    if (mkfifo((g_dir / "scenes" / fifo).c_str(), 0600) != 0) {
+      std::perror("scene_fuzzer: mkfifo");
+      std::abort();
+    }
+  }
+  std::filesystem::create_directory(g_dir / "scenes" / "dir.stl");
+  if (FILE* obj = std::fopen((g_dir / "scenes" / "tri.obj").c_str(), "w")) {
+    std::fputs("mtllib fifo.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n", obj);
+    std::fclose(obj);
+  }
   g_scene = (g_dir / "scenes" / "input.xml").string();
   std::atexit(RemoveTempDir);
   return 0;

@@ -6,8 +6,6 @@
 namespace flotilla {
 namespace {
 
-constexpr double kCourseStep = 0.01;  // s; the course turns far less than π in that time
-
 double Cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
 Eigen::Matrix2d Rotation(double angle) {
@@ -20,6 +18,20 @@ Eigen::Matrix2d Rotation(double angle) {
 double Unwrapped(const Vec2& v, double reference) {
   const double raw = std::atan2(v.y(), v.x());
   return reference + std::remainder(raw - reference, 2 * M_PI);
+}
+
+// the real roots of a x^2 + b x + c (a linear or constant one when a or b is 0)
+std::vector<double> QuadraticRoots(double a, double b, double c) {
+  if (a == 0) {
+    if (b == 0) return {};
+    return {-c / b};
+  }
+  const double disc = b * b - 4 * a * c;
+  if (!(disc >= 0)) return {};
+  // the stable pair: no cancellation between b and the root of the discriminant
+  const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
+  if (q == 0) return {0.0};
+  return {q / a, c / q};
 }
 
 }  // namespace
@@ -82,11 +94,31 @@ WaypointPath::WaypointPath(const std::vector<Vec2>& points, double speed) : poin
       if (k == 1) break;
     }
   }
-  // the course, unwrapped along the way
+  // the course, unwrapped at the times where a velocity component changes sign: between two
+  // such times the velocity stays in one quadrant, so the course turns by at most π/2 there
+  // (a table at a fixed step grew with the travel time, and stopped advancing for long ones)
   double previous = std::atan2(At(0).v.y(), At(0).v.x());
-  for (double t = 0; t <= end_time() + kCourseStep; t += kCourseStep) {
-    previous = Unwrapped(At(t).v, previous);
-    course_.push_back(previous);
+  break_times_.push_back(0.0);
+  break_course_.push_back(previous);
+  for (size_t k = 0; k + 1 < n; ++k) {
+    const double h = times_[k + 1] - times_[k];
+    // v(b) = c + d b + e b^2 on the segment, b = t - t_k (the derivative of At's polynomial)
+    const Vec2 c0 = points[k] / h - second_[k] * h / 6, c1 = points[k + 1] / h - second_[k + 1] * h / 6;
+    const Vec2 c = -second_[k] * h / 2 + c1 - c0, d = second_[k], e = (second_[k + 1] - second_[k]) / (2 * h);
+    std::vector<double> roots;
+    for (int axis = 0; axis < 2; ++axis) {
+      for (double b : QuadraticRoots(e[axis], d[axis], c[axis])) {
+        if (b > 0 && b < h) roots.push_back(b);
+      }
+    }
+    std::sort(roots.begin(), roots.end());
+    roots.push_back(h);
+    for (double b : roots) {
+      const double t = b == h ? times_[k + 1] : times_[k] + b;
+      previous = Unwrapped(At(t).v, previous);
+      break_times_.push_back(t);
+      break_course_.push_back(previous);
+    }
   }
 }
 
@@ -113,8 +145,9 @@ PathState WaypointPath::At(double t) const {
 }
 
 double WaypointPath::Course(double t) const {
-  const double index = std::clamp(std::floor(t / kCourseStep), 0.0, static_cast<double>(course_.size() - 1));
-  return Unwrapped(At(t).v, course_[static_cast<size_t>(index)]);
+  const auto after = std::upper_bound(break_times_.begin(), break_times_.end(), t);
+  const size_t k = after == break_times_.begin() ? 0 : static_cast<size_t>(after - break_times_.begin()) - 1;
+  return Unwrapped(At(t).v, break_course_[k]);
 }
 
 RampProfile::RampProfile(double from, double to, double t0, double t1) : from_(from), to_(to), t0_(t0), t1_(t1) {

@@ -284,9 +284,9 @@ void RegisterPythonLaw(const std::string& name, py::object factory, std::vector<
       context->gradient_matrix = matrix;
       py::object instance = (*make)(py::cast(std::move(context)));
       const int size = instance.attr("state_size").cast<int>();
-      if (size < 0 || size > 64) {
+      if (size < 0 || size > kMaxLawStateSize) {
         throw std::runtime_error("Python law '" + name + "' (agent " + std::to_string(c.agent) + "): state_size = " +
-                                 std::to_string(size) + " is not in 0 ... 64");
+                                 std::to_string(size) + " is not in 0 ... " + std::to_string(kMaxLawStateSize));
       }
       const bool relative_velocity = instance.attr("needs_relative_velocity").cast<bool>();
       return std::make_unique<PythonLaw>(name, c.agent, Share(std::move(instance)), size, relative_velocity, errors);
@@ -659,14 +659,18 @@ PYBIND11_MODULE(_flotilla, m) {
   });
 
   py::class_<PyScene> scene_class(m, "Scene", "a scene file, loaded and validated once, with its run settings");
-  scene_class.def_static("load", [](const std::string& path) {
+  scene_class.def_static("load", [](const std::string& path, bool allow_scene_libraries) {
             std::shared_ptr<const Scene> scene;
             {
               py::gil_scoped_release release;
-              scene = std::make_shared<const Scene>(Scene::Load(path));
+              LoadOptions options;
+              options.allow_scene_libraries = allow_scene_libraries;
+              scene = std::make_shared<const Scene>(Scene::Load(path, {}, options));
             }
             return PyScene{scene, RunSettings::FromScene(*scene)};
-          }, py::arg("path"))
+          }, py::arg("path"), py::kw_only(), py::arg("allow_scene_libraries") = false,
+          "Loads and validates a scene. The law libraries it names (flotilla/law_library) are native code: loaded "
+          "only with allow_scene_libraries=True, or when load_law_library loaded them first.")
       .def_property_readonly("path", [](const PyScene& s) { return s.scene->path(); })
       .def_property_readonly("agents", [](const PyScene& s) {
         std::vector<std::string> names;

@@ -1,5 +1,6 @@
 #include "mjcf_facts.h"
 
+#include <strings.h>
 #include <sys/stat.h>
 #include <tinyxml2.h>
 
@@ -7,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -18,13 +20,24 @@ namespace {
 using tinyxml2::XMLDocument;
 using tinyxml2::XMLElement;
 
+// a file an asset element names, resolved once the whole model is read
+struct AssetFile {
+  std::string element, attribute, file;
+  bool texture = false;  // under <compiler texturedir>, else meshdir
+};
+
 // the documents of a model: the main file and its includes, kept alive while we look
 struct Model {
-  std::filesystem::path directory;  // includes are relative to the main file's directory
+  // MuJoCo 2.2.2's directory of the main file: up to its last '/', or "" (includes and assets are
+  // relative to it, and an include's "absolute" path is appended to it too)
+  std::string directory;
   std::vector<std::unique_ptr<XMLDocument>> documents;
   std::map<std::string, const XMLElement*> classes;  // default class -> its <default>
   std::map<std::string, std::string> named_types;    // class -> a numeric naming its hull
   std::set<std::string> seen_hull;                   // bodies whose hull geom is found
+  std::vector<AssetFile> assets;
+  std::string meshdir, texturedir;  // <compiler>'s, the last given (MuJoCo reads each in turn)
+  bool strippath = false;
   MjcfFacts facts;
   int depth = 0;
 };
@@ -87,17 +100,67 @@ std::optional<std::string> HullOf(const Model& model, const XMLElement* geom, co
   return std::nullopt;
 }
 
+// MuJoCo expands includes before it checks the schema, by a name compared without case
+bool IsInclude(const std::string& tag) { return strcasecmp(tag.c_str(), "include") == 0; }
+
+// a directory of <compiler> as MuJoCo 2.2.2 uses it: with a trailing '/'
+std::string AsDirectory(std::string dir) {
+  if (!dir.empty() && dir.back() != '/' && dir.back() != '\\') dir += '/';
+  return dir;
+}
+
+bool IsAbsolute(const std::string& path) {
+  return !path.empty() && (path[0] == '/' || path[0] == '\\' || path.find(":/") != std::string::npos ||
+                           path.find(":\\") != std::string::npos);
+}
+
+// Every file MuJoCo will open for an asset, resolved as its compiler does (mjuu_makefullname), and
+// the material libraries an OBJ mesh names (tinyobjloader opens them beside it): the first that
+// is there and not a regular file. A missing file is MuJoCo's to report.
+void CheckAssetFiles(Model* model) {
+  auto bad = [&](const std::string& what, const std::string& path) {
+    struct stat st;
+    if (stat(path.c_str(), &st) != 0 || S_ISREG(st.st_mode)) return false;
+    model->facts.bad_file = what + " (opened as '" + path + "')";
+    return true;
+  };
+  for (const AssetFile& asset : model->assets) {
+    if (!model->facts.bad_file.empty()) return;
+    std::string file = asset.file;
+    if (model->strippath) {
+      const size_t slash = file.find_last_of("/\\");
+      if (slash != std::string::npos) file = file.substr(slash + 1);
+    }
+    const std::string dir = AsDirectory(asset.texture ? model->texturedir : model->meshdir);
+    const std::string path = IsAbsolute(file) ? file : IsAbsolute(dir) ? dir + file : model->directory + dir + file;
+    const std::string what = asset.element + " " + asset.attribute + "='" + asset.file + "'";
+    if (bad(what, path)) return;
+    const bool obj = file.size() > 4 && strcasecmp(file.c_str() + file.size() - 4, ".obj") == 0;
+    if (!obj || asset.element != "mesh") continue;
+    std::ifstream in(path);
+    const std::string beside = path.substr(0, path.find_last_of('/') + 1);
+    for (std::string line; std::getline(in, line);) {
+      std::istringstream words(line);
+      std::string word;
+      if (!(words >> word) || word != "mtllib") continue;
+      while (words >> word) {
+        if (bad(what + "'s mtllib '" + word + "'", beside + word)) return;
+      }
+    }
+  }
+}
+
 // the root of an included file, kept alive in model; null when it cannot be read
 const XMLElement* Include(Model* model, const XMLElement* include) {
   const char* file = include->Attribute("file");
   if (!file || model->documents.size() > 1000) return nullptr;
   // a FIFO or device would block or read forever: only regular files are opened
-  const std::string path = (model->directory / file).string();
+  const std::string path = model->directory + file;  // as MuJoCo 2.2.2's mjIncludeXML, even for "/..."
   struct stat st;
   if (stat(path.c_str(), &st) != 0) return nullptr;  // MuJoCo reports the missing file
   if (!S_ISREG(st.st_mode)) {
-    if (model->facts.bad_include.empty()) {
-      model->facts.bad_include = "include '" + std::string(file) + "'";
+    if (model->facts.bad_file.empty()) {
+      model->facts.bad_file = "include '" + std::string(file) + "' (opened as '" + path + "')";
     }
     return nullptr;
   }
@@ -156,13 +219,27 @@ void CollectClasses(Model* model, const XMLElement* element) {
         model->named_types.emplace(name.substr(prefix.size(), slash - prefix.size()), name);
       }
     }
-    if (tag == "include") {
+    if (IsInclude(tag)) {
       if (const XMLElement* root = Include(model, e); root && model->depth < 20) {
         ++model->depth;
         CollectClasses(model, root);
         --model->depth;
       }
       continue;
+    }
+    if (tag == "compiler") {
+      if (const char* dir = e->Attribute("meshdir")) model->meshdir = dir;
+      if (const char* dir = e->Attribute("texturedir")) model->texturedir = dir;
+      if (const char* strip = e->Attribute("strippath")) model->strippath = std::strcmp(strip, "true") == 0;
+    }
+    if (tag == "mesh" || tag == "skin" || tag == "hfield" || tag == "texture") {
+      static const char* kFiles[] = {"file", "fileright", "fileleft", "fileup", "filedown", "filefront", "fileback"};
+      for (const char* attribute : kFiles) {
+        const char* file = e->Attribute(attribute);
+        if (file && *file && (tag == "texture" || std::strcmp(attribute, "file") == 0)) {
+          model->assets.push_back({tag, attribute, file, tag == "texture"});
+        }
+      }
     }
     CollectClasses(model, e);
   }
@@ -172,7 +249,7 @@ void Walk(Model* model, const XMLElement* element, const std::string& childclass
   for (const XMLElement* e = element->FirstChildElement(); e; e = e->NextSiblingElement()) {
     const std::string tag = e->Name();
     if (tag == "default") continue;
-    if (tag == "include") {
+    if (IsInclude(tag)) {
       if (const XMLElement* root = Include(model, e); root && model->depth < 20) {
         ++model->depth;
         Walk(model, root, childclass, body);
@@ -210,12 +287,14 @@ void Walk(Model* model, const XMLElement* element, const std::string& childclass
 
 MjcfFacts ReadMjcfFacts(const std::string& path) {
   Model model;
-  model.directory = std::filesystem::path(path).parent_path();
+  model.directory = path.substr(0, path.find_last_of('/') + 1);  // "" without a '/'
+
   auto doc = std::make_unique<XMLDocument>();
   if (doc->LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS || !doc->RootElement()) return {};
   const XMLElement* root = doc->RootElement();
   model.documents.push_back(std::move(doc));
   CollectClasses(&model, root);
+  CheckAssetFiles(&model);
   // a class with both forms is ambiguous: neither silently wins
   for (const auto& [type, numeric] : model.named_types) {
     auto it = model.classes.find(type);

@@ -34,8 +34,9 @@ struct MjcfFacts {
   std::pair<std::string, std::string> hull_conflict;
   // e.g. "body 'usv3' attribute pos=\"nan 12 0\"", or "" when every number is finite
   std::string non_finite;
-  // e.g. "include 'x.xml': is a FIFO, not a regular file": MuJoCo would block or misreport it
-  std::string bad_include;
+  // a file MuJoCo would open that is there but not a regular file (a FIFO or device would block
+  // it or read for ever): e.g. "mesh file='hull.stl' (opened as 'scenes/hull.stl')"
+  std::string bad_file;
 };
 
 // Best effort: a file that does not parse gives no facts (MuJoCo's own parser reports it).

@@ -1,5 +1,6 @@
 #include "flotilla/scene.h"
 
+#include <strings.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -120,6 +121,20 @@ class CustomReader {
   std::unordered_map<std::string, int> numerics_, texts_;  // by name (MuJoCo refuses repeated names)
 };
 
+// FLOTILLA_MEMORY_LIMIT_MB, when set: a number of MiB > 0, else a SceneError naming the variable
+std::optional<double> MemoryLimitMb() {
+  const char* text = std::getenv("FLOTILLA_MEMORY_LIMIT_MB");
+  if (!text) return std::nullopt;
+  errno = 0;
+  char* end = nullptr;
+  const double mb = std::strtod(text, &end);
+  if (end == text || *end != '\0' || errno == ERANGE || !std::isfinite(mb) || !(mb > 0) || mb > 1e12) {
+    throw SceneError(std::string("FLOTILLA_MEMORY_LIMIT_MB='") + text +
+                     "' is not a memory limit: give a number of MiB > 0 (e.g. 4096), or unset it for this machine's memory");
+  }
+  return mb;
+}
+
 std::string ReadText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -233,6 +248,12 @@ void CheckKeys(const CustomReader& custom, const std::map<std::string, int>& ves
       if (KindOf(e) != type || e.name.empty()) continue;
       const std::string& name = e.name;
       const std::string element = std::string("custom ") + kind + " '" + name + "'";
+      if (name.size() >= 9 && name.rfind("flotilla/", 0) != 0 && strncasecmp(name.c_str(), "flotilla/", 9) == 0) {
+        std::string lower = name;
+        for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        const std::string known = kNumerics.count(lower) || kTexts.count(lower) ? " (did you mean '" + lower + "'?)" : "";
+        custom.Fail(element, "is not a key of Flotilla's: Flotilla's keys begin with 'flotilla/', in lower case" + known);
+      }
       if (name.rfind("flotilla/", 0) == 0) {
         if (name.rfind("flotilla/hull/", 0) == 0) continue;  // ReadHullTypes' keys
         if (name.rfind("flotilla/actuators/", 0) == 0 && type == mjOBJ_NUMERIC) continue;  // ReadActuators' keys
@@ -520,7 +541,9 @@ std::shared_ptr<const LeaderTrajectory> ReadTrajectory(const CustomReader& custo
     path = std::make_shared<ConstantVelocityPath>(v0);
   } else if (path_name == "arc") {
     const auto a = custom.RequiredNumeric("flotilla/arc", 3, "speed m/s, turn rate rad/s (> 0 to the left), course rad");
-    if (!(a[0] > 0) || a[0] >= limits::kMaxSpeed) fail("flotilla/arc", "speed " + Num(a[0]) + " m/s must be > 0 and < " + Num(limits::kMaxSpeed));
+    if (!(a[0] >= limits::kMinPathSpeed) || a[0] >= limits::kMaxSpeed) {
+      fail("flotilla/arc", "speed " + Num(a[0]) + " m/s must be in [" + Num(limits::kMinPathSpeed) + ", " + Num(limits::kMaxSpeed) + ")");
+    }
     if (std::fabs(a[1]) >= limits::kMaxYawRate) fail("flotilla/arc", "turn rate " + Num(a[1]) + " rad/s is too fast");
     path = std::make_shared<ArcPath>(a[0], a[1], a[2]);
   } else {
@@ -530,9 +553,24 @@ std::shared_ptr<const LeaderTrajectory> ReadTrajectory(const CustomReader& custo
     if (w->size() < 3 || w->size() % 2 == 0) {
       fail("flotilla/waypoints", "has " + std::to_string(w->size()) + " numbers; needs a speed and x y pairs (" + meaning + ")");
     }
-    if (!((*w)[0] > 0) || (*w)[0] >= limits::kMaxSpeed) fail("flotilla/waypoints", "speed " + Num((*w)[0]) + " m/s must be > 0");
+    const double speed = (*w)[0];
+    if (!(speed >= limits::kMinPathSpeed) || speed >= limits::kMaxSpeed) {
+      fail("flotilla/waypoints", "speed " + Num(speed) + " m/s must be in [" + Num(limits::kMinPathSpeed) + ", " + Num(limits::kMaxSpeed) + ")");
+    }
     std::vector<Vec2> points{c0};
-    for (size_t k = 1; k + 1 < w->size(); k += 2) points.emplace_back((*w)[k], (*w)[k + 1]);
+    for (size_t k = 1; k + 1 < w->size(); k += 2) {
+      points.emplace_back((*w)[k], (*w)[k + 1]);
+      if (!(std::fabs(points.back().x()) <= limits::kMaxPosition && std::fabs(points.back().y()) <= limits::kMaxPosition)) {
+        fail("flotilla/waypoints", "waypoint " + std::to_string(points.size() - 1) + " (" + Num(points.back().x()) + ", " +
+                                       Num(points.back().y()) + ") is farther than " + Num(limits::kMaxPosition) + " m out");
+      }
+    }
+    double travel = 0;
+    for (size_t k = 1; k < points.size(); ++k) travel += (points[k] - points[k - 1]).norm() / speed;
+    if (!(travel <= limits::kMaxRunTime)) {
+      fail("flotilla/waypoints", "the path takes " + Num(travel) + " s at " + Num(speed) + " m/s, longer than any run (" +
+                                     Num(limits::kMaxRunTime) + " s)");
+    }
     for (size_t k = 1; k < points.size(); ++k) {
       if (!((points[k] - points[k - 1]).norm() > 1e-6)) {
         fail("flotilla/waypoints", "waypoint " + std::to_string(k) + " (" + Num(points[k].x()) + ", " + Num(points[k].y()) +
@@ -703,9 +741,12 @@ Eigen::VectorXd Scene::DesiredAtStart() const { return formation_->DesiredConfig
 
 Scene Scene::Load(const std::string& path) { return Load(path, {}); }
 
-Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
+Scene Scene::Load(const std::string& path, const CustomValues& overrides) { return Load(path, overrides, {}); }
+
+Scene Scene::Load(const std::string& path, const CustomValues& overrides, const LoadOptions& load) {
   Scene scene;
   scene.path_ = path;
+  MemoryLimitMb();  // a bad value is refused for every scene, not only for those it would limit
 
   // the file itself: MuJoCo's parser and compiler
   struct stat st;
@@ -721,7 +762,7 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
   }
   // what MuJoCo compiles silently (a NaN becomes 0, missing user values zeros) or would block on
   const internal::MjcfFacts facts = internal::ReadMjcfFacts(path);
-  if (!facts.bad_include.empty()) throw SceneError(path + ": " + facts.bad_include + ": is not a regular file");
+  if (!facts.bad_file.empty()) throw SceneError(path + ": " + facts.bad_file + ": is not a regular file");
   // the text MuJoCo compiles: the file's, or with the values given for it
   std::string text;
   if (overrides.empty()) {
@@ -745,7 +786,7 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
   if (split) {
     const double needed = 30e3 * split->bodies;
     double limit = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
-    if (const char* cap = std::getenv("FLOTILLA_MEMORY_LIMIT_MB"); cap && std::atof(cap) > 0) limit = std::atof(cap) * (1 << 20);
+    if (const std::optional<double> cap = MemoryLimitMb()) limit = *cap * (1 << 20);
     if (limit > 0 && needed > limit) {
       std::ostringstream what;
       what.precision(3);
@@ -870,6 +911,14 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
     const std::filesystem::path dir = std::filesystem::path(path).parent_path();
     for (const std::string& word : Words(*libraries)) {
       const std::filesystem::path library = std::filesystem::path(word).is_absolute() ? std::filesystem::path(word) : dir / word;
+      // a scene file is data: opening one runs no code unless the user says so
+      if (!load.allow_scene_libraries && !IsLawLibraryLoaded(library.string())) {
+        custom.Fail("custom text 'flotilla/law_library'",
+                    "the scene asks to load the law library '" + library.string() +
+                        "', which is native code; a scene runs no code unless you say so: load it yourself "
+                        "(--law-library " + library.string() + "; Python: flotilla.load_law_library) or allow the scene's "
+                        "libraries (--allow-scene-libraries; Python: Scene.load(path, allow_scene_libraries=True))");
+      }
       try {
         LoadLawLibrary(library.string());
       } catch (const LawLibraryError& e) {
@@ -1027,6 +1076,7 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
     return link;
   };
   if (auto link = read_link("flotilla/links")) scene.sensing_.links = *link;
+  std::map<std::pair<int, int>, std::string> link_names;
   for (const internal::CustomElement& e : custom.section()) {
     const std::string& name = e.name;
     if (e.kind != internal::CustomElement::kNumeric || name.rfind("flotilla/link/", 0) != 0) continue;
@@ -1041,6 +1091,13 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides) {
     const int a = slash == std::string::npos ? -1 : vessel_index(rest.substr(0, slash));
     const int b = slash == std::string::npos ? -1 : vessel_index(rest.substr(slash + 1));
     if (a < 0 || b < 0 || a == b) custom.Fail("custom numeric '" + name + "'", "is not of the form 'flotilla/link/<vessel>/<other vessel>'");
+    // a link serves both ways: the pair given twice (either order) would let one silently win
+    const auto [given, fresh] = link_names.emplace(std::minmax(a, b), name);
+    if (!fresh) {
+      custom.Fail("custom numeric '" + name + "'", "gives the link between '" + scene.vessels_[a].name + "' and '" +
+                                                       scene.vessels_[b].name + "' again: custom numeric '" + given->second +
+                                                       "' gives it already (a link serves both ways): give it once");
+    }
     scene.sensing_.pair_links.push_back({{a, b}, *read_link(name)});
   }
   if (auto t = custom.Numeric("flotilla/settling_time", 1, "seconds after which the settled RMS error counts")) {

@@ -228,9 +228,10 @@ std::vector<double> StudyMetrics(const RunResult& r, double converged_below) {
           sat_T};
 }
 
-Study Study::Load(const std::string& path) {
+Study Study::Load(const std::string& path, const LoadOptions& options) {
   Study study;
   study.path_ = path;
+  study.load_options_ = options;
   study.text_ = ReadFile(path, "study file");
   json j;
   try {
@@ -256,7 +257,7 @@ Study Study::Load(const std::string& path) {
   if (scene.is_relative()) scene = std::filesystem::path(path).parent_path() / scene;
   study.scene_path_ = scene.lexically_normal().string();
   try {
-    study.base_scene_ = std::make_shared<const Scene>(Scene::Load(study.scene_path_));
+    study.base_scene_ = std::make_shared<const Scene>(Scene::Load(study.scene_path_, {}, study.load_options_));
   } catch (const SceneError& e) {
     throw StudyError(entry("scene") + ": " + e.what());
   }
@@ -299,7 +300,7 @@ Study Study::Load(const std::string& path) {
       if (values.empty()) {
         settings_for(base, run_values);
       } else {
-        const Scene s = Scene::Load(study.scene_path_, values);
+        const Scene s = Scene::Load(study.scene_path_, values, study.load_options_);
         settings_for(s, run_values);
       }
     } catch (const std::exception& e) {
@@ -334,7 +335,7 @@ Study Study::Load(const std::string& path) {
       if (study.base_values_.empty()) {
         settings_for(base, run_values);
       } else {
-        settings_for(Scene::Load(study.scene_path_, study.base_values_), run_values);
+        settings_for(Scene::Load(study.scene_path_, study.base_values_, study.load_options_), run_values);
       }
     } catch (const std::exception& e) {
       throw StudyError(path + ": settings (" + given + "): " + e.what());
@@ -569,7 +570,7 @@ StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, c
     std::vector<std::pair<std::string, ParameterValue>> run_values = base_run_values_;
     for (size_t p = 0; p < parameters_.size(); ++p) Apply(parameters_[p].name, run.values[p], &values, &run_values);
     std::shared_ptr<const Scene> scene = base_scene_;
-    if (!values.empty()) scene = std::make_shared<const Scene>(Scene::Load(scene_path_, values));
+    if (!values.empty()) scene = std::make_shared<const Scene>(Scene::Load(scene_path_, values, load_options_));
     RunSettings settings = RunSettings::FromScene(*scene);
     if (duration_) settings.duration = *duration_;
     if (vary_seed_) settings.seed = RunSeed(index);

@@ -43,6 +43,9 @@ add_dependencies(cli_test flotilla)
 flotilla_test(hostile_test nlohmann_json::nlohmann_json)
 target_compile_definitions(hostile_test PRIVATE FLOTILLA_BINARY="$<TARGET_FILE:flotilla>")
 add_dependencies(hostile_test flotilla)
+flotilla_test(hostile_round2_test)
+target_compile_definitions(hostile_round2_test PRIVATE FLOTILLA_BINARY="$<TARGET_FILE:flotilla>")
+add_dependencies(hostile_round2_test flotilla)
 flotilla_test(named_hull_test flotilla_sim nlohmann_json::nlohmann_json)
 target_compile_definitions(named_hull_test PRIVATE FLOTILLA_BINARY="$<TARGET_FILE:flotilla>")
 add_dependencies(named_hull_test flotilla)
@@ -76,7 +79,7 @@ flotilla_test(law_library_test flotilla_sim)
 target_compile_definitions(law_library_test PRIVATE FLOTILLA_BINARY="$<TARGET_FILE:flotilla>"
                            LAW_LIBRARY_DIR="${CMAKE_BINARY_DIR}/tests/law_libraries")
 add_dependencies(law_library_test flotilla test_gradient_law test_bad_version test_no_entry_points test_no_laws
-                 test_throwing test_taken_name)
+                 test_throwing test_taken_name test_hostile)
 
 # examples/custom_law out of tree against the installed package (not under sanitizers: the
 # installed libraries would be instrumented and the example's link is not)

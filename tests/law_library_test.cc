@@ -128,11 +128,11 @@ TEST(LawLibrary, TheCommandLineLoadsLibrariesAndNamesWhatIsWrong) {
 }
 
 // a scene names its library (relative to itself) and its law, and gives the law's gains
-std::string SceneWithLibrary(const std::string& library, const std::string& gains) {
+std::string SceneWithLibrary(const std::string& library, const std::string& gains, const std::string& law = "gradient") {
   const std::string name = std::filesystem::path(library).filename().string();
   const std::string path = testing::WriteTempXml(testing::ShippedSceneWith(
       "paper_four_usv.xml", "<text name=\"flotilla/law\" data=\"velocity\"/>",
-      "<text name=\"flotilla/law_library\" data=\"" + name + "\"/><text name=\"flotilla/law\" data=\"gradient\"/>" + gains));
+      "<text name=\"flotilla/law_library\" data=\"" + name + "\"/><text name=\"flotilla/law\" data=\"" + law + "\"/>" + gains));
   const std::filesystem::path link = std::filesystem::path(path).parent_path() / name;
   std::filesystem::remove(link);
   std::filesystem::create_symlink(library, link);
@@ -141,22 +141,79 @@ std::string SceneWithLibrary(const std::string& library, const std::string& gain
 
 TEST(LawLibrary, ASceneNamesItsLibraryAndTheLawsGainsAreChecked) {
   const std::string good = SceneWithLibrary(Library("gradient_law"), "<numeric name=\"flotilla/gradient_gains\" data=\"2 3\"/>");
-  testing::ShellResult r = Flotilla("check " + good + " --json");
+  testing::ShellResult r = Flotilla("check " + good + " --json --allow-scene-libraries");
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("law gradient is not one of the paper's"), std::string::npos) << r.out;
-  const Scene scene = Scene::Load(good);
+  LoadOptions allow;
+  allow.allow_scene_libraries = true;
+  const Scene scene = Scene::Load(good, {}, allow);
   EXPECT_EQ(scene.law(), "gradient");
   EXPECT_EQ((*scene.gains("gradient"))["k_D"], 3);
 
   const std::string bad = SceneWithLibrary(Library("gradient_law"), "<numeric name=\"flotilla/gradient_gains\" data=\"-1 3\"/>");
-  r = Flotilla("check " + bad);
+  r = Flotilla("check " + bad + " --allow-scene-libraries");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.out.find("custom numeric 'flotilla/gradient_gains': k_P = -1 must be > 0"), std::string::npos) << r.out;
   const std::string broken = SceneWithLibrary(Library("no_laws"), "");
-  r = Flotilla("check " + broken);
+  r = Flotilla("check " + broken + " --allow-scene-libraries");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.out.find("custom text 'flotilla/law_library'"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("registers no laws"), std::string::npos) << r.out;
+}
+
+// A scene file is data: the library it names is not loaded (its constructors never run) unless
+// the user says so, and the refusal says how. Once loaded it was a marker file in `check`.
+TEST(LawLibrary, AScenesLibraryIsNotLoadedUnlessTheUserSaysSo) {
+  const std::string scene = SceneWithLibrary(Library("hostile"), "<numeric name=\"flotilla/exploding_check_gains\" data=\"1\"/>", "velocity");
+  const std::string marker = std::filesystem::path(scene).parent_path() / "loaded.marker";
+  std::filesystem::remove(marker);
+  const std::string env = "FLOTILLA_TEST_MARKER=" + marker + " ";
+  for (const std::string& command : {"check " + scene, "run " + scene + " --out " + marker + ".run --duration 0.1",
+                                     "compare " + scene + " --duration 0.1"}) {
+    const testing::ShellResult r = testing::RunShell(env + FLOTILLA_BINARY + " " + command);
+    EXPECT_EQ(r.exit_code, 1) << command << r.out;
+    EXPECT_NE(r.out.find("custom text 'flotilla/law_library': the scene asks to load the law library"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("--allow-scene-libraries"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("--law-library"), std::string::npos) << r.out;
+    EXPECT_FALSE(std::filesystem::exists(marker)) << command << ": the library's code ran";
+  }
+  EXPECT_THROW(Scene::Load(scene), SceneError);
+  EXPECT_FALSE(std::filesystem::exists(marker));
+  // allowed, or loaded by the user first: it loads (and its code runs, as the user asked)
+  testing::ShellResult r = testing::RunShell(env + FLOTILLA_BINARY + " check " + scene + " --allow-scene-libraries");
+  EXPECT_TRUE(std::filesystem::exists(marker));
+  std::filesystem::remove(marker);
+  r = testing::RunShell(env + FLOTILLA_BINARY + " check " + scene + " --law-library " + Library("hostile"));
+  EXPECT_TRUE(std::filesystem::exists(marker)) << r.out;
+  // (both fail later, on the library's laws: the next test)
+}
+
+// A library's law whose state_size() is 1e8 is refused by name (it once took 8 GB and ended in
+// bad_alloc), and a gain check that throws names the law and the library.
+TEST(LawLibrary, AbsurdStatesAndThrowingChecksAreRefusedNamingTheLaw) {
+  ASSERT_EQ(LoadLawLibrary(Library("hostile")), (std::vector<std::string>{"huge-state", "exploding-check"}));
+  const Scene scene = Scene::Load(Paper());
+  RunSettings settings = RunSettings::FromScene(scene);
+  settings.law = "huge-state";
+  try {
+    MakeSimulation(scene, settings);
+    ADD_FAILURE() << "a state of 1e8 was accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("law 'huge-state' (agent "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("state_size() = 100000000 is not in 0 ... 64"), std::string::npos)
+        << e.what();
+  }
+  const LawDefinition* exploding = FindLaw("exploding-check");
+  ASSERT_NE(exploding, nullptr);
+  const std::string problem = exploding->check(LawGains({"k"}, {1.0}));
+  EXPECT_NE(problem.find("law 'exploding-check' of law library '" + Library("hostile") + "': its gain check threw: check exploded"),
+            std::string::npos) << problem;
+  const std::string path = SceneWithLibrary(Library("hostile"), "<numeric name=\"flotilla/exploding_check_gains\" data=\"1\"/>", "velocity");
+  const testing::ShellResult r = Flotilla("check " + path + " --allow-scene-libraries");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("custom numeric 'flotilla/exploding_check_gains': law 'exploding-check' of law library"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("check exploded"), std::string::npos) << r.out;
 }
 
 }  // namespace

@@ -98,6 +98,28 @@ TEST(WaypointPath, PassesItsPointsAndIsC2) {
   }
 }
 
+// The course is unwrapped exactly (where a velocity component changes sign), however long the
+// path: once a table every 0.01 s over the whole path, it took 4 GB for a long path and never
+// ended for one whose times no longer advanced by 0.01 s.
+TEST(WaypointPath, TheCourseOfALongPathIsCheapAndExact) {
+  const WaypointPath straight({{0, 0}, {1e9, 1e9}}, 1e-3);  // 1.4e12 s of travel
+  for (double t : {0.0, 1.0, 1e6, 1e12, 2e12}) EXPECT_DOUBLE_EQ(straight.Course(t), M_PI / 4) << t;
+  // a spiral that turns four times: the course against a dense unwrapping of the velocity
+  std::vector<Vec2> points;
+  for (int k = 0; k <= 64; ++k) {
+    const double a = k * M_PI / 8, r = 10 + 2 * k;
+    points.emplace_back(r * std::cos(a), r * std::sin(a));
+  }
+  const WaypointPath spiral(points, 0.7);
+  double unwrapped = spiral.Course(0);
+  for (double t = 0; t < spiral.end_time() + 10; t += 0.002) {
+    const Vec2 v = spiral.At(t).v;
+    unwrapped += std::remainder(std::atan2(v.y(), v.x()) - unwrapped, 2 * M_PI);
+    ASSERT_NEAR(spiral.Course(t), unwrapped, 1e-9) << t;
+  }
+  EXPECT_GT(unwrapped - spiral.Course(0), 7 * M_PI);  // it did turn four times
+}
+
 TEST(LeaderTrajectory, APrescribedBodyLeadsWithItsHandPoint) {
   auto path = std::make_shared<ArcPath>(0.5, 0.05, 0.3);
   const LeaderTrajectory motion(Vec2(6, 7), path, std::make_shared<RateProfile>(0.0, 0.01),

@@ -104,6 +104,10 @@ class LawGains {
 
 struct LawDefinition;
 
+// The most internal states one follower's law may keep (a law's own, C++ or Python): a bound, so
+// that a wrong state_size() is refused, naming the law, instead of exhausting memory.
+inline constexpr int kMaxLawStateSize = 64;
+
 // One follower's law: a function of what it measures and of its own internal state, whose
 // derivative it returns (the engine integrates it with the plant). Compute must not keep state
 // of its own between calls: RK4 calls it at stage states that are then thrown away.

@@ -19,6 +19,9 @@ class LawLibraryError : public std::runtime_error {
 // law refused by the registry (a taken name ...). A loaded library stays loaded.
 std::vector<std::string> LoadLawLibrary(const std::string& path);
 
+// Whether the file at `path` was loaded by LoadLawLibrary (the same file, by device and inode).
+bool IsLawLibraryLoaded(const std::string& path);
+
 }  // namespace flotilla
 
 #endif  // FLOTILLA_LAW_LIBRARY_H_

@@ -75,7 +75,8 @@ class WaypointPath final : public Path {
  private:
   std::vector<double> times_;
   std::vector<Vec2> points_, second_;  // positions and second derivatives at the knots
-  std::vector<double> course_;         // unwrapped course every 0.01 s up to the end
+  // the unwrapped course where a velocity component changes sign (at most 5 a segment)
+  std::vector<double> break_times_, break_course_;
 };
 
 // θ(t) or s(t).

@@ -54,6 +54,13 @@ struct ModelDelete {
   void operator()(mjModel* m) const { mj_deleteModel(m); }
 };
 
+// What loading a scene may do beyond reading files. A scene's flotilla/law_library is native
+// code: it is loaded only when the user allows it here (a library the process has loaded already,
+// by --law-library or load_law_library, is used either way).
+struct LoadOptions {
+  bool allow_scene_libraries = false;
+};
+
 class Scene {
  public:
   static Scene Load(const std::string& path);
@@ -61,6 +68,7 @@ class Scene {
   // said so; messages name the file and the element. Elements that an included file defines
   // cannot be given (MuJoCo refuses the repeated name).
   static Scene Load(const std::string& path, const CustomValues& overrides);
+  static Scene Load(const std::string& path, const CustomValues& overrides, const LoadOptions& options);
 
   const std::string& path() const { return path_; }
   // The whole fleet as one MuJoCo model (the single-model engine and videos use it). A scene of

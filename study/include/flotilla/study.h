@@ -63,8 +63,8 @@ class Study {
  public:
   // Reads and validates the study at `path`: JSON, the base scene (relative to the study file),
   // every parameter's name and values (each tried on the scene), the metrics, the sample count.
-  // Throws StudyError naming the file and the entry.
-  static Study Load(const std::string& path);
+  // Throws StudyError naming the file and the entry. `options` go to every load of the scene.
+  static Study Load(const std::string& path, const LoadOptions& options = {});
 
   const std::string& path() const { return path_; }
   const std::string& scene_path() const { return scene_path_; }
@@ -102,6 +102,7 @@ class Study {
  private:
   Study() = default;
   std::string path_, scene_path_, text_, fingerprint_;
+  LoadOptions load_options_;
   std::shared_ptr<const Scene> base_scene_;
   RunSettings base_settings_;
   CustomValues base_values_;                                             // the study's fixed scene keys

@@ -19,6 +19,9 @@ inline constexpr double kMinInertia = 1e-6;
 inline constexpr double kMinTimestep = 1e-7;  // s
 inline constexpr double kMaxTimestep = 1.0;   // s
 inline constexpr double kMaxSteps = 1e10;     // duration / dt
+inline constexpr double kMaxRunTime = kMaxSteps * kMaxTimestep;  // s: no run is longer
+// a leaders' path slower than this stands still (its course is undefined)
+inline constexpr double kMinPathSpeed = 1e-6;  // m/s
 // names of vessels: letters, digits, '_', '-', '.'; at most this long
 inline constexpr int kMaxNameLength = 64;
 
