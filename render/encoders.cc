@@ -104,7 +104,7 @@ struct Mp4Writer::Codec {
       av_packet_rescale_ts(packet, context->time_base, stream->time_base);
       packet->stream_index = stream->index;
       ret = av_interleaved_write_frame(format, packet);
-      if (ret < 0) throw OutputError("writing video data failed: " + AvError(ret));
+      if (ret < 0) throw OutputError("video data: " + AvError(ret));
     }
     if (ret != AVERROR(EAGAIN) && ret != AVERROR_EOF) throw std::runtime_error("encoding failed: " + AvError(ret));
   }
@@ -164,7 +164,7 @@ void Mp4Writer::Push(std::vector<uint8_t>* rgb) {
   }
   std::unique_lock<std::mutex> lock(mutex_);
   changed_.wait(lock, [&] { return queue_.size() < 8 || !error_.empty(); });
-  if (!error_.empty()) throw std::runtime_error(error_);
+  if (failure_) std::rethrow_exception(failure_);
   queue_.push_back(std::move(*rgb));
   rgb->clear();
   if (!spare_.empty()) {
@@ -191,6 +191,7 @@ void Mp4Writer::EncoderLoop() {
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(mutex_);
       error_ = e.what();
+      failure_ = std::current_exception();
       queue_.clear();
       changed_.notify_all();
       return;
@@ -205,7 +206,11 @@ void Mp4Writer::EncodeOne(const std::vector<uint8_t>& rgb) {
   av_frame_make_writable(c.frame);
   Convert(c.sws, rgb, settings_.width, settings_.height, c.frame);
   c.frame->pts = c.next_pts++;
-  c.Send(c.frame);
+  try {
+    c.Send(c.frame);
+  } catch (const OutputError& e) {
+    throw OutputError("writing '" + file_.path() + "' failed: " + e.what());  // the codec knows no file
+  }
 }
 
 void Mp4Writer::Finish() {
@@ -215,9 +220,13 @@ void Mp4Writer::Finish() {
   }
   changed_.notify_all();
   thread_.join();
-  if (!error_.empty()) throw std::runtime_error(error_);
+  if (failure_) std::rethrow_exception(failure_);
   Codec& c = *codec_;
-  c.Send(nullptr);
+  try {
+    c.Send(nullptr);
+  } catch (const OutputError& e) {
+    throw OutputError("writing '" + file_.path() + "' failed: " + e.what());
+  }
   int ret = av_write_trailer(c.format);
   if (ret < 0) throw OutputError("writing '" + file_.path() + "' failed: " + AvError(ret));
   // avio keeps a failed flush's error in pb->error; closing reports a failed close

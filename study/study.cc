@@ -1,4 +1,5 @@
 #include "flotilla/study.h"
+#include "flotilla/output_file.h"
 
 #include <sys/stat.h>
 
@@ -550,6 +551,25 @@ std::string Study::Header() const {
   return h + ",outcome,end_time,reason\n";
 }
 
+namespace {
+
+// A run's saved files (CSV, video): a write error there is the study's, not the run's outcome.
+struct SavedOutputs final : SampleSink {
+  void Add(SampleSink* sink) { sinks.Add(sink); }
+  void Write(double t, const std::vector<AgentSample>& samples) override {
+    try {
+      sinks.Write(t, samples);
+    } catch (const OutputError&) {
+      failure = std::current_exception();
+      throw;
+    }
+  }
+  TeeSink sinks;
+  std::exception_ptr failure;
+};
+
+}  // namespace
+
 StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, const std::atomic<int>* stop) const {
   const StudyRun run = Run(index);
   std::string row = std::to_string(index);
@@ -577,12 +597,16 @@ StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, c
     for (const auto& [name, value] : LawFirst(run_values)) SetRunValue(&settings, name, value);
     ValidateRunSettings(settings);
     auto simulation = MakeSimulation(*scene, settings);
-    TeeSink sinks;
+    SavedOutputs sinks;
     std::unique_ptr<CsvTrajectoryWriter> csv;
     std::unique_ptr<VideoOutput> video;
     const bool save_csv = std::find(save_csv_.begin(), save_csv_.end(), index) != save_csv_.end();
     const bool save_video = std::find(save_video_.begin(), save_video_.end(), index) != save_video_.end();
-    if (!save_dir.empty() && (save_csv || save_video)) std::filesystem::create_directories(save_dir);
+    if (!save_dir.empty() && (save_csv || save_video)) {
+      std::error_code error;
+      std::filesystem::create_directories(save_dir, error);
+      if (error) throw OutputError("cannot make '" + save_dir + "': " + error.message());
+    }
     if (!save_dir.empty() && save_csv) {
       csv = std::make_unique<CsvTrajectoryWriter>(save_dir + "/trajectory.csv", *scene);
       sinks.Add(csv.get());
@@ -594,6 +618,7 @@ StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, c
     RunOptions options;
     options.stop = stop;
     const RunResult result = RunSimulation(*simulation, *scene, settings, &sinks, options);
+    if (sinks.failure) std::rethrow_exception(sinks.failure);  // the run's outcome is unknown: no row
     if (result.status == RunResult::Status::kCompleted || result.status == RunResult::Status::kDiverged) {
       if (csv) {
         csv->Close();
@@ -610,6 +635,8 @@ StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, c
                                       : result.status == RunResult::Status::kInterrupted ? StudyRow::kInterrupted
                                                                                          : StudyRow::kFailed;
     return finish(metrics, outcome, result.end_time, result.message);
+  } catch (const OutputError&) {
+    throw;  // a saved file that cannot be written ends the study, as the journal's errors do
   } catch (const std::exception& e) {
     return finish({}, StudyRow::kFailed, 0, e.what());
   }

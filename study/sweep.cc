@@ -1,11 +1,14 @@
 #include "flotilla/sweep.h"
 #include "flotilla/module_loader.h"
 
+#include <dirent.h>
 #include <spawn.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 
 #include <algorithm>
 #include <chrono>
@@ -56,10 +59,108 @@ int OutcomeOf(const Study& study, const std::string& row) {
   return -1;
 }
 
+// a regular file of ours at `path`, removed; false when something else is there (kept)
+bool RemoveOwnFile(const std::string& path) {
+  struct stat st;
+  if (lstat(path.c_str(), &st) != 0) return true;
+  if (!S_ISREG(st.st_mode) || st.st_uid != geteuid()) return false;
+  if (unlink(path.c_str()) != 0) throw OutputError("--restart: cannot remove '" + path + "': " + std::strerror(errno));
+  return true;
+}
+
+bool IsIndex(const std::string& name) {
+  return !name.empty() && name.size() < 19 && std::all_of(name.begin(), name.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+// the names a study writes in a directory of its own: `names`, and our temporaries of them
+bool IsStudyFile(const std::string& name, const std::set<std::string>& names) {
+  if (names.count(name)) return true;
+  if (!IsTemporaryName(name)) return false;
+  for (const std::string& claimed : names) {
+    if (name.rfind("." + claimed + ".", 0) == 0) return true;
+  }
+  return false;
+}
+
+// Removes the files a study writes in `dir` (never following links), then `dir` when that left it
+// empty; returns how many entries were kept. `subdirectories`: the names of directories of runs
+// (run indices) whose files to remove the same way.
+long RemoveStudyFiles(const std::string& dir, const std::set<std::string>& names, bool subdirectories,
+                      const std::set<std::string>& run_files) {
+  DIR* d = opendir(dir.c_str());
+  if (!d) return 0;
+  std::vector<std::string> entries;
+  while (const dirent* entry = readdir(d)) {
+    const std::string name = entry->d_name;
+    if (name != "." && name != "..") entries.push_back(name);
+  }
+  closedir(d);
+  long kept = 0;
+  for (const std::string& name : entries) {
+    const std::string path = dir + "/" + name;
+    struct stat st;
+    if (lstat(path.c_str(), &st) != 0) continue;
+    if (subdirectories && S_ISDIR(st.st_mode) && IsIndex(name)) {
+      kept += RemoveStudyFiles(path, run_files, false, {});
+    } else if (S_ISREG(st.st_mode) && IsStudyFile(name, names)) {
+      if (!RemoveOwnFile(path)) ++kept;
+    } else {
+      ++kept;
+    }
+  }
+  if (kept == 0 && rmdir(dir.c_str()) != 0 && errno != ENOENT) ++kept;
+  return kept;
+}
+
 }  // namespace
 
+void SweepDirectory::RemoveEarlierStudy(bool has_meta) {
+  // only a directory that a study made, and of it only what a study writes: a folder the user
+  // pointed --out at by mistake loses nothing
+  const std::string meta = File("study.json");
+  bool is_study = false;
+  if (has_meta) {
+    try {
+      is_study = json::parse(ReadAll(meta)).at("fingerprint").is_string();
+    } catch (const std::exception&) {
+    }
+  }
+  for (const char* name : {"runs", "plots"}) {
+    struct stat d;
+    if (lstat(File(name).c_str(), &d) == 0 && !S_ISDIR(d.st_mode)) {
+      throw OutputError("--restart: '" + File(name) + "' is not a directory of a study's; remove it yourself");
+    }
+  }
+  if (!is_study) {
+    for (const char* name : {"results.csv", kJournal, "runs", "plots"}) {
+      struct stat st;
+      if (lstat(File(name).c_str(), &st) != 0) continue;
+      throw OutputError("--restart: '" + path_ + "' holds no study (" +
+                        (has_meta ? "its study.json is not a study's" : std::string("no study.json")) + "), yet it has '" +
+                        File(name) + "': Flotilla removes only what a study of its made. Remove it yourself, or use "
+                        "another directory");
+    }
+  }
+  for (const char* name : {"study.json", "results.csv", kJournal}) RemoveOwnFile(File(name));
+  // what Execute saves for a run, and what study_plots.py draws
+  const long kept_runs = RemoveStudyFiles(File("runs"), {}, true, {"trajectory.csv", "video.mp4"});
+  std::set<std::string> plots = {"convergence.png"};
+  for (const std::string& metric : StudyMetricNames()) {
+    plots.insert(metric + ".png");
+    plots.insert(metric + "_histogram.png");
+  }
+  for (const std::string& plot : std::set<std::string>(plots)) plots.insert("." + plot + ".tmp.png");  // study_plots.py's
+  const long kept_plots = RemoveStudyFiles(File("plots"), plots, false, {});
+  for (const auto& [dir, kept] : {std::pair{File("runs"), kept_runs}, {File("plots"), kept_plots}}) {
+    if (kept > 0) {
+      std::fprintf(stderr, "flotilla: --restart kept %ld entr%s in '%s' that a study does not write\n", kept,
+                   kept == 1 ? "y" : "ies", dir.c_str());
+    }
+  }
+}
+
 SweepDirectory::SweepDirectory(const Study& study, const std::string& path, bool restart, bool instant)
-    : study_(study), directory_(path), fingerprint_(study.fingerprint() + (instant ? "-instant" : "")) {
+    : study_(study), path_(path), directory_(path), fingerprint_(study.fingerprint() + (instant ? "-instant" : "")) {
   // what the study writes must be replaceable before any run, not only at the end
   for (const char* name : {"study.json", "results.csv", kJournal}) CheckReplaceable(File(name));
   const std::string meta = File("study.json"), journal = File(kJournal);
@@ -78,20 +179,7 @@ SweepDirectory::SweepDirectory(const Study& study, const std::string& path, bool
                         "scene changed): use another directory, or --restart to discard them");
     }
   }
-  if (restart) {
-    // the earlier study's files and its runs/ and plots/ (directories of ours, never followed)
-    for (const char* name : {"runs", "plots"}) {
-      struct stat d;
-      if (lstat(File(name).c_str(), &d) == 0 && !S_ISDIR(d.st_mode)) {
-        throw OutputError("--restart: '" + File(name) + "' is not a directory of a study's; remove it yourself");
-      }
-    }
-    for (const char* name : {"study.json", "results.csv", kJournal}) std::remove(File(name).c_str());
-    for (const char* name : {"runs", "plots"}) {
-      std::error_code ignored;
-      std::filesystem::remove_all(File(name), ignored);
-    }
-  }
+  if (restart) RemoveEarlierStudy(has_meta);
   journal_ = std::make_unique<AppendFile>(journal);
   // the rows of earlier attempts: the header, then one line per finished run
   std::istringstream lines(journal_->kept());

@@ -725,5 +725,42 @@ TEST_F(FullDisk, GenerateThatDoesNotFitLeavesNothing) {
   EXPECT_TRUE(Leftovers(dir_).empty());
 }
 
+// Issue 25, 8: a saved run's CSV that does not fit ends the study (as a journal error does):
+// no row is recorded for that run, so that resuming with space runs it again.
+TEST_F(FullDisk, AStudysSavedCsvThatDoesNotFitStopsTheStudyAndIsRunAgain) {
+  const std::string studies = TempDir("full_disk_study");
+  fs::create_directories(studies);
+  const std::string study = studies + "/study.json";
+  std::ofstream(study) << "{\"scene\": \"" << Shipped(kPaper) << "\", \"duration\": 40, "
+                       << "\"grid\": [{\"parameter\": \"gamma\", \"values\": [1, 2]}], \"save\": {\"csv\": [0]}}";
+  const std::string out = dir_ + "/study";
+  Result r = Flotilla("sweep " + study + " --out " + out + " --no-plots");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, out + "/runs/0/trajectory.csv") && Contains(r.out, "No space left on device")) << r.out;
+  const std::string journal = Read(out + "/results.journal");
+  EXPECT_EQ(std::count(journal.begin(), journal.end(), '\n'), 1) << "only the header: " << journal;
+  EXPECT_FALSE(fs::exists(out + "/runs/0/trajectory.csv"));
+  EXPECT_TRUE(Leftovers(out + "/runs/0").empty());
+  // with room again, the resumed study runs it
+  fs::remove_all(out + "/runs");
+  umount2(dir_.c_str(), MNT_DETACH);
+  mounted_ = false;
+  fs::create_directories(out);
+  r = Flotilla("sweep " + study + " --out " + out + " --no-plots");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_TRUE(Contains(r.out, "0 done before, 2 now")) << r.out;
+  ExpectWholeCsv(out + "/runs/0/trajectory.csv", 4000);
+}
+
+// Issue 25, 11: a video that does not fit names its file.
+TEST_F(FullDisk, AVideoThatDoesNotFitNamesItsFile) {
+  Fill(40);
+  const std::string out = dir_ + "/video";
+  const Result r = Flotilla("run " + Shipped(kPaper) + " --out " + out + " --duration 20 --no-plots --video --sample-period 1");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, out + "/video.mp4") && Contains(r.out, "No space left on device")) << r.out;
+  ExpectNothingIncomplete(out);
+}
+
 }  // namespace
 }  // namespace flotilla

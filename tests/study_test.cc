@@ -442,5 +442,46 @@ TEST(SceneValues, TakeThePlaceOfTheFilesAndAreCheckedAlike) {
   EXPECT_NE(e.find("not a loadable MJCF model with the values given for it"), std::string::npos) << e;
 }
 
+// Issue 25, 1: --restart removes only what a study made. A folder that never held a study keeps
+// everything (it once lost runs/ and plots/ whole), and a study's own folder keeps the user's files.
+TEST(Study, RestartRemovesOnlyWhatAStudyMade) {
+  const std::string out = TempDir("restart_not_a_study");
+  std::filesystem::create_directories(out + "/plots/2023");
+  std::filesystem::create_directories(out + "/runs/important");
+  std::ofstream(out + "/plots/2023/fig.pdf") << "x";
+  std::ofstream(out + "/runs/important/data.txt") << "y";
+  const std::string study = WriteStudy("restart", SmallStudy("\"save\": {\"csv\": [1]}, "));
+  testing::ShellResult r = Flotilla("sweep " + study + " --out " + out + " --no-plots --restart");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("--restart: '" + out + "' holds no study (no study.json), yet it has '" + out + "/runs'"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("Flotilla removes only what a study of its made"), std::string::npos) << r.out;
+  EXPECT_EQ(Read(out + "/plots/2023/fig.pdf"), "x");
+  EXPECT_EQ(Read(out + "/runs/important/data.txt"), "y");
+  EXPECT_FALSE(std::filesystem::exists(out + "/study.json"));
+
+  // a study's own directory, with a file of the user's in runs/ and in a run's folder
+  const std::string mine = TempDir("restart_a_study");
+  Sweep(study, mine, "");
+  ASSERT_TRUE(std::filesystem::exists(mine + "/runs/1/trajectory.csv"));
+  std::ofstream(mine + "/runs/1/notes.txt") << "mine";
+  std::ofstream(mine + "/runs/README") << "mine too";
+  std::filesystem::create_directories(mine + "/plots");
+  std::ofstream(mine + "/plots/final_error_max.png") << "a plot of the study's";
+  std::ofstream(mine + "/plots/poster.png") << "the user's";
+  const std::string changed = WriteStudy("restart_changed", SmallStudy("\"save\": {\"csv\": [2]}, \"converged_below\": 0.5, "));
+  r = Flotilla("sweep " + changed + " --out " + mine + " --no-plots --restart");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("0 done before, 8 now"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--restart kept 2 entries in '" + mine + "/runs' that a study does not write"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--restart kept 1 entry in '" + mine + "/plots'"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(mine + "/runs/1/trajectory.csv"));  // the earlier study's
+  EXPECT_TRUE(std::filesystem::exists(mine + "/runs/2/trajectory.csv"));   // this one's
+  EXPECT_EQ(Read(mine + "/runs/1/notes.txt"), "mine");
+  EXPECT_EQ(Read(mine + "/runs/README"), "mine too");
+  EXPECT_EQ(Read(mine + "/plots/poster.png"), "the user's");
+  EXPECT_FALSE(std::filesystem::exists(mine + "/plots/final_error_max.png"));
+}
+
 }  // namespace
 }  // namespace flotilla

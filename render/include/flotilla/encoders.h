@@ -7,6 +7,7 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <exception>
 #include <string>
 #include <thread>
 #include <vector>
@@ -52,6 +53,7 @@ class Mp4Writer {
   std::deque<std::vector<uint8_t>> queue_, spare_;
   bool closing_ = false, finished_ = false;
   std::string error_;
+  std::exception_ptr failure_;  // the encoder thread's, thrown again as it was (an OutputError stays one)
   std::thread thread_;
   long frames_ = 0;
 };

@@ -56,7 +56,10 @@ class SweepDirectory {
   std::string File(const std::string& name) const { return directory_.File(name); }
 
  private:
+  // --restart: the earlier study's files, and only those (OutputError for a directory no study made)
+  void RemoveEarlierStudy(bool has_meta);
   const Study& study_;
+  std::string path_;
   OutputDirectory directory_;
   std::string fingerprint_;
   std::unique_ptr<AppendFile> journal_;
