@@ -13,6 +13,7 @@
 #include <fstream>
 #include <future>
 #include <map>
+#include <set>
 #include <iostream>
 
 #include "flotilla/figures.h"
@@ -460,14 +461,26 @@ int Plot(const PlotCommand& command) {
   // legends name runs by their directories' names, or, where two share one, by the paths given
   std::map<std::string, int> named;
   for (const std::string& dir : command.dirs) ++named[std::filesystem::path(dir).lexically_normal().filename().string()];
+  const std::string out = !command.out.empty() ? command.out : command.dirs.size() == 1 ? command.dirs[0] : std::string(".");
+  // lock, then read: a run into a directory while we read it would leave figures of another run
+  // (each directory once: a second lock of ours would wait on the first)
+  std::vector<std::unique_ptr<OutputDirectory>> locks;
+  std::set<std::string> locked;
+  for (const std::string& dir : command.dirs) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec)) continue;  // ReadRunDirectory says what it is
+    if (locked.insert(std::filesystem::weakly_canonical(dir, ec).string()).second) locks.push_back(std::make_unique<OutputDirectory>(dir));
+  }
   std::vector<RunRecord> runs;
   for (const std::string& dir : command.dirs) {
     const bool shared = named[std::filesystem::path(dir).lexically_normal().filename().string()] > 1;
     runs.push_back(ReadRunDirectory(dir, shared ? dir : ""));
     if (!runs.back().truncation.empty()) std::fprintf(stderr, "flotilla: warning: %s\n", runs.back().truncation.c_str());
   }
-  const std::string out = !command.out.empty() ? command.out : runs.size() == 1 ? command.dirs[0] : std::string(".");
-  OutputDirectory lock(out);  // not while a run writes there
+  {
+    std::error_code ec;
+    if (locked.insert(std::filesystem::weakly_canonical(out, ec).string()).second) locks.push_back(std::make_unique<OutputDirectory>(out));
+  }
   auto path_of = [&](const std::string& f) { return (std::filesystem::path(out) / f).string(); };
   std::vector<std::unique_ptr<OutputFile>> figures;
   if (runs.size() == 1) {

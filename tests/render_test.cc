@@ -489,5 +489,53 @@ TEST(Figures, AdaptiveManeuveringAndActuatedRunsGetTheirFigures) {
   }
 }
 
+// Issue 25, 5: a gnuplot that never returns is stopped at the time limit, with its children, and
+// the run keeps its CSV and summary; a bad limit is refused before the run.
+TEST(Figures, AGnuplotThatNeverReturnsIsStopped) {
+  const std::string hang = TempDir("hanging_gnuplot.sh");
+  const std::string pidfile = TempDir("hanging_gnuplot.pid");
+  std::ofstream(hang) << "#!/bin/sh\ngrep -q 'set output' \"$2\" && { echo $$ > " << pidfile << "; exec sleep 1000; }\nexec gnuplot \"$@\"\n";
+  std::filesystem::permissions(hang, std::filesystem::perms::owner_all);
+  const std::string dir = TempDir("figures_hang");
+  auto r = RunShell("FLOTILLA_GNUPLOT_TIMEOUT_S=1.5 FLOTILLA_GNUPLOT=" + hang + " timeout -s KILL 60 " + Flotilla() + " run " +
+                    PaperScene() + " --duration 1 --out " + dir + " 2>&1");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("within 1.5 s and was stopped (FLOTILLA_GNUPLOT_TIMEOUT_S sets the limit)"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/trajectory.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/summary.json"));
+  ExpectNoFigures(dir);
+  std::string pid = Read(pidfile);
+  while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+  ASSERT_FALSE(pid.empty());
+  EXPECT_NE(RunShell("kill -0 " + pid + " 2>/dev/null").exit_code, 0) << "gnuplot's sleep still runs";
+  r = RunShell("FLOTILLA_GNUPLOT_TIMEOUT_S=1.5 FLOTILLA_GNUPLOT=" + hang + " timeout -s KILL 60 " + Flotilla() + " plot " + dir + " 2>&1");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("and was stopped"), std::string::npos) << r.out;
+  ExpectNoFigures(dir);
+  for (const char* bad : {"0", "-1", "abc", "nan"}) {
+    r = RunShell(std::string("FLOTILLA_GNUPLOT_TIMEOUT_S=") + bad + " " + Flotilla() + " run " + PaperScene() + " --out " +
+                 TempDir("figures_bad_timeout") + " 2>&1");
+    EXPECT_EQ(r.exit_code, 1) << r.out;
+    EXPECT_NE(r.out.find(std::string("FLOTILLA_GNUPLOT_TIMEOUT_S='") + bad + "' is not a time limit"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find("final err"), std::string::npos) << "refused before the run: " << r.out;
+  }
+}
+
+// Issue 25, 7: plot locks the run's directory before it reads it, so a run there cannot slip in
+// between: with the directory in use, plot says so and reads nothing (here a broken CSV it would
+// otherwise have complained of).
+TEST(Figures, PlotLocksTheDirectoryBeforeReadingIt) {
+  const std::string copy = TempDir("figures_locked");
+  std::filesystem::create_directories(copy);
+  std::filesystem::copy_file(PaperRun() + "/summary.json", copy + "/summary.json");
+  std::ofstream(copy + "/trajectory.csv") << "not,a,trajectory\n";
+  // a run holding the lock: flock(1) on the directory's lock file while plot runs
+  const auto r = RunShell("flock " + copy + "/.flotilla.lock " + Flotilla() + " plot " + copy + " 2>&1");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("is in use by another flotilla run"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("not,a,trajectory"), std::string::npos) << "read before locking: " << r.out;
+  EXPECT_EQ(r.out.find("header"), std::string::npos) << "read before locking: " << r.out;
+}
+
 }  // namespace
 }  // namespace flotilla

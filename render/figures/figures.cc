@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <chrono>
+#include <csignal>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -390,6 +392,11 @@ struct Process {
   pid_t pid = -1;
   std::string script, messages;  // temporary files: gnuplot's input and its stderr
   ~Process() {
+    if (pid > 0) {  // not waited for (an error on the way): it must not outlive us
+      kill(-pid, SIGKILL);
+      while (waitpid(pid, nullptr, 0) < 0 && errno == EINTR) {
+      }
+    }
     if (!script.empty()) std::remove(script.c_str());
     if (!messages.empty()) std::remove(messages.c_str());
   }
@@ -422,11 +429,47 @@ void Start(const std::string& gnuplot, const std::string& text, Process* p) {
   }
 }
 
-// waits; "" or what went wrong, with gnuplot's own words; the axes of each figure it drew
-std::string Finish(Process* p, const std::string& figures, std::vector<FigureJob>* jobs) {
+// how long one gnuplot may take: FLOTILLA_GNUPLOT_TIMEOUT_S, else 120 s (a figure of 100,000
+// vessels' curves takes about 12 s)
+double GnuplotTimeout() {
+  const char* text = std::getenv("FLOTILLA_GNUPLOT_TIMEOUT_S");
+  if (!text) return 120;
+  char* end = nullptr;
+  const double seconds = std::strtod(text, &end);
+  if (end == text || *end != '\0' || !(seconds > 0) || seconds > 1e6) {
+    throw FigureError(std::string("cannot make figures: FLOTILLA_GNUPLOT_TIMEOUT_S='") + text +
+                      "' is not a time limit: give seconds > 0 (default 120)");
+  }
+  return seconds;
+}
+
+// waits until `deadline` at most (`timeout` s from the start; then gnuplot and what it started
+// are killed); "" or what went wrong, with gnuplot's own words; the axes of each figure it drew
+using Clock = std::chrono::steady_clock;
+Clock::time_point Deadline(double timeout) {
+  return Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
+}
+
+std::string Finish(Process* p, const std::string& figures, std::vector<FigureJob>* jobs, Clock::time_point deadline,
+                   double timeout) {
   int status = 0;
-  while (waitpid(p->pid, &status, 0) < 0) {
-    if (errno != EINTR) return "waiting for gnuplot failed: " + std::string(std::strerror(errno));
+  std::chrono::microseconds pause(200);
+  for (;;) {
+    const pid_t done = waitpid(p->pid, &status, WNOHANG);
+    if (done == p->pid) break;
+    if (done < 0 && errno != EINTR) return "waiting for gnuplot failed: " + std::string(std::strerror(errno));
+    if (Clock::now() > deadline) {
+      kill(-p->pid, SIGKILL);  // its process group: gnuplot's own children too
+      while (waitpid(p->pid, &status, 0) < 0 && errno == EINTR) {
+      }
+      p->pid = -1;
+      char limit[32];
+      std::snprintf(limit, sizeof(limit), "%g", timeout);
+      return "gnuplot did not finish the figures " + figures + " within " + limit +
+             " s and was stopped (FLOTILLA_GNUPLOT_TIMEOUT_S sets the limit)";
+    }
+    std::this_thread::sleep_for(pause);
+    pause = std::min(pause * 2, std::chrono::microseconds(20000));
   }
   p->pid = -1;
   std::string said;
@@ -507,6 +550,7 @@ struct ScratchDirectory {
 };
 
 void DrawAll(const std::vector<Script>& scripts, const std::string& gnuplot, std::vector<FigureJob>* jobs) {
+  const double timeout = GnuplotTimeout();
   ScratchDirectory scratch;
   // gnuplot takes some 40 ms to start: one process per core, each drawing its share in turn
   const size_t cores = std::max(1u, std::thread::hardware_concurrency());
@@ -521,6 +565,7 @@ void DrawAll(const std::vector<Script>& scripts, const std::string& gnuplot, std
   }
   std::vector<std::unique_ptr<Process>> processes;
   std::string failure;
+  const Clock::time_point deadline = Deadline(timeout);  // for all of them together
   try {
     for (const std::vector<size_t>& batch : batches) {
       std::string text;
@@ -535,7 +580,7 @@ void DrawAll(const std::vector<Script>& scripts, const std::string& gnuplot, std
     if (processes[b]->pid < 0) continue;
     std::string names;
     for (size_t i : batches[b]) names += (names.empty() ? "" : ", ") + (*jobs)[i].name;
-    std::string problem = Finish(processes[b].get(), names, jobs);
+    std::string problem = Finish(processes[b].get(), names, jobs, deadline, timeout);
     for (size_t i : batches[b]) {
       FigureJob& job = (*jobs)[i];
       for (size_t f = 0; f < job.formats.size() && problem.empty(); ++f) {
@@ -601,6 +646,7 @@ std::vector<std::string> AllFigureFileNames() {
 std::vector<std::string> ComparisonFigureNames() { return {"comparison_errors", "comparison_errors_log"}; }
 
 std::string FindGnuplot() {
+  GnuplotTimeout();  // a bad limit is refused before a run, not after it
   std::string path;
   if (const char* given = std::getenv("FLOTILLA_GNUPLOT"); given && *given) {
     path = given;
@@ -628,7 +674,8 @@ std::string GnuplotProblem(const std::string& gnuplot) {
   } catch (const FigureError& e) {
     return std::string("cannot make figures: ") + e.what();
   }
-  const std::string problem = Finish(&p, "(a test of its terminals)", &none);
+  const double timeout = std::min(GnuplotTimeout(), 20.0);  // a test of 40 ms
+  const std::string problem = Finish(&p, "(a test of its terminals)", &none, Deadline(timeout), timeout);
   if (problem.empty()) return "";
   return "cannot make figures: " + gnuplot + " does not draw PNG, PDF and SVG through cairo (pngcairo, pdfcairo, svg: "
          "Debian's gnuplot-nox has them; --no-plots runs without figures): " + problem;
