@@ -3,6 +3,7 @@
 #include "flotilla/limits.h"
 #include "flotilla/model_registry.h"
 
+#include <cxxabi.h>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -34,6 +35,8 @@ void PassiveCallback(const mjModel* m, mjData* d) {
     }
   } catch (const std::exception& e) {
     std::snprintf(failure, sizeof(failure), "hydrodynamics: %s", e.what());
+  } catch (abi::__forced_unwind&) {
+    throw;  // a thread being ended: it unwinds, it does not report
   } catch (...) {
     std::snprintf(failure, sizeof(failure), "hydrodynamics: unknown exception");
   }

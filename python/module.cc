@@ -2,6 +2,8 @@
 // as numpy arrays, and formation laws written in Python. The GIL is released while C++ runs; a
 // Python law takes it for each evaluation.
 #include <pybind11/numpy.h>
+#include <cxxabi.h>
+#include <pthread.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
@@ -37,10 +39,47 @@ std::string Short(const py::error_already_set& e) {
   return py::str(e.type().attr("__name__")).cast<std::string>() + ": " + py::str(e.value()).cast<std::string>();
 }
 
-// A Python object that C++ may copy and drop without holding the GIL.
+// Whether the interpreter is shutting down (readable without the GIL).
+bool Finalizing() {
+#if PY_VERSION_HEX >= 0x030D0000
+  return Py_IsFinalizing() != 0;
+#else
+  return _Py_IsFinalizing() != 0;
+#endif
+}
+
+// Runs `work` with the GIL released. Python may shut down meanwhile (a daemon thread's run when
+// the interpreter exits): taking the GIL back then ends this thread inside gil_scoped_release's
+// destructor (CPython calls pthread_exit there), which aborts the process. So the GIL is not
+// taken back then, and the thread is ended here, outside any destructor; the forced unwind runs
+// our destructors (a CSV's temporary file goes) and passes every catch of ours.
+template <typename Work>
+void WithoutGil(Work&& work) {
+  py::gil_scoped_release release;
+  try {
+    work();
+  } catch (abi::__forced_unwind&) {
+    release.disarm();  // CPython is ending this thread: no Python after this
+    throw;
+  } catch (...) {
+    if (Finalizing()) {
+      release.disarm();
+      pthread_exit(nullptr);
+    }
+    throw;
+  }
+  if (Finalizing()) {
+    release.disarm();
+    pthread_exit(nullptr);
+  }
+}
+
+// A Python object that C++ may copy and drop without holding the GIL (kept, not dropped, once
+// Python shuts down: taking the GIL then would end the thread inside a destructor).
 using Shared = std::shared_ptr<py::object>;
 Shared Share(py::object o) {
   return Shared(new py::object(std::move(o)), [](py::object* p) {
+    if (Finalizing()) return;
     py::gil_scoped_acquire gil;
     delete p;
   });
@@ -481,8 +520,10 @@ struct PyResult {
   }
 };
 
-// Whether Ctrl-C (or another signal handler's exception) asks C++ to stop: takes the GIL.
+// Whether Ctrl-C (or another signal handler's exception) asks C++ to stop: takes the GIL. A
+// Python shutting down stops the run too (WithoutGil then ends the thread).
 bool Interrupted(PythonErrors& errors) {
+  if (Finalizing()) return true;
   py::gil_scoped_acquire gil;
   if (PyErr_CheckSignals() == 0) return false;
   errors.Keep(py::error_already_set());
@@ -509,15 +550,16 @@ RunResult RunReleased(const PyScene& s, const RunSettings& settings, SampleSink*
   std::atomic<int> stop{0};
   RunResult result;
   try {
-    py::gil_scoped_release release;
-    RunScope scope(errors);
-    auto simulation = MakeSimulation(*s.scene, settings);
-    RunOptions options;
-    options.stop = &stop;
-    options.after_sample = [&](const Simulation&) {
-      if (Interrupted(*errors)) stop.store(SIGINT);
-    };
-    result = RunSimulation(*simulation, *s.scene, settings, sink, options);
+    WithoutGil([&] {
+      RunScope scope(errors);
+      auto simulation = MakeSimulation(*s.scene, settings);
+      RunOptions options;
+      options.stop = &stop;
+      options.after_sample = [&](const Simulation&) {
+        if (Interrupted(*errors)) stop.store(SIGINT);
+      };
+      result = RunSimulation(*simulation, *s.scene, settings, sink, options);
+    });
   } catch (const py::error_already_set&) {
     throw;
   } catch (const std::exception&) {
@@ -549,9 +591,10 @@ py::object CompareScene(const PyScene& s, double tolerance, const py::kwargs& ov
   auto errors = std::make_shared<PythonErrors>();
   nlohmann::json j;
   try {
-    py::gil_scoped_release release;
-    RunScope scope(errors);
-    j = CompareJson(*s.scene, settings, tolerance, [&errors] { return Interrupted(*errors); });
+    WithoutGil([&] {
+      RunScope scope(errors);
+      j = CompareJson(*s.scene, settings, tolerance, [&errors] { return Interrupted(*errors); });
+    });
   } catch (const py::error_already_set&) {
     throw;
   } catch (const std::exception&) {
@@ -564,22 +607,22 @@ py::object CompareScene(const PyScene& s, double tolerance, const py::kwargs& ov
 // Feeds every sample to `sink` with the GIL released, stopping for Ctrl-C (then nothing is kept).
 void Replay(const PyResult& r, SampleSink* sink) {
   PythonErrors errors;
-  {
-    py::gil_scoped_release release;
+  WithoutGil([&] {
     for (size_t i = 0; i < r.record->times.size(); ++i) {
       if (i % 100 == 0 && Interrupted(errors)) break;
       sink->Write(r.record->times[i], r.record->samples[i]);
     }
-  }
+  });
   if (errors.any()) errors.Raise();
 }
 
 void ToCsv(const PyResult& r, const std::string& path) {
   CsvTrajectoryWriter csv(path, *r.scene);
   Replay(r, &csv);
-  py::gil_scoped_release release;
-  csv.Close();
-  csv.Commit();
+  WithoutGil([&] {
+    csv.Close();
+    csv.Commit();
+  });
 }
 
 void WriteVideo(const PyResult& r, const std::string& path, int width, int height, int fps, const std::string& encoder,
@@ -593,9 +636,10 @@ void WriteVideo(const PyResult& r, const std::string& path, int width, int heigh
   CheckVideoSettings(settings);
   VideoSink video(*r.scene, path, settings, r.settings.law, r.result.end_time);
   Replay(r, &video);
-  py::gil_scoped_release release;
-  video.Finish();
-  video.Commit();
+  WithoutGil([&] {
+    video.Finish();
+    video.Commit();
+  });
 }
 
 }  // namespace
@@ -661,12 +705,11 @@ PYBIND11_MODULE(_flotilla, m) {
   py::class_<PyScene> scene_class(m, "Scene", "a scene file, loaded and validated once, with its run settings");
   scene_class.def_static("load", [](const std::string& path, bool allow_scene_libraries) {
             std::shared_ptr<const Scene> scene;
-            {
-              py::gil_scoped_release release;
+            WithoutGil([&] {
               LoadOptions options;
               options.allow_scene_libraries = allow_scene_libraries;
               scene = std::make_shared<const Scene>(Scene::Load(path, {}, options));
-            }
+            });
             return PyScene{scene, RunSettings::FromScene(*scene)};
           }, py::arg("path"), py::kw_only(), py::arg("allow_scene_libraries") = false,
           "Loads and validates a scene. The law libraries it names (flotilla/law_library) are native code: loaded "
@@ -690,10 +733,11 @@ PYBIND11_MODULE(_flotilla, m) {
             nlohmann::json report;
             auto errors = std::make_shared<PythonErrors>();
             try {
-              py::gil_scoped_release release;
-              RunScope scope(errors);
-              const double checked = CheckFirstStep(*s.scene);
-              report = CheckReport(*s.scene, checked);
+              WithoutGil([&] {
+                RunScope scope(errors);
+                const double checked = CheckFirstStep(*s.scene);
+                report = CheckReport(*s.scene, checked);
+              });
             } catch (const py::error_already_set&) {
               throw;
             } catch (const std::exception&) {

@@ -1,5 +1,6 @@
 #include "flotilla/formation_video.h"
 
+#include <cxxabi.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -236,6 +237,8 @@ void VideoSink::RenderLoop(const Scene& scene, const std::string& law) {
       renderer.Render(frame.t, frame.samples, &rgb);
       writer_.Push(&rgb);
     }
+  } catch (abi::__forced_unwind&) {
+    throw;  // a thread being ended: never swallowed
   } catch (...) {
     std::lock_guard<std::mutex> lock(mutex_);
     error_ = std::current_exception();

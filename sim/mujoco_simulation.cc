@@ -1,4 +1,5 @@
 // Both MuJoCo engines, one stepper (see MakeMujocoSimulation and MakeShardedSimulation).
+#include <cxxabi.h>
 #include <array>
 #include <atomic>
 #include <condition_variable>
@@ -431,6 +432,8 @@ class MujocoFleetSimulation final : public FleetSimulation {
     if (errors_[w]) return;
     try {
       work();
+    } catch (abi::__forced_unwind&) {
+      throw;  // a thread being ended: never swallowed
     } catch (...) {
       errors_[w] = std::current_exception();
     }

@@ -1,5 +1,6 @@
 #include "flotilla/runner.h"
 
+#include <cxxabi.h>
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -234,6 +235,8 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
     char when[64];
     std::snprintf(when, sizeof(when), "failed at t = %g s: ", simulation.time());
     result.message = when + std::string(e.what());
+  } catch (abi::__forced_unwind&) {
+    throw;  // a thread being ended (pthread_exit, as Python ends its threads at exit): never swallowed
   } catch (...) {  // e.g. a user's law throwing something that is not a std::exception
     result.status = RunResult::Status::kFailed;
     char when[96];

@@ -2,6 +2,7 @@
 
 #include "fleet_simulation.h"
 
+#include <cxxabi.h>
 #include <array>
 #include <cstdio>
 #include <cmath>
@@ -147,6 +148,8 @@ void ControlCallback(const mjModel* m, mjData* d) {
     }
   } catch (const std::exception& e) {
     std::snprintf(failure, sizeof(failure), "control: %s", e.what());
+  } catch (abi::__forced_unwind&) {
+    throw;  // a thread being ended (a Python law's, at exit): it unwinds, it does not report
   } catch (...) {
     std::snprintf(failure, sizeof(failure), "control: unknown exception");
   }

@@ -1,6 +1,7 @@
 // A study over MPI ranks. Only each rank's main thread calls MPI (MPI_THREAD_FUNNELED); the runs
 // go on worker threads. Rank 0 owns the directory and hands out one run per request, so that a
 // rank whose runs are short (a diverging run stops early) simply asks more often.
+#include <cxxabi.h>
 #include <mpi.h>
 
 #include <algorithm>
@@ -104,6 +105,8 @@ class Pool {
       StudyRow row;
       try {
         row = study_.Execute(index, options_.out + "/runs/" + std::to_string(index), options_.instant, options_.stop);
+      } catch (abi::__forced_unwind&) {
+        throw;  // a thread being ended: never swallowed
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex_);
         if (!error_) error_ = std::current_exception();
@@ -233,6 +236,8 @@ SweepTotals Sweep(const Study& study, const SweepOptions& options) {
         for (long i = next(); i >= 0; i = next()) {
           record(study.Execute(i, options.out + "/runs/" + std::to_string(i), options.instant, options.stop));
         }
+      } catch (abi::__forced_unwind&) {
+        throw;  // a thread being ended: never swallowed
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex);
         if (!error) error = std::current_exception();

@@ -1,6 +1,7 @@
 #include "flotilla/sweep.h"
 #include "flotilla/module_loader.h"
 
+#include <cxxabi.h>
 #include <dirent.h>
 #include <spawn.h>
 #include <sys/stat.h>
@@ -323,6 +324,8 @@ SweepTotals RunSweep(const Study& study, const SweepOptions& options) {
         if (row.outcome == StudyRow::kFailed) ++failed;
         ++done;
       }
+    } catch (abi::__forced_unwind&) {
+      throw;  // a thread being ended: never swallowed
     } catch (...) {
       std::lock_guard<std::mutex> lock(error_mutex);
       if (!error) error = std::current_exception();

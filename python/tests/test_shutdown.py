@@ -1,0 +1,72 @@
+"""The interpreter exits while a run or a CSV write goes on in another thread (issue 25, 2).
+
+CPython ends such threads with pthread_exit when they next take the GIL: a forced unwind that
+once met a catch-all of ours and aborted the process ("FATAL: exception not rethrown"), leaving
+to_csv's temporary file behind.
+"""
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+
+def _python(code, **kwargs):
+    env = dict(os.environ)
+    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, env=env,
+                          timeout=120, **kwargs)
+
+
+def test_exit_while_a_daemon_thread_runs(paper):
+    r = _python(f"""
+        import threading, time
+        import flotilla
+        s = flotilla.Scene.load({paper!r})
+        threading.Thread(target=lambda: s.run(duration=100, dt=1e-4), daemon=True).start()
+        time.sleep(1)
+        print("main done")
+    """)
+    assert r.returncode == 0, r.stderr
+    assert "main done" in r.stdout
+    assert "FATAL" not in r.stderr and "terminate" not in r.stderr, r.stderr
+
+
+def test_exit_while_a_daemon_thread_writes_csv(paper, tmp_path):
+    out = tmp_path / "run.csv"
+    r = _python(f"""
+        import threading, time
+        import flotilla
+        s = flotilla.Scene.load({paper!r})
+        result = s.run(duration=150, sample_period=0.001)
+        threading.Thread(target=lambda: result.to_csv({str(out)!r}), daemon=True).start()
+        time.sleep(0.2)
+        print("main done")
+    """)
+    assert r.returncode == 0, r.stderr
+    assert "FATAL" not in r.stderr, r.stderr
+    left = [p.name for p in tmp_path.iterdir() if "flotilla-tmp" in p.name]
+    assert left == [], left
+    # either the whole CSV arrived, or none of it
+    if out.exists():
+        lines = out.read_text().splitlines()
+        assert len(lines) == 1 + 4 * 150001
+
+
+def test_ctrl_c_while_the_main_thread_waits_on_a_workers_run(paper):
+    p = subprocess.Popen([sys.executable, "-c", textwrap.dedent(f"""
+        import sys, threading
+        import flotilla
+        s = flotilla.Scene.load({paper!r})
+        t = threading.Thread(target=lambda: s.run(duration=200, dt=1e-4), daemon=True)
+        t.start()
+        print("started", flush=True)
+        t.join()
+    """)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "started"
+    time.sleep(1)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode != -signal.SIGABRT, err
+    assert "FATAL" not in err, err
+    assert "KeyboardInterrupt" in err, err
