@@ -6,10 +6,14 @@ set_target_properties(flotilla_python PROPERTIES OUTPUT_NAME _flotilla
 target_link_libraries(flotilla_python PRIVATE flotilla_app_lib flotilla_render)
 target_compile_definitions(flotilla_python PRIVATE FLOTILLA_VERSION="${PROJECT_VERSION}")
 configure_file(flotilla/__init__.py ${CMAKE_BINARY_DIR}/python/flotilla/__init__.py COPYONLY)
+# build/python3: the interpreter the module is for, with the module on its path (README, Python)
+configure_file(launcher/python3.in ${CMAKE_BINARY_DIR}/python3 @ONLY
+               FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 
 # the Python tests (pytest) and examples, from CTest
 file(GLOB python_tests ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.py)
 set(python_environment "PYTHONPATH=${CMAKE_BINARY_DIR}/python" "FLOTILLA_SOURCE_DIR=${FLOTILLA_SOURCE_DIR}"
+    "FLOTILLA_PYTHON_LAUNCHER=${CMAKE_BINARY_DIR}/python3"
     "FLOTILLA_BINARY=$<TARGET_FILE:flotilla>" "FLOTILLA_LAW_LIBRARIES=${CMAKE_BINARY_DIR}/tests/law_libraries"
     "MPLBACKEND=Agg" "PYTHONDONTWRITEBYTECODE=1")
 foreach(file ${python_tests})
