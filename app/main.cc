@@ -235,6 +235,16 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::Validator([](std::string& s) { return s.empty() ? std::string("the path is empty") : std::string(); }, "FILE"));
 
+  // a word that is no command gets its name said, not CLI11's "A subcommand is required"
+  if (argc > 1 && argv[1][0] != '-') {
+    try {
+      app.get_subcommand(argv[1]);
+    } catch (const CLI::OptionNotFound&) {
+      std::fprintf(stderr, "flotilla: '%s' is not a command: check, run, plot, compare, sweep or generate (flotilla --help)\n",
+                   argv[1]);
+      return static_cast<int>(CLI::ExitCodes::ExtrasError);
+    }
+  }
   CLI11_PARSE(app, argc, argv);
   try {
     for (const std::string& library : law_libraries) flotilla::LoadLawLibrary(library);

@@ -118,6 +118,9 @@ void CheckSceneIsNotAnOutput(const std::string& scene, const OutputDirectory& ou
 
 nlohmann::json Optional(const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); }
 
+// whether the run got as far as the second half it judges the shape by (RunResult's)
+bool ReachedSecondHalf(const RunResult& r, const RunSettings& s) { return r.end_time >= s.duration / 2; }
+
 void PrintSummary(const RunResult& r, const RunSettings& s) {
   std::printf("law %s, %.2f s simulated, dt %g s\n", s.law.c_str(), r.end_time, s.timestep);
   std::printf("%-10s %-9s %12s %10s %10s %10s %10s %9s\n", "agent", "role", "final err m", "t<0.1 m", "t<0.01 m",
@@ -132,8 +135,13 @@ void PrintSummary(const RunResult& r, const RunSettings& s) {
     std::printf("%-10s %-9s %12.3e %10s %10s %10.1f %10.1f %9.3f\n", a.name.c_str(), ToString(a.role), a.final_error,
                 time(a.settle_time_01).c_str(), time(a.settle_time_001).c_str(), a.peak_F, a.peak_T, a.peak_sway);
   }
-  std::printf("shape error (largest triangle-angle error): %.3e rad at the end, %.3e rad at most over the second half\n",
-              r.shape_error_final, r.shape_error_late_max);
+  if (ReachedSecondHalf(r, s)) {
+    std::printf("shape error (largest triangle-angle error): %.3e rad at the end, %.3e rad at most over the second half\n",
+                r.shape_error_final, r.shape_error_late_max);
+  } else {  // stopped early: there is no second half to speak of
+    std::printf("shape error (largest triangle-angle error): %.3e rad at the end; the run stopped before the second "
+                "half (%g s of %g s)\n", r.shape_error_final, r.end_time, s.duration);
+  }
   const LawDefinition* law = FindLaw(s.law);
   if (law && law->adapts_gamma) {
     std::printf("adapted switching gains γ_i (final, largest):");
@@ -317,7 +325,9 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
   for (const Triangle& t : scene.formation().triangles()) triangles.push_back({t.i, t.j, t.k});
   j["triangles"] = triangles;
   j["maneuvering"] = scene.trajectory() && !scene.trajectory()->is_translation();
-  j["shape_error"] = {{"final", result.shape_error_final}, {"largest_over_second_half", result.shape_error_late_max}};
+  j["shape_error"] = {{"final", result.shape_error_final},
+                      {"largest_over_second_half", ReachedSecondHalf(result, settings) ? nlohmann::json(result.shape_error_late_max)
+                                                                                      : nlohmann::json(nullptr)}};
   // the fleet's: sums over the followers, and the closest approach of any two vessels' centres
   nlohmann::json fleet = {{"iae", 0.0}, {"ise", 0.0}, {"effort", {{"abs_F", 0.0}, {"abs_T", 0.0}, {"F2", 0.0}, {"T2", 0.0}}}};
   for (const AgentSummary& a : result.agents) {

@@ -374,7 +374,28 @@ T As(const std::string& key, py::handle value, const char* type) {
   else if constexpr (std::is_integral_v<T>) ok = !is_bool && py::isinstance<py::int_>(value);
   else ok = py::isinstance<py::str>(value);
   if (!ok) throw py::type_error("setting '" + key + "' must be " + type + ", got " + py::repr(value).cast<std::string>());
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    // an int beyond C's range would fail the cast with pybind11's "Unable to cast" RuntimeError
+    int overflow = 0;
+    PyLong_AsLongLongAndOverflow(value.ptr(), &overflow);
+    if (overflow != 0) {
+      throw py::value_error("setting '" + key + "' = " + py::repr(value).cast<std::string>() + " is out of range");
+    }
+  }
   return value.cast<T>();
+}
+
+// an int setting in [lo, hi] (`range` says it in words), else a TypeError or ValueError naming it
+long long IntegerIn(const std::string& key, py::handle value, long long lo, long long hi, const std::string& range) {
+  const long long x = [&] {
+    try {
+      return As<long long>(key, value, "an int");
+    } catch (const py::value_error&) {
+      throw py::value_error("setting '" + key + "' = " + py::repr(value).cast<std::string>() + " must be in " + range);
+    }
+  }();
+  if (x < lo || x > hi) throw py::value_error("setting '" + key + "' = " + std::to_string(x) + " must be in " + range);
+  return x;
 }
 
 void Set(const Scene& scene, RunSettings* s, const std::string& key, py::handle value) {
@@ -412,15 +433,11 @@ void Set(const Scene& scene, RunSettings* s, const std::string& key, py::handle 
   } else if (key == "disturbances") {
     s->disturbances = As<bool>(key, value, "True or False");
   } else if (key == "seed") {
-    const long long seed = As<long long>(key, value, "an int");
-    if (seed < 0 || seed > (1ll << 53)) throw py::value_error("seed must be in 0 ... 2^53");
-    s->seed = static_cast<uint64_t>(seed);
+    s->seed = static_cast<uint64_t>(IntegerIn(key, value, 0, 1ll << 53, "0 ... 2^53"));
   } else if (key == "euler") {
     s->euler = As<bool>(key, value, "True or False");
   } else if (key == "threads") {
-    const long long threads = As<long long>(key, value, "an int");
-    if (threads < 1 || threads > 64) throw py::value_error("threads must be in 1 ... 64");
-    s->threads = static_cast<int>(threads);
+    s->threads = static_cast<int>(IntegerIn(key, value, 1, 64, "1 ... 64"));
   } else if (key == "engine") {
     const std::string engine = As<std::string>(key, value, "'vessels' or 'single'");
     if (engine != "vessels" && engine != "single") throw py::value_error("engine must be 'vessels' or 'single'");

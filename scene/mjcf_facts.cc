@@ -38,6 +38,7 @@ struct Model {
   std::vector<AssetFile> assets;
   std::string meshdir, texturedir;  // <compiler>'s, the last given (MuJoCo reads each in turn)
   bool strippath = false;
+  std::string include;  // the include being read ("" in the main file)
   MjcfFacts facts;
   int depth = 0;
 };
@@ -222,10 +223,16 @@ void CollectClasses(Model* model, const XMLElement* element) {
     if (IsInclude(tag)) {
       if (const XMLElement* root = Include(model, e); root && model->depth < 20) {
         ++model->depth;
+        const std::string outer = model->include;
+        if (outer.empty()) model->include = e->Attribute("file");
         CollectClasses(model, root);
+        model->include = outer;
         --model->depth;
       }
       continue;
+    }
+    if (!model->include.empty() && (tag == "numeric" || tag == "text" || tag == "tuple")) {
+      if (const char* name = e->Attribute("name")) model->facts.included_custom.emplace(name, model->include);
     }
     if (tag == "compiler") {
       if (const char* dir = e->Attribute("meshdir")) model->meshdir = dir;

@@ -37,6 +37,9 @@ struct MjcfFacts {
   // a file MuJoCo would open that is there but not a regular file (a FIFO or device would block
   // it or read for ever): e.g. "mesh file='hull.stl' (opened as 'scenes/hull.stl')"
   std::string bad_file;
+  // custom element name -> the include (its file= as written) that defines it: a value given in
+  // its place would be a repeated name to MuJoCo
+  std::map<std::string, std::string> included_custom;
 };
 
 // Best effort: a file that does not parse gives no facts (MuJoCo's own parser reports it).

@@ -65,8 +65,8 @@ class CustomReader {
   bool HasNumeric(const std::string& name) const { return numerics_.count(name) > 0; }
 
   // numeric `name` with exactly `count` finite values; nullopt when absent
-  std::optional<std::vector<double>> Numeric(const std::string& name, int count,
-                                             const std::string& meaning) const {
+  std::optional<std::vector<double>> Numeric(const std::string& name, int count, const std::string& meaning,
+                                             double max_magnitude = limits::kMaxMagnitude) const {
     const int id = Find(numerics_, name);
     if (id < 0) {
       if (Find(texts_, name) >= 0) Fail("custom text '" + name + "'", "must be a <numeric> (" + meaning + ")");
@@ -81,9 +81,9 @@ class CustomReader {
     }
     for (double v : values) {
       if (!std::isfinite(v)) Fail(element, "data=\"" + Join(values) + "\" holds a value that is not a finite number");
-      if (std::fabs(v) > limits::kMaxMagnitude) {
+      if (std::fabs(v) > max_magnitude) {
         Fail(element, "data=\"" + Join(values) + "\" holds " + Join({v}) + ", out of range (|value| <= " +
-                          Join({limits::kMaxMagnitude}) + ")");
+                          Join({max_magnitude}) + ")");
       }
     }
     return values;
@@ -763,6 +763,14 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
   // what MuJoCo compiles silently (a NaN becomes 0, missing user values zeros) or would block on
   const internal::MjcfFacts facts = internal::ReadMjcfFacts(path);
   if (!facts.bad_file.empty()) throw SceneError(path + ": " + facts.bad_file + ": is not a regular file");
+  for (const auto& [name, value] : overrides) {
+    if (auto it = facts.included_custom.find(name); it != facts.included_custom.end()) {
+      const bool hull = name.rfind("flotilla/hull/", 0) == 0;
+      throw SceneError(path + ": custom " + (value.text ? "text" : "numeric") + " '" + name + "' cannot be given: the included file '" +
+                       it->second + "' defines it" +
+                       (hull ? " (a vessel type's hull; vary a hull with <vessel>/hull_error or flotilla/hull_error)" : ""));
+    }
+  }
   // the text MuJoCo compiles: the file's, or with the values given for it
   std::string text;
   if (overrides.empty()) {
@@ -961,7 +969,7 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
     scene.boundary_layer_ = (*eps)[0];
   }
   // the sea
-  if (auto seed = custom.Numeric("flotilla/seed", 1, "the environment's random seed, an integer 0 ... 2^53")) {
+  if (auto seed = custom.Numeric("flotilla/seed", 1, "the environment's random seed, an integer 0 ... 2^53", 1e300)) {
     const double x = (*seed)[0];
     if (x < 0 || x > 9007199254740992.0 || x != std::floor(x)) {
       custom.Fail("custom numeric 'flotilla/seed'", Num(x) + " is not an integer in [0, 2^53]");

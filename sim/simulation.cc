@@ -72,10 +72,11 @@ void ValidateRunSettings(const RunSettings& s) {
   }
   if (s.threads < 1) throw std::invalid_argument("threads = " + std::to_string(s.threads) + " must be at least 1");
   if (s.gamma && (!std::isfinite(*s.gamma) || *s.gamma < 0 || *s.gamma > limits::kMaxMagnitude)) {
-    throw std::invalid_argument("gamma = " + Num(*s.gamma) + " must be a finite number >= 0");
+    throw std::invalid_argument("gamma = " + Num(*s.gamma) + " must be a finite number in [0, " + Num(limits::kMaxMagnitude) + "]");
   }
   if (!std::isfinite(s.boundary_layer) || s.boundary_layer < 0 || s.boundary_layer > limits::kMaxMagnitude) {
-    throw std::invalid_argument("boundary layer " + Num(s.boundary_layer) + " must be a finite number >= 0");
+    throw std::invalid_argument("boundary layer " + Num(s.boundary_layer) + " must be a finite number in [0, " +
+                                Num(limits::kMaxMagnitude) + "]");
   }
 }
 

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <fstream>
 #include <string>
 #include <utility>
@@ -157,6 +158,95 @@ TEST(SilentSettings, ABadMemoryLimitIsRefusedNamingTheVariable) {
     EXPECT_TRUE(Contains(r.out, std::string("FLOTILLA_MEMORY_LIMIT_MB='") + value + "' is not a memory limit")) << r.out;
   }
   EXPECT_EQ(Flotilla("check " + paper, "FLOTILLA_MEMORY_LIMIT_MB=4096.5 ").exit_code, 0);
+}
+
+//---------------------------------------------------------------------------------------------
+// 11. messages that name the setting, the value and the true limit
+
+TEST(Messages, TheSeedsLimitIsTheOneItsMessageGives) {
+  Result r = Flotilla("check " + PaperWith(kDuration, kDuration + "<numeric name=\"flotilla/seed\" data=\"9007199254740992\"/>"));
+  EXPECT_EQ(r.exit_code, 0) << "2^53 is a seed, as for run --seed: " << r.out;
+  r = Flotilla("check " + PaperWith(kDuration, kDuration + "<numeric name=\"flotilla/seed\" data=\"1e16\"/>"));
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, "custom numeric 'flotilla/seed': 1e+16 is not an integer in [0, 2^53]")) << r.out;
+  EXPECT_FALSE(Contains(r.out, "1e+15")) << r.out;
+}
+
+TEST(Messages, AnUnknownCommandIsNamed) {
+  const Result r = Flotilla("frobnicate");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_TRUE(Contains(r.out, "'frobnicate' is not a command: check, run, plot, compare, sweep or generate")) << r.out;
+}
+
+TEST(Messages, AnInterruptedRunClaimsNoSecondHalf) {
+  const std::string out = fs::path(PaperWithAsset("")).parent_path().string() + "/interrupted_" + std::to_string(getpid());
+  const Result r = testing::RunShell("timeout --preserve-status -s INT 3 " + std::string(FLOTILLA_BINARY) + " run " + testing::SourceDir() +
+                                     "/scenes/paper_four_usv.xml --out " + out + " --duration 400 --dt 1e-4 --no-plots");
+  EXPECT_EQ(r.exit_code, 130) << r.out;
+  EXPECT_TRUE(Contains(r.out, "the run stopped before the second half")) << r.out;
+  EXPECT_FALSE(Contains(r.out, "at most over the second half")) << r.out;
+}
+
+// The app's report is written after the run's files: a lost report leaves them whole (README).
+TEST(Messages, ARunWhoseReportCannotBeWrittenKeepsItsFilesAndExitsOne) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "this machine has no /dev/full";
+  const std::string out = fs::path(PaperWithAsset("")).parent_path().string() + "/full_stdout_" + std::to_string(getpid());
+  const Result r = testing::RunShell("bash -c '" + std::string(FLOTILLA_BINARY) + " run " + testing::SourceDir() +
+                                     "/scenes/paper_four_usv.xml --out " + out + " --duration 1 --no-plots > /dev/full'");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, "writing to standard output failed")) << r.out;
+  EXPECT_TRUE(fs::exists(out + "/summary.json"));
+  EXPECT_TRUE(fs::exists(out + "/trajectory.csv"));
+}
+
+TEST(Messages, PlotNamesWhatItCannotRead) {
+  const std::string scenes = fs::path(PaperWithAsset("")).parent_path();
+  const std::string run = scenes + "/plot_src_" + std::to_string(getpid());
+  ASSERT_EQ(Flotilla("run " + testing::SourceDir() + "/scenes/paper_four_usv.xml --out " + run + " --duration 1 --no-plots").exit_code, 0);
+  // trajectory.csv a FIFO, then a link to a device
+  const std::string fifo = scenes + "/plot_fifo_" + std::to_string(getpid());
+  fs::create_directories(fifo);
+  fs::copy_file(run + "/summary.json", fifo + "/summary.json", fs::copy_options::overwrite_existing);
+  Fifo(fifo, "trajectory.csv");
+  Result r = Flotilla("plot " + fifo);
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, fifo + "/trajectory.csv is a FIFO (or a link to one), not a run's file")) << r.out;
+  const std::string device = scenes + "/plot_device_" + std::to_string(getpid());
+  fs::create_directories(device);
+  fs::copy_file(run + "/summary.json", device + "/summary.json", fs::copy_options::overwrite_existing);
+  fs::remove(device + "/trajectory.csv");
+  fs::create_symlink("/dev/zero", device + "/trajectory.csv");
+  r = Flotilla("plot " + device);
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, device + "/trajectory.csv is a character device (or a link to one)")) << r.out;
+  // a summary that lists fewer agents than its triangles name
+  const std::string fewer = scenes + "/plot_fewer_" + std::to_string(getpid());
+  fs::create_directories(fewer);
+  fs::copy_file(run + "/trajectory.csv", fewer + "/trajectory.csv", fs::copy_options::overwrite_existing);
+  nlohmann::json summary;
+  {
+    std::ifstream in(run + "/summary.json");
+    summary = nlohmann::json::parse(in);
+  }
+  summary["agents"] = nlohmann::json::array({summary["agents"][0]});  // only the first agent
+  std::ofstream(fewer + "/summary.json") << summary.dump(2);
+  r = Flotilla("plot " + fewer);
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, "summary of " + fewer + "/trajectory.csv: triangle [")) << r.out;
+  EXPECT_TRUE(Contains(r.out, "names no agent of its 1")) << r.out;
+}
+
+TEST(Messages, AStudyCannotVaryWhatAnIncludedFileDefines) {
+  const std::string dir = fs::path(PaperWithAsset("")).parent_path();
+  const std::string study = dir + "/hull_study_" + std::to_string(getpid()) + ".json";
+  std::ofstream(study) << "{\"scene\": \"" << testing::SourceDir() << "/scenes/paper_four_usv.xml\", \"duration\": 1, "
+                       << "\"grid\": [{\"parameter\": \"flotilla/hull/paper_usv/m11\", \"values\": [200, 250]}]}";
+  const Result r = Flotilla("sweep " + study + " --out " + study + ".out");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, "custom numeric 'flotilla/hull/paper_usv/m11' cannot be given: the included file "
+                              "'../models/paper_usv.xml' defines it")) << r.out;
+  EXPECT_TRUE(Contains(r.out, "hull_error")) << r.out;
+  EXPECT_FALSE(Contains(r.out, "repeated name")) << r.out;
 }
 
 }  // namespace

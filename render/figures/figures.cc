@@ -707,7 +707,11 @@ RunRecord ReadRun(const std::string& csv_path, const nlohmann::json& summary, co
       for (const auto& tri : summary.at("triangles")) {
         std::vector<int> t = tri.get<std::vector<int>>();
         for (int a : t) {
-          if (t.size() != 3 || a < 0 || static_cast<size_t>(a) >= run.names.size()) throw FigureError("a triangle names no agent");
+          if (t.size() != 3 || a < 0 || static_cast<size_t>(a) >= run.names.size()) {
+            throw FigureError("summary of " + csv_path + ": triangle " + tri.dump() + " names no agent of its " +
+                              std::to_string(run.names.size()) + " (a triangle is three indices into \"agents\", 0 ... " +
+                              std::to_string(run.names.size() - 1) + ")");
+          }
         }
         run.triangles.push_back(t);
       }
@@ -838,7 +842,15 @@ RunRecord ReadRunDirectory(const std::string& dir, const std::string& label_give
   if (!fs::is_directory(dir, ec)) throw FigureError(dir + ": not a directory");
   const std::string csv = (fs::path(dir) / "trajectory.csv").string(), summary = (fs::path(dir) / "summary.json").string();
   for (const std::string& f : {csv, summary}) {
-    if (!fs::is_regular_file(f, ec)) throw FigureError(dir + " is not a finished run's directory: it has no " + fs::path(f).filename().string());
+    struct stat st;
+    if (stat(f.c_str(), &st) != 0) {
+      throw FigureError(dir + " is not a finished run's directory: it has no " + fs::path(f).filename().string());
+    }
+    if (!S_ISREG(st.st_mode)) {  // a FIFO would block the read, a device read for ever
+      const char* kind = S_ISFIFO(st.st_mode) ? "a FIFO" : S_ISCHR(st.st_mode) ? "a character device" : S_ISBLK(st.st_mode) ? "a block device"
+                         : S_ISDIR(st.st_mode) ? "a directory" : S_ISSOCK(st.st_mode) ? "a socket" : "not a regular file";
+      throw FigureError(f + " is " + std::string(kind) + " (or a link to one), not a run's file: plot reads only regular files");
+    }
   }
   nlohmann::json j;
   try {
