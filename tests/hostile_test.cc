@@ -459,11 +459,14 @@ TEST(Messages, IncludesThatAreNotFilesAreRefusedWithoutBlocking) {
   ASSERT_EQ(mkfifo((dir + "/fifo.xml").c_str(), 0644), 0);
   { std::ofstream(dir + "/scene.xml") << "<mujoco><include file=\"fifo.xml\"/></mujoco>"; }
   { std::ofstream(dir + "/zero.xml") << "<mujoco><include file=\"/dev/zero\"/></mujoco>"; }
-  for (const auto& [scene, include] : {std::pair<std::string, std::string>{"scene.xml", "fifo.xml"}, {"zero.xml", "/dev/zero"}}) {
-    const Result r = testing::RunShell("timeout 20 " + std::string(FLOTILLA_BINARY) + " check " + dir + "/" + scene);
-    EXPECT_EQ(r.exit_code, 1) << r.out;
-    EXPECT_TRUE(Contains(r.out, "include '" + include + "': is not a regular file")) << r.out;
-  }
+  const Result r = testing::RunShell("timeout 20 " + std::string(FLOTILLA_BINARY) + " check " + dir + "/scene.xml");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, "include 'fifo.xml' (opened as '" + dir + "/fifo.xml'): is not a regular file")) << r.out;
+  // MuJoCo 2.2.2 opens an include's path under the scene's directory even when it starts with
+  // '/': that one is missing, and MuJoCo says so (round 2 of the hostile issue: not /dev/zero)
+  const Result zero = testing::RunShell("timeout 20 " + std::string(FLOTILLA_BINARY) + " check " + dir + "/zero.xml");
+  EXPECT_EQ(zero.exit_code, 1) << zero.out;
+  EXPECT_TRUE(Contains(zero.out, "not a loadable MJCF model")) << zero.out;
 }
 
 TEST(Messages, OutputDirectoryThatIsAFileOrDanglingLinkSaysSo) {

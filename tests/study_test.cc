@@ -437,9 +437,10 @@ TEST(SceneValues, TakeThePlaceOfTheFilesAndAreCheckedAlike) {
   EXPECT_NE(e.find("custom numeric 'usv3/initial_offset': data=\"1 2\" has 2 numbers, needs 3"), std::string::npos) << e;
   e = error({{"flotilla/disturbance_scale", {false, {-1}, ""}}});
   EXPECT_NE(e.find("custom numeric 'flotilla/disturbance_scale': -1 must be >= 0"), std::string::npos) << e;
-  // a key an included file defines: MuJoCo refuses the repeated name
+  // a key an included file defines: refused by name (MuJoCo would refuse the repeated name)
   e = error({{"flotilla/hull/paper_usv/d11", {false, {80}, ""}}});
-  EXPECT_NE(e.find("not a loadable MJCF model with the values given for it"), std::string::npos) << e;
+  EXPECT_NE(e.find("custom numeric 'flotilla/hull/paper_usv/d11' cannot be given: the included file '../models/paper_usv.xml' "
+                   "defines it"), std::string::npos) << e;
 }
 
 // Issue 25, 1: --restart removes only what a study made. A folder that never held a study keeps
