@@ -472,24 +472,29 @@ int Plot(const PlotCommand& command) {
   std::map<std::string, int> named;
   for (const std::string& dir : command.dirs) ++named[std::filesystem::path(dir).lexically_normal().filename().string()];
   const std::string out = !command.out.empty() ? command.out : command.dirs.size() == 1 ? command.dirs[0] : std::string(".");
-  // lock, then read: a run into a directory while we read it would leave figures of another run
-  // (each directory once: a second lock of ours would wait on the first)
-  std::vector<std::unique_ptr<OutputDirectory>> locks;
-  std::set<std::string> locked;
+  // lock, then read: a run into a directory while we read it would leave figures of another run.
+  // The output exclusively (as a run does), each input for reading (shared with other readers,
+  // nothing written there); each directory once, by device and inode.
+  auto identity = [](const std::string& dir) -> std::pair<dev_t, ino_t> {
+    struct stat st;
+    if (stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return {0, 0};
+    return {st.st_dev, st.st_ino};
+  };
   for (const std::string& dir : command.dirs) {
-    std::error_code ec;
-    if (!std::filesystem::is_directory(dir, ec)) continue;  // ReadRunDirectory says what it is
-    if (locked.insert(std::filesystem::weakly_canonical(dir, ec).string()).second) locks.push_back(std::make_unique<OutputDirectory>(dir));
+    if (identity(dir).second == 0) ReadRunDirectory(dir, "");  // not a directory: said before anything is made
+  }
+  std::unique_ptr<OutputDirectory> out_lock = std::make_unique<OutputDirectory>(out);
+  std::set<std::pair<dev_t, ino_t>> locked = {identity(out)};
+  std::vector<std::unique_ptr<DirectoryReadLock>> read_locks;
+  for (const std::string& dir : command.dirs) {
+    const auto id = identity(dir);
+    if (locked.insert(id).second) read_locks.push_back(std::make_unique<DirectoryReadLock>(dir));
   }
   std::vector<RunRecord> runs;
   for (const std::string& dir : command.dirs) {
     const bool shared = named[std::filesystem::path(dir).lexically_normal().filename().string()] > 1;
     runs.push_back(ReadRunDirectory(dir, shared ? dir : ""));
     if (!runs.back().truncation.empty()) std::fprintf(stderr, "flotilla: warning: %s\n", runs.back().truncation.c_str());
-  }
-  {
-    std::error_code ec;
-    if (locked.insert(std::filesystem::weakly_canonical(out, ec).string()).second) locks.push_back(std::make_unique<OutputDirectory>(out));
   }
   auto path_of = [&](const std::string& f) { return (std::filesystem::path(out) / f).string(); };
   std::vector<std::unique_ptr<OutputFile>> figures;

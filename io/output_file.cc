@@ -174,6 +174,32 @@ void WriteFileAtomically(const std::string& path, std::string_view bytes) {
   file.Commit();
 }
 
+DirectoryReadLock::DirectoryReadLock(const std::string& path) {
+  const std::string lock = path + "/.flotilla.lock";
+  fd_ = open(lock.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
+  if (fd_ < 0) {
+    if (errno == ENOENT) return;  // never a run's: nothing to wait for
+    throw OutputError("cannot read '" + path + "': cannot open its lock file '" + lock + "': " + Reason(errno));
+  }
+  struct stat st;
+  if (fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+    close(fd_);
+    fd_ = -1;
+    throw OutputError("cannot read '" + path + "': its lock file '" + lock + "' is not a regular file");
+  }
+  if (flock(fd_, LOCK_SH | LOCK_NB) != 0) {
+    const int error = errno;
+    close(fd_);
+    fd_ = -1;
+    if (error == EWOULDBLOCK) throw OutputError("'" + path + "' is in use by a flotilla run (it holds '" + lock + "')");
+    throw OutputError("cannot lock '" + path + "' for reading: " + Reason(error));
+  }
+}
+
+DirectoryReadLock::~DirectoryReadLock() {
+  if (fd_ >= 0) close(fd_);  // releases the lock
+}
+
 OutputDirectory::OutputDirectory(const std::string& path) : path_(path) {
   struct stat st;
   if (stat(path.c_str(), &st) == 0) {

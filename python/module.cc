@@ -39,14 +39,33 @@ std::string Short(const py::error_already_set& e) {
   return py::str(e.type().attr("__name__")).cast<std::string>() + ": " + py::str(e.value()).cast<std::string>();
 }
 
-// Whether the interpreter is shutting down (readable without the GIL).
-bool Finalizing() {
+// Whether the interpreter is shutting down and this thread is not the one doing it (the main
+// thread): CPython ends such a thread (pthread_exit) when it next takes the GIL. Readable without
+// the GIL. On the main thread (a __del__ at exit) everything goes on as usual.
+bool Ending() {
 #if PY_VERSION_HEX >= 0x030D0000
-  return Py_IsFinalizing() != 0;
+  const bool finalizing = Py_IsFinalizing() != 0;
 #else
-  return _Py_IsFinalizing() != 0;
+  const bool finalizing = _Py_IsFinalizing() != 0;
 #endif
+  return finalizing && gettid() != getpid();
 }
+
+// The GIL for a scope, from C++ threads and Python's alike. When CPython ends the thread inside
+// (a forced unwind from pthread_exit, while the interpreter finalizes), the thread no longer holds
+// the GIL: it is then not released again, which would abort the process.
+class Gil {
+ public:
+  Gil() : state_(PyGILState_Ensure()) {}
+  ~Gil() {
+    if (!Ending()) PyGILState_Release(state_);
+  }
+  Gil(const Gil&) = delete;
+  Gil& operator=(const Gil&) = delete;
+
+ private:
+  PyGILState_STATE state_;
+};
 
 // Runs `work` with the GIL released. Python may shut down meanwhile (a daemon thread's run when
 // the interpreter exits): taking the GIL back then ends this thread inside gil_scoped_release's
@@ -59,16 +78,16 @@ void WithoutGil(Work&& work) {
   try {
     work();
   } catch (abi::__forced_unwind&) {
-    release.disarm();  // CPython is ending this thread: no Python after this
+    if (Ending()) release.disarm();  // CPython is ending this thread: no Python after this
     throw;
   } catch (...) {
-    if (Finalizing()) {
+    if (Ending()) {
       release.disarm();
       pthread_exit(nullptr);
     }
     throw;
   }
-  if (Finalizing()) {
+  if (Ending()) {
     release.disarm();
     pthread_exit(nullptr);
   }
@@ -79,8 +98,8 @@ void WithoutGil(Work&& work) {
 using Shared = std::shared_ptr<py::object>;
 Shared Share(py::object o) {
   return Shared(new py::object(std::move(o)), [](py::object* p) {
-    if (Finalizing()) return;
-    py::gil_scoped_acquire gil;
+    if (Ending()) return;
+    Gil gil;
     delete p;
   });
 }
@@ -176,7 +195,7 @@ class PythonLaw final : public FollowerController {
             std::shared_ptr<PythonErrors> errors)
       : law_(std::move(law)), agent_(agent), instance_(std::move(instance)), state_size_(state_size),
         relative_velocity_(relative_velocity), errors_(std::move(errors)) {
-    py::gil_scoped_acquire gil;
+    Gil gil;
     has_initial_ = py::hasattr(*instance_, "initial_state");
     has_gain_ = py::hasattr(*instance_, "switching_gain");
     compute_ = Share(instance_->attr("compute"));
@@ -233,7 +252,7 @@ class PythonLaw final : public FollowerController {
   // runs `body` with the GIL; a Python exception is kept for the run and becomes a C++ one
   template <typename Body>
   void Call(const char* what, Body&& body) const {
-    py::gil_scoped_acquire gil;
+    Gil gil;
     try {
       body();
     } catch (py::error_already_set& e) {
@@ -289,7 +308,7 @@ void RegisterPythonLaw(const std::string& name, py::object factory, std::vector<
   if (!check.is_none()) {
     const Shared checker = Share(std::move(check));
     law.check = [checker, name](const LawGains& g) -> std::string {
-      py::gil_scoped_acquire gil;
+      Gil gil;
       py::dict d;
       for (size_t i = 0; i < g.names().size(); ++i) d[py::str(g.names()[i])] = g.values()[i];
       try {
@@ -306,7 +325,7 @@ void RegisterPythonLaw(const std::string& name, py::object factory, std::vector<
   }
   law.make = [make, name](const LawContext& c) -> std::unique_ptr<FollowerController> {
     std::shared_ptr<PythonErrors> errors = t_run_errors ? t_run_errors : std::make_shared<PythonErrors>();
-    py::gil_scoped_acquire gil;
+    Gil gil;
     try {
       auto context = std::make_unique<Context>();
       context->agent = c.agent;
@@ -540,8 +559,8 @@ struct PyResult {
 // Whether Ctrl-C (or another signal handler's exception) asks C++ to stop: takes the GIL. A
 // Python shutting down stops the run too (WithoutGil then ends the thread).
 bool Interrupted(PythonErrors& errors) {
-  if (Finalizing()) return true;
-  py::gil_scoped_acquire gil;
+  if (Ending()) return true;
+  Gil gil;
   if (PyErr_CheckSignals() == 0) return false;
   errors.Keep(py::error_already_set());
   return true;

@@ -69,8 +69,11 @@ bool RemoveOwnFile(const std::string& path) {
   return true;
 }
 
-bool IsIndex(const std::string& name) {
-  return !name.empty() && name.size() < 19 && std::all_of(name.begin(), name.end(), [](char c) { return c >= '0' && c <= '9'; });
+// whether `name` is how a study names run folder i, for an i below `runs` ("0", "17"; not "007")
+bool IsRunFolder(const std::string& name, long runs) {
+  if (name.empty() || name.size() > 18 || (name.size() > 1 && name[0] == '0')) return false;
+  if (!std::all_of(name.begin(), name.end(), [](char c) { return c >= '0' && c <= '9'; })) return false;
+  return std::stol(name) < runs;
 }
 
 // the names a study writes in a directory of its own: `names`, and our temporaries of them
@@ -83,34 +86,33 @@ bool IsStudyFile(const std::string& name, const std::set<std::string>& names) {
   return false;
 }
 
-// Removes the files a study writes in `dir` (never following links), then `dir` when that left it
-// empty; returns how many entries were kept. `subdirectories`: the names of directories of runs
-// (run indices) whose files to remove the same way.
-long RemoveStudyFiles(const std::string& dir, const std::set<std::string>& names, bool subdirectories,
-                      const std::set<std::string>& run_files) {
+// Removes the files among `names` in `dir` (regular files of ours; links are never followed),
+// and the folders of runs below `runs` the same way with `run_files`; then `dir` when that left
+// it empty. What stays is added to `kept`.
+void RemoveStudyFiles(const std::string& dir, const std::set<std::string>& names, long runs,
+                      const std::set<std::string>& run_files, std::vector<std::string>* kept) {
   DIR* d = opendir(dir.c_str());
-  if (!d) return 0;
+  if (!d) return;
   std::vector<std::string> entries;
   while (const dirent* entry = readdir(d)) {
     const std::string name = entry->d_name;
     if (name != "." && name != "..") entries.push_back(name);
   }
   closedir(d);
-  long kept = 0;
+  const size_t before = kept->size();
   for (const std::string& name : entries) {
     const std::string path = dir + "/" + name;
     struct stat st;
     if (lstat(path.c_str(), &st) != 0) continue;
-    if (subdirectories && S_ISDIR(st.st_mode) && IsIndex(name)) {
-      kept += RemoveStudyFiles(path, run_files, false, {});
-    } else if (S_ISREG(st.st_mode) && IsStudyFile(name, names)) {
-      if (!RemoveOwnFile(path)) ++kept;
-    } else {
-      ++kept;
+    if (S_ISDIR(st.st_mode) && IsRunFolder(name, runs)) {
+      const size_t inside = kept->size();
+      RemoveStudyFiles(path, run_files, 0, {}, kept);
+      if (kept->size() > inside) kept->push_back(path + "/");  // the folder stays for them
+    } else if (!(S_ISREG(st.st_mode) && IsStudyFile(name, names) && RemoveOwnFile(path))) {
+      kept->push_back(path);
     }
   }
-  if (kept == 0 && rmdir(dir.c_str()) != 0 && errno != ENOENT) ++kept;
-  return kept;
+  if (kept->size() == before && rmdir(dir.c_str()) != 0 && errno != ENOENT) kept->push_back(dir);
 }
 
 }  // namespace
@@ -119,10 +121,11 @@ void SweepDirectory::RemoveEarlierStudy(bool has_meta) {
   // only a directory that a study made, and of it only what a study writes: a folder the user
   // pointed --out at by mistake loses nothing
   const std::string meta = File("study.json");
-  bool is_study = false;
+  long runs = -1;  // the earlier study's run count: its runs/<index> folders are its own
   if (has_meta) {
     try {
-      is_study = json::parse(ReadAll(meta)).at("fingerprint").is_string();
+      const json j = json::parse(ReadAll(meta));
+      if (j.at("fingerprint").is_string()) runs = j.at("runs").get<long>();
     } catch (const std::exception&) {
     }
   }
@@ -132,8 +135,8 @@ void SweepDirectory::RemoveEarlierStudy(bool has_meta) {
       throw OutputError("--restart: '" + File(name) + "' is not a directory of a study's; remove it yourself");
     }
   }
-  if (!is_study) {
-    for (const char* name : {"results.csv", kJournal, "runs", "plots"}) {
+  if (runs < 0) {
+    for (const char* name : {"study.json", "results.csv", kJournal, "runs", "plots"}) {
       struct stat st;
       if (lstat(File(name).c_str(), &st) != 0) continue;
       throw OutputError("--restart: '" + path_ + "' holds no study (" +
@@ -144,19 +147,20 @@ void SweepDirectory::RemoveEarlierStudy(bool has_meta) {
   }
   for (const char* name : {"study.json", "results.csv", kJournal}) RemoveOwnFile(File(name));
   // what Execute saves for a run, and what study_plots.py draws
-  const long kept_runs = RemoveStudyFiles(File("runs"), {}, true, {"trajectory.csv", "video.mp4"});
+  std::vector<std::string> kept;
+  RemoveStudyFiles(File("runs"), {}, runs, {"trajectory.csv", "video.mp4"}, &kept);
   std::set<std::string> plots = {"convergence.png"};
   for (const std::string& metric : StudyMetricNames()) {
     plots.insert(metric + ".png");
     plots.insert(metric + "_histogram.png");
   }
   for (const std::string& plot : std::set<std::string>(plots)) plots.insert("." + plot + ".tmp.png");  // study_plots.py's
-  const long kept_plots = RemoveStudyFiles(File("plots"), plots, false, {});
-  for (const auto& [dir, kept] : {std::pair{File("runs"), kept_runs}, {File("plots"), kept_plots}}) {
-    if (kept > 0) {
-      std::fprintf(stderr, "flotilla: --restart kept %ld entr%s in '%s' that a study does not write\n", kept,
-                   kept == 1 ? "y" : "ies", dir.c_str());
-    }
+  RemoveStudyFiles(File("plots"), plots, 0, {}, &kept);
+  if (!kept.empty()) {
+    std::string list;
+    for (size_t i = 0; i < kept.size() && i < 5; ++i) list += (i ? ", " : "") + kept[i];
+    if (kept.size() > 5) list += ", ... (" + std::to_string(kept.size() - 5) + " more)";
+    std::fprintf(stderr, "flotilla: --restart kept what a study does not write: %s\n", list.c_str());
   }
 }
 
@@ -172,8 +176,9 @@ SweepDirectory::SweepDirectory(const Study& study, const std::string& path, bool
     try {
       fingerprint = json::parse(ReadAll(meta)).at("fingerprint").get<std::string>();
     } catch (const std::exception&) {
-      throw OutputError("'" + path + "' holds results that are not of a study this Flotilla can read (" + meta +
-                        "): use another directory, or --restart to discard them");
+      throw OutputError("'" + path + "' holds a " + (has_meta ? "study.json" : "results.journal") +
+                        " that is not of a study this Flotilla can read (" + (has_meta ? meta : journal) +
+                        "): use another directory (--restart removes only what a study of Flotilla's made)");
     }
     if (fingerprint != fingerprint_) {
       throw OutputError("'" + path + "' holds the results of another study (or of this one before its study file or base "

@@ -535,6 +535,17 @@ TEST(Figures, PlotLocksTheDirectoryBeforeReadingIt) {
   EXPECT_NE(r.out.find("is in use by another flotilla run"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("not,a,trajectory"), std::string::npos) << "read before locking: " << r.out;
   EXPECT_EQ(r.out.find("header"), std::string::npos) << "read before locking: " << r.out;
+  // inputs are held for reading only: a read-only run directory of another's plots, two plots of
+  // it may run at once, and a run into it meanwhile is refused
+  const std::string other = TempDir("figures_compare_out");
+  std::filesystem::create_directories(other);
+  const auto both = RunShell("flock -s " + PaperRun() + "/.flotilla.lock " + Flotilla() + " plot " + PaperRun() + " " + PaperRun() +
+                             " --out " + other + " 2>&1");
+  EXPECT_EQ(both.exit_code, 0) << "a shared hold and the same directory twice: " << both.out;
+  const auto run = RunShell("flock -s " + PaperRun() + "/.flotilla.lock " + Flotilla() + " run " + PaperScene() + " --out " +
+                            PaperRun() + " --duration 0.1 --no-plots 2>&1");
+  EXPECT_EQ(run.exit_code, 1) << run.out;
+  EXPECT_NE(run.out.find("is in use by another flotilla run"), std::string::npos) << run.out;
 }
 
 }  // namespace

@@ -460,6 +460,14 @@ TEST(Study, RestartRemovesOnlyWhatAStudyMade) {
   EXPECT_EQ(Read(out + "/plots/2023/fig.pdf"), "x");
   EXPECT_EQ(Read(out + "/runs/important/data.txt"), "y");
   EXPECT_FALSE(std::filesystem::exists(out + "/study.json"));
+  // a study.json of the user's (here a study file) where a study's would be: refused, kept
+  const std::string theirs = TempDir("restart_their_study_json");
+  std::filesystem::create_directories(theirs);
+  std::filesystem::copy_file(study, theirs + "/study.json");
+  r = Flotilla("sweep " + study + " --out " + theirs + " --no-plots --restart");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("its study.json is not a study's"), std::string::npos) << r.out;
+  EXPECT_EQ(Read(theirs + "/study.json"), Read(study));
 
   // a study's own directory, with a file of the user's in runs/ and in a run's folder
   const std::string mine = TempDir("restart_a_study");
@@ -467,6 +475,8 @@ TEST(Study, RestartRemovesOnlyWhatAStudyMade) {
   ASSERT_TRUE(std::filesystem::exists(mine + "/runs/1/trajectory.csv"));
   std::ofstream(mine + "/runs/1/notes.txt") << "mine";
   std::ofstream(mine + "/runs/README") << "mine too";
+  std::filesystem::create_directories(mine + "/runs/2023");  // all digits, but no run of the study's
+  std::ofstream(mine + "/runs/2023/trajectory.csv") << "the user's";
   std::filesystem::create_directories(mine + "/plots");
   std::ofstream(mine + "/plots/final_error_max.png") << "a plot of the study's";
   std::ofstream(mine + "/plots/poster.png") << "the user's";
@@ -474,12 +484,15 @@ TEST(Study, RestartRemovesOnlyWhatAStudyMade) {
   r = Flotilla("sweep " + changed + " --out " + mine + " --no-plots --restart");
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("0 done before, 8 now"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("--restart kept 2 entries in '" + mine + "/runs' that a study does not write"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("--restart kept 1 entry in '" + mine + "/plots'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--restart kept what a study does not write: "), std::string::npos) << r.out;
+  for (const char* kept : {"/runs/1/notes.txt", "/runs/README", "/runs/2023", "/plots/poster.png"}) {
+    EXPECT_NE(r.out.find(mine + kept), std::string::npos) << kept << r.out;
+  }
   EXPECT_FALSE(std::filesystem::exists(mine + "/runs/1/trajectory.csv"));  // the earlier study's
   EXPECT_TRUE(std::filesystem::exists(mine + "/runs/2/trajectory.csv"));   // this one's
   EXPECT_EQ(Read(mine + "/runs/1/notes.txt"), "mine");
   EXPECT_EQ(Read(mine + "/runs/README"), "mine too");
+  EXPECT_EQ(Read(mine + "/runs/2023/trajectory.csv"), "the user's");
   EXPECT_EQ(Read(mine + "/plots/poster.png"), "the user's");
   EXPECT_FALSE(std::filesystem::exists(mine + "/plots/final_error_max.png"));
 }

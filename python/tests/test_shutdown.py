@@ -11,6 +11,8 @@ import sys
 import textwrap
 import time
 
+import pytest
+
 
 def _python(code, **kwargs):
     env = dict(os.environ)
@@ -51,6 +53,42 @@ def test_exit_while_a_daemon_thread_writes_csv(paper, tmp_path):
     if out.exists():
         lines = out.read_text().splitlines()
         assert len(lines) == 1 + 4 * 150001
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_exit_while_a_daemon_thread_runs_a_python_law(paper, threads):
+    # the law holds the GIL while it computes: CPython ends the thread inside it at exit
+    r = _python(f"""
+        import threading, time
+        import flotilla
+        class Zero(flotilla.Law):
+            state_size = 0
+            needs_relative_velocity = False
+            def compute(self, obs, state):
+                return 0.0, 0.0, ()
+        flotilla.register_law("zero", Zero)
+        s = flotilla.Scene.load({paper!r})
+        threading.Thread(target=lambda: s.run(law="zero", duration=1000, threads={threads}), daemon=True).start()
+        time.sleep(1)
+        print("main done")
+    """)
+    assert r.returncode == 0, r.stderr
+    assert "main done" in r.stdout
+    assert "FATAL" not in r.stderr and "Fatal" not in r.stderr, r.stderr
+
+
+def test_a_run_in_a_destructor_at_exit_still_writes_its_csv(paper, tmp_path):
+    # on the thread that finalizes, everything goes on as usual
+    out = tmp_path / "at_exit.csv"
+    r = _python(f"""
+        import flotilla
+        class WritesAtExit:
+            def __del__(self):
+                flotilla.Scene.load({paper!r}).run(duration=0.5).to_csv({str(out)!r})
+        keep = WritesAtExit()
+    """)
+    assert r.returncode == 0, r.stderr
+    assert out.exists(), r.stderr
 
 
 def test_ctrl_c_while_the_main_thread_waits_on_a_workers_run(paper):

@@ -104,6 +104,21 @@ class OutputDirectory {
   int lock_fd_ = -1;
 };
 
+// A run's directory held for reading (plot): a shared lock on its .flotilla.lock, so that no run
+// starts writing there meanwhile, while other readers may share it. A directory without a lock
+// file (no run ever wrote there) is read without one; nothing is created. Throws OutputError
+// when a run holds the directory.
+class DirectoryReadLock {
+ public:
+  explicit DirectoryReadLock(const std::string& path);
+  ~DirectoryReadLock();
+  DirectoryReadLock(const DirectoryReadLock&) = delete;
+  DirectoryReadLock& operator=(const DirectoryReadLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 }  // namespace flotilla
 
 #endif  // FLOTILLA_OUTPUT_FILE_H_
