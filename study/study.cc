@@ -553,6 +553,24 @@ std::string Study::Header() const {
 
 namespace {
 
+// `path` and its parent as directories of our own: made when missing, never followed when they
+// are links (a study writes into DIR/runs/<index>, not wherever a link there points)
+void MakeOwnDirectory(const std::string& path) {
+  const std::string parent = std::filesystem::path(path).parent_path().string();
+  for (const std::string& dir : {parent, path}) {
+    struct stat st;
+    if (lstat(dir.c_str(), &st) == 0) {
+      if (!S_ISDIR(st.st_mode)) {
+        throw OutputError("refusing to write into '" + dir + "': it is " +
+                          (S_ISLNK(st.st_mode) ? std::string("a symbolic link") : std::string("not a directory")) +
+                          ", and a study writes only into directories of its own");
+      }
+    } else if (mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) {
+      throw OutputError("cannot make '" + dir + "': " + std::strerror(errno));
+    }
+  }
+}
+
 // A run's saved files (CSV, video): a write error there is the study's, not the run's outcome.
 struct SavedOutputs final : SampleSink {
   void Add(SampleSink* sink) { sinks.Add(sink); }
@@ -602,11 +620,7 @@ StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, c
     std::unique_ptr<VideoOutput> video;
     const bool save_csv = std::find(save_csv_.begin(), save_csv_.end(), index) != save_csv_.end();
     const bool save_video = std::find(save_video_.begin(), save_video_.end(), index) != save_video_.end();
-    if (!save_dir.empty() && (save_csv || save_video)) {
-      std::error_code error;
-      std::filesystem::create_directories(save_dir, error);
-      if (error) throw OutputError("cannot make '" + save_dir + "': " + error.message());
-    }
+    if (!save_dir.empty() && (save_csv || save_video)) MakeOwnDirectory(save_dir);
     if (!save_dir.empty() && save_csv) {
       csv = std::make_unique<CsvTrajectoryWriter>(save_dir + "/trajectory.csv", *scene);
       sinks.Add(csv.get());

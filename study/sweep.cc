@@ -185,7 +185,23 @@ SweepDirectory::SweepDirectory(const Study& study, const std::string& path, bool
                         "scene changed): use another directory, or --restart to discard them");
     }
   }
+  if (!restart && !has_meta && !has_journal) {
+    // a new study here: a folder that already holds what a study writes is the user's, not ours
+    for (const char* name : {"results.csv", "runs", "plots"}) {
+      if (lstat(File(name).c_str(), &st) == 0) {
+        throw OutputError("'" + path + "' holds no study, yet it has '" + File(name) + "', which a study writes: use "
+                          "another directory (or remove it yourself)");
+      }
+    }
+  }
   if (restart) RemoveEarlierStudy(has_meta);
+  // a study writes into runs/ and plots/ of its own, never through a link
+  for (const char* name : {"runs", "plots"}) {
+    if (lstat(File(name).c_str(), &st) == 0 && !S_ISDIR(st.st_mode)) {
+      throw OutputError("refusing to write into '" + File(name) + "': it is not a directory of the study's (" +
+                        (S_ISLNK(st.st_mode) ? "a symbolic link" : "not a directory") + ")");
+    }
+  }
   journal_ = std::make_unique<AppendFile>(journal);
   // the rows of earlier attempts: the header, then one line per finished run
   std::istringstream lines(journal_->kept());
@@ -383,6 +399,11 @@ SweepTotals RunSweepMpi(const Study&, const SweepOptions&) {
 #endif
 
 std::string StudyPlots(const std::string& dir) {
+  // into DIR/plots itself, never through a link there
+  struct stat st;
+  if (lstat((dir + "/plots").c_str(), &st) == 0 && !S_ISDIR(st.st_mode)) {
+    return "plots not made: '" + dir + "/plots' is not a directory of the study's (a link or a file); results.csv is complete";
+  }
   // matplotlib, through the Python module's plotting script: off the study's path, after it
   const std::string python = FLOTILLA_PYTHON, path = FLOTILLA_PYTHON_DIR;
   // by path: the script needs matplotlib only, not the flotilla module it sits in

@@ -497,5 +497,37 @@ TEST(Study, RestartRemovesOnlyWhatAStudyMade) {
   EXPECT_FALSE(std::filesystem::exists(mine + "/plots/final_error_max.png"));
 }
 
+// A study writes only into directories of its own: a link at runs/, runs/<index> or plots/ is
+// refused (its target keeps its files), and a folder that holds what a study writes but no study
+// is not taken over.
+TEST(Study, ASweepNeverWritesThroughLinksNorTakesOverAFolder) {
+  const std::string study = WriteStudy("links", SmallStudy("\"save\": {\"csv\": [0]}, "));
+  const std::string elsewhere = TempDir("links_elsewhere");
+  std::filesystem::create_directories(elsewhere);
+  std::ofstream(elsewhere + "/trajectory.csv") << "keep";
+  for (const std::string& link : {std::string("runs/0"), std::string("runs"), std::string("plots")}) {
+    const std::string out = TempDir("links_out");
+    Sweep(study, out, "");  // a study of its own there first
+    std::filesystem::remove_all(out + "/" + link);
+    std::filesystem::create_directories(std::filesystem::path(out + "/" + link).parent_path());
+    std::filesystem::create_directory_symlink(elsewhere, out + "/" + link);
+    const testing::ShellResult r = Flotilla("sweep " + study + " --out " + out + " --no-plots --restart");
+    EXPECT_EQ(r.exit_code, 1) << link << r.out;
+    EXPECT_TRUE(r.out.find("symbolic link") != std::string::npos || r.out.find("not a directory of a study's") != std::string::npos)
+        << link << r.out;
+    EXPECT_EQ(Read(elsewhere + "/trajectory.csv"), "keep") << link;
+  }
+  // a folder with a results.csv and runs/ of the user's, and no study: refused, kept
+  const std::string mine = TempDir("links_mine");
+  std::filesystem::create_directories(mine + "/runs/0");
+  std::ofstream(mine + "/runs/0/trajectory.csv") << "mine";
+  std::ofstream(mine + "/results.csv") << "my,data\n";
+  const testing::ShellResult r = Flotilla("sweep " + study + " --out " + mine + " --no-plots");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("holds no study, yet it has '" + mine + "/results.csv'"), std::string::npos) << r.out;
+  EXPECT_EQ(Read(mine + "/runs/0/trajectory.csv"), "mine");
+  EXPECT_EQ(Read(mine + "/results.csv"), "my,data\n");
+}
+
 }  // namespace
 }  // namespace flotilla
