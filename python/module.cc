@@ -11,6 +11,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
+#include <thread>
 #include <cmath>
 #include <csignal>
 #include <mutex>
@@ -72,10 +74,21 @@ class Gil {
 // destructor (CPython calls pthread_exit there), which aborts the process. So the GIL is not
 // taken back then, and the thread is ended here, outside any destructor; the forced unwind runs
 // our destructors (a CSV's temporary file goes) and passes every catch of ours.
+// Set by an atexit hook, before daemon threads are ended: runs and writes in flight then stop at
+// their next check (raising, so that nothing incomplete is committed) and give the hook, which
+// waits for them (10 s at most), a clean end instead of a thread killed inside C++.
+std::atomic<bool> g_exiting{false};
+std::atomic<int> g_busy{0};  // WithoutGil sections in flight
+struct Busy {
+  Busy() { ++g_busy; }
+  ~Busy() { --g_busy; }
+};
+
 template <typename Work>
 void WithoutGil(Work&& work) {
   py::gil_scoped_release release;
   try {
+    Busy busy;
     work();
   } catch (abi::__forced_unwind&) {
     if (Ending()) release.disarm();  // CPython is ending this thread: no Python after this
@@ -114,9 +127,11 @@ class PythonErrors {
     error_ = std::make_unique<py::error_already_set>(std::move(error));
     note_ = std::move(note);
   }
+  // the interpreter is exiting: the run or write stops, and raises rather than completes
+  void StopForExit() { exit_ = true; }
   bool any() const {
     std::lock_guard<std::mutex> lock(mutex_);
-    return error_ != nullptr;
+    return error_ != nullptr || exit_;
   }
   [[noreturn]] void Raise(const std::string& when = "") {
     std::unique_ptr<py::error_already_set> error;
@@ -124,6 +139,7 @@ class PythonErrors {
       std::lock_guard<std::mutex> lock(mutex_);
       error = std::move(error_);
     }
+    if (!error) throw std::runtime_error("stopped: the Python interpreter is exiting" + (when.empty() ? "" : " (" + when + ")"));
     // where it came from, as a note on the exception itself (Python 3.11)
     const std::string note = note_ + (note_.empty() || when.empty() ? "" : "; ") + when;
     if (!note.empty() && py::hasattr(error->value(), "add_note")) error->value().attr("add_note")(note);
@@ -134,6 +150,7 @@ class PythonErrors {
   mutable std::mutex mutex_;
   std::unique_ptr<py::error_already_set> error_;
   std::string note_;
+  std::atomic<bool> exit_{false};
 };
 
 // the run on this thread that Python laws made now report to
@@ -393,6 +410,18 @@ T As(const std::string& key, py::handle value, const char* type) {
   else if constexpr (std::is_integral_v<T>) ok = !is_bool && py::isinstance<py::int_>(value);
   else ok = py::isinstance<py::str>(value);
   if (!ok) throw py::type_error("setting '" + key + "' must be " + type + ", got " + py::repr(value).cast<std::string>());
+  if constexpr (std::is_same_v<T, double>) {
+    // an int beyond a double's range (10**400) would fail the cast with pybind11's RuntimeError
+    if (py::isinstance<py::int_>(value)) {
+      const double x = PyLong_AsDouble(value.ptr());
+      if (x == -1.0 && PyErr_Occurred()) {
+        PyErr_Clear();
+        throw py::value_error("setting '" + key + "' = " + py::repr(value).cast<std::string>().substr(0, 40) +
+                              "... is out of a double's range");
+      }
+      return x;
+    }
+  }
   if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
     // an int beyond C's range would fail the cast with pybind11's "Unable to cast" RuntimeError
     int overflow = 0;
@@ -559,7 +588,10 @@ struct PyResult {
 // Whether Ctrl-C (or another signal handler's exception) asks C++ to stop: takes the GIL. A
 // Python shutting down stops the run too (WithoutGil then ends the thread).
 bool Interrupted(PythonErrors& errors) {
-  if (Ending()) return true;
+  if ((g_exiting && gettid() != getpid()) || Ending()) {  // the main thread's own work goes on
+    errors.StopForExit();
+    return true;
+  }
   Gil gil;
   if (PyErr_CheckSignals() == 0) return false;
   errors.Keep(py::error_already_set());
@@ -652,7 +684,15 @@ void Replay(const PyResult& r, SampleSink* sink) {
   if (errors.any()) errors.Raise();
 }
 
-void ToCsv(const PyResult& r, const std::string& path) {
+// A path as the OS will see it: one with a NUL would be cut there (Python's open() refuses it too).
+const std::string& CheckedPath(const std::string& path, const char* what) {
+  if (path.find('\0') != std::string::npos) throw py::value_error(std::string(what) + ": the path holds a NUL character");
+  if (path.empty()) throw py::value_error(std::string(what) + ": the path is empty");
+  return path;
+}
+
+void ToCsv(const PyResult& r, const std::string& path_given) {
+  const std::string& path = CheckedPath(path_given, "to_csv");
   CsvTrajectoryWriter csv(path, *r.scene);
   Replay(r, &csv);
   WithoutGil([&] {
@@ -661,8 +701,9 @@ void ToCsv(const PyResult& r, const std::string& path) {
   });
 }
 
-void WriteVideo(const PyResult& r, const std::string& path, int width, int height, int fps, const std::string& encoder,
+void WriteVideo(const PyResult& r, const std::string& path_given, int width, int height, int fps, const std::string& encoder,
                 const std::string& preset) {
+  const std::string& path = CheckedPath(path_given, "write_video");
   VideoSettings settings;
   settings.width = width;
   settings.height = height;
@@ -686,6 +727,15 @@ PYBIND11_MODULE(_flotilla, m) {
   using namespace flotilla::python;
   InstallMujocoErrorHandlers();
   UseRenderer(LinkedRenderer());  // linked in: the render module would need symbols Python does not export
+  // at exit, before daemon threads are ended: let runs and writes in flight stop cleanly
+  py::module_::import("atexit").attr("register")(py::cpp_function([] {
+    g_exiting = true;
+    py::gil_scoped_release release;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (g_busy.load() > 0 && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  }));
   m.doc() = "Flotilla: angle-based formation tracking of underactuated surface vessels on MuJoCo";
   m.attr("__version__") = FLOTILLA_VERSION;
   m.attr("law_api_version") = FLOTILLA_LAW_API_VERSION;
@@ -724,7 +774,8 @@ PYBIND11_MODULE(_flotilla, m) {
   m.def("register_law", &RegisterPythonLaw, py::arg("name"), py::arg("factory"), py::arg("gains") = std::vector<std::string>{},
         py::arg("defaults") = py::none(), py::arg("check") = py::none(), py::arg("summary") = "",
         "Registers a law written in Python under `name`; see flotilla.Law for the contract.");
-  m.def("load_law_library", &LoadLawLibrary, py::arg("path"), "Loads a C++ law library (law_api.h); returns its laws' names.");
+  m.def("load_law_library", [](const std::string& path) { return LoadLawLibrary(CheckedPath(path, "load_law_library")); },
+        py::arg("path"), "Loads a C++ law library (law_api.h); returns its laws' names.");
   m.def("law_names", &LawNames);
   m.def("law_info", [](const std::string& name) {
     const LawDefinition* law = FindLaw(name);
@@ -739,7 +790,8 @@ PYBIND11_MODULE(_flotilla, m) {
   });
 
   py::class_<PyScene> scene_class(m, "Scene", "a scene file, loaded and validated once, with its run settings");
-  scene_class.def_static("load", [](const std::string& path, bool allow_scene_libraries) {
+  scene_class.def_static("load", [](const std::string& path_given, bool allow_scene_libraries) {
+            const std::string& path = CheckedPath(path_given, "Scene.load");
             std::shared_ptr<const Scene> scene;
             WithoutGil([&] {
               LoadOptions options;
@@ -829,7 +881,8 @@ PYBIND11_MODULE(_flotilla, m) {
       .def_property_readonly("summary", [](const PyResult& r) { return ToPython(SummaryJson(*r.scene, r.settings, r.result)); },
                              "what summary.json holds, as a dict")
       .def("to_csv", &ToCsv, py::arg("path"), "writes trajectory.csv as `flotilla run` does")
-      .def("write_summary", [](const PyResult& r, const std::string& path) {
+      .def("write_summary", [](const PyResult& r, const std::string& path_given) {
+        const std::string& path = CheckedPath(path_given, "write_summary");
             OutputFile file(path);
             file.Write(SummaryJson(*r.scene, r.settings, r.result).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
             file.Close();

@@ -37,3 +37,27 @@ def test_a_scenes_law_library_needs_the_users_word(paper, tmp_path, law_librarie
     with pytest.raises(Exception) as raised:  # allowed: loaded, and refused for what it is
         flotilla.Scene.load(str(scene), allow_scene_libraries=True)
     assert "registers no laws" in str(raised.value)
+
+
+@pytest.mark.parametrize("setting", ["duration", "gamma", "dt", "boundary_layer", "sample_period"])
+def test_an_int_beyond_a_doubles_range_is_a_value_error(paper, setting):
+    scene = flotilla.Scene.load(paper)
+    with pytest.raises(ValueError) as raised:
+        scene.set(**{setting: 10**400})
+    assert f"setting '{setting}' = 1000" in str(raised.value) and "out of a double's range" in str(raised.value)
+    with pytest.raises(ValueError) as raised:
+        scene.run(gains={"k_P": 10**400})
+    assert "setting 'gains['k_P']'" in str(raised.value)
+
+
+def test_a_path_with_a_nul_is_refused_not_cut(paper, tmp_path):
+    with pytest.raises(ValueError, match="Scene.load: the path holds a NUL character"):
+        flotilla.Scene.load(paper + "\0.bak")
+    result = flotilla.Scene.load(paper).run(duration=0.1)
+    with pytest.raises(ValueError, match="to_csv: the path holds a NUL character"):
+        result.to_csv(str(tmp_path / "x.csv") + "\0.bak")
+    assert list(tmp_path.iterdir()) == []
+    with pytest.raises(ValueError, match="write_summary: the path holds a NUL character"):
+        result.write_summary(str(tmp_path / "s.json") + "\0")
+    with pytest.raises(ValueError, match="load_law_library: the path holds a NUL character"):
+        flotilla.load_law_library("/tmp/x.so\0")

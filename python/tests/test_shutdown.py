@@ -55,6 +55,24 @@ def test_exit_while_a_daemon_thread_writes_csv(paper, tmp_path):
         assert len(lines) == 1 + 4 * 150001
 
 
+def test_exit_while_a_daemon_thread_writes_a_video(paper, tmp_path):
+    # the video's own threads (drawing, encoding) end before the process does
+    out = tmp_path / "v.mp4"
+    for attempt in range(3):
+        r = _python(f"""
+            import threading, time
+            import flotilla
+            result = flotilla.Scene.load({paper!r}).run(duration=40)
+            threading.Thread(target=lambda: result.write_video({str(out)!r}), daemon=True).start()
+            time.sleep(1)
+            print("main done")
+        """)
+        assert r.returncode == 0, (attempt, r.returncode, r.stderr)
+        left = [p.name for p in tmp_path.iterdir() if "flotilla-tmp" in p.name]
+        assert left == [], left
+        assert not out.exists()  # stopped: no MP4 that looks whole
+
+
 @pytest.mark.parametrize("threads", [1, 2])
 def test_exit_while_a_daemon_thread_runs_a_python_law(paper, threads):
     # the law holds the GIL while it computes: CPython ends the thread inside it at exit
