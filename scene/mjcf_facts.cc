@@ -39,6 +39,7 @@ struct Model {
   std::string meshdir, texturedir;  // <compiler>'s, the last given (MuJoCo reads each in turn)
   bool strippath = false;
   std::string include;  // the include being read ("" in the main file)
+  std::vector<std::string> included;  // the paths opened as includes, in this pass
   MjcfFacts facts;
   int depth = 0;
 };
@@ -115,16 +116,65 @@ bool IsAbsolute(const std::string& path) {
                            path.find(":\\") != std::string::npos);
 }
 
+// MuJoCo reads a file it opens whole: one larger than this is refused, as a scene file is
+constexpr off_t kMaxFileBytes = off_t{512} << 20;
+
+// what is wrong with the file at `path` that MuJoCo (or a library of its) would open, or ""
+// (a missing file is MuJoCo's to report)
+std::string FileProblem(const std::string& what, const std::string& path) {
+  struct stat st;
+  if (stat(path.c_str(), &st) != 0) return "";
+  const std::string where = what + " (opened as '" + path + "')";
+  if (!S_ISREG(st.st_mode)) return where + ": is not a regular file";  // a FIFO blocks, a device reads for ever
+  if (st.st_size > kMaxFileBytes) {
+    return where + ": is " + std::to_string(st.st_size >> 20) + " MiB; a file a scene opens is at most 512 MiB";
+  }
+  return "";
+}
+
+// tinyobjloader's material libraries for an OBJ at `path`: each `mtllib` name, in each directory
+// of its search path (the OBJ's directory, split at ':' as tinyobjloader splits it)
+std::vector<std::string> MaterialLibraries(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string beside = path.substr(0, path.find_last_of('/') + 1);
+  std::vector<std::string> dirs;
+  if (!beside.empty()) {
+    dirs.push_back(beside);
+    std::stringstream parts(beside.substr(0, beside.size() - 1));
+    for (std::string part; std::getline(parts, part, ':');) dirs.push_back(part + "/");
+  } else {
+    dirs.push_back("");
+  }
+  std::vector<std::string> files;
+  std::string line;
+  for (char c; in.get(c);) {
+    if (c != '\n' && c != '\r') {
+      if (line.size() < 4096) line += c;
+      continue;
+    }
+    std::istringstream words(line);
+    std::string word;
+    if (words >> word && word == "mtllib") {
+      while (words >> word) {
+        for (const std::string& dir : dirs) files.push_back(dir + word);
+      }
+    }
+    line.clear();
+    if (files.size() > 1000) break;
+  }
+  std::istringstream words(line);  // a last line without its end
+  std::string word;
+  if (words >> word && word == "mtllib") {
+    while (words >> word) {
+      for (const std::string& dir : dirs) files.push_back(dir + word);
+    }
+  }
+  return files;
+}
+
 // Every file MuJoCo will open for an asset, resolved as its compiler does (mjuu_makefullname), and
-// the material libraries an OBJ mesh names (tinyobjloader opens them beside it): the first that
-// is there and not a regular file. A missing file is MuJoCo's to report.
+// the material libraries an OBJ mesh names (tinyobjloader opens them): the first problem found.
 void CheckAssetFiles(Model* model) {
-  auto bad = [&](const std::string& what, const std::string& path) {
-    struct stat st;
-    if (stat(path.c_str(), &st) != 0 || S_ISREG(st.st_mode)) return false;
-    model->facts.bad_file = what + " (opened as '" + path + "')";
-    return true;
-  };
   for (const AssetFile& asset : model->assets) {
     if (!model->facts.bad_file.empty()) return;
     std::string file = asset.file;
@@ -135,18 +185,14 @@ void CheckAssetFiles(Model* model) {
     const std::string dir = AsDirectory(asset.texture ? model->texturedir : model->meshdir);
     const std::string path = IsAbsolute(file) ? file : IsAbsolute(dir) ? dir + file : model->directory + dir + file;
     const std::string what = asset.element + " " + asset.attribute + "='" + asset.file + "'";
-    if (bad(what, path)) return;
-    const bool obj = file.size() > 4 && strcasecmp(file.c_str() + file.size() - 4, ".obj") == 0;
+    model->facts.bad_file = FileProblem(what, path);
+    if (!model->facts.bad_file.empty()) return;
+    // MuJoCo tells a mesh's format by the name's last three letters
+    const bool obj = file.size() >= 3 && strcasecmp(file.c_str() + file.size() - 3, "obj") == 0;
     if (!obj || asset.element != "mesh") continue;
-    std::ifstream in(path);
-    const std::string beside = path.substr(0, path.find_last_of('/') + 1);
-    for (std::string line; std::getline(in, line);) {
-      std::istringstream words(line);
-      std::string word;
-      if (!(words >> word) || word != "mtllib") continue;
-      while (words >> word) {
-        if (bad(what + "'s mtllib '" + word + "'", beside + word)) return;
-      }
+    for (const std::string& library : MaterialLibraries(path)) {
+      model->facts.bad_file = FileProblem(what + "'s mtllib '" + library.substr(library.find_last_of('/') + 1) + "'", library);
+      if (!model->facts.bad_file.empty()) return;
     }
   }
 }
@@ -154,17 +200,20 @@ void CheckAssetFiles(Model* model) {
 // the root of an included file, kept alive in model; null when it cannot be read
 const XMLElement* Include(Model* model, const XMLElement* include) {
   const char* file = include->Attribute("file");
-  if (!file || model->documents.size() > 1000) return nullptr;
-  // a FIFO or device would block or read forever: only regular files are opened
+  if (!file || !model->facts.bad_file.empty()) return nullptr;
   const std::string path = model->directory + file;  // as MuJoCo 2.2.2's mjIncludeXML, even for "/..."
-  struct stat st;
-  if (stat(path.c_str(), &st) != 0) return nullptr;  // MuJoCo reports the missing file
-  if (!S_ISREG(st.st_mode)) {
-    if (model->facts.bad_file.empty()) {
-      model->facts.bad_file = "include '" + std::string(file) + "' (opened as '" + path + "')";
-    }
+  // MuJoCo refuses a file included twice by its name (compared without case): it says so
+  for (const std::string& seen : model->included) {
+    if (strcasecmp(seen.c_str(), path.c_str()) == 0) return nullptr;
+  }
+  model->included.push_back(path);
+  if (model->depth >= 200 || model->included.size() > 5000) {
+    model->facts.bad_file = "include '" + std::string(file) +
+                            "': includes nest deeper than 200 files, or more than 5000 are included: refused";
     return nullptr;
   }
+  model->facts.bad_file = FileProblem("include '" + std::string(file) + "'", path);
+  if (!model->facts.bad_file.empty()) return nullptr;
   auto doc = std::make_unique<XMLDocument>();
   if (doc->LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS) return nullptr;
   const XMLElement* root = doc->RootElement();
@@ -221,7 +270,7 @@ void CollectClasses(Model* model, const XMLElement* element) {
       }
     }
     if (IsInclude(tag)) {
-      if (const XMLElement* root = Include(model, e); root && model->depth < 20) {
+      if (const XMLElement* root = Include(model, e)) {
         ++model->depth;
         const std::string outer = model->include;
         if (outer.empty()) model->include = e->Attribute("file");
@@ -257,7 +306,7 @@ void Walk(Model* model, const XMLElement* element, const std::string& childclass
     const std::string tag = e->Name();
     if (tag == "default") continue;
     if (IsInclude(tag)) {
-      if (const XMLElement* root = Include(model, e); root && model->depth < 20) {
+      if (const XMLElement* root = Include(model, e)) {
         ++model->depth;
         Walk(model, root, childclass, body);
         --model->depth;
@@ -300,7 +349,14 @@ MjcfFacts ReadMjcfFacts(const std::string& path) {
   if (doc->LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS || !doc->RootElement()) return {};
   const XMLElement* root = doc->RootElement();
   model.documents.push_back(std::move(doc));
+  if (strcasecmp(root->Name(), "mujoco") != 0) {
+    // MuJoCo would read a <robot> as URDF (and open its meshes): a scene is MJCF
+    model.facts.bad_file = std::string("its root element is <") + root->Name() + ">: a scene is an MJCF file (<mujoco>)";
+    return model.facts;
+  }
+  model.included = {path};
   CollectClasses(&model, root);
+  model.included = {path};  // Walk reads the includes again
   CheckAssetFiles(&model);
   // a class with both forms is ambiguous: neither silently wins
   for (const auto& [type, numeric] : model.named_types) {

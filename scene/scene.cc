@@ -762,7 +762,7 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
   }
   // what MuJoCo compiles silently (a NaN becomes 0, missing user values zeros) or would block on
   const internal::MjcfFacts facts = internal::ReadMjcfFacts(path);
-  if (!facts.bad_file.empty()) throw SceneError(path + ": " + facts.bad_file + ": is not a regular file");
+  if (!facts.bad_file.empty()) throw SceneError(path + ": " + facts.bad_file);
   for (const auto& [name, value] : overrides) {
     if (auto it = facts.included_custom.find(name); it != facts.included_custom.end()) {
       const bool hull = name.rfind("flotilla/hull/", 0) == 0;

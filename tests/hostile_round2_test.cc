@@ -103,6 +103,40 @@ TEST(AssetFiles, RegularAssetsStillLoad) {
   EXPECT_EQ(r.exit_code, 0) << r.out;
 }
 
+// After review: what else MuJoCo opens, or reads whole
+TEST(AssetFiles, HugeFilesDeepIncludesUrdfAndOddObjNamesAreRefused) {
+  const std::string scenes = fs::path(PaperWithAsset("")).parent_path();
+  const std::string tag = "r2b_" + std::to_string(getpid());
+  Fifo(scenes, tag + ".mtl");
+  // a sparse 600 MiB mesh: MuJoCo would read it whole
+  { std::ofstream(scenes + "/" + tag + "_big.stl"); }
+  fs::resize_file(scenes + "/" + tag + "_big.stl", std::uintmax_t{600} << 20);
+  Result r = Flotilla("check " + PaperWithAsset("<asset><mesh name=\"m\" file=\"" + tag + "_big.stl\"/></asset>"));
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, "is 600 MiB; a file a scene opens is at most 512 MiB")) << r.out;
+  fs::remove(scenes + "/" + tag + "_big.stl");
+  // a chain of 30 includes that ends in a FIFO (once only 20 deep were looked at)
+  for (int k = 0; k < 30; ++k) {
+    std::ofstream(scenes + "/" + tag + "_chain" + std::to_string(k) + ".xml")
+        << "<mujoco><include file=\"" << (k + 1 < 30 ? tag + "_chain" + std::to_string(k + 1) + ".xml" : tag + ".mtl") << "\"/></mujoco>";
+  }
+  r = Flotilla("check " + PaperWithAsset("<include file=\"" + tag + "_chain0.xml\"/>"));
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, "include '" + tag + ".mtl'") && Contains(r.out, "is not a regular file")) << r.out;
+  // URDF: MuJoCo would open its meshes by filename=
+  const std::string urdf = scenes + "/" + tag + ".urdf.xml";
+  std::ofstream(urdf) << "<robot name=\"r\"><link name=\"a\"><visual><geometry><mesh filename=\"" << tag
+                      << ".mtl\"/></geometry></visual></link></robot>";
+  r = Flotilla("check " + urdf);
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, "its root element is <robot>: a scene is an MJCF file (<mujoco>)")) << r.out;
+  // an OBJ by MuJoCo's test (the name's last three letters), with lines ended by CR alone
+  std::ofstream(scenes + "/" + tag + "_hullobj") << "v 0 0 0\rv 1 0 0\rv 0 1 0\rmtllib " << tag << ".mtl\rf 1 2 3\r";
+  r = Flotilla("check " + PaperWithAsset("<asset><mesh name=\"m\" file=\"" + tag + "_hullobj\"/></asset>"));
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, "mtllib '" + tag + ".mtl'") && Contains(r.out, "is not a regular file")) << r.out;
+}
+
 //---------------------------------------------------------------------------------------------
 // 3. waypoint paths cost what their segments cost, whatever their travel time
 
