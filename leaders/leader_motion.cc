@@ -144,6 +144,18 @@ PathState WaypointPath::At(double t) const {
   return s;
 }
 
+std::pair<double, size_t> WaypointPath::MaxSpeed() const {
+  std::pair<double, size_t> best{0, 0};
+  for (size_t k = 0; k + 1 < times_.size(); ++k) {
+    for (int i = 0; i <= 64; ++i) {
+      const double t = i == 64 ? std::nextafter(times_[k + 1], times_[k]) : times_[k] + (times_[k + 1] - times_[k]) * i / 64;
+      const double speed = At(t).v.norm();
+      if (speed > best.first) best = {speed, k};
+    }
+  }
+  return best;
+}
+
 double WaypointPath::Course(double t) const {
   const auto after = std::upper_bound(break_times_.begin(), break_times_.end(), t);
   const size_t k = after == break_times_.begin() ? 0 : static_cast<size_t>(after - break_times_.begin()) - 1;

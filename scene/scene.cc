@@ -127,10 +127,13 @@ std::optional<double> MemoryLimitMb() {
   if (!text) return std::nullopt;
   errno = 0;
   char* end = nullptr;
-  const double mb = std::strtod(text, &end);
-  if (end == text || *end != '\0' || errno == ERANGE || !std::isfinite(mb) || !(mb > 0) || mb > 1e12) {
+  // decimal only: strtod would take leading blanks and hexadecimal too
+  const bool decimal = *text && std::strspn(text, "0123456789.eE+-") == std::strlen(text);
+  const double mb = decimal ? std::strtod(text, &end) : 0;
+  if (!decimal || end == text || *end != '\0' || errno == ERANGE || !std::isfinite(mb) || !(mb >= 1) || mb > 1e9) {
     throw SceneError(std::string("FLOTILLA_MEMORY_LIMIT_MB='") + text +
-                     "' is not a memory limit: give a number of MiB > 0 (e.g. 4096), or unset it for this machine's memory");
+                     "' is not a memory limit: give a decimal number of MiB from 1 to 1e9 (e.g. 4096), or unset it for this "
+                     "machine's memory");
   }
   return mb;
 }
@@ -248,7 +251,8 @@ void CheckKeys(const CustomReader& custom, const std::map<std::string, int>& ves
       if (KindOf(e) != type || e.name.empty()) continue;
       const std::string& name = e.name;
       const std::string element = std::string("custom ") + kind + " '" + name + "'";
-      if (name.size() >= 9 && name.rfind("flotilla/", 0) != 0 && strncasecmp(name.c_str(), "flotilla/", 9) == 0) {
+      if (name.size() >= 9 && name.rfind("flotilla/", 0) != 0 && strncasecmp(name.c_str(), "flotilla/", 9) == 0 &&
+          !vessels.count(name.substr(0, 8))) {  // a vessel may be called "Flotilla": its keys are its own
         std::string lower = name;
         for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
         const std::string known = kNumerics.count(lower) || kTexts.count(lower) ? " (did you mean '" + lower + "'?)" : "";
@@ -578,7 +582,15 @@ std::shared_ptr<const LeaderTrajectory> ReadTrajectory(const CustomReader& custo
                                        (k == 1 ? " (the path starts at the leaders' centroid)" : ""));
       }
     }
-    path = std::make_shared<WaypointPath>(points, (*w)[0]);
+    auto waypoints = std::make_shared<WaypointPath>(points, (*w)[0]);
+    // the spline overshoots where segments differ much: a prescribed leader past kMaxSpeed would
+    // be reported as diverging, for what is the path's doing
+    if (const auto [fastest, segment] = waypoints->MaxSpeed(); !(fastest < limits::kMaxSpeed)) {
+      fail("flotilla/waypoints", "the spline through the waypoints reaches " + Num(fastest) + " m/s between waypoints " +
+                                     std::to_string(segment) + " and " + std::to_string(segment + 1) + ", at least " +
+                                     Num(limits::kMaxSpeed) + " m/s: give a lower speed or more even segments");
+    }
+    path = waypoints;
   }
   std::shared_ptr<const Profile> rotation = std::make_shared<ConstantProfile>(0.0);
   const auto rate = custom.Numeric("flotilla/rotation_rate", 1, "rad/s, > 0 to the left");
@@ -919,8 +931,10 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
     const std::filesystem::path dir = std::filesystem::path(path).parent_path();
     for (const std::string& word : Words(*libraries)) {
       const std::filesystem::path library = std::filesystem::path(word).is_absolute() ? std::filesystem::path(word) : dir / word;
-      // a scene file is data: opening one runs no code unless the user says so
-      if (!load.allow_scene_libraries && !IsLawLibraryLoaded(library.string())) {
+      // a scene file is data: opening one runs no code unless the user says so (a library the
+      // user loaded already is used as it is, and not opened again)
+      if (!load.allow_scene_libraries) {
+        if (IsLawLibraryLoaded(library.string())) continue;
         custom.Fail("custom text 'flotilla/law_library'",
                     "the scene asks to load the law library '" + library.string() +
                         "', which is native code; a scene runs no code unless you say so: load it yourself "
@@ -1098,7 +1112,12 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
     };
     const int a = slash == std::string::npos ? -1 : vessel_index(rest.substr(0, slash));
     const int b = slash == std::string::npos ? -1 : vessel_index(rest.substr(slash + 1));
-    if (a < 0 || b < 0 || a == b) custom.Fail("custom numeric '" + name + "'", "is not of the form 'flotilla/link/<vessel>/<other vessel>'");
+    if (slash == std::string::npos || a == b) {
+      custom.Fail("custom numeric '" + name + "'", "is not of the form 'flotilla/link/<vessel>/<other vessel>'");
+    }
+    for (const auto& [index, vessel] : {std::pair{a, rest.substr(0, slash)}, {b, rest.substr(slash + 1)}}) {
+      if (index < 0) custom.Fail("custom numeric '" + name + "'", "'" + vessel + "' is not a vessel of this scene");
+    }
     // a link serves both ways: the pair given twice (either order) would let one silently win
     const auto [given, fresh] = link_names.emplace(std::minmax(a, b), name);
     if (!fresh) {
@@ -1378,6 +1397,22 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
   }
 
   scene.formation_ = std::make_unique<Formation>(n, leaders, triangles);
+  // a pair's link that carries no message (neither is a follower measuring the other) would be
+  // accepted without effect: say so
+  for (const auto& [pair, link] : scene.sensing_.pair_links) {
+    auto measures = [&](int follower, int other) {
+      if (leader_set.count(follower)) return false;
+      const std::vector<int>& near = scene.formation_->NeighboursOf(follower);
+      return std::find(near.begin(), near.end(), other) != near.end();
+    };
+    if (!measures(pair.first, pair.second) && !measures(pair.second, pair.first)) {
+      const std::string& a = scene.vessels_[static_cast<size_t>(pair.first)].name;
+      const std::string& b = scene.vessels_[static_cast<size_t>(pair.second)].name;
+      custom.Fail("custom numeric 'flotilla/link/" + a + "/" + b + "'",
+                  "'" + a + "' and '" + b + "' exchange no messages (neither is a follower that measures the other: no "
+                  "triangle makes them neighbours, or both lead)");
+    }
+  }
   scene.rigidity_ = scene.formation_->Rigidity();
   const RigidityReport& report = scene.rigidity_;
   if ((report.rank_computed && !report.rigid) || !report.lff_positive_definite) {

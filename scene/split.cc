@@ -1,5 +1,6 @@
 #include "split.h"
 
+#include <strings.h>
 #include <sys/stat.h>
 #include <tinyxml2.h>
 
@@ -103,7 +104,7 @@ bool ScalesMass(const XMLElement* e) {
 // whether an element or any of its descendants is an <include>
 bool HasInclude(const XMLElement* e) {
   for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
-    if (std::strcmp(c->Name(), "include") == 0 || HasInclude(c)) return true;
+    if (strcasecmp(c->Name(), "include") == 0 || HasInclude(c)) return true;  // as MuJoCo matches it
   }
   return false;
 }
@@ -117,7 +118,10 @@ struct Reader {
   // an included file: what it may hold in a split scene, and its custom elements in place
   bool Include(const XMLElement* include) {
     const std::string file = Attribute(include, "file");
-    const std::string path = (directory / file).string();
+    // as MuJoCo 2.2.2 joins them: the scene's directory, then the name, even one that starts with '/'
+    const std::string d = directory.string();
+    const std::string dir = d.empty() || d.back() == '/' ? d : d + "/";
+    const std::string path = dir + file;
     struct stat st;
     if (file.empty() || stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode) || depth > 20 || documents.size() > 1000) return false;
     auto doc = std::make_unique<XMLDocument>();
@@ -126,7 +130,7 @@ struct Reader {
     documents.push_back(std::move(doc));
     for (const XMLElement* e = root->FirstChildElement(); e; e = e->NextSiblingElement()) {
       const std::string tag = e->Name();
-      if (tag == "include") {
+      if (strcasecmp(tag.c_str(), "include") == 0) {
         ++depth;
         const bool ok = Include(e);
         --depth;
@@ -265,7 +269,7 @@ std::optional<SplitScene> Split(const std::string& text, const std::string& dire
   pieces.push_back({head + ">", -1});
   for (const XMLElement* e = root->FirstChildElement(); e; e = e->NextSiblingElement()) {
     const std::string tag = e->Name();
-    if (tag == "include") {
+    if (strcasecmp(tag.c_str(), "include") == 0) {
       if (!reader.Include(e)) return std::nullopt;
       pieces.push_back({Print(e), -1});
     } else if (tag == "worldbody") {

@@ -146,8 +146,13 @@ TEST(Waypoints, ALongPathChecksAtOnceAndAbsurdOnesAreRefused) {
     return PaperWith(v0, "<text name=\"flotilla/leader_path\" data=\"waypoints\"/><numeric name=\"flotilla/waypoints\" data=\"" + data + "\"/>");
   };
   // 2.8e6 s of travel: 43 s and 4.2 GB before (a table every 0.01 s); the timeout kills a relapse
-  Result r = Flotilla("check " + path("0.5 1e6 1e6"));
+  Result r = testing::RunShell("timeout -s KILL 20 " + std::string(FLOTILLA_BINARY) + " check " + path("0.5 1e6 1e6"));
   EXPECT_EQ(r.exit_code, 0) << r.out;
+  // a spline that overshoots the speed limit between points is the path's fault, and says so
+  r = Flotilla("check " + path("700 1000 7.5 5 7.5"));
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, "the spline through the waypoints reaches")) << r.out;
+  EXPECT_FALSE(Contains(r.out, "diverges")) << r.out;
   r = Flotilla("check " + path("1e-9 20 10"));  // once std::bad_alloc
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_TRUE(Contains(r.out, "custom numeric 'flotilla/waypoints': speed 1e-09 m/s must be in [1e-06, 1000)")) << r.out;
@@ -214,9 +219,11 @@ TEST(Messages, AnUnknownCommandIsNamed) {
 
 TEST(Messages, AnInterruptedRunClaimsNoSecondHalf) {
   const std::string out = fs::path(PaperWithAsset("")).parent_path().string() + "/interrupted_" + std::to_string(getpid());
-  const Result r = testing::RunShell("timeout --preserve-status -s INT 3 " + std::string(FLOTILLA_BINARY) + " run " + testing::SourceDir() +
-                                     "/scenes/paper_four_usv.xml --out " + out + " --duration 400 --dt 1e-4 --no-plots");
-  EXPECT_EQ(r.exit_code, 130) << r.out;
+  // SIGTERM once the run holds its directory (its signal handlers are in place by then)
+  const Result r = testing::RunShell("bash -c '" + std::string(FLOTILLA_BINARY) + " run " + testing::SourceDir() +
+                                     "/scenes/paper_four_usv.xml --out " + out + " --duration 400 --dt 1e-4 --no-plots & p=$!; "
+                                     "while [ ! -e " + out + "/.flotilla.lock ]; do sleep 0.05; done; sleep 0.5; kill -TERM $p; wait $p'");
+  EXPECT_EQ(r.exit_code, 143) << r.out;  // SIGTERM: a background job of a script ignores SIGINT
   EXPECT_TRUE(Contains(r.out, "the run stopped before the second half")) << r.out;
   EXPECT_FALSE(Contains(r.out, "at most over the second half")) << r.out;
 }

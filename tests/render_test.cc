@@ -324,7 +324,11 @@ TEST(Figures, ADirectoryThatIsNotARunFailsClearly) {
   EXPECT_NE(r.out.find(dir + "/trajectory.csv: not a run's trajectory"), std::string::npos) << r.out;
   r = RunShell(Flotilla() + " plot " + dir + "/nothing 2>&1");
   EXPECT_EQ(r.exit_code, 1) << r.out;
-  EXPECT_NE(r.out.find("nothing: not a directory"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("nothing: no such directory"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/nothing")) << "plot made the directory it was to read";
+  r = RunShell(Flotilla() + " plot " + dir + "/trajectory.csv 2>&1");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("trajectory.csv: not a directory"), std::string::npos) << r.out;
   r = RunShell(Flotilla() + " plot " + PaperRun() + " --figures png,gif 2>&1");
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.out.find("'gif' is not a figure format (png, svg, pdf)"), std::string::npos) << r.out;

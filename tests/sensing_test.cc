@@ -239,7 +239,12 @@ TEST(Sensing, KeysRefuseBadValues) {
            {"<numeric name=\"flotilla/control_rate\" data=\"10\"/><numeric name=\"flotilla/links\" data=\"0 0 0 -3\"/>",
             "range -3 m must be >= 0"},
            {"<numeric name=\"flotilla/control_rate\" data=\"10\"/><numeric name=\"flotilla/link/usv3/usv9\" data=\"0 0 0 0\"/>",
-            "is not of the form 'flotilla/link/<vessel>/<other vessel>'"}}) {
+            "'usv9' is not a vessel of this scene"},
+           {"<numeric name=\"flotilla/control_rate\" data=\"10\"/><numeric name=\"flotilla/link/usv3/usv3\" data=\"0 0 0 0\"/>",
+            "is not of the form 'flotilla/link/<vessel>/<other vessel>'"},
+           // leaders measure no one: a link between them would do nothing
+           {"<numeric name=\"flotilla/control_rate\" data=\"10\"/><numeric name=\"flotilla/link/usv1/usv2\" data=\"0.1 0 0 0\"/>",
+            "'usv1' and 'usv2' exchange no messages"}}) {
     try {
       Scene::Load(PaperSceneWith(key));
       ADD_FAILURE() << "loaded: " << key;

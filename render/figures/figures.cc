@@ -429,16 +429,17 @@ void Start(const std::string& gnuplot, const std::string& text, Process* p) {
   }
 }
 
-// how long one gnuplot may take: FLOTILLA_GNUPLOT_TIMEOUT_S, else 120 s (a figure of 100,000
-// vessels' curves takes about 12 s)
+// how long gnuplot may take for all of a run's figures together: FLOTILLA_GNUPLOT_TIMEOUT_S,
+// else 120 s (a figure of 100,000 vessels' curves takes about 12 s)
 double GnuplotTimeout() {
   const char* text = std::getenv("FLOTILLA_GNUPLOT_TIMEOUT_S");
   if (!text) return 120;
   char* end = nullptr;
-  const double seconds = std::strtod(text, &end);
-  if (end == text || *end != '\0' || !(seconds > 0) || seconds > 1e6) {
+  const bool decimal = *text && std::strspn(text, "0123456789.eE+-") == std::strlen(text);  // no blanks, no hex
+  const double seconds = decimal ? std::strtod(text, &end) : 0;
+  if (!decimal || end == text || *end != '\0' || !(seconds > 0) || seconds > 1e6) {
     throw FigureError(std::string("cannot make figures: FLOTILLA_GNUPLOT_TIMEOUT_S='") + text +
-                      "' is not a time limit: give seconds > 0 (default 120)");
+                      "' is not a time limit: give a decimal number of seconds, more than 0 and at most 1e6 (default 120)");
   }
   return seconds;
 }
@@ -677,6 +678,9 @@ std::string GnuplotProblem(const std::string& gnuplot) {
   const double timeout = std::min(GnuplotTimeout(), 20.0);  // a test of 40 ms
   const std::string problem = Finish(&p, "(a test of its terminals)", &none, Deadline(timeout), timeout);
   if (problem.empty()) return "";
+  if (problem.find("did not finish") != std::string::npos) {
+    return "cannot make figures: " + gnuplot + " did not answer a test of its terminals: " + problem;
+  }
   return "cannot make figures: " + gnuplot + " does not draw PNG, PDF and SVG through cairo (pngcairo, pdfcairo, svg: "
          "Debian's gnuplot-nox has them; --no-plots runs without figures): " + problem;
 }
@@ -839,7 +843,7 @@ RunRecord ReadRun(const std::string& csv_path, const nlohmann::json& summary, co
 RunRecord ReadRunDirectory(const std::string& dir, const std::string& label_given) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw FigureError(dir + ": not a directory");
+  if (!fs::is_directory(dir, ec)) throw FigureError(dir + (fs::exists(fs::symlink_status(dir, ec)) ? ": not a directory" : ": no such directory"));
   const std::string csv = (fs::path(dir) / "trajectory.csv").string(), summary = (fs::path(dir) / "summary.json").string();
   for (const std::string& f : {csv, summary}) {
     struct stat st;

@@ -71,6 +71,9 @@ class WaypointPath final : public Path {
   PathState At(double t) const override;
   double Course(double t) const override;
   double end_time() const { return times_.back(); }
+  // the highest speed along the path and the segment where it is (0: between the first two
+  // points), sampled 64 times a segment: the spline can overshoot the given speed between points
+  std::pair<double, size_t> MaxSpeed() const;
 
  private:
   std::vector<double> times_;
