@@ -731,6 +731,15 @@ RunRecord ReadRun(const std::string& csv_path, const nlohmann::json& summary, co
   if (run.thresholds.empty()) run.thresholds = {0.1, 0.01};
   std::sort(run.thresholds.begin(), run.thresholds.end(), std::greater<double>());
 
+  {
+    // the header first: a file that is no trajectory is refused before it is read whole
+    std::ifstream head(csv_path, std::ios::binary);
+    char first[2] = {0, 0};
+    head.read(first, 2);
+    if (head.gcount() < 2 || first[0] != 't' || first[1] != ',') {
+      throw FigureError(csv_path + ": not a run's trajectory (its first line is not the header t,agent,role,...)");
+    }
+  }
   const std::string text = ReadFile(csv_path);
   size_t at = 0;
   std::vector<std::string> fields;
