@@ -481,7 +481,11 @@ int Plot(const PlotCommand& command) {
     return {st.st_dev, st.st_ino};
   };
   for (const std::string& dir : command.dirs) {
-    if (identity(dir).second == 0) ReadRunDirectory(dir, "");  // not a directory: said before anything is made
+    // not a run's directory: said before anything is made or locked (ReadRunDirectory says why)
+    struct stat st;
+    const bool whole = identity(dir).second != 0 && stat((dir + "/trajectory.csv").c_str(), &st) == 0 && S_ISREG(st.st_mode) &&
+                       stat((dir + "/summary.json").c_str(), &st) == 0 && S_ISREG(st.st_mode);
+    if (!whole) ReadRunDirectory(dir, "");
   }
   std::unique_ptr<OutputDirectory> out_lock = std::make_unique<OutputDirectory>(out);
   std::set<std::pair<dev_t, ino_t>> locked = {identity(out)};

@@ -191,7 +191,7 @@ DirectoryReadLock::DirectoryReadLock(const std::string& path) {
     const int error = errno;
     close(fd_);
     fd_ = -1;
-    if (error == EWOULDBLOCK) throw OutputError("'" + path + "' is in use by a flotilla run (it holds '" + lock + "')");
+    if (error == EWOULDBLOCK) throw OutputError("'" + path + "' is in use by a flotilla run writing there (it holds '" + lock + "')");
     throw OutputError("cannot lock '" + path + "' for reading: " + Reason(error));
   }
 }
@@ -234,7 +234,8 @@ OutputDirectory::OutputDirectory(const std::string& path) : path_(path) {
     close(lock_fd_);
     lock_fd_ = -1;
     if (error == EWOULDBLOCK) {
-      throw OutputError("output directory '" + path + "' is in use by another flotilla run (it holds '" + lock + "')");
+      throw OutputError("output directory '" + path + "' is in use by another flotilla run (or a plot reading it; it holds '" +
+                        lock + "')");
     }
     throw OutputError("cannot lock output directory '" + path + "': " + Reason(error));
   }

@@ -86,9 +86,9 @@ struct Busy {
 
 template <typename Work>
 void WithoutGil(Work&& work) {
+  Busy busy;  // until the GIL is back (released first): the exit hook must not go on before
   py::gil_scoped_release release;
   try {
-    Busy busy;
     work();
   } catch (abi::__forced_unwind&) {
     if (Ending()) release.disarm();  // CPython is ending this thread: no Python after this

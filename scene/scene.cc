@@ -586,9 +586,10 @@ std::shared_ptr<const LeaderTrajectory> ReadTrajectory(const CustomReader& custo
     // the spline overshoots where segments differ much: a prescribed leader past kMaxSpeed would
     // be reported as diverging, for what is the path's doing
     if (const auto [fastest, segment] = waypoints->MaxSpeed(); !(fastest < limits::kMaxSpeed)) {
-      fail("flotilla/waypoints", "the spline through the waypoints reaches " + Num(fastest) + " m/s between waypoints " +
-                                     std::to_string(segment) + " and " + std::to_string(segment + 1) + ", at least " +
-                                     Num(limits::kMaxSpeed) + " m/s: give a lower speed or more even segments");
+      const std::string from = segment == 0 ? "the leaders' centroid (where the path starts)" : "waypoint " + std::to_string(segment);
+      fail("flotilla/waypoints", "the spline through the waypoints reaches " + Num(fastest) + " m/s between " + from +
+                                     " and waypoint " + std::to_string(segment + 1) + ", at least " + Num(limits::kMaxSpeed) +
+                                     " m/s: give a lower speed or more even segments");
     }
     path = waypoints;
   }
@@ -1112,12 +1113,13 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
     };
     const int a = slash == std::string::npos ? -1 : vessel_index(rest.substr(0, slash));
     const int b = slash == std::string::npos ? -1 : vessel_index(rest.substr(slash + 1));
-    if (slash == std::string::npos || a == b) {
+    if (slash == std::string::npos) {
       custom.Fail("custom numeric '" + name + "'", "is not of the form 'flotilla/link/<vessel>/<other vessel>'");
     }
-    for (const auto& [index, vessel] : {std::pair{a, rest.substr(0, slash)}, {b, rest.substr(slash + 1)}}) {
-      if (index < 0) custom.Fail("custom numeric '" + name + "'", "'" + vessel + "' is not a vessel of this scene");
+    for (const auto& [found, vessel] : {std::pair{a, rest.substr(0, slash)}, {b, rest.substr(slash + 1)}}) {
+      if (found < 0) custom.Fail("custom numeric '" + name + "'", "'" + vessel + "' is not a vessel of this scene");
     }
+    if (a == b) custom.Fail("custom numeric '" + name + "'", "is not of the form 'flotilla/link/<vessel>/<other vessel>'");
     // a link serves both ways: the pair given twice (either order) would let one silently win
     const auto [given, fresh] = link_names.emplace(std::minmax(a, b), name);
     if (!fresh) {

@@ -69,13 +69,6 @@ bool RemoveOwnFile(const std::string& path) {
   return true;
 }
 
-// whether `name` is how a study names run folder i, for an i below `runs` ("0", "17"; not "007")
-bool IsRunFolder(const std::string& name, long runs) {
-  if (name.empty() || name.size() > 18 || (name.size() > 1 && name[0] == '0')) return false;
-  if (!std::all_of(name.begin(), name.end(), [](char c) { return c >= '0' && c <= '9'; })) return false;
-  return std::stol(name) < runs;
-}
-
 // the names a study writes in a directory of its own: `names`, and our temporaries of them
 bool IsStudyFile(const std::string& name, const std::set<std::string>& names) {
   if (names.count(name)) return true;
@@ -87,10 +80,10 @@ bool IsStudyFile(const std::string& name, const std::set<std::string>& names) {
 }
 
 // Removes the files among `names` in `dir` (regular files of ours; links are never followed),
-// and the folders of runs below `runs` the same way with `run_files`; then `dir` when that left
-// it empty. What stays is added to `kept`.
-void RemoveStudyFiles(const std::string& dir, const std::set<std::string>& names, long runs,
-                      const std::set<std::string>& run_files, std::vector<std::string>* kept) {
+// and in each run folder of `saved` the files saved there; then `dir` when that left it empty.
+// What stays is added to `kept`.
+void RemoveStudyFiles(const std::string& dir, const std::set<std::string>& names,
+                      const std::map<std::string, std::set<std::string>>& saved, std::vector<std::string>* kept) {
   DIR* d = opendir(dir.c_str());
   if (!d) return;
   std::vector<std::string> entries;
@@ -104,9 +97,9 @@ void RemoveStudyFiles(const std::string& dir, const std::set<std::string>& names
     const std::string path = dir + "/" + name;
     struct stat st;
     if (lstat(path.c_str(), &st) != 0) continue;
-    if (S_ISDIR(st.st_mode) && IsRunFolder(name, runs)) {
+    if (S_ISDIR(st.st_mode) && saved.count(name)) {
       const size_t inside = kept->size();
-      RemoveStudyFiles(path, run_files, 0, {}, kept);
+      RemoveStudyFiles(path, saved.at(name), {}, kept);
       if (kept->size() > inside) kept->push_back(path + "/");  // the folder stays for them
     } else if (!(S_ISREG(st.st_mode) && IsStudyFile(name, names) && RemoveOwnFile(path))) {
       kept->push_back(path);
@@ -121,11 +114,18 @@ void SweepDirectory::RemoveEarlierStudy(bool has_meta) {
   // only a directory that a study made, and of it only what a study writes: a folder the user
   // pointed --out at by mistake loses nothing
   const std::string meta = File("study.json");
-  long runs = -1;  // the earlier study's run count: its runs/<index> folders are its own
+  long runs = -1;  // the earlier study's run count, and the files it saved in runs/<index>/
+  std::map<std::string, std::set<std::string>> saved;
   if (has_meta) {
     try {
       const json j = json::parse(ReadAll(meta));
       if (j.at("fingerprint").is_string()) runs = j.at("runs").get<long>();
+      const json& save = j.at("study").value("save", json::object());
+      for (const auto& [key, file] : {std::pair{"csv", "trajectory.csv"}, {"video", "video.mp4"}}) {
+        for (const json& i : save.value(key, json::array())) {
+          if (i.is_number_integer() && i.get<long>() >= 0 && i.get<long>() < runs) saved[std::to_string(i.get<long>())].insert(file);
+        }
+      }
     } catch (const std::exception&) {
     }
   }
@@ -148,14 +148,14 @@ void SweepDirectory::RemoveEarlierStudy(bool has_meta) {
   for (const char* name : {"study.json", "results.csv", kJournal}) RemoveOwnFile(File(name));
   // what Execute saves for a run, and what study_plots.py draws
   std::vector<std::string> kept;
-  RemoveStudyFiles(File("runs"), {}, runs, {"trajectory.csv", "video.mp4"}, &kept);
+  RemoveStudyFiles(File("runs"), {}, saved, &kept);
   std::set<std::string> plots = {"convergence.png"};
   for (const std::string& metric : StudyMetricNames()) {
     plots.insert(metric + ".png");
     plots.insert(metric + "_histogram.png");
   }
   for (const std::string& plot : std::set<std::string>(plots)) plots.insert("." + plot + ".tmp.png");  // study_plots.py's
-  RemoveStudyFiles(File("plots"), plots, 0, {}, &kept);
+  RemoveStudyFiles(File("plots"), plots, {}, &kept);
   if (!kept.empty()) {
     std::string list;
     for (size_t i = 0; i < kept.size() && i < 5; ++i) list += (i ? ", " : "") + kept[i];
@@ -200,6 +200,18 @@ SweepDirectory::SweepDirectory(const Study& study, const std::string& path, bool
     if (lstat(File(name).c_str(), &st) == 0 && !S_ISDIR(st.st_mode)) {
       throw OutputError("refusing to write into '" + File(name) + "': it is not a directory of the study's (" +
                         (S_ISLNK(st.st_mode) ? "a symbolic link" : "not a directory") + ")");
+    }
+  }
+  if (restart || !has_journal) {
+    // a study starting afresh replaces no file of the user's where it saves a run
+    for (const auto& [list, file] : {std::pair{&study.save_csv(), "trajectory.csv"}, {&study.save_video(), "video.mp4"}}) {
+      for (long i : *list) {
+        const std::string saved = File("runs/" + std::to_string(i) + "/" + file);
+        if (lstat(saved.c_str(), &st) == 0) {
+          throw OutputError("'" + saved + "' is there already, and not of this study's: a study saves run " + std::to_string(i) +
+                            " there. Remove it yourself, or use another directory");
+        }
+      }
     }
   }
   journal_ = std::make_unique<AppendFile>(journal);

@@ -493,6 +493,18 @@ TEST(Study, RestartRemovesOnlyWhatAStudyMade) {
   EXPECT_EQ(Read(mine + "/runs/1/notes.txt"), "mine");
   EXPECT_EQ(Read(mine + "/runs/README"), "mine too");
   EXPECT_EQ(Read(mine + "/runs/2023/trajectory.csv"), "the user's");
+  // a run folder the earlier study saved nothing in keeps a CSV of the user's, and a study that
+  // would save there refuses to start rather than replace it
+  const std::string third = TempDir("restart_unsaved_run");
+  Sweep(WriteStudy("restart_base", SmallStudy("\"save\": {\"csv\": [1]}, ")), third, "");  // saves run 1 only
+  std::filesystem::create_directories(third + "/runs/5");
+  std::ofstream(third + "/runs/5/trajectory.csv") << "a run of my own";
+  const std::string saves_five = WriteStudy("restart_saves_five", SmallStudy("\"save\": {\"csv\": [5]}, \"converged_below\": 0.2, "));
+  r = Flotilla("sweep " + saves_five + " --out " + third + " --no-plots --restart");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("'" + third + "/runs/5/trajectory.csv' is there already, and not of this study's"), std::string::npos) << r.out;
+  EXPECT_EQ(Read(third + "/runs/5/trajectory.csv"), "a run of my own");
+  EXPECT_FALSE(std::filesystem::exists(third + "/results.journal")) << "a refused study leaves no journal behind";
   EXPECT_EQ(Read(mine + "/plots/poster.png"), "the user's");
   EXPECT_FALSE(std::filesystem::exists(mine + "/plots/final_error_max.png"));
 }
@@ -513,7 +525,8 @@ TEST(Study, ASweepNeverWritesThroughLinksNorTakesOverAFolder) {
     std::filesystem::create_directory_symlink(elsewhere, out + "/" + link);
     const testing::ShellResult r = Flotilla("sweep " + study + " --out " + out + " --no-plots --restart");
     EXPECT_EQ(r.exit_code, 1) << link << r.out;
-    EXPECT_TRUE(r.out.find("symbolic link") != std::string::npos || r.out.find("not a directory of a study's") != std::string::npos)
+    EXPECT_TRUE(r.out.find("symbolic link") != std::string::npos || r.out.find("not a directory of a study's") != std::string::npos ||
+                r.out.find("is there already, and not of this study's") != std::string::npos)
         << link << r.out;
     EXPECT_EQ(Read(elsewhere + "/trajectory.csv"), "keep") << link;
   }

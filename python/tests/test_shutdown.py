@@ -73,6 +73,25 @@ def test_exit_while_a_daemon_thread_writes_a_video(paper, tmp_path):
         assert not out.exists()  # stopped: no MP4 that looks whole
 
 
+def test_the_exit_hook_stops_a_daemon_threads_run_with_an_exception(paper, tmp_path):
+    # the hook, not the forced unwind, ends it: the thread's own code sees why
+    said = tmp_path / "said.txt"
+    r = _python(f"""
+        import threading, time
+        import flotilla
+        s = flotilla.Scene.load({paper!r})
+        def work():
+            try:
+                s.run(duration=1000, dt=1e-4)
+            except RuntimeError as e:
+                open({str(said)!r}, "w").write(str(e))
+        threading.Thread(target=work, daemon=True).start()
+        time.sleep(1)
+    """)
+    assert r.returncode == 0, r.stderr
+    assert said.read_text().startswith("stopped: the Python interpreter is exiting"), r.stderr
+
+
 @pytest.mark.parametrize("threads", [1, 2])
 def test_exit_while_a_daemon_thread_runs_a_python_law(paper, threads):
     # the law holds the GIL while it computes: CPython ends the thread inside it at exit

@@ -679,7 +679,9 @@ std::string GnuplotProblem(const std::string& gnuplot) {
   const std::string problem = Finish(&p, "(a test of its terminals)", &none, Deadline(timeout), timeout);
   if (problem.empty()) return "";
   if (problem.find("did not finish") != std::string::npos) {
-    return "cannot make figures: " + gnuplot + " did not answer a test of its terminals: " + problem;
+    char limit[32];
+    std::snprintf(limit, sizeof(limit), "%g", timeout);
+    return "cannot make figures: " + gnuplot + " did not answer a test of its terminals within " + limit + " s; it was stopped";
   }
   return "cannot make figures: " + gnuplot + " does not draw PNG, PDF and SVG through cairo (pngcairo, pdfcairo, svg: "
          "Debian's gnuplot-nox has them; --no-plots runs without figures): " + problem;
