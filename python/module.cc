@@ -79,6 +79,7 @@ class Gil {
 // waits for them (10 s at most), a clean end instead of a thread killed inside C++.
 std::atomic<bool> g_exiting{false};
 std::atomic<int> g_busy{0};  // WithoutGil sections in flight
+std::atomic<bool> g_stopped{false};  // one of them was stopped for the exit
 struct Busy {
   Busy() { ++g_busy; }
   ~Busy() { --g_busy; }
@@ -589,6 +590,7 @@ struct PyResult {
 // Python shutting down stops the run too (WithoutGil then ends the thread).
 bool Interrupted(PythonErrors& errors) {
   if ((g_exiting && gettid() != getpid()) || Ending()) {  // the main thread's own work goes on
+    g_stopped = true;
     errors.StopForExit();
     return true;
   }
@@ -735,6 +737,8 @@ PYBIND11_MODULE(_flotilla, m) {
     while (g_busy.load() > 0 && std::chrono::steady_clock::now() < deadline) {
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
+    // and a moment for the stopped threads' own handlers of the exception they now raise
+    if (g_stopped) std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }));
   m.doc() = "Flotilla: angle-based formation tracking of underactuated surface vessels on MuJoCo";
   m.attr("__version__") = FLOTILLA_VERSION;

@@ -77,14 +77,15 @@ def test_the_exit_hook_stops_a_daemon_threads_run_with_an_exception(paper, tmp_p
     # the hook, not the forced unwind, ends it: the thread's own code sees why
     said = tmp_path / "said.txt"
     r = _python(f"""
-        import threading, time
+        import os, threading, time
         import flotilla
         s = flotilla.Scene.load({paper!r})
+        fd = os.open({str(said)!r}, os.O_WRONLY | os.O_CREAT)
         def work():
             try:
                 s.run(duration=1000, dt=1e-4)
             except RuntimeError as e:
-                open({str(said)!r}, "w").write(str(e))
+                os.write(fd, str(e).encode())
         threading.Thread(target=work, daemon=True).start()
         time.sleep(1)
     """)
