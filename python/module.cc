@@ -69,11 +69,6 @@ class Gil {
   PyGILState_STATE state_;
 };
 
-// Runs `work` with the GIL released. Python may shut down meanwhile (a daemon thread's run when
-// the interpreter exits): taking the GIL back then ends this thread inside gil_scoped_release's
-// destructor (CPython calls pthread_exit there), which aborts the process. So the GIL is not
-// taken back then, and the thread is ended here, outside any destructor; the forced unwind runs
-// our destructors (a CSV's temporary file goes) and passes every catch of ours.
 // Set by an atexit hook, before daemon threads are ended: runs and writes in flight then stop at
 // their next check (raising, so that nothing incomplete is committed) and give the hook, which
 // waits for them (10 s at most), a clean end instead of a thread killed inside C++.
@@ -85,6 +80,11 @@ struct Busy {
   ~Busy() { --g_busy; }
 };
 
+// Runs `work` with the GIL released. Python may shut down meanwhile, past the hook's wait:
+// taking the GIL back then ends this thread inside gil_scoped_release's destructor (CPython calls
+// pthread_exit there), which aborts the process. So the GIL is not taken back then, and the
+// thread is ended here, outside any destructor; the forced unwind runs our destructors (a CSV's
+// temporary file goes) and passes every catch of ours.
 template <typename Work>
 void WithoutGil(Work&& work) {
   Busy busy;  // until the GIL is back (released first): the exit hook must not go on before
