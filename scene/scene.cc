@@ -540,14 +540,17 @@ std::vector<std::string> Words(const std::string& text) {
 std::shared_ptr<const LeaderTrajectory> ReadTrajectory(const CustomReader& custom, const std::string& path_name,
                                                        const Vec2& v0, const Vec2& c0) {
   auto fail = [&](const std::string& key, const std::string& what) { custom.Fail("custom numeric '" + key + "'", what); };
+  auto check_speed = [&](const std::string& key, double speed) {  // slower stands still, faster has diverged
+    if (!(speed >= limits::kMinPathSpeed) || speed >= limits::kMaxSpeed) {
+      fail(key, "speed " + Num(speed) + " m/s must be in [" + Num(limits::kMinPathSpeed) + ", " + Num(limits::kMaxSpeed) + ")");
+    }
+  };
   std::shared_ptr<const Path> path;
   if (path_name == "constant") {
     path = std::make_shared<ConstantVelocityPath>(v0);
   } else if (path_name == "arc") {
     const auto a = custom.RequiredNumeric("flotilla/arc", 3, "speed m/s, turn rate rad/s (> 0 to the left), course rad");
-    if (!(a[0] >= limits::kMinPathSpeed) || a[0] >= limits::kMaxSpeed) {
-      fail("flotilla/arc", "speed " + Num(a[0]) + " m/s must be in [" + Num(limits::kMinPathSpeed) + ", " + Num(limits::kMaxSpeed) + ")");
-    }
+    check_speed("flotilla/arc", a[0]);
     if (std::fabs(a[1]) >= limits::kMaxYawRate) fail("flotilla/arc", "turn rate " + Num(a[1]) + " rad/s is too fast");
     path = std::make_shared<ArcPath>(a[0], a[1], a[2]);
   } else {
@@ -558,9 +561,7 @@ std::shared_ptr<const LeaderTrajectory> ReadTrajectory(const CustomReader& custo
       fail("flotilla/waypoints", "has " + std::to_string(w->size()) + " numbers; needs a speed and x y pairs (" + meaning + ")");
     }
     const double speed = (*w)[0];
-    if (!(speed >= limits::kMinPathSpeed) || speed >= limits::kMaxSpeed) {
-      fail("flotilla/waypoints", "speed " + Num(speed) + " m/s must be in [" + Num(limits::kMinPathSpeed) + ", " + Num(limits::kMaxSpeed) + ")");
-    }
+    check_speed("flotilla/waypoints", speed);
     std::vector<Vec2> points{c0};
     for (size_t k = 1; k + 1 < w->size(); k += 2) {
       points.emplace_back((*w)[k], (*w)[k + 1]);
