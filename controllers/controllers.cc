@@ -196,7 +196,6 @@ FleetController::FleetController(const Formation& formation, const std::vector<H
   followers_.resize(n);
   leaders_.resize(n);
   offset_.assign(n, 0);
-  scratch_.resize(n);
   const SwitchingFunction sgn{settings.boundary_layer};
   const LawDefinition* law = FindLaw(settings.law);
   if (!law) throw std::invalid_argument("no law named '" + settings.law + "' is registered");
@@ -212,15 +211,12 @@ FleetController::FleetController(const Formation& formation, const std::vector<H
       throw std::invalid_argument("law '" + law->name + "' (agent " + std::to_string(a) + "): state_size() = " + std::to_string(size) +
                                   " is not in 0 ... " + std::to_string(kMaxLawStateSize));
     }
-    scratch_[a].relative_position.resize(formation.NeighboursOf(a).size());
-    if (followers_[a]->needs_relative_velocity()) scratch_[a].relative_velocity.resize(formation.NeighboursOf(a).size());
   }
   if (settings.leaders == LeaderMotion::kVessel) {
     for (int a : formation.leaders()) leaders_[a] = std::make_unique<LeaderTracking>(hulls[a], settings.leader_gains, sgn);
   }
   actuators_.resize(n);
   actuator_offset_.assign(n, 0);
-  saturated_.assign(n, {false, false});
   for (int a = 0; a < n && !settings.actuators.empty(); ++a) {
     const ActuatorLimits& limits = settings.actuators[static_cast<size_t>(a)];
     if (!limits.any() || (!followers_[a] && !leaders_[a])) continue;  // prescribed leaders have no inputs
@@ -237,6 +233,62 @@ FleetController::FleetController(const Formation& formation, const std::vector<H
     actuator_offset_[a] = state_size_;
     if (actuators_[a]) state_size_ += actuators_[a]->state_size();  // thrusters start at rest: zeros
   }
+  const Sensing& sense = settings_.sensing;
+  links_ = sense.links.any();
+  for (const auto& p : sense.pair_links) links_ = links_ || p.second.any();
+  if (links_ && digital()) {
+    // enough past updates for the longest delay a link may have
+    double longest = sense.links.delay + sense.links.delay_per_metre * sense.links.range;
+    for (const auto& p : sense.pair_links) longest = std::max(longest, p.second.delay + p.second.delay_per_metre * p.second.range);
+    history_size_ = static_cast<size_t>(std::lround(longest / sense.period)) + 1;
+  }
+}
+
+FleetController::Workspace FleetController::MakeWorkspace() const {
+  Workspace w;
+  w.observations.resize(followers_.size());
+  for (size_t a = 0; a < followers_.size(); ++a) {
+    if (!followers_[a]) continue;
+    w.observations[a].relative_position.resize(formation_.NeighboursOf(static_cast<int>(a)).size());
+    if (followers_[a]->needs_relative_velocity()) w.observations[a].relative_velocity.resize(formation_.NeighboursOf(static_cast<int>(a)).size());
+  }
+  return w;
+}
+
+long FleetController::InstantAt(double t) const {
+  return static_cast<long>(std::floor(t / settings_.sensing.period + 1e-9));
+}
+
+namespace {
+bool SameObservation(const FollowerObservation& a, const FollowerObservation& b) {
+  return a.own.psi == b.own.psi && a.own.u == b.own.u && a.own.v == b.own.v && a.own.r == b.own.r &&
+         a.own.cos_psi == b.own.cos_psi && a.own.sin_psi == b.own.sin_psi && a.relative_position == b.relative_position &&
+         a.relative_velocity == b.relative_velocity;
+}
+bool SameMessages(const std::vector<std::vector<LinkMessage>>& a, const std::vector<std::vector<LinkMessage>>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (a[i].size() != b[i].size()) return false;
+    for (size_t k = 0; k < a[i].size(); ++k) {
+      if (a[i][k].h != b[i][k].h || a[i][k].v != b[i][k].v) return false;
+    }
+  }
+  return true;
+}
+}  // namespace
+
+bool ControllerDiscreteState::operator==(const ControllerDiscreteState& o) const {
+  if (updates != o.updates || held_state_dot != o.held_state_dot || messages_lost != o.messages_lost ||
+      messages_delivered != o.messages_delivered || held_input.size() != o.held_input.size() || measured.size() != o.measured.size()) {
+    return false;
+  }
+  for (size_t a = 0; a < held_input.size(); ++a) {
+    if (held_input[a].F != o.held_input[a].F || held_input[a].T != o.held_input[a].T) return false;
+  }
+  for (size_t a = 0; a < measured.size(); ++a) {
+    if (!SameObservation(measured[a], o.measured[a])) return false;
+  }
+  return SameMessages(history, o.history) && SameMessages(held_message, o.held_message);
 }
 
 double MeasurementNoise(uint64_t seed, int agent, long update, int slot) {
@@ -261,35 +313,31 @@ const LinkSpec& FleetController::LinkBetween(int a, int b) const {
   return settings_.sensing.links;
 }
 
-void FleetController::Update(double t, const std::vector<AgentMotion>& motion, const double* z) const {
+void FleetController::Update(double t, const std::vector<AgentMotion>& motion, const double* z,
+                             ControllerDiscreteState* d) const {
   (void)t;
   const Sensing& sense = settings_.sensing;
-  const long update = updates_++;
+  const long update = d->updates++;
   const int n = formation_.agent_count();
-  bool links = sense.links.any();
-  for (const auto& p : sense.pair_links) links = links || p.second.any();
-  if (held_input_.empty()) {
-    held_input_.resize(followers_.size());
-    held_state_dot_.assign(static_cast<size_t>(state_size_), 0.0);
-    measured_.resize(followers_.size());
+  const bool links = links_;
+  if (d->held_input.empty()) {
+    d->held_input.resize(followers_.size());
+    d->held_state_dot.assign(static_cast<size_t>(state_size_), 0.0);
+    d->measured.resize(followers_.size());
     if (links) {
-      // enough past updates for the longest delay a link may have
-      double longest = sense.links.delay + sense.links.delay_per_metre * sense.links.range;
-      for (const auto& p : sense.pair_links) longest = std::max(longest, p.second.delay + p.second.delay_per_metre * p.second.range);
-      history_size_ = static_cast<size_t>(std::lround(longest / sense.period)) + 1;
-      history_.assign(history_size_, std::vector<Message>(static_cast<size_t>(n)));
-      held_message_.resize(static_cast<size_t>(n));
+      d->history.assign(history_size_, std::vector<LinkMessage>(static_cast<size_t>(n)));
+      d->held_message.resize(static_cast<size_t>(n));
       for (int a : formation_.followers()) {
-        for (int b : formation_.NeighboursOf(a)) held_message_[a].push_back({motion[b].hand_point, motion[b].hand_velocity});
+        for (int b : formation_.NeighboursOf(a)) d->held_message[a].push_back({motion[b].hand_point, motion[b].hand_velocity});
       }
     }
   }
   if (links) {
-    std::vector<Message>& now = history_[static_cast<size_t>(update) % history_size_];
+    std::vector<LinkMessage>& now = d->history[static_cast<size_t>(update) % history_size_];
     for (int b = 0; b < n; ++b) now[b] = {motion[b].hand_point, motion[b].hand_velocity};
   }
   for (int a : formation_.followers()) {
-    FollowerObservation& obs = measured_[a];
+    FollowerObservation& obs = d->measured[a];
     Observe(a, motion, &obs);
     if (links) {
       const std::vector<int>& neighbours = formation_.NeighboursOf(a);
@@ -304,13 +352,13 @@ void FleetController::Update(double t, const std::vector<AgentMotion>& motion, c
         if (in_range && !lost) {
           const long late = std::lround((link.delay + link.delay_per_metre * distance) / sense.period);
           const long sent = std::max(0L, update - std::min<long>(late, static_cast<long>(history_size_) - 1));
-          held_message_[a][k] = history_[static_cast<size_t>(sent) % history_size_][b];
-          ++delivered_;
+          d->held_message[a][k] = d->history[static_cast<size_t>(sent) % history_size_][b];
+          ++d->messages_delivered;
         } else {
-          ++lost_;
+          ++d->messages_lost;
         }
-        obs.relative_position[k] = held_message_[a][k].h - motion[a].hand_point;
-        if (!obs.relative_velocity.empty()) obs.relative_velocity[k] = held_message_[a][k].v - motion[a].hand_velocity;
+        obs.relative_position[k] = d->held_message[a][k].h - motion[a].hand_point;
+        if (!obs.relative_velocity.empty()) obs.relative_velocity[k] = d->held_message[a][k].v - motion[a].hand_velocity;
       }
     }
     if (sense.noise.any() || sense.bias.any()) {
@@ -333,7 +381,7 @@ void FleetController::Update(double t, const std::vector<AgentMotion>& motion, c
       }
     }
     const int off = offset_[a];
-    held_input_[a] = followers_[a]->Compute(obs, z + off, held_state_dot_.data() + off);
+    d->held_input[a] = followers_[a]->Compute(obs, z + off, d->held_state_dot.data() + off);
   }
 }
 
@@ -367,22 +415,26 @@ void FleetController::Observe(int a, const std::vector<AgentMotion>& motion, Fol
 }
 
 void FleetController::Evaluate(double t, const std::vector<AgentMotion>& motion, const double* z,
-                               std::vector<ControlInput>* inputs, double* z_dot) const {
-  EvaluateRange(t, motion, z, inputs, z_dot, 0, formation_.agent_count());
+                               const ControllerDiscreteState& discrete, Workspace* workspace, std::vector<ControlInput>* inputs,
+                               double* z_dot, SaturationFlags* saturated) const {
+  EvaluateRange(t, motion, z, discrete, workspace, inputs, z_dot, 0, formation_.agent_count(), saturated);
 }
 
 void FleetController::EvaluateRange(double t, const std::vector<AgentMotion>& motion, const double* z,
-                                    std::vector<ControlInput>* inputs, double* z_dot, int begin, int end) const {
+                                    const ControllerDiscreteState& discrete, Workspace* workspace,
+                                    std::vector<ControlInput>* inputs, double* z_dot, int begin, int end,
+                                    SaturationFlags* saturated) const {
   for (int a = begin; a < end; ++a) {
     const int off = offset_[a];
     if (followers_[a] && digital()) {
       // zero-order hold of the last update's input and state derivative
-      if (held_input_.empty()) throw std::logic_error("a digital controller evaluated before its first update");
-      (*inputs)[a] = held_input_[a];
-      std::copy(held_state_dot_.begin() + off, held_state_dot_.begin() + off + followers_[a]->state_size(), z_dot + off);
+      if (discrete.held_input.empty()) throw std::logic_error("a digital controller evaluated before its first update");
+      (*inputs)[a] = discrete.held_input[a];
+      std::copy(discrete.held_state_dot.begin() + off, discrete.held_state_dot.begin() + off + followers_[a]->state_size(), z_dot + off);
     } else if (followers_[a]) {
-      Observe(a, motion, &scratch_[a]);
-      (*inputs)[a] = followers_[a]->Compute(scratch_[a], z + off, z_dot + off);
+      FollowerObservation& obs = workspace->observations[a];
+      Observe(a, motion, &obs);
+      (*inputs)[a] = followers_[a]->Compute(obs, z + off, z_dot + off);
     } else if (leaders_[a]) {
       const AgentMotion& me = motion[a];
       const LeaderPoint reference = LeaderReferenceMotion(a, t);
@@ -396,7 +448,7 @@ void FleetController::EvaluateRange(double t, const std::vector<AgentMotion>& mo
       const int at = actuator_offset_[a];
       const Actuation applied = actuators_[a]->Apply((*inputs)[a].F, (*inputs)[a].T, z + at, z_dot + at);
       (*inputs)[a] = ControlInput{applied.F, applied.T};
-      saturated_[a] = {applied.F_saturated, applied.T_saturated};
+      if (saturated) (*saturated)[a] = {applied.F_saturated, applied.T_saturated};
     }
   }
 }

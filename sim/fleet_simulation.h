@@ -60,40 +60,45 @@ class FleetSimulation : public Simulation {
         hulls_(Hulls(scene)),
         environment_(MakeEnvironment(scene, settings)),
         controller_(scene.formation(), scene.nominal_hulls(), LeaderStarts(scene), ControllerSettings(scene, settings)),
-        motion_(scene.agents().size()),
-        inputs_(scene.agents().size()),
-        z_dot_scratch_(controller_.state_size()) {
+        workspace_(controller_.MakeWorkspace()),
+        motion_(scene.agents().size()) {
     ValidateRunSettings(settings);
     std::vector<FollowerStart> start;
     for (const Agent& a : scene.agents()) start.push_back({a.theta0, a.upsilon0, a.eta0});
     z_ = controller_.InitialState(start);
-    const Formation& f = scene.formation();
-    leader_points_.resize(2 * f.leaders().size());
   }
 
   const FleetController& controller() const override { return controller_; }
   const std::vector<ControlInput>& step_inputs() const override { return step_inputs_; }
+  const ControllerDiscreteState& discrete_state() const override { return discrete_; }
 
+  // a function of the state alone: changes nothing
   void Sample(std::vector<AgentSample>* samples) const override {
     CheckUsable();  // a failed step leaves a stage state behind, not a state of the run
-    SyncDigital();
-    UpdateMotion(&motion_);
-    controller_.Evaluate(time(), motion_, z_.data(), &inputs_, z_dot_scratch_.data());
+    const size_t n = scene_.agents().size();
+    std::vector<AgentMotion> motion(n);
+    std::vector<ControlInput> inputs(n);
+    SaturationFlags saturated(n, {false, false});
+    Eigen::VectorXd z_dot(controller_.state_size());
+    FleetController::Workspace workspace = controller_.MakeWorkspace();
+    UpdateMotion(&motion);
+    controller_.Evaluate(time(), motion, z_.data(), discrete_, &workspace, &inputs, z_dot.data(), &saturated);
     const Formation& f = scene_.formation();
-    for (size_t l = 0; l < f.leaders().size(); ++l) leader_points_.segment<2>(2 * l) = motion_[f.leaders()[l]].hand_point;
-    const Eigen::VectorXd followers = f.DesiredFollowers(leader_points_);
-    samples->resize(motion_.size());
+    Eigen::VectorXd leader_points(2 * f.leaders().size());
+    for (size_t l = 0; l < f.leaders().size(); ++l) leader_points.segment<2>(2 * l) = motion[f.leaders()[l]].hand_point;
+    const Eigen::VectorXd followers = f.DesiredFollowers(leader_points);
+    samples->resize(n);
     for (size_t l = 0; l < f.leaders().size(); ++l) {
       (*samples)[f.leaders()[l]].desired = controller_.LeaderReference(f.leaders()[l], time());
     }
     for (size_t k = 0; k < f.followers().size(); ++k) (*samples)[f.followers()[k]].desired = followers.segment<2>(2 * k);
-    for (size_t a = 0; a < motion_.size(); ++a) {
+    for (size_t a = 0; a < n; ++a) {
       AgentSample& s = (*samples)[a];
-      s.motion = motion_[a];
-      s.input = inputs_[a];
+      s.motion = motion[a];
+      s.input = inputs[a];
       s.error = (s.motion.hand_point - s.desired).norm();
       s.gamma = controller_.SwitchingGain(static_cast<int>(a), z_.data());
-      std::tie(s.F_saturated, s.T_saturated) = controller_.Saturated(static_cast<int>(a));
+      std::tie(s.F_saturated, s.T_saturated) = saturated[a];
     }
   }
 
@@ -136,20 +141,40 @@ class FleetSimulation : public Simulation {
     return out.str();
   }
 
-  // digital followers: their laws run at each control instant k * period, on the committed state
-  // (from Step before its first stage, or from Sample, whichever comes first at that instant)
-  void SyncDigital() const {
+  // The discrete update: digital followers' laws run at each control instant k * period, on the
+  // committed state. Called when the state is committed: at t = 0 (the engine's constructor) and
+  // at the end of every step, after the divergence check.
+  void PeriodicUpdate() {
     if (!controller_.digital()) return;
-    const double period = controller_.settings().sensing.period;
-    const long due = static_cast<long>(std::floor(time() / period + 1e-9));  // the last instant at or before now
-    if (controller_.updates() > due) return;
+    if (discrete_.updates > controller_.InstantAt(time())) return;
     UpdateMotion(&motion_);
-    controller_.Update(time(), motion_, z_.data());
+    controller_.Update(time(), motion_, z_.data(), &discrete_);
   }
 
   // a step that threw may have left MuJoCo's data mid-step: no step after it
   void CheckUsable() const {
     if (failed_) throw std::logic_error("this simulation failed in an earlier step and cannot go on");
+  }
+
+  // the engine-independent part of SetState: z, the discrete state, the step count
+  void SetCommonState(const SimulationState& state, const char* engine, size_t plant_size) {
+    if (state.engine != engine) {
+      throw std::invalid_argument(std::string("a state of the '") + state.engine + "' engine cannot be set on the '" + engine + "' engine");
+    }
+    if (state.plant.size() != plant_size || state.z.size() != static_cast<size_t>(z_.size()) || state.steps < 0) {
+      throw std::invalid_argument("the state does not fit this simulation (" + std::to_string(state.plant.size()) + " plant and " +
+                                  std::to_string(state.z.size()) + " controller values for " + std::to_string(plant_size) + " and " +
+                                  std::to_string(z_.size()) + ")");
+    }
+    z_ = Eigen::Map<const Eigen::VectorXd>(state.z.data(), static_cast<Eigen::Index>(state.z.size()));
+    discrete_ = state.discrete;
+    failed_ = false;
+  }
+  void GetCommonState(SimulationState* state, const char* engine, long steps) const {
+    state->engine = engine;
+    state->steps = steps;
+    state->z.assign(z_.data(), z_.data() + z_.size());
+    state->discrete = discrete_;
   }
 
   const Scene& scene_;
@@ -158,12 +183,11 @@ class FleetSimulation : public Simulation {
   std::vector<HullParameters> hulls_;
   Environment environment_;  // for the MuJoCo engines; the analytic model has its own equations and takes only the current
   FleetController controller_;
-  Eigen::VectorXd z_;  // controller state at the current time
-  mutable std::vector<AgentMotion> motion_;
-  mutable std::vector<ControlInput> inputs_;
-  mutable Eigen::VectorXd z_dot_scratch_;
-  mutable Eigen::VectorXd leader_points_;
-  mutable std::vector<ControlInput> step_inputs_ = std::vector<ControlInput>(scene_.agents().size());
+  FleetController::Workspace workspace_;  // the engine's stages' (one thread per agent range)
+  Eigen::VectorXd z_;                     // controller state at the current time
+  ControllerDiscreteState discrete_;      // the digital controllers', changed only by PeriodicUpdate
+  std::vector<AgentMotion> motion_;       // at the committed state
+  std::vector<ControlInput> step_inputs_ = std::vector<ControlInput>(scene_.agents().size());
 };
 
 

@@ -181,6 +181,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
     try {
       const int n = static_cast<int>(scene.agents().size());
       stage_count_ = settings.euler ? 1 : 4;
+      single_model_ = single_model;
       const bool prescribed = scene.leader_motion() == LeaderMotion::kPrescribed;
       if (single_model) AddSceneModel(prescribed);
       for (int first = 0; first < n && !single_model; first += kVesselsPerModel) {
@@ -236,6 +237,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
       z0_ = z_;
       z_stage_ = z_;
       UpdateMotion(&motion_);
+      PeriodicUpdate();
       errors_.resize(threads_);
       for (int w = 1; w < threads_; ++w) workers_.emplace_back([this, w] { WorkerLoop(w); });
 
@@ -263,7 +265,6 @@ class MujocoFleetSimulation final : public FleetSimulation {
   void Step() override {
     CheckUsable();
     internal::CheckCallbacks();  // before the workers start: a throw here leaves none waiting
-    SyncDigital();               // on this thread, from the committed state
     z0_ = z_;
     if (threads_ > 1) barrier_.Wait();  // start the workers on this step
     StepRange(0);
@@ -287,6 +288,37 @@ class MujocoFleetSimulation final : public FleetSimulation {
       }
     }
     CheckFinite(motion_, t_);
+    PeriodicUpdate();
+  }
+
+  SimulationState GetState() const override {
+    SimulationState state;
+    GetCommonState(&state, engine_name(), steps_);
+    state.plant.reserve(PlantSize());
+    for (const Group& g : groups_) {
+      const mjModel* m = g.model->model;
+      state.plant.insert(state.plant.end(), g.data->qpos, g.data->qpos + m->nq);
+      state.plant.insert(state.plant.end(), g.data->qvel, g.data->qvel + m->nv);
+    }
+    return state;
+  }
+
+  void SetState(const SimulationState& state) override {
+    SetCommonState(state, engine_name(), PlantSize());
+    const double* from = state.plant.data();
+    steps_ = state.steps;
+    t_ = static_cast<double>(steps_) * settings_.timestep;
+    for (Group& g : groups_) {
+      const mjModel* m = g.model->model;
+      std::copy(from, from + m->nq, g.data->qpos);
+      from += m->nq;
+      std::copy(from, from + m->nv, g.data->qvel);
+      from += m->nv;
+      g.data->time = t_;
+      for (auto& w : g.data->warning) w.number = 0;
+    }
+    z_stage_ = z_;
+    UpdateMotion(&motion_);
   }
 
  protected:
@@ -492,8 +524,8 @@ class MujocoFleetSimulation final : public FleetSimulation {
   // my agents' inputs and controller derivatives, then MuJoCo's accelerations of my vessels
   void StageDerivative(int s, int begin, int end, int first_agent, int end_agent, double t0) {
     const double h = settings_.timestep;
-    controller_.EvaluateRange(t0 + kStageA[s] * h, stage_motion_[s % 2], z_stage_.data(), &stage_inputs_, kz_[s].data(),
-                              first_agent, end_agent);
+    controller_.EvaluateRange(t0 + kStageA[s] * h, stage_motion_[s % 2], z_stage_.data(), discrete_, &workspace_,
+                              &stage_inputs_, kz_[s].data(), first_agent, end_agent);
     if (s == 0) std::copy(stage_inputs_.begin() + first_agent, stage_inputs_.begin() + end_agent, step_inputs_.begin() + first_agent);
     // one jump point for the thread's groups: a MuJoCo error in any of them ends the step
     CallMujoco([this, s, begin, end] {
@@ -537,6 +569,13 @@ class MujocoFleetSimulation final : public FleetSimulation {
     }
   }
 
+  const char* engine_name() const { return single_model_ ? "single" : "vessels"; }
+  size_t PlantSize() const {
+    size_t size = 0;
+    for (const Group& g : groups_) size += static_cast<size_t>(g.model->model->nq + g.model->model->nv);
+    return size;
+  }
+
   // end of the controller state of agents before `agent`
   int StateEnd(int agent) const {
     return agent < static_cast<int>(scene_.agents().size()) ? controller_.StateOffset(agent) : controller_.state_size();
@@ -550,6 +589,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
   std::array<Eigen::VectorXd, 4> kz_;
   Eigen::VectorXd z0_, z_stage_;
   int stage_count_ = 4;
+  bool single_model_ = false;
   double t_ = 0;
   long steps_ = 0;
   int threads_;  // before barrier_, which is built from it

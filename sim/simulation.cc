@@ -210,12 +210,12 @@ class AnalyticSimulation final : public FleetSimulation {
     x_.tail(controller_.state_size()) = z_;
     stage_inputs_.resize(n);
     stage_motion_.resize(n);
+    PeriodicUpdate();
   }
 
   double time() const override { return t_; }
 
   void Step() override {
-    SyncDigital();
     const double h = settings_.timestep;
     std::function<Eigen::VectorXd(double, const Eigen::VectorXd&)> f =
         [this](double t, const Eigen::VectorXd& x) { return Derivative(t, x); };
@@ -227,6 +227,23 @@ class AnalyticSimulation final : public FleetSimulation {
     z_ = x_.tail(controller_.state_size());
     UpdateMotion(&motion_);
     CheckFinite(motion_, t_);
+    PeriodicUpdate();
+  }
+
+  SimulationState GetState() const override {
+    SimulationState state;
+    GetCommonState(&state, "analytic", steps_);
+    state.plant.assign(x_.data(), x_.data() + 6 * vessels_.size());
+    return state;
+  }
+
+  void SetState(const SimulationState& state) override {
+    SetCommonState(state, "analytic", 6 * vessels_.size());
+    std::copy(state.plant.begin(), state.plant.end(), x_.data());
+    x_.tail(controller_.state_size()) = z_;
+    steps_ = state.steps;
+    t_ = static_cast<double>(steps_) * settings_.timestep;
+    UpdateMotion(&motion_);
   }
 
  protected:
@@ -254,7 +271,7 @@ class AnalyticSimulation final : public FleetSimulation {
     }
   }
 
-  Eigen::VectorXd Derivative(double t, const Eigen::VectorXd& x) const {
+  Eigen::VectorXd Derivative(double t, const Eigen::VectorXd& x) {
     const size_t n = vessels_.size();
     Eigen::VectorXd dx(x.size());
     if (Maneuvering()) {
@@ -266,7 +283,7 @@ class AnalyticSimulation final : public FleetSimulation {
     }
     const Eigen::VectorXd z = x.tail(controller_.state_size());
     Eigen::VectorXd z_dot(controller_.state_size());
-    controller_.Evaluate(t, stage_motion_, z.data(), &stage_inputs_, z_dot.data());
+    controller_.Evaluate(t, stage_motion_, z.data(), discrete_, &workspace_, &stage_inputs_, z_dot.data());
     if (capture_inputs_) {
       step_inputs_ = stage_inputs_;
       capture_inputs_ = false;
@@ -290,10 +307,10 @@ class AnalyticSimulation final : public FleetSimulation {
   Eigen::VectorXd x_;
   double t_ = 0;
   long steps_ = 0;
-  mutable std::vector<AgentMotion> stage_motion_;
-  mutable std::vector<ControlInput> stage_inputs_;
-  mutable Eigen::VectorXd on_track_;  // a stage state with the prescribed leaders on their trajectory
-  mutable bool capture_inputs_ = false;
+  std::vector<AgentMotion> stage_motion_;
+  std::vector<ControlInput> stage_inputs_;
+  Eigen::VectorXd on_track_;  // a stage state with the prescribed leaders on their trajectory
+  bool capture_inputs_ = false;
 };
 
 }  // namespace

@@ -209,7 +209,8 @@ TEST_P(ClosedLoop, LocalityFollowerIgnoresNonNeighbours) {
   auto input_of_usv3 = [&](const std::vector<AgentMotion>& m) {
     std::vector<ControlInput> inputs(m.size());
     Eigen::VectorXd z_dot(controller.state_size());
-    controller.Evaluate(1.0, m, z.data(), &inputs, z_dot.data());
+    FleetController::Workspace workspace = controller.MakeWorkspace();
+    controller.Evaluate(1.0, m, z.data(), ControllerDiscreteState{}, &workspace, &inputs, z_dot.data());
     return std::make_pair(inputs[usv3], Eigen::Vector2d(z_dot.segment<2>(controller.StateOffset(usv3))));
   };
   const auto base = input_of_usv3(motion);

@@ -52,7 +52,7 @@ TEST(Sensing, ALawMeasuresWithTheNoiseAndBiasItIsGiven) {
     Errors(const Simulation& s, const Scene& scene) : simulation(s), formation(scene.formation()) {}
     void Write(double, const std::vector<AgentSample>& samples) override {
       for (int a : formation.followers()) {
-        const FollowerObservation& measured = simulation.controller().LastObservation(a);
+        const FollowerObservation& measured = simulation.discrete_state().measured[a];
         const std::vector<int>& neighbours = formation.NeighboursOf(a);
         for (size_t k = 0; k < neighbours.size(); ++k) {
           const Vec2 truth = samples[neighbours[k]].motion.hand_point - samples[a].motion.hand_point;
@@ -165,7 +165,7 @@ TEST(Links, ADelayIsExactlyTheDelay) {
           const std::vector<int>& neighbours = formation.NeighboursOf(a);
           for (size_t k = 0; k < neighbours.size(); ++k) {
             const Vec2 expected = previous[neighbours[k]].motion.hand_point - samples[a].motion.hand_point;
-            worst = std::max(worst, (simulation.controller().LastObservation(a).relative_position[k] - expected).norm());
+            worst = std::max(worst, (simulation.discrete_state().measured[a].relative_position[k] - expected).norm());
             const Vec2 undelayed = samples[neighbours[k]].motion.hand_point - samples[a].motion.hand_point;
             moved = std::max(moved, (undelayed - expected).norm());
           }
@@ -190,8 +190,8 @@ TEST(Links, LossHasItsRateAndRangeIsARange) {
   settings.duration = 120;
   auto simulation = MakeSimulation(lossy, settings);
   ASSERT_EQ(RunSimulation(*simulation, lossy, settings, nullptr).status, RunResult::Status::kCompleted);
-  const double lost = static_cast<double>(simulation->controller().messages_lost());
-  const double rate = lost / (lost + static_cast<double>(simulation->controller().messages_delivered()));
+  const double lost = static_cast<double>(simulation->discrete_state().messages_lost);
+  const double rate = lost / (lost + static_cast<double>(simulation->discrete_state().messages_delivered));
   std::printf("%.0f messages, %.4f lost (0.3 set)\n", lost / rate, rate);
   EXPECT_NEAR(rate, 0.3, 0.02 * 0.3);
   // 1 m of range: no neighbour is that close, none is ever heard after t = 0
@@ -205,18 +205,18 @@ TEST(Links, LossHasItsRateAndRangeIsARange) {
   for (long k = 0; k < StepCount(d); ++k) quiet->Step();
   std::vector<AgentSample> now;
   quiet->Sample(&now);
-  EXPECT_EQ(quiet->controller().messages_delivered(), 0);
+  EXPECT_EQ(quiet->discrete_state().messages_delivered, 0);
   const int a = deaf.formation().followers()[0];
   const int b = deaf.formation().NeighboursOf(a)[0];
   const Vec2 stale = start[b].motion.hand_point - now[a].motion.hand_point;
-  EXPECT_EQ(quiet->controller().LastObservation(a).relative_position[0], stale);
+  EXPECT_EQ(quiet->discrete_state().measured[a].relative_position[0], stale);
   // a pair may have its own link: usv3 hears usv4 at any distance
   const Scene pair = Scene::Load(PaperSceneWith("<numeric name=\"flotilla/control_rate\" data=\"20\"/>"
                                                 "<numeric name=\"flotilla/links\" data=\"0 0 0 1\"/>"
                                                 "<numeric name=\"flotilla/link/usv3/usv4\" data=\"0 0 0 0\"/>"));
   auto heard = MakeSimulation(pair, d);
   for (long k = 0; k < StepCount(d); ++k) heard->Step();
-  EXPECT_GT(heard->controller().messages_delivered(), 0);
+  EXPECT_GT(heard->discrete_state().messages_delivered, 0);
 }
 
 TEST(Sensing, KeysRefuseBadValues) {

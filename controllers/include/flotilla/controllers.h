@@ -244,8 +244,33 @@ struct Sensing {
 // same whatever evaluates it first, on any engine or thread.
 double MeasurementNoise(uint64_t seed, int agent, long update, int slot);
 
+// A message over a link: the sender's hand point and its velocity when it was sent.
+struct LinkMessage {
+  Vec2 h = Vec2::Zero(), v = Vec2::Zero();
+};
+
+// The discrete state of a fleet's digital controllers: what changes only at control instants
+// (FleetController::Update) and is held in between. Part of a run's state, as the continuous
+// state is: a value the engine owns, copies and checkpoints.
+struct ControllerDiscreteState {
+  long updates = 0;                       // control instants done
+  std::vector<ControlInput> held_input;   // by agent (zero-order hold)
+  std::vector<double> held_state_dot;     // in z's layout
+  std::vector<FollowerObservation> measured;  // by agent: what its law got at the last update
+  // links: every agent's message at past updates (a ring of the longest delay's length, by
+  // update, by agent), and per follower and neighbour slot the message held
+  std::vector<std::vector<LinkMessage>> history;
+  std::vector<std::vector<LinkMessage>> held_message;
+  long messages_lost = 0, messages_delivered = 0;
+  bool operator==(const ControllerDiscreteState& o) const;
+};
+
+// Per-agent actuator saturation at an evaluation (F, T): an output, never state.
+using SaturationFlags = std::vector<std::pair<bool, bool>>;
+
 // The controller system of a whole fleet: one controller per agent, the observation each may
 // have, and the stacked internal state z. Prescribed leaders have no controller (zero input).
+// Const throughout: its continuous state z and discrete state are the caller's (the engine's).
 class FleetController {
  public:
   struct Settings {
@@ -269,35 +294,40 @@ class FleetController {
   // initial z: each follower's law takes what it needs of its start; zero for leaders' ∫e
   Eigen::VectorXd InitialState(const std::vector<FollowerStart>& start) const;
 
-  // inputs of every agent and dz/dt at time t; `motion` holds every agent. Allocates nothing.
-  void Evaluate(double t, const std::vector<AgentMotion>& motion, const double* z,
-                std::vector<ControlInput>* inputs, double* z_dot) const;
+  // Scratch for Evaluate (the observations it builds), sized once: one per thread of agents'
+  // ranges is enough, since disjoint ranges touch disjoint parts.
+  struct Workspace {
+    std::vector<FollowerObservation> observations;
+  };
+  Workspace MakeWorkspace() const;
+
+  // inputs of every agent and dz/dt at time t; `motion` holds every agent, `discrete` is the
+  // digital controllers' held values (unused by continuous ones). `saturated`, when not null, gets
+  // each agent's saturation. Allocates nothing.
+  void Evaluate(double t, const std::vector<AgentMotion>& motion, const double* z, const ControllerDiscreteState& discrete,
+                Workspace* workspace, std::vector<ControlInput>* inputs, double* z_dot,
+                SaturationFlags* saturated = nullptr) const;
   // the same for agents [begin, end) only: they touch nothing of other agents but read `motion`,
   // so disjoint ranges may run in parallel
   void EvaluateRange(double t, const std::vector<AgentMotion>& motion, const double* z,
-                     std::vector<ControlInput>* inputs, double* z_dot, int begin, int end) const;
+                     const ControllerDiscreteState& discrete, Workspace* workspace, std::vector<ControlInput>* inputs,
+                     double* z_dot, int begin, int end, SaturationFlags* saturated = nullptr) const;
 
   // the observation agent a gets (exposed so tests can see what a follower is given)
   void Observe(int a, const std::vector<AgentMotion>& motion, FollowerObservation* obs) const;
 
   // the switching gain of follower `agent` at state z (FollowerController::SwitchingGain)
   std::optional<double> SwitchingGain(int agent, const double* z) const;
-  // whether agent a's command was beyond its actuators' limits at the last evaluation (F, T)
-  std::pair<bool, bool> Saturated(int agent) const { return {saturated_[agent].first, saturated_[agent].second}; }
   bool has_actuators() const { return has_actuators_; }
 
   // Digital followers: Update runs every follower's law on its measurement at time t (the
-  // committed state, never an RK4 stage) and holds the result; Evaluate then hands out the held
-  // inputs and derivatives. The engines call it at every control instant, from t = 0.
+  // committed state, never an RK4 stage) and holds the result in `discrete`; Evaluate then hands
+  // out the held inputs and derivatives. The engines call it at every control instant, from
+  // t = 0, with the discrete state they own.
   bool digital() const { return settings_.sensing.period > 0; }
-  // (const: the held values are the sampled-data part, changed only at control instants)
-  void Update(double t, const std::vector<AgentMotion>& motion, const double* z) const;
-  long updates() const { return updates_; }
-  // links: how many messages did not arrive (lost, or out of range), and how many did
-  long messages_lost() const { return lost_; }
-  long messages_delivered() const { return delivered_; }
-  // the observation follower a's law got at the last update (noise and bias included)
-  const FollowerObservation& LastObservation(int a) const { return measured_[a]; }
+  void Update(double t, const std::vector<AgentMotion>& motion, const double* z, ControllerDiscreteState* discrete) const;
+  // the number of the control instant at or before t (for an engine's periodic update)
+  long InstantAt(double t) const;
 
   Vec2 LeaderReference(int agent, double t) const;
   LeaderPoint LeaderReferenceMotion(int agent, double t) const;  // with its derivatives
@@ -313,26 +343,13 @@ class FleetController {
   std::vector<std::unique_ptr<Actuator>> actuators_;            // by agent; null: the command as it is
   std::vector<int> actuator_offset_;                            // of an actuator's state in z
   bool has_actuators_ = false;
-  mutable std::vector<std::pair<bool, bool>> saturated_;        // per agent, by the last evaluation
-  mutable std::vector<ControlInput> held_input_;                // digital followers: by agent
-  mutable std::vector<double> held_state_dot_;                  // in z's layout
-  mutable std::vector<FollowerObservation> measured_;
-  mutable long updates_ = 0;
-  // links: every agent's hand point and velocity at past updates (newest last), and per follower
-  // and neighbour slot the message held
-  struct Message {
-    Vec2 h = Vec2::Zero(), v = Vec2::Zero();
-  };
   const LinkSpec& LinkBetween(int a, int b) const;
-  mutable std::vector<std::vector<Message>> history_;  // by update (ring of history_size_), by agent
-  mutable std::vector<std::vector<Message>> held_message_;  // by agent, by neighbour slot
-  mutable size_t history_size_ = 1;
-  mutable long lost_ = 0, delivered_ = 0;
+  bool links_ = false;        // any link has a delay, loss or range
+  size_t history_size_ = 1;  // past updates a link may need
   std::vector<Vec2> leader_start_;
   std::shared_ptr<const LeaderTrajectory> trajectory_;
   std::vector<int> offset_;
   int state_size_ = 0;
-  mutable std::vector<FollowerObservation> scratch_;  // one per agent, sized once
 };
 
 }  // namespace flotilla

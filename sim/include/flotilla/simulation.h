@@ -63,6 +63,23 @@ struct AgentSample {
   bool F_saturated = false, T_saturated = false;  // the command was beyond the actuators' limits
 };
 
+// Everything a simulation's future depends on, in the spirit of Drake's Context: the step count
+// (t = steps dt), the plant's continuous state as its engine integrates it, the controllers'
+// internal state z, and their discrete state (held inputs, link buffers, update count). A value:
+// copied, compared, saved (checkpoint.h). Everything else an engine holds is built from the scene
+// and the settings, or is scratch.
+struct SimulationState {
+  std::string engine;  // "vessels", "single" or "analytic": the layout of `plant`
+  long steps = 0;
+  // MuJoCo engines: each model's qpos, then its qvel, in model order; analytic: [x y ψ u v r] per vessel
+  std::vector<double> plant;
+  std::vector<double> z;
+  ControllerDiscreteState discrete;
+  bool operator==(const SimulationState& o) const {
+    return engine == o.engine && steps == o.steps && plant == o.plant && z == o.z && discrete == o.discrete;
+  }
+};
+
 class Simulation {
  public:
   virtual ~Simulation() = default;
@@ -71,6 +88,12 @@ class Simulation {
   virtual void Step() = 0;
   virtual void Sample(std::vector<AgentSample>* samples) const = 0;
   virtual const FleetController& controller() const = 0;
+  virtual const ControllerDiscreteState& discrete_state() const = 0;
+  // the whole state, and setting it: a simulation set to another's state (of the same scene,
+  // settings and engine) goes on exactly as that one would. SetState throws
+  // std::invalid_argument for a state of another engine or size.
+  virtual SimulationState GetState() const = 0;
+  virtual void SetState(const SimulationState& state) = 0;
   // every agent's applied input at the start of the last step (its first stage): what per-step
   // metrics (peaks, control effort) sum, without a sample's cost
   virtual const std::vector<ControlInput>& step_inputs() const = 0;
