@@ -150,8 +150,17 @@ int main(int argc, char** argv) {
   flotilla::RunCommand run_command;
   CLI::App* run = app.add_subcommand("run", "Run a scene headlessly in MuJoCo; writes DIR/trajectory.csv and DIR/summary.json.");
   run->footer(exit_status);
-  run->add_option("scene", run_command.scene, "scene file (MJCF)")->required();
-  run->add_option("--out", run_command.out, "output directory")->required();
+  CLI::Option* run_scene = run->add_option("scene", run_command.scene, "scene file (MJCF)");
+  CLI::Option* run_out = run->add_option("--out", run_command.out, "output directory");
+  CLI::Option* resume = run->add_option("--resume", run_command.resume,
+                                        "go on with the run in DIR from its checkpoint.bin (its scene and settings; "
+                                        "--duration extends it): the same outputs as a run never stopped");
+  run->add_option("--checkpoint-every", run_command.checkpoint_every,
+                  "write DIR/checkpoint.bin every S simulated seconds, at a stop and at the end, so that --resume "
+                  "can go on after a kill")
+      ->check(Real(0, kBig, true));
+  run_scene->excludes(resume);
+  run_out->excludes(resume);
   run->add_option("--sample-period", run_command.overrides.sample_period,
                   "seconds between CSV samples, at least dt (default: the scene's, else 0.01)")
       ->check(Real(0, kBig, true));
@@ -250,6 +259,10 @@ int main(int argc, char** argv) {
     for (const std::string& library : law_libraries) flotilla::LoadLawLibrary(library);
     if (check->parsed()) return CheckedExit(Check(scene_path, check_load, json, strict));
     if (run->parsed()) {
+      if (run_command.resume.empty() && (run_command.scene.empty() || run_command.out.empty())) {
+        std::fprintf(stderr, "flotilla run: a scene and --out DIR are required (or --resume DIR)\n");
+        return static_cast<int>(CLI::ExitCodes::RequiredError);
+      }
       run_command.plots = !no_plots;
       run_command.figure_formats = flotilla::ParseFigureFormats(figure_formats);
       return CheckedExit(flotilla::Run(run_command));

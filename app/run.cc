@@ -1,5 +1,6 @@
 #include "run.h"
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -16,7 +17,9 @@
 #include <set>
 #include <iostream>
 
+#include "flotilla/checkpoint.h"
 #include "flotilla/figures.h"
+#include "flotilla/hash.h"
 #include "flotilla/render_api.h"
 #include "flotilla/law_registry.h"
 #include "flotilla/output_file.h"
@@ -68,7 +71,7 @@ const char* SignalName(int signal) {
 // the files a run may write, the summary first: an earlier run's are removed before a new one
 // starts, and a summary must never outlive the files it describes
 const std::vector<std::string> kRunOutputs = [] {
-  std::vector<std::string> names = {"summary.json", "trajectory.csv", "video.mp4"};
+  std::vector<std::string> names = {"summary.json", "trajectory.csv", "video.mp4", "trajectory.csv.part", "checkpoint.bin"};
   for (const std::string& f : AllFigureFileNames()) names.push_back(f);
   return names;
 }();
@@ -220,22 +223,13 @@ RunSettings ApplyOverrides(const Scene& scene, const Overrides& o) {
 
 // what a run or a comparison was: the scene and the settings it used
 // FNV-1a of the scene file's bytes: which file version a summary came from
-std::string FileHash(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  uint64_t h = 14695981039346656037ull;
-  for (char c; in.get(c);) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-  char text[17];
-  std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(h));
-  return text;
-}
-
-nlohmann::json SettingsJson(const Scene& scene, const RunSettings& settings, double duration) {
+nlohmann::json SettingsJson(const Scene& scene, const RunSettings& settings, double duration, const std::string& scene_name = "") {
   // every setting that shaped the run, with the gains as used (γ after --gamma)
   const FleetController::Settings c = ControllerSettings(scene, settings);
   nlohmann::json gains = nlohmann::json::object();
   for (size_t i = 0; i < c.gains.names().size(); ++i) gains[c.gains.names()[i]] = c.gains.values()[i];
-  nlohmann::json j = {{"scene", scene.path()},
-                      {"scene_fnv1a64", FileHash(scene.path())},
+  nlohmann::json j = {{"scene", scene_name.empty() ? scene.path() : scene_name},
+                      {"scene_fnv1a64", FileFnv1a(scene.path())},
                       {"flotilla_version", FLOTILLA_VERSION},
                       {"law", settings.law},
                       {"gains", gains},
@@ -290,8 +284,9 @@ nlohmann::json SettingsJson(const Scene& scene, const RunSettings& settings, dou
   return j;
 }
 
-nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, const RunResult& result) {
-  nlohmann::json j = SettingsJson(scene, settings, result.end_time);
+nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, const RunResult& result,
+                           const std::string& scene_name) {
+  nlohmann::json j = SettingsJson(scene, settings, result.end_time, scene_name);
   j["status"] = ToString(result.status);
   nlohmann::json agents = nlohmann::json::array();
   for (const AgentSummary& a : result.agents) {
@@ -348,7 +343,85 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
   return j;
 }
 
+namespace {
+
+constexpr const char* kCheckpoint = "checkpoint.bin";
+constexpr const char* kCsvInProgress = "trajectory.csv.part";
+
+// what --resume may be given besides the directory: the run's settings are its checkpoint's
+void CheckResumeOptions(const RunCommand& c) {
+  const Overrides& o = c.overrides;
+  const Overrides none;
+  std::string given;
+  auto add = [&](bool is_given, const char* name) {
+    if (is_given) given += std::string(given.empty() ? "" : ", ") + name;
+  };
+  add(!c.scene.empty(), "a scene");
+  add(!c.out.empty(), "--out");
+  add(o.law.has_value(), "--law");
+  add(o.dt.has_value(), "--dt");
+  add(o.boundary_layer.has_value(), "--boundary-layer");
+  add(o.gamma.has_value(), "--gamma");
+  add(o.sample_period.has_value(), "--sample-period");
+  add(!o.gains.empty(), "--gain");
+  add(o.no_disturbances, "--no-disturbances");
+  add(o.seed.has_value(), "--seed");
+  add(o.euler, "--euler");
+  add(o.threads != none.threads, "--threads");
+  add(o.engine != none.engine, "--engine");
+  add(c.video, "--video");
+  add(c.checkpoint_every > 0, "--checkpoint-every");
+  if (!given.empty()) {
+    throw std::invalid_argument("--resume goes on with the run's own scene, directory and settings (its checkpoint's); only "
+                                "--duration (to extend it) and the figure options may be given, not " + given);
+  }
+}
+
+// DIR/checkpoint.bin, whole and checked (a regular file, not a link)
+Checkpoint ReadCheckpoint(const std::string& path) {
+  const int fd = open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) {
+    if (errno == ENOENT) {
+      throw CheckpointError(path + ": no checkpoint to resume from (a run writes one with --checkpoint-every S)");
+    }
+    throw CheckpointError(path + ": cannot open it: " + std::strerror(errno));
+  }
+  struct stat st;
+  std::string bytes;
+  std::string problem;
+  if (fstat(fd, &st) != 0) {
+    problem = std::strerror(errno);
+  } else if (!S_ISREG(st.st_mode)) {
+    problem = "not a regular file";
+  } else if (st.st_size > (1ll << 36)) {
+    problem = "larger than 64 GiB";
+  } else {
+    bytes.resize(static_cast<size_t>(st.st_size));
+    size_t done = 0;
+    while (done < bytes.size()) {
+      const ssize_t n = read(fd, bytes.data() + done, bytes.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        problem = n < 0 ? std::strerror(errno) : "it got shorter while read";
+        break;
+      }
+      done += static_cast<size_t>(n);
+    }
+  }
+  close(fd);
+  if (!problem.empty()) throw CheckpointError(path + ": cannot read it: " + problem);
+  return ParseCheckpoint(bytes, path);
+}
+
+}  // namespace
+
 int Run(const RunCommand& command) {
+  const bool resuming = !command.resume.empty();
+  if (resuming) CheckResumeOptions(command);
+  if (command.checkpoint_every > 0 && command.video) {
+    throw std::invalid_argument("--checkpoint-every cannot be combined with --video: a video encoder's state is not "
+                                "checkpointed (draw the video with a run of its own)");
+  }
   // gnuplot draws the figures after the run, from its files: a missing one stops the run before
   // it starts; one without the terminals is found beside the run (40 ms) and said at once
   const std::string gnuplot = command.plots ? FindGnuplot() : "";
@@ -360,27 +433,102 @@ int Run(const RunCommand& command) {
       return problem;
     });
   }
-  const Scene scene = Scene::Load(command.scene, {}, command.load);
-  const RunSettings settings = ApplyOverrides(scene, command.overrides);
+  const std::string out_path = resuming ? command.resume : command.out;
+  std::unique_ptr<OutputDirectory> out_lock;
+  Checkpoint checkpoint;
+  std::string scene_file = command.scene, scene_name;
+  LoadOptions load = command.load;
+  if (resuming) {
+    struct stat st;
+    if (stat(out_path.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
+      throw CheckpointError("--resume " + out_path + ": not a run's directory");
+    }
+    out_lock = std::make_unique<OutputDirectory>(out_path);  // no run may write there while we read
+    checkpoint = ReadCheckpoint(out_lock->File(kCheckpoint));
+    // the scene as the run named it, from where the run was started
+    scene_name = checkpoint.scene_path;
+    scene_file = std::filesystem::path(scene_name).is_absolute() ? scene_name : (std::filesystem::path(checkpoint.working_directory) / scene_name).string();
+    load.allow_scene_libraries = load.allow_scene_libraries || checkpoint.allow_scene_libraries;
+  }
+  const Scene scene = Scene::Load(scene_file, {}, load);
+  RunSettings settings;
+  if (resuming) {
+    CheckCheckpointFits(checkpoint, scene, out_lock->File(kCheckpoint));
+    settings = checkpoint.settings;
+    const double reached = static_cast<double>(checkpoint.runner.step) * settings.timestep;
+    if (command.overrides.duration) {
+      if (*command.overrides.duration < reached * (1 - 1e-12)) {
+        throw std::invalid_argument("--duration " + Optional(command.overrides.duration).dump() + " s is before the checkpoint's t = " +
+                                    Optional(reached).dump() + " s: a resumed run can only go on");
+      }
+      settings.duration = *command.overrides.duration;
+    }
+    ValidateRunSettings(settings);
+    ControllerSettings(scene, settings);  // the law is registered (a library's needs --law-library again)
+  } else {
+    settings = ApplyOverrides(scene, command.overrides);
+  }
   if (command.video) GetRenderer().check_video_settings(command.video_settings);  // size, rate, encoder and preset
   auto simulation = MakeSimulation(scene, settings);
+  if (resuming) simulation->SetState(checkpoint.simulation);
   ScopedSignals signals;
 
   // the directory, locked, without an earlier run's outputs; refuses what it must not replace
-  OutputDirectory out(command.out);
+  if (!out_lock) out_lock = std::make_unique<OutputDirectory>(out_path);
+  OutputDirectory& out = *out_lock;
+  const double checkpoint_every = resuming ? checkpoint.checkpoint_every : command.checkpoint_every;
   std::vector<std::string> outputs = {"summary.json", "trajectory.csv"};
   if (command.video) outputs.push_back("video.mp4");
+  if (checkpoint_every > 0) {
+    outputs.push_back(kCsvInProgress);
+    outputs.push_back(kCheckpoint);
+  }
   // every figure file, drawn or not (which ones depends on the run and --figures): none of an
   // earlier run's, or of an earlier `plot`'s, may sit beside this run's summary
   for (const std::string& name : AllFigureFileNames()) outputs.push_back(name);
-  CheckSceneIsNotAnOutput(command.scene, out, kRunOutputs);
-  out.Claim(outputs, kRunOutputs);
+  CheckSceneIsNotAnOutput(scene_file, out, kRunOutputs);
+  const std::string part = out.File(kCsvInProgress);
+  bool renamed = false;  // a finished run's trajectory.csv, to go on with
+  if (resuming) {
+    struct stat st;
+    if (lstat(part.c_str(), &st) != 0) {
+      // stopped by a signal, diverged or finished: its CSV is under its name. The summary goes
+      // first: it must never describe files that are not all there.
+      CheckReplaceable(out.File("summary.json"));
+      CheckReplaceable(out.File("trajectory.csv"));
+      if (unlink(out.File("summary.json").c_str()) != 0 && errno != ENOENT) {
+        throw OutputError("cannot remove '" + out.File("summary.json") + "': " + std::strerror(errno));
+      }
+      if (std::rename(out.File("trajectory.csv").c_str(), part.c_str()) != 0) {
+        throw CheckpointError(out.File(kCheckpoint) + ": neither " + part + " nor " + out.File("trajectory.csv") +
+                              " is there to go on with: " + std::strerror(errno));
+      }
+      renamed = true;
+    }
+    out.Claim(outputs, kRunOutputs, {kCsvInProgress, kCheckpoint});
+  } else {
+    out.Claim(outputs, kRunOutputs);
+  }
   // the video first: a bad size or a missing encoder must stop the run before it starts
   std::unique_ptr<VideoOutput> video;
   if (command.video) {
     video = GetRenderer().video(scene, out.File("video.mp4"), command.video_settings, settings.law, settings.duration);
   }
-  CsvTrajectoryWriter csv(out.File("trajectory.csv"), scene);
+  std::unique_ptr<CsvTrajectoryWriter> csv_file;
+  try {
+    if (checkpoint_every <= 0) {
+      csv_file = std::make_unique<CsvTrajectoryWriter>(out.File("trajectory.csv"), scene);
+    } else if (resuming) {
+      csv_file = std::make_unique<CsvTrajectoryWriter>(out.File("trajectory.csv"), scene, part,
+                                                       static_cast<long long>(checkpoint.csv_bytes), checkpoint.csv_fnv1a64);
+    } else {
+      csv_file = std::make_unique<CsvTrajectoryWriter>(out.File("trajectory.csv"), scene, part, -1, 0);
+    }
+  } catch (...) {
+    if (renamed) std::rename(part.c_str(), out.File("trajectory.csv").c_str());  // as it was
+    throw;
+  }
+  CsvTrajectoryWriter& csv = *csv_file;
   TeeSink sinks;
   sinks.Add(&csv);
   if (video) sinks.Add(video.get());
@@ -391,6 +539,26 @@ int Run(const RunCommand& command) {
   if (terminal) {
     options.progress = [](double t, double end) { std::fprintf(stderr, "\r  t = %6.1f / %.1f s", t, end); };
   }
+  if (checkpoint_every > 0) {
+    options.checkpoint_every = checkpoint_every;
+    Checkpoint next;
+    next.scene_path = resuming ? checkpoint.scene_path : command.scene;
+    next.working_directory = resuming ? checkpoint.working_directory : std::filesystem::current_path().string();
+    next.scene_fnv1a64 = FileFnv1a(scene.path());
+    next.allow_scene_libraries = load.allow_scene_libraries;
+    next.settings = settings;
+    next.checkpoint_every = checkpoint_every;
+    const std::string path = out.File(kCheckpoint);
+    options.checkpoint = [&csv, next, path](const Simulation& s, const RunnerState& runner) mutable {
+      csv.Sync();  // the bytes it counts on are on disk first
+      next.simulation = s.GetState();
+      next.runner = runner;
+      next.csv_bytes = csv.bytes();
+      next.csv_fnv1a64 = csv.fnv1a64();
+      WriteFileAtomically(path, SerializeCheckpoint(next));
+    };
+  }
+  if (resuming) options.resume = &checkpoint.runner;
   const RunResult result = RunSimulation(*simulation, scene, settings, &sinks, options);
   if (!command.raise_after_simulation.empty()) {
     const std::string& name = command.raise_after_simulation;
@@ -403,6 +571,13 @@ int Run(const RunCommand& command) {
     case RunResult::Status::kCompleted:
       break;
     case RunResult::Status::kFailed:
+      if (checkpoint_every > 0) {
+        csv.Keep();  // what the last checkpoint counts on
+        std::fprintf(stderr, "flotilla: %s: %s; no summary written; %s holds the run up to its last checkpoint "
+                     "(flotilla run --resume %s goes on from there)\n", scene.path().c_str(), result.message.c_str(),
+                     out.File(kCheckpoint).c_str(), out_path.c_str());
+        return exit_status::kFailed;
+      }
       // the CSV itself may be what failed: nothing is kept
       std::fprintf(stderr, "flotilla: %s: %s; nothing written\n", scene.path().c_str(), result.message.c_str());
       return exit_status::kFailed;
@@ -427,7 +602,7 @@ int Run(const RunCommand& command) {
   if (video && !g_signal.load()) video->Finish();
   // all written and closed (a full disk shows here), then under their names, the summary last:
   // its presence means all are there
-  const nlohmann::json summary_json = SummaryJson(scene, settings, result);
+  const nlohmann::json summary_json = SummaryJson(scene, settings, result, scene_name);
   csv.Close();
   if (g_signal.load()) return interrupted("after the simulation");
   // the figures from the CSV as written, as `flotilla plot` draws them
@@ -436,7 +611,7 @@ int Run(const RunCommand& command) {
   if (command.plots) {
     try {
       if (const std::string problem = gnuplot_problem.get(); !problem.empty()) throw FigureError(problem);
-      const RunRecord record = ReadRun(csv.temporary_path(), summary_json, std::filesystem::path(command.out).lexically_normal().filename().string());
+      const RunRecord record = ReadRun(csv.temporary_path(), summary_json, std::filesystem::path(out_path).lexically_normal().filename().string());
       figures = DrawFigureFiles(RunFigureNames(record), command.figure_formats, [&](const std::string& f) { return out.File(f); },
                                 [&](std::vector<FigureJob>* jobs) { DrawRunFigures(record, gnuplot, jobs); });
     } catch (const FigureError& e) {
@@ -459,7 +634,7 @@ int Run(const RunCommand& command) {
   std::printf("wrote %s\n", summary.path().c_str());
   if (!figures_failed.empty()) {
     std::fprintf(stderr, "flotilla: no figures: %s; %s and %s are complete (flotilla plot %s draws them)\n", figures_failed.c_str(),
-                 csv.path().c_str(), summary.path().c_str(), command.out.c_str());
+                 csv.path().c_str(), summary.path().c_str(), out_path.c_str());
     return exit_status::kFailed;
   }
   return exit_status::kCompleted;

@@ -46,6 +46,11 @@ struct RunCommand {
   std::vector<std::string> figure_formats = {"png"};  // ParseFigureFormats'
   VideoSettings video_settings;
   std::string raise_after_simulation;  // tests only: INT, TERM or HUP raised when the loop ends
+  // DIR/checkpoint.bin every this many simulated seconds (0: none), at a stop and at the end
+  double checkpoint_every = 0;
+  // a run directory with a checkpoint.bin to go on from (scene, out and settings are its own;
+  // overrides.duration may extend it)
+  std::string resume;
 };
 int Run(const RunCommand& command);
 
@@ -86,7 +91,9 @@ struct SweepCommand {
 };
 int Sweep(const SweepCommand& command);
 
-nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, const RunResult& result);
+// `scene_name`: what the summary calls the scene (default: its path as loaded)
+nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, const RunResult& result,
+                           const std::string& scene_name = "");
 
 }  // namespace flotilla
 

@@ -1,6 +1,7 @@
 #include "flotilla/controllers.h"
 
 #include "flotilla/law_registry.h"
+#include "flotilla/hash.h"
 
 #include <algorithm>
 #include <cmath>
@@ -293,12 +294,7 @@ bool ControllerDiscreteState::operator==(const ControllerDiscreteState& o) const
 
 double MeasurementNoise(uint64_t seed, int agent, long update, int slot) {
   // SplitMix64 of (seed, agent, update, slot), then Box-Muller on two of its outputs
-  auto mix = [](uint64_t x) {
-    x += 0x9e3779b97f4a7c15ull;
-    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-    x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-    return x ^ (x >> 31);
-  };
+  const auto mix = SplitMix64;
   const uint64_t key = mix(mix(mix(seed ^ 0x5e45e5ull) ^ static_cast<uint64_t>(agent)) ^ static_cast<uint64_t>(update)) ^
                        static_cast<uint64_t>(slot) * 0xd1b54a32d192ed03ull;
   const double u1 = (static_cast<double>(mix(key) >> 11) + 0.5) * 0x1.0p-53;

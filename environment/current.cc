@@ -7,13 +7,6 @@
 
 namespace flotilla {
 
-uint64_t SplitMix64(uint64_t x) {
-  uint64_t z = x + 0x9e3779b97f4a7c15ull;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
-}
-
 uint64_t NormalStream::Next() {
   state_ += 0x9e3779b97f4a7c15ull;
   return SplitMix64(state_ - 0x9e3779b97f4a7c15ull);
@@ -36,8 +29,7 @@ double NormalStream::Normal() {
 }
 
 uint64_t StreamSeed(uint64_t seed, const char* part, uint64_t index) {
-  uint64_t h = 14695981039346656037ull;  // FNV-1a of the part's name
-  for (const char* c = part; *c; ++c) h = (h ^ static_cast<unsigned char>(*c)) * 1099511628211ull;
+  const uint64_t h = Fnv1a64(part);
   return SplitMix64(seed ^ SplitMix64(h ^ SplitMix64(index)));
 }
 

@@ -90,6 +90,72 @@ OutputFile::OutputFile(std::string path) : path_(std::move(path)) {
   buffer_.reserve(kBufferSize);
 }
 
+OutputFile::OutputFile(std::string path, std::string in_progress_path, long long resume_at)
+    : path_(std::move(path)), temp_(std::move(in_progress_path)) {
+  CheckReplaceable(path_);
+  if (resume_at < 0) {
+    fd_ = open(temp_.c_str(), O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, NewFileMode());
+    if (fd_ < 0) {
+      const int error = errno;
+      temp_.clear();  // not ours: never removed
+      Fail("cannot create its in-progress file", error);
+    }
+  } else {
+    fd_ = open(temp_.c_str(), O_RDWR | O_NOFOLLOW | O_CLOEXEC);
+    struct stat st;
+    const int error = fd_ < 0 ? errno : fstat(fd_, &st) != 0 ? errno : 0;
+    std::string problem = fd_ < 0 ? "cannot open it: " + Reason(error) : error ? "cannot stat it: " + Reason(error) : "";
+    if (problem.empty() && !S_ISREG(st.st_mode)) problem = std::string("it is ") + KindOf(st.st_mode);
+    if (problem.empty() && st.st_uid != geteuid()) problem = "it belongs to another user";
+    if (problem.empty() && st.st_size < resume_at) {
+      problem = "it holds " + std::to_string(st.st_size) + " bytes, fewer than the " + std::to_string(resume_at) + " to resume from";
+    }
+    if (!problem.empty()) {
+      if (fd_ >= 0) close(fd_);
+      fd_ = -1;
+      const std::string file = temp_;
+      temp_.clear();  // left as it is
+      throw OutputError("cannot resume writing '" + path_ + "' from '" + file + "': " + problem);
+    }
+  }
+  buffer_.reserve(kBufferSize);
+}
+
+void OutputFile::Cut(long long size) {
+  Flush();
+  if (ftruncate(fd_, size) != 0 || lseek(fd_, size, SEEK_SET) != size) Fail("cannot cut it to " + std::to_string(size) + " bytes", errno);
+}
+
+void OutputFile::Sync() {
+  Flush();
+  if (fdatasync(fd_) != 0 && errno != EINVAL && errno != EROFS) Fail("fdatasync", errno);
+}
+
+std::string OutputFile::Read(long long offset, size_t count) const {
+  std::string bytes(count, '\0');
+  size_t done = 0;
+  while (done < count) {
+    const ssize_t n = pread(fd_, bytes.data() + done, count - done, static_cast<off_t>(offset) + static_cast<off_t>(done));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) throw OutputError("cannot read back '" + temp_ + "': " + (n < 0 ? Reason(errno) : std::string("it is shorter")));
+    done += static_cast<size_t>(n);
+  }
+  return bytes;
+}
+
+void OutputFile::Keep() noexcept {
+  if (fd_ >= 0) {
+    try {
+      Flush();
+    } catch (...) {
+    }
+    close(fd_);
+    fd_ = -1;
+  }
+  temp_.clear();
+  buffer_.clear();
+}
+
 OutputFile::~OutputFile() {
   if (!committed_) Abandon();
 }
@@ -248,7 +314,8 @@ OutputDirectory::~OutputDirectory() {
 
 std::string OutputDirectory::File(const std::string& name) const { return (std::filesystem::path(path_) / name).string(); }
 
-void OutputDirectory::Claim(const std::vector<std::string>& names, const std::vector<std::string>& known) {
+void OutputDirectory::Claim(const std::vector<std::string>& names, const std::vector<std::string>& known,
+                            const std::vector<std::string>& keep) {
   // what the previous run claimed, one name a line
   std::string text;
   char buffer[4096];
@@ -274,6 +341,9 @@ void OutputDirectory::Claim(const std::vector<std::string>& names, const std::ve
   for (const std::string& name : names) {
     if (std::find(previous.begin(), previous.end(), name) == previous.end()) previous.push_back(name);
   }
+  previous.erase(std::remove_if(previous.begin(), previous.end(),
+                                [&](const std::string& name) { return std::find(keep.begin(), keep.end(), name) != keep.end(); }),
+                 previous.end());
   for (const std::string& name : previous) {
     const std::string file = File(name);
     if (unlink(file.c_str()) != 0 && errno != ENOENT) {

@@ -16,10 +16,48 @@ std::string CsvField(const std::string& text) {
   return quoted + "\"";
 }
 
+namespace {
+constexpr const char* kCsvHeader = "t,agent,role,x,y,psi,u,v,r,hx,hy,hx_des,hy_des,error,F,T,shape_error,gamma,F_saturated,T_saturated\n";
+}  // namespace
+
+void CsvTrajectoryWriter::Prepare(const Scene& scene) {
+  for (const Agent& a : scene.agents()) prefixes_.push_back("," + CsvField(a.name) + "," + ToString(a.role) + ",");
+}
+
+void CsvTrajectoryWriter::Put(std::string_view bytes) {
+  file_.Write(bytes);
+  bytes_ += bytes.size();
+  hash_.Add(bytes);
+}
+
 CsvTrajectoryWriter::CsvTrajectoryWriter(const std::string& path, const Scene& scene)
     : file_(path), formation_(scene.formation()), actuated_(scene.has_actuators()) {
-  for (const Agent& a : scene.agents()) prefixes_.push_back("," + CsvField(a.name) + "," + ToString(a.role) + ",");
-  file_.Write("t,agent,role,x,y,psi,u,v,r,hx,hy,hx_des,hy_des,error,F,T,shape_error,gamma,F_saturated,T_saturated\n");
+  Prepare(scene);
+  Put(kCsvHeader);
+}
+
+CsvTrajectoryWriter::CsvTrajectoryWriter(const std::string& path, const Scene& scene, const std::string& in_progress,
+                                         long long resume_bytes, uint64_t resume_fnv1a64)
+    : file_(path, in_progress, resume_bytes), formation_(scene.formation()), actuated_(scene.has_actuators()) {
+  Prepare(scene);
+  if (resume_bytes < 0) {
+    Put(kCsvHeader);
+    return;
+  }
+  // the bytes a checkpoint counted on: the same as when it was written, or no resume
+  constexpr size_t kChunk = 1 << 22;
+  for (long long at = 0; at < resume_bytes;) {
+    const size_t count = static_cast<size_t>(std::min<long long>(kChunk, resume_bytes - at));
+    hash_.Add(file_.Read(at, count));
+    at += static_cast<long long>(count);
+  }
+  bytes_ = static_cast<uint64_t>(resume_bytes);
+  if (hash_.value() != resume_fnv1a64) {
+    file_.Keep();  // left as it is
+    throw OutputError("cannot resume '" + path + "' from '" + in_progress + "': its first " + std::to_string(resume_bytes) +
+                      " bytes are not those the checkpoint was written after (the file was changed)");
+  }
+  file_.Cut(resume_bytes);
 }
 
 double ShapeErrorOf(const Formation& formation, const std::vector<AgentSample>& samples, Eigen::VectorXd* h) {
@@ -65,7 +103,7 @@ void CsvTrajectoryWriter::Write(double t, const std::vector<AgentSample>& sample
       buffer_ += ",,\n";
     }
   }
-  file_.Write(buffer_);
+  Put(buffer_);
 }
 
 std::vector<double> LargestHandPointDeviation(Simulation& a, Simulation& b, long steps, const std::string& a_name,
@@ -133,49 +171,69 @@ ClosestApproach ClosestPair(const std::vector<AgentSample>& samples) {
 
 RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSettings& settings,
                         SampleSink* sink, const RunOptions& options) {
-  RunResult result;
-  const size_t n = scene.agents().size();
-  result.agents.resize(n);
-  result.settling_time = settings.settling_time.value_or(settings.duration / 2);
-  result.settle_thresholds = settings.settle_thresholds;
-  std::vector<double> last_above_01(n, -1), last_above_001(n, -1);
-  const size_t thresholds = settings.settle_thresholds.size();
-  std::vector<std::vector<double>> last_above_threshold(n, std::vector<double>(thresholds, -1));
-  std::vector<double> previous_error(n, 0), settled_squares(n, 0);
-  double previous_t = 0;
-  long settled_samples = 0;
-  for (size_t a = 0; a < n; ++a) {
-    result.agents[a].name = scene.agents()[a].name;
-    result.agents[a].role = scene.agents()[a].role;
-  }
   ValidateRunSettings(settings);
+  const size_t n = scene.agents().size();
+  const size_t thresholds = settings.settle_thresholds.size();
+  RunnerState state;
+  if (options.resume) {
+    state = *options.resume;
+    const RunnerState& r = state;
+    if (r.result.agents.size() != n || r.last_above_01.size() != n || r.last_above_001.size() != n ||
+        r.previous_error.size() != n || r.settled_squares.size() != n || r.last_above_threshold.size() != n ||
+        r.result.settle_thresholds != settings.settle_thresholds || r.step < 0 || r.step > StepCount(settings)) {
+      throw std::invalid_argument("the runner state to resume from does not fit this scene and these settings");
+    }
+    for (const auto& t : r.last_above_threshold) {
+      if (t.size() != thresholds) throw std::invalid_argument("the runner state to resume from does not fit these settings");
+    }
+    if (static_cast<double>(r.step) * settings.timestep != simulation.time()) {
+      throw std::invalid_argument("the runner state to resume from is at another time than the simulation");
+    }
+    state.result.status = RunResult::Status::kCompleted;
+    state.result.message.clear();
+    state.result.signal = 0;
+  } else {
+    state.result.agents.resize(n);
+    state.result.settling_time = settings.settling_time.value_or(settings.duration / 2);
+    state.result.settle_thresholds = settings.settle_thresholds;
+    state.late_from = settings.duration / 2;
+    state.last_above_01.assign(n, -1);
+    state.last_above_001.assign(n, -1);
+    state.last_above_threshold.assign(n, std::vector<double>(thresholds, -1));
+    state.previous_error.assign(n, 0);
+    state.settled_squares.assign(n, 0);
+    for (size_t a = 0; a < n; ++a) {
+      state.result.agents[a].name = scene.agents()[a].name;
+      state.result.agents[a].role = scene.agents()[a].role;
+    }
+  }
+  RunResult& result = state.result;
   const long steps = StepCount(settings);
   const long every = SampleEvery(settings);
   std::vector<AgentSample> samples;
   Eigen::VectorXd hand_points;
-  double next_progress = 0;
 
   auto take_sample = [&](double t) {
     simulation.Sample(&samples);
     if (sink) sink->Write(t, samples);
     const bool settled = t >= result.settling_time;
-    if (settled) ++settled_samples;
+    if (settled) ++state.settled_samples;
     for (size_t a = 0; a < n; ++a) {
       AgentSummary& s = result.agents[a];
       const AgentSample& x = samples[a];
       if (result.samples > 0) {
-        s.iae += 0.5 * (t - previous_t) * (previous_error[a] + x.error);
-        s.ise += 0.5 * (t - previous_t) * (previous_error[a] * previous_error[a] + x.error * x.error);
+        s.iae += 0.5 * (t - state.previous_t) * (state.previous_error[a] + x.error);
+        s.ise += 0.5 * (t - state.previous_t) * (state.previous_error[a] * state.previous_error[a] + x.error * x.error);
       }
-      previous_error[a] = x.error;
-      if (settled) settled_squares[a] += x.error * x.error;
+      state.previous_error[a] = x.error;
+      if (settled) state.settled_squares[a] += x.error * x.error;
       for (size_t k = 0; k < thresholds; ++k) {
-        if (x.error >= settings.settle_thresholds[k]) last_above_threshold[a][k] = t;
+        if (x.error >= settings.settle_thresholds[k]) state.last_above_threshold[a][k] = t;
       }
       s.final_error = x.error;
       s.max_error = std::max(s.max_error, x.error);
-      if (x.error >= 0.1) last_above_01[a] = t;
-      if (x.error >= 0.01) last_above_001[a] = t;
+      if (x.error >= 0.1) state.last_above_01[a] = t;
+      if (x.error >= 0.01) state.last_above_001[a] = t;
       s.peak_F = std::max(s.peak_F, std::fabs(x.input.F));
       s.peak_T = std::max(s.peak_T, std::fabs(x.input.T));
       s.peak_sway = std::max(s.peak_sway, std::fabs(x.motion.v));
@@ -186,28 +244,40 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
         s.gamma_max = std::max(s.gamma_max.value_or(*x.gamma), *x.gamma);
       }
     }
-    previous_t = t;
+    state.previous_t = t;
     const ClosestApproach closest = ClosestPair(samples);
     if (closest.distance < result.closest.distance) {
       result.closest = closest;
       result.closest.time = t;
     }
     result.shape_error_final = ShapeErrorOf(scene.formation(), samples, &hand_points);
-    if (t >= settings.duration / 2) result.shape_error_late_max = std::max(result.shape_error_late_max, result.shape_error_final);
+    if (t >= state.late_from) result.shape_error_late_max = std::max(result.shape_error_late_max, result.shape_error_final);
     ++result.samples;
     if (options.after_sample) options.after_sample(simulation);
   };
+  const bool checkpoints = options.checkpoint && options.checkpoint_every > 0;
+  auto checkpoint_if_due = [&](bool now) {
+    if (!checkpoints) return;
+    if (!now && simulation.time() < state.next_checkpoint * (1 - 1e-12)) return;
+    while (state.next_checkpoint <= simulation.time() * (1 + 1e-12)) state.next_checkpoint += options.checkpoint_every;
+    options.checkpoint(simulation, state);
+  };
 
   try {
-    take_sample(0.0);
-    for (long k = 1; k <= steps; ++k) {
+    if (!options.resume) {
+      take_sample(0.0);
+      state.next_checkpoint = options.checkpoint_every;
+    }
+    while (state.step < steps) {
       if (options.stop && options.stop->load()) {
         result.status = RunResult::Status::kInterrupted;
         result.message = "interrupted at t = " + std::to_string(simulation.time()) + " s";
         result.signal = options.stop->load();
+        checkpoint_if_due(true);
         break;
       }
       simulation.Step();
+      const long k = ++state.step;
       // the step's input, held over it: effort and peaks at every step, not only the samples'
       const std::vector<ControlInput>& in = simulation.step_inputs();
       const double h = settings.timestep;
@@ -222,11 +292,13 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
         s.step_peak_T = std::max(s.step_peak_T, std::fabs(T));
       }
       if (k % every == 0 || k == steps) take_sample(static_cast<double>(k) * settings.timestep);
-      if (options.progress && simulation.time() >= next_progress) {
+      if (options.progress && simulation.time() >= state.next_progress) {
         options.progress(simulation.time(), settings.duration);
-        next_progress += 0.5;
+        state.next_progress += 0.5;
       }
+      checkpoint_if_due(k == steps);
     }
+    if (options.resume && state.step == steps && result.status == RunResult::Status::kCompleted) checkpoint_if_due(true);
   } catch (const DivergenceError& e) {
     result.status = RunResult::Status::kDiverged;
     result.message = e.what();
@@ -253,10 +325,11 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
       if (s.final_error >= threshold) return std::nullopt;
       return last_above < 0 ? 0.0 : last_above + period;
     };
-    s.settle_time_01 = settle(last_above_01[a], 0.1);
-    s.settle_time_001 = settle(last_above_001[a], 0.01);
-    for (size_t k = 0; k < thresholds; ++k) s.settle_times.push_back(settle(last_above_threshold[a][k], settings.settle_thresholds[k]));
-    s.rms_settled = settled_samples > 0 ? std::sqrt(settled_squares[a] / static_cast<double>(settled_samples)) : 0;
+    s.settle_time_01 = settle(state.last_above_01[a], 0.1);
+    s.settle_time_001 = settle(state.last_above_001[a], 0.01);
+    s.settle_times.clear();
+    for (size_t k = 0; k < thresholds; ++k) s.settle_times.push_back(settle(state.last_above_threshold[a][k], settings.settle_thresholds[k]));
+    s.rms_settled = state.settled_samples > 0 ? std::sqrt(state.settled_squares[a] / static_cast<double>(state.settled_samples)) : 0;
     if (result.samples > 0) {
       s.saturated_F /= static_cast<double>(result.samples);
       s.saturated_T /= static_cast<double>(result.samples);

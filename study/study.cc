@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flotilla/current.h"
+#include "flotilla/hash.h"
 #include "flotilla/render_api.h"
 #include "flotilla/law_registry.h"
 
@@ -37,12 +38,7 @@ std::string Num(double x) {
   return text;
 }
 
-std::string Fnv(const std::string& bytes, uint64_t h = 14695981039346656037ull) {
-  for (char c : bytes) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-  char text[17];
-  std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(h));
-  return text;
-}
+std::string Fnv(const std::string& bytes, uint64_t h = Fnv1a::kOffset) { return Fnv1a(h).Add(bytes).hex(); }
 
 std::string ReadFile(const std::string& path, const std::string& what) {
   struct stat st;

@@ -10,6 +10,8 @@
 #include <optional>
 #include <vector>
 
+#include "flotilla/hash.h"  // SplitMix64 (Steele, Lea, Flood 2014)
+
 namespace flotilla {
 
 // What a scene says of its current (flotilla/current, flotilla/current_variation).
@@ -63,7 +65,6 @@ class NormalStream {
   std::optional<double> spare_;
 };
 
-uint64_t SplitMix64(uint64_t x);  // Steele, Lea, Flood (2014): a 64-bit mix
 
 // The seed of one random part of a run (e.g. "current"), from the run's seed.
 uint64_t StreamSeed(uint64_t seed, const char* part, uint64_t index = 0);

@@ -34,8 +34,19 @@ class OutputFile {
   OutputFile(const OutputFile&) = delete;
   OutputFile& operator=(const OutputFile&) = delete;
 
+  // A file that a checkpointed run writes under a fixed name beside its final one, so that a
+  // resumed run finds it (a checkpoint says how much of it is good). `resume_at` < 0: created
+  // afresh (O_EXCL); otherwise the file there (a regular file of this user's, not a link) is
+  // opened, and must hold at least `resume_at` bytes: Cut(resume_at) goes on from there. Throws
+  // OutputError.
+  OutputFile(std::string path, std::string in_progress_path, long long resume_at);
+
   void Write(std::string_view bytes);  // buffered; throws OutputError on a failed write
   void Flush();                        // writes the buffer out
+  void Sync();                         // Flush, then fdatasync: on disk before a checkpoint says so
+  void Cut(long long size);            // Flush, then drop what is beyond `size` and go on from there
+  // reads `count` bytes from `offset` of what is written so far (after a Flush)
+  std::string Read(long long offset, size_t count) const;
   // flushes, syncs and closes, all checked: after this only the rename is left, so several
   // files can be closed first and committed together
   void Close();
@@ -43,6 +54,9 @@ class OutputFile {
   void Commit();
   // closes and removes the temporary file; never throws
   void Abandon() noexcept;
+  // closes, flushing what it can, and leaves the file where it is (an in-progress file for a
+  // resume); never throws
+  void Keep() noexcept;
 
   const std::string& path() const { return path_; }
   // for writers that open the file themselves (e.g. libavformat): write here, then Commit()
@@ -97,7 +111,9 @@ class OutputDirectory {
   // trusted further), what this run will write (`names`), and the temporaries of the previous
   // run's, then claims `names` for this run. Refuses (before removing anything) what
   // CheckReplaceable refuses.
-  void Claim(const std::vector<std::string>& names, const std::vector<std::string>& known);
+  // `keep`: of `names`, files a resumed run goes on with (left in place, still claimed).
+  void Claim(const std::vector<std::string>& names, const std::vector<std::string>& known,
+             const std::vector<std::string>& keep = {});
 
  private:
   std::string path_;

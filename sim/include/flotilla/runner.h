@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "flotilla/hash.h"
 #include "flotilla/output_file.h"
 #include "flotilla/simulation.h"
 
@@ -80,14 +81,27 @@ class TeeSink final : public SampleSink {
 class CsvTrajectoryWriter final : public SampleSink {
  public:
   CsvTrajectoryWriter(const std::string& path, const Scene& scene);
+  // A checkpointed run's: written into `in_progress` (OutputFile's in-progress file), afresh when
+  // `resume_bytes` < 0, else going on after that file's first `resume_bytes` bytes, which must
+  // hash to `resume_fnv1a64` (throws OutputError saying so)
+  CsvTrajectoryWriter(const std::string& path, const Scene& scene, const std::string& in_progress, long long resume_bytes,
+                      uint64_t resume_fnv1a64);
   void Write(double t, const std::vector<AgentSample>& samples) override;
   void Close() { file_.Close(); }  // all written and closed; Commit() only renames
   void Commit() { file_.Commit(); }
+  void Sync() { file_.Sync(); }    // on disk: what a checkpoint may count on
+  void Keep() noexcept { file_.Keep(); }  // leave the in-progress file for a resume
   const std::string& path() const { return file_.path(); }
   const std::string& temporary_path() const { return file_.temporary_path(); }  // whole after Close()
+  uint64_t bytes() const { return bytes_; }  // written so far, and their FNV-1a
+  uint64_t fnv1a64() const { return hash_.value(); }
 
  private:
+  void Put(std::string_view bytes);
+  void Prepare(const Scene& scene);
   OutputFile file_;
+  uint64_t bytes_ = 0;
+  Fnv1a hash_;
   const Formation& formation_;
   bool actuated_ = false;  // F_saturated, T_saturated are 0 or 1, else empty
   std::vector<std::string> prefixes_;  // ",<agent>,<role>," per agent, quoted as needed
@@ -101,10 +115,31 @@ double ShapeErrorOf(const Formation& formation, const std::vector<AgentSample>& 
 // A CSV field: as it is, or quoted with doubled quotes when it holds a comma, quote or line break.
 std::string CsvField(const std::string& text);
 
+// The runner's own state between two steps: the step count and everything the summary
+// accumulates, before RunSimulation turns it into a RunResult. With the simulation's state it is
+// the whole state of a run (checkpoint.h): a run resumed from both ends exactly as it would have.
+struct RunnerState {
+  long step = 0;  // steps done
+  RunResult result;  // accumulating: sums, peaks and counts; the fractions and settle times come at the end
+  double late_from = 0;  // the shape error's "second half" starts here (duration / 2 of the first run)
+  std::vector<double> last_above_01, last_above_001, previous_error, settled_squares;
+  std::vector<std::vector<double>> last_above_threshold;
+  double previous_t = 0, next_progress = 0, next_checkpoint = 0;
+  long settled_samples = 0;
+};
+
 struct RunOptions {
   const std::atomic<int>* stop = nullptr;             // non-zero ends the run early (a signal)
   std::function<void(double t, double end)> progress;  // called every simulated half second
   std::function<void(const Simulation&)> after_sample;  // e.g. the video renderer
+  // Checkpoints: every `checkpoint_every` simulated seconds (at the first step at or after each
+  // multiple, after its sample), when the run stops early, and at its end, `checkpoint` gets the
+  // simulation and the runner's state. An exception from it ends the run as failed.
+  double checkpoint_every = 0;
+  std::function<void(const Simulation&, const RunnerState&)> checkpoint;
+  // go on from this runner state (the simulation already set to the matching state) instead of
+  // from t = 0; its settling time and windows stay the first run's
+  const RunnerState* resume = nullptr;
 };
 
 // Steps two simulations of the same scene side by side for `steps` steps and returns each agent's

@@ -1,0 +1,402 @@
+#include "flotilla/checkpoint.h"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "flotilla/hash.h"
+
+namespace flotilla {
+namespace {
+
+constexpr char kMagic[] = "FLOTILLA CHECKPOINT\n";  // 20 bytes, then the format number
+constexpr uint32_t kFormat = 1;                     // raised with every change of the layout below
+static_assert(sizeof(double) == 8 && std::numeric_limits<double>::is_iec559, "doubles are IEEE 754 binary64");
+
+class Writer {
+ public:
+  void U64(uint64_t x) {
+    for (int i = 0; i < 8; ++i) out_ += static_cast<char>((x >> (8 * i)) & 0xff);
+  }
+  void I64(int64_t x) { U64(static_cast<uint64_t>(x)); }
+  void F64(double x) {
+    uint64_t bits;
+    std::memcpy(&bits, &x, 8);
+    U64(bits);
+  }
+  void Bool(bool x) { out_ += x ? '\1' : '\0'; }
+  void Str(const std::string& s) {
+    U64(s.size());
+    out_ += s;
+  }
+  void Doubles(const std::vector<double>& v) {
+    U64(v.size());
+    for (double x : v) F64(x);
+  }
+  void OptF64(const std::optional<double>& x) {
+    Bool(x.has_value());
+    F64(x.value_or(0));
+  }
+  void Vec(const Vec2& v) {
+    F64(v.x());
+    F64(v.y());
+  }
+  std::string& bytes() { return out_; }
+
+ private:
+  std::string out_;
+};
+
+class Reader {
+ public:
+  Reader(std::string_view in, const std::string& path) : in_(in), path_(path) {}
+  [[noreturn]] void Fail(const std::string& why) const {
+    throw CheckpointError(path_ + ": not a usable checkpoint: " + why + " (at byte " + std::to_string(at_) + ")");
+  }
+  uint64_t U64() {
+    Need(8);
+    uint64_t x = 0;
+    for (int i = 0; i < 8; ++i) x |= static_cast<uint64_t>(static_cast<unsigned char>(in_[at_ + i])) << (8 * i);
+    at_ += 8;
+    return x;
+  }
+  int64_t I64() { return static_cast<int64_t>(U64()); }
+  double F64() {
+    const uint64_t bits = U64();
+    double x;
+    std::memcpy(&x, &bits, 8);
+    return x;
+  }
+  bool Bool() {
+    Need(1);
+    const char c = in_[at_++];
+    if (c != 0 && c != 1) Fail("a flag is neither 0 nor 1");
+    return c == 1;
+  }
+  // a count of items of at least `item_bytes` each: never more than the bytes left could hold
+  size_t Count(size_t item_bytes) {
+    const uint64_t n = U64();
+    if (item_bytes > 0 && n > (in_.size() - at_) / item_bytes) Fail("a length of " + std::to_string(n) + " is beyond the file's end");
+    return static_cast<size_t>(n);
+  }
+  std::string Str() {
+    const size_t n = Count(1);
+    std::string s(in_.substr(at_, n));
+    at_ += n;
+    return s;
+  }
+  std::vector<double> Doubles() {
+    std::vector<double> v(Count(8));
+    for (double& x : v) x = F64();
+    return v;
+  }
+  std::optional<double> OptF64() {
+    const bool has = Bool();
+    const double x = F64();
+    return has ? std::optional<double>(x) : std::nullopt;
+  }
+  Vec2 Vec() {
+    const double x = F64();
+    return Vec2(x, F64());
+  }
+  size_t at() const { return at_; }
+
+ private:
+  void Need(size_t n) const {
+    if (in_.size() - at_ < n) Fail("the file ends early (it was cut off?)");
+  }
+  std::string_view in_;
+  const std::string& path_;
+  size_t at_ = 0;
+};
+
+void WriteSettings(Writer& w, const RunSettings& s) {
+  w.Str(s.law);
+  w.F64(s.duration);
+  w.F64(s.timestep);
+  w.F64(s.sample_period);
+  w.Bool(s.sample_period_given);
+  w.F64(s.boundary_layer);
+  w.OptF64(s.gamma);
+  w.U64(s.gains.size());
+  for (const auto& [name, value] : s.gains) {
+    w.Str(name);
+    w.F64(value);
+  }
+  w.Bool(s.disturbances);
+  w.U64(s.seed);
+  w.OptF64(s.settling_time);
+  w.Doubles(s.settle_thresholds);
+  w.Bool(s.euler);
+  w.I64(s.threads);
+  w.U64(s.engine == RunSettings::Engine::kSingleModel ? 1 : 0);
+}
+
+RunSettings ReadSettings(Reader& r) {
+  RunSettings s;
+  s.law = r.Str();
+  s.duration = r.F64();
+  s.timestep = r.F64();
+  s.sample_period = r.F64();
+  s.sample_period_given = r.Bool();
+  s.boundary_layer = r.F64();
+  s.gamma = r.OptF64();
+  for (size_t i = 0, n = r.Count(16); i < n; ++i) {
+    std::string name = r.Str();
+    s.gains.emplace_back(std::move(name), r.F64());
+  }
+  s.disturbances = r.Bool();
+  s.seed = r.U64();
+  s.settling_time = r.OptF64();
+  s.settle_thresholds = r.Doubles();
+  s.euler = r.Bool();
+  const int64_t threads = r.I64();
+  if (threads < 1 || threads > 1024) r.Fail("threads = " + std::to_string(threads));
+  s.threads = static_cast<int>(threads);
+  const uint64_t engine = r.U64();
+  if (engine > 1) r.Fail("an unknown engine");
+  s.engine = engine == 1 ? RunSettings::Engine::kSingleModel : RunSettings::Engine::kVesselModels;
+  return s;
+}
+
+void WriteObservation(Writer& w, const FollowerObservation& o) {
+  for (double x : {o.own.psi, o.own.u, o.own.v, o.own.r, o.own.cos_psi, o.own.sin_psi}) w.F64(x);
+  w.U64(o.relative_position.size());
+  for (const Vec2& p : o.relative_position) w.Vec(p);
+  w.U64(o.relative_velocity.size());
+  for (const Vec2& v : o.relative_velocity) w.Vec(v);
+}
+
+FollowerObservation ReadObservation(Reader& r) {
+  FollowerObservation o;
+  double own[6];
+  for (double& x : own) x = r.F64();
+  o.own = OwnState(own[0], own[1], own[2], own[3], own[4], own[5]);
+  o.relative_position.resize(r.Count(16));
+  for (Vec2& p : o.relative_position) p = r.Vec();
+  o.relative_velocity.resize(r.Count(16));
+  for (Vec2& v : o.relative_velocity) v = r.Vec();
+  return o;
+}
+
+void WriteMessages(Writer& w, const std::vector<std::vector<LinkMessage>>& m) {
+  w.U64(m.size());
+  for (const auto& row : m) {
+    w.U64(row.size());
+    for (const LinkMessage& x : row) {
+      w.Vec(x.h);
+      w.Vec(x.v);
+    }
+  }
+}
+
+std::vector<std::vector<LinkMessage>> ReadMessages(Reader& r) {
+  std::vector<std::vector<LinkMessage>> m(r.Count(8));
+  for (auto& row : m) {
+    row.resize(r.Count(32));
+    for (LinkMessage& x : row) {
+      x.h = r.Vec();
+      x.v = r.Vec();
+    }
+  }
+  return m;
+}
+
+void WriteSimulation(Writer& w, const SimulationState& s) {
+  w.Str(s.engine);
+  w.I64(s.steps);
+  w.Doubles(s.plant);
+  w.Doubles(s.z);
+  const ControllerDiscreteState& d = s.discrete;
+  w.I64(d.updates);
+  w.U64(d.held_input.size());
+  for (const ControlInput& in : d.held_input) {
+    w.F64(in.F);
+    w.F64(in.T);
+  }
+  w.Doubles(d.held_state_dot);
+  w.U64(d.measured.size());
+  for (const FollowerObservation& o : d.measured) WriteObservation(w, o);
+  WriteMessages(w, d.history);
+  WriteMessages(w, d.held_message);
+  w.I64(d.messages_lost);
+  w.I64(d.messages_delivered);
+}
+
+SimulationState ReadSimulation(Reader& r) {
+  SimulationState s;
+  s.engine = r.Str();
+  s.steps = r.I64();
+  s.plant = r.Doubles();
+  s.z = r.Doubles();
+  ControllerDiscreteState& d = s.discrete;
+  d.updates = r.I64();
+  d.held_input.resize(r.Count(16));
+  for (ControlInput& in : d.held_input) {
+    in.F = r.F64();
+    in.T = r.F64();
+  }
+  d.held_state_dot = r.Doubles();
+  d.measured.resize(r.Count(64));
+  for (FollowerObservation& o : d.measured) o = ReadObservation(r);
+  d.history = ReadMessages(r);
+  d.held_message = ReadMessages(r);
+  d.messages_lost = r.I64();
+  d.messages_delivered = r.I64();
+  return s;
+}
+
+void WriteRunner(Writer& w, const RunnerState& s) {
+  w.I64(s.step);
+  const RunResult& r = s.result;
+  w.I64(r.samples);
+  w.F64(r.shape_error_final);
+  w.F64(r.shape_error_late_max);
+  w.F64(r.settling_time);
+  w.Doubles(r.settle_thresholds);
+  w.F64(r.closest.distance);
+  w.F64(r.closest.time);
+  w.I64(r.closest.a);
+  w.I64(r.closest.b);
+  w.U64(r.agents.size());
+  for (const AgentSummary& a : r.agents) {
+    w.Str(a.name);
+    w.U64(a.role == Role::kLeader ? 1 : 0);
+    for (double x : {a.final_error, a.max_error, a.peak_F, a.peak_T, a.peak_sway, a.saturated_F, a.saturated_T, a.iae, a.ise,
+                     a.effort_F, a.effort_T, a.effort_F2, a.effort_T2, a.step_peak_F, a.step_peak_T}) {
+      w.F64(x);
+    }
+    w.OptF64(a.gamma_final);
+    w.OptF64(a.gamma_max);
+  }
+  w.F64(s.late_from);
+  for (const auto* v : {&s.last_above_01, &s.last_above_001, &s.previous_error, &s.settled_squares}) w.Doubles(*v);
+  w.U64(s.last_above_threshold.size());
+  for (const auto& v : s.last_above_threshold) w.Doubles(v);
+  w.F64(s.previous_t);
+  w.F64(s.next_progress);
+  w.F64(s.next_checkpoint);
+  w.I64(s.settled_samples);
+}
+
+RunnerState ReadRunner(Reader& r) {
+  RunnerState s;
+  s.step = r.I64();
+  RunResult& result = s.result;
+  result.samples = r.I64();
+  result.shape_error_final = r.F64();
+  result.shape_error_late_max = r.F64();
+  result.settling_time = r.F64();
+  result.settle_thresholds = r.Doubles();
+  result.closest.distance = r.F64();
+  result.closest.time = r.F64();
+  result.closest.a = static_cast<int>(r.I64());
+  result.closest.b = static_cast<int>(r.I64());
+  result.agents.resize(r.Count(8 + 8 + 15 * 8 + 18));
+  for (AgentSummary& a : result.agents) {
+    a.name = r.Str();
+    const uint64_t role = r.U64();
+    if (role > 1) r.Fail("an unknown role");
+    a.role = role == 1 ? Role::kLeader : Role::kFollower;
+    for (double* x : {&a.final_error, &a.max_error, &a.peak_F, &a.peak_T, &a.peak_sway, &a.saturated_F, &a.saturated_T, &a.iae,
+                      &a.ise, &a.effort_F, &a.effort_T, &a.effort_F2, &a.effort_T2, &a.step_peak_F, &a.step_peak_T}) {
+      *x = r.F64();
+    }
+    a.gamma_final = r.OptF64();
+    a.gamma_max = r.OptF64();
+  }
+  const int agents = static_cast<int>(result.agents.size());
+  if (result.closest.a < -1 || result.closest.a >= agents || result.closest.b < -1 || result.closest.b >= agents) {
+    r.Fail("the closest pair names no agent");
+  }
+  s.late_from = r.F64();
+  for (auto* v : {&s.last_above_01, &s.last_above_001, &s.previous_error, &s.settled_squares}) *v = r.Doubles();
+  s.last_above_threshold.resize(r.Count(8));
+  for (auto& v : s.last_above_threshold) v = r.Doubles();
+  s.previous_t = r.F64();
+  s.next_progress = r.F64();
+  s.next_checkpoint = r.F64();
+  s.settled_samples = r.I64();
+  return s;
+}
+
+}  // namespace
+
+std::string SerializeCheckpoint(const Checkpoint& c) {
+  Writer w;
+  w.bytes().append(kMagic, sizeof(kMagic) - 1);
+  w.U64(kFormat);
+  w.Str(FLOTILLA_VERSION);
+  w.Str(c.scene_path);
+  w.Str(c.scene_fnv1a64);
+  w.Str(c.working_directory);
+  w.Bool(c.allow_scene_libraries);
+  WriteSettings(w, c.settings);
+  w.F64(c.checkpoint_every);
+  WriteSimulation(w, c.simulation);
+  WriteRunner(w, c.runner);
+  w.U64(c.csv_bytes);
+  w.U64(c.csv_fnv1a64);
+  w.U64(Fnv1a64(w.bytes()));
+  return std::move(w.bytes());
+}
+
+Checkpoint ParseCheckpoint(std::string_view bytes, const std::string& path) {
+  const size_t magic = sizeof(kMagic) - 1;
+  if (bytes.size() < magic + 16 || bytes.substr(0, magic) != std::string_view(kMagic, magic)) {
+    throw CheckpointError(path + ": not a Flotilla checkpoint (it does not start with \"FLOTILLA CHECKPOINT\")");
+  }
+  Reader r(bytes.substr(magic), path);
+  const uint64_t format = r.U64();
+  if (format != kFormat) {
+    throw CheckpointError(path + ": a checkpoint of format " + std::to_string(format) + "; this Flotilla reads format " +
+                          std::to_string(kFormat) + " only");
+  }
+  Checkpoint c;
+  c.flotilla_version = r.Str();
+  if (c.flotilla_version != FLOTILLA_VERSION) {
+    throw CheckpointError(path + ": written by Flotilla " + c.flotilla_version + ", not by this one (" + FLOTILLA_VERSION +
+                          "): a run resumes only on the version that started it");
+  }
+  {
+    uint64_t stored = 0;
+    for (int i = 0; i < 8; ++i) stored |= static_cast<uint64_t>(static_cast<unsigned char>(bytes[bytes.size() - 8 + i])) << (8 * i);
+    if (stored != Fnv1a64(bytes.substr(0, bytes.size() - 8))) throw CheckpointError(path + ": damaged: its checksum does not match");
+  }
+  c.scene_path = r.Str();
+  c.scene_fnv1a64 = r.Str();
+  c.working_directory = r.Str();
+  c.allow_scene_libraries = r.Bool();
+  c.settings = ReadSettings(r);
+  c.checkpoint_every = r.F64();
+  if (!(c.checkpoint_every > 0) || !std::isfinite(c.checkpoint_every)) r.Fail("a checkpoint interval that is not a number > 0");
+  c.simulation = ReadSimulation(r);
+  c.runner = ReadRunner(r);
+  c.csv_bytes = r.U64();
+  c.csv_fnv1a64 = r.U64();
+  r.U64();  // the checksum
+  if (magic + r.at() != bytes.size()) r.Fail("bytes after the checksum");
+  return c;
+}
+
+void CheckCheckpointFits(const Checkpoint& c, const Scene& scene, const std::string& path) {
+  const std::string now = FileFnv1a(scene.path());
+  if (now != c.scene_fnv1a64) {
+    throw CheckpointError(path + ": the scene '" + scene.path() + "' has changed since the run started (FNV-1a " + now +
+                          ", the checkpoint's " + c.scene_fnv1a64 + ")");
+  }
+  const size_t n = scene.agents().size();
+  if (c.runner.result.agents.size() != n) {
+    throw CheckpointError(path + ": the checkpoint has " + std::to_string(c.runner.result.agents.size()) +
+                          " agents, the scene " + std::to_string(n));
+  }
+  for (size_t a = 0; a < n; ++a) {
+    if (c.runner.result.agents[a].name != scene.agents()[a].name) {
+      throw CheckpointError(path + ": agent " + std::to_string(a) + " is '" + c.runner.result.agents[a].name +
+                            "' in the checkpoint, '" + scene.agents()[a].name + "' in the scene");
+    }
+  }
+  if (c.simulation.steps != c.runner.step) throw CheckpointError(path + ": the simulation's and the runner's step counts differ");
+}
+
+}  // namespace flotilla
