@@ -136,10 +136,17 @@ struct FormationRenderer::Impl {
       if (trail.size() > trail_points / kTrailStride) trail.pop_front();
     }
     ++frames;
-    mj_kinematics(model.get(), data);
-    mj_camlight(model.get(), data);
+    const mjModel* m = model.get();
+    mjData* d = data;
+    CallMujoco([m, d] {
+      mj_kinematics(m, d);
+      mj_camlight(m, d);
+    });
     FollowFleet(samples);
-    mjv_updateScene(model.get(), data, &option, nullptr, &camera, mjCAT_ALL, &scn);
+    mjvOption* opt = &option;
+    mjvCamera* cam = &camera;
+    mjvScene* out = &scn;
+    CallMujoco([m, d, opt, cam, out] { mjv_updateScene(m, d, opt, nullptr, cam, mjCAT_ALL, out); });
 
     // trails, triangles between hand points, desired hand points
     double worst = 0;
@@ -162,11 +169,16 @@ struct FormationRenderer::Impl {
     }
 
     const mjrRect viewport = gl->viewport();
-    mjr_render(viewport, &scn, gl->context());
+    const mjrContext* context = gl->context();
     char left[256], right[256];
     std::snprintf(left, sizeof(left), "time\nlaw\nlargest follower error");
     std::snprintf(right, sizeof(right), "%.2f s\n%s\n%.4f m", t, law.c_str(), worst);
-    mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, viewport, left, right, gl->context());
+    const char* l = left;
+    const char* r = right;
+    CallMujoco([viewport, out, context, l, r] {
+      mjr_render(viewport, out, context);
+      mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, viewport, l, r, context);
+    });
     gl->ReadRgb(rgb);
   }
 };

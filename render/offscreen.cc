@@ -49,7 +49,13 @@ OffscreenContext::OffscreenContext(const mjModel* m, int width, int height, int 
     throw;
   }
   mj_deleteModel(sized);
-  mjr_setBuffer(mjFB_OFFSCREEN, &context_);
+  try {
+    CallMujoco([context] { mjr_setBuffer(mjFB_OFFSCREEN, context); });
+  } catch (...) {
+    mjr_freeContext(&context_);
+    OSMesaDestroyContext(impl_->osmesa);
+    throw;
+  }
   if (context_.currentBuffer != mjFB_OFFSCREEN) {
     mjr_freeContext(&context_);
     OSMesaDestroyContext(impl_->osmesa);
@@ -66,7 +72,10 @@ void OffscreenContext::ReadRgb(std::vector<uint8_t>* rgb) {
   const size_t row = static_cast<size_t>(width_) * 3;
   bottom_up_.resize(row * height_);
   rgb->resize(row * height_);
-  mjr_readPixels(bottom_up_.data(), nullptr, viewport(), &context_);
+  unsigned char* pixels = bottom_up_.data();
+  const mjrRect where = viewport();
+  const mjrContext* context = &context_;
+  CallMujoco([pixels, where, context] { mjr_readPixels(pixels, nullptr, where, context); });
   // OpenGL rows run bottom-up
   for (int y = 0; y < height_; ++y) {
     std::memcpy(rgb->data() + row * y, bottom_up_.data() + row * (height_ - 1 - y), row);

@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -21,6 +22,7 @@
 #include <unordered_map>
 
 #include "flotilla/law_library.h"
+#include "flotilla/mujoco_call.h"
 #include "flotilla/law_registry.h"
 #include "flotilla/limits.h"
 #include "mjcf_facts.h"
@@ -151,8 +153,18 @@ std::string ReadText(const std::string& path) {
 mjModel* CompileText(const std::string& path, const std::string& text, bool from_file, const std::string& where) {
   char message[1024] = "";
   mjModel* m = nullptr;
+  // MuJoCo's own errors (mju_error: memory) end the compile here, never unwinding through it
+  auto compile = [&m, &message](const char* file, const mjVFS* vfs) {
+    try {
+      char* text = message;
+      CallMujoco([&m, file, vfs, text] { m = mj_loadXML(file, vfs, text, 1024); });
+    } catch (const MujocoError& e) {
+      std::snprintf(message, sizeof(message), "%s", e.what());
+      m = nullptr;
+    }
+  };
   if (from_file) {
-    m = mj_loadXML(path.c_str(), nullptr, message, sizeof(message));
+    compile(path.c_str(), nullptr);
   } else {
     static std::atomic<unsigned long> counter{0};
     const std::string name = (std::filesystem::path(path).parent_path() /
@@ -164,7 +176,7 @@ mjModel* CompileText(const std::string& path, const std::string& text, bool from
       throw SceneError(path + ": MuJoCo's VFS refused the file");
     }
     std::memcpy(vfs.filedata[vfs.nfile - 1], text.data(), text.size());
-    m = mj_loadXML(name.c_str(), &vfs, message, sizeof(message));
+    compile(name.c_str(), &vfs);
     mj_deleteVFS(&vfs);
   }
   if (!m) throw SceneError(path + ": not a loadable MJCF model" + where + ": " + message);
@@ -1154,7 +1166,13 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
   std::vector<VesselKinematics> initial(scene.vessels_.size());
   for (size_t p = 0, a = 0; p < scene.parts_.size(); ++p) {
     const mjModel* part = scene.parts_[p].get();
-    const std::unique_ptr<mjData, void (*)(mjData*)> data(mj_makeData(part), mj_deleteData);  // owned: a refusal below throws
+    mjData* made = nullptr;
+    try {
+      CallMujoco([part, &made] { made = mj_makeData(part); });
+    } catch (const MujocoError& e) {
+      custom.Fail("model", std::string("MuJoCo could not make its data (") + e.what() + ")");
+    }
+    const std::unique_ptr<mjData, void (*)(mjData*)> data(made, mj_deleteData);  // owned: a refusal below throws
     if (!data) custom.Fail("model", "MuJoCo could not allocate its data (the scene is too large for this machine)");
     for (; a < scene.vessels_.size() && scene.vessel_part_[a] == static_cast<int>(p); ++a) {
       initial[a] = GetVesselKinematics(part, data.get(), scene.vessels_[a]);

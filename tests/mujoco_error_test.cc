@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdlib>
+#include <functional>
 #include <thread>
 
 #include "flotilla/generate.h"
@@ -130,6 +132,71 @@ TEST(MujocoErrors, NestedCallsEachCatchTheirOwnAndLeaveNoStaleJumpPoint) {
   // a C++ exception out of the body (not through MuJoCo) restores the jump point too
   EXPECT_THROW(CallMujoco([] { throw std::runtime_error("ours"); }), std::runtime_error);
   EXPECT_THROW(mju_error("after"), MujocoError);  // thrown, not a jump into a frame that is gone
+}
+
+// MuJoCo's allocator failing (its mju_error "Could not allocate memory") at each allocation in
+// turn, while a scene loads (mj_loadXML, mj_makeData) and while both engines are built
+// (mj_copyModel, mj_loadXML, mj_makeData): every time a clean exception, never a crash or a throw
+// through MuJoCo's frames; and afterwards everything works as before.
+std::atomic<long> g_allocations{0};
+std::atomic<long> g_fail_at{-1};  // the allocation that fails; -1: none
+void* CountingMalloc(size_t size) {
+  const long n = g_allocations.fetch_add(1);
+  if (n == g_fail_at.load()) return nullptr;
+  return std::aligned_alloc(64, (size + 63) / 64 * 64);
+}
+void PlainFree(void* p) { std::free(p); }
+
+TEST(MujocoErrors, EveryAllocationThatFailsInALoadOrABuildIsACleanError) {
+  const std::string path = testing::SourceDir() + "/scenes/paper_four_usv.xml";
+  mju_user_malloc = CountingMalloc;
+  mju_user_free = PlainFree;
+  auto count = [](const std::function<void()>& work) {
+    g_fail_at = -1;
+    g_allocations = 0;
+    work();
+    return g_allocations.load();
+  };
+  const long load = count([&] { Scene::Load(path); });
+  ASSERT_GT(load, 3);
+  int failed = 0;
+  for (long k = 0; k < load; ++k) {
+    g_allocations = 0;
+    g_fail_at = k;
+    try {
+      Scene::Load(path);
+      ADD_FAILURE() << "allocation " << k << " failed, yet the scene loaded";
+    } catch (const SceneError& e) {
+      EXPECT_NE(std::string(e.what()).find("Could not allocate memory"), std::string::npos) << k << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+      ++failed;
+    }
+  }
+  EXPECT_EQ(failed, load);
+  g_fail_at = -1;
+  const Scene scene = Scene::Load(path);
+  for (const auto engine : {RunSettings::Engine::kVesselModels, RunSettings::Engine::kSingleModel}) {
+    RunSettings settings = RunSettings::FromScene(scene);
+    settings.engine = engine;
+    settings.duration = 0.1;
+    const long build = count([&] { MakeSimulation(scene, settings); });
+    ASSERT_GT(build, 1);
+    for (long k = 0; k < build; ++k) {
+      g_allocations = 0;
+      g_fail_at = k;
+      try {
+        MakeSimulation(scene, settings);
+        ADD_FAILURE() << "allocation " << k << " failed, yet the engine was built";
+      } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("Could not allocate memory"), std::string::npos) << k << ": " << e.what();
+      }
+    }
+    g_fail_at = -1;
+    auto simulation = MakeSimulation(scene, settings);
+    EXPECT_EQ(RunSimulation(*simulation, scene, settings, nullptr).status, RunResult::Status::kCompleted);
+  }
+  mju_user_malloc = nullptr;
+  mju_user_free = nullptr;
 }
 
 }  // namespace
