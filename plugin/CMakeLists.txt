@@ -1,4 +1,4 @@
-add_library(flotilla_hydrodynamics hydrodynamics.cc force_terms.cc mujoco_call.cc)
+add_library(flotilla_hydrodynamics hydrodynamics.cc force_terms.cc mujoco_call.cc data_context.cc)
 target_include_directories(flotilla_hydrodynamics PUBLIC include)
 target_link_libraries(flotilla_hydrodynamics PUBLIC flotilla_vessel flotilla_environment mujoco::mujoco)
 flotilla_warnings(flotilla_hydrodynamics)

@@ -22,16 +22,20 @@ ModelRegistry<const Hydrodynamics>& GetRegistry() {
 }
 std::once_flag g_install_once;
 mjfGeneric g_previous_passive = nullptr;
-thread_local long t_passive_calls = 0;  // how often this thread applied hydrodynamics
 
 void PassiveCallback(const mjModel* m, mjData* d) {
   // nothing may unwind through MuJoCo's frames: a failure ends the MuJoCo call instead
   char failure[512] = "";
   try {
     if (g_previous_passive) g_previous_passive(m, d);
-    if (const Hydrodynamics* hydro = GetRegistry().Find(m)) {
-      hydro->Apply(m, d);
-      ++t_passive_calls;
+    if (DataContext* context = GetDataContext(m, d)) {
+      // an engine's data: its own hydrodynamics, found from d alone
+      if (context->hydrodynamics) {
+        context->hydrodynamics->Apply(m, d, context->first_vessel);
+        ++context->passives;
+      }
+    } else if (const Hydrodynamics* hydro = GetRegistry().Find(m)) {
+      hydro->Apply(m, d, 0);  // data a user steps by hand, of a model with hydrodynamics attached
     }
   } catch (const std::exception& e) {
     std::snprintf(failure, sizeof(failure), "hydrodynamics: %s", e.what());
@@ -252,9 +256,6 @@ Hydrodynamics::~Hydrodynamics() { GetRegistry().Remove(model_); }
 
 bool HydrodynamicsCallbackInstalled() { return mjcb_passive == PassiveCallback; }
 
-long HydrodynamicsAppliedOnThisThread() { return t_passive_calls; }
-
-void Hydrodynamics::AttachData(const mjData* d, int first) { first_vessel_[d] = first; }
 
 namespace {
 
@@ -270,9 +271,7 @@ void WriteMassBlock(const mjModel* m, mjData* d, int dof, const double w[3][3]) 
 
 }  // namespace
 
-void Hydrodynamics::Apply(const mjModel* m, mjData* d) const {
-  auto attached = first_vessel_.find(d);
-  const int first = attached == first_vessel_.end() ? 0 : attached->second;
+void Hydrodynamics::Apply(const mjModel* m, mjData* d, int first) const {
   for (size_t k = 0; k < vessels_.size(); ++k) {
     const VesselBinding& v = vessels_[k];
     if (v.kinematic) {

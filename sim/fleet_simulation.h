@@ -191,17 +191,9 @@ class FleetSimulation : public Simulation {
 };
 
 
-// the control stage of a model's mjData, as MuJoCo's mjcb_control calls it
-class ControlTarget {
- public:
-  virtual ~ControlTarget() = default;
-  virtual void Control(const mjModel* m, mjData* d) = 0;
-};
-
-// routes mjcb_control for model m to target until UnregisterControl(m)
-void RegisterControl(const mjModel* m, ControlTarget* target);
-void UnregisterControl(const mjModel* m);
-long ControlsAppliedOnThisThread();  // how many times mjcb_control applied ours on this thread
+// makes mjcb_control ours (once per process, chaining to what was there): it applies the control
+// stage an engine's data names in its DataContext (data_context.h)
+void InstallControlCallback();
 
 // throws std::runtime_error when mjcb_control or mjcb_passive is no longer ours: a run would
 // complete with the wrong physics and say nothing

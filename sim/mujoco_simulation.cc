@@ -18,7 +18,6 @@
 namespace flotilla {
 namespace {
 
-using internal::ControlTarget;
 using internal::FleetSimulation;
 
 std::string Number(double x) {
@@ -63,7 +62,7 @@ std::string GroupXml(const std::vector<std::pair<const mjModel*, const VesselBin
   return "<mujoco model=\"vessels\"><compiler angle=\"radian\"/>"
          "<option gravity=\"0 0 0\"><flag contact=\"disable\" constraint=\"disable\" equality=\"disable\" "
          "frictionloss=\"disable\" limit=\"disable\" gravity=\"disable\"/></option>"
-         "<size nstack=\"" + std::to_string(1000 + 250 * vessels.size()) + "\" njmax=\"1\" nconmax=\"1\" nuserdata=\"1\"/>"
+         "<size nstack=\"" + std::to_string(1000 + 250 * vessels.size()) + "\" njmax=\"1\" nconmax=\"1\" nuserdata=\"" + std::to_string(1 + kDataContextSlots) + "\"/>"
          "<worldbody>" + bodies + "</worldbody><actuator>" + motors + "</actuator><!-- kinematic " + marks + " --></mujoco>";
 }
 
@@ -179,6 +178,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
                                                                                          kVesselsPerModel)))),
         barrier_(threads_) {
     try {
+      internal::InstallControlCallback();
       const int n = static_cast<int>(scene.agents().size());
       stage_count_ = settings.euler ? 1 : 4;
       single_model_ = single_model;
@@ -223,8 +223,6 @@ class MujocoFleetSimulation final : public FleetSimulation {
           if (plain) throw std::logic_error("a vessel model is not bias-free");
           model->bias_free = true;
           model->first_in_userdata = true;
-          internal::RegisterControl(model->model, model.get());
-          model->registered = true;
           it = models_.emplace(xml, std::move(model)).first;
         }
         group.model = it->second.get();
@@ -330,22 +328,22 @@ class MujocoFleetSimulation final : public FleetSimulation {
   }
 
  private:
-  struct GroupModel final : ControlTarget {
+  struct GroupModel {
     explicit GroupModel(MujocoFleetSimulation* s) : simulation(s) {}
-    ~GroupModel() override {
-      if (registered) internal::UnregisterControl(model);
+    ~GroupModel() {
       hydro.reset();
       if (model) mj_deleteModel(model);
     }
     GroupModel(const GroupModel&) = delete;
     GroupModel& operator=(const GroupModel&) = delete;
-    // MuJoCo's control stage: these vessels' inputs, computed for the stage by the controllers
-    void Control(const mjModel*, mjData* d) override {
-      const auto first = first_in_userdata ? static_cast<size_t>(d->userdata[0]) : 0;
-      for (size_t k = 0; k < motor_F.size(); ++k) {
-        const ControlInput& in = simulation->stage_inputs_[first + k];
-        d->ctrl[motor_F[k]] = in.F;
-        d->ctrl[motor_T[k]] = in.T;
+    // MuJoCo's control stage (mjcb_control, through the data's context): these vessels' inputs,
+    // computed for the stage by the controllers
+    static void Control(void* target, const mjModel*, mjData* d, int first) {
+      const GroupModel& g = *static_cast<const GroupModel*>(target);
+      for (size_t k = 0; k < g.motor_F.size(); ++k) {
+        const ControlInput& in = g.simulation->stage_inputs_[static_cast<size_t>(first) + k];
+        d->ctrl[g.motor_F[k]] = in.F;
+        d->ctrl[g.motor_T[k]] = in.T;
       }
     }
     MujocoFleetSimulation* simulation;
@@ -354,11 +352,11 @@ class MujocoFleetSimulation final : public FleetSimulation {
     std::vector<int> motor_F, motor_T;  // actuator ids of vessel k's inputs
     bool first_in_userdata = false;     // several data share this model: userdata[0] is the first agent
     bool bias_free = false;             // GroupXml's vessels alone: see VesselForward
-    bool registered = false;            // with the control callback's registry
   };
   struct Group {
     GroupModel* model = nullptr;
     mjData* data = nullptr;
+    std::unique_ptr<DataContext> context;  // what the callbacks find in data (a stable address)
     int first = 0, count = 0;  // agents first .. first + count - 1, bodies v0 ..
     bool at_origin = false;    // every vessel's body sits at the origin, unrotated: qpos is its pose
     std::vector<int> prescribed;  // its maneuvering prescribed leaders, set on their trajectory
@@ -373,6 +371,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
     mjModel* copy = nullptr;
     CallMujoco([source, &copy] { copy = mj_copyModel(nullptr, source); });
     model->model = copy;
+    copy->nuserdata += kDataContextSlots;  // the scene's own user data stay where they are
     HydrodynamicsOptions options;
     options.environment = &environment_;
     options.named_hulls = &scene_.named_hulls();  // the copy keeps no class names
@@ -389,8 +388,6 @@ class MujocoFleetSimulation final : public FleetSimulation {
       if (v.qpos_adr != 3 * a || v.dof_adr != 3 * a) throw std::logic_error("scene model: vessel dofs are not contiguous");
     }
     if (copy->nq != 3 * n || copy->nv != 3 * n) throw std::logic_error("scene model: joints other than the vessels'");
-    internal::RegisterControl(model->model, model.get());
-    model->registered = true;
     Group group;
     group.first = 0;
     group.count = n;
@@ -420,8 +417,14 @@ class MujocoFleetSimulation final : public FleetSimulation {
     mjData* data = nullptr;
     CallMujoco([m, &data] { data = mj_makeData(m); });
     group.data = data;
-    if (group.model->first_in_userdata) group.data->userdata[0] = group.first;  // whose inputs its control stage applies
-    group.model->hydro->AttachData(data, group.first);  // and whose environment
+    if (group.model->first_in_userdata) group.data->userdata[0] = group.first;  // for a reader of the data
+    // whose hydrodynamics, environment and inputs the callbacks apply to this data
+    group.context = std::make_unique<DataContext>();
+    group.context->hydrodynamics = group.model->hydro.get();
+    group.context->first_vessel = group.first;
+    group.context->control = &GroupModel::Control;
+    group.context->control_target = group.model;
+    SetDataContext(m, data, group.context.get());
     for (int k = 0; k < group.count; ++k) {
       SetVesselKinematics(m, group.data, group.model->hydro->vessels()[k], scene_.agents()[group.first + k].initial);
     }
@@ -531,13 +534,14 @@ class MujocoFleetSimulation final : public FleetSimulation {
     CallMujoco([this, s, begin, end] {
       for (int gi = begin; gi < end; ++gi) {
         Group& g = groups_[gi];
-        const long controls = internal::ControlsAppliedOnThisThread(), passives = HydrodynamicsAppliedOnThisThread();
+        DataContext& c = *g.context;
+        const long controls = c.controls, passives = c.passives;
         internal::VesselForward(g.model->model, g.data, g.model->bias_free);
         // the callbacks in place are ours (checked before the step); here: MuJoCo ran each once
-        if (internal::ControlsAppliedOnThisThread() != controls + 1 || HydrodynamicsAppliedOnThisThread() != passives + 1) {
+        if (c.controls != controls + 1 || c.passives != passives + 1) {
           throw std::runtime_error("MuJoCo's forward pass did not run Flotilla's control and passive callbacks once each (" +
-                                   std::to_string(internal::ControlsAppliedOnThisThread() - controls) + " and " +
-                                   std::to_string(HydrodynamicsAppliedOnThisThread() - passives) + " times)");
+                                   std::to_string(c.controls - controls) + " and " + std::to_string(c.passives - passives) +
+                                   " times)");
         }
         std::copy(g.data->qvel, g.data->qvel + g.v0.size(), g.kq[s].begin());
         std::copy(g.data->qacc, g.data->qacc + g.v0.size(), g.kv[s].begin());

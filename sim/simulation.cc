@@ -14,7 +14,7 @@
 #include "flotilla/law_registry.h"
 #include "flotilla/limits.h"
 #include "flotilla/hydrodynamics.h"
-#include "flotilla/model_registry.h"
+#include "flotilla/data_context.h"
 
 namespace flotilla {
 
@@ -128,22 +128,18 @@ std::vector<std::string> ForceTermNames() { return HydrodynamicsOptions{}.terms;
 
 namespace internal {
 namespace {
-// control callbacks are process-wide: dispatch by model (each simulation owns its models)
-ModelRegistry<ControlTarget>& GetControlRegistry() {
-  static ModelRegistry<ControlTarget> registry;
-  return registry;
-}
 std::once_flag g_control_once;
 mjfGeneric g_previous_control = nullptr;
-thread_local long t_control_calls = 0;  // how often this thread's controls were applied
 
 void ControlCallback(const mjModel* m, mjData* d) {
   // nothing may unwind through MuJoCo's frames: a failure ends the MuJoCo call instead
   char failure[512] = "";
   try {
-    if (ControlTarget* target = GetControlRegistry().Find(m)) {
-      target->Control(m, d);
-      ++t_control_calls;
+    // an engine's data names its own control stage; anything else is another library's
+    DataContext* context = GetDataContext(m, d);
+    if (context && context->control) {
+      context->control(context->control_target, m, d, context->first_vessel);
+      ++context->controls;
     } else if (g_previous_control) {
       g_previous_control(m, d);
     }
@@ -159,17 +155,12 @@ void ControlCallback(const mjModel* m, mjData* d) {
 
 }  // namespace
 
-void RegisterControl(const mjModel* m, ControlTarget* target) {
+void InstallControlCallback() {
   std::call_once(g_control_once, [] {
     g_previous_control = mjcb_control;
     mjcb_control = ControlCallback;
   });
-  GetControlRegistry().Add(m, target);
 }
-
-void UnregisterControl(const mjModel* m) { GetControlRegistry().Remove(m); }
-
-long ControlsAppliedOnThisThread() { return t_control_calls; }
 
 void CheckCallbacks() {
   if (mjcb_control != ControlCallback) {
@@ -185,7 +176,6 @@ void CheckCallbacks() {
 }  // namespace internal
 
 namespace {
-using internal::ControlTarget;
 using internal::FleetSimulation;
 
 //---------------------------------------------------------------------------------------------

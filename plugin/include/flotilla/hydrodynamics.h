@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "flotilla/data_context.h"
 #include "flotilla/environment.h"
 #include "flotilla/force_terms.h"
 #include "flotilla/mujoco_call.h"
@@ -72,9 +73,10 @@ struct HydrodynamicsOptions {
 // Throws std::runtime_error naming the vessel and the parameter when something is wrong.
 std::vector<VesselBinding> FindVessels(const mjModel* m, const HydrodynamicsOptions& options = {});
 
-// Attaches hydrodynamics to a model for the lifetime of this object. Per-model state lives in a
-// process-wide registry keyed by the model, so any number of models may be simulated at once,
-// also from several threads. Clears MuJoCo's "simple body" shortcut on the vessels, which would
+// Attaches hydrodynamics to a model for the lifetime of this object: mjcb_passive applies it to
+// an engine's data through the data's own context (data_context.h), and to data a user steps by
+// hand through a process-wide table keyed by the model; any number of models may be simulated at
+// once, also from several threads. Clears MuJoCo's "simple body" shortcut on the vessels, which would
 // otherwise make mj_factorM drop the added-mass couplings.
 class Hydrodynamics {
  public:
@@ -87,12 +89,9 @@ class Hydrodynamics {
   const mjModel* model() const { return model_; }
   const std::vector<std::unique_ptr<ForceTerm>>& terms() const { return terms_; }
 
-  // Vessel k of data d is vessel first + k of the environment (0 unless attached). Before any
-  // step of d: the table is read without a lock while stepping.
-  void AttachData(const mjData* d, int first);
-
-  // Applies the hydrodynamics of this model to d; what the passive callback calls.
-  void Apply(const mjModel* m, mjData* d) const;
+  // Applies the hydrodynamics of this model to d, whose vessel k is vessel first + k of the
+  // environment; what the passive callback calls.
+  void Apply(const mjModel* m, mjData* d, int first = 0) const;
 
  private:
   const mjModel* model_;
@@ -100,15 +99,11 @@ class Hydrodynamics {
   std::unique_ptr<Environment> own_environment_;
   const Environment* environment_ = nullptr;
   std::vector<std::unique_ptr<ForceTerm>> terms_;
-  std::unordered_map<const mjData*, int> first_vessel_;
 };
 
 // Whether MuJoCo's passive callback is still ours (another library may have replaced it since a
 // Hydrodynamics was built; the simulations check before every step).
 bool HydrodynamicsCallbackInstalled();
-// How many times the passive callback applied hydrodynamics on this thread: a simulation checks
-// that each mj_forward did, once.
-long HydrodynamicsAppliedOnThisThread();
 
 // Pose and body-frame velocity of a vessel in d: [x, y, psi] from the body's model pose and its
 // joints (valid right after mj_step, when d->xpos still shows the previous state), [u, v, r].
