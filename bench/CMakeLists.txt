@@ -14,3 +14,8 @@ target_link_libraries(process_benchmark PRIVATE benchmark::benchmark)
 target_compile_definitions(process_benchmark PRIVATE FLOTILLA_BINARY="$<TARGET_FILE:flotilla>" FLOTILLA_SOURCE_DIR="${FLOTILLA_SOURCE_DIR}")
 add_dependencies(process_benchmark flotilla)
 flotilla_warnings(process_benchmark)
+
+add_executable(checkpoint_benchmark checkpoint_benchmark.cc)
+target_link_libraries(checkpoint_benchmark PRIVATE flotilla_sim benchmark::benchmark)
+target_compile_definitions(checkpoint_benchmark PRIVATE FLOTILLA_MODELS_DIR="${FLOTILLA_SOURCE_DIR}/models")
+flotilla_warnings(checkpoint_benchmark)

@@ -118,6 +118,20 @@ void BM_RunFleetOneSecond(benchmark::State& state) {
   Time(state, {kBinary, "run", path, "--duration", "1", "--sample-period", "1", "--threads", "2", "--out", out}, out);
 }
 
+// `flotilla run --resume` of a 100,000-vessel run from its checkpoint (the run itself, 0.1 s with
+// a checkpoint at the end, is made once beforehand): scene load, checkpoint, the CSV checked, the
+// summary written
+void BM_ResumeFleet(benchmark::State& state) {
+  const std::string path = Fleet(static_cast<int>(state.range(0)));
+  if (path.empty()) return state.SkipWithError("flotilla generate failed");
+  const std::string out = (Scratch() / ("resume_" + std::to_string(state.range(0)))).string();
+  std::filesystem::remove_all(out);
+  const std::string run = kBinary + " run " + path + " --duration 0.1 --sample-period 0.1 --threads 2 --no-plots "
+                          "--checkpoint-every 0.1 --out " + out + " > /dev/null";
+  if (std::system(run.c_str()) != 0) return state.SkipWithError("the run to resume failed");
+  Time(state, {kBinary, "run", "--resume", out, "--no-plots"});
+}
+
 BENCHMARK(BM_Help)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_CheckPaper)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MujocoTestspeedPaper)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -130,5 +144,7 @@ BENCHMARK(BM_RunFleetOneSecond)->Arg(10000)->Unit(benchmark::kMillisecond)->UseR
 BENCHMARK(BM_RunFleetOneSecond)->Name("BM_RunFleetOneSecond100k")->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
+
+BENCHMARK(BM_ResumeFleet)->Name("BM_ResumeFleet100k")->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 BENCHMARK_MAIN();

@@ -15,11 +15,17 @@
 #include <thread>
 #include <cmath>
 #include <csignal>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <sstream>
 #include <mutex>
 #include <type_traits>
 
 #include "check.h"
+#include "flotilla/checkpoint.h"
 #include "flotilla/formation_video.h"
+#include "flotilla/hash.h"
 #include "flotilla/law_api.h"
 #include "flotilla/law_library.h"
 #include "flotilla/law_registry.h"
@@ -552,11 +558,18 @@ class Recorder final : public SampleSink {
   std::vector<std::vector<AgentSample>> samples;
 };
 
+// A run's whole state at its end (or at a stop): what `Scene.run(resume=...)` goes on from, and
+// what State.save writes as a checkpoint file (checkpoint.h).
+struct PyState {
+  std::shared_ptr<const Checkpoint> checkpoint;
+};
+
 struct PyResult {
   std::shared_ptr<const Scene> scene;
   RunSettings settings;
   RunResult result;
   std::shared_ptr<Recorder> record;
+  PyState state;
 
   py::ssize_t rows() const { return static_cast<py::ssize_t>(record->times.size()); }
   py::ssize_t agents() const { return static_cast<py::ssize_t>(scene->agents().size()); }
@@ -614,8 +627,10 @@ void CheckRecordFits(const Scene& scene, const RunSettings& settings) {
   }
 }
 
-// Runs with the GIL released; Ctrl-C (checked at every sample) ends the run.
-RunResult RunReleased(const PyScene& s, const RunSettings& settings, SampleSink* sink) {
+// Runs with the GIL released; Ctrl-C (checked at every sample) ends the run. From `resume`'s
+// state when given; `end` gets the state the run ended in.
+RunResult RunReleased(const PyScene& s, const RunSettings& settings, SampleSink* sink, const Checkpoint* resume = nullptr,
+                      Checkpoint* end = nullptr) {
   auto errors = std::make_shared<PythonErrors>();
   std::atomic<int> stop{0};
   RunResult result;
@@ -623,11 +638,21 @@ RunResult RunReleased(const PyScene& s, const RunSettings& settings, SampleSink*
     WithoutGil([&] {
       RunScope scope(errors);
       auto simulation = MakeSimulation(*s.scene, settings);
+      if (resume) simulation->SetState(resume->simulation);
       RunOptions options;
       options.stop = &stop;
       options.after_sample = [&](const Simulation&) {
         if (Interrupted(*errors)) stop.store(SIGINT);
       };
+      if (resume) options.resume = &resume->runner;
+      if (end) {
+        // only at a stop and at the end
+        options.checkpoint_every = std::numeric_limits<double>::infinity();
+        options.checkpoint = [end](const Simulation& sim, const RunnerState& runner) {
+          end->simulation = sim.GetState();
+          end->runner = runner;
+        };
+      }
       result = RunSimulation(*simulation, *s.scene, settings, sink, options);
     });
   } catch (const py::error_already_set&) {
@@ -645,13 +670,45 @@ RunResult RunReleased(const PyScene& s, const RunSettings& settings, SampleSink*
   return result;
 }
 
-PyResult RunScene(const PyScene& s, const py::kwargs& overrides) {
+PyResult RunScene(const PyScene& s, const py::kwargs& given) {
   PyResult r;
   r.scene = s.scene;
-  r.settings = WithOverrides(s, overrides);
+  py::kwargs overrides = given;
+  std::shared_ptr<const Checkpoint> resume;
+  if (overrides.contains("resume")) {
+    const py::object from = overrides["resume"];
+    PyDict_DelItemString(overrides.ptr(), "resume");
+    if (!py::isinstance<PyState>(from)) throw py::type_error("resume: a flotilla.State (Result.state or State.load), not " + std::string(py::str(from.get_type())));
+    resume = from.cast<const PyState&>().checkpoint;
+    CheckCheckpointFits(*resume, *s.scene, "resume");
+    for (const auto& [key, value] : overrides) {
+      if (key.cast<std::string>() != "duration") {
+        throw py::value_error("resume: the run goes on with its own settings; only duration (to extend it) may be given, not " +
+                              key.cast<std::string>());
+      }
+    }
+    r.settings = resume->settings;
+    const double reached = static_cast<double>(resume->runner.step) * r.settings.timestep;
+    if (overrides.contains("duration")) {
+      const double duration = overrides["duration"].cast<double>();
+      if (!(duration >= reached * (1 - 1e-12))) {
+        throw py::value_error("resume: duration " + std::to_string(duration) + " s is before the state's t = " + std::to_string(reached) + " s");
+      }
+      r.settings.duration = duration;
+    }
+    Validate(*s.scene, r.settings);
+  } else {
+    r.settings = WithOverrides(s, overrides);
+  }
   CheckRecordFits(*s.scene, r.settings);
   r.record = std::make_shared<Recorder>();
-  r.result = RunReleased(s, r.settings, r.record.get());
+  auto end = std::make_shared<Checkpoint>();
+  end->scene_path = s.scene->path();
+  end->scene_fnv1a64 = FileFnv1a(s.scene->path());
+  end->settings = r.settings;
+  end->checkpoint_every = 1;
+  r.result = RunReleased(s, r.settings, r.record.get(), resume.get(), end.get());
+  r.state.checkpoint = end;
   return r;
 }
 
@@ -838,7 +895,9 @@ PYBIND11_MODULE(_flotilla, m) {
             }
             return ToPython(report);
           }, "what `flotilla check --json` prints, as a dict")
-      .def("run", &RunScene, "runs the scene with its settings and these overrides; returns a Result")
+      .def("run", &RunScene, "runs the scene with its settings and these overrides; returns a Result. "
+           "resume=STATE (a Result's state, or State.load(path)) goes on from it, with its settings (duration= extends it): "
+           "the same samples and summary as a run never stopped; the Result then holds the samples from there on")
       .def("__repr__", [](const PyScene& s) { return "<flotilla.Scene '" + s.scene->path() + "', law " + s.settings.law + ">"; });
 
   // the settings as attributes too: set one and it is checked at once
@@ -858,7 +917,30 @@ PYBIND11_MODULE(_flotilla, m) {
   m.def("compare", &CompareScene, py::arg("scene"), py::arg("tolerance") = 1e-4,
         "MuJoCo against the analytic model, as `flotilla compare --json`: a dict");
 
+  py::class_<PyState>(m, "State", "a run's whole state where it ended: Scene.run(resume=state) goes on from it")
+      .def_property_readonly("time", [](const PyState& s) {
+        return static_cast<double>(s.checkpoint->runner.step) * s.checkpoint->settings.timestep;
+      })
+      .def("save", [](const PyState& s, const std::string& path) {
+        WriteFileAtomically(CheckedPath(path, "State.save"), SerializeCheckpoint(*s.checkpoint));
+      }, py::arg("path"), "writes it as a checkpoint file (the format of `flotilla run`'s checkpoint.bin)")
+      .def_static("load", [](const std::string& path) {
+        std::ifstream in(CheckedPath(path, "State.load"), std::ios::binary);
+        if (!in) throw py::value_error(path + ": cannot open it: " + std::strerror(errno));
+        std::stringstream bytes;
+        bytes << in.rdbuf();
+        PyState s;
+        s.checkpoint = std::make_shared<const Checkpoint>(ParseCheckpoint(bytes.str(), path));
+        return s;
+      }, py::arg("path"), "reads a checkpoint file (State.save's, or a run directory's checkpoint.bin)")
+      .def("__repr__", [](const PyState& s) {
+        return "<flotilla.State of '" + s.checkpoint->scene_path + "' at t = " +
+               std::to_string(static_cast<double>(s.checkpoint->runner.step) * s.checkpoint->settings.timestep) + " s>";
+      });
+
   py::class_<PyResult>(m, "Result", "a finished run: numpy arrays by sample (rows) and agent (columns)")
+      .def_property_readonly("state", [](const PyResult& r) { return r.state; },
+                             "the run's whole state where it ended: Scene.run(resume=result.state) goes on from it")
       .def_property_readonly("status", [](const PyResult& r) { return ToString(r.result.status); })
       .def_property_readonly("message", [](const PyResult& r) { return r.result.message; })
       .def_property_readonly("end_time", [](const PyResult& r) { return r.result.end_time; })

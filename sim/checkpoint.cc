@@ -382,8 +382,8 @@ Checkpoint ParseCheckpoint(std::string_view bytes, const std::string& path) {
 void CheckCheckpointFits(const Checkpoint& c, const Scene& scene, const std::string& path) {
   const std::string now = FileFnv1a(scene.path());
   if (now != c.scene_fnv1a64) {
-    throw CheckpointError(path + ": the scene '" + scene.path() + "' has changed since the run started (FNV-1a " + now +
-                          ", the checkpoint's " + c.scene_fnv1a64 + ")");
+    throw CheckpointError(path + ": the checkpoint's scene was '" + c.scene_path + "' of FNV-1a " + c.scene_fnv1a64 + "; '" +
+                          scene.path() + "' (FNV-1a " + now + ") is not that file as it was: it has changed since the run started, or is another scene");
   }
   const size_t n = scene.agents().size();
   if (c.runner.result.agents.size() != n) {

@@ -234,7 +234,7 @@ TEST(Checkpoint, WhatDoesNotBelongIsRefusedWithTheReason) {
   // the scene changed since
   Checkpoint other = c;
   other.scene_fnv1a64 = "0123456789abcdef";
-  EXPECT_NE(message(SerializeCheckpoint(other)).find("has changed since the run started"), std::string::npos);
+  EXPECT_NE(message(SerializeCheckpoint(other)).find("is not that file as it was: it has changed since the run started, or is another scene"), std::string::npos);
   other = c;
   other.runner.result.agents[2].name = "usv9";
   EXPECT_NE(message(SerializeCheckpoint(other)).find("agent 2 is 'usv9' in the checkpoint, 'usv3' in the scene"), std::string::npos);
