@@ -19,6 +19,7 @@
 #include "flotilla/law_registry.h"
 #include "flotilla/limits.h"
 #include "flotilla/output_file.h"
+#include "flotilla/settings.h"
 #include "flotilla/figures.h"
 #include "run.h"
 
@@ -85,31 +86,43 @@ int CheckedExit(int code) {
   return code;
 }
 
-// options shared by run and compare
-void AddOverrides(CLI::App* command, flotilla::Overrides* o) {
-  std::string laws;
-  for (const std::string& name : flotilla::LawNames()) laws += (laws.empty() ? "" : ", ") + name;
-  command->add_option("--law", o->law, "a registered law: velocity (law 1), no-velocity (law 2)" +
-                                           std::string(flotilla::LawNames().size() > 2 ? ", ... (" + laws + ")" : "") +
-                                           "; default: the scene's");  // checked once law libraries are loaded
-  command->add_option("--gain", o->gains, "override one of the law's gains: NAME=VALUE (repeatable)")
-      ->allow_extra_args(false);
-  command->add_option("--duration", o->duration, "simulated seconds; default: the scene's")->check(Real(0, kBig, true));
-  command->add_option("--dt", o->dt, "time step in seconds; default: the scene's (1 ms)")
-      ->check(Real(flotilla::limits::kMinTimestep, flotilla::limits::kMaxTimestep));
-  command->add_option("--boundary-layer", o->boundary_layer, "use sat(x/EPS) instead of sgn; 0 for sgn")
-      ->check(Real(0, kBig));
-  command->add_option("--gamma", o->gamma, "override the law's switching gain γ")->check(Real(0, kBig));
-  command->add_flag("--no-disturbances", o->no_disturbances, "ignore the scene's disturbances w(t)");
-  command->add_option("--seed", o->seed, "seed of the environment's random parts (the current's variation ...); default: the scene's flotilla/seed, else 1")
-      ->check(CLI::Range(uint64_t{0}, uint64_t{9007199254740992ull}));
-  command->add_flag("--euler", o->euler, "semi-implicit Euler (as MuJoCo's) instead of RK4");
-  command->add_option("--threads", o->threads, "threads stepping the vessels (default 1; results are identical)")
-      ->check(Integer(1, 64));
-  command->add_option("--engine", o->engine,
-                      "vessels (default): the vessels in small MuJoCo models of their own, 8 per model, linear in "
-                      "the fleet and parallel; single: the scene's one MuJoCo model; both step with the same RK4")
-      ->check(CLI::IsMember({"single", "vessels"}));
+// the run settings' options, shared by run and compare: one per setting of the schema
+// (settings.h), with its help and its range
+void AddOverrides(CLI::App* command, flotilla::Overrides* o, bool with_sample_period) {
+  using flotilla::SettingSpec;
+  for (const SettingSpec& spec : flotilla::RunSettingSchema()) {
+    if (spec.option.empty() || (spec.name == "sample_period" && !with_sample_period)) continue;
+    std::string help = spec.doc;
+    if (spec.name == "law") {
+      std::string laws;
+      for (const std::string& name : flotilla::LawNames()) laws += (laws.empty() ? "" : ", ") + name;
+      help += " (registered: " + laws + ")";
+    }
+    if (!spec.unit.empty()) help += "; in " + spec.unit;
+    if (spec.type != SettingSpec::Type::kBool) help += "; default: " + spec.default_value;
+    if (!spec.depends.empty()) help += "; " + spec.depends;
+    switch (spec.type) {
+      case SettingSpec::Type::kBool:
+        command->add_flag(spec.option, o->flags[spec.name], help);
+        break;
+      case SettingSpec::Type::kGains:
+        command->add_option(spec.option, o->gains, help + "; NAME=VALUE, repeatable")->allow_extra_args(false);
+        break;
+      case SettingSpec::Type::kNumber:
+      case SettingSpec::Type::kOptionalNumber:
+        command->add_option(spec.option, o->values[spec.name], help)->check(Real(spec.lo, spec.hi, spec.lo_open));
+        break;
+      case SettingSpec::Type::kInteger:
+        command->add_option(spec.option, o->values[spec.name], help)
+            ->check(Integer(static_cast<long>(spec.lo), static_cast<long>(spec.hi)));
+        break;
+      case SettingSpec::Type::kText: {
+        CLI::Option* option = command->add_option(spec.option, o->values[spec.name], help);
+        if (!spec.choices.empty()) option->check(CLI::IsMember(spec.choices));
+        break;  // a law is checked once the law libraries are loaded
+      }
+    }
+  }
 }
 
 // one path per --law-library, so that the scene after it stays the scene
@@ -161,10 +174,7 @@ int main(int argc, char** argv) {
       ->check(Real(0, kBig, true));
   run_scene->excludes(resume);
   run_out->excludes(resume);
-  run->add_option("--sample-period", run_command.overrides.sample_period,
-                  "seconds between CSV samples, at least dt (default: the scene's, else 0.01)")
-      ->check(Real(0, kBig, true));
-  AddOverrides(run, &run_command.overrides);
+  AddOverrides(run, &run_command.overrides, true);
   AddLawLibraries(run, &law_libraries, &run_command.load);
   run->add_flag("--video", run_command.video, "also write DIR/video.mp4 (H.264, yuv420p)");
   bool no_plots = false;
@@ -185,6 +195,11 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"INT", "TERM", "HUP"}))
       ->group("");  // hidden from --help
 
+  bool settings_json = false;
+  CLI::App* settings = app.add_subcommand("settings", "List the run settings: the options of run and compare, Python's "
+                                                      "Scene.set / run keywords, a study's parameters.");
+  settings->add_flag("--json", settings_json, "print a JSON array instead of text");
+
   flotilla::PlotCommand plot_command;
   CLI::App* plot = app.add_subcommand(
       "plot", "Draw a finished run's figures again from DIR/trajectory.csv and DIR/summary.json (into DIR), or, given "
@@ -203,7 +218,7 @@ int main(int argc, char** argv) {
   compare->add_option("--tolerance", compare_command.tolerance, "largest allowed deviation in m (default 1e-4)")
       ->check(Real(0, kBig, true));
   compare->add_flag("--json", compare_command.json, "print one JSON object instead of text");
-  AddOverrides(compare, &compare_command.overrides);
+  AddOverrides(compare, &compare_command.overrides, false);
   AddLawLibraries(compare, &law_libraries, &compare_command.load);
 
   flotilla::SweepCommand sweep_command;
@@ -249,8 +264,13 @@ int main(int argc, char** argv) {
     try {
       app.get_subcommand(argv[1]);
     } catch (const CLI::OptionNotFound&) {
-      std::fprintf(stderr, "flotilla: '%s' is not a command: check, run, plot, compare, sweep or generate (flotilla --help)\n",
-                   argv[1]);
+      // the commands as defined, so that the list cannot go stale
+      std::string names;
+      const auto commands = app.get_subcommands([](const CLI::App*) { return true; });
+      for (size_t i = 0; i < commands.size(); ++i) {
+        names += (i == 0 ? "" : i + 1 == commands.size() ? " or " : ", ") + commands[i]->get_name();
+      }
+      std::fprintf(stderr, "flotilla: '%s' is not a command: %s (flotilla --help)\n", argv[1], names.c_str());
       return static_cast<int>(CLI::ExitCodes::ExtrasError);
     }
   }
@@ -267,6 +287,7 @@ int main(int argc, char** argv) {
       run_command.figure_formats = flotilla::ParseFigureFormats(figure_formats);
       return CheckedExit(flotilla::Run(run_command));
     }
+    if (settings->parsed()) return CheckedExit(flotilla::PrintSettings(settings_json));
     if (plot->parsed()) return CheckedExit(flotilla::Plot(plot_command));
     if (compare->parsed()) return CheckedExit(flotilla::Compare(compare_command));
     if (sweep->parsed()) {

@@ -23,6 +23,7 @@
 #include "flotilla/render_api.h"
 #include "flotilla/law_registry.h"
 #include "flotilla/output_file.h"
+#include "flotilla/settings.h"
 #include "flotilla/sweep.h"
 
 namespace flotilla {
@@ -157,59 +158,72 @@ void PrintSummary(const RunResult& r, const RunSettings& s) {
 
 }  // namespace
 
+bool Overrides::given(const std::string& name) const {
+  if (name == "gains") return !gains.empty();
+  const auto v = values.find(name);
+  if (v != values.end()) return v->second.has_value();
+  const auto f = flags.find(name);
+  return f != flags.end() && f->second;
+}
+
+std::optional<std::string> Overrides::value(const std::string& name) const {
+  const auto v = values.find(name);
+  return v == values.end() ? std::nullopt : v->second;
+}
+
 RunSettings ApplyOverrides(const Scene& scene, const Overrides& o) {
   RunSettings s = RunSettings::FromScene(scene);
-  if (o.law) {
-    if (!FindLaw(*o.law)) {
-      std::string names;
-      for (const std::string& name : LawNames()) names += (names.empty() ? "" : ", ") + name;
-      throw std::invalid_argument("--law '" + *o.law + "' is not a registered law (" + names +
-                                  "; a law library's laws need --law-library)");
+  // the law first: the gains given are its
+  std::vector<const SettingSpec*> order;
+  for (const SettingSpec& spec : RunSettingSchema()) order.push_back(&spec);
+  std::stable_partition(order.begin(), order.end(), [](const SettingSpec* spec) { return spec->name == "law"; });
+  for (const SettingSpec* spec : order) {
+    if (!o.given(spec->name)) continue;
+    SettingValue value;
+    const std::string text = o.value(spec->name).value_or("");
+    switch (spec->type) {
+      case SettingSpec::Type::kBool:  // a flag says the opposite of the default where its name does
+        value = SettingValue::Bool(spec->option.rfind("--no-", 0) != 0, spec->option);
+        break;
+      case SettingSpec::Type::kInteger:
+        value = SettingValue::Integer(std::strtoll(text.c_str(), nullptr, 10), text);  // CLI11 checked its form and range
+        break;
+      case SettingSpec::Type::kNumber:
+      case SettingSpec::Type::kOptionalNumber:
+        value = SettingValue::Number(std::strtod(text.c_str(), nullptr), text);
+        break;
+      case SettingSpec::Type::kText:
+        value = SettingValue::Text(text, "'" + text + "'");
+        break;
+      case SettingSpec::Type::kGains:
+        value.kind = SettingValue::Kind::kGains;
+        for (const std::string& gain : o.gains) {
+          const size_t eq = gain.find('=');
+          char* end = nullptr;
+          const std::string number = eq == std::string::npos ? "" : gain.substr(eq + 1);
+          const double x = number.empty() ? 0 : std::strtod(number.c_str(), &end);
+          if (eq == std::string::npos || eq == 0 || number.empty() || *end != '\0' || !std::isfinite(x)) {
+            throw std::invalid_argument("--gain '" + gain + "' is not NAME=VALUE with a finite number");
+          }
+          value.gains.emplace_back(gain.substr(0, eq), x);
+        }
+        break;
     }
-    s.law = *o.law;
-  }
-  if (o.duration) {
-    if (!(*o.duration > 0)) throw std::invalid_argument("--duration must be > 0");
-    s.duration = *o.duration;
-  }
-  if (o.dt) {
-    if (!(*o.dt > 0)) throw std::invalid_argument("--dt must be > 0");
-    s.timestep = *o.dt;
-  }
-  if (o.sample_period) {
-    if (!(*o.sample_period > 0)) throw std::invalid_argument("--sample-period must be > 0");
-    s.sample_period = *o.sample_period;
-    s.sample_period_given = true;
-  }
-  // the default sample period follows a coarser --dt; a given one must be at least one step
-  if (!s.sample_period_given) s.sample_period = std::max(s.sample_period, s.timestep);
-  if (o.boundary_layer) {
-    if (*o.boundary_layer < 0) throw std::invalid_argument("--boundary-layer must be >= 0");
-    s.boundary_layer = *o.boundary_layer;
-  }
-  s.gamma = o.gamma;
-  for (const std::string& text : o.gains) {
-    const size_t eq = text.find('=');
-    char* end = nullptr;
-    const std::string value = eq == std::string::npos ? "" : text.substr(eq + 1);
-    const double x = value.empty() ? 0 : std::strtod(value.c_str(), &end);
-    if (eq == std::string::npos || eq == 0 || value.empty() || *end != '\0' || !std::isfinite(x)) {
-      throw std::invalid_argument("--gain '" + text + "' is not NAME=VALUE with a finite number");
+    try {
+      SetRunSetting(scene, &s, spec->name, value);
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      // the schema names a setting's value as Python does; here the option says which
+      throw std::invalid_argument(what.rfind("law '", 0) == 0 ? "--" + what + "; a law library's laws need --law-library"
+                                                              : spec->option + ": " + what);
     }
-    s.gains.emplace_back(text.substr(0, eq), x);
   }
-  s.disturbances = !o.no_disturbances;
-  if (o.seed) s.seed = *o.seed;
-  if (o.euler) s.euler = true;
-  if (o.threads < 1) throw std::invalid_argument("--threads must be at least 1");
-  s.threads = o.threads;
-  s.engine = o.engine == "single" ? RunSettings::Engine::kSingleModel : RunSettings::Engine::kVesselModels;
   try {
     ValidateRunSettings(s);
   } catch (const std::invalid_argument& e) {
     std::string given;
-    for (const auto& [name, value] : {std::pair{"--duration", o.duration}, {"--dt", o.dt}, {"--sample-period", o.sample_period}}) {
-      if (value) given += std::string(given.empty() ? "" : ", ") + name + " " + Optional(value).dump();
+    for (const char* name : {"duration", "dt", "sample_period"}) {
+      if (o.given(name)) given += std::string(given.empty() ? "" : ", ") + FindRunSetting(name)->option + " " + *o.value(name);
     }
     throw std::invalid_argument(scene.path() + ": " + e.what() + (given.empty() ? "" : " (with " + given + ")"));
   }
@@ -350,25 +364,13 @@ constexpr const char* kCsvInProgress = "trajectory.csv.part";
 
 // what --resume may be given besides the directory: the run's settings are its checkpoint's
 void CheckResumeOptions(const RunCommand& c) {
-  const Overrides& o = c.overrides;
-  const Overrides none;
   std::string given;
-  auto add = [&](bool is_given, const char* name) {
+  auto add = [&](bool is_given, const std::string& name) {
     if (is_given) given += std::string(given.empty() ? "" : ", ") + name;
   };
   add(!c.scene.empty(), "a scene");
   add(!c.out.empty(), "--out");
-  add(o.law.has_value(), "--law");
-  add(o.dt.has_value(), "--dt");
-  add(o.boundary_layer.has_value(), "--boundary-layer");
-  add(o.gamma.has_value(), "--gamma");
-  add(o.sample_period.has_value(), "--sample-period");
-  add(!o.gains.empty(), "--gain");
-  add(o.no_disturbances, "--no-disturbances");
-  add(o.seed.has_value(), "--seed");
-  add(o.euler, "--euler");
-  add(o.threads != none.threads, "--threads");
-  add(o.engine != none.engine, "--engine");
+  for (const SettingSpec& spec : RunSettingSchema()) add(spec.name != "duration" && c.overrides.given(spec.name), spec.option);
   add(c.video, "--video");
   add(c.checkpoint_every > 0, "--checkpoint-every");
   if (!given.empty()) {
@@ -456,12 +458,13 @@ int Run(const RunCommand& command) {
     CheckCheckpointFits(checkpoint, scene, out_lock->File(kCheckpoint));
     settings = checkpoint.settings;
     const double reached = static_cast<double>(checkpoint.runner.step) * settings.timestep;
-    if (command.overrides.duration) {
-      if (*command.overrides.duration < reached * (1 - 1e-12)) {
-        throw std::invalid_argument("--duration " + Optional(command.overrides.duration).dump() + " s is before the checkpoint's t = " +
+    if (const auto text = command.overrides.value("duration")) {
+      const double duration = std::strtod(text->c_str(), nullptr);
+      if (duration < reached * (1 - 1e-12)) {
+        throw std::invalid_argument("--duration " + Optional(duration).dump() + " s is before the checkpoint's t = " +
                                     Optional(reached).dump() + " s: a resumed run can only go on");
       }
-      settings.duration = *command.overrides.duration;
+      settings.duration = duration;
     }
     ValidateRunSettings(settings);
     ControllerSettings(scene, settings);  // the law is registered (a library's needs --law-library again)
@@ -636,6 +639,27 @@ int Run(const RunCommand& command) {
     std::fprintf(stderr, "flotilla: no figures: %s; %s and %s are complete (flotilla plot %s draws them)\n", figures_failed.c_str(),
                  csv.path().c_str(), summary.path().c_str(), out_path.c_str());
     return exit_status::kFailed;
+  }
+  return exit_status::kCompleted;
+}
+
+int PrintSettings(bool json) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const SettingSpec& spec : RunSettingSchema()) {
+    list.push_back({{"name", spec.name}, {"option", spec.option}, {"type", TypeName(spec.type)}, {"unit", spec.unit},
+                    {"range", spec.range}, {"choices", spec.choices}, {"default", spec.default_value}, {"doc", spec.doc},
+                    {"depends", spec.depends}, {"study", spec.study}});
+  }
+  if (json) {
+    std::cout << list.dump(2) << "\n";
+    return exit_status::kCompleted;
+  }
+  for (const SettingSpec& spec : RunSettingSchema()) {
+    std::printf("%-15s %-18s %-15s %s%s\n", spec.name.c_str(), spec.option.c_str(), TypeName(spec.type),
+                spec.range.c_str(), spec.unit.empty() ? "" : (" " + spec.unit).c_str());
+    std::printf("    %s\n    default: %s%s%s\n", spec.doc.c_str(), spec.default_value.c_str(),
+                spec.depends.empty() ? "" : "; ", spec.depends.c_str());
+    if (spec.study) std::printf("    a study may vary it (as %s)\n", spec.name == "gains" ? "gain/<name>" : spec.name.c_str());
   }
   return exit_status::kCompleted;
 }

@@ -3,6 +3,7 @@
 #define FLOTILLA_APP_RUN_H_
 
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,16 +24,14 @@ constexpr int kDiverged = 3;  // a vessel's state left the physical range (time 
 constexpr int kSignal = 128;  // + the signal's number
 }  // namespace exit_status
 
-// the command line's overrides of a scene's settings
+// the command line's overrides of a scene's settings: one option per run setting of the schema
+// (settings.h), as given
 struct Overrides {
-  std::optional<std::string> law;
-  std::optional<double> duration, dt, boundary_layer, gamma, sample_period;
-  std::vector<std::string> gains;  // "NAME=VALUE", the law's gains by name (after gamma)
-  bool no_disturbances = false;
-  std::optional<uint64_t> seed;
-  bool euler = false;
-  int threads = 1;
-  std::string engine = "vessels";
+  std::map<std::string, std::optional<std::string>> values;  // by setting name: the option's text
+  std::map<std::string, bool> flags;                         // by setting name: the flag was given
+  std::vector<std::string> gains;                            // "NAME=VALUE", the law's gains by name
+  bool given(const std::string& name) const;                 // the setting's option was on the command line
+  std::optional<std::string> value(const std::string& name) const;
 };
 RunSettings ApplyOverrides(const Scene& scene, const Overrides& overrides);
 
@@ -53,6 +52,9 @@ struct RunCommand {
   std::string resume;
 };
 int Run(const RunCommand& command);
+
+// `flotilla settings [--json]`: the run settings' schema (settings.h)
+int PrintSettings(bool json);
 
 // `flotilla plot DIR...`: one run's figures again (into DIR, or `out`), or several runs' error
 // curves on one figure (into `out`, else the current directory)

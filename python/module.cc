@@ -31,6 +31,7 @@
 #include "flotilla/law_registry.h"
 #include "flotilla/mujoco_call.h"
 #include "flotilla/runner.h"
+#include "flotilla/settings.h"
 #include "run.h"
 
 namespace py = pybind11;
@@ -398,113 +399,82 @@ const char* EngineName(RunSettings::Engine e) { return e == RunSettings::Engine:
 // every setting the run uses, checked as `flotilla run` checks its options
 void Validate(const Scene& scene, const RunSettings& s) {
   try {
-    ValidateRunSettings(s);
-    ControllerSettings(scene, s);
+    CheckRunSettings(scene, s);
   } catch (const std::exception& e) {
     const std::string message = e.what();
     throw py::value_error(message.rfind(scene.path(), 0) == 0 ? message : scene.path() + ": " + message);
   }
 }
 
-// a setting's value as type T, or a TypeError naming the setting and what it got
-template <typename T>
-T As(const std::string& key, py::handle value, const char* type) {
-  // bool is an int to Python: a number setting must not take True, nor an int setting 1.5
-  const bool is_bool = py::isinstance<py::bool_>(value);
-  bool ok = false;
-  if constexpr (std::is_same_v<T, bool>) ok = is_bool;
-  else if constexpr (std::is_same_v<T, double>) ok = !is_bool && (py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value));
-  else if constexpr (std::is_integral_v<T>) ok = !is_bool && py::isinstance<py::int_>(value);
-  else ok = py::isinstance<py::str>(value);
-  if (!ok) throw py::type_error("setting '" + key + "' must be " + type + ", got " + py::repr(value).cast<std::string>());
-  if constexpr (std::is_same_v<T, double>) {
-    // an int beyond a double's range (10**400) would fail the cast with pybind11's RuntimeError
-    if (py::isinstance<py::int_>(value)) {
-      const double x = PyLong_AsDouble(value.ptr());
-      if (x == -1.0 && PyErr_Occurred()) {
-        PyErr_Clear();
-        throw py::value_error("setting '" + key + "' = " + py::repr(value).cast<std::string>().substr(0, 40) +
-                              "... is out of a double's range");
-      }
-      return x;
-    }
-  }
-  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
-    // an int beyond C's range would fail the cast with pybind11's "Unable to cast" RuntimeError
+// A Python value as a setting's value: its kind as Python has it, for the schema to check
+// (bool is an int to Python: a number setting must not take True, nor an int setting 1.5)
+SettingValue FromPython(const std::string& key, py::handle value) {
+  const std::string given = py::repr(value).cast<std::string>();
+  if (value.is_none()) return SettingValue::None();
+  if (py::isinstance<py::bool_>(value)) return SettingValue::Bool(value.cast<bool>(), given);
+  if (py::isinstance<py::int_>(value)) {
     int overflow = 0;
-    PyLong_AsLongLongAndOverflow(value.ptr(), &overflow);
-    if (overflow != 0) {
-      throw py::value_error("setting '" + key + "' = " + py::repr(value).cast<std::string>() + " is out of range");
+    const long long x = PyLong_AsLongLongAndOverflow(value.ptr(), &overflow);
+    SettingValue v = SettingValue::Integer(overflow ? 0 : x, given);
+    if (overflow) {
+      v.out_of_range = true;
+      v.number = PyLong_AsDouble(value.ptr());  // beyond a double's range (10**400): inf, refused by number settings
+      if (v.number == -1.0 && PyErr_Occurred()) {
+        PyErr_Clear();
+        v.number = std::numeric_limits<double>::infinity();
+      }
     }
+    return v;
   }
-  return value.cast<T>();
-}
-
-// an int setting in [lo, hi] (`range` says it in words), else a TypeError or ValueError naming it
-long long IntegerIn(const std::string& key, py::handle value, long long lo, long long hi, const std::string& range) {
-  const long long x = [&] {
-    try {
-      return As<long long>(key, value, "an int");
-    } catch (const py::value_error&) {
-      throw py::value_error("setting '" + key + "' = " + py::repr(value).cast<std::string>() + " must be in " + range);
-    }
-  }();
-  if (x < lo || x > hi) throw py::value_error("setting '" + key + "' = " + std::to_string(x) + " must be in " + range);
-  return x;
-}
-
-void Set(const Scene& scene, RunSettings* s, const std::string& key, py::handle value) {
-  auto real = [&] { return As<double>(key, value, "a number"); };
-  if (key == "law") {
-    const std::string law = As<std::string>(key, value, "a law's name");
-    if (!FindLaw(law)) {
-      std::string names;
-      for (const std::string& n : LawNames()) names += (names.empty() ? "" : ", ") + n;
-      throw py::value_error("law '" + law + "' is not a registered law (" + names + ")");
-    }
-    if (law != s->law) s->gains.clear();  // another law's gains by name
-    s->law = law;
-  } else if (key == "gains") {
-    // by name, on top of the scene's (or the law's defaults)
-    if (!py::isinstance<py::dict>(value)) throw py::type_error("setting 'gains' must be a dict of numbers by name");
-    std::vector<std::pair<std::string, double>> gains;
+  if (py::isinstance<py::float_>(value)) return SettingValue::Number(value.cast<double>(), given);
+  if (py::isinstance<py::str>(value)) return SettingValue::Text(value.cast<std::string>(), given);
+  SettingValue v;
+  v.kind = SettingValue::Kind::kOther;
+  v.given = given;
+  if (py::isinstance<py::dict>(value) && key == "gains") {
+    v.kind = SettingValue::Kind::kGains;
     for (const auto& [name, x] : value.cast<py::dict>()) {
-      const std::string gain = As<std::string>("gains", name, "a dict keyed by gain names");
-      gains.emplace_back(gain, As<double>("gains['" + gain + "']", x, "a number"));
+      if (!py::isinstance<py::str>(name)) {
+        throw py::type_error("setting 'gains' must be a dict keyed by gain names, got " + py::repr(name).cast<std::string>());
+      }
+      const std::string gain = name.cast<std::string>();
+      const SettingValue number = FromPython("gains['" + gain + "']", x);
+      if (number.kind != SettingValue::Kind::kNumber && number.kind != SettingValue::Kind::kInteger) {
+        throw py::type_error("setting 'gains['" + gain + "']' must be a number, got " + number.given);
+      }
+      if (!std::isfinite(number.number)) throw py::value_error("setting 'gains['" + gain + "']' is out of a double's range");
+      v.gains.emplace_back(gain, number.number);
     }
-    s->gains = std::move(gains);
-  } else if (key == "gamma") {
-    s->gamma = value.is_none() ? std::nullopt : std::optional<double>(real());
-  } else if (key == "duration") {
-    s->duration = real();
-  } else if (key == "dt") {
-    s->timestep = real();
-    if (!s->sample_period_given) s->sample_period = std::max(RunSettings::FromScene(scene).sample_period, s->timestep);
-  } else if (key == "sample_period") {
-    s->sample_period = real();
-    s->sample_period_given = true;
-  } else if (key == "boundary_layer") {
-    s->boundary_layer = real();
-  } else if (key == "disturbances") {
-    s->disturbances = As<bool>(key, value, "True or False");
-  } else if (key == "seed") {
-    s->seed = static_cast<uint64_t>(IntegerIn(key, value, 0, 1ll << 53, "0 ... 2^53"));
-  } else if (key == "euler") {
-    s->euler = As<bool>(key, value, "True or False");
-  } else if (key == "threads") {
-    s->threads = static_cast<int>(IntegerIn(key, value, 1, 64, "1 ... 64"));
-  } else if (key == "engine") {
-    const std::string engine = As<std::string>(key, value, "'vessels' or 'single'");
-    if (engine != "vessels" && engine != "single") throw py::value_error("engine must be 'vessels' or 'single'");
-    s->engine = engine == "single" ? RunSettings::Engine::kSingleModel : RunSettings::Engine::kVesselModels;
-  } else {
-    throw py::type_error("unknown setting '" + key +
-                         "' (law, gains, gamma, duration, dt, sample_period, boundary_layer, disturbances, seed, euler, "
-                         "threads, engine)");
+  }
+  return v;
+}
+
+py::object ToPythonValue(const SettingValue& v) {
+  switch (v.kind) {
+    case SettingValue::Kind::kNumber: return py::float_(v.number);
+    case SettingValue::Kind::kInteger: return py::int_(v.integer);
+    case SettingValue::Kind::kBool: return py::bool_(v.truth);
+    case SettingValue::Kind::kText: return py::str(v.text);
+    case SettingValue::Kind::kGains: {
+      py::dict d;
+      for (const auto& [name, x] : v.gains) d[py::str(name)] = x;
+      return std::move(d);
+    }
+    default: return py::none();
   }
 }
 
-// The scene's settings with these on top; gains add to the scene's gain overrides, by name.
+// the schema's errors as Python's: a wrong kind is a TypeError, a wrong value a ValueError
+void Set(const Scene& scene, RunSettings* s, const std::string& key, py::handle value) {
+  try {
+    SetRunSetting(scene, s, key, FromPython(key, value));
+  } catch (const SettingTypeError& e) {
+    throw py::type_error(e.what());
+  } catch (const SettingValueError& e) {
+    throw py::value_error(e.what());
+  }
+}
+
 RunSettings WithOverrides(const PyScene& s, const py::kwargs& overrides) {
   RunSettings settings = s.settings;
   if (overrides.contains("law")) Set(*s.scene, &settings, "law", overrides["law"]);  // first: it drops gains
@@ -529,21 +499,7 @@ RunSettings WithOverrides(const PyScene& s, const py::kwargs& overrides) {
 
 py::dict SettingsDict(const Scene& scene, const RunSettings& s) {
   py::dict d;
-  d["law"] = s.law;
-  py::dict gains;
-  const FleetController::Settings c = ControllerSettings(scene, s);
-  for (size_t i = 0; i < c.gains.names().size(); ++i) gains[py::str(c.gains.names()[i])] = c.gains.values()[i];
-  d["gains"] = gains;
-  d["gamma"] = s.gamma ? py::cast(*s.gamma) : py::none();
-  d["duration"] = s.duration;
-  d["dt"] = s.timestep;
-  d["sample_period"] = s.sample_period;
-  d["boundary_layer"] = s.boundary_layer;
-  d["disturbances"] = s.disturbances;
-  d["seed"] = s.seed;
-  d["euler"] = s.euler;
-  d["threads"] = s.threads;
-  d["engine"] = EngineName(s.engine);
+  for (const SettingSpec& spec : RunSettingSchema()) d[py::str(spec.name)] = ToPythonValue(spec.get(scene, s));
   return d;
 }
 
@@ -901,11 +857,10 @@ PYBIND11_MODULE(_flotilla, m) {
       .def("__repr__", [](const PyScene& s) { return "<flotilla.Scene '" + s.scene->path() + "', law " + s.settings.law + ">"; });
 
   // the settings as attributes too: set one and it is checked at once
-  for (const char* name : {"law", "gains", "gamma", "duration", "dt", "sample_period", "boundary_layer", "disturbances", "seed",
-                           "euler", "threads", "engine"}) {
-    const std::string key = name;
+  for (const SettingSpec& spec : RunSettingSchema()) {
+    const std::string key = spec.name;
     scene_class.def_property(
-        name, [key](const PyScene& s) { return py::object(SettingsDict(*s.scene, s.settings)[py::str(key)]); },
+        spec.name.c_str(), [key](const PyScene& s) { return py::object(SettingsDict(*s.scene, s.settings)[py::str(key)]); },
         [key](PyScene& s, py::object value) {
           RunSettings next = s.settings;
           Set(*s.scene, &next, key, value);
@@ -913,6 +868,25 @@ PYBIND11_MODULE(_flotilla, m) {
           s.settings = next;
         });
   }
+
+  m.def("settings", [] {
+    py::list out;
+    for (const SettingSpec& spec : RunSettingSchema()) {
+      py::dict d;
+      d["name"] = spec.name;
+      d["option"] = spec.option;
+      d["type"] = TypeName(spec.type);
+      d["unit"] = spec.unit;
+      d["range"] = spec.range;
+      d["choices"] = spec.choices;
+      d["default"] = spec.default_value;
+      d["doc"] = spec.doc;
+      d["depends"] = spec.depends;
+      d["study"] = spec.study;
+      out.append(d);
+    }
+    return out;
+  }, "every run setting, as `flotilla settings --json` lists them: a list of dicts");
 
   m.def("compare", &CompareScene, py::arg("scene"), py::arg("tolerance") = 1e-4,
         "MuJoCo against the analytic model, as `flotilla compare --json`: a dict");

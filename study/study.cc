@@ -21,6 +21,7 @@
 #include "flotilla/current.h"
 #include "flotilla/hash.h"
 #include "flotilla/render_api.h"
+#include "flotilla/settings.h"
 #include "flotilla/law_registry.h"
 
 namespace flotilla {
@@ -52,7 +53,27 @@ std::string ReadFile(const std::string& path, const std::string& what) {
   return text.str();
 }
 
-const std::set<std::string> kRunSettings = {"law", "gamma", "boundary_layer", "dt", "seed", "disturbances"};
+// the run settings a study may vary (settings.h), by name; the gains go as gain/<name>
+const std::set<std::string>& StudySettings() {
+  static const std::set<std::string> names = [] {
+    std::set<std::string> n;
+    for (const SettingSpec& s : RunSettingSchema()) {
+      if (s.study && s.type != SettingSpec::Type::kGains) n.insert(s.name);
+    }
+    return n;
+  }();
+  return names;
+}
+
+// "law, gamma, gain/<name>, ...": what a study's parameters may be, in the schema's order
+std::string StudyParameterList() {
+  std::string list;
+  for (const SettingSpec& s : RunSettingSchema()) {
+    if (!s.study) continue;
+    list += (list.empty() ? "" : ", ") + (s.type == SettingSpec::Type::kGains ? std::string("gain/<name>") : s.name);
+  }
+  return list;
+}
 
 bool IsSceneKey(const std::string& name) { return name.find('/') != std::string::npos && name.rfind("gain/", 0) != 0; }
 
@@ -74,20 +95,21 @@ std::string Field(std::string text) {
 ParameterValue ValueOf(const std::string& name, const json& j, const std::string& where) {
   ParameterValue v;
   auto fail = [&](const std::string& what) { throw StudyError(where + " (" + name + "): " + what + ", got " + j.dump()); };
-  if (name == "law") {
-    if (!j.is_string()) fail("a law's name is a string");
+  const SettingSpec* spec = StudySettings().count(name) ? FindRunSetting(name) : nullptr;
+  if (spec && spec->type == SettingSpec::Type::kText) {
+    if (!j.is_string()) fail("a " + (name == "law" ? std::string("law's name") : name) + " is a string");
     v.kind = ParameterValue::Kind::kText;
     v.text = j.get<std::string>();
-    if (!FindLaw(v.text)) fail("'" + v.text + "' is not a registered law");
-  } else if (name == "disturbances") {
-    if (!j.is_boolean()) fail("disturbances is true or false");
+    if (name == "law" && !FindLaw(v.text)) fail("'" + v.text + "' is not a registered law");
+  } else if (spec && spec->type == SettingSpec::Type::kBool) {
+    if (!j.is_boolean()) fail(name + " is true or false");
     v.kind = ParameterValue::Kind::kBool;
     v.truth = j.get<bool>();
-  } else if (name == "seed") {
-    if (!j.is_number_unsigned() && !(j.is_number_integer() && j.get<long long>() >= 0)) fail("a seed is an integer >= 0");
+  } else if (spec && spec->type == SettingSpec::Type::kInteger) {
+    if (!j.is_number_unsigned() && !(j.is_number_integer() && j.get<long long>() >= 0)) fail("a " + name + " is an integer >= 0");
     v.kind = ParameterValue::Kind::kInteger;
     v.integer = j.get<uint64_t>();
-  } else if (kRunSettings.count(name) || name.rfind("gain/", 0) == 0) {
+  } else if (spec || name.rfind("gain/", 0) == 0) {
     if (!j.is_number()) fail("a number is needed");
     v.numbers = {j.get<double>()};
   } else if (IsSceneKey(name)) {
@@ -104,12 +126,11 @@ ParameterValue ValueOf(const std::string& name, const json& j, const std::string
     }
   } else {
     std::string suggestion;
-    for (const std::string& known : kRunSettings) {
+    for (const std::string& known : StudySettings()) {
       if (EditDistance(name, known) <= 2) suggestion = " (did you mean '" + known + "'?)";
     }
-    throw StudyError(where + ": unknown parameter '" + name + "'" + suggestion +
-                     "; parameters are law, gamma, gain/<name>, boundary_layer, dt, seed, disturbances, or a scene key: "
-                     "flotilla/... or <vessel>/...");
+    throw StudyError(where + ": unknown parameter '" + name + "'" + suggestion + "; parameters are " + StudyParameterList() +
+                     ", or a scene key: flotilla/... or <vessel>/...");
   }
   for (double x : v.numbers) {
     if (!std::isfinite(x)) fail("values are finite numbers");
@@ -144,23 +165,23 @@ void Apply(const std::string& name, const ParameterValue& v, CustomValues* scene
   }
 }
 
-void SetRunValue(RunSettings* s, const std::string& name, const ParameterValue& v) {
-  if (name == "law") {
-    s->law = v.text;  // applied before any gain (LawFirst)
-  } else if (name == "gamma") {
-    s->gamma = v.numbers[0];
-  } else if (name == "boundary_layer") {
-    s->boundary_layer = v.numbers[0];
-  } else if (name == "dt") {
-    s->timestep = v.numbers[0];
-    if (!s->sample_period_given) s->sample_period = std::max(s->sample_period, s->timestep);
-  } else if (name == "seed") {
-    s->seed = v.integer;
-  } else if (name == "disturbances") {
-    s->disturbances = v.truth;
-  } else if (name.rfind("gain/", 0) == 0) {
+// a run setting's value, set through the schema (settings.h), which checks it; gains add up
+void SetRunValue(const Scene& scene, RunSettings* s, const std::string& name, const ParameterValue& v) {
+  if (name.rfind("gain/", 0) == 0) {
     s->gains.emplace_back(name.substr(5), v.numbers[0]);
+    return;
   }
+  SettingValue value;
+  switch (v.kind) {
+    case ParameterValue::Kind::kText: value = SettingValue::Text(v.text, "'" + v.text + "'"); break;
+    case ParameterValue::Kind::kBool: value = SettingValue::Bool(v.truth, v.truth ? "true" : "false"); break;
+    case ParameterValue::Kind::kInteger:
+      value = SettingValue::Integer(static_cast<long long>(v.integer), std::to_string(v.integer));
+      value.out_of_range = v.integer > static_cast<uint64_t>(std::numeric_limits<long long>::max());
+      break;
+    default: value = SettingValue::Number(v.numbers[0], Num(v.numbers[0]));
+  }
+  SetRunSetting(scene, s, name, value);
 }
 
 double Uniform(uint64_t* state) {
@@ -283,9 +304,8 @@ Study Study::Load(const std::string& path, const LoadOptions& options) {
   auto settings_for = [&](const Scene& s, const std::vector<std::pair<std::string, ParameterValue>>& run_values) {
     RunSettings settings = RunSettings::FromScene(s);
     if (study.duration_) settings.duration = *study.duration_;
-    for (const auto& [name, value] : LawFirst(run_values)) SetRunValue(&settings, name, value);
-    ValidateRunSettings(settings);
-    ControllerSettings(s, settings);
+    for (const auto& [name, value] : LawFirst(run_values)) SetRunValue(s, &settings, name, value);
+    CheckRunSettings(s, settings);
     return settings;
   };
   // one value tried on the scene: a wrong key, type or value fails here, before any run
@@ -608,7 +628,7 @@ StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, c
     RunSettings settings = RunSettings::FromScene(*scene);
     if (duration_) settings.duration = *duration_;
     if (vary_seed_) settings.seed = RunSeed(index);
-    for (const auto& [name, value] : LawFirst(run_values)) SetRunValue(&settings, name, value);
+    for (const auto& [name, value] : LawFirst(run_values)) SetRunValue(*scene, &settings, name, value);
     ValidateRunSettings(settings);
     auto simulation = MakeSimulation(*scene, settings);
     SavedOutputs sinks;

@@ -11,7 +11,7 @@ A law written in Python has the same contract as a C++ one (law_api.h); see Law.
 try:
     import numpy as _numpy  # noqa: F401 (the module's arrays; pybind11 would only import it at the first one)
     from ._flotilla import (LawContext, Observation, Result, Scene, State, __version__, compare, law_api_version, law_info,
-                            law_names, load_law_library, register_law)
+                            law_names, load_law_library, register_law, settings)
 except ImportError as error:  # another interpreter than the module's (pyenv, conda first on PATH), or no numpy
     import os as _os
     import sys as _sys
@@ -22,7 +22,7 @@ except ImportError as error:  # another interpreter than the module's (pyenv, co
                       f"with -DPython3_EXECUTABLE=$(command -v python3) for this one and its numpy") from error
 
 __all__ = ["Law", "LawContext", "Observation", "Result", "Scene", "State", "compare", "law_info", "law_names",
-           "load_law_library", "register_law", "__version__", "law_api_version"]
+           "load_law_library", "register_law", "settings", "__version__", "law_api_version"]
 
 
 class Law:

@@ -104,3 +104,17 @@ def test_check_runs_only_the_laws_the_scene_gives_and_its_own(paper):
 def test_a_run_too_large_to_keep_is_refused_before_it_starts(paper):
     with pytest.raises(ValueError, match="raise sample_period or shorten duration"):
         flotilla.Scene.load(paper).run(duration=1e7, dt=0.01, sample_period=0.01)
+
+
+def test_the_settings_are_the_schemas(paper, binary):
+    import json
+    import subprocess
+    listed = json.loads(subprocess.run([binary, "settings", "--json"], check=True, capture_output=True, text=True).stdout)
+    assert flotilla.settings() == listed
+    scene = flotilla.Scene.load(paper)
+    names = [s["name"] for s in listed]
+    for name in names:
+        getattr(scene, name)  # every setting is an attribute
+    assert set(scene.run(duration=0.01).summary) >= {"law", "gains", "duration", "dt", "seed", "engine", "threads"}
+    with pytest.raises(TypeError, match="unknown setting 'x' \\(" + ", ".join(names) + "\\)"):
+        scene.set(x=1)
