@@ -26,7 +26,7 @@ VesselState AnalyticVessel::Derivative(double t, const VesselState& s, double F,
   // the water's velocity in the body frame and its rate of change as the body turns
   Eigen::Vector3d nu_c = Eigen::Vector3d::Zero(), nu_c_dot = Eigen::Vector3d::Zero();
   if (current_) {
-    const CurrentVelocity cv = current_->At(t);
+    const FlowVelocity cv = current_->At(t);
     Eigen::Matrix2d R;
     R << std::cos(psi), -std::sin(psi), std::sin(psi), std::cos(psi);
     Eigen::Matrix2d R_dot;  // dR/dt = r dR/dpsi
@@ -63,7 +63,7 @@ VesselState AnalyticVessel::Derivative(double t, const VesselState& s, double F,
   }
   if (wind_ && (hull_.A_Fw != 0 || hull_.A_Lw != 0)) {
     // Fossen (2021) eq. 10.3 with the relative wind formed in the world frame
-    const CurrentVelocity air = wind_->At(t);
+    const FlowVelocity air = wind_->At(t);
     Eigen::Matrix2d R;
     R << std::cos(psi), -std::sin(psi), std::sin(psi), std::cos(psi);
     const Eigen::Vector2d relative = R.transpose() * (R * s.segment<2>(3) - Eigen::Vector2d(air.vx, air.vy));

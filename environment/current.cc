@@ -33,10 +33,10 @@ uint64_t StreamSeed(uint64_t seed, const char* part, uint64_t index) {
   return SplitMix64(seed ^ SplitMix64(h ^ SplitMix64(index)));
 }
 
-Current::Current(const CurrentSpec& spec, uint64_t seed, double duration, const char* stream)
+Flow::Flow(const FlowSpec& spec, uint64_t seed, double duration, const char* stream)
     : spec_(spec), cos_(std::cos(spec.direction)), sin_(std::sin(spec.direction)) {
   if (!spec.variation) return;
-  const CurrentSpec::Variation& g = *spec.variation;
+  const FlowSpec::Variation& g = *spec.variation;
   if (!(g.interval > 0) || !(g.mu > 0)) throw std::invalid_argument("current variation needs interval > 0 and mu > 0");
   // exact discretisation of x' + mu x = w over one interval, stationary variance sigma^2
   const double decay = std::exp(-g.mu * g.interval);
@@ -67,7 +67,7 @@ Current::Current(const CurrentSpec& spec, uint64_t seed, double duration, const 
 }
 
 // the cubic on interval k at fraction s in [0, 1): value and d/dt
-void Current::Interpolate(double t, double* speed, double* rate) const {
+void Flow::Interpolate(double t, double* speed, double* rate) const {
   const double interval = spec_.variation->interval;
   const double position = std::max(t, 0.0) / interval;
   const size_t k = static_cast<size_t>(position);
@@ -82,14 +82,14 @@ void Current::Interpolate(double t, double* speed, double* rate) const {
   *rate = ((6 * s2 - 6 * s) * y0 + (3 * s2 - 4 * s + 1) * m0 + (-6 * s2 + 6 * s) * y1 + (3 * s2 - 2 * s) * m1) / interval;
 }
 
-double Current::Speed(double t) const {
+double Flow::Speed(double t) const {
   if (knots_.empty()) return spec_.speed;
   double speed, rate;
   Interpolate(t, &speed, &rate);
   return speed;
 }
 
-CurrentVelocity Current::At(double t) const {
+FlowVelocity Flow::At(double t) const {
   if (knots_.empty()) return {spec_.speed * cos_, spec_.speed * sin_, 0, 0};
   double speed, rate;
   Interpolate(t, &speed, &rate);

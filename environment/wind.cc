@@ -7,7 +7,7 @@ namespace flotilla {
 void WindEffect::Add(int vessel, double t, const VesselMotionState& state, double force[3]) const {
   const HullParameters& p = hulls_[static_cast<size_t>(vessel)];
   if (p.A_Fw == 0 && p.A_Lw == 0) return;  // no windage
-  const CurrentVelocity w = wind_->At(t);
+  const FlowVelocity w = wind_->At(t);
   const double c = std::cos(state.psi), s = std::sin(state.psi);
   const double ur = state.u - (c * w.vx + s * w.vy), vr = state.v - (c * w.vy - s * w.vx);
   const double v2 = ur * ur + vr * vr;

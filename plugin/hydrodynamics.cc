@@ -308,10 +308,10 @@ void Hydrodynamics::Apply(const mjModel* m, mjData* d, int first) const {
     double f[3];
     environment_->Force(first + static_cast<int>(k), d->time, state, f);
     BodyVelocity nu{u, vv, r};
-    if (const Current* current = environment_->current()) {
+    if (const Flow* current = environment_->current()) {
       // the hull's terms see the velocity relative to the water (Coriolis' frame part included:
       // it is linear in the velocity); a varying current also drags the hull along with M R^T V_c'
-      const CurrentVelocity cv = current->At(d->time);
+      const FlowVelocity cv = current->At(d->time);
       const double cp = std::cos(state.psi), sp = std::sin(state.psi);
       nu.u -= cp * cv.vx + sp * cv.vy;
       nu.v -= cp * cv.vy - sp * cv.vx;

@@ -1006,9 +1006,9 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
   }
   // a uniform flow (the current, the wind): speed and direction, and a Gauss-Markov variation
   auto read_flow = [&](const std::string& name, const std::string& variation_name, const char* what) {
-    std::optional<CurrentSpec> flow;
+    std::optional<FlowSpec> flow;
     if (auto c = custom.Numeric(name, 2, std::string("speed (m/s) and direction ") + what + " (degrees, from x)")) {
-      CurrentSpec spec;
+      FlowSpec spec;
       spec.speed = (*c)[0];
       spec.direction = (*c)[1] * M_PI / 180;
       if (spec.speed < 0 || spec.speed >= limits::kMaxSpeed) {
@@ -1020,7 +1020,7 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
     if (auto g = custom.Numeric(variation_name, 5, "mu (1/s), sigma (m/s), v_min, v_max (m/s), interval (s) of the speed's Gauss-Markov process")) {
       const std::string key = "custom numeric '" + variation_name + "'";
       if (!flow) custom.Fail(key, "varies a flow that " + name + " does not give");
-      CurrentSpec::Variation v{(*g)[0], (*g)[1], (*g)[2], (*g)[3], (*g)[4]};
+      FlowSpec::Variation v{(*g)[0], (*g)[1], (*g)[2], (*g)[3], (*g)[4]};
       if (!(v.mu > 0)) custom.Fail(key, "mu = " + Num(v.mu) + " 1/s must be > 0");
       if (v.sigma < 0) custom.Fail(key, "sigma = " + Num(v.sigma) + " m/s must be >= 0");
       if (!(v.v_min >= 0 && v.v_min <= flow->speed && flow->speed <= v.v_max && v.v_max < limits::kMaxSpeed)) {

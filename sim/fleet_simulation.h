@@ -1,5 +1,6 @@
-// Internals shared by the simulation back ends: the controller system with its state and the
-// sampling (FleetSimulation), and the dispatch of MuJoCo's control callback by model.
+// Internals shared by the simulation back ends: the controller system with its continuous and
+// discrete state, the periodic update and the sampling (FleetSimulation), and the installation
+// of MuJoCo's control callback (which finds each engine's group from its data: data_context.h).
 #ifndef FLOTILLA_SIM_FLEET_SIMULATION_H_
 #define FLOTILLA_SIM_FLEET_SIMULATION_H_
 
@@ -37,9 +38,9 @@ inline Environment MakeEnvironment(const Scene& scene, const RunSettings& settin
     for (const VesselBinding& v : scene.vessels()) disturbances.push_back(v.disturbance);
     environment.Add(std::make_unique<DisturbanceEffect>(std::move(disturbances)));
   }
-  if (scene.current()) environment.SetCurrent(std::make_shared<const Current>(*scene.current(), settings.seed, settings.duration));
+  if (scene.current()) environment.SetCurrent(std::make_shared<const Flow>(*scene.current(), settings.seed, settings.duration));
   if (scene.wind()) {
-    auto wind = std::make_shared<const Current>(*scene.wind(), settings.seed, settings.duration, "wind");
+    auto wind = std::make_shared<const Flow>(*scene.wind(), settings.seed, settings.duration, "wind");
     environment.SetWind(wind);
     environment.Add(std::make_unique<WindEffect>(wind, Hulls(scene)));
   }

@@ -1,4 +1,4 @@
-// Both MuJoCo engines, one stepper (see MakeMujocoSimulation and MakeShardedSimulation).
+// Both MuJoCo engines, one stepper (see MakeSingleModelSimulation and MakeVesselModelsSimulation).
 #include <cxxabi.h>
 #include <array>
 #include <atomic>
@@ -14,6 +14,7 @@
 
 #include "fleet_simulation.h"
 #include "flotilla/hydrodynamics.h"
+#include "flotilla/integrator.h"
 
 namespace flotilla {
 namespace {
@@ -153,14 +154,6 @@ class Barrier {
   std::condition_variable wake_;
 };
 
-// RK4's stage times and stage-state weights
-constexpr double kStageA[4] = {0, 0.5, 0.5, 1};
-
-// RK4's step x0 + h/6 (k1 + 2 k2 + 2 k3 + k4), for the vessels' and the controllers' state alike
-inline double Rk4(double x0, double h, double k1, double k2, double k3, double k4) {
-  return x0 + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
-}
-
 // vessels per compiled model: a few amortise MuJoCo's fixed cost per mjData, while each model's
 // dense actuator matrix stays tiny
 constexpr int kVesselsPerModel = 8;
@@ -180,7 +173,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
     try {
       internal::InstallControlCallback();
       const int n = static_cast<int>(scene.agents().size());
-      stage_count_ = settings.euler ? 1 : 4;
+      stage_count_ = settings.euler ? SemiImplicitEuler::kStages : Rk4::kStages;
       single_model_ = single_model;
       const bool prescribed = scene.leader_motion() == LeaderMotion::kPrescribed;
       if (single_model) AddSceneModel(prescribed);
@@ -512,22 +505,22 @@ class MujocoFleetSimulation final : public FleetSimulation {
       Group& g = groups_[gi];
       if (s > 0) {
         for (size_t i = 0; i < g.q0.size(); ++i) {
-          g.data->qpos[i] = g.q0[i] + kStageA[s] * h * g.kq[s - 1][i];
-          g.data->qvel[i] = g.v0[i] + kStageA[s] * h * g.kv[s - 1][i];
+          g.data->qpos[i] = Rk4::Stage(g.q0[i], s, h, g.kq[s - 1][i]);
+          g.data->qvel[i] = Rk4::Stage(g.v0[i], s, h, g.kv[s - 1][i]);
         }
       }
-      g.data->time = t0 + kStageA[s] * h;
+      g.data->time = t0 + Rk4::kStageTime[s] * h;
       SetPrescribed(g, g.data->time);
       for (int k = 0; k < g.count; ++k) stage_motion_[s % 2][g.first + k] = MotionOfVessel(g, k);
     }
     const int z_begin = controller_.StateOffset(first_agent), z_end = StateEnd(end_agent);
-    for (int i = z_begin; i < z_end; ++i) z_stage_[i] = z0_[i] + (s > 0 ? kStageA[s] * h * kz_[s - 1][i] : 0.0);
+    for (int i = z_begin; i < z_end; ++i) z_stage_[i] = s > 0 ? Rk4::Stage(z0_[i], s, h, kz_[s - 1][i]) : z0_[i];
   }
 
   // my agents' inputs and controller derivatives, then MuJoCo's accelerations of my vessels
   void StageDerivative(int s, int begin, int end, int first_agent, int end_agent, double t0) {
     const double h = settings_.timestep;
-    controller_.EvaluateRange(t0 + kStageA[s] * h, stage_motion_[s % 2], z_stage_.data(), discrete_, &workspace_,
+    controller_.EvaluateRange(t0 + Rk4::kStageTime[s] * h, stage_motion_[s % 2], z_stage_.data(), discrete_, &workspace_,
                               &stage_inputs_, kz_[s].data(), first_agent, end_agent);
     if (s == 0) std::copy(stage_inputs_.begin() + first_agent, stage_inputs_.begin() + end_agent, step_inputs_.begin() + first_agent);
     // one jump point for the thread's groups: a MuJoCo error in any of them ends the step
@@ -556,12 +549,12 @@ class MujocoFleetSimulation final : public FleetSimulation {
     for (int gi = begin; gi < end; ++gi) {
       Group& g = groups_[gi];
       for (size_t i = 0; i < g.q0.size(); ++i) {
-        if (stage_count_ == 4) {
-          g.data->qpos[i] = Rk4(g.q0[i], h, g.kq[0][i], g.kq[1][i], g.kq[2][i], g.kq[3][i]);
-          g.data->qvel[i] = Rk4(g.v0[i], h, g.kv[0][i], g.kv[1][i], g.kv[2][i], g.kv[3][i]);
+        if (stage_count_ == Rk4::kStages) {
+          g.data->qpos[i] = Rk4::Combine(g.q0[i], h, g.kq[0][i], g.kq[1][i], g.kq[2][i], g.kq[3][i]);
+          g.data->qvel[i] = Rk4::Combine(g.v0[i], h, g.kv[0][i], g.kv[1][i], g.kv[2][i], g.kv[3][i]);
         } else {
-          g.data->qvel[i] = g.v0[i] + h * g.kv[0][i];
-          g.data->qpos[i] = g.q0[i] + h * g.data->qvel[i];
+          g.data->qvel[i] = SemiImplicitEuler::Velocity(g.v0[i], h, g.kv[0][i]);
+          g.data->qpos[i] = SemiImplicitEuler::Position(g.q0[i], h, g.data->qvel[i]);
         }
       }
       g.data->time = t0 + h;
@@ -569,7 +562,8 @@ class MujocoFleetSimulation final : public FleetSimulation {
       for (int k = 0; k < g.count; ++k) motion_[g.first + k] = MotionOfVessel(g, k);
     }
     for (int i = z_begin; i < z_end; ++i) {
-      z_stage_[i] = stage_count_ == 4 ? Rk4(z0_[i], h, kz_[0][i], kz_[1][i], kz_[2][i], kz_[3][i]) : z0_[i] + h * kz_[0][i];
+      z_stage_[i] = stage_count_ == Rk4::kStages ? Rk4::Combine(z0_[i], h, kz_[0][i], kz_[1][i], kz_[2][i], kz_[3][i])
+                                                 : SemiImplicitEuler::State(z0_[i], h, kz_[0][i]);
     }
   }
 
@@ -592,7 +586,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
   std::vector<ControlInput> stage_inputs_;
   std::array<Eigen::VectorXd, 4> kz_;
   Eigen::VectorXd z0_, z_stage_;
-  int stage_count_ = 4;
+  int stage_count_ = Rk4::kStages;
   bool single_model_ = false;
   double t_ = 0;
   long steps_ = 0;
@@ -605,11 +599,11 @@ class MujocoFleetSimulation final : public FleetSimulation {
 
 }  // namespace
 
-std::unique_ptr<Simulation> MakeShardedSimulation(const Scene& scene, const RunSettings& settings) {
+std::unique_ptr<Simulation> MakeVesselModelsSimulation(const Scene& scene, const RunSettings& settings) {
   return std::make_unique<MujocoFleetSimulation>(scene, settings, false);
 }
 
-std::unique_ptr<Simulation> MakeMujocoSimulation(const Scene& scene, const RunSettings& settings) {
+std::unique_ptr<Simulation> MakeSingleModelSimulation(const Scene& scene, const RunSettings& settings) {
   return std::make_unique<MujocoFleetSimulation>(scene, settings, true);
 }
 

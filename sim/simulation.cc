@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "flotilla/analytic_vessel.h"
+#include "flotilla/integrator.h"
 #include "flotilla/law_registry.h"
 #include "flotilla/limits.h"
 #include "flotilla/hydrodynamics.h"
@@ -210,7 +211,7 @@ class AnalyticSimulation final : public FleetSimulation {
     std::function<Eigen::VectorXd(double, const Eigen::VectorXd&)> f =
         [this](double t, const Eigen::VectorXd& x) { return Derivative(t, x); };
     capture_inputs_ = true;  // the first stage's are the step's
-    x_ = Rk4Step(f, t_, x_, h);
+    x_ = Rk4::Step(f, t_, x_, h);
     ++steps_;
     t_ = static_cast<double>(steps_) * h;
     SetPrescribed(t_, &x_);
@@ -306,8 +307,8 @@ class AnalyticSimulation final : public FleetSimulation {
 }  // namespace
 
 std::unique_ptr<Simulation> MakeSimulation(const Scene& scene, const RunSettings& settings) {
-  return settings.engine == RunSettings::Engine::kSingleModel ? MakeMujocoSimulation(scene, settings)
-                                                             : MakeShardedSimulation(scene, settings);
+  return settings.engine == RunSettings::Engine::kSingleModel ? MakeSingleModelSimulation(scene, settings)
+                                                             : MakeVesselModelsSimulation(scene, settings);
 }
 
 std::unique_ptr<Simulation> MakeAnalyticSimulation(const Scene& scene, const RunSettings& settings) {

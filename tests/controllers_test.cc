@@ -6,6 +6,7 @@
 #include <random>
 
 #include "flotilla/analytic_vessel.h"
+#include "flotilla/integrator.h"
 
 namespace flotilla {
 namespace {
@@ -118,7 +119,7 @@ TEST(VelocityLaw, SlidingVariableDecaysAtRateK) {
         return d;
       };
   const double s0 = sliding(x);
-  for (int k = 0; k < 1000; ++k) x = Rk4Step(rhs, k * 1e-3, x, 1e-3);
+  for (int k = 0; k < 1000; ++k) x = Rk4::Step(rhs, k * 1e-3, x, 1e-3);
   EXPECT_NEAR(sliding(x) / s0, std::exp(-3.0), 1e-6);
 }
 

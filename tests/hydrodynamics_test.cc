@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "flotilla/analytic_vessel.h"
+#include "flotilla/integrator.h"
 #include "flotilla/waves.h"
 #include "flotilla/wind.h"
 #include "flotilla/scene.h"
@@ -81,7 +82,7 @@ VesselState ToState(const VesselKinematics& k) {
 // runs every vessel of the model open loop in MuJoCo and on its own analytic model, in still water
 // or in `current`
 Deviation CompareOpenLoop(const Loaded& loaded, int integrator, double dt, double duration,
-                          std::shared_ptr<const Current> current = nullptr, std::shared_ptr<const Current> wind = nullptr,
+                          std::shared_ptr<const Flow> current = nullptr, std::shared_ptr<const Flow> wind = nullptr,
                           std::shared_ptr<const Waves> waves = nullptr) {
   mjModel* m = loaded.get();
   m->opt.integrator = integrator;
@@ -129,7 +130,7 @@ Deviation CompareOpenLoop(const Loaded& loaded, int integrator, double dt, doubl
           [&model](double tau, const VesselState& x) {
             return model.Derivative(tau, x, SurgeForce(tau), YawMoment(tau));
           };
-      states[i] = Rk4Step(f, t, states[i], dt);
+      states[i] = Rk4::Step(f, t, states[i], dt);
       const VesselKinematics k = GetVesselKinematics(m, d.get(), hydro.vessels()[i]);
       dev.position = std::max(dev.position, std::hypot(k.x - states[i][0], k.y - states[i][1]));
       dev.heading = std::max(dev.heading, std::fabs(k.psi - states[i][2]));
@@ -223,27 +224,27 @@ TEST(ClosedForm, ConstantSurgeForceFromRest) {
 //---------------------------------------------------------------------------------------------
 // ocean current
 
-std::shared_ptr<const Current> ConstantCurrent(double speed, double direction_deg) {
-  CurrentSpec spec;
+std::shared_ptr<const Flow> ConstantCurrent(double speed, double direction_deg) {
+  FlowSpec spec;
   spec.speed = speed;
   spec.direction = direction_deg * M_PI / 180;
-  return std::make_shared<const Current>(spec, 1, 0);
+  return std::make_shared<const Flow>(spec, 1, 0);
 }
 
-std::shared_ptr<const Current> VaryingCurrent(uint64_t seed, double duration) {
-  CurrentSpec spec;
+std::shared_ptr<const Flow> VaryingCurrent(uint64_t seed, double duration) {
+  FlowSpec spec;
   spec.speed = 0.3;
   spec.direction = 2.0;
-  spec.variation = CurrentSpec::Variation{0.1, 0.15, 0.0, 0.8, 0.5};
-  return std::make_shared<const Current>(spec, seed, duration);
+  spec.variation = FlowSpec::Variation{0.1, 0.15, 0.0, 0.8, 0.5};
+  return std::make_shared<const Flow>(spec, seed, duration);
 }
 
-std::shared_ptr<const Current> GustyWind(uint64_t seed, double duration) {
-  CurrentSpec spec;
+std::shared_ptr<const Flow> GustyWind(uint64_t seed, double duration) {
+  FlowSpec spec;
   spec.speed = 8;
   spec.direction = 200 * M_PI / 180;
-  spec.variation = CurrentSpec::Variation{0.2, 1.5, 2, 14, 0.5};
-  return std::make_shared<const Current>(spec, seed, duration, "wind");
+  spec.variation = FlowSpec::Variation{0.2, 1.5, 2, 14, 0.5};
+  return std::make_shared<const Flow>(spec, seed, duration, "wind");
 }
 
 std::shared_ptr<const Waves> JonswapSea(uint64_t seed) {
@@ -259,7 +260,7 @@ TEST_P(InTheSea, MujocoMatchesTheAnalyticModelOver40s) {
   ASSERT_TRUE(m) << error;
   struct Sea {
     const char* name;
-    std::shared_ptr<const Current> current, wind;
+    std::shared_ptr<const Flow> current, wind;
     std::shared_ptr<const Waves> waves;
   };
   const Sea seas[] = {{"constant current", ConstantCurrent(0.4, 120), nullptr, nullptr},
@@ -354,7 +355,7 @@ TEST(ClosedForm, AVesselAtRestDriftsToTheCurrentsVelocity) {
     for (int n = 0; n < seconds * 1000; ++n) mj_step(m.get(), d.get());
     mjcb_control = nullptr;
     const auto velocity = GroundVelocity(m.get(), d.get(), hydro.vessels()[0]);
-    const CurrentVelocity water = current->At(d->time);
+    const FlowVelocity water = current->At(d->time);
     std::printf("%s after %d s: ground velocity (%.9f, %.9f), current (%.9f, %.9f) m/s\n", type, seconds, velocity[0],
                 velocity[1], water.vx, water.vy);
     EXPECT_LT(std::hypot(velocity[0] - water.vx, velocity[1] - water.vy), 1e-6) << type;
@@ -382,7 +383,7 @@ TEST(ClosedForm, RelativeKineticEnergyIsConservedInAConstantCurrent) {
   SetVesselKinematics(m.get(), d.get(), v, {0, 0, 0.3, 1.5, -0.8, 0.4});
   auto relative_energy = [&] {
     const VesselKinematics k = GetVesselKinematics(m.get(), d.get(), v);
-    const CurrentVelocity c = current->At(d->time);
+    const FlowVelocity c = current->At(d->time);
     const double u = k.u - (std::cos(k.psi) * c.vx + std::sin(k.psi) * c.vy);
     const double w = k.v - (-std::sin(k.psi) * c.vx + std::cos(k.psi) * c.vy);
     const HullParameters& p = v.hull;
@@ -403,11 +404,11 @@ TEST(ClosedForm, RelativeKineticEnergyIsConservedInAConstantCurrent) {
 
 // x' + mu x = w sampled exactly: stationary variance sigma^2, the same knots for the same seed
 TEST(GaussMarkovCurrent, HasItsVarianceAndIsReproducible) {
-  CurrentSpec spec;
+  FlowSpec spec;
   spec.speed = 0.5;
   spec.direction = 0.3;
-  spec.variation = CurrentSpec::Variation{0.05, 0.1, 0.0, 100.0, 1.0};
-  const Current a(spec, 42, 2e5), b(spec, 42, 2e5), c(spec, 43, 2e5);
+  spec.variation = FlowSpec::Variation{0.05, 0.1, 0.0, 100.0, 1.0};
+  const Flow a(spec, 42, 2e5), b(spec, 42, 2e5), c(spec, 43, 2e5);
   double sum = 0, squares = 0;
   for (double v : a.knots()) {
     sum += v - 0.5;
@@ -429,13 +430,13 @@ TEST(GaussMarkovCurrent, HasItsVarianceAndIsReproducible) {
   // bounds hold, also between knots, and the acceleration is the speed's derivative
   spec.variation->v_min = 0.45;
   spec.variation->v_max = 0.52;
-  const Current bounded(spec, 42, 1000);
+  const Flow bounded(spec, 42, 1000);
   for (double t = 0; t < 1000; t += 0.01) {
     ASSERT_GE(bounded.Speed(t), 0.45 - 1e-12) << t;  // to round-off
     ASSERT_LE(bounded.Speed(t), 0.52 + 1e-12) << t;
   }
   const double t = 10.25, h = 1e-6;
-  const CurrentVelocity at = bounded.At(t);
+  const FlowVelocity at = bounded.At(t);
   EXPECT_NEAR(at.ax, (bounded.At(t + h).vx - bounded.At(t - h).vx) / (2 * h), 1e-6);
   EXPECT_NEAR(bounded.At(11.0 - 1e-12).ax, bounded.At(11.0).ax, 1e-9);  // continuous at a knot
   EXPECT_NEAR(std::hypot(at.vx, at.vy), bounded.Speed(t), 1e-15);

@@ -66,7 +66,7 @@ TEST(MujocoErrors, OnAWorkerThreadFailTheRunOnEveryThread) {
   RunSettings settings = RunSettings::FromScene(scene);
   settings.duration = 0.2;
   settings.threads = 2;
-  auto simulation = MakeShardedSimulation(scene, settings);
+  auto simulation = MakeVesselModelsSimulation(scene, settings);
   {
     Armed armed(8);
     ExpectFailedNotDiverged(RunSimulation(*simulation, scene, settings, nullptr));
@@ -98,11 +98,11 @@ TEST(MujocoErrors, OutsideARunStillThrowAndTheNextRunIsClean) {
   settings.duration = 0.1;
   settings.threads = 2;
   {
-    auto failing = MakeShardedSimulation(scene, settings);
+    auto failing = MakeVesselModelsSimulation(scene, settings);
     Armed armed(0);
     EXPECT_EQ(RunSimulation(*failing, scene, settings, nullptr).status, RunResult::Status::kFailed);
   }
-  auto simulation = MakeShardedSimulation(scene, settings);
+  auto simulation = MakeVesselModelsSimulation(scene, settings);
   const RunResult result = RunSimulation(*simulation, scene, settings, nullptr);
   EXPECT_EQ(result.status, RunResult::Status::kCompleted) << result.message;
   // MuJoCo called by hand, outside any CallMujoco: the handler throws rather than return

@@ -118,8 +118,8 @@ Outcome RunOn(Engine engine, const std::string& path, double duration, const std
   const Scene scene = Scene::Load(path);
   RunSettings settings = RunSettings::FromScene(scene);
   if (duration > 0) settings.duration = duration;
-  std::unique_ptr<Simulation> sim = engine == Engine::kVesselModels ? MakeShardedSimulation(scene, settings)
-                                    : engine == Engine::kSingleModel ? MakeMujocoSimulation(scene, settings)
+  std::unique_ptr<Simulation> sim = engine == Engine::kVesselModels ? MakeVesselModelsSimulation(scene, settings)
+                                    : engine == Engine::kSingleModel ? MakeSingleModelSimulation(scene, settings)
                                                                      : MakeAnalyticSimulation(scene, settings);
   const fs::path dir = fs::temp_directory_path() / ("flotilla_named_hull_" + std::to_string(getpid()));
   fs::create_directories(dir);

@@ -121,7 +121,7 @@ TEST(Sea, AllOfItTogetherMujocoMatchesTheAnalyticModel) {
   EXPECT_LE(testing::WorstOnEveryEngine(scene, settings, "current, waves and wind", {"velocity"}), 1e-6);
 }
 
-TEST(Current, MujocoMatchesTheAnalyticModelInClosedLoop) {
+TEST(Flow, MujocoMatchesTheAnalyticModelInClosedLoop) {
   const Scene scene = Scene::Load(PaperSceneWith(kVaryingCurrent));
   ASSERT_TRUE(scene.current().has_value());
   EXPECT_EQ(scene.seed(), 7u);
@@ -131,7 +131,7 @@ TEST(Current, MujocoMatchesTheAnalyticModelInClosedLoop) {
   EXPECT_LE(testing::WorstOnEveryEngine(scene, settings, "varying current"), 1e-6);
 }
 
-TEST(Current, ASeedGivesOneRunOnAnyThreadCountAndAnotherSeedAnother) {
+TEST(Flow, ASeedGivesOneRunOnAnyThreadCountAndAnotherSeedAnother) {
   const Scene scene = Scene::Load(PaperSceneWith(kVaryingCurrent));
   auto last = [&](uint64_t seed, int threads) {
     RunSettings settings = RunSettings::FromScene(scene);
@@ -150,7 +150,7 @@ TEST(Current, ASeedGivesOneRunOnAnyThreadCountAndAnotherSeedAnother) {
   EXPECT_NE(a, last(8, 1));
 }
 
-TEST(Current, RunRecordsItAndSeedOverridesTheScenes) {
+TEST(Flow, RunRecordsItAndSeedOverridesTheScenes) {
   const std::string scene = PaperSceneWith(kVaryingCurrent);
   const std::string out = ::testing::TempDir() + "/sea_run";
   const testing::ShellResult run =

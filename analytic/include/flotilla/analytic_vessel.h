@@ -20,8 +20,8 @@ namespace flotilla {
 // flows are the environment's inputs (deterministic functions of time); their loads on the hull
 // are computed here, from the formulas.
 struct AnalyticSea {
-  const Current* current = nullptr;  // the water's velocity
-  const Current* wind = nullptr;     // the air's
+  const Flow* current = nullptr;  // the water's velocity
+  const Flow* wind = nullptr;     // the air's
   const Waves* waves = nullptr;      // the sea's surface
 };
 
@@ -48,21 +48,10 @@ class AnalyticVessel {
   Eigen::LDLT<Eigen::Matrix3d> M_ldlt_;
   Disturbance w_;
   HullParameters hull_;
-  const Current* current_;
-  const Current* wind_;
+  const Flow* current_;
+  const Flow* wind_;
   const Waves* waves_;
 };
-
-// Classic fourth-order Runge-Kutta step of x' = f(t, x).
-template <typename Vector>
-Vector Rk4Step(const std::function<Vector(double, const Vector&)>& f, double t, const Vector& x,
-               double h) {
-  const Vector k1 = f(t, x);
-  const Vector k2 = f(t + h / 2, x + h / 2 * k1);
-  const Vector k3 = f(t + h / 2, x + h / 2 * k2);
-  const Vector k4 = f(t + h, x + h * k3);
-  return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
-}
 
 }  // namespace flotilla
 

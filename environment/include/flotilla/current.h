@@ -1,7 +1,8 @@
-// The ocean current: uniform in space, in the world frame, irrotational. The hull's damping and
-// Coriolis terms act on the velocity relative to it (force_terms.h); see the README, "Seas and
-// hulls". Once made, a current is a deterministic function of time: the same at every RK4 stage,
-// on every engine and thread.
+// A flow: the ocean current, or the wind (the same kind of motion, of air). Uniform in space, in
+// the world frame, irrotational. The hull's damping and Coriolis terms act on the velocity
+// relative to the current (force_terms.h); the wind's force on the relative air (wind.h). Once
+// made, a flow is a deterministic function of time: the same at every RK4 stage, on every engine
+// and thread.
 #ifndef FLOTILLA_CURRENT_H_
 #define FLOTILLA_CURRENT_H_
 
@@ -14,8 +15,9 @@
 
 namespace flotilla {
 
-// What a scene says of its current (flotilla/current, flotilla/current_variation).
-struct CurrentSpec {
+// What a scene says of a flow (flotilla/current and flotilla/current_variation, or
+// flotilla/wind and flotilla/wind_gusts).
+struct FlowSpec {
   double speed = 0;      // mean speed V̄_c, m/s
   double direction = 0;  // rad, counter-clockwise from world x: the direction it flows towards
   // a first-order Gauss-Markov variation of the speed, V_c = V̄_c + x, x' + μ x = w, with x's
@@ -27,26 +29,26 @@ struct CurrentSpec {
   std::optional<Variation> variation;
 };
 
-// The current's world velocity and its time derivative at one time.
-struct CurrentVelocity {
+// A flow's world velocity and its time derivative at one time.
+struct FlowVelocity {
   double vx = 0, vy = 0;  // m/s
   double ax = 0, ay = 0;  // m/s^2 (zero for a constant current)
 };
 
-class Current {
+class Flow {
  public:
   // the varying speed is generated from `seed` over [0, duration]; after it the last knot holds.
   // `stream` names the random stream (StreamSeed): the wind is a flow of the same kind
-  Current(const CurrentSpec& spec, uint64_t seed, double duration, const char* stream = "current");
-  CurrentVelocity At(double t) const;
+  Flow(const FlowSpec& spec, uint64_t seed, double duration, const char* stream = "current");
+  FlowVelocity At(double t) const;
   double Speed(double t) const;  // V_c(t)
-  const CurrentSpec& spec() const { return spec_; }
+  const FlowSpec& spec() const { return spec_; }
   bool constant() const { return !spec_.variation; }
   const std::vector<double>& knots() const { return knots_; }  // V_c at k * interval
 
  private:
   void Interpolate(double t, double* speed, double* rate) const;
-  CurrentSpec spec_;
+  FlowSpec spec_;
   double cos_ = 1, sin_ = 0;
   std::vector<double> knots_, slopes_;
 };

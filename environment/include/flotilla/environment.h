@@ -1,5 +1,5 @@
-// The vessels' environment: what acts on a hull from outside (today the scene's disturbances
-// w(t); currents, wind and waves next), apart from the hull's own terms. A part of its own, in
+// The vessels' environment: what acts on a hull from outside (the scene's disturbances w(t), the
+// wind, the waves) and the water's own motion (a current), apart from the hull's own terms. A part of its own, in
 // the spirit of Drake's systems: the plant asks it for a force, it knows nothing of MuJoCo.
 // A new effect is one EnvironmentEffect class in a file of its own, added where the scene's
 // environment is built (MakeEnvironment in the simulation layer).
@@ -41,18 +41,18 @@ class Environment {
   bool empty() const { return effects_.empty() && !current_; }
 
   // The water's own motion: the hull's terms act on the velocity relative to it. Null: still water.
-  void SetCurrent(std::shared_ptr<const Current> current) { current_ = std::move(current); }
-  const Current* current() const { return current_.get(); }
+  void SetCurrent(std::shared_ptr<const Flow> current) { current_ = std::move(current); }
+  const Flow* current() const { return current_.get(); }
   // the air's motion, for what else models the wind (the analytic model); the force is an effect
-  void SetWind(std::shared_ptr<const Current> wind) { wind_ = std::move(wind); }
-  const Current* wind() const { return wind_.get(); }
+  void SetWind(std::shared_ptr<const Flow> wind) { wind_ = std::move(wind); }
+  const Flow* wind() const { return wind_.get(); }
   // the sea's surface, likewise (its force is an effect too)
   void SetWaves(std::shared_ptr<const Waves> waves) { waves_ = std::move(waves); }
   const Waves* waves() const { return waves_.get(); }
 
  private:
   std::vector<std::unique_ptr<EnvironmentEffect>> effects_;
-  std::shared_ptr<const Current> current_, wind_;
+  std::shared_ptr<const Flow> current_, wind_;
   std::shared_ptr<const Waves> waves_;
 };
 

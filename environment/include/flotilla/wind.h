@@ -20,13 +20,13 @@ inline constexpr double kAirDensity = 1.21;  // kg/m^3, at sea level
 
 class WindEffect final : public EnvironmentEffect {
  public:
-  WindEffect(std::shared_ptr<const Current> wind, std::vector<HullParameters> hulls)
+  WindEffect(std::shared_ptr<const Flow> wind, std::vector<HullParameters> hulls)
       : wind_(std::move(wind)), hulls_(std::move(hulls)) {}
   const char* name() const override { return "wind"; }
   void Add(int vessel, double t, const VesselMotionState& state, double force[3]) const override;
 
  private:
-  std::shared_ptr<const Current> wind_;
+  std::shared_ptr<const Flow> wind_;
   std::vector<HullParameters> hulls_;
 };
 

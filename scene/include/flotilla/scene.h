@@ -121,9 +121,9 @@ class Scene {
   VelocityLaw::Gains leader_gains() const { return leader_gains_; }
   double boundary_layer() const { return boundary_layer_; }  // 0: the paper's sgn
   // the sea: the current (flotilla/current, flotilla/current_variation), none when absent
-  const std::optional<CurrentSpec>& current() const { return current_; }
+  const std::optional<FlowSpec>& current() const { return current_; }
   // the wind (flotilla/wind, flotilla/wind_gusts): the air's flow, none when absent
-  const std::optional<CurrentSpec>& wind() const { return wind_; }
+  const std::optional<FlowSpec>& wind() const { return wind_; }
   // the waves (flotilla/waves, flotilla/wave_harmonics): none when absent
   const std::optional<WaveSpec>& waves() const { return waves_; }
   uint64_t seed() const { return seed_; }  // of every random part of the environment (flotilla/seed)
@@ -162,7 +162,7 @@ class Scene {
   std::map<std::string, LawGains> gains_;  // by law
   VelocityLaw::Gains leader_gains_{};
   double boundary_layer_ = 0;
-  std::optional<CurrentSpec> current_, wind_;
+  std::optional<FlowSpec> current_, wind_;
   std::optional<WaveSpec> waves_;
   uint64_t seed_ = 1;
   double duration_ = 40;

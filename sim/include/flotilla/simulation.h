@@ -32,7 +32,7 @@ struct RunSettings {
   int threads = 1;     // for the vessel-per-model engine
   // kVesselModels: vessels in small compiled models of their own (8 per model), one mjData per
   // model; the faster at every fleet size measured. kSingleModel: the scene's one MuJoCo model.
-  // Both step with the same RK4 (MakeShardedSimulation, MakeMujocoSimulation)
+  // Both step with the same RK4 (MakeVesselModelsSimulation, MakeSingleModelSimulation)
   enum class Engine { kVesselModels, kSingleModel };
   Engine engine = Engine::kVesselModels;
 
@@ -105,13 +105,13 @@ class Simulation {
 // vessels' motors. Several simulations may run at once, also in threads.
 //
 // The scene's own model (a private copy), all vessels in one mjData.
-std::unique_ptr<Simulation> MakeMujocoSimulation(const Scene& scene, const RunSettings& settings);
+std::unique_ptr<Simulation> MakeSingleModelSimulation(const Scene& scene, const RunSettings& settings);
 
 // The vessels in small compiled models of their own (8 per model, one mjData each; the vessels
 // do not touch: no contacts), written from the vessels' data. The same physics to round-off,
 // linear in the fleet size (no dense fleet-wide actuator matrix), and parallel over
 // settings.threads with results bit-identical for any thread count.
-std::unique_ptr<Simulation> MakeShardedSimulation(const Scene& scene, const RunSettings& settings);
+std::unique_ptr<Simulation> MakeVesselModelsSimulation(const Scene& scene, const RunSettings& settings);
 
 // The MuJoCo engine the settings ask for (RunSettings::engine).
 std::unique_ptr<Simulation> MakeSimulation(const Scene& scene, const RunSettings& settings);
