@@ -14,6 +14,7 @@
 #include "flotilla/checkpoint.h"
 #include "flotilla/hash.h"
 #include "flotilla/runner.h"
+#include "flotilla/settings.h"
 #include "flotilla/simulation.h"
 #include "test_support.h"
 
@@ -238,6 +239,39 @@ TEST(Checkpoint, WhatDoesNotBelongIsRefusedWithTheReason) {
   other = c;
   other.runner.result.agents[2].name = "usv9";
   EXPECT_NE(message(SerializeCheckpoint(other)).find("agent 2 is 'usv9' in the checkpoint, 'usv3' in the scene"), std::string::npos);
+}
+
+// every setting of the schema survives a checkpoint: a setting added without its two lines in
+// checkpoint.cc fails here
+TEST(Checkpoint, EverySettingOfTheSchemaIsKept) {
+  const Scene scene = Scene::Load(testing::SourceDir() + "/scenes/paper_four_usv.xml");
+  SettingValue gains;
+  gains.kind = SettingValue::Kind::kGains;
+  gains.gains = {{"k1", 0.7}};
+  const RunSettings changed = RunSettingsWith(
+      scene, {{"law", SettingValue::Text("no-velocity", "")}, {"gains", gains}, {"gamma", SettingValue::Number(3, "")},
+              {"duration", SettingValue::Number(7, "")}, {"dt", SettingValue::Number(0.002, "")},
+              {"sample_period", SettingValue::Number(0.05, "")}, {"boundary_layer", SettingValue::Number(0.1, "")},
+              {"disturbances", SettingValue::Bool(false, "")}, {"seed", SettingValue::Integer(99, "")},
+              {"euler", SettingValue::Bool(true, "")}, {"threads", SettingValue::Integer(3, "")},
+              {"engine", SettingValue::Text("single", "")}});
+  const RunSettings defaults = RunSettings::FromScene(scene);
+  Checkpoint c;
+  c.settings = changed;
+  c.checkpoint_every = 1;
+  const Checkpoint back = ParseCheckpoint(SerializeCheckpoint(c), "x");
+  for (const SettingSpec& spec : RunSettingSchema()) {
+    const SettingValue was = spec.get(scene, changed), now = spec.get(scene, back.settings), before = spec.get(scene, defaults);
+    EXPECT_TRUE(was.number != before.number || was.text != before.text || was.truth != before.truth || was.gains != before.gains ||
+                was.kind != before.kind)
+        << spec.name << ": this test must change it";
+    EXPECT_EQ(was.number, now.number) << spec.name;
+    EXPECT_EQ(was.text, now.text) << spec.name;
+    EXPECT_EQ(was.truth, now.truth) << spec.name;
+    EXPECT_EQ(was.gains, now.gains) << spec.name;
+    EXPECT_EQ(static_cast<int>(was.kind), static_cast<int>(now.kind)) << spec.name;
+  }
+  EXPECT_EQ(back.settings.sample_period_given, changed.sample_period_given);
 }
 
 std::string ReadAll(const std::string& path) {
