@@ -47,6 +47,7 @@ add_subdirectory(controllers)  # the paper's control laws and the fleet's contro
 add_subdirectory(plugin)       # hydrodynamics on a MuJoCo model
 add_subdirectory(scene)        # scene files: vessels, formation and settings
 add_subdirectory(sim)          # closed-loop simulation on MuJoCo or the analytic model
+add_subdirectory(reports)      # what runs, checks and comparisons report: summary.json, check and compare JSON
 add_subdirectory(render)       # offscreen video and plots (OSMesa, libav)
 add_subdirectory(study)        # studies: sweeps and Monte-Carlo over threads and MPI ranks
 add_subdirectory(app)          # the flotilla command-line app

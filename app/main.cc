@@ -12,7 +12,7 @@
 #include <iostream>
 #include <sstream>
 
-#include "check.h"
+#include "flotilla/check_report.h"
 #include "flotilla/generate.h"
 #include "flotilla/hydrodynamics.h"
 #include "flotilla/law_library.h"

@@ -122,9 +122,6 @@ void CheckSceneIsNotAnOutput(const std::string& scene, const OutputDirectory& ou
 
 nlohmann::json Optional(const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); }
 
-// whether the run got as far as the second half it judges the shape by (RunResult's)
-bool ReachedSecondHalf(const RunResult& r, const RunSettings& s) { return r.end_time >= s.duration / 2; }
-
 void PrintSummary(const RunResult& r, const RunSettings& s) {
   std::printf("law %s, %.2f s simulated, dt %g s\n", s.law.c_str(), r.end_time, s.timestep);
   std::printf("%-10s %-9s %12s %10s %10s %10s %10s %9s\n", "agent", "role", "final err m", "t<0.1 m", "t<0.01 m",
@@ -237,126 +234,6 @@ RunSettings ApplyOverrides(const Scene& scene, const Overrides& o) {
 
 // what a run or a comparison was: the scene and the settings it used
 // FNV-1a of the scene file's bytes: which file version a summary came from
-nlohmann::json SettingsJson(const Scene& scene, const RunSettings& settings, double duration, const std::string& scene_name = "") {
-  // every setting that shaped the run, with the gains as used (γ after --gamma)
-  const FleetController::Settings c = ControllerSettings(scene, settings);
-  nlohmann::json gains = nlohmann::json::object();
-  for (size_t i = 0; i < c.gains.names().size(); ++i) gains[c.gains.names()[i]] = c.gains.values()[i];
-  nlohmann::json j = {{"scene", scene_name.empty() ? scene.path() : scene_name},
-                      {"scene_fnv1a64", FileFnv1a(scene.path())},
-                      {"flotilla_version", FLOTILLA_VERSION},
-                      {"law", settings.law},
-                      {"gains", gains},
-                      {"leader_motion", ToString(scene.leader_motion())},
-                      {"v0", {c.v0.x(), c.v0.y()}},
-                      {"duration", duration},
-                      {"dt", settings.timestep},
-                      {"sample_period", settings.sample_period},
-                      {"boundary_layer", settings.boundary_layer},
-                      {"disturbances", settings.disturbances},
-                      {"integrator", settings.euler ? "euler" : "rk4"},
-                      {"engine", settings.engine == RunSettings::Engine::kSingleModel ? "single" : "vessels"},
-                      {"threads", settings.threads},
-                      {"environment", EnvironmentEffects(scene, settings)},
-                      {"seed", settings.seed},
-                      {"force_terms", ForceTermNames()}};
-  for (const auto& [name, flow] : {std::pair{"current", &scene.current()}, {"wind", &scene.wind()}}) {
-    if (!*flow) continue;
-    j[name] = {{"speed", (*flow)->speed}, {"direction_deg", (*flow)->direction * 180 / M_PI}};
-    if (const auto& g = (*flow)->variation) {
-      j[name]["variation"] = {{"mu", g->mu}, {"sigma", g->sigma}, {"v_min", g->v_min}, {"v_max", g->v_max}, {"interval", g->interval}};
-    }
-  }
-  if (const auto& w = scene.waves()) {
-    j["waves"] = {{"Hs", w->Hs}, {"Tp", w->Tp}, {"gamma", w->gamma}, {"direction_deg", w->direction * 180 / M_PI},
-                  {"harmonics", w->harmonics}};
-  }
-  if (scene.has_actuators()) {
-    nlohmann::json actuators = nlohmann::json::array();
-    for (size_t a = 0; a < scene.actuators().size(); ++a) {
-      const ActuatorLimits& l = scene.actuators()[a];
-      auto finite = [](double x) { return std::isinf(x) ? nlohmann::json(nullptr) : nlohmann::json(x); };
-      actuators.push_back({{"name", scene.agents()[a].name}, {"F_min", finite(l.F_min)}, {"F_max", finite(l.F_max)},
-                           {"T_min", finite(l.T_min)}, {"T_max", finite(l.T_max)}, {"F_rate", finite(l.F_rate)},
-                           {"T_rate", finite(l.T_rate)}, {"tau", l.tau}});
-      if (l.propellers()) {
-        actuators.back()["propellers"] = {{"arm", l.prop_arm}, {"k_forward", l.prop_k_forward}, {"k_reverse", l.prop_k_reverse},
-                                          {"n_max", l.prop_n_max}, {"n_min", l.prop_n_min}, {"tau", l.prop_tau}};
-      }
-    }
-    j["actuators"] = actuators;
-  }
-  bool mismatch = false;
-  for (size_t a = 0; a < scene.vessels().size(); ++a) {
-    mismatch = mismatch || !scene.nominal_hulls()[a].SameModel(scene.vessels()[a].hull);
-  }
-  j["hull_mismatch"] = mismatch;
-  if (scene.leader_motion() == LeaderMotion::kVessel) {
-    j["leader_gains"] = {{"k", c.leader_gains.k}, {"k_P", c.leader_gains.k_P}, {"k_I", c.leader_gains.k_I},
-                         {"gamma", c.leader_gains.gamma}};
-  }
-  return j;
-}
-
-nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, const RunResult& result,
-                           const std::string& scene_name) {
-  nlohmann::json j = SettingsJson(scene, settings, result.end_time, scene_name);
-  j["status"] = ToString(result.status);
-  nlohmann::json agents = nlohmann::json::array();
-  for (const AgentSummary& a : result.agents) {
-    agents.push_back({{"name", a.name}, {"role", ToString(a.role)}, {"final_error", a.final_error},
-                      {"max_error", a.max_error}, {"settle_time_0.1", Optional(a.settle_time_01)},
-                      {"settle_time_0.01", Optional(a.settle_time_001)}, {"peak_F", a.peak_F},
-                      {"peak_T", a.peak_T}, {"peak_sway", a.peak_sway}});
-    if (a.gamma_final) {
-      agents.back()["gamma_final"] = *a.gamma_final;
-      agents.back()["gamma_max"] = *a.gamma_max;
-    }
-    if (scene.has_actuators()) agents.back()["saturated_fraction"] = {{"F", a.saturated_F}, {"T", a.saturated_T}};
-    nlohmann::json& e = agents.back();
-    e["iae"] = a.iae;
-    e["ise"] = a.ise;
-    e["rms_error_settled"] = a.rms_settled;
-    e["effort"] = {{"abs_F", a.effort_F}, {"abs_T", a.effort_T}, {"F2", a.effort_F2}, {"T2", a.effort_T2}};
-    e["step_peak_F"] = a.step_peak_F;
-    e["step_peak_T"] = a.step_peak_T;
-    nlohmann::json settle = nlohmann::json::object();
-    for (size_t k = 0; k < a.settle_times.size(); ++k) {
-      char key[32];
-      std::snprintf(key, sizeof(key), "%g", result.settle_thresholds[k]);
-      settle[key] = Optional(a.settle_times[k]);
-    }
-    e["settle_times"] = settle;
-  }
-  j["agents"] = agents;
-  // the formation's triangles, as indices into "agents" (the figures draw the shape)
-  nlohmann::json triangles = nlohmann::json::array();
-  for (const Triangle& t : scene.formation().triangles()) triangles.push_back({t.i, t.j, t.k});
-  j["triangles"] = triangles;
-  j["maneuvering"] = scene.trajectory() && !scene.trajectory()->is_translation();
-  j["shape_error"] = {{"final", result.shape_error_final},
-                      {"largest_over_second_half", ReachedSecondHalf(result, settings) ? nlohmann::json(result.shape_error_late_max)
-                                                                                      : nlohmann::json(nullptr)}};
-  // the fleet's: sums over the followers, and the closest approach of any two vessels' centres
-  nlohmann::json fleet = {{"iae", 0.0}, {"ise", 0.0}, {"effort", {{"abs_F", 0.0}, {"abs_T", 0.0}, {"F2", 0.0}, {"T2", 0.0}}}};
-  for (const AgentSummary& a : result.agents) {
-    if (a.role != Role::kFollower) continue;
-    fleet["iae"] = fleet["iae"].get<double>() + a.iae;
-    fleet["ise"] = fleet["ise"].get<double>() + a.ise;
-    for (const auto& [key, value] : {std::pair{"abs_F", a.effort_F}, {"abs_T", a.effort_T}, {"F2", a.effort_F2}, {"T2", a.effort_T2}}) {
-      fleet["effort"][key] = fleet["effort"][key].get<double>() + value;
-    }
-  }
-  fleet["settling_time"] = result.settling_time;
-  if (result.closest.a >= 0) {
-    fleet["closest_approach"] = {{"distance", result.closest.distance},
-                                 {"between", {result.agents[result.closest.a].name, result.agents[result.closest.b].name}},
-                                 {"time", result.closest.time}};
-  }
-  j["fleet"] = fleet;
-  return j;
-}
-
 namespace {
 
 constexpr const char* kCheckpoint = "checkpoint.bin";
@@ -711,29 +588,6 @@ int Plot(const PlotCommand& command) {
   for (auto& f : figures) f->Commit();
   std::printf("wrote %s\n", FileList(figures).c_str());
   return exit_status::kCompleted;
-}
-
-nlohmann::json CompareJson(const Scene& scene, const RunSettings& settings, double tolerance,
-                           const std::function<bool()>& stop) {
-  auto mujoco = MakeSimulation(scene, settings);
-  auto analytic = MakeAnalyticSimulation(scene, settings);
-  std::vector<double> deviation;
-  try {
-    deviation = LargestHandPointDeviation(*mujoco, *analytic, StepCount(settings), "MuJoCo", "analytic model", stop);
-  } catch (const DivergenceError& e) {
-    throw DivergenceError(scene.path() + ": " + e.what());
-  }
-  const double worst = *std::max_element(deviation.begin(), deviation.end());
-  nlohmann::json j = SettingsJson(scene, settings, settings.duration);
-  j["tolerance"] = tolerance;
-  j["max_deviation_m"] = worst;
-  j["pass"] = worst <= tolerance;
-  nlohmann::json agents = nlohmann::json::array();
-  for (size_t i = 0; i < deviation.size(); ++i) {
-    agents.push_back({{"name", scene.agents()[i].name}, {"max_deviation_m", deviation[i]}});
-  }
-  j["agents"] = agents;
-  return j;
 }
 
 int Compare(const CompareCommand& command) {

@@ -12,6 +12,7 @@
 
 #include "flotilla/render_api.h"
 #include "flotilla/runner.h"
+#include "flotilla/summary.h"
 
 namespace flotilla {
 
@@ -74,12 +75,6 @@ struct CompareCommand {
 };
 int Compare(const CompareCommand& command);
 
-// what `compare --json` prints: the settings, each agent's largest deviation, and whether all are
-// within the tolerance (a divergence is thrown, naming the scene)
-// (`stop` as LargestHandPointDeviation's)
-nlohmann::json CompareJson(const Scene& scene, const RunSettings& settings, double tolerance,
-                           const std::function<bool()>& stop = {});
-
 // `flotilla sweep`: a study (flotilla/study.h) into a directory, resumable, over threads and,
 // under mpirun, over processes
 struct SweepCommand {
@@ -93,9 +88,7 @@ struct SweepCommand {
 };
 int Sweep(const SweepCommand& command);
 
-// `scene_name`: what the summary calls the scene (default: its path as loaded)
-nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, const RunResult& result,
-                           const std::string& scene_name = "");
+
 
 }  // namespace flotilla
 

@@ -9,7 +9,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
 
 # The text of a scene file -> Scene::Load -> CheckReport, CheckText, dump.
 add_executable(scene_fuzzer scene_fuzzer.cc)
-target_link_libraries(scene_fuzzer PRIVATE flotilla_app_lib)
+target_link_libraries(scene_fuzzer PRIVATE flotilla_reports)
 target_compile_definitions(scene_fuzzer PRIVATE FLOTILLA_MODELS_DIR="${FLOTILLA_SOURCE_DIR}/models")
 target_link_options(scene_fuzzer PRIVATE -fsanitize=fuzzer)
 flotilla_warnings(scene_fuzzer)

@@ -18,7 +18,7 @@
 #include <filesystem>
 #include <string>
 
-#include "check.h"
+#include "flotilla/check_report.h"
 #include "flotilla/hydrodynamics.h"
 #include "flotilla/scene.h"
 

@@ -3,7 +3,7 @@
 pybind11_add_module(flotilla_python NO_EXTRAS module.cc)
 set_target_properties(flotilla_python PROPERTIES OUTPUT_NAME _flotilla
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/flotilla)
-target_link_libraries(flotilla_python PRIVATE flotilla_app_lib flotilla_render)
+target_link_libraries(flotilla_python PRIVATE flotilla_reports flotilla_render)
 target_compile_definitions(flotilla_python PRIVATE FLOTILLA_VERSION="${PROJECT_VERSION}")
 configure_file(flotilla/__init__.py ${CMAKE_BINARY_DIR}/python/flotilla/__init__.py COPYONLY)
 # build/python3: the interpreter the module is for, with the module on its path (README, Python)

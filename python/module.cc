@@ -22,7 +22,7 @@
 #include <mutex>
 #include <type_traits>
 
-#include "check.h"
+#include "flotilla/check_report.h"
 #include "flotilla/checkpoint.h"
 #include "flotilla/formation_video.h"
 #include "flotilla/hash.h"
@@ -32,7 +32,7 @@
 #include "flotilla/mujoco_call.h"
 #include "flotilla/runner.h"
 #include "flotilla/settings.h"
-#include "run.h"
+#include "flotilla/summary.h"
 
 namespace py = pybind11;
 

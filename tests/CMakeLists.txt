@@ -15,7 +15,7 @@ endfunction()
 
 flotilla_test(hydrodynamics_test flotilla_hydrodynamics flotilla_analytic flotilla_scene)
 flotilla_test(formation_test flotilla_formation)
-flotilla_test(scene_test flotilla_scene flotilla_app_lib)
+flotilla_test(scene_test flotilla_scene flotilla_reports)
 flotilla_test(controllers_test flotilla_controllers flotilla_analytic)
 flotilla_test(closed_loop_test flotilla_sim)
 flotilla_test(mujoco_error_test flotilla_sim)

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "check.h"
+#include "flotilla/check_report.h"
 #include "test_support.h"
 
 namespace flotilla {

@@ -1,4 +1,4 @@
-#include "check.h"
+#include "flotilla/check_report.h"
 
 #include "flotilla/law_registry.h"
 

@@ -1,6 +1,7 @@
-// `flotilla check`: what a scene's formation is and whether the paper's conditions hold.
-#ifndef FLOTILLA_APP_CHECK_H_
-#define FLOTILLA_APP_CHECK_H_
+// The check report (`flotilla check`, Python's Scene.check): what a scene's formation is and
+// whether the paper's conditions hold.
+#ifndef FLOTILLA_CHECK_REPORT_H_
+#define FLOTILLA_CHECK_REPORT_H_
 
 #include <nlohmann/json.hpp>
 #include <string>
@@ -32,4 +33,4 @@ std::string CheckText(const nlohmann::json& report);
 
 }  // namespace flotilla
 
-#endif  // FLOTILLA_APP_CHECK_H_
+#endif  // FLOTILLA_CHECK_REPORT_H_
