@@ -13,3 +13,10 @@ target_link_libraries(scene_fuzzer PRIVATE flotilla_reports)
 target_compile_definitions(scene_fuzzer PRIVATE FLOTILLA_MODELS_DIR="${FLOTILLA_SOURCE_DIR}/models")
 target_link_options(scene_fuzzer PRIVATE -fsanitize=fuzzer)
 flotilla_warnings(scene_fuzzer)
+
+# A checkpoint's body -> ParseCheckpoint (framed and checksummed by the target), and back.
+add_executable(checkpoint_fuzzer checkpoint_fuzzer.cc)
+target_link_libraries(checkpoint_fuzzer PRIVATE flotilla_sim)
+target_compile_definitions(checkpoint_fuzzer PRIVATE FLOTILLA_VERSION="${PROJECT_VERSION}")
+target_link_options(checkpoint_fuzzer PRIVATE -fsanitize=fuzzer)
+flotilla_warnings(checkpoint_fuzzer)

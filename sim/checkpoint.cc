@@ -92,7 +92,10 @@ class Reader {
   }
   std::optional<double> OptF64() {
     const bool has = Bool();
-    const double x = F64();
+    const uint64_t bits = U64();
+    if (!has && bits != 0) Fail("an absent value with a payload");  // one encoding per value
+    double x;
+    std::memcpy(&x, &bits, 8);
     return has ? std::optional<double>(x) : std::nullopt;
   }
   Vec2 Vec() {
@@ -290,8 +293,7 @@ RunnerState ReadRunner(Reader& r) {
   result.settle_thresholds = r.Doubles();
   result.closest.distance = r.F64();
   result.closest.time = r.F64();
-  result.closest.a = static_cast<int>(r.I64());
-  result.closest.b = static_cast<int>(r.I64());
+  const int64_t closest_a = r.I64(), closest_b = r.I64();
   result.agents.resize(r.Count(8 + 8 + 15 * 8 + 18));
   for (AgentSummary& a : result.agents) {
     a.name = r.Str();
@@ -305,10 +307,10 @@ RunnerState ReadRunner(Reader& r) {
     a.gamma_final = r.OptF64();
     a.gamma_max = r.OptF64();
   }
-  const int agents = static_cast<int>(result.agents.size());
-  if (result.closest.a < -1 || result.closest.a >= agents || result.closest.b < -1 || result.closest.b >= agents) {
-    r.Fail("the closest pair names no agent");
-  }
+  const int64_t agents = static_cast<int64_t>(result.agents.size());
+  if (closest_a < -1 || closest_a >= agents || closest_b < -1 || closest_b >= agents) r.Fail("the closest pair names no agent");
+  result.closest.a = static_cast<int>(closest_a);
+  result.closest.b = static_cast<int>(closest_b);
   s.late_from = r.F64();
   for (auto* v : {&s.last_above_01, &s.last_above_001, &s.previous_error, &s.settled_squares}) *v = r.Doubles();
   s.last_above_threshold.resize(r.Count(8));

@@ -151,8 +151,8 @@ TEST_P(EveryEngineState, ARunResumedFromAnyCheckpointEndsAsTheUninterruptedOne) 
     EXPECT_EQ(r.samples, full.samples);
     EXPECT_EQ(r.shape_error_late_max, full.shape_error_late_max);
     EXPECT_EQ(r.closest.distance, full.closest.distance);
-    for (size_t a = 0; a < r.agents.size(); ++a) {
-      const AgentSummary &x = r.agents[a], &y = full.agents[a];
+    for (size_t k = 0; k < r.agents.size(); ++k) {
+      const AgentSummary &x = r.agents[k], &y = full.agents[k];
       EXPECT_EQ(x.iae, y.iae);
       EXPECT_EQ(x.ise, y.ise);
       EXPECT_EQ(x.rms_settled, y.rms_settled);

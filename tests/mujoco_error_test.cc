@@ -6,6 +6,10 @@
 #include <atomic>
 #include <cstdlib>
 #include <functional>
+
+#if defined(__SANITIZE_ADDRESS__) || (defined(__has_feature) && __has_feature(address_sanitizer))
+#include <sanitizer/lsan_interface.h>
+#endif
 #include <thread>
 
 #include "flotilla/generate.h"
@@ -147,6 +151,16 @@ void* CountingMalloc(size_t size) {
 }
 void PlainFree(void* p) { std::free(p); }
 
+// MuJoCo 2.2.2 does not free what it allocated before an allocation that fails (mju_error leaves
+// by longjmp), so each injected failure leaks MuJoCo's own buffers of that call; LeakSanitizer
+// is told to ignore the allocations made meanwhile (ours are freed and checked elsewhere)
+struct IgnoreMujocosLeaks {
+#if defined(__SANITIZE_ADDRESS__) || (defined(__has_feature) && __has_feature(address_sanitizer))
+  IgnoreMujocosLeaks() { __lsan_disable(); }
+  ~IgnoreMujocosLeaks() { __lsan_enable(); }
+#endif
+};
+
 TEST(MujocoErrors, EveryAllocationThatFailsInALoadOrABuildIsACleanError) {
   const std::string path = testing::SourceDir() + "/scenes/paper_four_usv.xml";
   mju_user_malloc = CountingMalloc;
@@ -161,6 +175,7 @@ TEST(MujocoErrors, EveryAllocationThatFailsInALoadOrABuildIsACleanError) {
   ASSERT_GT(load, 3);
   int failed = 0;
   for (long k = 0; k < load; ++k) {
+    IgnoreMujocosLeaks ignore;
     g_allocations = 0;
     g_fail_at = k;
     try {
@@ -182,6 +197,7 @@ TEST(MujocoErrors, EveryAllocationThatFailsInALoadOrABuildIsACleanError) {
     const long build = count([&] { MakeSimulation(scene, settings); });
     ASSERT_GT(build, 1);
     for (long k = 0; k < build; ++k) {
+      IgnoreMujocosLeaks ignore;
       g_allocations = 0;
       g_fail_at = k;
       try {
