@@ -7,7 +7,15 @@
 #include <cstdlib>
 #include <functional>
 
-#if defined(__SANITIZE_ADDRESS__) || (defined(__has_feature) && __has_feature(address_sanitizer))
+// built with AddressSanitizer (g++ says so with a macro, clang with __has_feature)
+#if defined(__SANITIZE_ADDRESS__)
+#define FLOTILLA_TEST_LSAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define FLOTILLA_TEST_LSAN 1
+#endif
+#endif
+#ifdef FLOTILLA_TEST_LSAN
 #include <sanitizer/lsan_interface.h>
 #endif
 #include <thread>
@@ -155,9 +163,11 @@ void PlainFree(void* p) { std::free(p); }
 // by longjmp), so each injected failure leaks MuJoCo's own buffers of that call; LeakSanitizer
 // is told to ignore the allocations made meanwhile (ours are freed and checked elsewhere)
 struct IgnoreMujocosLeaks {
-#if defined(__SANITIZE_ADDRESS__) || (defined(__has_feature) && __has_feature(address_sanitizer))
+#ifdef FLOTILLA_TEST_LSAN
   IgnoreMujocosLeaks() { __lsan_disable(); }
   ~IgnoreMujocosLeaks() { __lsan_enable(); }
+#else
+  IgnoreMujocosLeaks() {}  // user-provided: no unused-variable warning where it does nothing
 #endif
 };
 
