@@ -327,7 +327,11 @@ int Run(const RunCommand& command) {
     // the scene as the run named it, from where the run was started
     scene_name = checkpoint.scene_path;
     scene_file = std::filesystem::path(scene_name).is_absolute() ? scene_name : (std::filesystem::path(checkpoint.working_directory) / scene_name).string();
-    load.allow_scene_libraries = load.allow_scene_libraries || checkpoint.allow_scene_libraries;
+    // native code runs only when the user says so, now: a checkpoint file cannot allow it
+    if (checkpoint.allow_scene_libraries && !load.allow_scene_libraries) {
+      throw CheckpointError(out_lock->File(kCheckpoint) + ": the run was started with --allow-scene-libraries (its scene loads "
+                            "native code); give --allow-scene-libraries again to resume it");
+    }
   }
   const Scene scene = Scene::Load(scene_file, {}, load);
   RunSettings settings;
@@ -349,8 +353,18 @@ int Run(const RunCommand& command) {
     settings = ApplyOverrides(scene, command.overrides);
   }
   if (command.video) GetRenderer().check_video_settings(command.video_settings);  // size, rate, encoder and preset
+  if (!resuming && command.checkpoint_every > 0 && command.checkpoint_every < settings.timestep) {
+    throw std::invalid_argument("--checkpoint-every " + Optional(command.checkpoint_every).dump() + " s is shorter than the time step dt = " +
+                                Optional(settings.timestep).dump() + " s");
+  }
   auto simulation = MakeSimulation(scene, settings);
-  if (resuming) simulation->SetState(checkpoint.simulation);
+  if (resuming) {
+    try {
+      simulation->SetState(checkpoint.simulation);
+    } catch (const std::invalid_argument& e) {
+      throw CheckpointError(out_lock->File(kCheckpoint) + ": " + e.what());
+    }
+  }
   ScopedSignals signals;
 
   // the directory, locked, without an earlier run's outputs; refuses what it must not replace
@@ -372,10 +386,14 @@ int Run(const RunCommand& command) {
   if (resuming) {
     struct stat st;
     if (lstat(part.c_str(), &st) != 0) {
-      // stopped by a signal, diverged or finished: its CSV is under its name. The summary goes
-      // first: it must never describe files that are not all there.
-      CheckReplaceable(out.File("summary.json"));
-      CheckReplaceable(out.File("trajectory.csv"));
+      // stopped by a signal, diverged or finished: its CSV is under its name. Everything that
+      // could refuse is checked before anything changes; then the summary goes first: it must
+      // never describe files that are not all there.
+      for (const std::string& name : outputs) CheckReplaceable(out.File(name));
+      if (const std::string problem = CsvPrefixProblem(out.File("trajectory.csv"), checkpoint.csv_bytes, checkpoint.csv_fnv1a64);
+          !problem.empty()) {
+        throw CheckpointError(out.File(kCheckpoint) + ": cannot go on with " + out.File("trajectory.csv") + ": " + problem);
+      }
       if (unlink(out.File("summary.json").c_str()) != 0 && errno != ENOENT) {
         throw OutputError("cannot remove '" + out.File("summary.json") + "': " + std::strerror(errno));
       }
@@ -419,6 +437,7 @@ int Run(const RunCommand& command) {
   if (terminal) {
     options.progress = [](double t, double end) { std::fprintf(stderr, "\r  t = %6.1f / %.1f s", t, end); };
   }
+  long checkpoints_written = resuming ? 1 : 0;
   if (checkpoint_every > 0) {
     options.checkpoint_every = checkpoint_every;
     Checkpoint next;
@@ -429,13 +448,14 @@ int Run(const RunCommand& command) {
     next.settings = settings;
     next.checkpoint_every = checkpoint_every;
     const std::string path = out.File(kCheckpoint);
-    options.checkpoint = [&csv, next, path](const Simulation& s, const RunnerState& runner) mutable {
+    options.checkpoint = [&csv, next, path, &checkpoints_written](const Simulation& s, const RunnerState& runner) mutable {
       csv.Sync();  // the bytes it counts on are on disk first
       next.simulation = s.GetState();
       next.runner = runner;
       next.csv_bytes = csv.bytes();
       next.csv_fnv1a64 = csv.fnv1a64();
       WriteFileAtomically(path, SerializeCheckpoint(next));
+      ++checkpoints_written;
     };
   }
   if (resuming) options.resume = &checkpoint.runner;
@@ -451,13 +471,14 @@ int Run(const RunCommand& command) {
     case RunResult::Status::kCompleted:
       break;
     case RunResult::Status::kFailed:
-      if (checkpoint_every > 0) {
+      if (checkpoint_every > 0 && checkpoints_written > 0) {
         csv.Keep();  // what the last checkpoint counts on
         std::fprintf(stderr, "flotilla: %s: %s; no summary written; %s holds the run up to its last checkpoint "
                      "(flotilla run --resume %s goes on from there)\n", scene.path().c_str(), result.message.c_str(),
                      out.File(kCheckpoint).c_str(), out_path.c_str());
         return exit_status::kFailed;
       }
+      if (checkpoint_every > 0) unlink(part.c_str());  // ours, and no checkpoint counts on it
       // the CSV itself may be what failed: nothing is kept
       std::fprintf(stderr, "flotilla: %s: %s; nothing written\n", scene.path().c_str(), result.message.c_str());
       return exit_status::kFailed;

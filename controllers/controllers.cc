@@ -260,6 +260,43 @@ long FleetController::InstantAt(double t) const {
   return static_cast<long>(std::floor(t / settings_.sensing.period + 1e-9));
 }
 
+std::string FleetController::DiscreteStateProblem(const ControllerDiscreteState& d) const {
+  const size_t n = followers_.size();
+  if (d.updates < 0 || d.messages_lost < 0 || d.messages_delivered < 0) return "negative counts";
+  if (d.held_input.empty()) {
+    // before the first update: nothing held
+    if (d.updates != 0 || !d.held_state_dot.empty() || !d.measured.empty() || !d.history.empty() || !d.held_message.empty()) {
+      return "held values without an update";
+    }
+    return digital() ? "a digital controller's state without its first update" : "";
+  }
+  if (!digital()) return "held values for a controller that is not digital";
+  if (d.updates == 0) return "held values without an update";
+  if (d.held_input.size() != n || d.held_state_dot.size() != static_cast<size_t>(state_size_) || d.measured.size() != n) {
+    return "held inputs, derivatives or observations of another size";
+  }
+  for (size_t a = 0; a < n; ++a) {
+    const size_t slots = followers_[a] ? formation_.NeighboursOf(static_cast<int>(a)).size() : 0;
+    const size_t velocities = followers_[a] && followers_[a]->needs_relative_velocity() ? slots : 0;
+    const bool measured = followers_[a] != nullptr;
+    const FollowerObservation& o = d.measured[a];
+    if ((measured && (o.relative_position.size() != slots || o.relative_velocity.size() != velocities)) ||
+        (!measured && (!o.relative_position.empty() || !o.relative_velocity.empty()))) {
+      return "agent " + std::to_string(a) + "'s observation has another number of neighbours";
+    }
+  }
+  if (!links_) return d.history.empty() && d.held_message.empty() ? "" : "link buffers without links";
+  if (d.history.size() != history_size_ || d.held_message.size() != n) return "link buffers of another length";
+  for (const auto& row : d.history) {
+    if (row.size() != n) return "a link history row of another size";
+  }
+  for (size_t a = 0; a < n; ++a) {
+    const size_t slots = followers_[a] ? formation_.NeighboursOf(static_cast<int>(a)).size() : 0;
+    if (d.held_message[a].size() != slots) return "agent " + std::to_string(a) + "'s held messages of another number";
+  }
+  return "";
+}
+
 namespace {
 bool SameObservation(const FollowerObservation& a, const FollowerObservation& b) {
   return a.own.psi == b.own.psi && a.own.u == b.own.u && a.own.v == b.own.v && a.own.r == b.own.r &&

@@ -49,6 +49,14 @@ mode_t NewFileMode() {
   return mode;
 }
 
+// after a rename or a creation: the directory's entry on disk too (a power cut keeps the name)
+void SyncDirectory(const std::string& path) {
+  const int fd = open(Directory(path).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;
+  fsync(fd);  // best effort: some file systems refuse a directory's fsync
+  close(fd);
+}
+
 }  // namespace
 
 void CheckReplaceable(const std::string& path) {
@@ -91,7 +99,7 @@ OutputFile::OutputFile(std::string path) : path_(std::move(path)) {
 }
 
 OutputFile::OutputFile(std::string path, std::string in_progress_path, long long resume_at)
-    : path_(std::move(path)), temp_(std::move(in_progress_path)) {
+    : path_(std::move(path)), temp_(std::move(in_progress_path)), in_progress_(true) {
   CheckReplaceable(path_);
   if (resume_at < 0) {
     fd_ = open(temp_.c_str(), O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, NewFileMode());
@@ -100,6 +108,7 @@ OutputFile::OutputFile(std::string path, std::string in_progress_path, long long
       temp_.clear();  // not ours: never removed
       Fail("cannot create its in-progress file", error);
     }
+    SyncDirectory(temp_);
   } else {
     fd_ = open(temp_.c_str(), O_RDWR | O_NOFOLLOW | O_CLOEXEC);
     struct stat st;
@@ -221,6 +230,7 @@ void OutputFile::Commit() {
     Fail("rename from '" + temp + "'", error);
   }
   committed_ = true;
+  SyncDirectory(path_);
 }
 
 void OutputFile::Abandon() noexcept {
@@ -228,7 +238,7 @@ void OutputFile::Abandon() noexcept {
     close(fd_);
     fd_ = -1;
   }
-  if (!temp_.empty() && !committed_) unlink(temp_.c_str());
+  if (!temp_.empty() && !committed_ && !in_progress_) unlink(temp_.c_str());
   temp_.clear();
   closed_ = false;
   buffer_.clear();

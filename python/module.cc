@@ -16,6 +16,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -518,6 +519,7 @@ class Recorder final : public SampleSink {
 // what State.save writes as a checkpoint file (checkpoint.h).
 struct PyState {
   std::shared_ptr<const Checkpoint> checkpoint;
+  std::string source = "the state";  // for messages: the file it was loaded from, if it was
 };
 
 struct PyResult {
@@ -635,8 +637,9 @@ PyResult RunScene(const PyScene& s, const py::kwargs& given) {
     const py::object from = overrides["resume"];
     PyDict_DelItemString(overrides.ptr(), "resume");
     if (!py::isinstance<PyState>(from)) throw py::type_error("resume: a flotilla.State (Result.state or State.load), not " + std::string(py::str(from.get_type())));
-    resume = from.cast<const PyState&>().checkpoint;
-    CheckCheckpointFits(*resume, *s.scene, "resume");
+    const PyState& state = from.cast<const PyState&>();
+    resume = state.checkpoint;
+    CheckCheckpointFits(*resume, *s.scene, "resume: " + state.source);
     for (const auto& [key, value] : overrides) {
       if (key.cast<std::string>() != "duration") {
         throw py::value_error("resume: the run goes on with its own settings; only duration (to extend it) may be given, not " +
@@ -661,10 +664,11 @@ PyResult RunScene(const PyScene& s, const py::kwargs& given) {
   auto end = std::make_shared<Checkpoint>();
   end->scene_path = s.scene->path();
   end->scene_fnv1a64 = FileFnv1a(s.scene->path());
+  end->working_directory = std::filesystem::current_path().string();
   end->settings = r.settings;
-  end->checkpoint_every = 1;
+  end->checkpoint_every = std::max(1.0, r.settings.timestep);
   r.result = RunReleased(s, r.settings, r.record.get(), resume.get(), end.get());
-  r.state.checkpoint = end;
+  if (!end->simulation.engine.empty()) r.state.checkpoint = end;  // none after a divergence
   return r;
 }
 
@@ -905,6 +909,7 @@ PYBIND11_MODULE(_flotilla, m) {
         bytes << in.rdbuf();
         PyState s;
         s.checkpoint = std::make_shared<const Checkpoint>(ParseCheckpoint(bytes.str(), path));
+        s.source = path;
         return s;
       }, py::arg("path"), "reads a checkpoint file (State.save's, or a run directory's checkpoint.bin)")
       .def("__repr__", [](const PyState& s) {
@@ -913,8 +918,9 @@ PYBIND11_MODULE(_flotilla, m) {
       });
 
   py::class_<PyResult>(m, "Result", "a finished run: numpy arrays by sample (rows) and agent (columns)")
-      .def_property_readonly("state", [](const PyResult& r) { return r.state; },
-                             "the run's whole state where it ended: Scene.run(resume=result.state) goes on from it")
+      .def_property_readonly("state", [](const PyResult& r) { return r.state.checkpoint ? py::cast(r.state) : py::none(); },
+                             "the run's whole state where it ended (None after a divergence): "
+                             "Scene.run(resume=result.state) goes on from it")
       .def_property_readonly("status", [](const PyResult& r) { return ToString(r.result.status); })
       .def_property_readonly("message", [](const PyResult& r) { return r.result.message; })
       .def_property_readonly("end_time", [](const PyResult& r) { return r.result.end_time; })

@@ -306,9 +306,11 @@ RunnerState ReadRunner(Reader& r) {
     }
     a.gamma_final = r.OptF64();
     a.gamma_max = r.OptF64();
+    if (a.gamma_final.has_value() != a.gamma_max.has_value()) r.Fail("a final switching gain without its largest, or the reverse");
   }
   const int64_t agents = static_cast<int64_t>(result.agents.size());
-  if (closest_a < -1 || closest_a >= agents || closest_b < -1 || closest_b >= agents) r.Fail("the closest pair names no agent");
+  const bool none = closest_a == -1 && closest_b == -1;
+  if (!none && !(closest_a >= 0 && closest_a < closest_b && closest_b < agents)) r.Fail("the closest pair names no two agents");
   result.closest.a = static_cast<int>(closest_a);
   result.closest.b = static_cast<int>(closest_b);
   s.late_from = r.F64();
@@ -371,7 +373,9 @@ Checkpoint ParseCheckpoint(std::string_view bytes, const std::string& path) {
   c.allow_scene_libraries = r.Bool();
   c.settings = ReadSettings(r);
   c.checkpoint_every = r.F64();
-  if (!(c.checkpoint_every > 0) || !std::isfinite(c.checkpoint_every)) r.Fail("a checkpoint interval that is not a number > 0");
+  if (!(c.checkpoint_every >= c.settings.timestep) || !std::isfinite(c.checkpoint_every)) {
+    r.Fail("a checkpoint interval that is not a number of at least one time step");
+  }
   c.simulation = ReadSimulation(r);
   c.runner = ReadRunner(r);
   c.csv_bytes = r.U64();

@@ -167,6 +167,9 @@ class FleetSimulation : public Simulation {
                                   std::to_string(state.z.size()) + " controller values for " + std::to_string(plant_size) + " and " +
                                   std::to_string(z_.size()) + ")");
     }
+    if (const std::string problem = controller_.DiscreteStateProblem(state.discrete); !problem.empty()) {
+      throw std::invalid_argument("the state's discrete part does not fit this simulation's controllers: " + problem);
+    }
     z_ = Eigen::Map<const Eigen::VectorXd>(state.z.data(), static_cast<Eigen::Index>(state.z.size()));
     discrete_ = state.discrete;
     failed_ = false;

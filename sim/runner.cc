@@ -1,5 +1,11 @@
 #include "flotilla/runner.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <cxxabi.h>
 #include <algorithm>
 #include <charconv>
@@ -58,6 +64,36 @@ CsvTrajectoryWriter::CsvTrajectoryWriter(const std::string& path, const Scene& s
                       " bytes are not those the checkpoint was written after (the file was changed)");
   }
   file_.Cut(resume_bytes);
+}
+
+std::string CsvPrefixProblem(const std::string& path, uint64_t bytes, uint64_t fnv1a64) {
+  const int fd = open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) return std::string("cannot open it: ") + std::strerror(errno);
+  struct stat st;
+  std::string problem;
+  if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    problem = "it is not a regular file";
+  } else if (static_cast<uint64_t>(st.st_size) < bytes) {
+    problem = "it holds " + std::to_string(st.st_size) + " bytes, fewer than the " + std::to_string(bytes) + " the checkpoint counted";
+  } else {
+    Fnv1a hash;
+    std::string buffer(1 << 22, '\0');
+    for (uint64_t at = 0; at < bytes && problem.empty();) {
+      const ssize_t n = pread(fd, buffer.data(), std::min<uint64_t>(buffer.size(), bytes - at), static_cast<off_t>(at));
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        problem = n < 0 ? std::string("cannot read it: ") + std::strerror(errno) : "it got shorter while read";
+        break;
+      }
+      hash.Add(std::string_view(buffer.data(), static_cast<size_t>(n)));
+      at += static_cast<uint64_t>(n);
+    }
+    if (problem.empty() && hash.value() != fnv1a64) {
+      problem = "its first " + std::to_string(bytes) + " bytes are not those the checkpoint was written after (the file was changed)";
+    }
+  }
+  close(fd);
+  return problem;
 }
 
 double ShapeErrorOf(const Formation& formation, const std::vector<AgentSample>& samples, Eigen::VectorXd* h) {
@@ -256,12 +292,18 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
     if (options.after_sample) options.after_sample(simulation);
   };
   const bool checkpoints = options.checkpoint && options.checkpoint_every > 0;
+  // the first multiple of the interval after t (a whole number of intervals: no drift, no loop)
+  auto next_after = [&](double t) {
+    return std::isfinite(options.checkpoint_every) ? (std::floor(t / options.checkpoint_every * (1 + 1e-12)) + 1) * options.checkpoint_every
+                                                   : options.checkpoint_every;
+  };
   auto checkpoint_if_due = [&](bool now) {
     if (!checkpoints) return;
     if (!now && simulation.time() < state.next_checkpoint * (1 - 1e-12)) return;
-    while (state.next_checkpoint <= simulation.time() * (1 + 1e-12)) state.next_checkpoint += options.checkpoint_every;
+    state.next_checkpoint = next_after(simulation.time());
     options.checkpoint(simulation, state);
   };
+  if (options.resume) state.next_checkpoint = next_after(simulation.time());  // this run's interval, not the state's
 
   try {
     if (!options.resume) {

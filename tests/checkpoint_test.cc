@@ -182,6 +182,26 @@ TEST(Checkpoint, AStateOfAnotherEngineOrSizeIsRefused) {
   }
   s.plant.pop_back();
   EXPECT_THROW(vessels->SetState(s), std::invalid_argument);
+  // a discrete state of other sizes (a crafted checkpoint's) is refused before anything reads it
+  for (int k = 0; k < 100; ++k) vessels->Step();
+  const SimulationState good = vessels->GetState();
+  ASSERT_FALSE(good.discrete.held_input.empty());
+  ASSERT_FALSE(good.discrete.history.empty());
+  std::vector<SimulationState> bad(5, good);
+  bad[0].discrete.held_input.pop_back();
+  bad[1].discrete.history[0].pop_back();
+  bad[2].discrete.held_message[2].clear();
+  bad[3].discrete.held_state_dot.push_back(0);
+  bad[4].discrete.measured[2].relative_position.pop_back();
+  for (const SimulationState& b : bad) {
+    try {
+      vessels->SetState(b);
+      ADD_FAILURE() << "a discrete state of other sizes was set";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("does not fit this simulation's controllers"), std::string::npos) << e.what();
+    }
+  }
+  vessels->SetState(good);  // and the right one still is
 }
 
 // a checkpoint cut off, damaged, of another format or version, or of another scene: refused,
@@ -236,6 +256,15 @@ TEST(Checkpoint, WhatDoesNotBelongIsRefusedWithTheReason) {
   Checkpoint other = c;
   other.scene_fnv1a64 = "0123456789abcdef";
   EXPECT_NE(message(SerializeCheckpoint(other)).find("is not that file as it was: it has changed since the run started, or is another scene"), std::string::npos);
+  other = c;
+  other.runner.result.closest.a = 0;  // b stays -1: a pair of one agent
+  EXPECT_NE(message(SerializeCheckpoint(other)).find("the closest pair names no two agents"), std::string::npos);
+  other = c;
+  other.runner.result.agents[1].gamma_final = 1.0;
+  EXPECT_NE(message(SerializeCheckpoint(other)).find("a final switching gain without its largest"), std::string::npos);
+  other = c;
+  other.checkpoint_every = settings.timestep / 2;
+  EXPECT_NE(message(SerializeCheckpoint(other)).find("at least one time step"), std::string::npos);
   other = c;
   other.runner.result.agents[2].name = "usv9";
   EXPECT_NE(message(SerializeCheckpoint(other)).find("agent 2 is 'usv9' in the checkpoint, 'usv3' in the scene"), std::string::npos);
@@ -355,6 +384,33 @@ TEST(Checkpoint, AnInterruptedRunGoesOnAndAFinishedOneIsExtended) {
   const testing::ShellResult video = testing::RunShell(run + " --duration 1 --video --out " + dir + "/video");
   EXPECT_EQ(video.exit_code, 1);
   EXPECT_NE(video.out.find("--checkpoint-every cannot be combined with --video"), std::string::npos) << video.out;
+  const testing::ShellResult tiny =
+      testing::RunShell(flotilla + " run " + scene + " --no-plots --duration 1 --checkpoint-every 1e-20 --out " + dir + "/tiny");
+  EXPECT_EQ(tiny.exit_code, 1);
+  EXPECT_NE(tiny.out.find("is shorter than the time step"), std::string::npos) << tiny.out;
+
+  // a resume refused for a changed trajectory.csv changes nothing: summary and CSV stay
+  {
+    std::string csv = ReadAll(dir + "/long/trajectory.csv");
+    csv[csv.size() / 2] = csv[csv.size() / 2] == '1' ? '2' : '1';
+    std::ofstream(dir + "/long/trajectory.csv", std::ios::binary) << csv;
+    const std::string summary = ReadAll(dir + "/long/summary.json");
+    const testing::ShellResult refused = testing::RunShell(flotilla + " run --resume " + dir + "/long --duration 14 --no-plots");
+    EXPECT_EQ(refused.exit_code, 1);
+    EXPECT_NE(refused.out.find("are not those the checkpoint was written after"), std::string::npos) << refused.out;
+    EXPECT_EQ(ReadAll(dir + "/long/summary.json"), summary);
+    EXPECT_EQ(ReadAll(dir + "/long/trajectory.csv"), csv);
+  }
+  // a checkpoint cannot allow native code: --allow-scene-libraries must be given again
+  {
+    Checkpoint c = ParseCheckpoint(ReadAll(dir + "/long/checkpoint.bin"), "c");
+    c.allow_scene_libraries = true;
+    std::ofstream(dir + "/long/checkpoint.bin", std::ios::binary) << SerializeCheckpoint(c);
+    const testing::ShellResult native = testing::RunShell(flotilla + " run --resume " + dir + "/long --no-plots");
+    EXPECT_EQ(native.exit_code, 1);
+    EXPECT_NE(native.out.find("give --allow-scene-libraries again to resume it"), std::string::npos) << native.out;
+  }
+
   // a fresh run in a checkpointed run's directory leaves none of its checkpoint behind
   ASSERT_EQ(testing::RunShell(flotilla + " run " + scene + " --no-plots --duration 1 --out " + dir + "/stopped").exit_code, 0);
   struct stat st;

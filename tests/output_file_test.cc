@@ -56,6 +56,32 @@ TEST(OutputFile, NothingAppearsBeforeCommitAndNothingStaysWithout) {
   EXPECT_EQ(Entries(dir), 1u);
 }
 
+// a resumable run's in-progress file: kept when the writer goes without a commit (an exception,
+// a failure), so that the checkpoint that counts on it can still be resumed; renamed on commit
+TEST(OutputFile, AnInProgressFileIsKeptUntilItIsCommitted) {
+  const std::string dir = Dir("in_progress");
+  {
+    OutputFile f(dir + "/t.csv", dir + "/t.csv.part", -1);
+    f.Write("first");
+    f.Sync();
+  }  // destroyed without a commit
+  EXPECT_EQ(Read(dir + "/t.csv.part"), "first");
+  EXPECT_THROW(OutputFile(dir + "/t.csv", dir + "/t.csv.part", -1), OutputError);  // never made over one that is there
+  EXPECT_THROW(OutputFile(dir + "/t.csv", dir + "/t.csv.part", 99), OutputError);  // shorter than asked for
+  {
+    OutputFile f(dir + "/t.csv", dir + "/t.csv.part", 3);
+    EXPECT_EQ(f.Read(0, 3), "fir");
+    f.Cut(3);
+    f.Write("m");
+    f.Commit();
+  }
+  EXPECT_EQ(Read(dir + "/t.csv"), "firm");
+  EXPECT_FALSE(fs::exists(dir + "/t.csv.part"));
+  fs::create_symlink(dir + "/t.csv", dir + "/link.part");
+  EXPECT_THROW(OutputFile(dir + "/u.csv", dir + "/link.part", 1), OutputError);  // a link is not followed
+  EXPECT_EQ(Read(dir + "/t.csv"), "firm");
+}
+
 TEST(OutputFile, RefusesSymlinksFifosAndDirectories) {
   const std::string dir = Dir("refuse");
   { std::ofstream(dir + "/target") << "keep"; }

@@ -19,7 +19,9 @@ TEST(Settings, EveryOneIsAnOptionOfRunAndCompareWithItsHelp) {
   for (const SettingSpec& spec : RunSettingSchema()) {
     ASSERT_FALSE(spec.option.empty()) << spec.name;
     EXPECT_NE(run.find("  " + spec.option + " "), std::string::npos) << spec.option << "\n" << run;
-    if (spec.name != "sample_period") EXPECT_NE(compare.find("  " + spec.option + " "), std::string::npos) << spec.option;
+    if (spec.name != "sample_period") {
+      EXPECT_NE(compare.find("  " + spec.option + " "), std::string::npos) << spec.option;
+    }
     EXPECT_NE(run.find(spec.doc.substr(0, 30)), std::string::npos) << spec.name << ": its doc is its help";
     EXPECT_FALSE(spec.range.empty() || spec.default_value.empty() || spec.doc.empty()) << spec.name;
   }

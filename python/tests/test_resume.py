@@ -66,3 +66,14 @@ def test_what_resume_refuses(scene, paper, tmp_path):
     bad.write_bytes(b"FLOTILLA CHECKPOINT\n" + b"\0" * 40)
     with pytest.raises(RuntimeError, match="bad.bin: "):
         flotilla.State.load(str(bad))
+
+
+def test_a_diverged_run_has_no_state_and_a_loaded_state_names_its_file(paper, tmp_path):
+    scene = flotilla.Scene.load(paper)
+    diverged = scene.run(duration=1, gains={"gamma": 1e15})
+    assert diverged.status == "diverged" and diverged.state is None
+    path = str(tmp_path / "paper.bin")
+    scene.run(duration=0.5).state.save(path)
+    other = flotilla.Scene.load(paper.replace("paper_four_usv", "paper_adaptive"))
+    with pytest.raises(RuntimeError, match="resume: .*paper.bin: the checkpoint's scene was"):
+        other.run(resume=flotilla.State.load(path))

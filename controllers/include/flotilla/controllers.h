@@ -328,6 +328,9 @@ class FleetController {
   void Update(double t, const std::vector<AgentMotion>& motion, const double* z, ControllerDiscreteState* discrete) const;
   // the number of the control instant at or before t (for an engine's periodic update)
   long InstantAt(double t) const;
+  // why a discrete state (a checkpoint's) is not one of this controller's: its sizes against the
+  // agents, z, the links' history and each follower's neighbours; empty when it is
+  std::string DiscreteStateProblem(const ControllerDiscreteState& d) const;
 
   Vec2 LeaderReference(int agent, double t) const;
   LeaderPoint LeaderReferenceMotion(int agent, double t) const;  // with its derivatives

@@ -52,7 +52,8 @@ class OutputFile {
   void Close();
   // Close() unless done, then checks the final path again and renames over it
   void Commit();
-  // closes and removes the temporary file; never throws
+  // closes and removes the temporary file (an in-progress file is closed and kept: a checkpoint
+  // may count on it); never throws
   void Abandon() noexcept;
   // closes, flushing what it can, and leaves the file where it is (an in-progress file for a
   // resume); never throws
@@ -70,6 +71,7 @@ class OutputFile {
   int fd_ = -1;
   std::string buffer_;
   bool closed_ = false, committed_ = false;
+  bool in_progress_ = false;  // a resumable run's file: never removed, only renamed by Commit
 };
 
 // A journal: a file that grows by whole lines, each written at once (a process killed between two

@@ -110,6 +110,10 @@ class CsvTrajectoryWriter final : public SampleSink {
   Eigen::VectorXd hand_points_;
 };
 
+// Why the file at `path` does not begin with `bytes` bytes of FNV-1a `fnv1a64` (what a checkpoint
+// counted on), or empty when it does; the file is only read (a regular file, not a link).
+std::string CsvPrefixProblem(const std::string& path, uint64_t bytes, uint64_t fnv1a64);
+
 // The shape error of the samples' hand points.
 double ShapeErrorOf(const Formation& formation, const std::vector<AgentSample>& samples, Eigen::VectorXd* scratch);
 
