@@ -122,7 +122,7 @@ std::string CsvField(const std::string& text);
 
 // The runner's own state between two steps: the step count and everything the summary
 // accumulates, before RunSimulation turns it into a RunResult. With the simulation's state it is
-// the whole state of a run (checkpoint.h): a run resumed from both ends exactly as it would have.
+// the whole state of a run (checkpoint.h): a run resumed from both goes on exactly as it would have.
 struct RunnerState {
   long step = 0;  // steps done
   RunResult result;  // accumulating: sums, peaks and counts; the fractions and settle times come at the end
