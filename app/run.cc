@@ -1,6 +1,5 @@
 #include "run.h"
 
-#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -256,42 +255,6 @@ void CheckResumeOptions(const RunCommand& c) {
   }
 }
 
-// DIR/checkpoint.bin, whole and checked (a regular file, not a link)
-Checkpoint ReadCheckpoint(const std::string& path) {
-  const int fd = open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
-  if (fd < 0) {
-    if (errno == ENOENT) {
-      throw CheckpointError(path + ": no checkpoint to resume from (a run writes one with --checkpoint-every S)");
-    }
-    throw CheckpointError(path + ": cannot open it: " + std::strerror(errno));
-  }
-  struct stat st;
-  std::string bytes;
-  std::string problem;
-  if (fstat(fd, &st) != 0) {
-    problem = std::strerror(errno);
-  } else if (!S_ISREG(st.st_mode)) {
-    problem = "not a regular file";
-  } else if (st.st_size > (1ll << 36)) {
-    problem = "larger than 64 GiB";
-  } else {
-    bytes.resize(static_cast<size_t>(st.st_size));
-    size_t done = 0;
-    while (done < bytes.size()) {
-      const ssize_t n = read(fd, bytes.data() + done, bytes.size() - done);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) {
-        problem = n < 0 ? std::strerror(errno) : "it got shorter while read";
-        break;
-      }
-      done += static_cast<size_t>(n);
-    }
-  }
-  close(fd);
-  if (!problem.empty()) throw CheckpointError(path + ": cannot read it: " + problem);
-  return ParseCheckpoint(bytes, path);
-}
-
 }  // namespace
 
 int Run(const RunCommand& command) {
@@ -323,7 +286,7 @@ int Run(const RunCommand& command) {
       throw CheckpointError("--resume " + out_path + ": not a run's directory");
     }
     out_lock = std::make_unique<OutputDirectory>(out_path);  // no run may write there while we read
-    checkpoint = ReadCheckpoint(out_lock->File(kCheckpoint));
+    checkpoint = ReadCheckpointFile(out_lock->File(kCheckpoint));
     // the scene as the run named it, from where the run was started
     scene_name = checkpoint.scene_path;
     scene_file = std::filesystem::path(scene_name).is_absolute() ? scene_name : (std::filesystem::path(checkpoint.working_directory) / scene_name).string();
@@ -384,22 +347,23 @@ int Run(const RunCommand& command) {
   const std::string part = out.File(kCsvInProgress);
   bool renamed = false;  // a finished run's trajectory.csv, to go on with
   if (resuming) {
+    // killed: the in-progress CSV; stopped by a signal, diverged or finished: the CSV under its
+    // name. Everything that could refuse is checked before anything changes.
     struct stat st;
-    if (lstat(part.c_str(), &st) != 0) {
-      // stopped by a signal, diverged or finished: its CSV is under its name. Everything that
-      // could refuse is checked before anything changes; then the summary goes first: it must
-      // never describe files that are not all there.
-      for (const std::string& name : outputs) CheckReplaceable(out.File(name));
-      if (const std::string problem = CsvPrefixProblem(out.File("trajectory.csv"), checkpoint.csv_bytes, checkpoint.csv_fnv1a64);
-          !problem.empty()) {
-        throw CheckpointError(out.File(kCheckpoint) + ": cannot go on with " + out.File("trajectory.csv") + ": " + problem);
-      }
+    const bool killed = lstat(part.c_str(), &st) == 0;
+    const std::string source = killed ? part : out.File("trajectory.csv");
+    for (const std::string& name : outputs) CheckReplaceable(out.File(name));
+    if (const std::string problem = CsvPrefixProblem(source, checkpoint.csv_bytes, checkpoint.csv_fnv1a64); !problem.empty()) {
+      throw CheckpointError(out.File(kCheckpoint) + ": cannot go on with " + source + ": " + problem);
+    }
+    if (!killed) {
+      // the summary goes first: it must never describe files that are not all there
       if (unlink(out.File("summary.json").c_str()) != 0 && errno != ENOENT) {
         throw OutputError("cannot remove '" + out.File("summary.json") + "': " + std::strerror(errno));
       }
       if (std::rename(out.File("trajectory.csv").c_str(), part.c_str()) != 0) {
-        throw CheckpointError(out.File(kCheckpoint) + ": neither " + part + " nor " + out.File("trajectory.csv") +
-                              " is there to go on with: " + std::strerror(errno));
+        throw OutputError("cannot rename '" + out.File("trajectory.csv") + "' to '" + part + "' to go on with it: " +
+                          std::strerror(errno));
       }
       renamed = true;
     }

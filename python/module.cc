@@ -903,12 +903,8 @@ PYBIND11_MODULE(_flotilla, m) {
         WriteFileAtomically(CheckedPath(path, "State.save"), SerializeCheckpoint(*s.checkpoint));
       }, py::arg("path"), "writes it as a checkpoint file (the format of `flotilla run`'s checkpoint.bin)")
       .def_static("load", [](const std::string& path) {
-        std::ifstream in(CheckedPath(path, "State.load"), std::ios::binary);
-        if (!in) throw py::value_error(path + ": cannot open it: " + std::strerror(errno));
-        std::stringstream bytes;
-        bytes << in.rdbuf();
         PyState s;
-        s.checkpoint = std::make_shared<const Checkpoint>(ParseCheckpoint(bytes.str(), path));
+        s.checkpoint = std::make_shared<const Checkpoint>(ReadCheckpointFile(CheckedPath(path, "State.load")));
         s.source = path;
         return s;
       }, py::arg("path"), "reads a checkpoint file (State.save's, or a run directory's checkpoint.bin)")

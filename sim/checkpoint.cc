@@ -1,5 +1,10 @@
 #include "flotilla/checkpoint.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -384,6 +389,42 @@ Checkpoint ParseCheckpoint(std::string_view bytes, const std::string& path) {
   if (magic + r.at() != bytes.size()) r.Fail("bytes after the checksum");
   return c;
 }
+
+Checkpoint ReadCheckpointFile(const std::string& path) {
+  const int fd = open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) {
+    if (errno == ENOENT) {
+      throw CheckpointError(path + ": no checkpoint to resume from (a run writes one with --checkpoint-every S)");
+    }
+    throw CheckpointError(path + ": cannot open it: " + std::strerror(errno));
+  }
+  struct stat st;
+  std::string bytes;
+  std::string problem;
+  if (fstat(fd, &st) != 0) {
+    problem = std::strerror(errno);
+  } else if (!S_ISREG(st.st_mode)) {
+    problem = "not a regular file";
+  } else if (st.st_size > (1ll << 36)) {
+    problem = "larger than 64 GiB";
+  } else {
+    bytes.resize(static_cast<size_t>(st.st_size));
+    size_t done = 0;
+    while (done < bytes.size()) {
+      const ssize_t n = read(fd, bytes.data() + done, bytes.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        problem = n < 0 ? std::strerror(errno) : "it got shorter while read";
+        break;
+      }
+      done += static_cast<size_t>(n);
+    }
+  }
+  close(fd);
+  if (!problem.empty()) throw CheckpointError(path + ": cannot read it: " + problem);
+  return ParseCheckpoint(bytes, path);
+}
+
 
 void CheckCheckpointFits(const Checkpoint& c, const Scene& scene, const std::string& path) {
   const std::string now = FileFnv1a(scene.path());

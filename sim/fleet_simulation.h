@@ -143,12 +143,11 @@ class FleetSimulation : public Simulation {
   }
 
   // The discrete update: digital followers' laws run at each control instant k * period, on the
-  // committed state. Called when the state is committed: at t = 0 (the engine's constructor) and
-  // at the end of every step, after the divergence check.
+  // committed state. Called when the state is committed (motion_ holds it): at t = 0 (the engine's
+  // constructor) and at the end of every step, after the divergence check.
   void PeriodicUpdate() {
     if (!controller_.digital()) return;
     if (discrete_.updates > controller_.InstantAt(time())) return;
-    UpdateMotion(&motion_);
     controller_.Update(time(), motion_, z_.data(), &discrete_);
   }
 

@@ -50,19 +50,9 @@ CsvTrajectoryWriter::CsvTrajectoryWriter(const std::string& path, const Scene& s
     Put(kCsvHeader);
     return;
   }
-  // the bytes a checkpoint counted on: the same as when it was written, or no resume
-  constexpr size_t kChunk = 1 << 22;
-  for (long long at = 0; at < resume_bytes;) {
-    const size_t count = static_cast<size_t>(std::min<long long>(kChunk, resume_bytes - at));
-    hash_.Add(file_.Read(at, count));
-    at += static_cast<long long>(count);
-  }
+  // FNV-1a's state is its value: the hash goes on from the prefix's, which the caller checked
   bytes_ = static_cast<uint64_t>(resume_bytes);
-  if (hash_.value() != resume_fnv1a64) {
-    file_.Keep();  // left as it is
-    throw OutputError("cannot resume '" + path + "' from '" + in_progress + "': its first " + std::to_string(resume_bytes) +
-                      " bytes are not those the checkpoint was written after (the file was changed)");
-  }
+  hash_ = Fnv1a(resume_fnv1a64);
   file_.Cut(resume_bytes);
 }
 

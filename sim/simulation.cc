@@ -201,6 +201,7 @@ class AnalyticSimulation final : public FleetSimulation {
     x_.tail(controller_.state_size()) = z_;
     stage_inputs_.resize(n);
     stage_motion_.resize(n);
+    UpdateMotion(&motion_);
     PeriodicUpdate();
   }
 

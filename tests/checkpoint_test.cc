@@ -165,8 +165,8 @@ TEST_P(EveryEngineState, ARunResumedFromAnyCheckpointEndsAsTheUninterruptedOne) 
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Engines, EveryEngineState, ::testing::Values(0, 1, 2), [](const auto& info) {
-  return std::string(info.param == 0 ? "Vessels" : info.param == 1 ? "Single" : "Analytic");
+INSTANTIATE_TEST_SUITE_P(Engines, EveryEngineState, ::testing::Values(0, 1, 2), [](const auto& p) {
+  return std::string(p.param == 0 ? "Vessels" : p.param == 1 ? "Single" : "Analytic");
 });
 
 TEST(Checkpoint, AStateOfAnotherEngineOrSizeIsRefused) {

@@ -42,6 +42,10 @@ std::string SerializeCheckpoint(const Checkpoint& checkpoint);
 // and of this Flotilla version
 Checkpoint ParseCheckpoint(std::string_view bytes, const std::string& path);
 
+// The file at `path`, read whole and parsed: a regular file (not a link, a FIFO or a directory) of
+// at most 64 GiB. Throws CheckpointError naming it (a missing one: "no checkpoint to resume from").
+Checkpoint ReadCheckpointFile(const std::string& path);
+
 // Throws CheckpointError unless the checkpoint fits the scene as loaded (same file hash, same
 // agents) and the settings as built.
 void CheckCheckpointFits(const Checkpoint& checkpoint, const Scene& scene, const std::string& path);

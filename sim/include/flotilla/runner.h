@@ -82,8 +82,8 @@ class CsvTrajectoryWriter final : public SampleSink {
  public:
   CsvTrajectoryWriter(const std::string& path, const Scene& scene);
   // A checkpointed run's: written into `in_progress` (OutputFile's in-progress file), afresh when
-  // `resume_bytes` < 0, else going on after that file's first `resume_bytes` bytes, which must
-  // hash to `resume_fnv1a64` (throws OutputError saying so)
+  // `resume_bytes` < 0, else going on after that file's first `resume_bytes` bytes, of FNV-1a
+  // `resume_fnv1a64` (the caller checks them first: CsvPrefixProblem)
   CsvTrajectoryWriter(const std::string& path, const Scene& scene, const std::string& in_progress, long long resume_bytes,
                       uint64_t resume_fnv1a64);
   void Write(double t, const std::vector<AgentSample>& samples) override;
