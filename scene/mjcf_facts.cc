@@ -341,12 +341,12 @@ void Walk(Model* model, const XMLElement* element, const std::string& childclass
 
 }  // namespace
 
-MjcfFacts ReadMjcfFacts(const std::string& path) {
+MjcfFacts ReadMjcfFacts(const std::string& path, const std::string& text) {
   Model model;
   model.directory = path.substr(0, path.find_last_of('/') + 1);  // "" without a '/'
 
   auto doc = std::make_unique<XMLDocument>();
-  if (doc->LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS || !doc->RootElement()) return {};
+  if (doc->Parse(text.data(), text.size()) != tinyxml2::XML_SUCCESS || !doc->RootElement()) return {};
   const XMLElement* root = doc->RootElement();
   model.documents.push_back(std::move(doc));
   if (strcasecmp(root->Name(), "mujoco") != 0) {
@@ -372,9 +372,9 @@ MjcfFacts ReadMjcfFacts(const std::string& path) {
   return model.facts;
 }
 
-std::string WithCustomElements(const std::string& path, const std::map<std::string, CustomValue>& elements) {
+std::string WithCustomElements(const std::string& text, const std::map<std::string, CustomValue>& elements) {
   XMLDocument doc;
-  if (doc.LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS) throw std::runtime_error(std::string("does not parse: ") + doc.ErrorStr());
+  if (doc.Parse(text.data(), text.size()) != tinyxml2::XML_SUCCESS) throw std::runtime_error(std::string("does not parse: ") + doc.ErrorStr());
   XMLElement* root = doc.FirstChildElement("mujoco");
   if (!root) throw std::runtime_error("has no <mujoco> element");
   XMLElement* custom = root->FirstChildElement("custom");

@@ -42,13 +42,14 @@ struct MjcfFacts {
   std::map<std::string, std::string> included_custom;
 };
 
-// Best effort: a file that does not parse gives no facts (MuJoCo's own parser reports it).
-MjcfFacts ReadMjcfFacts(const std::string& path);
+// Of the file `path` whose text is `text` (includes resolve from path's directory). Best effort:
+// a text that does not parse gives no facts (MuJoCo's own parser reports it).
+MjcfFacts ReadMjcfFacts(const std::string& path, const std::string& text);
 
-// The file's text with these custom elements in place of the file's (numerics with the numbers,
+// The text with these custom elements in place of the file's (numerics with the numbers,
 // texts with the text), added to its <custom> when it has none of that name. Throws
-// std::runtime_error when the file does not parse.
-std::string WithCustomElements(const std::string& path, const std::map<std::string, CustomValue>& elements);
+// std::runtime_error when the text does not parse.
+std::string WithCustomElements(const std::string& text, const std::map<std::string, CustomValue>& elements);
 
 }  // namespace flotilla::internal
 

@@ -123,6 +123,8 @@ class CustomReader {
   std::unordered_map<std::string, int> numerics_, texts_;  // by name (MuJoCo refuses repeated names)
 };
 
+constexpr off_t kMaxSceneBytes = off_t{512} << 20;  // a generated 100,000-vessel scene is 104 MB
+
 // FLOTILLA_MEMORY_LIMIT_MB, when set: a number of MiB > 0, else a SceneError naming the variable
 std::optional<double> MemoryLimitMb() {
   const char* text = std::getenv("FLOTILLA_MEMORY_LIMIT_MB");
@@ -156,8 +158,8 @@ mjModel* CompileText(const std::string& path, const std::string& text, bool from
   // MuJoCo's own errors (mju_error: memory) end the compile here, never unwinding through it
   auto compile = [&m, &message](const char* file, const mjVFS* vfs) {
     try {
-      char* text = message;
-      CallMujoco([&m, file, vfs, text] { m = mj_loadXML(file, vfs, text, 1024); });
+      char* buffer = message;
+      CallMujoco([&m, file, vfs, buffer] { m = mj_loadXML(file, vfs, buffer, 1024); });
     } catch (const MujocoError& e) {
       std::snprintf(message, sizeof(message), "%s", e.what());
       m = nullptr;
@@ -672,7 +674,7 @@ std::string NameProblem(const std::string& name) {
 }
 
 std::map<std::string, NamedHull> ReadNamedHulls(const std::string& path, const mjModel* m) {
-  return NamedHullsOf(CustomReader(path, internal::CustomOfModel(m)), internal::ReadMjcfFacts(path));
+  return NamedHullsOf(CustomReader(path, internal::CustomOfModel(m)), internal::ReadMjcfFacts(path, ReadText(path)));
 }
 
 Vec2 HandPoint(const VesselKinematics& k, double l) {
@@ -769,85 +771,57 @@ Scene Scene::Load(const std::string& path) { return Load(path, {}); }
 
 Scene Scene::Load(const std::string& path, const CustomValues& overrides) { return Load(path, overrides, {}); }
 
-Scene Scene::Load(const std::string& path, const CustomValues& overrides, const LoadOptions& load) {
-  Scene scene;
-  scene.path_ = path;
-  MemoryLimitMb();  // a bad value is refused for every scene, not only for those it would limit
+// The stages of Scene::Load after MuJoCo has compiled the scene, in order; each reads the custom
+// section through `custom` and what the stages before it found.
+struct Scene::Loader {
+  Scene& scene;
+  const internal::MjcfFacts& facts;
+  const LoadOptions& load;
+  CustomReader custom;
+  std::map<std::string, HullParameters> hull_types;  // vessel types with a hull by name
+  std::map<std::string, int> index;                  // vessel name -> agent
+  std::vector<int> leaders;
+  std::set<int> leader_set;
+  std::string path_name;  // flotilla/leader_path
+  double dt = 0;
+  std::vector<Triangle> triangles;
 
-  // the file itself: MuJoCo's parser and compiler
-  struct stat st;
-  if (stat(path.c_str(), &st) != 0) {
-    throw SceneError(path + ": " + (errno == ENOENT ? std::string("no such scene file") : "cannot read the scene file: " + std::string(std::strerror(errno))));
-  }
-  if (S_ISDIR(st.st_mode)) throw SceneError(path + ": is a directory, not a scene file");
-  if (!S_ISREG(st.st_mode)) throw SceneError(path + ": is not a regular file (a device, FIFO or socket); a scene is an MJCF file");
-  if (access(path.c_str(), R_OK) != 0) throw SceneError(path + ": cannot read the scene file: " + std::string(std::strerror(errno)));
-  constexpr off_t kMaxSceneBytes = off_t{512} << 20;  // a generated 100,000-vessel scene is 104 MB
-  if (st.st_size > kMaxSceneBytes) {
-    throw SceneError(path + ": is " + std::to_string(st.st_size >> 20) + " MiB; scene files are at most 512 MiB");
-  }
-  // what MuJoCo compiles silently (a NaN becomes 0, missing user values zeros) or would block on
-  const internal::MjcfFacts facts = internal::ReadMjcfFacts(path);
-  if (!facts.bad_file.empty()) throw SceneError(path + ": " + facts.bad_file);
-  for (const auto& [name, value] : overrides) {
-    if (auto it = facts.included_custom.find(name); it != facts.included_custom.end()) {
-      const bool hull = name.rfind("flotilla/hull/", 0) == 0;
-      throw SceneError(path + ": custom " + (value.text ? "text" : "numeric") + " '" + name + "' cannot be given: the included file '" +
-                       it->second + "' defines it" +
-                       (hull ? " (a vessel type's hull; vary a hull with <vessel>/hull_error or flotilla/hull_error)" : ""));
-    }
-  }
-  // the text MuJoCo compiles: the file's, or with the values given for it
-  std::string text;
-  if (overrides.empty()) {
-    text = ReadText(path);
-  } else {
-    try {
-      text = internal::WithCustomElements(path, overrides);
-    } catch (const std::runtime_error& e) {
-      throw SceneError(path + ": " + e.what());
-    }
-  }
-  const std::string directory = std::filesystem::path(path).parent_path().string();
-  std::optional<internal::SplitScene> split;
-  try {
-    split = internal::Split(text, directory, kSplitAbove, kBodiesPerPart);
-  } catch (const std::runtime_error& e) {
-    throw SceneError(path + ": " + e.what());
-  }
-  // a fleet this machine cannot hold is refused before MuJoCo allocates (measured: 2.7 GB to
-  // load, check and run 100,000 vessels; FLOTILLA_MEMORY_LIMIT_MB sets a lower or higher limit)
-  if (split) {
-    const double needed = 30e3 * split->bodies;
-    double limit = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
-    if (const std::optional<double> cap = MemoryLimitMb()) limit = *cap * (1 << 20);
-    if (limit > 0 && needed > limit) {
-      std::ostringstream what;
-      what.precision(3);
-      what << path << ": " << split->bodies << " vessels need about " << needed / (1 << 30)
-           << " GiB to load and run (30 kB each), more than the " << limit / (1 << 30) << " GiB "
-           << (std::getenv("FLOTILLA_MEMORY_LIMIT_MB") ? "FLOTILLA_MEMORY_LIMIT_MB allows" : "this machine has");
-      throw SceneError(what.str());
-    }
-  }
-  const std::string with_values = overrides.empty() ? "" : " with the values given for it";
-  if (!split) {
-    scene.parts_.emplace_back(CompileText(path, text, overrides.empty(), with_values));
-  } else {
-    for (size_t p = 0; p < split->parts.size(); ++p) {
-      const std::string where = with_values + " (compiled in parts of " + std::to_string(kBodiesPerPart) +
-                                " top-level bodies: this is part " + std::to_string(p + 1) + ", its text on one line)";
-      scene.parts_.emplace_back(CompileText(path, split->parts[p], false, where));
-    }
-  }
-  scene.whole_ = std::make_shared<WholeModel>();
-  if (split) scene.whole_->text = text;  // model() compiles what the parts were, not the file as it is then
-  const mjModel* m = scene.parts_.front().get();
-  CustomReader custom(path, split ? std::move(split->custom) : internal::CustomOfModel(m));
-  split.reset();
-  if (!facts.non_finite.empty()) custom.Fail(facts.non_finite, "holds a value that is not a finite number");
+  Loader(Scene& s, const internal::MjcfFacts& f, const LoadOptions& options, CustomReader reader)
+      : scene(s), facts(f), load(options), custom(std::move(reader)) {}
 
-  std::map<std::string, HullParameters> hull_types;
+  void Run() {
+    BindVessels();
+    Roles();
+    LeaderPath();
+    Law();
+    Sea();
+    Timing();
+    Sensing();
+    Outputs();
+    Agents();
+    NominalHulls();
+    Actuators();
+    Triangles();
+    Formation();
+  }
+
+  void BindVessels();
+  void Roles();
+  void LeaderPath();
+  void Law();
+  void Sea();
+  void Timing();
+  void Sensing();
+  void Outputs();
+  void Agents();
+  void NominalHulls();
+  void Actuators();
+  void Triangles();
+  void Formation();
+};
+
+// vessels and their hydrodynamic parameters, part after part; names
+void Scene::Loader::BindVessels() {
   scene.named_hulls_ = NamedHullsOf(custom, facts, &hull_types);
 
   // vessels and their hydrodynamic parameters (the plugin's own checks), part after part
@@ -861,7 +835,7 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
       options.named_hulls = &scene.named_hulls_;
       found = FindVessels(part, options);
     } catch (const std::runtime_error& e) {
-      throw SceneError(path + ": " + e.what());
+      throw SceneError(scene.path_ + ": " + e.what());
     }
     for (const auto& ids : CheckEngineModel(custom, part, found)) motors.push_back(ids);
     for (VesselBinding& v : found) {
@@ -870,7 +844,6 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
     }
   }
   if (!scene.split()) scene.whole_->motors = motors;
-  const std::vector<const mjModel*> parts = scene.parts();
   // every vessel's w(t) scaled (a study's disturbance strength); the bounds check reports scale too
   if (auto scale = custom.Numeric("flotilla/disturbance_scale", 1, "factor on every vessel's disturbance w(t), >= 0")) {
     const double k = (*scale)[0];
@@ -886,7 +859,6 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
     custom.Fail("worldbody", "has " + std::to_string(scene.vessels_.size()) +
                                  " vessels; a formation needs at least 3 (2 leaders and a follower)");
   }
-  std::map<std::string, int> index;
   for (size_t a = 0; a < scene.vessels_.size(); ++a) {
     const std::string& name = scene.vessels_[a].name;
     const std::string problem = NameProblem(name);
@@ -896,14 +868,16 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
     }
     index[name] = static_cast<int>(a);
   }
+}
 
+// which vessels lead (flotilla/leaders)
+void Scene::Loader::Roles() {
   // roles
   const auto leader_text = custom.Text("flotilla/leaders");
   if (!leader_text) custom.Fail("custom text 'flotilla/leaders'", "missing (names of the leader vessels)");
-  std::vector<int> leaders;
   for (const std::string& name : Words(*leader_text)) {
     auto it = index.find(name);
-    if (it == index.end()) custom.Fail("custom text 'flotilla/leaders'", NotAVessel(parts, name));
+    if (it == index.end()) custom.Fail("custom text 'flotilla/leaders'", NotAVessel(scene.parts(), name));
     if (std::find(leaders.begin(), leaders.end(), it->second) != leaders.end()) {
       custom.Fail("custom text 'flotilla/leaders'", "names '" + name + "' twice");
     }
@@ -916,9 +890,13 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
   if (leaders.size() == scene.vessels_.size()) {
     custom.Fail("custom text 'flotilla/leaders'", "names every vessel a leader; a formation needs at least one follower");
   }
+  leader_set = std::set<int>(leaders.begin(), leaders.end());
+}
 
+// the leaders' path and how they move
+void Scene::Loader::LeaderPath() {
   // settings of the run; the leaders' path: the paper's constant velocity v0 unless said otherwise
-  const std::string path_name = custom.Text("flotilla/leader_path").value_or("constant");
+  path_name = custom.Text("flotilla/leader_path").value_or("constant");
   if (path_name != "constant" && path_name != "arc" && path_name != "waypoints") {
     custom.Fail("custom text 'flotilla/leader_path'", "'" + path_name + "' is none of 'constant', 'arc', 'waypoints'");
   }
@@ -940,9 +918,13 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
     else if (*motion == "vessel") scene.leader_motion_ = LeaderMotion::kVessel;
     else custom.Fail("custom text 'flotilla/leader_motion'", "'" + *motion + "' is neither 'prescribed' nor 'vessel'");
   }
+}
+
+// the law libraries, the law and every law's gains
+void Scene::Loader::Law() {
   // the scene's law libraries (paths relative to the scene file), before its law is looked up
   if (auto libraries = custom.Text("flotilla/law_library")) {
-    const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+    const std::filesystem::path dir = std::filesystem::path(scene.path_).parent_path();
     for (const std::string& word : Words(*libraries)) {
       const std::filesystem::path library = std::filesystem::path(word).is_absolute() ? std::filesystem::path(word) : dir / word;
       // a scene file is data: opening one runs no code unless the user says so (a library the
@@ -996,6 +978,10 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
     if ((*eps)[0] < 0) custom.Fail("custom numeric 'flotilla/boundary_layer'", "eps = " + Num((*eps)[0]) + " must be >= 0");
     scene.boundary_layer_ = (*eps)[0];
   }
+}
+
+// the seed, the current, the wind and the waves
+void Scene::Loader::Sea() {
   // the sea
   if (auto seed = custom.Numeric("flotilla/seed", 1, "the environment's random seed, an integer 0 ... 2^53", 1e300)) {
     const double x = (*seed)[0];
@@ -1027,8 +1013,8 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
         custom.Fail(key, "needs 0 <= v_min <= the mean speed " + Num(flow->speed) + " <= v_max < " + Num(limits::kMaxSpeed) +
                              " m/s (v_min = " + Num(v.v_min) + ", v_max = " + Num(v.v_max) + ")");
       }
-      if (!(v.interval >= m->opt.timestep)) {
-        custom.Fail(key, "interval = " + Num(v.interval) + " s must be at least one time step (" + Num(m->opt.timestep) + " s)");
+      if (!(v.interval >= scene.option().timestep)) {
+        custom.Fail(key, "interval = " + Num(v.interval) + " s must be at least one time step (" + Num(scene.option().timestep) + " s)");
       }
       flow->variation = v;
     }
@@ -1052,11 +1038,15 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
     if (!(count >= 1 && count <= 10000 && count == std::floor(count))) custom.Fail(key, Num(count) + " is not an integer in [1, 10000]");
     scene.waves_->harmonics = static_cast<int>(count);
   }
+}
+
+// the duration in whole time steps
+void Scene::Loader::Timing() {
   if (auto T = custom.Numeric("flotilla/duration", 1, "seconds")) {
     if ((*T)[0] <= 0) custom.Fail("custom numeric 'flotilla/duration'", Num((*T)[0]) + " s must be > 0");
     scene.duration_ = (*T)[0];
   }
-  const double dt = m->opt.timestep;
+  dt = scene.option().timestep;
   if (!std::isfinite(dt) || dt < limits::kMinTimestep || dt > limits::kMaxTimestep) {
     custom.Fail("option timestep", Num(dt) + " s is outside [" + Num(limits::kMinTimestep) + ", " +
                                        Num(limits::kMaxTimestep) + "] s");
@@ -1073,6 +1063,10 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
     custom.Fail("custom numeric 'flotilla/duration'", Num(scene.duration_) + " s at timestep " + Num(dt) + " s is " +
                                                           Num(steps) + " steps; at most " + Num(limits::kMaxSteps) + " are allowed");
   }
+}
+
+// digital control, sensors and links
+void Scene::Loader::Sensing() {
   // digital followers: a control rate whose period is a whole number of steps; sensors only with it
   if (auto rate = custom.Numeric("flotilla/control_rate", 1, "Hz at which the followers' laws run (zero-order hold)")) {
     const std::string key = "custom numeric 'flotilla/control_rate'";
@@ -1142,6 +1136,10 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
     }
     scene.sensing_.pair_links.push_back({{a, b}, *read_link(name)});
   }
+}
+
+// what the metrics and the CSV sample
+void Scene::Loader::Outputs() {
   if (auto t = custom.Numeric("flotilla/settling_time", 1, "seconds after which the settled RMS error counts")) {
     if ((*t)[0] < 0) custom.Fail("custom numeric 'flotilla/settling_time'", Num((*t)[0]) + " s must be >= 0");
     scene.settling_time_ = (*t)[0];
@@ -1159,9 +1157,11 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
     }
     scene.sample_period_ = (*s)[0];
   }
+}
 
+// each vessel's initial state and the leaders' trajectory
+void Scene::Loader::Agents() {
   // agents: pose from the body, velocity and controller states from custom numerics
-  const std::set<int> leader_set(leaders.begin(), leaders.end());
   // each part's qpos0 through an mjData of its own (small: the part's vessels only)
   std::vector<VesselKinematics> initial(scene.vessels_.size());
   for (size_t p = 0, a = 0; p < scene.parts_.size(); ++p) {
@@ -1236,7 +1236,10 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
     if (auto x = custom.Numeric(v.name + "/eta0", 2, meaning)) agent.eta0 = Vec2((*x)[0], (*x)[1]);
     scene.agents_.push_back(agent);
   }
+}
 
+// the hull each controller assumes
+void Scene::Loader::NominalHulls() {
   // the hull each controller assumes: the true one, unless a mismatch is asked for
   const std::string kErrorMeaning = "relative errors of the controller's hull: one for every inertia and damping parameter, or "
                                     "eight, m11 m22 m33 m23 d11 d22 d33 d23";
@@ -1281,7 +1284,10 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
     }
     scene.nominal_hulls_.push_back(nominal);
   }
+}
 
+// each vessel's actuators
+void Scene::Loader::Actuators() {
   // actuators: per parameter, the vessel's own over its type's over the fleet's
   {
     static const char* kMeanings[ActuatorLimits::kCount] = {
@@ -1344,10 +1350,12 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
     }
     if (!scene.has_actuators_) scene.actuators_.clear();
   }
+}
 
+// the triangles, and the keys no stage read
+void Scene::Loader::Triangles() {
   // triangles: tuples named flotilla/triangle..., three bodies each, angle in degrees as prm
   const int n = static_cast<int>(scene.vessels_.size());
-  std::vector<Triangle> triangles;
   std::map<std::array<int, 3>, std::string> triangle_names;  // sorted vertices: one triangle each
   std::set<std::string> used_shapes;
   for (const internal::CustomElement& tuple : custom.section()) {
@@ -1363,7 +1371,7 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
       if (item.objtype != "body") {
         custom.Fail(element, "element '" + obj + "' is not a body (objtype must be \"body\")");
       }
-      if (!index.count(obj)) custom.Fail(element, NotAVessel(parts, obj));
+      if (!index.count(obj)) custom.Fail(element, NotAVessel(scene.parts(), obj));
       vertex[e] = index[obj];
       prm[e] = item.prm;
     }
@@ -1407,8 +1415,11 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
   }
   if (triangles.empty()) custom.Fail("custom", "no tuple named 'flotilla/triangle/...': the formation has no triangles");
   CheckKeys(custom, index, used_shapes);
+}
 
-  // every follower must be constrained
+// every follower constrained, links that carry messages, rigidity, the leaders' start
+void Scene::Loader::Formation() {
+  const int n = static_cast<int>(scene.vessels_.size());
   std::vector<int> in_triangles(n, 0);
   for (const Triangle& tri : triangles) { in_triangles[tri.i]++; in_triangles[tri.j]++; in_triangles[tri.k]++; }
   for (int a = 0; a < n; ++a) {
@@ -1417,7 +1428,7 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
     }
   }
 
-  scene.formation_ = std::make_unique<Formation>(n, leaders, triangles);
+  scene.formation_ = std::make_unique<flotilla::Formation>(n, leaders, triangles);
   // a pair's link that carries no message (neither is a follower measuring the other) would be
   // accepted without effect: say so
   for (const auto& [pair, link] : scene.sensing_.pair_links) {
@@ -1459,8 +1470,111 @@ Scene Scene::Load(const std::string& path, const CustomValues& overrides, const 
          << residual << " m): a triangle's orientation or angles disagree with the others or with the leaders";
     custom.Fail("custom tuples 'flotilla/triangle...'", what.str());
   }
+}
+
+namespace {
+
+// what the file is must be known before anything reads it (a FIFO would block the reader)
+void CheckSceneFile(const std::string& path) {
+  struct stat st;
+  if (stat(path.c_str(), &st) != 0) {
+    throw SceneError(path + ": " + (errno == ENOENT ? std::string("no such scene file") : "cannot read the scene file: " + std::string(std::strerror(errno))));
+  }
+  if (S_ISDIR(st.st_mode)) throw SceneError(path + ": is a directory, not a scene file");
+  if (!S_ISREG(st.st_mode)) throw SceneError(path + ": is not a regular file (a device, FIFO or socket); a scene is an MJCF file");
+  if (access(path.c_str(), R_OK) != 0) throw SceneError(path + ": cannot read the scene file: " + std::string(std::strerror(errno)));
+  if (st.st_size > kMaxSceneBytes) {
+    throw SceneError(path + ": is " + std::to_string(st.st_size >> 20) + " MiB; scene files are at most 512 MiB");
+  }
+}
+
+// a fleet this machine cannot hold is refused before MuJoCo allocates (measured: 2.7 GB to
+// load, check and run 100,000 vessels; FLOTILLA_MEMORY_LIMIT_MB sets a lower or higher limit)
+void CheckMemory(const std::string& path, int bodies) {
+  const double needed = 30e3 * bodies;
+  double limit = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
+  if (const std::optional<double> cap = MemoryLimitMb()) limit = *cap * (1 << 20);
+  if (limit > 0 && needed > limit) {
+    std::ostringstream what;
+    what.precision(3);
+    what << path << ": " << bodies << " vessels need about " << needed / (1 << 30)
+         << " GiB to load and run (30 kB each), more than the " << limit / (1 << 30) << " GiB "
+         << (std::getenv("FLOTILLA_MEMORY_LIMIT_MB") ? "FLOTILLA_MEMORY_LIMIT_MB allows" : "this machine has");
+    throw SceneError(what.str());
+  }
+}
+
+}  // namespace
+
+Scene Scene::Load(const std::string& path, const CustomValues& overrides, const LoadOptions& load) {
+  MemoryLimitMb();  // a bad value is refused for every scene, not only for those it would limit
+  CheckSceneFile(path);
+  return FromText(path, ReadText(path), true, overrides, load);
+}
+
+Scene Scene::LoadFromString(const std::string& xml, const std::string& path, const CustomValues& overrides,
+                            const LoadOptions& load) {
+  MemoryLimitMb();
+  if (xml.size() > static_cast<size_t>(kMaxSceneBytes)) {
+    throw SceneError(path + ": is " + std::to_string(xml.size() >> 20) + " MiB; scene files are at most 512 MiB");
+  }
+  return FromText(path, xml, false, overrides, load);
+}
+
+// read what MuJoCo does not keep, compile (in parts above kSplitAbove bodies), then the Loader
+Scene Scene::FromText(const std::string& path, const std::string& file_text, bool on_disk, const CustomValues& overrides,
+                      const LoadOptions& load) {
+  Scene scene;
+  scene.path_ = path;
+  // what MuJoCo compiles silently (a NaN becomes 0, missing user values zeros) or would block on
+  const internal::MjcfFacts facts = internal::ReadMjcfFacts(path, file_text);
+  if (!facts.bad_file.empty()) throw SceneError(path + ": " + facts.bad_file);
+  for (const auto& [name, value] : overrides) {
+    if (auto it = facts.included_custom.find(name); it != facts.included_custom.end()) {
+      const bool hull = name.rfind("flotilla/hull/", 0) == 0;
+      throw SceneError(path + ": custom " + (value.text ? "text" : "numeric") + " '" + name + "' cannot be given: the included file '" +
+                       it->second + "' defines it" +
+                       (hull ? " (a vessel type's hull; vary a hull with <vessel>/hull_error or flotilla/hull_error)" : ""));
+    }
+  }
+  // the text MuJoCo compiles: the file's, or with the values given for it
+  std::string text;
+  if (overrides.empty()) {
+    text = file_text;
+  } else {
+    try {
+      text = internal::WithCustomElements(file_text, overrides);
+    } catch (const std::runtime_error& e) {
+      throw SceneError(path + ": " + e.what());
+    }
+  }
+  const std::string directory = std::filesystem::path(path).parent_path().string();
+  std::optional<internal::SplitScene> split;
+  try {
+    split = internal::Split(text, directory, kSplitAbove, kBodiesPerPart);
+  } catch (const std::runtime_error& e) {
+    throw SceneError(path + ": " + e.what());
+  }
+  if (split) CheckMemory(path, split->bodies);
+  const std::string with_values = overrides.empty() ? "" : " with the values given for it";
+  if (!split) {
+    scene.parts_.emplace_back(CompileText(path, text, on_disk && overrides.empty(), with_values));
+  } else {
+    for (size_t p = 0; p < split->parts.size(); ++p) {
+      const std::string where = with_values + " (compiled in parts of " + std::to_string(kBodiesPerPart) +
+                                " top-level bodies: this is part " + std::to_string(p + 1) + ", its text on one line)";
+      scene.parts_.emplace_back(CompileText(path, split->parts[p], false, where));
+    }
+  }
+  scene.whole_ = std::make_shared<WholeModel>();
+  if (split) scene.whole_->text = std::move(text);  // model() compiles what the parts were, not the file as it is then
+  Loader loader(scene, facts, load, CustomReader(path, split ? std::move(split->custom) : internal::CustomOfModel(scene.parts_.front().get())));
+  split.reset();
+  if (!facts.non_finite.empty()) loader.custom.Fail(facts.non_finite, "holds a value that is not a finite number");
+  loader.Run();
   return scene;
 }
+
 
 size_t EditDistance(const std::string& a, const std::string& b) {
   std::vector<size_t> row(b.size() + 1);

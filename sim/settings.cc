@@ -85,8 +85,6 @@ bool AsBool(const std::string& label, const SettingValue& v) {
   return v.truth;
 }
 
-std::string Label(const SettingSpec& spec) { return "setting '" + spec.name + "'"; }
-
 std::vector<SettingSpec> MakeSchema() {
   std::vector<SettingSpec> s;
   auto add = [&s](SettingSpec spec) { s.push_back(std::move(spec)); };

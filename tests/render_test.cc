@@ -136,10 +136,10 @@ TEST(Video, OddSizeIsRefusedBeforeAnyFileIsWritten) {
 TEST(Video, InterruptedRunLeavesNoTruncatedMp4) {
   const std::string out = TempDir("interrupted");
   const std::string script = Flotilla() + " run " + PaperScene() + " --out " + out +
-                             " --duration 400 --video > /dev/null 2>&1 & pid=$!; "
+                             " --duration 400 --video > /dev/null 2> " + out + ".stderr & pid=$!; "
                              "for i in $(seq 300); do f=$(ls " + out + "/.trajectory.csv.*.flotilla-tmp 2>/dev/null); "
                              "[ -n \"$f\" ] && [ $(wc -l < $f) -gt 40 ] && break; sleep 0.05; done; "
-                             "kill -INT $pid; wait $pid; echo code=$?";
+                             "kill -INT $pid; wait $pid; echo code=$?; cat " + out + ".stderr";  // a sanitizer's report shows
   const auto r = RunShell("bash -c 'set -m; " + script + "'");  // job control: SIGINT not ignored
   EXPECT_NE(r.out.find("code=130"), std::string::npos) << r.out;
   EXPECT_FALSE(std::filesystem::exists(out + "/video.mp4"));

@@ -69,6 +69,11 @@ class Scene {
   // cannot be given (MuJoCo refuses the repeated name).
   static Scene Load(const std::string& path, const CustomValues& overrides);
   static Scene Load(const std::string& path, const CustomValues& overrides, const LoadOptions& options);
+  // MJCF text as if it were the file `path`, which need not exist: includes, assets and law
+  // libraries resolve from path's directory and messages name path. MuJoCo compiles it from its
+  // virtual file system, as MuJoCo's own tests load a model from a string.
+  static Scene LoadFromString(const std::string& xml, const std::string& path, const CustomValues& overrides = {},
+                              const LoadOptions& options = {});
 
   const std::string& path() const { return path_; }
   // The whole fleet as one MuJoCo model (the single-model engine and videos use it). A scene of
@@ -140,7 +145,10 @@ class Scene {
   Eigen::VectorXd DesiredAtStart() const;
 
  private:
+  struct Loader;  // Load's stages (scene.cc)
   Scene() = default;
+  static Scene FromText(const std::string& path, const std::string& text, bool on_disk, const CustomValues& overrides,
+                        const LoadOptions& options);
   std::string path_;
   struct WholeModel;
   std::vector<std::unique_ptr<mjModel, ModelDelete>> parts_;
