@@ -3,7 +3,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 include(GoogleTest)
 
 add_library(flotilla_test_support STATIC test_support.cc test_main.cc)
-target_link_libraries(flotilla_test_support PUBLIC mujoco::mujoco flotilla_hydrodynamics GTest::gtest)
+target_link_libraries(flotilla_test_support PUBLIC mujoco::mujoco flotilla_hydrodynamics flotilla_scene GTest::gtest)
 target_compile_definitions(flotilla_test_support PUBLIC FLOTILLA_SOURCE_DIR="${FLOTILLA_SOURCE_DIR}")
 
 function(flotilla_test name)

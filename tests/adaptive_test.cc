@@ -188,8 +188,7 @@ TEST(AdaptiveLaws, SceneKeysRefuseBadValues) {
   }
   // the law without its gains names the key it needs
   try {
-    Scene::Load(testing::WriteTempXml(testing::ShippedSceneWith("paper_four_usv.xml", kLaw1,
-                                                                "<text name=\"flotilla/law\" data=\"velocity-adaptive\"/>")));
+    testing::LoadSceneXml(testing::ShippedSceneWith("paper_four_usv.xml", kLaw1, "<text name=\"flotilla/law\" data=\"velocity-adaptive\"/>"));
     ADD_FAILURE() << "loaded without gains";
   } catch (const SceneError& e) {
     EXPECT_NE(std::string(e.what()).find("flotilla/velocity_adaptive_gains': missing (k k_P k_I kappa eps_a lambda gamma0)"),

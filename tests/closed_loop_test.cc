@@ -181,9 +181,7 @@ TEST_P(ClosedLoop, PrescribedLeadersMoveExactlyAtV0) {
 }
 
 TEST_P(ClosedLoop, VesselLeadersTrackTheirReference) {
-  const std::string path = testing::WriteTempXml(testing::ShippedSceneWith(
-      "paper_four_usv.xml", "data=\"prescribed\"", "data=\"vessel\""));
-  const Scene scene = Scene::Load(path);
+  const Scene scene = testing::LoadSceneXml(testing::ShippedSceneWith("paper_four_usv.xml", "data=\"prescribed\"", "data=\"vessel\""));
   ASSERT_EQ(scene.leader_motion(), LeaderMotion::kVessel);
   const Outcome out = RunScene(scene, Settings(scene));
   ASSERT_EQ(out.result.status, RunResult::Status::kCompleted);

@@ -156,7 +156,7 @@ TEST(LawRegistry, ALawThatThrowsFailsTheRunOnEveryEngineAndThread) {
   const std::string from = "<text name=\"flotilla/law\" data=\"velocity\"/>";
   ASSERT_NE(xml.find(from), std::string::npos);
   xml.replace(xml.find(from), from.size(), "<text name=\"flotilla/law\" data=\"test-throws\"/>");
-  const Scene scene = Scene::Load(testing::WriteTempXml(xml));
+  const Scene scene = testing::LoadSceneXml(xml);
   {
     // not even a std::exception: failed, not terminated
     RunSettings settings = RunSettings::FromScene(scene);

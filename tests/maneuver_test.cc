@@ -100,7 +100,7 @@ TEST(ManeuveringLeaders, VesselLeadersTrackTheTrajectoryWithFeedForward) {
   std::string xml = testing::ShippedSceneWith("three_leaders.xml", kV0, kArcTurningAndBreathing);
   const std::string from = "data=\"prescribed\"";
   xml.replace(xml.find(from), from.size(), "data=\"vessel\"");
-  const Scene scene = Scene::Load(testing::WriteTempXml(xml));
+  const Scene scene = testing::LoadSceneXml(xml);
   RunSettings settings = RunSettings::FromScene(scene);
   settings.duration = 30;
   auto simulation = MakeSimulation(scene, settings);
@@ -136,8 +136,8 @@ TEST(ManeuveringLeaders, RotatingFormationErrorGrowsWithTheRateAndVanishesWithIt
     for (double w : rates) {
       const std::string motion = "<numeric name=\"flotilla/v0\" data=\"0 0\"/>" +
                                  (w > 0 ? "<numeric name=\"flotilla/rotation_rate\" data=\"" + std::to_string(w) + "\"/>" : "");
-      const Scene scene = Scene::Load(
-          testing::WriteTempXml(testing::ShippedSceneWith("paper_four_usv.xml", "<numeric name=\"flotilla/v0\" data=\"0.4 0.1\"/>", motion)));
+      const Scene scene =
+          testing::LoadSceneXml(testing::ShippedSceneWith("paper_four_usv.xml", "<numeric name=\"flotilla/v0\" data=\"0.4 0.1\"/>", motion));
       RunSettings settings = RunSettings::FromScene(scene);
       settings.law = law;
       settings.duration = 90;

@@ -52,7 +52,7 @@ const bool kInstalled = [] {
 Scene Fleet(int vessels) {
   GenerateOptions options;
   options.vessels = vessels;
-  return Scene::Load(testing::WriteTempXml(GenerateScene(options)));
+  return testing::LoadSceneXml(GenerateScene(options));
 }
 
 struct Armed {

@@ -16,7 +16,7 @@ Scene Generated(int n, const std::string& shape, uint64_t seed = 1) {
   options.vessels = n;
   options.shape = shape;
   options.seed = seed;
-  return Scene::Load(testing::WriteTempXml(GenerateScene(options)));
+  return testing::LoadSceneXml(GenerateScene(options));
 }
 
 TEST(Generate, ScenesOf10And100And1000VesselsAreAngleRigid) {

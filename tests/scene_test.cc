@@ -88,10 +88,13 @@ struct Skiff {
 
 // loads and returns the error message ("" when it loaded)
 std::string LoadError(const SceneParts& parts, std::string* path_out = nullptr) {
-  const std::string path = WriteTempXml(parts.Xml());
-  if (path_out) *path_out = path;
   try {
-    Scene::Load(path);
+    if (path_out) {
+      *path_out = WriteTempXml(parts.Xml());
+      Scene::Load(*path_out);
+    } else {
+      testing::LoadSceneXml(parts.Xml());
+    }
   } catch (const SceneError& e) {
     return e.what();
   }
@@ -265,6 +268,51 @@ TEST(SceneErrors, MissingOrMalformedValue) {
   error = LoadError(parts);
   EXPECT_HAS(error, "custom text 'flotilla/law'");
   EXPECT_HAS(error, "'pid'");
+}
+
+TEST(SceneLoad, FromAStringAsFromTheFile) {
+  // the shipped scene's text, as if it were a file elsewhere in scenes/: the same scene
+  const std::string path = testing::SourceDir() + "/scenes/paper_four_usv.xml";
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const Scene file = Scene::Load(path);
+  const Scene string = Scene::LoadFromString(text, testing::SourceDir() + "/scenes/no_such_file.xml");
+  EXPECT_EQ(string.path(), testing::SourceDir() + "/scenes/no_such_file.xml");
+  ASSERT_EQ(string.agents().size(), file.agents().size());
+  for (size_t a = 0; a < file.agents().size(); ++a) {
+    EXPECT_EQ(string.agents()[a].name, file.agents()[a].name);
+    EXPECT_EQ(string.agents()[a].initial.x, file.agents()[a].initial.x);
+    EXPECT_EQ(string.agents()[a].initial.psi, file.agents()[a].initial.psi);
+    EXPECT_EQ(string.vessels()[a].hull.m11, file.vessels()[a].hull.m11);
+  }
+  EXPECT_EQ(string.DesiredAtStart(), file.DesiredAtStart());
+  EXPECT_EQ(string.timestep(), file.timestep());
+  // with a value given, and wrong: the message names the path given and the element
+  try {
+    Scene::LoadFromString(text, "/somewhere/else.xml");
+    FAIL() << "loaded with its includes missing";
+  } catch (const SceneError& e) {
+    EXPECT_HAS(std::string(e.what()), "/somewhere/else.xml");
+  }
+  CustomValues values;
+  values["flotilla/duration"] = CustomValue{false, {-1}, ""};
+  try {
+    Scene::LoadFromString(text, path, values);
+    FAIL() << "loaded a negative duration";
+  } catch (const SceneError& e) {
+    EXPECT_HAS(std::string(e.what()), path + ": custom numeric 'flotilla/duration': -1 s must be > 0");
+  }
+  // what MuJoCo would compile silently is read from the text too
+  std::string nan = text;
+  const std::string usv1 = "name=\"usv1\" pos=\"3.6418004998";
+  ASSERT_NE(nan.find(usv1), std::string::npos);
+  nan.replace(nan.find(usv1), usv1.size(), "name=\"usv1\" pos=\"nan");
+  try {
+    Scene::LoadFromString(nan, path);
+    FAIL() << "loaded a NaN position";
+  } catch (const SceneError& e) {
+    EXPECT_HAS(std::string(e.what()), "holds a value that is not a finite number");
+  }
 }
 
 TEST(SceneErrors, NotMjcf) {

@@ -20,6 +20,12 @@ std::string Sci(double x) {
   return text;
 }
 
+Scene LoadSceneXml(const std::string& xml) {
+  std::string text = xml;
+  for (size_t at = text.find("$MODELS"); at != std::string::npos; at = text.find("$MODELS")) text.replace(at, 7, "../models");
+  return Scene::LoadFromString(text, SourceDir() + "/scenes/from_string.xml");
+}
+
 std::string WriteTempXml(const std::string& xml) {
   static std::atomic<int> counter{0};
   std::string text = xml;

@@ -7,6 +7,8 @@
 #include <memory>
 #include <string>
 
+#include "flotilla/scene.h"
+
 namespace flotilla::testing {
 
 struct ModelDeleter {
@@ -26,6 +28,9 @@ std::string Sci(double x);
 // Loads MJCF text; "$MODELS" is replaced by the absolute path of models/. On failure returns null
 // and puts MuJoCo's message in *error.
 ModelPtr LoadXml(const std::string& xml, std::string* error = nullptr);
+
+// Loads a scene from MJCF text ("$MODELS" replaced) as if it were a file in scenes/, writing none.
+Scene LoadSceneXml(const std::string& xml);
 
 // Writes MJCF text (with "$MODELS" replaced) to a fresh temporary file and returns its path. The
 // file sits beside a link to models/ as the shipped scenes do, so "../models/..." resolves too.
