@@ -8,7 +8,9 @@
 #include <iomanip>
 #include <sstream>
 
+#include "flotilla/settings.h"
 #include "flotilla/simulation.h"
+#include "flotilla/summary.h"
 #include "flotilla/waves.h"
 #include "flotilla/wind.h"
 
@@ -64,10 +66,10 @@ double CheckFirstStep(const Scene& scene) {
   for (const std::string& law : LawNames()) {
     // the laws the scene gives gains for, and its own law (which may run on its defaults)
     if (law != scene.law() && (!scene.gains(law) || FindLaw(law)->gains.empty())) continue;
-    RunSettings settings = RunSettings::FromScene(scene);
-    settings.law = law;
-    settings.threads = cores;
     try {
+      // through the schema, as `run` sets them, and checked by each rule's owner
+      const RunSettings settings = RunSettingsWith(scene, {{"law", SettingValue::Text(law, law)},
+                                                           {"threads", SettingValue::Integer(cores, std::to_string(cores))}});
       const long second = std::max(3L, std::lround(1.0 / settings.timestep));
       const long steps = std::min(StepCount(settings), std::clamp(kCheckVesselSteps / n, 3L, second));
       auto simulation = MakeSimulation(scene, settings);
@@ -109,6 +111,7 @@ nlohmann::json CheckReport(const Scene& scene, double checked_seconds) {
   report["v0"] = {scene.v0().x(), scene.v0().y()};
   report["leader_motion"] = ToString(scene.leader_motion());
   report["law"] = scene.law();
+  report["settings"] = RunSettingsJson(scene, RunSettings::FromScene(scene));  // what `run` uses unless told otherwise
 
   const double v0_inf = scene.v0().cwiseAbs().maxCoeff();
   nlohmann::json agents = nlohmann::json::array();
@@ -228,6 +231,22 @@ std::string CheckText(const nlohmann::json& r) {
   out << (r["lff_positive_definite"].get<bool>() ? "  (positive definite)" : "  (NOT positive definite)") << "\n"
       << "  v0 = (" << r["v0"][0].get<double>() << ", " << r["v0"][1].get<double>() << ") m/s, leaders "
       << r["leader_motion"].get<std::string>() << ", law " << r["law"].get<std::string>() << "\n";
+  if (r.contains("settings")) {
+    out << "  run settings:";
+    const char* separator = " ";
+    for (const SettingSpec& spec : RunSettingSchema()) {  // in the schema's order, as `flotilla settings` lists them
+      if (!r["settings"].contains(spec.name)) continue;
+      const nlohmann::json& value = r["settings"][spec.name];
+      out << separator << spec.name << " ";
+      if (value.is_object()) {
+        for (const auto& [gain, x] : value.items()) out << (gain == value.begin().key() ? "" : " ") << gain << "=" << x.get<double>();
+      } else {
+        out << (value.is_null() ? "none" : value.is_string() ? value.get<std::string>() : value.dump()) << (spec.unit.empty() || value.is_null() ? "" : " " + spec.unit);
+      }
+      separator = ", ";
+    }
+    out << "\n";
+  }
   for (const auto& a : r["agents"]) {
     out << "  " << std::left << std::setw(10) << a["name"].get<std::string>() << std::setw(9)
         << a["role"].get<std::string>() << " desired h(0) = (" << Fixed(a["desired"][0].get<double>()) << ", "

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "flotilla/hash.h"
+#include "flotilla/settings.h"
 
 namespace flotilla {
 namespace {
@@ -12,31 +13,42 @@ nlohmann::json Optional(const std::optional<double>& x) { return x ? nlohmann::j
 
 }  // namespace
 
+nlohmann::json RunSettingsJson(const Scene& scene, const RunSettings& settings) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const SettingSpec& spec : RunSettingSchema()) {
+    const SettingValue v = spec.get(scene, settings);
+    nlohmann::json& value = j[spec.name];
+    switch (v.kind) {
+      case SettingValue::Kind::kNumber: value = v.number; break;
+      case SettingValue::Kind::kInteger: value = v.integer; break;
+      case SettingValue::Kind::kBool: value = v.truth; break;
+      case SettingValue::Kind::kText: value = v.text; break;
+      case SettingValue::Kind::kGains:
+        value = nlohmann::json::object();
+        for (const auto& [name, x] : v.gains) value[name] = x;
+        break;
+      case SettingValue::Kind::kNone:
+      case SettingValue::Kind::kOther: value = nullptr; break;
+    }
+  }
+  return j;
+}
+
 bool ReachedSecondHalf(const RunResult& r, const RunSettings& s) { return r.end_time >= s.duration / 2; }
 
 nlohmann::json SettingsJson(const Scene& scene, const RunSettings& settings, double duration, const std::string& scene_name) {
-  // every setting that shaped the run, with the gains as used (γ after --gamma)
+  // the run settings from their schema (the gains as used: γ after --gamma), the rest from the scene
+  nlohmann::json j = RunSettingsJson(scene, settings);
   const FleetController::Settings c = ControllerSettings(scene, settings);
-  nlohmann::json gains = nlohmann::json::object();
-  for (size_t i = 0; i < c.gains.names().size(); ++i) gains[c.gains.names()[i]] = c.gains.values()[i];
-  nlohmann::json j = {{"scene", scene_name.empty() ? scene.path() : scene_name},
-                      {"scene_fnv1a64", FileFnv1a(scene.path())},
-                      {"flotilla_version", FLOTILLA_VERSION},
-                      {"law", settings.law},
-                      {"gains", gains},
-                      {"leader_motion", ToString(scene.leader_motion())},
-                      {"v0", {c.v0.x(), c.v0.y()}},
-                      {"duration", duration},
-                      {"dt", settings.timestep},
-                      {"sample_period", settings.sample_period},
-                      {"boundary_layer", settings.boundary_layer},
-                      {"disturbances", settings.disturbances},
-                      {"integrator", settings.euler ? "euler" : "rk4"},
-                      {"engine", settings.engine == RunSettings::Engine::kSingleModel ? "single" : "vessels"},
-                      {"threads", settings.threads},
-                      {"environment", EnvironmentEffects(scene, settings)},
-                      {"seed", settings.seed},
-                      {"force_terms", ForceTermNames()}};
+  j["duration"] = duration;
+  j["scene"] = scene_name.empty() ? scene.path() : scene_name;
+  j["scene_fnv1a64"] = FileFnv1a(scene.path());
+  j["flotilla_version"] = FLOTILLA_VERSION;
+  j["leader_motion"] = ToString(scene.leader_motion());
+  j["v0"] = {c.v0.x(), c.v0.y()};
+  j["integrator"] = settings.euler ? "euler" : "rk4";  // `euler` in words, as summaries before it had
+  j["environment"] = EnvironmentEffects(scene, settings);
+  j["force_terms"] = ForceTermNames();
   for (const auto& [name, flow] : {std::pair{"current", &scene.current()}, {"wind", &scene.wind()}}) {
     if (!*flow) continue;
     j[name] = {{"speed", (*flow)->speed}, {"direction_deg", (*flow)->direction * 180 / M_PI}};

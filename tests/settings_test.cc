@@ -1,9 +1,12 @@
 // The run settings' schema is the one place a setting is declared: the command line's options and
 // --help, `flotilla settings`, a study's parameters and the checks all come from it.
 #include <gtest/gtest.h>
+
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "flotilla/settings.h"
+#include "flotilla/summary.h"
 #include "run.h"
 #include "test_support.h"
 
@@ -94,6 +97,44 @@ TEST(Settings, TheCommandLineAndTheSchemaSetTheSame) {
   } catch (const SettingTypeError& e) {
     EXPECT_EQ(std::string(e.what()), "unknown setting 'durations' (" + RunSettingNames() + ")");
   }
+}
+
+// summary.json and the check report hold every setting under its schema name, as the run used it
+TEST(Settings, TheSummaryAndTheCheckReportEverySettingByTheSchema) {
+  const std::string out = ::testing::TempDir() + "/settings_summary";
+  testing::RunShell("rm -rf " + out);
+  const testing::ShellResult r = Flotilla("run " + kPaper + " --duration 0.2 --dt 0.02 --seed 42 --law no-velocity --gamma 3 "
+                                          "--threads 2 --no-plots --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  std::ifstream in(out + "/summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(in);
+  const Scene scene = Scene::Load(kPaper);
+  Overrides o;
+  o.values = {{"duration", "0.2"}, {"dt", "0.02"}, {"seed", "42"}, {"law", "no-velocity"}, {"gamma", "3"}, {"threads", "2"}};
+  const nlohmann::json expected = RunSettingsJson(scene, ApplyOverrides(scene, o));
+  for (const SettingSpec& spec : RunSettingSchema()) {
+    ASSERT_TRUE(summary.contains(spec.name)) << spec.name;
+    EXPECT_EQ(summary[spec.name], expected[spec.name]) << spec.name;
+  }
+  // the values themselves, not only the same function twice
+  EXPECT_EQ(summary["dt"], 0.02);
+  EXPECT_EQ(summary["sample_period"], 0.02);  // followed dt
+  EXPECT_EQ(summary["seed"], 42);
+  EXPECT_EQ(summary["law"], "no-velocity");
+  EXPECT_EQ(summary["gamma"], 3.0);
+  EXPECT_EQ(summary["gains"]["gamma"], 3.0);  // as used
+  EXPECT_EQ(summary["threads"], 2);
+  EXPECT_EQ(summary["euler"], false);
+  EXPECT_EQ(summary["integrator"], "rk4");
+  EXPECT_EQ(summary["engine"], "vessels");
+  const testing::ShellResult check = Flotilla("check " + kPaper + " --json");
+  ASSERT_EQ(check.exit_code, 0) << check.out;
+  const nlohmann::json report = nlohmann::json::parse(check.out);
+  const nlohmann::json defaults = RunSettingsJson(scene, RunSettings::FromScene(scene));
+  for (const SettingSpec& spec : RunSettingSchema()) EXPECT_EQ(report["settings"][spec.name], defaults[spec.name]) << spec.name;
+  EXPECT_EQ(report["settings"]["dt"], 0.001);
+  EXPECT_EQ(report["settings"]["gamma"], nullptr);
+  EXPECT_NE(Flotilla("check " + kPaper).out.find("run settings: law velocity, gains "), std::string::npos);
 }
 
 // a study's parameters are the schema's study settings: its message lists exactly those

@@ -13,6 +13,10 @@
 
 namespace flotilla {
 
+// each run setting by its schema name, as the run uses it (RunSettingSchema's get): null, a
+// number, an integer, true/false, a text, or the gains by name
+nlohmann::json RunSettingsJson(const Scene& scene, const RunSettings& settings);
+
 // every setting that shaped a run, with the gains as used (γ after an override); `duration` as
 // simulated; `scene_name`: what it calls the scene (default: its path as loaded)
 nlohmann::json SettingsJson(const Scene& scene, const RunSettings& settings, double duration, const std::string& scene_name = "");
