@@ -17,6 +17,7 @@
 #include <iostream>
 
 #include "flotilla/checkpoint.h"
+#include "flotilla/run_plan.h"
 #include "flotilla/figures.h"
 #include "flotilla/hash.h"
 #include "flotilla/render_api.h"
@@ -299,19 +300,9 @@ int Run(const RunCommand& command) {
   const Scene scene = Scene::Load(scene_file, {}, load);
   RunSettings settings;
   if (resuming) {
-    CheckCheckpointFits(checkpoint, scene, out_lock->File(kCheckpoint));
-    settings = checkpoint.settings;
-    const double reached = static_cast<double>(checkpoint.runner.step) * settings.timestep;
-    if (const auto text = command.overrides.value("duration")) {
-      const double duration = std::strtod(text->c_str(), nullptr);
-      if (duration < reached * (1 - 1e-12)) {
-        throw std::invalid_argument("--duration " + Optional(duration).dump() + " s is before the checkpoint's t = " +
-                                    Optional(reached).dump() + " s: a resumed run can only go on");
-      }
-      settings.duration = duration;
-    }
-    ValidateRunSettings(settings);
-    ControllerSettings(scene, settings);  // the law is registered (a library's needs --law-library again)
+    std::optional<double> duration;
+    if (const auto text = command.overrides.value("duration")) duration = std::strtod(text->c_str(), nullptr);
+    settings = ResumedSettings(checkpoint, scene, out_lock->File(kCheckpoint), duration, "--duration");
   } else {
     settings = ApplyOverrides(scene, command.overrides);
   }
@@ -320,14 +311,7 @@ int Run(const RunCommand& command) {
     throw std::invalid_argument("--checkpoint-every " + Optional(command.checkpoint_every).dump() + " s is shorter than the time step dt = " +
                                 Optional(settings.timestep).dump() + " s");
   }
-  auto simulation = MakeSimulation(scene, settings);
-  if (resuming) {
-    try {
-      simulation->SetState(checkpoint.simulation);
-    } catch (const std::invalid_argument& e) {
-      throw CheckpointError(out_lock->File(kCheckpoint) + ": " + e.what());
-    }
-  }
+  RunSession session(scene, settings, resuming ? &checkpoint : nullptr, resuming ? out_lock->File(kCheckpoint) : "");
   ScopedSignals signals;
 
   // the directory, locked, without an earlier run's outputs; refuses what it must not replace
@@ -404,26 +388,18 @@ int Run(const RunCommand& command) {
   long checkpoints_written = resuming ? 1 : 0;
   if (checkpoint_every > 0) {
     options.checkpoint_every = checkpoint_every;
-    Checkpoint next;
-    next.scene_path = resuming ? checkpoint.scene_path : command.scene;
-    next.working_directory = resuming ? checkpoint.working_directory : std::filesystem::current_path().string();
-    next.scene_fnv1a64 = FileFnv1a(scene.path());
-    next.allow_scene_libraries = load.allow_scene_libraries;
-    next.settings = settings;
-    next.checkpoint_every = checkpoint_every;
     const std::string path = out.File(kCheckpoint);
-    options.checkpoint = [&csv, next, path, &checkpoints_written](const Simulation& s, const RunnerState& runner) mutable {
-      csv.Sync();  // the bytes it counts on are on disk first
-      next.simulation = s.GetState();
-      next.runner = runner;
-      next.csv_bytes = csv.bytes();
-      next.csv_fnv1a64 = csv.fnv1a64();
-      WriteFileAtomically(path, SerializeCheckpoint(next));
-      ++checkpoints_written;
-    };
+    session.SetCheckpoints(CheckpointHeader(scene, command.scene, settings, checkpoint_every, load.allow_scene_libraries,
+                                            resuming ? &checkpoint : nullptr),
+                           [&csv, path, &checkpoints_written](Checkpoint& next) {
+                             csv.Sync();  // the bytes it counts on are on disk first
+                             next.csv_bytes = csv.bytes();
+                             next.csv_fnv1a64 = csv.fnv1a64();
+                             WriteFileAtomically(path, SerializeCheckpoint(next));
+                             ++checkpoints_written;
+                           });
   }
-  if (resuming) options.resume = &checkpoint.runner;
-  const RunResult result = RunSimulation(*simulation, scene, settings, &sinks, options);
+  const RunResult result = session.Execute(&sinks, options);
   if (!command.raise_after_simulation.empty()) {
     const std::string& name = command.raise_after_simulation;
     std::raise(name == "INT" ? SIGINT : name == "TERM" ? SIGTERM : SIGHUP);

@@ -31,6 +31,7 @@
 #include "flotilla/law_library.h"
 #include "flotilla/law_registry.h"
 #include "flotilla/mujoco_call.h"
+#include "flotilla/run_plan.h"
 #include "flotilla/runner.h"
 #include "flotilla/settings.h"
 #include "flotilla/summary.h"
@@ -595,23 +596,21 @@ RunResult RunReleased(const PyScene& s, const RunSettings& settings, SampleSink*
   try {
     WithoutGil([&] {
       RunScope scope(errors);
-      auto simulation = MakeSimulation(*s.scene, settings);
-      if (resume) simulation->SetState(resume->simulation);
+      RunSession session(*s.scene, settings, resume, "resume");
       RunOptions options;
       options.stop = &stop;
       options.after_sample = [&](const Simulation&) {
         if (Interrupted(*errors)) stop.store(SIGINT);
       };
-      if (resume) options.resume = &resume->runner;
       if (end) {
         // only at a stop and at the end
         options.checkpoint_every = std::numeric_limits<double>::infinity();
-        options.checkpoint = [end](const Simulation& sim, const RunnerState& runner) {
-          end->simulation = sim.GetState();
-          end->runner = runner;
-        };
+        session.SetCheckpoints(*end, [end](Checkpoint& state) {
+          end->simulation = std::move(state.simulation);
+          end->runner = state.runner;
+        });
       }
-      result = RunSimulation(*simulation, *s.scene, settings, sink, options);
+      result = session.Execute(sink, options);
     });
   } catch (const py::error_already_set&) {
     throw;
@@ -639,34 +638,21 @@ PyResult RunScene(const PyScene& s, const py::kwargs& given) {
     if (!py::isinstance<PyState>(from)) throw py::type_error("resume: a flotilla.State (Result.state or State.load), not " + std::string(py::str(from.get_type())));
     const PyState& state = from.cast<const PyState&>();
     resume = state.checkpoint;
-    CheckCheckpointFits(*resume, *s.scene, "resume: " + state.source);
     for (const auto& [key, value] : overrides) {
       if (key.cast<std::string>() != "duration") {
         throw py::value_error("resume: the run goes on with its own settings; only duration (to extend it) may be given, not " +
                               key.cast<std::string>());
       }
     }
-    r.settings = resume->settings;
-    const double reached = static_cast<double>(resume->runner.step) * r.settings.timestep;
-    if (overrides.contains("duration")) {
-      const double duration = overrides["duration"].cast<double>();
-      if (!(duration >= reached * (1 - 1e-12))) {
-        throw py::value_error("resume: duration " + std::to_string(duration) + " s is before the state's t = " + std::to_string(reached) + " s");
-      }
-      r.settings.duration = duration;
-    }
-    Validate(*s.scene, r.settings);
+    std::optional<double> duration;
+    if (overrides.contains("duration")) duration = overrides["duration"].cast<double>();
+    r.settings = ResumedSettings(*resume, *s.scene, "resume: " + state.source, duration, "resume: duration");
   } else {
     r.settings = WithOverrides(s, overrides);
   }
   CheckRecordFits(*s.scene, r.settings);
   r.record = std::make_shared<Recorder>();
-  auto end = std::make_shared<Checkpoint>();
-  end->scene_path = s.scene->path();
-  end->scene_fnv1a64 = FileFnv1a(s.scene->path());
-  end->working_directory = std::filesystem::current_path().string();
-  end->settings = r.settings;
-  end->checkpoint_every = std::max(1.0, r.settings.timestep);
+  auto end = std::make_shared<Checkpoint>(CheckpointHeader(*s.scene, s.scene->path(), r.settings, std::max(1.0, r.settings.timestep), false));
   r.result = RunReleased(s, r.settings, r.record.get(), resume.get(), end.get());
   if (!end->simulation.engine.empty()) r.state.checkpoint = end;  // none after a divergence
   return r;

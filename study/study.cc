@@ -1,3 +1,4 @@
+#include "flotilla/run_plan.h"
 #include "flotilla/study.h"
 #include "flotilla/output_file.h"
 
@@ -184,6 +185,18 @@ void SetRunValue(const Scene& scene, RunSettings* s, const std::string& name, co
   SetRunSetting(scene, s, name, value);
 }
 
+// a run's settings: the scene's, with the study's duration, the run's seed and its values set
+// through the schema, checked as a run checks them
+RunSettings RunSettingsOf(const Scene& scene, const std::optional<double>& duration, const std::optional<uint64_t>& seed,
+                          const std::vector<std::pair<std::string, ParameterValue>>& run_values) {
+  RunSettings settings = RunSettings::FromScene(scene);
+  if (duration) settings.duration = *duration;
+  if (seed) settings.seed = *seed;
+  for (const auto& [name, value] : LawFirst(run_values)) SetRunValue(scene, &settings, name, value);
+  CheckRunSettings(scene, settings);
+  return settings;
+}
+
 double Uniform(uint64_t* state) {
   *state += 0x9e3779b97f4a7c15ull;
   return (static_cast<double>(SplitMix64(*state) >> 11) + 0.5) * (1.0 / 9007199254740992.0);
@@ -302,11 +315,7 @@ Study Study::Load(const std::string& path, const LoadOptions& options) {
 
   // a run's settings from its values, checked as a run would check them
   auto settings_for = [&](const Scene& s, const std::vector<std::pair<std::string, ParameterValue>>& run_values) {
-    RunSettings settings = RunSettings::FromScene(s);
-    if (study.duration_) settings.duration = *study.duration_;
-    for (const auto& [name, value] : LawFirst(run_values)) SetRunValue(s, &settings, name, value);
-    CheckRunSettings(s, settings);
-    return settings;
+    return RunSettingsOf(s, study.duration_, std::nullopt, run_values);
   };
   // one value tried on the scene: a wrong key, type or value fails here, before any run
   auto try_value = [&](const std::string& where, const std::string& name, const ParameterValue& v) {
@@ -625,12 +634,9 @@ StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, c
     for (size_t p = 0; p < parameters_.size(); ++p) Apply(parameters_[p].name, run.values[p], &values, &run_values);
     std::shared_ptr<const Scene> scene = base_scene_;
     if (!values.empty()) scene = std::make_shared<const Scene>(Scene::Load(scene_path_, values, load_options_));
-    RunSettings settings = RunSettings::FromScene(*scene);
-    if (duration_) settings.duration = *duration_;
-    if (vary_seed_) settings.seed = RunSeed(index);
-    for (const auto& [name, value] : LawFirst(run_values)) SetRunValue(*scene, &settings, name, value);
-    ValidateRunSettings(settings);
-    auto simulation = MakeSimulation(*scene, settings);
+    const RunSettings settings = RunSettingsOf(*scene, duration_, vary_seed_ ? std::optional<uint64_t>(RunSeed(index)) : std::nullopt,
+                                               run_values);
+    RunSession session(*scene, settings);
     SavedOutputs sinks;
     std::unique_ptr<CsvTrajectoryWriter> csv;
     std::unique_ptr<VideoOutput> video;
@@ -647,7 +653,7 @@ StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, c
     }
     RunOptions options;
     options.stop = stop;
-    const RunResult result = RunSimulation(*simulation, *scene, settings, &sinks, options);
+    const RunResult result = session.Execute(&sinks, options);
     if (sinks.failure) std::rethrow_exception(sinks.failure);  // the run's outcome is unknown: no row
     if (result.status == RunResult::Status::kCompleted || result.status == RunResult::Status::kDiverged) {
       if (csv) {

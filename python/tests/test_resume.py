@@ -56,7 +56,7 @@ def test_what_resume_refuses(scene, paper, tmp_path):
     first = scene.run(duration=1)
     with pytest.raises(ValueError, match="only duration .* may be given, not law"):
         scene.run(resume=first.state, law="no-velocity")
-    with pytest.raises(ValueError, match="before the state's t"):
+    with pytest.raises(ValueError, match="resume: duration 0.5 s is before the checkpoint's t"):
         scene.run(resume=first.state, duration=0.5)
     with pytest.raises(TypeError, match="resume: a flotilla.State"):
         scene.run(resume="state.bin")

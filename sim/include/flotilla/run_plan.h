@@ -1,0 +1,61 @@
+// One run as every front end starts it (the command line's `run`, Python's Scene.run, a study's
+// runs): its settings (given, or a checkpoint's to go on from), the simulation built and set to the
+// checkpoint's state, the runner with its sinks, and its checkpoints. What a front end keeps of
+// the outputs, and when, is its own (the command line's files, Python's record, a study's row).
+#ifndef FLOTILLA_RUN_PLAN_H_
+#define FLOTILLA_RUN_PLAN_H_
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "flotilla/checkpoint.h"
+#include "flotilla/runner.h"
+
+namespace flotilla {
+
+// The settings to go on from `checkpoint` with: its own, the duration changed when given (to
+// extend the run: not before the checkpoint's time). Throws CheckpointError naming `name` when it
+// does not fit the scene, std::invalid_argument starting with `duration_label` for the duration.
+RunSettings ResumedSettings(const Checkpoint& checkpoint, const Scene& scene, const std::string& name,
+                            std::optional<double> duration, const std::string& duration_label);
+
+// The checkpoint of a run of `scene` before any state is in it: the scene as the user named it
+// (a relative path is from the working directory, which it records) and its hash, the settings,
+// the interval, whether the scene's libraries were allowed. A resumed run's (`resumed`) keeps
+// the first run's scene path, working directory and interval.
+Checkpoint CheckpointHeader(const Scene& scene, const std::string& scene_as_named, const RunSettings& settings, double every,
+                            bool allow_scene_libraries, const Checkpoint* resumed = nullptr);
+
+// A run's simulation and runner. Built first (so that a front end has it refused before it
+// changes any file), then executed once.
+class RunSession {
+ public:
+  // the simulation of `scene` with `settings`, set to `resume`'s state when given: a state that
+  // does not fit is a CheckpointError naming `resume_name`
+  RunSession(const Scene& scene, const RunSettings& settings, const Checkpoint* resume = nullptr,
+             const std::string& resume_name = "");
+
+  // each checkpoint (RunOptions::checkpoint_every): `header` with the simulation's and the
+  // runner's state put in it
+  void SetCheckpoints(Checkpoint header, std::function<void(Checkpoint&)> write);
+
+  // runs to the settings' duration into `sink`; `options`' checkpoint and resume are the session's
+  RunResult Execute(SampleSink* sink, RunOptions options);
+
+  const Simulation& simulation() const { return *simulation_; }
+  const RunSettings& settings() const { return settings_; }
+
+ private:
+  const Scene& scene_;
+  RunSettings settings_;
+  const Checkpoint* resume_;
+  std::unique_ptr<Simulation> simulation_;
+  Checkpoint header_;
+  std::function<void(Checkpoint&)> write_;
+};
+
+}  // namespace flotilla
+
+#endif  // FLOTILLA_RUN_PLAN_H_
