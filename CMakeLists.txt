@@ -38,7 +38,7 @@ endif()
 
 # Layers, lowest first; each depends only on those above it in this list.
 add_subdirectory(io)           # output files that never replace what they must not (POSIX only)
-add_subdirectory(vessel)       # vessel parameters and disturbance signals (no MuJoCo, no Eigen)
+add_subdirectory(vessel)       # vessel parameters, state and disturbance signals (Eigen only, no MuJoCo)
 add_subdirectory(environment)  # what acts on the hulls from outside: disturbances (no MuJoCo)
 add_subdirectory(analytic)     # analytic 3-DOF vessel model (Eigen)
 add_subdirectory(formation)    # triangular angle rigidity (Eigen)

@@ -21,7 +21,7 @@ AnalyticVessel::AnalyticVessel(const HullParameters& p, const Disturbance& distu
   M_ldlt_.compute(M_);
 }
 
-VesselState AnalyticVessel::Derivative(double t, const VesselState& s, double F, double T) const {
+VesselVector AnalyticVessel::Derivative(double t, const VesselVector& s, double F, double T) const {
   const double psi = s[2], r = s[5];
   // the water's velocity in the body frame and its rate of change as the body turns
   Eigen::Vector3d nu_c = Eigen::Vector3d::Zero(), nu_c_dot = Eigen::Vector3d::Zero();
@@ -86,7 +86,7 @@ VesselState AnalyticVessel::Derivative(double t, const VesselState& s, double F,
     D(2, 2) += nl_(2, 2) * av + nl_(2, 3) * ar;
   }
 
-  VesselState ds;
+  VesselVector ds;
   ds[0] = std::cos(psi) * s[3] - std::sin(psi) * s[4];
   ds[1] = std::sin(psi) * s[3] + std::cos(psi) * s[4];
   ds[2] = r;
@@ -95,7 +95,7 @@ VesselState AnalyticVessel::Derivative(double t, const VesselState& s, double F,
   return ds;
 }
 
-double AnalyticVessel::KineticEnergy(const VesselState& s) const {
+double AnalyticVessel::KineticEnergy(const VesselVector& s) const {
   const Eigen::Vector3d nu = s.tail<3>();
   return 0.5 * nu.dot(M_ * nu);
 }

@@ -10,11 +10,7 @@
 namespace flotilla {
 namespace {
 
-Eigen::Matrix2d Rotation(const OwnState& s) {
-  Eigen::Matrix2d R;
-  R << s.cos_psi, -s.sin_psi, s.sin_psi, s.cos_psi;
-  return R;
-}
+Heading HeadingOf(const OwnState& s) { return Heading(s.cos_psi, s.sin_psi); }
 
 }  // namespace
 
@@ -57,7 +53,7 @@ Vec2 HandPointModel::Drift(const OwnState& s) const {
 
 Vec2 HandPointModel::HandVelocity(const OwnState& s) const {
   const double lateral = s.v + s.r * hull_.l;
-  return Vec2(s.cos_psi * s.u - s.sin_psi * lateral, s.sin_psi * s.u + s.cos_psi * lateral);
+  return HeadingOf(s).ToWorld(s.u, lateral);
 }
 
 ControlInput HandPointModel::InputFor(const OwnState& s, const Vec2& a) const {
@@ -98,17 +94,17 @@ void VelocityLaw::InitialState(const FollowerStart& start, double* theta) const 
 ControlInput VelocityLaw::ComputeWithGain(const FollowerObservation& obs, const double* theta, double* theta_dot,
                                           double gamma, Vec2* sigma) const {
   const OwnState& s = obs.own;
-  const Eigen::Matrix2d R = Rotation(s);
+  const Heading R = HeadingOf(s);
   const Vec2 hand_velocity = model_.HandVelocity(s);
   const Vec2 grad_h = gradient_(obs.relative_position);
   const Vec2 grad_v = gradient_(obs.relative_velocity);
   const Vec2 th(theta[0], theta[1]);
 
   // sliding variable in the body frame
-  const Vec2 sliding = R.transpose() * (hand_velocity + gains_.k_P * grad_h + gains_.k_I * th);
+  const Vec2 sliding = R.ToBody(hand_velocity + gains_.k_P * grad_h + gains_.k_I * th);
   if (sigma) *sigma = sliding;
   const Vec2 accel = -gains_.k * sliding - gamma * sgn_(sliding) -
-                     R.transpose() * (gains_.k_P * grad_v + gains_.k_I * grad_h);
+                     R.ToBody(gains_.k_P * grad_v + gains_.k_I * grad_h);
   theta_dot[0] = grad_h.x();
   theta_dot[1] = grad_h.y();
   return model_.InputFor(s, accel);
@@ -142,7 +138,7 @@ void NoVelocityLaw::InitialState(const FollowerStart& start, double* state) cons
 ControlInput NoVelocityLaw::ComputeWithGain(const FollowerObservation& obs, const double* state, double* state_dot,
                                             double gamma, Vec2* sigma) const {
   const OwnState& s = obs.own;
-  const Eigen::Matrix2d R = Rotation(s);
+  const Heading R = HeadingOf(s);
   const Vec2 hand_velocity = model_.HandVelocity(s);
   const Vec2 upsilon(state[0], state[1]), eta(state[2], state[3]);
   const Vec2 sv = -gradient_(obs.relative_position);
@@ -156,7 +152,7 @@ ControlInput NoVelocityLaw::ComputeWithGain(const FollowerObservation& obs, cons
   state_dot[1] = upsilon_dot.y();
   state_dot[2] = eta_dot.x();
   state_dot[3] = eta_dot.y();
-  return model_.InputFor(s, R.transpose() * nu);
+  return model_.InputFor(s, R.ToBody(nu));
 }
 
 LeaderTracking::LeaderTracking(const HullParameters& hull, VelocityLaw::Gains gains, SwitchingFunction sgn)
@@ -165,24 +161,24 @@ LeaderTracking::LeaderTracking(const HullParameters& hull, VelocityLaw::Gains ga
 ControlInput LeaderTracking::Compute(const LeaderObservation& obs, const double* integral,
                                      double* error) const {
   const OwnState& s = obs.own;
-  const Eigen::Matrix2d R = Rotation(s);
+  const Heading R = HeadingOf(s);
   const Vec2 hand_velocity = model_.HandVelocity(s);
   const Vec2 e = obs.hand_point - obs.reference;
   const Vec2 e_dot = hand_velocity - obs.reference_velocity;
-  const Vec2 sliding = R.transpose() * (e_dot + gains_.k_P * e + gains_.k_I * Vec2(integral[0], integral[1]));
-  Vec2 accel = -gains_.k * sliding - gains_.gamma * sgn_(sliding) - R.transpose() * (gains_.k_P * e_dot + gains_.k_I * e);
+  const Vec2 sliding = R.ToBody(e_dot + gains_.k_P * e + gains_.k_I * Vec2(integral[0], integral[1]));
+  Vec2 accel = -gains_.k * sliding - gains_.gamma * sgn_(sliding) - R.ToBody(gains_.k_P * e_dot + gains_.k_I * e);
   // the reference's acceleration fed forward; none for the paper's constant v0 (not even a +0)
-  if (!obs.reference_acceleration.isZero(0)) accel += R.transpose() * obs.reference_acceleration;
+  if (!obs.reference_acceleration.isZero(0)) accel += R.ToBody(obs.reference_acceleration);
   error[0] = e.x();
   error[1] = e.y();
   return model_.InputFor(s, accel);
 }
 
 AgentMotion MotionOf(double x, double y, double psi, double u, double v, double r, double l) {
-  const double c = std::cos(psi), s = std::sin(psi);
-  AgentMotion m{x, y, psi, u, v, r, Vec2::Zero(), Vec2::Zero(), c, s};
-  m.hand_point = Vec2(x + l * c, y + l * s);
-  m.hand_velocity = Vec2(c * u - s * (v + r * l), s * u + c * (v + r * l));
+  const Heading R(psi);
+  AgentMotion m{{x, y, psi, u, v, r}, Vec2::Zero(), Vec2::Zero(), R.c, R.s};
+  m.hand_point = Vec2(x, y) + R.ToWorld(l, 0);
+  m.hand_velocity = R.ToWorld(u, v + r * l);
   return m;
 }
 

@@ -4,7 +4,7 @@ namespace flotilla {
 
 void Environment::Add(std::unique_ptr<EnvironmentEffect> effect) { effects_.push_back(std::move(effect)); }
 
-void Environment::Force(int vessel, double t, const VesselMotionState& state, double force[3]) const {
+void Environment::Force(int vessel, double t, const VesselState& state, double force[3]) const {
   force[0] = force[1] = force[2] = 0;
   for (const auto& effect : effects_) effect->Add(vessel, t, state, force);
 }
@@ -16,7 +16,7 @@ std::vector<std::string> Environment::names() const {
   return names;
 }
 
-void DisturbanceEffect::Add(int vessel, double t, const VesselMotionState&, double force[3]) const {
+void DisturbanceEffect::Add(int vessel, double t, const VesselState&, double force[3]) const {
   // a fleet's disturbances mostly share frequencies: one sine per frequency and time per thread
   thread_local SineCache sines;
   const Disturbance& w = disturbances_[static_cast<size_t>(vessel)];

@@ -63,7 +63,7 @@ double Waves::SlopeBound() const {
   return sum;
 }
 
-void WaveEffect::Add(int vessel, double t, const VesselMotionState& state, double force[3]) const {
+void WaveEffect::Add(int vessel, double t, const VesselState& state, double force[3]) const {
   const HullParameters& p = hulls_[static_cast<size_t>(vessel)];
   if (p.K_X == 0 && p.K_Y == 0 && p.K_N == 0) return;
   const double push = -waves_->Slope(state.x, state.y, t);  // per unit gain, along the direction of travel

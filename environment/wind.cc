@@ -4,12 +4,12 @@
 
 namespace flotilla {
 
-void WindEffect::Add(int vessel, double t, const VesselMotionState& state, double force[3]) const {
+void WindEffect::Add(int vessel, double t, const VesselState& state, double force[3]) const {
   const HullParameters& p = hulls_[static_cast<size_t>(vessel)];
   if (p.A_Fw == 0 && p.A_Lw == 0) return;  // no windage
   const FlowVelocity w = wind_->At(t);
-  const double c = std::cos(state.psi), s = std::sin(state.psi);
-  const double ur = state.u - (c * w.vx + s * w.vy), vr = state.v - (c * w.vy - s * w.vx);
+  const Eigen::Vector2d air = Heading(state.psi).ToBody(w.vx, w.vy);
+  const double ur = state.u - air.x(), vr = state.v - air.y();
   const double v2 = ur * ur + vr * vr;
   if (v2 == 0) return;  // still air relative to the hull: no load, and no angle of attack
   // cos and sin of γ_rw = -atan2(vr, ur) without the angle itself

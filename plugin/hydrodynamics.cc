@@ -303,7 +303,7 @@ void Hydrodynamics::Apply(const mjModel* m, mjData* d, int first) const {
     // body-frame force: the environment's, then each term's (what MuJoCo's rigid dynamics lack)
     const mjtNum* origin = m->body_pos + 3 * v.body;
     const mjtNum* q = d->qpos + v.qpos_adr;
-    const VesselMotionState state{origin[0] + v.cos_yaw0 * q[0] - v.sin_yaw0 * q[1],
+    const VesselState state{origin[0] + v.cos_yaw0 * q[0] - v.sin_yaw0 * q[1],
                                   origin[1] + v.sin_yaw0 * q[0] + v.cos_yaw0 * q[1], v.yaw0 + q[2], u, vv, r};
     double f[3];
     environment_->Force(first + static_cast<int>(k), d->time, state, f);
@@ -312,11 +312,13 @@ void Hydrodynamics::Apply(const mjModel* m, mjData* d, int first) const {
       // the hull's terms see the velocity relative to the water (Coriolis' frame part included:
       // it is linear in the velocity); a varying current also drags the hull along with M R^T V_c'
       const FlowVelocity cv = current->At(d->time);
-      const double cp = std::cos(state.psi), sp = std::sin(state.psi);
-      nu.u -= cp * cv.vx + sp * cv.vy;
-      nu.v -= cp * cv.vy - sp * cv.vx;
+      const Heading R(state.psi);
+      const Eigen::Vector2d water = R.ToBody(cv.vx, cv.vy);
+      nu.u -= water.x();
+      nu.v -= water.y();
       if (!current->constant()) {
-        const double au = cp * cv.ax + sp * cv.ay, av = cp * cv.ay - sp * cv.ax;
+        const Eigen::Vector2d a = R.ToBody(cv.ax, cv.ay);
+        const double au = a.x(), av = a.y();
         f[0] += p.m11 * au;
         f[1] += p.m22 * av;
         f[2] += p.m23 * av;
@@ -335,14 +337,14 @@ void Hydrodynamics::Apply(const mjModel* m, mjData* d, int first) const {
   mj_factorM(m, d);
 }
 
-VesselKinematics GetVesselKinematics(const mjModel* m, const mjData* d, const VesselBinding& v) {
+VesselState GetVesselState(const mjModel* m, const mjData* d, const VesselBinding& v) {
   const double yaw0 = v.yaw0;
   const double c0 = v.cos_yaw0, s0 = v.sin_yaw0;
   const mjtNum* q = d->qpos + v.qpos_adr;
   const mjtNum* qd = d->qvel + v.dof_adr;
   const mjtNum* origin = m->body_pos + 3 * v.body;
   const double c = std::cos(q[2]), s = std::sin(q[2]);
-  VesselKinematics k;
+  VesselState k;
   k.x = origin[0] + c0 * q[0] - s0 * q[1];
   k.y = origin[1] + s0 * q[0] + c0 * q[1];
   k.psi = yaw0 + q[2];
@@ -352,8 +354,8 @@ VesselKinematics GetVesselKinematics(const mjModel* m, const mjData* d, const Ve
   return k;
 }
 
-void SetVesselKinematics(const mjModel* m, mjData* d, const VesselBinding& v,
-                         const VesselKinematics& k) {
+void SetVesselState(const mjModel* m, mjData* d, const VesselBinding& v,
+                         const VesselState& k) {
   const double yaw0 = v.yaw0;
   const double c0 = v.cos_yaw0, s0 = v.sin_yaw0;
   const mjtNum* origin = m->body_pos + 3 * v.body;

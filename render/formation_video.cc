@@ -129,7 +129,7 @@ struct FormationRenderer::Impl {
     // pose the model from the samples
     for (size_t a = 0; a < samples.size(); ++a) {
       const AgentMotion& m = samples[a].motion;
-      SetVesselKinematics(model.get(), data, scene.vessels()[a], {m.x, m.y, m.psi, m.u, m.v, m.r});
+      SetVesselState(model.get(), data, scene.vessels()[a], {m.x, m.y, m.psi, m.u, m.v, m.r});
       // a point every kTrailStride frames (each segment is a geom that llvmpipe draws on its own)
       auto& trail = trails[a];
       if (frames % kTrailStride == 0) trail.push_back(m.hand_point);

@@ -677,8 +677,8 @@ std::map<std::string, NamedHull> ReadNamedHulls(const std::string& path, const m
   return NamedHullsOf(CustomReader(path, internal::CustomOfModel(m)), internal::ReadMjcfFacts(path, ReadText(path)));
 }
 
-Vec2 HandPoint(const VesselKinematics& k, double l) {
-  return Vec2(k.x + l * std::cos(k.psi), k.y + l * std::sin(k.psi));
+Vec2 HandPoint(const VesselState& k, double l) {
+  return Vec2(k.x, k.y) + Heading(k.psi).ToWorld(l, 0);
 }
 
 struct Scene::WholeModel {
@@ -1163,7 +1163,7 @@ void Scene::Loader::Outputs() {
 void Scene::Loader::Agents() {
   // agents: pose from the body, velocity and controller states from custom numerics
   // each part's qpos0 through an mjData of its own (small: the part's vessels only)
-  std::vector<VesselKinematics> initial(scene.vessels_.size());
+  std::vector<VesselState> initial(scene.vessels_.size());
   for (size_t p = 0, a = 0; p < scene.parts_.size(); ++p) {
     const mjModel* part = scene.parts_[p].get();
     mjData* made = nullptr;
@@ -1175,7 +1175,7 @@ void Scene::Loader::Agents() {
     const std::unique_ptr<mjData, void (*)(mjData*)> data(made, mj_deleteData);  // owned: a refusal below throws
     if (!data) custom.Fail("model", "MuJoCo could not allocate its data (the scene is too large for this machine)");
     for (; a < scene.vessels_.size() && scene.vessel_part_[a] == static_cast<int>(p); ++a) {
-      initial[a] = GetVesselKinematics(part, data.get(), scene.vessels_[a]);
+      initial[a] = GetVesselState(part, data.get(), scene.vessels_[a]);
     }
   }
   // the leaders' trajectory, about the centroid of their hand points at t = 0
@@ -1214,9 +1214,9 @@ void Scene::Loader::Agents() {
       agent.initial.r = (*velocity)[2];
     } else if (agent.role == Role::kLeader && scene.trajectory_->is_translation()) {
       // leaders start on their reference (Assumption 2): hand point moving at v0, no turn
-      const double c = std::cos(agent.initial.psi), s = std::sin(agent.initial.psi);
-      agent.initial.u = c * scene.v0_.x() + s * scene.v0_.y();
-      agent.initial.v = -s * scene.v0_.x() + c * scene.v0_.y();
+      const Vec2 body = Heading(agent.initial.psi).ToBody(scene.v0_);
+      agent.initial.u = body.x();
+      agent.initial.v = body.y();
       agent.initial.r = 0;
     } else if (agent.role == Role::kLeader) {
       // a maneuvering leader starts on its reference too, heading along its hand point's velocity:

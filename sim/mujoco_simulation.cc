@@ -396,7 +396,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
     for (int k : g.prescribed) {
       const int a = g.first + k;
       const PrescribedBody b = PrescribedBodyOf(controller_.LeaderReferenceMotion(a, t), hulls_[a].l);
-      SetVesselKinematics(g.model->model, g.data, g.model->hydro->vessels()[k], {b.x, b.y, b.psi, b.u(), b.v(), b.dpsi});
+      SetVesselState(g.model->model, g.data, g.model->hydro->vessels()[k], {b.x, b.y, b.psi, b.u(), b.v(), b.dpsi});
     }
   }
 
@@ -419,7 +419,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
     group.context->control_target = group.model;
     SetDataContext(m, data, group.context.get());
     for (int k = 0; k < group.count; ++k) {
-      SetVesselKinematics(m, group.data, group.model->hydro->vessels()[k], scene_.agents()[group.first + k].initial);
+      SetVesselState(m, group.data, group.model->hydro->vessels()[k], scene_.agents()[group.first + k].initial);
     }
     const size_t dofs = 3 * static_cast<size_t>(group.count);
     group.q0.resize(dofs);
@@ -433,7 +433,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
   // world velocity; one sine and cosine serve the body velocity and the hand point
   AgentMotion MotionOfVessel(const Group& g, int k) const {
     if (!g.at_origin) {
-      const VesselKinematics v = GetVesselKinematics(g.model->model, g.data, g.model->hydro->vessels()[k]);
+      const VesselState v = GetVesselState(g.model->model, g.data, g.model->hydro->vessels()[k]);
       return MotionOf(v.x, v.y, v.psi, v.u, v.v, v.r, hulls_[g.first + k].l);
     }
     const mjtNum* q = g.data->qpos + 3 * k;

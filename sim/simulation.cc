@@ -195,7 +195,7 @@ class AnalyticSimulation final : public FleetSimulation {
     }
     x_.resize(static_cast<Eigen::Index>(6 * n) + controller_.state_size());
     for (size_t a = 0; a < n; ++a) {
-      const VesselKinematics& k = scene.agents()[a].initial;
+      const VesselState& k = scene.agents()[a].initial;
       x_.segment<6>(6 * a) << k.x, k.y, k.psi, k.u, k.v, k.r;
     }
     x_.tail(controller_.state_size()) = z_;
@@ -281,7 +281,7 @@ class AnalyticSimulation final : public FleetSimulation {
       capture_inputs_ = false;
     }
     for (size_t a = 0; a < n; ++a) {
-      const VesselState s = x.segment<6>(6 * a);
+      const VesselVector s = x.segment<6>(6 * a);
       if (kinematic_[a]) {
         // prescribed leader: constant body velocity, no forces
         dx.segment<6>(6 * a) << std::cos(s[2]) * s[3] - std::sin(s[2]) * s[4], std::sin(s[2]) * s[3] + std::cos(s[2]) * s[4],

@@ -14,8 +14,8 @@ namespace {
 const HullParameters kPaperHull = HullParameters::FromArray(std::array<double, 9>{220, 295, 745, 3, 75, 105, 50, -25, 1.4}.data());
 
 // R^T h'' of the analytic vessel, straight from its state derivative
-Vec2 BodyHandAcceleration(const AnalyticVessel& vessel, const VesselState& s, double F, double T, double l) {
-  const VesselState ds = vessel.Derivative(0.0, s, F, T);
+Vec2 BodyHandAcceleration(const AnalyticVessel& vessel, const VesselVector& s, double F, double T, double l) {
+  const VesselVector ds = vessel.Derivative(0.0, s, F, T);
   const double psi = s[2], u = s[3], v = s[4], r = s[5];
   const double du = ds[3], dv = ds[4], dr = ds[5];
   // h' = R [u, v + r l]  =>  h'' = R' [u, v + r l] + R [du, dv + dr l],  R' = r R S
@@ -45,7 +45,7 @@ TEST(HandPointModel, MatchesTheVesselsTrueHandPointAcceleration) {
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> x(-2, 2);
     for (int trial = 0; trial < 100; ++trial) {
-      VesselState s;
+      VesselVector s;
       s << x(rng), x(rng), x(rng), x(rng), x(rng), x(rng);
       const double F = 300 * x(rng), T = 500 * x(rng);
       const OwnState own{s[2], s[3], s[4], s[5]};
@@ -63,9 +63,9 @@ TEST(HandPointModel, MatchesTheVesselsTrueHandPointAcceleration) {
 TEST(HandPointModel, PaperPrintedAccelerationIsWrongWhenTurning) {
   // the printed [u' - r^2 l, v' + l r'] drops -r v and +r u: visible as soon as r != 0
   const AnalyticVessel vessel(kPaperHull, Disturbance{});
-  VesselState s;
+  VesselVector s;
   s << 0, 0, 0.3, 1.0, 0.4, 0.5;
-  const VesselState ds = vessel.Derivative(0, s, 100, 50);
+  const VesselVector ds = vessel.Derivative(0, s, 100, 50);
   const Vec2 printed(ds[3] - s[5] * s[5] * 1.4, ds[4] + 1.4 * ds[5]);
   const Vec2 truth = BodyHandAcceleration(vessel, s, 100, 50, 1.4);
   EXPECT_NEAR((truth - printed).x(), -s[5] * s[4], 1e-12);
@@ -95,7 +95,7 @@ TEST(VelocityLaw, SlidingVariableDecaysAtRateK) {
   const VelocityLaw law(f, 2, kPaperHull, {3, 1.5, 0.15, 0.0}, SwitchingFunction{});
   const AnalyticVessel vessel(kPaperHull, Disturbance{});
   const Vec2 h0(0, 0), h1(0, 4);
-  VesselState s;
+  VesselVector s;
   s << -5, 1, 0.4, 0.2, 0.1, 0.05;
   Eigen::Matrix<double, 8, 1> x;
   x << s, 0, 0;

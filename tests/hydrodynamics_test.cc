@@ -71,10 +71,10 @@ struct Deviation {
   double position = 0, heading = 0;
 };
 
-const VesselKinematics kStart{3.0, -2.0, 0.6, 1.2, -0.3, 0.15};
+const VesselState kStart{3.0, -2.0, 0.6, 1.2, -0.3, 0.15};
 
-VesselState ToState(const VesselKinematics& k) {
-  VesselState s;
+VesselVector ToState(const VesselState& k) {
+  VesselVector s;
   s << k.x, k.y, k.psi, k.u, k.v, k.r;
   return s;
 }
@@ -109,12 +109,12 @@ Deviation CompareOpenLoop(const Loaded& loaded, int integrator, double dt, doubl
   Hydrodynamics hydro(m, options);
   DataPtr d(mj_makeData(m));
   std::vector<AnalyticVessel> models;
-  std::vector<VesselState> states;
+  std::vector<VesselVector> states;
   for (size_t i = 0; i < hydro.vessels().size(); ++i) {
     const VesselBinding& v = hydro.vessels()[i];
-    VesselKinematics k = kStart;
+    VesselState k = kStart;
     k.y += 10.0 * static_cast<double>(i);
-    SetVesselKinematics(m, d.get(), v, k);
+    SetVesselState(m, d.get(), v, k);
     models.emplace_back(v.hull, v.disturbance, AnalyticSea{current.get(), wind.get(), waves.get()});
     states.push_back(ToState(k));
   }
@@ -126,12 +126,12 @@ Deviation CompareOpenLoop(const Loaded& loaded, int integrator, double dt, doubl
     mj_step(m, d.get());
     for (size_t i = 0; i < models.size(); ++i) {
       const AnalyticVessel& model = models[i];
-      std::function<VesselState(double, const VesselState&)> f =
-          [&model](double tau, const VesselState& x) {
+      std::function<VesselVector(double, const VesselVector&)> f =
+          [&model](double tau, const VesselVector& x) {
             return model.Derivative(tau, x, SurgeForce(tau), YawMoment(tau));
           };
       states[i] = Rk4::Step(f, t, states[i], dt);
-      const VesselKinematics k = GetVesselKinematics(m, d.get(), hydro.vessels()[i]);
+      const VesselState k = GetVesselState(m, d.get(), hydro.vessels()[i]);
       dev.position = std::max(dev.position, std::hypot(k.x - states[i][0], k.y - states[i][1]));
       dev.heading = std::max(dev.heading, std::fabs(k.psi - states[i][2]));
     }
@@ -210,7 +210,7 @@ TEST(ClosedForm, ConstantSurgeForceFromRest) {
   double worst = 0, sideways = 0;
   for (int n = 1; n <= 20000; ++n) {
     mj_step(m.get(), d.get());
-    const VesselKinematics k = GetVesselKinematics(m.get(), d.get(), hydro.vessels()[0]);
+    const VesselState k = GetVesselState(m.get(), d.get(), hydro.vessels()[0]);
     const double expected = F / d11 * (1 - std::exp(-d11 * d->time / m11));
     worst = std::max(worst, std::fabs(k.u - expected));
     sideways = std::max({sideways, std::fabs(k.v), std::fabs(k.r)});
@@ -333,7 +333,7 @@ TEST(JonswapSea, HasItsHeightAndPeakPeriodAndIsReproducible) {
 
 // the world velocity of a MuJoCo vessel
 std::array<double, 2> GroundVelocity(const mjModel* m, const mjData* d, const VesselBinding& v) {
-  const VesselKinematics k = GetVesselKinematics(m, d, v);
+  const VesselState k = GetVesselState(m, d, v);
   return {std::cos(k.psi) * k.u - std::sin(k.psi) * k.v, std::sin(k.psi) * k.u + std::cos(k.psi) * k.v};
 }
 
@@ -359,7 +359,7 @@ TEST(ClosedForm, AVesselAtRestDriftsToTheCurrentsVelocity) {
     std::printf("%s after %d s: ground velocity (%.9f, %.9f), current (%.9f, %.9f) m/s\n", type, seconds, velocity[0],
                 velocity[1], water.vx, water.vy);
     EXPECT_LT(std::hypot(velocity[0] - water.vx, velocity[1] - water.vy), 1e-6) << type;
-    EXPECT_LT(std::fabs(GetVesselKinematics(m.get(), d.get(), hydro.vessels()[0]).r), 1e-6) << type;
+    EXPECT_LT(std::fabs(GetVesselState(m.get(), d.get(), hydro.vessels()[0]).r), 1e-6) << type;
   }
 }
 
@@ -380,9 +380,9 @@ TEST(ClosedForm, RelativeKineticEnergyIsConservedInAConstantCurrent) {
   Hydrodynamics hydro(m.get(), options);
   const VesselBinding& v = hydro.vessels()[0];
   DataPtr d(mj_makeData(m.get()));
-  SetVesselKinematics(m.get(), d.get(), v, {0, 0, 0.3, 1.5, -0.8, 0.4});
+  SetVesselState(m.get(), d.get(), v, {0, 0, 0.3, 1.5, -0.8, 0.4});
   auto relative_energy = [&] {
-    const VesselKinematics k = GetVesselKinematics(m.get(), d.get(), v);
+    const VesselState k = GetVesselState(m.get(), d.get(), v);
     const FlowVelocity c = current->At(d->time);
     const double u = k.u - (std::cos(k.psi) * c.vx + std::sin(k.psi) * c.vy);
     const double w = k.v - (-std::sin(k.psi) * c.vx + std::cos(k.psi) * c.vy);
@@ -397,7 +397,7 @@ TEST(ClosedForm, RelativeKineticEnergyIsConservedInAConstantCurrent) {
   RecordProperty("relative_energy_drift", testing::Sci(drift));
   EXPECT_LE(std::fabs(drift), 1e-9);
   // and the ground-frame energy is not conserved: the current does work
-  const VesselKinematics k = GetVesselKinematics(m.get(), d.get(), v);
+  const VesselState k = GetVesselState(m.get(), d.get(), v);
   const double ground = 0.5 * (220 * k.u * k.u + 295 * k.v * k.v + 6 * k.v * k.r + 745 * k.r * k.r);
   EXPECT_GT(std::fabs(ground / e0 - 1), 1e-3);
 }
@@ -471,11 +471,11 @@ TEST(ClosedForm, QuadraticSurgeDampingGivesTerminalSpeed) {
   double worst = 0;
   for (int n = 1; n <= 40000; ++n) {
     mj_step(m.get(), d.get());
-    const double u = GetVesselKinematics(m.get(), d.get(), hydro.vessels()[0]).u;
+    const double u = GetVesselState(m.get(), d.get(), hydro.vessels()[0]).u;
     worst = std::max(worst, std::fabs(u - terminal * std::tanh(d->time * X * terminal / 220)));
   }
   mjcb_control = nullptr;
-  const double u = GetVesselKinematics(m.get(), d.get(), hydro.vessels()[0]).u;
+  const double u = GetVesselState(m.get(), d.get(), hydro.vessels()[0]).u;
   RecordProperty("terminal_speed_relative_error", testing::Sci(u / terminal - 1));
   EXPECT_LT(std::fabs(u / terminal - 1), 1e-6);
   EXPECT_LT(worst, 1e-9);
@@ -483,7 +483,7 @@ TEST(ClosedForm, QuadraticSurgeDampingGivesTerminalSpeed) {
 
 // kinetic energy 1/2 nu^T M nu of the MuJoCo vessel
 double KineticEnergy(const mjModel* m, const mjData* d, const VesselBinding& v) {
-  const VesselKinematics k = GetVesselKinematics(m, d, v);
+  const VesselState k = GetVesselState(m, d, v);
   const HullParameters& p = v.hull;
   return 0.5 * (p.m11 * k.u * k.u + p.m22 * k.v * k.v + 2 * p.m23 * k.v * k.r + p.m33 * k.r * k.r);
 }
@@ -500,7 +500,7 @@ double EnergyRatioAfter40s(const std::string& hull_user) {
   if (!m) return NAN;
   Hydrodynamics hydro(m.get());
   DataPtr d(mj_makeData(m.get()));
-  SetVesselKinematics(m.get(), d.get(), hydro.vessels()[0], {0, 0, 0.3, 1.5, -0.8, 0.4});
+  SetVesselState(m.get(), d.get(), hydro.vessels()[0], {0, 0, 0.3, 1.5, -0.8, 0.4});
   mjcb_control = NoControl;
   const double e0 = KineticEnergy(m.get(), d.get(), hydro.vessels()[0]);
   for (int n = 0; n < 40000; ++n) mj_step(m.get(), d.get());
@@ -523,7 +523,7 @@ TEST(AddedMass, MassMatrixHoldsFullInertiaAndEnergyMatches) {
   ASSERT_TRUE(m);
   Hydrodynamics hydro(m.get(), m.options());
   DataPtr d(mj_makeData(m.get()));
-  SetVesselKinematics(m.get(), d.get(), hydro.vessels()[0], {0, 0, 0.7, 1.0, 0.5, -0.2});
+  SetVesselState(m.get(), d.get(), hydro.vessels()[0], {0, 0, 0.7, 1.0, 0.5, -0.2});
   mjcb_control = NoControl;
   mj_forward(m.get(), d.get());
   mjcb_control = nullptr;
@@ -573,7 +573,7 @@ std::vector<double> RunAlone(const std::string& type) {
   Loaded m = LoadWithHulls(OneVessel(type));
   Hydrodynamics hydro(m.get(), m.options());
   DataPtr d(mj_makeData(m.get()));
-  SetVesselKinematics(m.get(), d.get(), hydro.vessels()[0], kStart);
+  SetVesselState(m.get(), d.get(), hydro.vessels()[0], kStart);
   for (int n = 0; n < 5000; ++n) mj_step(m.get(), d.get());
   return std::vector<double>(d->qpos, d->qpos + m.get()->nq);
 }
@@ -694,13 +694,13 @@ TEST(ModelYaw, PoseRoundTripsThroughJoints) {
   Hydrodynamics hydro(m.get(), m.options());
   DataPtr d(mj_makeData(m.get()));
   // at qpos = 0 the vessel sits where the body is declared
-  VesselKinematics k = GetVesselKinematics(m.get(), d.get(), hydro.vessels()[0]);
+  VesselState k = GetVesselState(m.get(), d.get(), hydro.vessels()[0]);
   EXPECT_NEAR(k.x, 4, 1e-12);
   EXPECT_NEAR(k.y, -1, 1e-12);
   EXPECT_NEAR(k.psi, M_PI / 6, 1e-12);
-  SetVesselKinematics(m.get(), d.get(), hydro.vessels()[0], {1, 2, -0.4, 0.5, 0.2, 0.1});
+  SetVesselState(m.get(), d.get(), hydro.vessels()[0], {1, 2, -0.4, 0.5, 0.2, 0.1});
   mj_kinematics(m.get(), d.get());
-  k = GetVesselKinematics(m.get(), d.get(), hydro.vessels()[0]);
+  k = GetVesselState(m.get(), d.get(), hydro.vessels()[0]);
   EXPECT_NEAR(d->xpos[3 * 1 + 0], 1, 1e-12);
   EXPECT_NEAR(d->xpos[3 * 1 + 1], 2, 1e-12);
   EXPECT_NEAR(k.psi, -0.4, 1e-12);

@@ -25,18 +25,19 @@ struct AnalyticSea {
   const Waves* waves = nullptr;      // the sea's surface
 };
 
-// [x, y, psi, u, v, r]: world position (m), heading (rad), body-frame velocities (m/s, rad/s).
-using VesselState = Eigen::Matrix<double, 6, 1>;
+// VesselState as the one vector the model integrates: [x, y, psi, u, v, r], world position (m),
+// heading (rad), body-frame velocities (m/s, rad/s).
+using VesselVector = Eigen::Matrix<double, 6, 1>;
 
 class AnalyticVessel {
  public:
   AnalyticVessel(const HullParameters& hull, const Disturbance& disturbance, AnalyticSea sea = {});
 
   // d/dt of the state under surge force F and yaw moment T at time t.
-  VesselState Derivative(double t, const VesselState& state, double F, double T) const;
+  VesselVector Derivative(double t, const VesselVector& state, double F, double T) const;
 
   // Kinetic energy 1/2 nu^T M nu.
-  double KineticEnergy(const VesselState& state) const;
+  double KineticEnergy(const VesselVector& state) const;
 
   const Eigen::Matrix3d& M() const { return M_; }
   const Eigen::Matrix3d& D() const { return D_; }

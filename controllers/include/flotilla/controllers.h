@@ -203,9 +203,8 @@ class LeaderTracking {
   SwitchingFunction sgn_;
 };
 
-// Everything one agent's hand point is, from its pose and velocity.
-struct AgentMotion {
-  double x = 0, y = 0, psi = 0, u = 0, v = 0, r = 0;
+// An agent's state and everything its hand point is, from its pose and velocity.
+struct AgentMotion : VesselState {
   Vec2 hand_point = Vec2::Zero(), hand_velocity = Vec2::Zero();
   double cos_psi = 1, sin_psi = 0;
 };

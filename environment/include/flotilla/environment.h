@@ -12,15 +12,11 @@
 
 #include "flotilla/current.h"
 #include "flotilla/vessel_parameters.h"
+#include "flotilla/vessel_state.h"
 
 namespace flotilla {
 
 class Waves;
-
-// What an effect may depend on: the vessel's world pose and its body-frame velocity.
-struct VesselMotionState {
-  double x = 0, y = 0, psi = 0, u = 0, v = 0, r = 0;
-};
 
 class EnvironmentEffect {
  public:
@@ -28,7 +24,7 @@ class EnvironmentEffect {
   virtual const char* name() const = 0;
   // adds this effect's body-frame force [X, Y, N] (N, N, N m) on vessel `vessel` at time t;
   // called concurrently from several threads, so it keeps no mutable state but per-thread caches
-  virtual void Add(int vessel, double t, const VesselMotionState& state, double force[3]) const = 0;
+  virtual void Add(int vessel, double t, const VesselState& state, double force[3]) const = 0;
 };
 
 // The effects on a fleet, vessels numbered as the scene's agents.
@@ -36,7 +32,7 @@ class Environment {
  public:
   void Add(std::unique_ptr<EnvironmentEffect> effect);
   // the sum of the effects, in the order added; zero without any
-  void Force(int vessel, double t, const VesselMotionState& state, double force[3]) const;
+  void Force(int vessel, double t, const VesselState& state, double force[3]) const;
   std::vector<std::string> names() const;  // the effects', then "current" when there is one
   bool empty() const { return effects_.empty() && !current_; }
 
@@ -61,7 +57,7 @@ class DisturbanceEffect final : public EnvironmentEffect {
  public:
   explicit DisturbanceEffect(std::vector<Disturbance> per_vessel) : disturbances_(std::move(per_vessel)) {}
   const char* name() const override { return "disturbance"; }
-  void Add(int vessel, double t, const VesselMotionState& state, double force[3]) const override;
+  void Add(int vessel, double t, const VesselState& state, double force[3]) const override;
 
  private:
   std::vector<Disturbance> disturbances_;

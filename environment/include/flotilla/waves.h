@@ -54,7 +54,7 @@ class WaveEffect final : public EnvironmentEffect {
   WaveEffect(std::shared_ptr<const Waves> waves, std::vector<HullParameters> hulls)
       : waves_(std::move(waves)), hulls_(std::move(hulls)) {}
   const char* name() const override { return "waves"; }
-  void Add(int vessel, double t, const VesselMotionState& state, double force[3]) const override;
+  void Add(int vessel, double t, const VesselState& state, double force[3]) const override;
 
  private:
   std::shared_ptr<const Waves> waves_;

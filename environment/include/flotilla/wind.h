@@ -23,7 +23,7 @@ class WindEffect final : public EnvironmentEffect {
   WindEffect(std::shared_ptr<const Flow> wind, std::vector<HullParameters> hulls)
       : wind_(std::move(wind)), hulls_(std::move(hulls)) {}
   const char* name() const override { return "wind"; }
-  void Add(int vessel, double t, const VesselMotionState& state, double force[3]) const override;
+  void Add(int vessel, double t, const VesselState& state, double force[3]) const override;
 
  private:
   std::shared_ptr<const Flow> wind_;

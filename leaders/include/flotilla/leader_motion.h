@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "flotilla/vessel_state.h"
+
 namespace flotilla {
 
 using Vec2 = Eigen::Vector2d;
@@ -177,8 +179,8 @@ struct PrescribedBody {
   double dx = 0, dy = 0, dpsi = 0;
   double ddx = 0, ddy = 0, ddpsi = 0;
   // body-frame velocity [u, v, r]
-  double u() const { return std::cos(psi) * dx + std::sin(psi) * dy; }
-  double v() const { return -std::sin(psi) * dx + std::cos(psi) * dy; }
+  double u() const { return Heading(psi).ToBody(dx, dy).x(); }
+  double v() const { return Heading(psi).ToBody(dx, dy).y(); }
 };
 PrescribedBody PrescribedBodyOf(const LeaderPoint& point, double l);
 

@@ -107,14 +107,11 @@ bool HydrodynamicsCallbackInstalled();
 
 // Pose and body-frame velocity of a vessel in d: [x, y, psi] from the body's model pose and its
 // joints (valid right after mj_step, when d->xpos still shows the previous state), [u, v, r].
-struct VesselKinematics {
-  double x, y, psi, u, v, r;
-};
-VesselKinematics GetVesselKinematics(const mjModel* m, const mjData* d, const VesselBinding& v);
+VesselState GetVesselState(const mjModel* m, const mjData* d, const VesselBinding& v);
 
 // Sets a vessel's world pose and body-frame velocity in d (qpos, qvel).
-void SetVesselKinematics(const mjModel* m, mjData* d, const VesselBinding& v,
-                         const VesselKinematics& k);
+void SetVesselState(const mjModel* m, mjData* d, const VesselBinding& v,
+                         const VesselState& k);
 
 }  // namespace flotilla
 

@@ -35,7 +35,7 @@ const char* ToString(LeaderMotion motion);
 struct Agent {
   std::string name;
   Role role = Role::kFollower;
-  VesselKinematics initial{};     // pose and body-frame velocity at t = 0
+  VesselState initial{};     // pose and body-frame velocity at t = 0
   Vec2 theta0 = Vec2::Zero();     // law 1 integral state ϑ(0)
   Vec2 upsilon0 = Vec2::Zero();   // law 2 auxiliary states Υ(0), η(0)
   Vec2 eta0 = Vec2::Zero();
@@ -193,7 +193,7 @@ std::map<std::string, NamedHull> ReadNamedHulls(const std::string& path, const m
 size_t EditDistance(const std::string& a, const std::string& b);
 
 // Hand point of a vessel pose.
-Vec2 HandPoint(const VesselKinematics& k, double l);
+Vec2 HandPoint(const VesselState& k, double l);
 
 }  // namespace flotilla
 
