@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -48,7 +49,10 @@ std::string TriangleProblem(const Triangle& t, double tolerance) {
 }
 
 Triangle TriangleFromShape(int i, int j, int k, const Eigen::VectorXd& h) {
-  const Vec2 hi = h.segment<2>(2 * i), hj = h.segment<2>(2 * j), hk = h.segment<2>(2 * k);
+  return TriangleFromShape(i, j, k, h.segment<2>(2 * i), h.segment<2>(2 * j), h.segment<2>(2 * k));
+}
+
+Triangle TriangleFromShape(int i, int j, int k, const Vec2& hi, const Vec2& hj, const Vec2& hk) {
   Triangle t;
   t.i = i;
   t.j = j;
@@ -151,7 +155,7 @@ LocalGradient Formation::LocalGradientOf(int a) const {
   return g;
 }
 
-RigidityReport Formation::Rigidity(double relative_tolerance) const {
+RigidityReport Formation::Rigidity(double relative_tolerance, bool estimate_smallest) const {
   RigidityReport report;
   report.expected_rank = 2 * n_ - 4;
   const double size = static_cast<double>(std::max(R_.rows(), R_.cols()));
@@ -186,23 +190,14 @@ RigidityReport Formation::Rigidity(double relative_tolerance) const {
   // L_ff: positive definite when its sparse LDLT has a positive diagonal
   if (lff_.rows() > 0 && lff_ldlt_.info() == Eigen::Success) {
     report.lff_positive_definite = lff_ldlt_.vectorD().minCoeff() > relative_tolerance * size;
-    if (report.lff_positive_definite) {
-      // smallest eigenvalue by inverse iteration on the factorisation, estimated by the Rayleigh
-      // quotient (its error falls with the square of the eigenvalue ratio), in place: fresh
-      // vectors of a 100,000-vessel fleet cost more in page clearing than the solves
-      Eigen::VectorXd x(lff_.rows()), y(lff_.rows());
-      for (Eigen::Index k = 0; k < x.size(); ++k) x(k) = std::sin(1.0 + static_cast<double>(k));  // generic start
-      x.normalize();
-      double lambda = 0;
-      report.lff_smallest_converged = false;
-      for (int k = 0; k < 100 && !report.lff_smallest_converged; ++k) {
-        y = lff_ldlt_.solve(x);  // into y's storage
-        const double next = 1.0 / x.dot(y);  // x unit: x^T L_ff^-1 x -> 1 / lambda_min, from above
-        x = y / y.norm();
-        report.lff_smallest_converged = std::fabs(next - lambda) < 1e-10 * next;  // printed to 6 digits
-        lambda = next;
+    // the largest fleets' estimate is most of their load: on request (EstimateSmallestLffEigenvalue)
+    if (report.lff_positive_definite && lff_.rows() > 1000) {
+      if (estimate_smallest) {
+        EstimateSmallestLffEigenvalue(&report);
+      } else {
+        report.lff_smallest_eigenvalue = std::numeric_limits<double>::quiet_NaN();
+        report.lff_smallest_converged = false;
       }
-      report.lff_smallest_eigenvalue = lambda;
     }
   }
   if (!report.rank_computed && leaders_.size() == 2 && report.lff_positive_definite) {
@@ -216,6 +211,25 @@ RigidityReport Formation::Rigidity(double relative_tolerance) const {
     report.lff_positive_definite = report.lff_positive_definite && report.lff_smallest_eigenvalue > 0;
   }
   return report;
+}
+
+void Formation::EstimateSmallestLffEigenvalue(RigidityReport* report) const {
+  // smallest eigenvalue by inverse iteration on the factorisation, estimated by the Rayleigh
+  // quotient (its error falls with the square of the eigenvalue ratio), in place: fresh
+  // vectors of a 100,000-vessel fleet cost more in page clearing than the solves
+  Eigen::VectorXd x(lff_.rows()), y(lff_.rows());
+  for (Eigen::Index k = 0; k < x.size(); ++k) x(k) = std::sin(1.0 + static_cast<double>(k));  // generic start
+  x.normalize();
+  double lambda = 0;
+  report->lff_smallest_converged = false;
+  for (int k = 0; k < 100 && !report->lff_smallest_converged; ++k) {
+    y = lff_ldlt_.solve(x);  // into y's storage
+    const double next = 1.0 / x.dot(y);  // x unit: x^T L_ff^-1 x -> 1 / lambda_min, from above
+    x = y / y.norm();
+    report->lff_smallest_converged = std::fabs(next - lambda) < 1e-10 * next;  // printed to 6 digits
+    lambda = next;
+  }
+  report->lff_smallest_eigenvalue = lambda;
 }
 
 Eigen::VectorXd Formation::DesiredFollowers(const Eigen::VectorXd& leader_points) const {

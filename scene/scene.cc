@@ -15,10 +15,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <map>
 #include <mutex>
 #include <set>
 #include <sstream>
+#include <system_error>
 #include <unordered_map>
 
 #include "flotilla/law_library.h"
@@ -689,6 +691,19 @@ struct Scene::WholeModel {
   std::vector<std::pair<int, int>> motors;      // idem, F and T
 };
 
+struct Scene::Spectrum {
+  std::once_flag once;
+  RigidityReport full;
+};
+
+const RigidityReport& Scene::rigidity() const {
+  std::call_once(spectrum_->once, [this] {
+    spectrum_->full = rigidity_;
+    if (std::isnan(rigidity_.lff_smallest_eigenvalue)) formation_->EstimateSmallestLffEigenvalue(&spectrum_->full);
+  });
+  return spectrum_->full;
+}
+
 mjModel* Scene::model() const {
   if (!split()) return parts_.front().get();
   // refused outside call_once: a callable that throws there is best avoided
@@ -1355,7 +1370,6 @@ void Scene::Loader::Actuators() {
 // the triangles, and the keys no stage read
 void Scene::Loader::Triangles() {
   // triangles: tuples named flotilla/triangle..., three bodies each, angle in degrees as prm
-  const int n = static_cast<int>(scene.vessels_.size());
   std::map<std::array<int, 3>, std::string> triangle_names;  // sorted vertices: one triangle each
   std::set<std::string> used_shapes;
   for (const internal::CustomElement& tuple : custom.section()) {
@@ -1378,15 +1392,15 @@ void Scene::Loader::Triangles() {
     Triangle tri;
     if (prm[0] == 0 && prm[1] == 0 && prm[2] == 0) {
       // nominal-shape form: angles measured on the given hand-point coordinates
-      Eigen::VectorXd shape = Eigen::VectorXd::Zero(2 * n);
+      Vec2 shape[3];
       for (int e = 0; e < 3; ++e) {
         const std::string key = scene.vessels_[vertex[e]].name;
         const auto xy = custom.Numeric("flotilla/shape/" + key, 2, "nominal hand point x y");
         used_shapes.insert(key);
         if (!xy) custom.Fail(element, "gives no angles, and vessel '" + key + "' has no custom numeric 'flotilla/shape/" + key + "'");
-        shape.segment<2>(2 * vertex[e]) = Vec2((*xy)[0], (*xy)[1]);
+        shape[e] = Vec2((*xy)[0], (*xy)[1]);
       }
-      tri = TriangleFromShape(vertex[0], vertex[1], vertex[2], shape);
+      tri = TriangleFromShape(vertex[0], vertex[1], vertex[2], shape[0], shape[1], shape[2]);
     } else {
       tri.i = vertex[0];
       tri.j = vertex[1];
@@ -1445,7 +1459,8 @@ void Scene::Loader::Formation() {
                   "triangle makes them neighbours, or both lead)");
     }
   }
-  scene.rigidity_ = scene.formation_->Rigidity();
+  scene.rigidity_ = scene.formation_->Rigidity(1e-10, false);  // what a run needs; rigidity() adds the rest
+  scene.spectrum_ = std::make_shared<Spectrum>();
   const RigidityReport& report = scene.rigidity_;
   if ((report.rank_computed && !report.rigid) || !report.lff_positive_definite) {
     std::ostringstream what;
@@ -1527,7 +1542,29 @@ Scene Scene::FromText(const std::string& path, const std::string& file_text, boo
   Scene scene;
   scene.path_ = path;
   // what MuJoCo compiles silently (a NaN becomes 0, missing user values zeros) or would block on
-  const internal::MjcfFacts facts = internal::ReadMjcfFacts(path, file_text);
+  // the facts and the split each parse the text: a large scene's on two cores at once, its
+  // refusals in the same order as one after the other
+  auto read_facts = [&path, &file_text] { return internal::ReadMjcfFacts(path, file_text); };
+  std::future<internal::MjcfFacts> facts_later;
+  if (file_text.size() > (size_t{1} << 20)) {
+    try {
+      facts_later = std::async(std::launch::async, read_facts);
+    } catch (const std::system_error&) {
+    }  // no thread to spare: one after the other
+  }
+  std::optional<internal::MjcfFacts> facts_now;
+  if (!facts_later.valid()) facts_now = read_facts();
+  // the text MuJoCo compiles: the file's, or with the values given for it
+  std::string text;
+  std::optional<internal::SplitScene> split;
+  std::exception_ptr split_failed;
+  try {
+    text = overrides.empty() ? file_text : internal::WithCustomElements(file_text, overrides);
+    split = internal::Split(text, std::filesystem::path(path).parent_path().string(), kSplitAbove, kBodiesPerPart);
+  } catch (const std::runtime_error&) {
+    split_failed = std::current_exception();
+  }
+  const internal::MjcfFacts facts = facts_later.valid() ? facts_later.get() : std::move(*facts_now);
   if (!facts.bad_file.empty()) throw SceneError(path + ": " + facts.bad_file);
   for (const auto& [name, value] : overrides) {
     if (auto it = facts.included_custom.find(name); it != facts.included_custom.end()) {
@@ -1537,23 +1574,12 @@ Scene Scene::FromText(const std::string& path, const std::string& file_text, boo
                        (hull ? " (a vessel type's hull; vary a hull with <vessel>/hull_error or flotilla/hull_error)" : ""));
     }
   }
-  // the text MuJoCo compiles: the file's, or with the values given for it
-  std::string text;
-  if (overrides.empty()) {
-    text = file_text;
-  } else {
+  if (split_failed) {
     try {
-      text = internal::WithCustomElements(file_text, overrides);
+      std::rethrow_exception(split_failed);
     } catch (const std::runtime_error& e) {
       throw SceneError(path + ": " + e.what());
     }
-  }
-  const std::string directory = std::filesystem::path(path).parent_path().string();
-  std::optional<internal::SplitScene> split;
-  try {
-    split = internal::Split(text, directory, kSplitAbove, kBodiesPerPart);
-  } catch (const std::runtime_error& e) {
-    throw SceneError(path + ": " + e.what());
   }
   if (split) CheckMemory(path, split->bodies);
   const std::string with_values = overrides.empty() ? "" : " with the values given for it";

@@ -1,6 +1,8 @@
 // Large fleets: generated scenes, the vessel-per-model engine's exactness, threads.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <cmath>
 #include <filesystem>
 
 #include "flotilla/generate.h"
@@ -30,6 +32,24 @@ TEST(Generate, ScenesOf10And100And1000VesselsAreAngleRigid) {
     EXPECT_TRUE(report.lff_positive_definite);
     EXPECT_EQ(scene.formation().leaders().size(), static_cast<size_t>(std::max(2, n / 10)));
   }
+}
+
+// a large fleet's smallest eigenvalue of L_ff is estimated when asked for, not at load: the same
+// number as the full report, and a bound the dense spectrum does not undercut
+TEST(Generate, ALargeFleetsSmallestEigenvalueComesOnFirstUse) {
+  const Scene scene = Generated(1000, "lattice");
+  const RigidityReport quick = scene.formation().Rigidity(1e-10, false);
+  EXPECT_TRUE(std::isnan(quick.lff_smallest_eigenvalue));
+  EXPECT_TRUE(quick.lff_positive_definite);
+  const RigidityReport full = scene.formation().Rigidity();
+  ASSERT_GT(full.lff_smallest_eigenvalue, 0);
+  EXPECT_EQ(scene.rigidity().lff_smallest_eigenvalue, full.lff_smallest_eigenvalue);
+  EXPECT_EQ(scene.rigidity().lff_smallest_converged, full.lff_smallest_converged);
+  EXPECT_EQ(scene.rigidity().rank, full.rank);
+  const Eigen::MatrixXd lff = Eigen::MatrixXd(scene.formation().Lff());
+  const double smallest = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(lff, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
+  EXPECT_GE(full.lff_smallest_eigenvalue, smallest * (1 - 1e-9));  // a Rayleigh quotient: from above
+  EXPECT_LT(full.lff_smallest_eigenvalue, smallest * 1.01);
 }
 
 TEST(Generate, CheckCommandAcceptsA1000VesselScene) {

@@ -34,6 +34,7 @@ std::string TriangleProblem(const Triangle& t, double tolerance = 1e-6);
 // Triangle with the angles of the nominal shape h (2n vector); angles may come out > π when the
 // vertices run counter-clockwise, which TriangleProblem then reports.
 Triangle TriangleFromShape(int i, int j, int k, const Eigen::VectorXd& h);
+Triangle TriangleFromShape(int i, int j, int k, const Vec2& hi, const Vec2& hj, const Vec2& hk);
 
 // The three 2x2 blocks of Δijk.
 struct TriangleBlocks {
@@ -112,7 +113,11 @@ class Formation {
   // 2n = 600, then a sparse rank-revealing QR with the same relative threshold up to
   // kRankTestColumns (1,000 vessels, about a second; 3,000 took 50 s), above that only L_ff's
   // positive definiteness (see RigidityReport::method).
-  RigidityReport Rigidity(double relative_tolerance = 1e-10) const;
+  // `estimate_smallest` false: above 1000 follower coordinates L_ff's smallest eigenvalue is left
+  // NaN (its inverse iteration is most of a large fleet's load); EstimateSmallestLffEigenvalue
+  // adds it later
+  RigidityReport Rigidity(double relative_tolerance = 1e-10, bool estimate_smallest = true) const;
+  void EstimateSmallestLffEigenvalue(RigidityReport* report) const;
   static constexpr int kRankTestColumns = 2000;
 
   // Desired follower hand points (in followers() order) for the leaders' hand points (in

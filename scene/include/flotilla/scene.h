@@ -109,8 +109,9 @@ class Scene {
   const Sensing& sensing() const { return sensing_; }
   bool has_actuators() const { return has_actuators_; }
   const Formation& formation() const { return *formation_; }
-  // the rank test and L_ff's spectrum, as computed once at load
-  const RigidityReport& rigidity() const { return rigidity_; }
+  // the rank test and L_ff's spectrum, as computed once at load; a large fleet's smallest
+  // eigenvalue of L_ff is estimated on first use (Formation::Rigidity). Thread-safe.
+  const RigidityReport& rigidity() const;
   int AgentIndex(const std::string& name) const;  // -1 when absent
 
   Vec2 v0() const { return v0_; }  // zero unless the leaders' path is the constant velocity
@@ -162,7 +163,9 @@ class Scene {
   Sensing sensing_;
   bool has_actuators_ = false;
   std::unique_ptr<Formation> formation_;
-  RigidityReport rigidity_;
+  RigidityReport rigidity_;  // without the estimate
+  struct Spectrum;
+  std::shared_ptr<Spectrum> spectrum_;  // rigidity() with it
   Vec2 v0_ = Vec2::Zero();
   std::shared_ptr<const LeaderTrajectory> trajectory_;
   LeaderMotion leader_motion_ = LeaderMotion::kPrescribed;
