@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <memory>
 #include <sstream>
+#include <string_view>
 #include <stdexcept>
 #include <unordered_map>
 #include <unordered_set>
@@ -256,31 +257,41 @@ std::optional<SplitScene> Split(const std::string& text, const std::string& dire
     return it == body_part.end() ? 0 : it->second;
   };
 
-  // the text around the parts' bodies, actuators and custom elements, in the file's order
-  struct Piece {
-    std::string text;
-    int part = -1;  // -1: every part
+  // the text around the parts' bodies, actuators and custom elements, in the file's order, into
+  // the parts as it is printed (one printer: a fresh one per element is most of a large split)
+  std::vector<std::string> texts(static_cast<size_t>(parts));
+  tinyxml2::XMLPrinter printer(nullptr, true);
+  auto put = [&texts](std::string_view piece, int part) {  // part -1: every part
+    if (part >= 0) {
+      texts[static_cast<size_t>(part)] += piece;
+    } else {
+      for (std::string& t : texts) t += piece;
+    }
   };
-  std::vector<Piece> pieces;
+  auto print = [&printer, &put](const XMLElement* e, int part) {
+    printer.ClearBuffer();
+    e->Accept(&printer);
+    put(std::string_view(printer.CStr(), static_cast<size_t>(printer.CStrSize() - 1)), part);
+  };
   std::string head = "<mujoco";
   for (const tinyxml2::XMLAttribute* a = root->FirstAttribute(); a; a = a->Next()) {
     head += std::string(" ") + a->Name() + "=\"" + Escape(a->Value()) + "\"";
   }
-  pieces.push_back({head + ">", -1});
+  put(head + ">", -1);
   for (const XMLElement* e = root->FirstChildElement(); e; e = e->NextSiblingElement()) {
     const std::string tag = e->Name();
     if (strcasecmp(tag.c_str(), "include") == 0) {
       if (!reader.Include(e)) return std::nullopt;
-      pieces.push_back({Print(e), -1});
+      print(e, -1);
     } else if (tag == "worldbody") {
       std::string open = "<worldbody>";
       for (const XMLElement* s : statics) open += Print(s);
-      pieces.push_back({open, -1});
-      for (size_t b = 0; b < bodies.size(); ++b) pieces.push_back({Print(bodies[b]), static_cast<int>(b) / bodies_per_part});
-      pieces.push_back({"</worldbody>", -1});
+      put(open, -1);
+      for (size_t b = 0; b < bodies.size(); ++b) print(bodies[b], static_cast<int>(b) / bodies_per_part);
+      put("</worldbody>", -1);
     } else if (tag == "actuator") {
       if (HasInclude(e)) return std::nullopt;
-      pieces.push_back({"<actuator>", -1});
+      put("<actuator>", -1);
       for (const XMLElement* a = e->FirstChildElement(); a; a = a->NextSiblingElement()) {
         // with the body it drives; one that names nothing of a body goes to the first part
         int part = 0;
@@ -293,18 +304,18 @@ std::optional<SplitScene> Split(const std::string& text, const std::string& dire
         }
         if (a->Attribute("tendon")) return std::nullopt;
         if (const char* name = a->Attribute("name"); name && !actuators.insert(name).second) return std::nullopt;
-        pieces.push_back({Print(a), part});
+        print(a, part);
       }
-      pieces.push_back({"</actuator>", -1});
+      put("</actuator>", -1);
     } else if (tag == "custom") {
       if (HasInclude(e)) return std::nullopt;
       ReadCustom(e, &reader.custom);
       // a vessel's own numerics go with it (its disturbance is read with the vessel)
-      pieces.push_back({"<custom>", -1});
+      put("<custom>", -1);
       for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
-        if (std::strcmp(c->Name(), "tuple") != 0) pieces.push_back({Print(c), custom_part(Attribute(c, "name"))});
+        if (std::strcmp(c->Name(), "tuple") != 0) print(c, custom_part(Attribute(c, "name")));
       }
-      pieces.push_back({"</custom>", -1});
+      put("</custom>", -1);
     } else if (tag == "size") {
       // the stack the file asks for is for the whole fleet: a part gets its share
       XMLDocument scratch;
@@ -314,16 +325,16 @@ std::optional<SplitScene> Split(const std::string& text, const std::string& dire
         const long share = nstack / parts + 1000L * bodies_per_part;
         size->SetAttribute("nstack", static_cast<int64_t>(std::min(nstack, share)));
       }
-      pieces.push_back({Print(size), -1});
+      print(size, -1);
     } else if (tag == "compiler" || tag == "option" || tag == "visual" || tag == "statistic" || tag == "default" ||
                tag == "asset") {
       if (HasInclude(e) || ScalesMass(e)) return std::nullopt;
-      pieces.push_back({Print(e), -1});
+      print(e, -1);
     } else {
       return std::nullopt;  // sensors, tendons, equalities, contacts, keyframes: they may join bodies
     }
   }
-  pieces.push_back({"</mujoco>", -1});
+  put("</mujoco>", -1);
 
   // a repeated custom name: MuJoCo refuses it, so the whole file goes to MuJoCo; so do tuples
   // of objects other than bodies, which only MuJoCo resolves (no part compiles tuples)
@@ -343,14 +354,7 @@ std::optional<SplitScene> Split(const std::string& text, const std::string& dire
   SplitScene split;
   split.bodies = static_cast<int>(bodies.size());
   split.custom = std::move(reader.custom);
-  split.parts.resize(static_cast<size_t>(parts));
-  for (const Piece& piece : pieces) {
-    if (piece.part >= 0) {
-      split.parts[static_cast<size_t>(piece.part)] += piece.text;
-    } else {
-      for (std::string& part : split.parts) part += piece.text;
-    }
-  }
+  split.parts = std::move(texts);
   return split;
 }
 
