@@ -285,10 +285,10 @@ void Hydrodynamics::Apply(const mjModel* m, mjData* d, int first) const {
     const mjtNum* qvel = d->qvel + v.dof_adr;
 
     // body-frame velocity nu = J^T qdot, J = blockdiag(R(q_yaw), 1) in the slide axes' frame
-    const double c = std::cos(d->qpos[v.qpos_adr + 2]), s = std::sin(d->qpos[v.qpos_adr + 2]);
-    const double u = c * qvel[0] + s * qvel[1];
-    const double vv = -s * qvel[0] + c * qvel[1];
-    const double r = qvel[2];
+    const Heading J(d->qpos[v.qpos_adr + 2]);
+    const double c = J.c, s = J.s;
+    const Eigen::Vector2d body = J.ToBody(qvel[0], qvel[1]);
+    const double u = body.x(), vv = body.y(), r = qvel[2];
 
     // MuJoCo's rigid block of qM is exactly diag(m, m, I_z) for a vessel (checked by FindVessels),
     // and J diag(m, m, I_z) J^T is itself: so the block with added mass is J M J^T for the total
@@ -329,8 +329,9 @@ void Hydrodynamics::Apply(const mjModel* m, mjData* d, int first) const {
 
     // generalised force J f
     mjtNum* qfrc = d->qfrc_passive + v.dof_adr;
-    qfrc[0] += c * fu - s * fv;
-    qfrc[1] += s * fu + c * fv;
+    const Eigen::Vector2d world = J.ToWorld(fu, fv);
+    qfrc[0] += world.x();
+    qfrc[1] += world.y();
     qfrc[2] += fr;
   }
 
@@ -343,13 +344,13 @@ VesselState GetVesselState(const mjModel* m, const mjData* d, const VesselBindin
   const mjtNum* q = d->qpos + v.qpos_adr;
   const mjtNum* qd = d->qvel + v.dof_adr;
   const mjtNum* origin = m->body_pos + 3 * v.body;
-  const double c = std::cos(q[2]), s = std::sin(q[2]);
   VesselState k;
-  k.x = origin[0] + c0 * q[0] - s0 * q[1];
+  k.x = origin[0] + c0 * q[0] - s0 * q[1];  // the slides' frame, as MuJoCo places the body
   k.y = origin[1] + s0 * q[0] + c0 * q[1];
   k.psi = yaw0 + q[2];
-  k.u = c * qd[0] + s * qd[1];
-  k.v = -s * qd[0] + c * qd[1];
+  const Eigen::Vector2d body = Heading(q[2]).ToBody(qd[0], qd[1]);
+  k.u = body.x();
+  k.v = body.y();
   k.r = qd[2];
   return k;
 }
@@ -362,12 +363,13 @@ void SetVesselState(const mjModel* m, mjData* d, const VesselBinding& v,
   const double dx = k.x - origin[0], dy = k.y - origin[1];
   mjtNum* q = d->qpos + v.qpos_adr;
   mjtNum* qd = d->qvel + v.dof_adr;
-  q[0] = c0 * dx + s0 * dy;
-  q[1] = -s0 * dx + c0 * dy;
+  const Eigen::Vector2d slides = Heading(c0, s0).ToBody(dx, dy);
+  q[0] = slides.x();
+  q[1] = slides.y();
   q[2] = k.psi - yaw0;
-  const double c = std::cos(q[2]), s = std::sin(q[2]);
-  qd[0] = c * k.u - s * k.v;
-  qd[1] = s * k.u + c * k.v;
+  const Eigen::Vector2d world = Heading(q[2]).ToWorld(k.u, k.v);
+  qd[0] = world.x();
+  qd[1] = world.y();
   qd[2] = k.r;
 }
 

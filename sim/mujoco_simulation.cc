@@ -438,13 +438,15 @@ class MujocoFleetSimulation final : public FleetSimulation {
     }
     const mjtNum* q = g.data->qpos + 3 * k;
     const mjtNum* qd = g.data->qvel + 3 * k;
-    const double c = std::cos(q[2]), s = std::sin(q[2]), l = hulls_[g.first + k].l;
+    const Heading R(q[2]);
+    const double c = R.c, s = R.s, l = hulls_[g.first + k].l;
     AgentMotion m;
     m.x = q[0];
     m.y = q[1];
     m.psi = q[2];
-    m.u = c * qd[0] + s * qd[1];
-    m.v = -s * qd[0] + c * qd[1];
+    const Eigen::Vector2d body = R.ToBody(qd[0], qd[1]);
+    m.u = body.x();
+    m.v = body.y();
     m.r = qd[2];
     m.cos_psi = c;
     m.sin_psi = s;
