@@ -53,7 +53,7 @@ RunSettings Settings(const Scene& scene) {
 Checkpoint Take(const Scene& scene, const Simulation& simulation) {
   Checkpoint c;
   c.scene_path = scene.path();
-  c.scene_fnv1a64 = FileFnv1a(scene.path());
+  c.scene_fnv1a64 = scene.fnv1a64();
   c.settings = Settings(scene);
   c.checkpoint_every = 1;
   c.simulation = simulation.GetState();

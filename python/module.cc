@@ -589,14 +589,14 @@ void CheckRecordFits(const Scene& scene, const RunSettings& settings) {
 // Runs with the GIL released; Ctrl-C (checked at every sample) ends the run. From `resume`'s
 // state when given; `end` gets the state the run ended in.
 RunResult RunReleased(const PyScene& s, const RunSettings& settings, SampleSink* sink, const Checkpoint* resume = nullptr,
-                      Checkpoint* end = nullptr) {
+                      const std::string& resume_name = "", Checkpoint* end = nullptr) {
   auto errors = std::make_shared<PythonErrors>();
   std::atomic<int> stop{0};
   RunResult result;
   try {
     WithoutGil([&] {
       RunScope scope(errors);
-      RunSession session(*s.scene, settings, resume, "resume");
+      RunSession session(*s.scene, settings, resume, resume_name);
       RunOptions options;
       options.stop = &stop;
       options.after_sample = [&](const Simulation&) {
@@ -632,12 +632,15 @@ PyResult RunScene(const PyScene& s, const py::kwargs& given) {
   r.scene = s.scene;
   py::kwargs overrides = given;
   std::shared_ptr<const Checkpoint> resume;
+  std::string resume_name;
   if (overrides.contains("resume")) {
     const py::object from = overrides["resume"];
     PyDict_DelItemString(overrides.ptr(), "resume");
     if (!py::isinstance<PyState>(from)) throw py::type_error("resume: a flotilla.State (Result.state or State.load), not " + std::string(py::str(from.get_type())));
     const PyState& state = from.cast<const PyState&>();
     resume = state.checkpoint;
+    resume_name = "resume: " + state.source;
+    CheckCheckpointFits(*resume, *s.scene, resume_name);  // which scene first, then what is asked of it
     for (const auto& [key, value] : overrides) {
       if (key.cast<std::string>() != "duration") {
         throw py::value_error("resume: the run goes on with its own settings; only duration (to extend it) may be given, not " +
@@ -646,14 +649,21 @@ PyResult RunScene(const PyScene& s, const py::kwargs& given) {
     }
     std::optional<double> duration;
     if (overrides.contains("duration")) duration = overrides["duration"].cast<double>();
-    r.settings = ResumedSettings(*resume, *s.scene, "resume: " + state.source, duration, "resume: duration");
+    try {
+      r.settings = ResumedSettings(*resume, *s.scene, resume_name, duration, "resume: duration");
+    } catch (const CheckpointError&) {
+      throw;
+    } catch (const std::exception& e) {  // the settings' refusals, as Scene.run gives them
+      const std::string message = e.what();
+      throw py::value_error(message.rfind(s.scene->path(), 0) == 0 ? message : s.scene->path() + ": " + message);
+    }
   } else {
     r.settings = WithOverrides(s, overrides);
   }
   CheckRecordFits(*s.scene, r.settings);
   r.record = std::make_shared<Recorder>();
   auto end = std::make_shared<Checkpoint>(CheckpointHeader(*s.scene, s.scene->path(), r.settings, std::max(1.0, r.settings.timestep), false));
-  r.result = RunReleased(s, r.settings, r.record.get(), resume.get(), end.get());
+  r.result = RunReleased(s, r.settings, r.record.get(), resume.get(), resume_name, end.get());
   if (!end->simulation.engine.empty()) r.state.checkpoint = end;  // none after a divergence
   return r;
 }

@@ -42,7 +42,7 @@ nlohmann::json SettingsJson(const Scene& scene, const RunSettings& settings, dou
   const FleetController::Settings c = ControllerSettings(scene, settings);
   j["duration"] = duration;
   j["scene"] = scene_name.empty() ? scene.path() : scene_name;
-  j["scene_fnv1a64"] = FileFnv1a(scene.path());
+  j["scene_fnv1a64"] = scene.fnv1a64();
   j["flotilla_version"] = FLOTILLA_VERSION;
   j["leader_motion"] = ToString(scene.leader_motion());
   j["v0"] = {c.v0.x(), c.v0.y()};

@@ -23,6 +23,7 @@
 #include <system_error>
 #include <unordered_map>
 
+#include "flotilla/hash.h"
 #include "flotilla/law_library.h"
 #include "flotilla/mujoco_call.h"
 #include "flotilla/law_registry.h"
@@ -1541,9 +1542,10 @@ Scene Scene::FromText(const std::string& path, const std::string& file_text, boo
                       const LoadOptions& load) {
   Scene scene;
   scene.path_ = path;
-  // what MuJoCo compiles silently (a NaN becomes 0, missing user values zeros) or would block on
-  // the facts and the split each parse the text: a large scene's on two cores at once, its
-  // refusals in the same order as one after the other
+  scene.fnv1a64_ = Fnv1a().Add(file_text).hex();
+  // the facts: what MuJoCo compiles silently (a NaN becomes 0, missing user values zeros) or
+  // would block on. They and the split each parse the text: a large scene's on two cores at
+  // once, their refusals in the same order as one after the other
   auto read_facts = [&path, &file_text] { return internal::ReadMjcfFacts(path, file_text); };
   std::future<internal::MjcfFacts> facts_later;
   if (file_text.size() > (size_t{1} << 20)) {
@@ -1561,7 +1563,7 @@ Scene Scene::FromText(const std::string& path, const std::string& file_text, boo
   try {
     text = overrides.empty() ? file_text : internal::WithCustomElements(file_text, overrides);
     split = internal::Split(text, std::filesystem::path(path).parent_path().string(), kSplitAbove, kBodiesPerPart);
-  } catch (const std::runtime_error&) {
+  } catch (...) {  // the facts' refusals come first
     split_failed = std::current_exception();
   }
   const internal::MjcfFacts facts = facts_later.valid() ? facts_later.get() : std::move(*facts_now);
@@ -1579,7 +1581,7 @@ Scene Scene::FromText(const std::string& path, const std::string& file_text, boo
       std::rethrow_exception(split_failed);
     } catch (const std::runtime_error& e) {
       throw SceneError(path + ": " + e.what());
-    }
+    }  // anything else (no memory) as it is
   }
   if (split) CheckMemory(path, split->bodies);
   const std::string with_values = overrides.empty() ? "" : " with the values given for it";

@@ -124,7 +124,12 @@ struct Reader {
     const std::string dir = d.empty() || d.back() == '/' ? d : d + "/";
     const std::string path = dir + file;
     struct stat st;
-    if (file.empty() || stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode) || depth > 20 || documents.size() > 1000) return false;
+    // what the facts refuse (not a regular file, over 512 MiB) is not read here either: the split
+    // may run before them
+    if (file.empty() || stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode) || st.st_size > (off_t{512} << 20) || depth > 20 ||
+        documents.size() > 1000) {
+      return false;
+    }
     auto doc = std::make_unique<XMLDocument>();
     if (doc->LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS || !doc->RootElement()) return false;
     const XMLElement* root = doc->RootElement();

@@ -427,7 +427,7 @@ Checkpoint ReadCheckpointFile(const std::string& path) {
 
 
 void CheckCheckpointFits(const Checkpoint& c, const Scene& scene, const std::string& path) {
-  const std::string now = FileFnv1a(scene.path());
+  const std::string& now = scene.fnv1a64();
   if (now != c.scene_fnv1a64) {
     throw CheckpointError(path + ": the checkpoint's scene was '" + c.scene_path + "' of FNV-1a " + c.scene_fnv1a64 + "; '" +
                           scene.path() + "' (FNV-1a " + now + ") is not that file as it was: it has changed since the run started, or is another scene");

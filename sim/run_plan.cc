@@ -1,6 +1,7 @@
 #include "flotilla/run_plan.h"
 
-#include <cstdio>
+#include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <stdexcept>
 
@@ -10,11 +11,11 @@
 namespace flotilla {
 namespace {
 
-// as JSON writes a double: 5.0, 0.25, 1e-05
+// as JSON writes a double, the shortest text that reads back as it: 5.0, 0.7, 1e-05
 std::string Seconds(double x) {
   char text[32];
-  std::snprintf(text, sizeof(text), "%.17g", x);
-  std::string s = text;
+  const auto end = std::to_chars(text, text + sizeof(text), x).ptr;
+  std::string s(text, end);
   if (s.find_first_of(".en") == std::string::npos) s += ".0";
   return s;
 }
@@ -27,13 +28,13 @@ RunSettings ResumedSettings(const Checkpoint& checkpoint, const Scene& scene, co
   RunSettings settings = checkpoint.settings;
   const double reached = static_cast<double>(checkpoint.runner.step) * settings.timestep;
   if (duration) {
-    if (!(*duration >= reached * (1 - 1e-12))) {
+    if (std::isfinite(*duration) && *duration < reached * (1 - 1e-12)) {
       throw std::invalid_argument(duration_label + " " + Seconds(*duration) + " s is before the checkpoint's t = " + Seconds(reached) +
                                   " s: a resumed run can only go on");
     }
     settings.duration = *duration;
   }
-  CheckRunSettings(scene, settings);  // and the law is registered (a library's must be loaded again)
+  CheckRunSettings(scene, settings);  // a NaN duration too; the law is registered (a library's must be loaded again)
   return settings;
 }
 
@@ -42,7 +43,7 @@ Checkpoint CheckpointHeader(const Scene& scene, const std::string& scene_as_name
   Checkpoint c;
   c.scene_path = resumed ? resumed->scene_path : scene_as_named;
   c.working_directory = resumed ? resumed->working_directory : std::filesystem::current_path().string();
-  c.scene_fnv1a64 = FileFnv1a(scene.path());
+  c.scene_fnv1a64 = scene.fnv1a64();
   c.allow_scene_libraries = allow_scene_libraries;
   c.settings = settings;
   c.checkpoint_every = resumed ? resumed->checkpoint_every : every;

@@ -375,6 +375,11 @@ TEST(Checkpoint, AnInterruptedRunGoesOnAndAFinishedOneIsExtended) {
   const testing::ShellResult back = testing::RunShell(flotilla + " run --resume " + dir + "/whole --duration 5 --no-plots");
   EXPECT_EQ(back.exit_code, 1);
   EXPECT_NE(back.out.find("--duration 5.0 s is before the checkpoint's t = 12.0 s"), std::string::npos) << back.out;
+  const testing::ShellResult tenths = testing::RunShell(flotilla + " run --resume " + dir + "/whole --duration 0.7 --no-plots");
+  EXPECT_NE(tenths.out.find("--duration 0.7 s is before"), std::string::npos) << tenths.out;  // as given, not 0.69999...
+  const testing::ShellResult nan = testing::RunShell(flotilla + " run --resume " + dir + "/whole --duration nan --no-plots");
+  EXPECT_NE(nan.exit_code, 0);
+  EXPECT_EQ(nan.out.find("is before the checkpoint"), std::string::npos) << nan.out;
   const testing::ShellResult law = testing::RunShell(flotilla + " run --resume " + dir + "/whole --law no-velocity");
   EXPECT_EQ(law.exit_code, 1);
   EXPECT_NE(law.out.find("only --duration (to extend it) and the figure options may be given, not --law"), std::string::npos) << law.out;

@@ -142,6 +142,7 @@ TEST(Video, InterruptedRunLeavesNoTruncatedMp4) {
                              "kill -INT $pid; wait $pid; echo code=$?; cat " + out + ".stderr";  // a sanitizer's report shows
   const auto r = RunShell("bash -c 'set -m; " + script + "'");  // job control: SIGINT not ignored
   EXPECT_NE(r.out.find("code=130"), std::string::npos) << r.out;
+  std::filesystem::remove(out + ".stderr");
   EXPECT_FALSE(std::filesystem::exists(out + "/video.mp4"));
   EXPECT_FALSE(std::filesystem::exists(out + "/video.mp4.part"));
   for (const auto& entry : std::filesystem::directory_iterator(out)) {

@@ -7,7 +7,11 @@
 #include <filesystem>
 #include <fstream>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include "flotilla/check_report.h"
+#include "flotilla/generate.h"
 #include "test_support.h"
 
 namespace flotilla {
@@ -287,13 +291,15 @@ TEST(SceneLoad, FromAStringAsFromTheFile) {
   }
   EXPECT_EQ(string.DesiredAtStart(), file.DesiredAtStart());
   EXPECT_EQ(string.timestep(), file.timestep());
-  // with a value given, and wrong: the message names the path given and the element
+  EXPECT_EQ(string.fnv1a64(), file.fnv1a64());  // of the bytes loaded, not of what is at the path
+  // where the includes are not: the message names the path given
   try {
     Scene::LoadFromString(text, "/somewhere/else.xml");
     FAIL() << "loaded with its includes missing";
   } catch (const SceneError& e) {
     EXPECT_HAS(std::string(e.what()), "/somewhere/else.xml");
   }
+  // with a value given, and wrong: the message names the path and the element
   CustomValues values;
   values["flotilla/duration"] = CustomValue{false, {-1}, ""};
   try {
@@ -313,6 +319,37 @@ TEST(SceneLoad, FromAStringAsFromTheFile) {
   } catch (const SceneError& e) {
     EXPECT_HAS(std::string(e.what()), "holds a value that is not a finite number");
   }
+}
+
+// a large scene's facts are read while it is split: an include that is a FIFO is still refused by
+// the facts, and the split does not open it (it would block)
+TEST(SceneErrors, ALargeScenesFactsAreReadWhileItIsSplitAndComeFirst) {
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / ("flotilla_large_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir / "scenes");
+  std::error_code ignored;
+  std::filesystem::create_directory_symlink(testing::SourceDir() + "/models", dir / "models", ignored);
+  const std::string fifo = (dir / "scenes" / "fifo.xml").string();
+  ::unlink(fifo.c_str());
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  GenerateOptions options;
+  options.vessels = 1200;
+  options.models_dir = "../models";
+  std::string text = GenerateScene(options);
+  ASSERT_GT(text.size(), size_t{1} << 20);  // past the size at which the facts get a thread
+  const std::string at = "<worldbody>";
+  ASSERT_NE(text.find(at), std::string::npos);
+  text.insert(text.find(at), "<include file=\"fifo.xml\"/>");
+  try {
+    Scene::LoadFromString(text, (dir / "scenes" / "large.xml").string());
+    FAIL() << "loaded a scene that includes a FIFO";
+  } catch (const SceneError& e) {
+    EXPECT_HAS(std::string(e.what()), "include 'fifo.xml'");
+    EXPECT_HAS(std::string(e.what()), "is not a regular file");
+  }
+  // and a large scene loads as it did
+  const Scene scene = Scene::LoadFromString(GenerateScene(options), (dir / "scenes" / "large.xml").string());
+  EXPECT_EQ(scene.agents().size(), 1200u);
+  EXPECT_TRUE(scene.split());
 }
 
 TEST(SceneErrors, NotMjcf) {

@@ -76,6 +76,9 @@ class Scene {
                               const LoadOptions& options = {});
 
   const std::string& path() const { return path_; }
+  // FNV-1a of the bytes loaded (the file's as read, or LoadFromString's text; before any values
+  // given for it), 16 hex digits: which version of a scene a run or a checkpoint came from
+  const std::string& fnv1a64() const { return fnv1a64_; }
   // The whole fleet as one MuJoCo model (the single-model engine and videos use it). A scene of
   // more than kSplitAbove vessels is loaded in parts (see split.h) and compiles this on first
   // use, or throws SceneError when its mjData would not fit (MuJoCo 2.2.2's dense actuator
@@ -150,7 +153,7 @@ class Scene {
   Scene() = default;
   static Scene FromText(const std::string& path, const std::string& text, bool on_disk, const CustomValues& overrides,
                         const LoadOptions& options);
-  std::string path_;
+  std::string path_, fnv1a64_;
   struct WholeModel;
   std::vector<std::unique_ptr<mjModel, ModelDelete>> parts_;
   std::vector<int> vessel_part_;         // vessel -> its part

@@ -17,7 +17,8 @@ namespace flotilla {
 
 // The settings to go on from `checkpoint` with: its own, the duration changed when given (to
 // extend the run: not before the checkpoint's time). Throws CheckpointError naming `name` when it
-// does not fit the scene, std::invalid_argument starting with `duration_label` for the duration.
+// does not fit the scene, std::invalid_argument starting with `duration_label` for a duration
+// before it, and what CheckRunSettings throws (the settings as a whole, the law and its gains).
 RunSettings ResumedSettings(const Checkpoint& checkpoint, const Scene& scene, const std::string& name,
                             std::optional<double> duration, const std::string& duration_label);
 
