@@ -15,12 +15,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <future>
 #include <map>
 #include <mutex>
 #include <set>
 #include <sstream>
-#include <system_error>
 #include <unordered_map>
 
 #include "flotilla/hash.h"
@@ -1543,30 +1541,11 @@ Scene Scene::FromText(const std::string& path, const std::string& file_text, boo
   Scene scene;
   scene.path_ = path;
   scene.fnv1a64_ = Fnv1a().Add(file_text).hex();
-  // the facts: what MuJoCo compiles silently (a NaN becomes 0, missing user values zeros) or
-  // would block on. They and the split each parse the text: a large scene's on two cores at
-  // once, their refusals in the same order as one after the other
-  auto read_facts = [&path, &file_text] { return internal::ReadMjcfFacts(path, file_text); };
-  std::future<internal::MjcfFacts> facts_later;
-  if (file_text.size() > (size_t{1} << 20)) {
-    try {
-      facts_later = std::async(std::launch::async, read_facts);
-    } catch (const std::system_error&) {
-    }  // no thread to spare: one after the other
-  }
-  std::optional<internal::MjcfFacts> facts_now;
-  if (!facts_later.valid()) facts_now = read_facts();
-  // the text MuJoCo compiles: the file's, or with the values given for it
-  std::string text;
-  std::optional<internal::SplitScene> split;
-  std::exception_ptr split_failed;
-  try {
-    text = overrides.empty() ? file_text : internal::WithCustomElements(file_text, overrides);
-    split = internal::Split(text, std::filesystem::path(path).parent_path().string(), kSplitAbove, kBodiesPerPart);
-  } catch (...) {  // the facts' refusals come first
-    split_failed = std::current_exception();
-  }
-  const internal::MjcfFacts facts = facts_later.valid() ? facts_later.get() : std::move(*facts_now);
+  // what MuJoCo compiles silently (a NaN becomes 0, missing user values zeros) or would block on,
+  // before the split opens anything. (Read on a thread of its own beside the split, a
+  // 100,000-vessel scene loaded 0.9 s sooner but with both parsed documents at once: 3.3 GB
+  // at its peak instead of 2.7.)
+  const internal::MjcfFacts facts = internal::ReadMjcfFacts(path, file_text);
   if (!facts.bad_file.empty()) throw SceneError(path + ": " + facts.bad_file);
   for (const auto& [name, value] : overrides) {
     if (auto it = facts.included_custom.find(name); it != facts.included_custom.end()) {
@@ -1576,12 +1555,14 @@ Scene Scene::FromText(const std::string& path, const std::string& file_text, boo
                        (hull ? " (a vessel type's hull; vary a hull with <vessel>/hull_error or flotilla/hull_error)" : ""));
     }
   }
-  if (split_failed) {
-    try {
-      std::rethrow_exception(split_failed);
-    } catch (const std::runtime_error& e) {
-      throw SceneError(path + ": " + e.what());
-    }  // anything else (no memory) as it is
+  // the text MuJoCo compiles: the file's, or with the values given for it
+  std::string text;
+  std::optional<internal::SplitScene> split;
+  try {
+    text = overrides.empty() ? file_text : internal::WithCustomElements(file_text, overrides);
+    split = internal::Split(text, std::filesystem::path(path).parent_path().string(), kSplitAbove, kBodiesPerPart);
+  } catch (const std::runtime_error& e) {
+    throw SceneError(path + ": " + e.what());
   }
   if (split) CheckMemory(path, split->bodies);
   const std::string with_values = overrides.empty() ? "" : " with the values given for it";

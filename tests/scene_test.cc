@@ -321,9 +321,9 @@ TEST(SceneLoad, FromAStringAsFromTheFile) {
   }
 }
 
-// a large scene's facts are read while it is split: an include that is a FIFO is still refused by
-// the facts, and the split does not open it (it would block)
-TEST(SceneErrors, ALargeScenesFactsAreReadWhileItIsSplitAndComeFirst) {
+// a large scene's facts come before its split: an include that is a FIFO is refused by the facts,
+// and the split does not open it (it would block)
+TEST(SceneErrors, ALargeScenesFactsComeBeforeItsSplit) {
   const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / ("flotilla_large_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir / "scenes");
   std::error_code ignored;
@@ -335,7 +335,6 @@ TEST(SceneErrors, ALargeScenesFactsAreReadWhileItIsSplitAndComeFirst) {
   options.vessels = 1200;
   options.models_dir = "../models";
   std::string text = GenerateScene(options);
-  ASSERT_GT(text.size(), size_t{1} << 20);  // past the size at which the facts get a thread
   const std::string at = "<worldbody>";
   ASSERT_NE(text.find(at), std::string::npos);
   text.insert(text.find(at), "<include file=\"fifo.xml\"/>");
