@@ -17,7 +17,7 @@
 #include <iostream>
 
 #include "flotilla/checkpoint.h"
-#include "flotilla/run_plan.h"
+#include "flotilla/run_session.h"
 #include "flotilla/figures.h"
 #include "flotilla/hash.h"
 #include "flotilla/render_api.h"

@@ -31,7 +31,7 @@
 #include "flotilla/law_library.h"
 #include "flotilla/law_registry.h"
 #include "flotilla/mujoco_call.h"
-#include "flotilla/run_plan.h"
+#include "flotilla/run_session.h"
 #include "flotilla/runner.h"
 #include "flotilla/settings.h"
 #include "flotilla/summary.h"

@@ -1,4 +1,4 @@
-#include "flotilla/run_plan.h"
+#include "flotilla/run_session.h"
 #include "flotilla/study.h"
 #include "flotilla/output_file.h"
 

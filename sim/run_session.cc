@@ -1,4 +1,4 @@
-#include "flotilla/run_plan.h"
+#include "flotilla/run_session.h"
 
 #include <charconv>
 #include <cmath>

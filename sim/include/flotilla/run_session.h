@@ -2,8 +2,8 @@
 // runs): its settings (given, or a checkpoint's to go on from), the simulation built and set to the
 // checkpoint's state, the runner with its sinks, and its checkpoints. What a front end keeps of
 // the outputs, and when, is its own (the command line's files, Python's record, a study's row).
-#ifndef FLOTILLA_RUN_PLAN_H_
-#define FLOTILLA_RUN_PLAN_H_
+#ifndef FLOTILLA_RUN_SESSION_H_
+#define FLOTILLA_RUN_SESSION_H_
 
 #include <functional>
 #include <memory>
@@ -59,4 +59,4 @@ class RunSession {
 
 }  // namespace flotilla
 
-#endif  // FLOTILLA_RUN_PLAN_H_
+#endif  // FLOTILLA_RUN_SESSION_H_
