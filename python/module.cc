@@ -399,12 +399,17 @@ struct PyScene {
 const char* EngineName(RunSettings::Engine e) { return e == RunSettings::Engine::kSingleModel ? "single" : "vessels"; }
 
 // every setting the run uses, checked as `flotilla run` checks its options
+// a refusal of the settings as Python raises it: a ValueError that starts with the scene's path
+py::value_error SettingsError(const Scene& scene, const std::exception& e) {
+  const std::string message = e.what();
+  return py::value_error(message.rfind(scene.path(), 0) == 0 ? message : scene.path() + ": " + message);
+}
+
 void Validate(const Scene& scene, const RunSettings& s) {
   try {
     CheckRunSettings(scene, s);
   } catch (const std::exception& e) {
-    const std::string message = e.what();
-    throw py::value_error(message.rfind(scene.path(), 0) == 0 ? message : scene.path() + ": " + message);
+    throw SettingsError(scene, e);
   }
 }
 
@@ -654,8 +659,7 @@ PyResult RunScene(const PyScene& s, const py::kwargs& given) {
     } catch (const CheckpointError&) {
       throw;
     } catch (const std::exception& e) {  // the settings' refusals, as Scene.run gives them
-      const std::string message = e.what();
-      throw py::value_error(message.rfind(s.scene->path(), 0) == 0 ? message : s.scene->path() + ": " + message);
+      throw SettingsError(*s.scene, e);
     }
   } else {
     r.settings = WithOverrides(s, overrides);

@@ -239,7 +239,11 @@ std::string CheckText(const nlohmann::json& r) {
       const nlohmann::json& value = r["settings"][spec.name];
       out << separator << spec.name << " ";
       if (value.is_object()) {
-        for (const auto& [gain, x] : value.items()) out << (gain == value.begin().key() ? "" : " ") << gain << "=" << x.get<double>();
+        const char* space = "";
+        for (const auto& [gain, x] : value.items()) {
+          out << space << gain << "=" << x.get<double>();
+          space = " ";
+        }
       } else {
         out << (value.is_null() ? "none" : value.is_string() ? value.get<std::string>() : value.dump()) << (spec.unit.empty() || value.is_null() ? "" : " " + spec.unit);
       }

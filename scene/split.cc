@@ -22,12 +22,6 @@ namespace {
 using tinyxml2::XMLDocument;
 using tinyxml2::XMLElement;
 
-std::string Print(const XMLElement* e) {
-  tinyxml2::XMLPrinter printer(nullptr, true);
-  e->Accept(&printer);
-  return printer.CStr();
-}
-
 std::string Attribute(const XMLElement* e, const char* name) {
   const char* value = e->Attribute(name);
   return value ? value : "";
@@ -124,12 +118,7 @@ struct Reader {
     const std::string dir = d.empty() || d.back() == '/' ? d : d + "/";
     const std::string path = dir + file;
     struct stat st;
-    // what the facts refuse (not a regular file, over 512 MiB) is not read here either: the split
-    // may run before them
-    if (file.empty() || stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode) || st.st_size > (off_t{512} << 20) || depth > 20 ||
-        documents.size() > 1000) {
-      return false;
-    }
+    if (file.empty() || stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode) || depth > 20 || documents.size() > 1000) return false;
     auto doc = std::make_unique<XMLDocument>();
     if (doc->LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS || !doc->RootElement()) return false;
     const XMLElement* root = doc->RootElement();
@@ -289,9 +278,8 @@ std::optional<SplitScene> Split(const std::string& text, const std::string& dire
       if (!reader.Include(e)) return std::nullopt;
       print(e, -1);
     } else if (tag == "worldbody") {
-      std::string open = "<worldbody>";
-      for (const XMLElement* s : statics) open += Print(s);
-      put(open, -1);
+      put("<worldbody>", -1);
+      for (const XMLElement* s : statics) print(s, -1);
       for (size_t b = 0; b < bodies.size(); ++b) print(bodies[b], static_cast<int>(b) / bodies_per_part);
       put("</worldbody>", -1);
     } else if (tag == "actuator") {

@@ -20,15 +20,22 @@ std::string Sci(double x) {
   return text;
 }
 
-Scene LoadSceneXml(const std::string& xml) {
-  std::string text = xml;
+namespace {
+
+// "$MODELS" as a scene in scenes/ finds models/
+std::string WithModels(std::string text) {
   for (size_t at = text.find("$MODELS"); at != std::string::npos; at = text.find("$MODELS")) text.replace(at, 7, "../models");
-  return Scene::LoadFromString(text, SourceDir() + "/scenes/from_string.xml");
+  return text;
+}
+
+}  // namespace
+
+Scene LoadSceneXml(const std::string& xml) {
+  return Scene::LoadFromString(WithModels(xml), SourceDir() + "/scenes/from_string.xml");
 }
 
 std::string WriteTempXml(const std::string& xml) {
   static std::atomic<int> counter{0};
-  std::string text = xml;
   // MuJoCo resolves includes relative to the model file: give the temp dir a link to models/
   // per source tree too: a stale dir of a reused pid may link another tree's models/
   const auto dir = std::filesystem::temp_directory_path() /
@@ -37,12 +44,8 @@ std::string WriteTempXml(const std::string& xml) {
   std::filesystem::create_directories(dir / "scenes");
   std::error_code ignored;
   std::filesystem::create_directory_symlink(SourceDir() + "/models", dir / "models", ignored);
-  const std::string models = "../models";  // files go to dir/scenes, like the shipped scenes
-  for (size_t at = text.find("$MODELS"); at != std::string::npos; at = text.find("$MODELS")) {
-    text.replace(at, 7, models);
-  }
-  const auto path = dir / "scenes" / ("model_" + std::to_string(counter++) + ".xml");
-  { std::ofstream(path) << text; }
+  const auto path = dir / "scenes" / ("model_" + std::to_string(counter++) + ".xml");  // like the shipped scenes
+  { std::ofstream(path) << WithModels(xml); }
   return path.string();
 }
 

@@ -45,9 +45,6 @@ class RunSession {
   // runs to the settings' duration into `sink`; `options`' checkpoint and resume are the session's
   RunResult Execute(SampleSink* sink, RunOptions options);
 
-  const Simulation& simulation() const { return *simulation_; }
-  const RunSettings& settings() const { return settings_; }
-
  private:
   const Scene& scene_;
   RunSettings settings_;
