@@ -8,6 +8,9 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# no fused multiply-adds: results must not depend on -march, and the engine repeats some of
+# MuJoCo's arithmetic bit for bit (ChainTransmission)
+add_compile_options(-ffp-contract=off)
 # the installed libraries are linked into law libraries (shared objects)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
@@ -42,6 +45,7 @@ add_subdirectory(vessel)       # vessel parameters, state and disturbance signal
 add_subdirectory(environment)  # what acts on the hulls from outside: disturbances (no MuJoCo)
 add_subdirectory(analytic)     # analytic 3-DOF vessel model (Eigen)
 add_subdirectory(formation)    # triangular angle rigidity (Eigen)
+add_subdirectory(geometry)     # hull footprints and their signed separation (Eigen)
 add_subdirectory(leaders)      # how the leaders move: similarity motions of their group (Eigen)
 add_subdirectory(controllers)  # the paper's control laws and the fleet's controller system (Eigen)
 add_subdirectory(plugin)       # hydrodynamics on a MuJoCo model

@@ -318,15 +318,15 @@ int Run(const RunCommand& command) {
   if (!out_lock) out_lock = std::make_unique<OutputDirectory>(out_path);
   OutputDirectory& out = *out_lock;
   const double checkpoint_every = resuming ? checkpoint.checkpoint_every : command.checkpoint_every;
-  std::vector<std::string> outputs = {"summary.json", "trajectory.csv"};
-  if (command.video) outputs.push_back("video.mp4");
+  std::vector<std::string> names = {"summary.json", "trajectory.csv"};  // the files it may write
+  if (command.video) names.push_back("video.mp4");
   if (checkpoint_every > 0) {
-    outputs.push_back(kCsvInProgress);
-    outputs.push_back(kCheckpoint);
+    names.push_back(kCsvInProgress);
+    names.push_back(kCheckpoint);
   }
   // every figure file, drawn or not (which ones depends on the run and --figures): none of an
   // earlier run's, or of an earlier `plot`'s, may sit beside this run's summary
-  for (const std::string& name : AllFigureFileNames()) outputs.push_back(name);
+  for (const std::string& name : AllFigureFileNames()) names.push_back(name);
   CheckSceneIsNotAnOutput(scene_file, out, kRunOutputs);
   const std::string part = out.File(kCsvInProgress);
   bool renamed = false;  // a finished run's trajectory.csv, to go on with
@@ -336,7 +336,7 @@ int Run(const RunCommand& command) {
     struct stat st;
     const bool killed = lstat(part.c_str(), &st) == 0;
     const std::string source = killed ? part : out.File("trajectory.csv");
-    for (const std::string& name : outputs) CheckReplaceable(out.File(name));
+    for (const std::string& name : names) CheckReplaceable(out.File(name));
     if (const std::string problem = CsvPrefixProblem(source, checkpoint.csv_bytes, checkpoint.csv_fnv1a64); !problem.empty()) {
       throw CheckpointError(out.File(kCheckpoint) + ": cannot go on with " + source + ": " + problem);
     }
@@ -351,9 +351,9 @@ int Run(const RunCommand& command) {
       }
       renamed = true;
     }
-    out.Claim(outputs, kRunOutputs, {kCsvInProgress, kCheckpoint});
+    out.Claim(names, kRunOutputs, {kCsvInProgress, kCheckpoint});
   } else {
-    out.Claim(outputs, kRunOutputs);
+    out.Claim(names, kRunOutputs);
   }
   // the video first: a bad size or a missing encoder must stop the run before it starts
   std::unique_ptr<VideoOutput> video;
@@ -375,9 +375,10 @@ int Run(const RunCommand& command) {
     throw;
   }
   CsvTrajectoryWriter& csv = *csv_file;
-  TeeSink sinks;
-  sinks.Add(&csv);
-  if (video) sinks.Add(video.get());
+  // finished and committed in this order: the summary, last, says all are there
+  RunOutputs outputs;
+  outputs.Add({&csv, [&csv] { csv.Close(); }, [&csv] { csv.Commit(); }, true, "after the simulation"});
+  if (video) outputs.Add({video.get(), [&video] { video->Finish(); }, [&video] { video->Commit(); }, false, "after the simulation"});
 
   RunOptions options;
   options.stop = &g_signal;
@@ -399,7 +400,7 @@ int Run(const RunCommand& command) {
                              ++checkpoints_written;
                            });
   }
-  const RunResult result = session.Execute(&sinks, options);
+  const RunResult result = session.Execute(&outputs, options);
   if (!command.raise_after_simulation.empty()) {
     const std::string& name = command.raise_after_simulation;
     std::raise(name == "INT" ? SIGINT : name == "TERM" ? SIGTERM : SIGHUP);
@@ -424,7 +425,7 @@ int Run(const RunCommand& command) {
       return exit_status::kFailed;
     case RunResult::Status::kInterrupted:
     case RunResult::Status::kDiverged:
-      csv.Commit();  // whole samples up to the stop
+      outputs.Commit(/*stopped=*/true);  // the CSV's whole samples up to the stop
       std::fprintf(stderr, "flotilla: %s: %s; %s holds the %ld samples up to then, no summary written\n",
                    scene.path().c_str(), result.message.c_str(), csv.path().c_str(), result.samples);
       return result.status == RunResult::Status::kInterrupted ? exit_status::kSignal + result.signal
@@ -432,43 +433,47 @@ int Run(const RunCommand& command) {
   }
 
   // a signal after the simulation: the CSV is complete, nothing else is written
-  auto interrupted = [&](const char* when) {
+  auto interrupted = [&](const std::string& when) {
     const int signal = g_signal.load();
-    csv.Commit();
+    outputs.Commit(/*stopped=*/true);
     std::fprintf(stderr, "flotilla: %s: interrupted by %s %s; %s is complete, no video, figures or summary written\n",
-                 scene.path().c_str(), SignalName(signal), when, csv.path().c_str());
+                 scene.path().c_str(), SignalName(signal), when.c_str(), csv.path().c_str());
     return exit_status::kSignal + signal;
   };
-  // the other outputs, each into its temporary file; a signal stops before the next one
-  if (video && !g_signal.load()) video->Finish();
-  // all written and closed (a full disk shows here), then under their names, the summary last:
-  // its presence means all are there
   const nlohmann::json summary_json = SummaryJson(scene, settings, result, scene_name);
-  csv.Close();
-  if (g_signal.load()) return interrupted("after the simulation");
   // the figures from the CSV as written, as `flotilla plot` draws them
   std::vector<std::unique_ptr<OutputFile>> figures;
   std::string figures_failed;
   if (command.plots) {
-    try {
-      if (const std::string problem = gnuplot_problem.get(); !problem.empty()) throw FigureError(problem);
-      const RunRecord record = ReadRun(csv.temporary_path(), summary_json, std::filesystem::path(out_path).lexically_normal().filename().string());
-      figures = DrawFigureFiles(RunFigureNames(record), command.figure_formats, [&](const std::string& f) { return out.File(f); },
-                                [&](std::vector<FigureJob>* jobs) { DrawRunFigures(record, gnuplot, jobs); });
-    } catch (const FigureError& e) {
-      figures_failed = e.what();  // gnuplot's trouble, not the run's: its CSV and summary are kept
-      figures.clear();
-    }
+    outputs.Add({nullptr,
+                 [&] {
+                   try {
+                     if (const std::string problem = gnuplot_problem.get(); !problem.empty()) throw FigureError(problem);
+                     const RunRecord record = ReadRun(csv.temporary_path(), summary_json,
+                                                      std::filesystem::path(out_path).lexically_normal().filename().string());
+                     figures = DrawFigureFiles(RunFigureNames(record), command.figure_formats, [&](const std::string& f) { return out.File(f); },
+                                               [&](std::vector<FigureJob>* jobs) { DrawRunFigures(record, gnuplot, jobs); });
+                   } catch (const FigureError& e) {
+                     figures_failed = e.what();  // gnuplot's trouble, not the run's: its CSV and summary are kept
+                     figures.clear();
+                   }
+                 },
+                 [&figures] {
+                   for (auto& f : figures) f->Commit();
+                 },
+                 false, "while the figures were drawn"});
   }
-  if (g_signal.load()) return interrupted("while the figures were drawn");
   OutputFile summary(out.File("summary.json"));
-  summary.Write(summary_json.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
-  summary.Close();
-  if (g_signal.load()) return interrupted("while finishing the outputs");  // fsync can take seconds
-  csv.Commit();
-  if (video) video->Commit();
-  for (auto& f : figures) f->Commit();
-  summary.Commit();
+  outputs.Add({nullptr,
+               [&] {
+                 summary.Write(summary_json.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+                 summary.Close();
+               },
+               [&summary] { summary.Commit(); }, false, "while finishing the outputs"});  // fsync can take seconds
+  // each written and closed (a full disk shows here), a signal stopping before the next; then all
+  // under their names
+  if (const std::string when = outputs.Finish([] { return g_signal.load() != 0; }); !when.empty()) return interrupted(when);
+  outputs.Commit();
   std::printf("wrote %s\n", csv.path().c_str());
   if (video) std::printf("wrote %s (%ld frames)\n", out.File("video.mp4").c_str(), video->frames());
   if (!figures.empty()) std::printf("wrote %s\n", FileList(figures).c_str());

@@ -13,6 +13,7 @@
 #include "flotilla/generate.h"
 #include "flotilla/hash.h"
 #include "flotilla/output_file.h"
+#include "flotilla/run_session.h"
 
 namespace flotilla {
 namespace {
@@ -54,7 +55,7 @@ Checkpoint Take(const Scene& scene, const Simulation& simulation) {
   Checkpoint c;
   c.scene_path = scene.path();
   c.scene_fnv1a64 = scene.fnv1a64();
-  c.settings = Settings(scene);
+  c.settings = RunSettingValues(scene, Settings(scene));
   c.checkpoint_every = 1;
   c.simulation = simulation.GetState();
   c.runner.step = simulation.GetState().steps;
@@ -100,8 +101,7 @@ void BM_CheckpointResume(benchmark::State& state) {
     std::stringstream bytes;
     bytes << in.rdbuf();
     const Checkpoint c = ParseCheckpoint(bytes.str(), path);
-    CheckCheckpointFits(c, scene, path);
-    auto simulation = MakeSimulation(scene, c.settings);
+    auto simulation = MakeSimulation(scene, ResumedSettings(c, scene, path, std::nullopt, "--duration"));
     simulation->SetState(c.simulation);
     benchmark::DoNotOptimize(simulation->time());
   }

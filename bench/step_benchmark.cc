@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 
+#include "flotilla/fleet_footprints.h"
 #include "flotilla/generate.h"
 #include "flotilla/hydrodynamics.h"
 #include "flotilla/simulation.h"
@@ -126,6 +127,41 @@ void BM_ClosedLoopStep(benchmark::State& state) {
   Counters(state, n);
 }
 
+// what the runner adds to each step for hull contacts (flotilla/collision_check step): every
+// footprint placed at its vessel's pose, and the pairs closer than the band (0: contacts) found
+// through the grid; the fleet at its initial poses (the lattice, followers near their places)
+void BM_FootprintCheck(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Scene& scene = SceneOf(n);
+  FleetFootprints fleet(scene.footprints());
+  std::vector<NearPair> near;
+  const double band = static_cast<double>(state.range(1));
+  std::vector<AgentMotion> poses;  // as the engines hand them to the runner, cos and sin known
+  for (const Agent& agent : scene.agents()) {
+    const VesselState& p = agent.initial;
+    poses.push_back(MotionOf(p.x, p.y, p.psi, p.u, p.v, p.r, 0));
+  }
+  for (auto _ : state) {
+    for (size_t a = 0; a < scene.agents().size(); ++a) {
+      fleet.Place(a, poses[a].x, poses[a].y, Heading(poses[a].cos_psi, poses[a].sin_psi));
+    }
+    fleet.Near(band, &near);
+    benchmark::DoNotOptimize(near.data());
+  }
+  state.counters["pairs"] = static_cast<double>(near.size());
+  Counters(state, n);
+}
+
+// what the runner adds to each sample: the closest pair of the whole fleet's footprints (a sweep)
+void BM_FootprintClosest(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Scene& scene = SceneOf(n);
+  FleetFootprints fleet(scene.footprints());
+  for (size_t a = 0; a < scene.agents().size(); ++a) fleet.Place(a, scene.agents()[a].initial.x, scene.agents()[a].initial.y, scene.agents()[a].initial.psi);
+  for (auto _ : state) benchmark::DoNotOptimize(fleet.Closest());
+  Counters(state, n);
+}
+
 // the same closed loop on the analytic model (one RK4 over every vessel and controller)
 void BM_AnalyticStep(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
@@ -151,6 +187,8 @@ BENCHMARK(BM_ClosedLoopStep)
     ->ArgNames({"N", "law", "threads", "euler", "single"})
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
+BENCHMARK(BM_FootprintCheck)->ArgsProduct({{1000, 10000, 100000}, {0, 1}})->ArgNames({"N", "band"})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FootprintClosest)->Arg(1000)->Arg(10000)->Arg(100000)->ArgName("N")->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_AnalyticStep)->ArgsProduct({{4, 10, 100, 1000}, {0, 1}})->ArgNames({"N", "law"})->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -31,7 +31,7 @@ void PassiveCallback(const mjModel* m, mjData* d) {
     if (DataContext* context = GetDataContext(m, d)) {
       // an engine's data: its own hydrodynamics, found from d alone
       if (context->hydrodynamics) {
-        context->hydrodynamics->Apply(m, d, context->first_vessel);
+        context->hydrodynamics->Apply(m, d, context->first_vessel, context->headings);
         ++context->passives;
       }
     } else if (const Hydrodynamics* hydro = GetRegistry().Find(m)) {
@@ -271,7 +271,7 @@ void WriteMassBlock(const mjModel* m, mjData* d, int dof, const double w[3][3]) 
 
 }  // namespace
 
-void Hydrodynamics::Apply(const mjModel* m, mjData* d, int first) const {
+void Hydrodynamics::Apply(const mjModel* m, mjData* d, int first, const KnownHeading* known) const {
   for (size_t k = 0; k < vessels_.size(); ++k) {
     const VesselBinding& v = vessels_[k];
     if (v.kinematic) {
@@ -285,7 +285,8 @@ void Hydrodynamics::Apply(const mjModel* m, mjData* d, int first) const {
     const mjtNum* qvel = d->qvel + v.dof_adr;
 
     // body-frame velocity nu = J^T qdot, J = blockdiag(R(q_yaw), 1) in the slide axes' frame
-    const Heading J(d->qpos[v.qpos_adr + 2]);
+    const double yaw = d->qpos[v.qpos_adr + 2];
+    const Heading J = known ? known[k].At(yaw) : Heading(yaw);
     const double c = J.c, s = J.s;
     const Eigen::Vector2d body = J.ToBody(qvel[0], qvel[1]);
     const double u = body.x(), vv = body.y(), r = qvel[2];
@@ -312,7 +313,7 @@ void Hydrodynamics::Apply(const mjModel* m, mjData* d, int first) const {
       // the hull's terms see the velocity relative to the water (Coriolis' frame part included:
       // it is linear in the velocity); a varying current also drags the hull along with M R^T V_c'
       const FlowVelocity cv = current->At(d->time);
-      const Heading R(state.psi);
+      const Heading R = known ? known[k].At(state.psi) : Heading(state.psi);
       const Eigen::Vector2d water = R.ToBody(cv.vx, cv.vy);
       nu.u -= water.x();
       nu.v -= water.y();

@@ -506,7 +506,7 @@ RunSettings WithOverrides(const PyScene& s, const py::kwargs& overrides) {
 
 py::dict SettingsDict(const Scene& scene, const RunSettings& s) {
   py::dict d;
-  for (const SettingSpec& spec : RunSettingSchema()) d[py::str(spec.name)] = ToPythonValue(spec.get(scene, s));
+  for (const auto& [name, v] : RunSettingValues(scene, s)) d[py::str(name)] = ToPythonValue(v);
   return d;
 }
 
@@ -897,7 +897,7 @@ PYBIND11_MODULE(_flotilla, m) {
 
   py::class_<PyState>(m, "State", "a run's whole state where it ended: Scene.run(resume=state) goes on from it")
       .def_property_readonly("time", [](const PyState& s) {
-        return static_cast<double>(s.checkpoint->runner.step) * s.checkpoint->settings.timestep;
+        return static_cast<double>(s.checkpoint->runner.step) * CheckpointTimestep(*s.checkpoint);
       })
       .def("save", [](const PyState& s, const std::string& path) {
         WriteFileAtomically(CheckedPath(path, "State.save"), SerializeCheckpoint(*s.checkpoint));
@@ -910,7 +910,7 @@ PYBIND11_MODULE(_flotilla, m) {
       }, py::arg("path"), "reads a checkpoint file (State.save's, or a run directory's checkpoint.bin)")
       .def("__repr__", [](const PyState& s) {
         return "<flotilla.State of '" + s.checkpoint->scene_path + "' at t = " +
-               std::to_string(static_cast<double>(s.checkpoint->runner.step) * s.checkpoint->settings.timestep) + " s>";
+               std::to_string(static_cast<double>(s.checkpoint->runner.step) * CheckpointTimestep(*s.checkpoint)) + " s>";
       });
 
   py::class_<PyResult>(m, "Result", "a finished run: numpy arrays by sample (rows) and agent (columns)")

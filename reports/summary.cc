@@ -9,15 +9,16 @@
 namespace flotilla {
 namespace {
 
+constexpr size_t kSafetyEvents = 1000;  // contacts listed in summary.json (all are counted)
+
 nlohmann::json Optional(const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); }
 
 }  // namespace
 
 nlohmann::json RunSettingsJson(const Scene& scene, const RunSettings& settings) {
   nlohmann::json j = nlohmann::json::object();
-  for (const SettingSpec& spec : RunSettingSchema()) {
-    const SettingValue v = spec.get(scene, settings);
-    nlohmann::json& value = j[spec.name];
+  for (const auto& [name, v] : RunSettingValues(scene, settings)) {
+    nlohmann::json& value = j[name];
     switch (v.kind) {
       case SettingValue::Kind::kNumber: value = v.number; break;
       case SettingValue::Kind::kInteger: value = v.integer; break;
@@ -25,7 +26,7 @@ nlohmann::json RunSettingsJson(const Scene& scene, const RunSettings& settings) 
       case SettingValue::Kind::kText: value = v.text; break;
       case SettingValue::Kind::kGains:
         value = nlohmann::json::object();
-        for (const auto& [name, x] : v.gains) value[name] = x;
+        for (const auto& [gain, x] : v.gains) value[gain] = x;
         break;
       case SettingValue::Kind::kNone:
       case SettingValue::Kind::kOther: value = nullptr; break;
@@ -143,6 +144,44 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
                                  {"time", result.closest.time}};
   }
   j["fleet"] = fleet;
+  // the hulls' footprints: contacts (the first kSafetyEvents of them listed), near misses, the
+  // closest approach (negative: the deepest overlap)
+  const SafetyResult& safety = result.safety;
+  auto time_or_null = [](double t) { return std::isnan(t) ? nlohmann::json(nullptr) : nlohmann::json(t); };
+  // b counts the obstacles after the agents
+  auto name = [&](int k) {
+    const size_t i = static_cast<size_t>(k);
+    return i < result.agents.size() ? result.agents[i].name : scene.obstacles()[i - result.agents.size()].name;
+  };
+  nlohmann::json events = nlohmann::json::array();
+  double deepest = 0;
+  for (const CollisionEvent& e : safety.collisions) {
+    deepest = std::max(deepest, e.deepest);
+    if (events.size() >= kSafetyEvents) continue;
+    events.push_back({{"between", {name(e.a), name(e.b)}},
+                      {"start", e.start}, {"end", time_or_null(e.end)}, {"deepest", e.deepest}, {"deepest_time", e.deepest_time}});
+  }
+  nlohmann::json s = {{"check", scene.collision_check() == Scene::CollisionCheck::kStep ? "step" : "sample"},
+                      {"collisions", safety.collision_count},
+                      {"contacts", safety.collisions.size()},
+                      {"debounce", SafetyResult::kDebounce},
+                      {"time_in_collision", safety.time_in_collision},
+                      {"deepest_penetration", deepest},
+                      {"near_miss", scene.near_miss()},
+                      {"near_misses", safety.near_misses},
+                      {"events", events}};
+  if (safety.closest.a >= 0) {
+    s["closest_approach"] = {{"distance", safety.closest.distance},
+                             {"between", {name(safety.closest.a), name(safety.closest.b)}},
+                             {"time", safety.closest.time}};
+  }
+  s["obstacles"] = safety.obstacles;
+  if (safety.obstacle_clearance.a >= 0) {
+    s["obstacle_clearance"] = {{"distance", safety.obstacle_clearance.distance},
+                               {"between", {name(safety.obstacle_clearance.a), name(safety.obstacle_clearance.b)}},
+                               {"time", safety.obstacle_clearance.time}};
+  }
+  j["safety"] = s;
   return j;
 }
 

@@ -231,12 +231,13 @@ void CheckKeys(const CustomReader& custom, const std::map<std::string, int>& ves
                                   "flotilla/waves", "flotilla/wave_harmonics", "flotilla/hull_error",
                                   "flotilla/settling_time", "flotilla/settle_thresholds", "flotilla/control_rate",
                                   "flotilla/sensor_noise", "flotilla/sensor_bias", "flotilla/links",
-                                  "flotilla/disturbance_scale"};
+                                  "flotilla/disturbance_scale", "flotilla/near_miss"};
     for (const std::string& law : LawNames()) keys.insert(GainsKey(law));  // also laws registered by users
     return keys;
   }();
   const std::set<std::string> kTexts = {"flotilla/leaders", "flotilla/leader_motion", "flotilla/law", "flotilla/leader_path",
-                                        "flotilla/rotation", "flotilla/law_library"};
+                                        "flotilla/rotation", "flotilla/law_library", "flotilla/collision_check",
+                                        "flotilla/obstacles"};
   static const std::set<std::string> kVesselKeys = {"w_u", "w_v", "w_r", "initial_velocity", "initial_offset", "theta0",
                                                     "upsilon0", "eta0",
                                                     "hull_error", "actuators/F_min", "actuators/F_max", "actuators/T_min",
@@ -805,6 +806,7 @@ struct Scene::Loader {
 
   void Run() {
     BindVessels();
+    Footprints();
     Roles();
     LeaderPath();
     Law();
@@ -813,6 +815,7 @@ struct Scene::Loader {
     Sensing();
     Outputs();
     Agents();
+    Obstacles();
     NominalHulls();
     Actuators();
     Triangles();
@@ -820,6 +823,7 @@ struct Scene::Loader {
   }
 
   void BindVessels();
+  void Footprints();
   void Roles();
   void LeaderPath();
   void Law();
@@ -828,6 +832,7 @@ struct Scene::Loader {
   void Sensing();
   void Outputs();
   void Agents();
+  void Obstacles();
   void NominalHulls();
   void Actuators();
   void Triangles();
@@ -1171,6 +1176,15 @@ void Scene::Loader::Outputs() {
     }
     scene.sample_period_ = (*s)[0];
   }
+  if (auto check = custom.Text("flotilla/collision_check")) {
+    if (*check == "step") scene.collision_check_ = CollisionCheck::kStep;
+    else if (*check == "sample") scene.collision_check_ = CollisionCheck::kSample;
+    else custom.Fail("custom text 'flotilla/collision_check'", "'" + *check + "' is neither 'step' nor 'sample'");
+  }
+  if (auto band = custom.Numeric("flotilla/near_miss", 1, "m: footprints closer than this, never touching, are a near miss")) {
+    if (!((*band)[0] >= 0 && (*band)[0] <= 1e6)) custom.Fail("custom numeric 'flotilla/near_miss'", Num((*band)[0]) + " m must be in [0, 1e6]");
+    scene.near_miss_ = (*band)[0];
+  }
 }
 
 // each vessel's initial state and the leaders' trajectory
@@ -1253,6 +1267,58 @@ void Scene::Loader::Agents() {
 }
 
 // the hull each controller assumes
+void Scene::Loader::Footprints() {
+  for (size_t a = 0; a < scene.vessels_.size(); ++a) {
+    const VesselBinding& v = scene.vessels_[a];
+    try {
+      scene.footprints_.push_back(HullFootprint(scene.part_model(a), v.hull_geom));
+    } catch (const std::invalid_argument& e) {
+      throw SceneError(scene.path_ + ": vessel '" + v.name + "': its hull: " + e.what());
+    }
+  }
+}
+
+// the static geoms the vessels must keep clear of: in the worldbody, named by flotilla/obstacles
+void Scene::Loader::Obstacles() {
+  const auto names = custom.Text("flotilla/obstacles");
+  if (!names) return;
+  const std::string element = "custom text 'flotilla/obstacles'";
+  std::istringstream words(*names);
+  for (std::string name; words >> name;) {
+    for (const Obstacle& o : scene.obstacles_) {
+      if (o.name == name) custom.Fail(element, "names geom '" + name + "' twice");
+    }
+    const mjModel* holder = nullptr;
+    int geom = -1;
+    for (const auto& part : scene.parts_) {
+      geom = mj_name2id(part.get(), mjOBJ_GEOM, name.c_str());
+      if (geom >= 0) {
+        holder = part.get();
+        break;
+      }
+    }
+    if (!holder) custom.Fail(element, "names geom '" + name + "', which the scene does not have");
+    if (holder->geom_bodyid[geom] != 0) custom.Fail(element, "names geom '" + name + "', which is not in the worldbody (an obstacle stays put)");
+    Obstacle obstacle{name, {}};
+    try {
+      obstacle.footprint = HullFootprint(holder, geom);
+    } catch (const std::invalid_argument& e) {
+      custom.Fail(element, "geom '" + name + "' as an obstacle: " + e.what());
+    }
+    // no vessel may start inside it
+    const PlacedFootprint placed(obstacle.footprint, 0, 0, 0);
+    for (size_t a = 0; a < scene.agents_.size(); ++a) {
+      const VesselState& p = scene.agents_[a].initial;
+      const double s = SignedSeparation(PlacedFootprint(scene.footprints_[a], p.x, p.y, p.psi), placed).distance;
+      if (s < 0) {
+        custom.Fail(element, "vessel '" + scene.agents_[a].name + "' starts inside obstacle '" + name + "' (overlapping it by " + Num(-s) + " m)");
+      }
+    }
+    scene.obstacles_.push_back(std::move(obstacle));
+  }
+  if (scene.obstacles_.empty()) custom.Fail(element, "names no geom");
+}
+
 void Scene::Loader::NominalHulls() {
   // the hull each controller assumes: the true one, unless a mismatch is asked for
   const std::string kErrorMeaning = "relative errors of the controller's hull: one for every inertia and damping parameter, or "

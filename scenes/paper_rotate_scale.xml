@@ -44,6 +44,8 @@
 
   <custom>
     <text name="flotilla/leaders" data="usv1 usv2"/>
+    <!-- the channel the formation shrinks to pass: its walls are obstacles, contacts with them are counted -->
+    <text name="flotilla/obstacles" data="channel_south channel_north"/>
     <text name="flotilla/leader_motion" data="prescribed"/>
     <numeric name="flotilla/v0" data="0.4 0.1"/>
     <numeric name="flotilla/rotation_rate" data="0.01"/>

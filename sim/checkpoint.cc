@@ -5,18 +5,25 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <limits>
 
 #include "flotilla/hash.h"
+#include "flotilla/settings.h"
 
 namespace flotilla {
 namespace {
 
 constexpr char kMagic[] = "FLOTILLA CHECKPOINT\n";  // 20 bytes, then the format number
-constexpr uint32_t kFormat = 1;                     // raised with every change of the layout below
+constexpr uint32_t kFormat = 4;                     // raised with every change of the layout below
 static_assert(sizeof(double) == 8 && std::numeric_limits<double>::is_iec559, "doubles are IEEE 754 binary64");
+
+std::string Shortest(double x) {
+  char text[32];
+  return std::string(text, std::to_chars(text, text + sizeof(text), x).ptr);
+}
 
 class Writer {
  public:
@@ -45,6 +52,12 @@ class Writer {
   void Vec(const Vec2& v) {
     F64(v.x());
     F64(v.y());
+  }
+  void Approach(const ClosestApproach& c) {
+    F64(c.distance);
+    F64(c.time);
+    I64(c.a);
+    I64(c.b);
   }
   std::string& bytes() { return out_; }
 
@@ -118,53 +131,77 @@ class Reader {
   size_t at_ = 0;
 };
 
-void WriteSettings(Writer& w, const RunSettings& s) {
-  w.Str(s.law);
-  w.F64(s.duration);
-  w.F64(s.timestep);
-  w.F64(s.sample_period);
-  w.Bool(s.sample_period_given);
-  w.F64(s.boundary_layer);
-  w.OptF64(s.gamma);
-  w.U64(s.gains.size());
-  for (const auto& [name, value] : s.gains) {
+// each setting of the schema by name, with its value's kind and the value
+void WriteSettings(Writer& w, const SettingValues& settings) {
+  using Kind = SettingValue::Kind;
+  w.U64(settings.size());
+  for (const auto& [name, v] : settings) {
     w.Str(name);
-    w.F64(value);
+    w.U64(static_cast<uint64_t>(v.kind));
+    switch (v.kind) {
+      case Kind::kNumber: w.F64(v.number); break;
+      case Kind::kInteger: w.I64(v.integer); break;
+      case Kind::kBool: w.Bool(v.truth); break;
+      case Kind::kText: w.Str(v.text); break;
+      case Kind::kGains:
+        w.U64(v.gains.size());
+        for (const auto& [gain, x] : v.gains) {
+          w.Str(gain);
+          w.F64(x);
+        }
+        break;
+      case Kind::kNone:
+      case Kind::kOther: break;
+    }
   }
-  w.Bool(s.disturbances);
-  w.U64(s.seed);
-  w.OptF64(s.settling_time);
-  w.Doubles(s.settle_thresholds);
-  w.Bool(s.euler);
-  w.I64(s.threads);
-  w.U64(s.engine == RunSettings::Engine::kSingleModel ? 1 : 0);
 }
 
-RunSettings ReadSettings(Reader& r) {
-  RunSettings s;
-  s.law = r.Str();
-  s.duration = r.F64();
-  s.timestep = r.F64();
-  s.sample_period = r.F64();
-  s.sample_period_given = r.Bool();
-  s.boundary_layer = r.F64();
-  s.gamma = r.OptF64();
-  for (size_t i = 0, n = r.Count(16); i < n; ++i) {
+// the schema's settings, each once and in its order (a checkpoint of this version has them all)
+SettingValues ReadSettings(Reader& r) {
+  using Kind = SettingValue::Kind;
+  const auto& schema = RunSettingSchema();
+  SettingValues settings;
+  const size_t n = r.Count(9);
+  if (n != schema.size()) r.Fail(std::to_string(n) + " settings, not this Flotilla's " + std::to_string(schema.size()));
+  for (size_t i = 0; i < n; ++i) {
     std::string name = r.Str();
-    s.gains.emplace_back(std::move(name), r.F64());
+    if (name != schema[i].name) r.Fail("setting " + std::to_string(i) + " is '" + name.substr(0, 40) + "', not '" + schema[i].name + "'");
+    SettingValue v;
+    const uint64_t kind = r.U64();
+    if (kind > static_cast<uint64_t>(Kind::kGains)) r.Fail("setting '" + name + "' has an unknown kind of value");
+    v.kind = static_cast<Kind>(kind);
+    switch (v.kind) {
+      case Kind::kNumber:
+        v.number = r.F64();
+        v.given = Shortest(v.number);
+        break;
+      case Kind::kInteger:
+        v.integer = r.I64();
+        v.number = static_cast<double>(v.integer);
+        v.given = std::to_string(v.integer);
+        break;
+      case Kind::kBool:
+        v.truth = r.Bool();
+        v.given = v.truth ? "True" : "False";
+        break;
+      case Kind::kText:
+        v.text = r.Str();
+        v.given = "'" + v.text.substr(0, 80) + "'";
+        break;
+      case Kind::kGains:
+        for (size_t k = 0, gains = r.Count(16); k < gains; ++k) {
+          std::string gain = r.Str();
+          v.gains.emplace_back(std::move(gain), r.F64());
+        }
+        break;
+      case Kind::kNone:
+        v.given = "None";
+        break;
+      case Kind::kOther: break;
+    }
+    settings.emplace_back(std::move(name), std::move(v));
   }
-  s.disturbances = r.Bool();
-  s.seed = r.U64();
-  s.settling_time = r.OptF64();
-  s.settle_thresholds = r.Doubles();
-  s.euler = r.Bool();
-  const int64_t threads = r.I64();
-  if (threads < 1 || threads > 1024) r.Fail("threads = " + std::to_string(threads));
-  s.threads = static_cast<int>(threads);
-  const uint64_t engine = r.U64();
-  if (engine > 1) r.Fail("an unknown engine");
-  s.engine = engine == 1 ? RunSettings::Engine::kSingleModel : RunSettings::Engine::kVesselModels;
-  return s;
+  return settings;
 }
 
 void WriteObservation(Writer& w, const FollowerObservation& o) {
@@ -262,10 +299,7 @@ void WriteRunner(Writer& w, const RunnerState& s) {
   w.F64(r.shape_error_late_max);
   w.F64(r.settling_time);
   w.Doubles(r.settle_thresholds);
-  w.F64(r.closest.distance);
-  w.F64(r.closest.time);
-  w.I64(r.closest.a);
-  w.I64(r.closest.b);
+  w.Approach(r.closest);
   w.U64(r.agents.size());
   for (const AgentSummary& a : r.agents) {
     w.Str(a.name);
@@ -285,6 +319,27 @@ void WriteRunner(Writer& w, const RunnerState& s) {
   w.F64(s.next_progress);
   w.F64(s.next_checkpoint);
   w.I64(s.settled_samples);
+  const SafetyResult& safety = r.safety;
+  w.U64(safety.collisions.size());
+  for (const CollisionEvent& e : safety.collisions) {
+    w.I64(e.a);
+    w.I64(e.b);
+    for (double x : {e.start, e.end, e.deepest, e.deepest_time}) w.F64(x);
+  }
+  w.I64(safety.collision_count);
+  w.F64(safety.time_in_collision);
+  w.Approach(safety.closest);
+  w.I64(safety.near_misses);
+  w.Approach(safety.obstacle_clearance);
+  w.I64(safety.obstacles);
+  w.U64(s.open_collisions.size());
+  for (int e : s.open_collisions) w.I64(e);
+  w.U64(s.near.size());
+  for (const NearEncounter& e : s.near) {
+    w.I64(e.a);
+    w.I64(e.b);
+    w.Bool(e.touched);
+  }
 }
 
 RunnerState ReadRunner(Reader& r) {
@@ -326,10 +381,88 @@ RunnerState ReadRunner(Reader& r) {
   s.next_progress = r.F64();
   s.next_checkpoint = r.F64();
   s.settled_samples = r.I64();
+  const int64_t agents_count = static_cast<int64_t>(result.agents.size());
+  auto pair = [&](int64_t a, int64_t b, const char* what) {
+    if (!(a >= 0 && a < b && b < agents_count)) r.Fail(std::string(what) + " names no two agents");
+  };
+  SafetyResult& safety = s.result.safety;
+  safety.collisions.resize(r.Count(48));
+  std::vector<std::pair<int64_t, int64_t>> collision_pairs;  // checked once the obstacles are known
+  for (CollisionEvent& e : safety.collisions) {
+    const int64_t a = r.I64(), b = r.I64();
+    collision_pairs.emplace_back(a, b);
+    e.a = static_cast<int>(a);
+    e.b = static_cast<int>(b);
+    for (double* x : {&e.start, &e.end, &e.deepest, &e.deepest_time}) *x = r.F64();
+  }
+  safety.collision_count = r.I64();
+  safety.time_in_collision = r.F64();
+  safety.closest.distance = r.F64();
+  safety.closest.time = r.F64();
+  const int64_t sa = r.I64(), sb = r.I64();
+  if (!(sa == -1 && sb == -1)) pair(sa, sb, "the closest pair of footprints");
+  safety.closest.a = static_cast<int>(sa);
+  safety.closest.b = static_cast<int>(sb);
+  safety.near_misses = r.I64();
+  safety.obstacle_clearance.distance = r.F64();
+  safety.obstacle_clearance.time = r.F64();
+  const int64_t oa = r.I64(), ob = r.I64();
+  safety.obstacles = r.I64();
+  if (!(safety.obstacles >= 0 && safety.obstacles <= (int64_t{1} << 30))) r.Fail("a count of obstacles of " + std::to_string(safety.obstacles));
+  auto vessel_and_obstacle = [&](int64_t a, int64_t b, const char* what) {
+    if (!(a >= 0 && a < agents_count && ((a < b && b < agents_count) || (b >= agents_count && b - agents_count < safety.obstacles)))) {
+      r.Fail(std::string(what) + " names no two agents or an agent and an obstacle");
+    }
+  };
+  for (const auto& [a, b] : collision_pairs) vessel_and_obstacle(a, b, "a collision");
+  if (!(oa == -1 && ob == -1)) {
+    vessel_and_obstacle(oa, ob, "the closest obstacle");
+    if (ob < agents_count) r.Fail("the closest obstacle is a vessel");
+  }
+  safety.obstacle_clearance.a = static_cast<int>(oa);
+  safety.obstacle_clearance.b = static_cast<int>(ob);
+  s.open_collisions.resize(r.Count(8));
+  for (int& e : s.open_collisions) {
+    const int64_t k = r.I64();
+    if (!(k >= 0 && k < static_cast<int64_t>(safety.collisions.size()))) r.Fail("an open collision that is not one of the run's");
+    e = static_cast<int>(k);
+  }
+  // the contacts open now: in pair order, each still open (no end), and every open one listed
+  std::vector<bool> listed(safety.collisions.size(), false);
+  for (size_t i = 0; i < s.open_collisions.size(); ++i) {
+    const CollisionEvent& e = safety.collisions[static_cast<size_t>(s.open_collisions[i])];
+    if (!std::isnan(e.end)) r.Fail("an open collision that has ended");
+    if (i > 0) {
+      const CollisionEvent& before = safety.collisions[static_cast<size_t>(s.open_collisions[i - 1])];
+      if (!(std::make_pair(before.a, before.b) < std::make_pair(e.a, e.b))) r.Fail("open collisions out of pair order");
+    }
+    listed[static_cast<size_t>(s.open_collisions[i])] = true;
+  }
+  for (size_t i = 0; i < safety.collisions.size(); ++i) {
+    if (std::isnan(safety.collisions[i].end) && !listed[i]) r.Fail("a collision without an end that is not open");
+  }
+  s.near.resize(r.Count(17));
+  for (NearEncounter& e : s.near) {
+    const int64_t a = r.I64(), b = r.I64();
+    vessel_and_obstacle(a, b, "a near encounter");
+    e.a = static_cast<int>(a);
+    e.b = static_cast<int>(b);
+    e.touched = r.Bool();
+  }
+  for (size_t i = 1; i < s.near.size(); ++i) {
+    if (!(std::make_pair(s.near[i - 1].a, s.near[i - 1].b) < std::make_pair(s.near[i].a, s.near[i].b))) r.Fail("near encounters out of pair order");
+  }
   return s;
 }
 
 }  // namespace
+
+double CheckpointTimestep(const Checkpoint& c) {
+  for (const auto& [name, v] : c.settings) {
+    if (name == "dt" && v.kind == SettingValue::Kind::kNumber) return v.number;
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
 
 std::string SerializeCheckpoint(const Checkpoint& c) {
   Writer w;
@@ -378,7 +511,7 @@ Checkpoint ParseCheckpoint(std::string_view bytes, const std::string& path) {
   c.allow_scene_libraries = r.Bool();
   c.settings = ReadSettings(r);
   c.checkpoint_every = r.F64();
-  if (!(c.checkpoint_every >= c.settings.timestep) || !std::isfinite(c.checkpoint_every)) {
+  if (!(c.checkpoint_every >= CheckpointTimestep(c)) || !std::isfinite(c.checkpoint_every)) {
     r.Fail("a checkpoint interval that is not a number of at least one time step");
   }
   c.simulation = ReadSimulation(r);

@@ -71,6 +71,7 @@ class FleetSimulation : public Simulation {
 
   const FleetController& controller() const override { return controller_; }
   const std::vector<ControlInput>& step_inputs() const override { return step_inputs_; }
+  const std::vector<AgentMotion>& motion() const override { return motion_; }
   const ControllerDiscreteState& discrete_state() const override { return discrete_; }
 
   // a function of the state alone: changes nothing
@@ -203,7 +204,14 @@ void InstallControlCallback();
 void CheckCallbacks();
 
 // one forward pass of a vessels-only model (see mujoco_simulation.cc)
-void VesselForward(const mjModel* m, mjData* d, bool bias_free);
+void VesselForward(const mjModel* m, mjData* d, bool bias_free, bool chain_transmission);
+
+// Whether the MuJoCo is 2.2.2 and every actuator a slide or hinge joint motor or a site motor
+// without a reference site; then ChainTransmission writes what mj_transmission would, bit for bit
+// at a finite state (after mj_kinematics and mj_comPos), without two 3 x nv Jacobians and a
+// whole-row product per site.
+bool HasChainTransmission(const mjModel* m);
+void ChainTransmission(const mjModel* m, mjData* d);
 
 }  // namespace flotilla::internal
 

@@ -69,6 +69,68 @@ std::string GroupXml(const std::vector<std::pair<const mjModel*, const VesselBin
 
 }  // namespace
 
+bool internal::HasChainTransmission(const mjModel* m) {
+  if (mj_version() != 222) return false;  // the arithmetic below is 2.2.2's
+  for (int i = 0; i < m->nu; ++i) {
+    const int id = m->actuator_trnid[2 * i];
+    switch (m->actuator_trntype[i]) {
+      case mjTRN_JOINT:
+        if (m->jnt_type[id] != mjJNT_SLIDE && m->jnt_type[id] != mjJNT_HINGE) return false;
+        break;
+      case mjTRN_SITE:
+        if (m->actuator_trnid[2 * i + 1] != -1) return false;  // a reference site
+        break;
+      default:
+        return false;
+    }
+  }
+  return true;
+}
+
+// mj_transmission's arithmetic (MuJoCo 2.2.2, engine_core_smooth.c), on the dofs of each site's
+// chain only: mj_jac's columns there (cdof, and its cross product with the offset from the
+// subtree's centre of mass), multiplied by the site's wrench in mju_mulMatTVec's order, zero
+// entries skipped as it skips them. Every other entry of the row is MuJoCo's +0: bit for bit for
+// a finite site pose (a non-finite one stays in its own dofs, where MuJoCo's product with the
+// row's zeros would spread NaN over the whole row; the step is refused as diverged either way).
+void internal::ChainTransmission(const mjModel* m, mjData* d) {
+  const int nv = m->nv;
+  mju_zero(d->actuator_moment, m->nu * nv);
+  for (int i = 0; i < m->nu; ++i) {
+    const int id = m->actuator_trnid[2 * i];
+    const mjtNum* gear = m->actuator_gear + 6 * i;
+    mjtNum* row = d->actuator_moment + i * nv;
+    if (m->actuator_trntype[i] == mjTRN_JOINT) {
+      d->actuator_length[i] = d->qpos[m->jnt_qposadr[id]] * gear[0];
+      row[m->jnt_dofadr[id]] = gear[0];
+      continue;
+    }
+    d->actuator_length[i] = 0;
+    mjtNum wrench[6];
+    mju_rotVecMat(wrench, gear, d->site_xmat + 9 * id);
+    mju_rotVecMat(wrench + 3, gear + 3, d->site_xmat + 9 * id);
+    int body = m->site_bodyid[id];
+    mjtNum offset[3];
+    mju_sub3(offset, d->site_xpos + 3 * id, d->subtree_com + 3 * m->body_rootid[body]);
+    while (body && !m->body_dofnum[body]) body = m->body_parentid[body];
+    if (!body) continue;
+    for (int da = m->body_dofadr[body] + m->body_dofnum[body] - 1; da >= 0; da = m->dof_parentid[da]) {
+      const mjtNum* cdof = d->cdof + 6 * da;
+      mjtNum cross[3];
+      mju_cross(cross, cdof, offset);
+      const mjtNum jacp[3] = {cdof[3] + cross[0], cdof[4] + cross[1], cdof[5] + cross[2]};
+      mjtNum translation = 0, rotation = 0;
+      for (int k = 0; k < 3; ++k) {
+        if (wrench[k]) translation += jacp[k] * wrench[k];
+      }
+      for (int k = 0; k < 3; ++k) {
+        if (wrench[3 + k]) rotation += cdof[k] * wrench[3 + k];
+      }
+      row[da] = translation + rotation;
+    }
+  }
+}
+
 // MuJoCo's forward pass without what a fleet's model never uses: cameras and lights, tendons,
 // the rigid mass matrix and its factorisation (the hydrodynamics callback writes the whole
 // M = M_RB + M_A of each vessel into qM and factors it), collisions and constraints (disabled),
@@ -78,10 +140,14 @@ std::string GroupXml(const std::vector<std::pair<const mjModel*, const VesselBin
 // rigid mass matrix is the constant diag(m, m, I_z) (the hydrodynamics refuses any other), so
 // MuJoCo's bias force C(q, q')q' + g(q) is identically zero; mj_comVel (cvel, cdof_dot) and the
 // actuators' velocities feed nothing else there.
-void internal::VesselForward(const mjModel* m, mjData* d, bool bias_free) {
+void internal::VesselForward(const mjModel* m, mjData* d, bool bias_free, bool chain_transmission) {
   mj_kinematics(m, d);
   mj_comPos(m, d);
-  mj_transmission(m, d);
+  if (chain_transmission) {
+    ChainTransmission(m, d);
+  } else {
+    mj_transmission(m, d);
+  }
   if (!bias_free) {
     mju_mulMatVec(d->actuator_velocity, d->actuator_moment, d->qvel, m->nu, m->nv);
     mj_comVel(m, d);
@@ -192,6 +258,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
         if (it == models_.end()) {
           auto model = std::make_unique<GroupModel>(this);
           model->model = CompileXml(xml);
+          model->chain_transmission = internal::HasChainTransmission(model->model);
           HydrodynamicsOptions options;
           options.environment = &environment_;
           // the whole hull by name, d32 and nonlinear terms included (the models have no geoms)
@@ -345,11 +412,13 @@ class MujocoFleetSimulation final : public FleetSimulation {
     std::vector<int> motor_F, motor_T;  // actuator ids of vessel k's inputs
     bool first_in_userdata = false;     // several data share this model: userdata[0] is the first agent
     bool bias_free = false;             // GroupXml's vessels alone: see VesselForward
+    bool chain_transmission = false;    // HasChainTransmission
   };
   struct Group {
     GroupModel* model = nullptr;
     mjData* data = nullptr;
     std::unique_ptr<DataContext> context;  // what the callbacks find in data (a stable address)
+    std::vector<KnownHeading> headings;    // this stage's, by vessel (scratch: reused at the same angle only)
     int first = 0, count = 0;  // agents first .. first + count - 1, bodies v0 ..
     bool at_origin = false;    // every vessel's body sits at the origin, unrotated: qpos is its pose
     std::vector<int> prescribed;  // its maneuvering prescribed leaders, set on their trajectory
@@ -364,6 +433,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
     mjModel* copy = nullptr;
     CallMujoco([source, &copy] { copy = mj_copyModel(nullptr, source); });
     model->model = copy;
+    model->chain_transmission = internal::HasChainTransmission(copy);
     copy->nuserdata += kDataContextSlots;  // the scene's own user data stay where they are
     HydrodynamicsOptions options;
     options.environment = &environment_;
@@ -417,6 +487,8 @@ class MujocoFleetSimulation final : public FleetSimulation {
     group.context->first_vessel = group.first;
     group.context->control = &GroupModel::Control;
     group.context->control_target = group.model;
+    group.headings.resize(static_cast<size_t>(group.count));
+    group.context->headings = group.headings.data();  // the buffer moves with the group
     SetDataContext(m, data, group.context.get());
     for (int k = 0; k < group.count; ++k) {
       SetVesselState(m, group.data, group.model->hydro->vessels()[k], scene_.agents()[group.first + k].initial);
@@ -431,7 +503,8 @@ class MujocoFleetSimulation final : public FleetSimulation {
 
   // each vessel sits at its model's origin, unrotated: its qpos is its world pose, its qvel its
   // world velocity; one sine and cosine serve the body velocity and the hand point
-  AgentMotion MotionOfVessel(const Group& g, int k) const {
+  // `known`: where to keep the heading for the hydrodynamics of this stage
+  AgentMotion MotionOfVessel(const Group& g, int k, KnownHeading* known = nullptr) const {
     if (!g.at_origin) {
       const VesselState v = GetVesselState(g.model->model, g.data, g.model->hydro->vessels()[k]);
       return MotionOf(v.x, v.y, v.psi, v.u, v.v, v.r, hulls_[g.first + k].l);
@@ -439,6 +512,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
     const mjtNum* q = g.data->qpos + 3 * k;
     const mjtNum* qd = g.data->qvel + 3 * k;
     const Heading R(q[2]);
+    if (known) known->Set(q[2], R);
     const double c = R.c, s = R.s, l = hulls_[g.first + k].l;
     AgentMotion m;
     m.x = q[0];
@@ -513,7 +587,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
       }
       g.data->time = t0 + Rk4::kStageTime[s] * h;
       SetPrescribed(g, g.data->time);
-      for (int k = 0; k < g.count; ++k) stage_motion_[s % 2][g.first + k] = MotionOfVessel(g, k);
+      for (int k = 0; k < g.count; ++k) stage_motion_[s % 2][g.first + k] = MotionOfVessel(g, k, &g.headings[k]);
     }
     const int z_begin = controller_.StateOffset(first_agent), z_end = StateEnd(end_agent);
     for (int i = z_begin; i < z_end; ++i) z_stage_[i] = s > 0 ? Rk4::Stage(z0_[i], s, h, kz_[s - 1][i]) : z0_[i];
@@ -531,7 +605,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
         Group& g = groups_[gi];
         DataContext& c = *g.context;
         const long controls = c.controls, passives = c.passives;
-        internal::VesselForward(g.model->model, g.data, g.model->bias_free);
+        internal::VesselForward(g.model->model, g.data, g.model->bias_free, g.model->chain_transmission);
         // the callbacks in place are ours (checked before the step); here: MuJoCo ran each once
         if (c.controls != controls + 1 || c.passives != passives + 1) {
           throw std::runtime_error("MuJoCo's forward pass did not run Flotilla's control and passive callbacks once each (" +

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "flotilla/hash.h"
+#include "flotilla/output_file.h"
 #include "flotilla/settings.h"
 
 namespace flotilla {
@@ -25,7 +26,15 @@ std::string Seconds(double x) {
 RunSettings ResumedSettings(const Checkpoint& checkpoint, const Scene& scene, const std::string& name,
                             std::optional<double> duration, const std::string& duration_label) {
   CheckCheckpointFits(checkpoint, scene, name);
-  RunSettings settings = checkpoint.settings;
+  // its settings as the schema sets them: the same run's, from the same scene
+  RunSettings settings = RunSettings::FromScene(scene);
+  for (const auto& [setting, value] : checkpoint.settings) {
+    try {
+      SetRunSetting(scene, &settings, setting, value);
+    } catch (const std::invalid_argument& e) {
+      throw CheckpointError(name + ": its setting " + setting + ": " + e.what());
+    }
+  }
   const double reached = static_cast<double>(checkpoint.runner.step) * settings.timestep;
   if (duration) {
     if (std::isfinite(*duration) && *duration < reached * (1 - 1e-12)) {
@@ -45,7 +54,7 @@ Checkpoint CheckpointHeader(const Scene& scene, const std::string& scene_as_name
   c.working_directory = resumed ? resumed->working_directory : std::filesystem::current_path().string();
   c.scene_fnv1a64 = scene.fnv1a64();
   c.allow_scene_libraries = allow_scene_libraries;
-  c.settings = settings;
+  c.settings = RunSettingValues(scene, settings);
   c.checkpoint_every = resumed ? resumed->checkpoint_every : every;
   return c;
 }
@@ -76,6 +85,35 @@ RunResult RunSession::Execute(SampleSink* sink, RunOptions options) {
     };
   }
   return RunSimulation(*simulation_, scene_, settings_, sink, options);
+}
+
+void RunOutputs::Add(Output output) { outputs_.push_back(std::move(output)); }
+
+void RunOutputs::Write(double t, const std::vector<AgentSample>& samples) {
+  for (const Output& o : outputs_) {
+    if (!o.sink) continue;
+    try {
+      o.sink->Write(t, samples);
+    } catch (const OutputError&) {
+      if (!write_failure_) write_failure_ = std::current_exception();
+      throw;
+    }
+  }
+}
+
+std::string RunOutputs::Finish(const std::function<bool()>& stop) {
+  for (size_t i = 0; i < outputs_.size(); ++i) {
+    if (i == 0 && stop && stop()) return outputs_[0].while_finishing;
+    if (outputs_[i].finish) outputs_[i].finish();
+    if (stop && stop()) return outputs_[i].while_finishing;
+  }
+  return "";
+}
+
+void RunOutputs::Commit(bool stopped) {
+  for (const Output& o : outputs_) {
+    if ((!stopped || o.kept_when_stopped) && o.commit) o.commit();
+  }
 }
 
 }  // namespace flotilla

@@ -13,6 +13,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "flotilla/fleet_footprints.h"
+
 namespace flotilla {
 
 std::string CsvField(const std::string& text) {
@@ -174,6 +176,94 @@ const char* ToString(RunResult::Status status) {
   return "?";
 }
 
+bool CollisionEvent::operator==(const CollisionEvent& o) const {
+  auto same = [](double x, double y) { return x == y || (std::isnan(x) && std::isnan(y)); };
+  return a == o.a && b == o.b && same(start, o.start) && same(end, o.end) && same(deepest, o.deepest) && same(deepest_time, o.deepest_time);
+}
+
+namespace {
+
+// The footprints at the committed state `motion`, time t: contacts opened, deepened and closed,
+// near-miss encounters begun and ended, the closest approach; `credit` is the time this check
+// stands for (a step, or a sample period), `of_all` asks for the fleet's closest pair too.
+void CheckFootprints(const std::vector<AgentMotion>& motion, double t, double credit, double band, bool of_all, FleetFootprints* fleet,
+                     std::vector<NearPair>* near, RunnerState* state) {
+  for (size_t i = 0; i < motion.size(); ++i) fleet->Place(i, motion[i].x, motion[i].y, Heading(motion[i].cos_psi, motion[i].sin_psi));
+  fleet->Near(band, near);
+  SafetyResult& safety = state->result.safety;
+  std::vector<CollisionEvent>& events = safety.collisions;
+  // contacts: both lists by pair, merged
+  std::vector<int> open;
+  size_t o = 0;
+  auto pair_of = [&](int e) { return std::make_pair(events[static_cast<size_t>(e)].a, events[static_cast<size_t>(e)].b); };
+  for (const NearPair& p : *near) {
+    if (!(p.separation < 0)) continue;
+    const std::pair<int, int> key(p.a, p.b);
+    while (o < state->open_collisions.size() && pair_of(state->open_collisions[o]) < key) {
+      events[static_cast<size_t>(state->open_collisions[o++])].end = t;  // apart now
+    }
+    if (o < state->open_collisions.size() && pair_of(state->open_collisions[o]) == key) {
+      CollisionEvent& e = events[static_cast<size_t>(state->open_collisions[o])];
+      if (-p.separation > e.deepest) {
+        e.deepest = -p.separation;
+        e.deepest_time = t;
+      }
+      open.push_back(state->open_collisions[o++]);
+      continue;
+    }
+    // a new contact; the same collision as the pair's last one if that ended less than kDebounce ago
+    double last_end = -INFINITY;
+    for (auto e = events.rbegin(); e != events.rend(); ++e) {
+      if (e->a == p.a && e->b == p.b) {
+        last_end = e->end;
+        break;
+      }
+    }
+    if (!(t - last_end < SafetyResult::kDebounce)) ++safety.collision_count;
+    events.push_back({p.a, p.b, t, std::numeric_limits<double>::quiet_NaN(), -p.separation, t});
+    open.push_back(static_cast<int>(events.size() - 1));
+  }
+  for (; o < state->open_collisions.size(); ++o) events[static_cast<size_t>(state->open_collisions[o])].end = t;
+  std::sort(open.begin(), open.end(), [&](int x, int y) { return pair_of(x) < pair_of(y); });
+  if (!open.empty()) safety.time_in_collision += credit;
+  state->open_collisions = std::move(open);
+  // near-miss encounters, by pair
+  if (band > 0) {
+    std::vector<NearEncounter> now;
+    size_t k = 0;
+    for (const NearPair& p : *near) {
+      const std::pair<int, int> key(p.a, p.b);
+      while (k < state->near.size() && std::make_pair(state->near[k].a, state->near[k].b) < key) {
+        if (!state->near[k].touched) ++safety.near_misses;
+        ++k;
+      }
+      bool touched = p.separation < 0;
+      if (k < state->near.size() && state->near[k].a == p.a && state->near[k].b == p.b) {
+        touched = touched || state->near[k].touched;
+        ++k;
+      }
+      now.push_back({p.a, p.b, touched});
+    }
+    for (; k < state->near.size(); ++k) {
+      if (!state->near[k].touched) ++safety.near_misses;
+    }
+    state->near = std::move(now);
+  }
+  // the closest approach: of the pairs in the band, and at samples of all
+  const int vessels = static_cast<int>(fleet->size());
+  auto closer = [&](const NearPair& p) {
+    ClosestApproach& c = p.b < vessels ? safety.closest : safety.obstacle_clearance;
+    if (p.a >= 0 && p.separation < c.distance) c = {p.separation, t, p.a, p.b};
+  };
+  for (const NearPair& p : *near) closer(p);
+  if (of_all) {
+    closer(fleet->Closest());
+    closer(fleet->ClosestObstacle());
+  }
+}
+
+}  // namespace
+
 ClosestApproach ClosestPair(const std::vector<AgentSample>& samples) {
   ClosestApproach best;
   std::vector<size_t> order(samples.size());
@@ -238,6 +328,16 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
   const long every = SampleEvery(settings);
   std::vector<AgentSample> samples;
   Eigen::VectorXd hand_points;
+  FleetFootprints fleet(scene.footprints());
+  std::vector<Footprint> obstacles;
+  for (const Scene::Obstacle& o : scene.obstacles()) obstacles.push_back(o.footprint);
+  fleet.SetObstacles(std::move(obstacles));
+  if (!options.resume) state.result.safety.obstacles = static_cast<long>(scene.obstacles().size());
+  if (state.result.safety.obstacles != static_cast<long>(scene.obstacles().size())) {
+    throw std::invalid_argument("the runner state to resume from has another number of obstacles than the scene");
+  }
+  std::vector<NearPair> near;
+  const bool every_step = scene.collision_check() == Scene::CollisionCheck::kStep;
 
   auto take_sample = [&](double t) {
     simulation.Sample(&samples);
@@ -297,6 +397,7 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
 
   try {
     if (!options.resume) {
+      CheckFootprints(simulation.motion(), 0.0, 0.0, scene.near_miss(), true, &fleet, &near, &state);
       take_sample(0.0);
       state.next_checkpoint = options.checkpoint_every;
     }
@@ -323,7 +424,13 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
         s.step_peak_F = std::max(s.step_peak_F, std::fabs(F));
         s.step_peak_T = std::max(s.step_peak_T, std::fabs(T));
       }
-      if (k % every == 0 || k == steps) take_sample(static_cast<double>(k) * settings.timestep);
+      const bool sample_now = k % every == 0 || k == steps;
+      const double t = static_cast<double>(k) * settings.timestep;
+      if (every_step || sample_now) {
+        const double credit = every_step ? h : static_cast<double>(k % every == 0 ? every : k % every) * h;
+        CheckFootprints(simulation.motion(), t, credit, scene.near_miss(), sample_now, &fleet, &near, &state);
+      }
+      if (sample_now) take_sample(t);
       if (options.progress && simulation.time() >= state.next_progress) {
         options.progress(simulation.time(), settings.duration);
         state.next_progress += 0.5;
@@ -348,6 +455,9 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
     result.message = when;
   }
   result.end_time = simulation.time();
+  // an encounter still in the band at the end counts as it stands (the state keeps it open, so a
+  // run extended from this end's checkpoint counts it once, when it ends)
+  for (const NearEncounter& e : state.near) result.safety.near_misses += e.touched ? 0 : 1;
 
   // settle time: the first sample after the last one at or above the threshold
   const double period = static_cast<double>(every) * settings.timestep;

@@ -226,7 +226,13 @@ void CheckRunSettings(const Scene& scene, const RunSettings& s) {
   ControllerSettings(scene, s);
 }
 
-RunSettings RunSettingsWith(const Scene& scene, std::vector<std::pair<std::string, SettingValue>> values) {
+SettingValues RunSettingValues(const Scene& scene, const RunSettings& settings) {
+  SettingValues values;
+  for (const SettingSpec& spec : RunSettingSchema()) values.emplace_back(spec.name, spec.get(scene, settings));
+  return values;
+}
+
+RunSettings RunSettingsWith(const Scene& scene, SettingValues values) {
   std::stable_partition(values.begin(), values.end(), [](const auto& v) { return v.first == "law"; });
   RunSettings s = RunSettings::FromScene(scene);
   for (const auto& [name, value] : values) SetRunSetting(scene, &s, name, value);

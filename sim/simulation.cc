@@ -102,14 +102,22 @@ FleetController::Settings ControllerSettings(const Scene& scene, const RunSettin
                      run.law + "'");
   }
   s.gains = gains ? *gains : law->defaults.empty() ? LawGains() : LawGains(law->gains, law->defaults);
+  // γ is one more gain given, checked with the others by the law
+  std::vector<std::pair<std::string, double>> given = run.gains;
   if (run.gamma) {
     if (!s.gains.Has("gamma")) throw std::invalid_argument("--gamma: law '" + run.law + "' has no gain gamma");
+    // the same value twice is no conflict (a run's settings as the schema gives them have both)
+    bool same = false;
     for (const auto& [name, value] : run.gains) {
-      if (name == "gamma") throw std::invalid_argument("gamma is given twice: as --gamma and as the gain gamma");
+      if (name != "gamma") continue;
+      if (!(value == *run.gamma) || std::signbit(value) != std::signbit(*run.gamma)) {
+        throw std::invalid_argument("gamma is given twice: as --gamma and as the gain gamma, with other values");
+      }
+      same = true;
     }
-    s.gains.Set("gamma", *run.gamma);
+    if (!same) given.emplace_back("gamma", *run.gamma);
   }
-  s.gains = WithGains(*law, s.gains, run.gains);
+  s.gains = WithGains(*law, s.gains, given);
   s.leader_gains = scene.leader_gains();
   s.leaders = scene.leader_motion();
   s.boundary_layer = run.boundary_layer;

@@ -209,7 +209,8 @@ const std::vector<std::string>& StudyMetricNames() {
       "converged", "final_error_max", "final_error_mean", "max_error_max", "rms_settled_max", "settle_time_0.1_max",
       "settle_time_0.01_max", "iae", "ise", "effort_F", "effort_T", "effort_F2", "effort_T2", "peak_F_max", "peak_T_max",
       "step_peak_F_max", "step_peak_T_max", "shape_error_final", "shape_error_late_max", "closest_approach",
-      "gamma_final_max", "saturated_F_max", "saturated_T_max"};
+      "gamma_final_max", "saturated_F_max", "saturated_T_max", "collisions", "time_in_collision", "deepest_penetration",
+      "closest_footprints", "near_misses", "obstacle_clearance"};
   return names;
 }
 
@@ -233,6 +234,8 @@ std::vector<double> StudyMetrics(const RunResult& r, double converged_below) {
     settle01 = a.settle_time_01 ? std::max(settle01, *a.settle_time_01) : nan;
     settle001 = a.settle_time_001 ? std::max(settle001, *a.settle_time_001) : nan;
   }
+  double deepest = 0;
+  for (const CollisionEvent& e : r.safety.collisions) deepest = std::max(deepest, e.deepest);
   const bool completed = r.status == RunResult::Status::kCompleted;
   return {completed && final_max < converged_below ? 1.0 : 0.0,
           final_max,
@@ -256,7 +259,13 @@ std::vector<double> StudyMetrics(const RunResult& r, double converged_below) {
           r.closest.a >= 0 ? r.closest.distance : nan,
           gamma,
           sat_F,
-          sat_T};
+          sat_T,
+          static_cast<double>(r.safety.collision_count),
+          r.safety.time_in_collision,
+          deepest,
+          r.safety.closest.a >= 0 ? r.safety.closest.distance : nan,
+          static_cast<double>(r.safety.near_misses),
+          r.safety.obstacle_clearance.a >= 0 ? r.safety.obstacle_clearance.distance : nan};
 }
 
 Study Study::Load(const std::string& path, const LoadOptions& options) {
@@ -597,19 +606,6 @@ void MakeOwnDirectory(const std::string& path) {
 }
 
 // A run's saved files (CSV, video): a write error there is the study's, not the run's outcome.
-struct SavedOutputs final : SampleSink {
-  void Add(SampleSink* sink) { sinks.Add(sink); }
-  void Write(double t, const std::vector<AgentSample>& samples) override {
-    try {
-      sinks.Write(t, samples);
-    } catch (const OutputError&) {
-      failure = std::current_exception();
-      throw;
-    }
-  }
-  TeeSink sinks;
-  std::exception_ptr failure;
-};
 
 }  // namespace
 
@@ -637,7 +633,7 @@ StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, c
     const RunSettings settings = RunSettingsOf(*scene, duration_, vary_seed_ ? std::optional<uint64_t>(RunSeed(index)) : std::nullopt,
                                                run_values);
     RunSession session(*scene, settings);
-    SavedOutputs sinks;
+    RunOutputs outputs;  // a saved run's: its CSV also when it diverged, its video when it completed
     std::unique_ptr<CsvTrajectoryWriter> csv;
     std::unique_ptr<VideoOutput> video;
     const bool save_csv = std::find(save_csv_.begin(), save_csv_.end(), index) != save_csv_.end();
@@ -645,25 +641,22 @@ StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, c
     if (!save_dir.empty() && (save_csv || save_video)) MakeOwnDirectory(save_dir);
     if (!save_dir.empty() && save_csv) {
       csv = std::make_unique<CsvTrajectoryWriter>(save_dir + "/trajectory.csv", *scene);
-      sinks.Add(csv.get());
+      outputs.Add({csv.get(), [&csv] { csv->Close(); }, [&csv] { csv->Commit(); }, true, ""});
     }
     if (!save_dir.empty() && save_video) {
       video = GetRenderer().video(*scene, save_dir + "/video.mp4", VideoSettings{}, settings.law, settings.duration);
-      sinks.Add(video.get());
+      outputs.Add({video.get(), [&video] { video->Finish(); }, [&video] { video->Commit(); }, false, ""});
     }
     RunOptions options;
     options.stop = stop;
-    const RunResult result = session.Execute(&sinks, options);
-    if (sinks.failure) std::rethrow_exception(sinks.failure);  // the run's outcome is unknown: no row
-    if (result.status == RunResult::Status::kCompleted || result.status == RunResult::Status::kDiverged) {
-      if (csv) {
-        csv->Close();
-        csv->Commit();
-      }
-      if (video && result.status == RunResult::Status::kCompleted) {
-        video->Finish();
-        video->Commit();
-      }
+    const RunResult result = session.Execute(&outputs, options);
+    if (outputs.write_failure()) std::rethrow_exception(outputs.write_failure());  // the run's outcome is unknown: no row
+    // an interrupted run is run again: nothing of it is kept
+    if (result.status == RunResult::Status::kCompleted) {
+      outputs.Finish({});
+      outputs.Commit();
+    } else if (result.status == RunResult::Status::kDiverged) {
+      outputs.Commit(/*stopped=*/true);
     }
     const std::vector<double> metrics = StudyMetrics(result, converged_below_);
     const StudyRow::Outcome outcome = result.status == RunResult::Status::kCompleted   ? StudyRow::kCompleted

@@ -13,6 +13,7 @@
 
 #include "flotilla/checkpoint.h"
 #include "flotilla/hash.h"
+#include "flotilla/run_session.h"
 #include "flotilla/runner.h"
 #include "flotilla/settings.h"
 #include "flotilla/simulation.h"
@@ -119,7 +120,7 @@ TEST_P(EveryEngineState, ARunResumedFromAnyCheckpointEndsAsTheUninterruptedOne) 
     Checkpoint c;
     c.scene_path = scene.path();
     c.scene_fnv1a64 = FileFnv1a(scene.path());
-    c.settings = settings;
+    c.settings = RunSettingValues(scene, settings);
     c.checkpoint_every = 0.37;
     c.simulation = s.GetState();
     c.runner = r;
@@ -133,15 +134,15 @@ TEST_P(EveryEngineState, ARunResumedFromAnyCheckpointEndsAsTheUninterruptedOne) 
 
   for (size_t i : {size_t{0}, size_t{3}, size_t{7}}) {
     const Checkpoint c = ParseCheckpoint(checkpoints[i], "checkpoint.bin");
-    CheckCheckpointFits(c, scene, "checkpoint.bin");
-    EXPECT_EQ(c.settings.seed, settings.seed);
-    EXPECT_EQ(c.settings.law, settings.law);
-    auto b = Make(scene, c.settings, GetParam());
+    const RunSettings resumed = ResumedSettings(c, scene, "checkpoint.bin", std::nullopt, "--duration");
+    EXPECT_EQ(resumed.seed, settings.seed);
+    EXPECT_EQ(resumed.law, settings.law);
+    auto b = Make(scene, resumed, GetParam());
     b->SetState(c.simulation);
     Recorder rest;
     RunOptions resume;
     resume.resume = &c.runner;
-    const RunResult r = RunSimulation(*b, scene, c.settings, &rest, resume);
+    const RunResult r = RunSimulation(*b, scene, resumed, &rest, resume);
     ASSERT_EQ(r.status, RunResult::Status::kCompleted) << r.message;
     ASSERT_EQ(samples_at[i] + rest.samples.size(), whole.samples.size()) << "checkpoint " << i;
     for (size_t k = 0; k < rest.samples.size(); ++k) {
@@ -214,7 +215,7 @@ TEST(Checkpoint, WhatDoesNotBelongIsRefusedWithTheReason) {
   Checkpoint c;
   c.scene_path = scene.path();
   c.scene_fnv1a64 = FileFnv1a(scene.path());
-  c.settings = settings;
+  c.settings = RunSettingValues(scene, settings);
   c.checkpoint_every = 1;
   c.simulation = simulation->GetState();
   c.runner.step = 1;
@@ -242,7 +243,7 @@ TEST(Checkpoint, WhatDoesNotBelongIsRefusedWithTheReason) {
   EXPECT_NE(message(damaged).find("damaged: its checksum does not match"), std::string::npos);
   std::string format = bytes;
   format[20] = 9;  // the format number follows the 20-byte magic
-  EXPECT_NE(message(format).find("a checkpoint of format 9; this Flotilla reads format 1 only"), std::string::npos);
+  EXPECT_NE(message(format).find("a checkpoint of format 9; this Flotilla reads format 4 only"), std::string::npos);
   // another version, with a checksum that fits
   std::string version = bytes;
   const size_t at = version.find(FLOTILLA_VERSION_FOR_TESTS);
@@ -270,8 +271,8 @@ TEST(Checkpoint, WhatDoesNotBelongIsRefusedWithTheReason) {
   EXPECT_NE(message(SerializeCheckpoint(other)).find("agent 2 is 'usv9' in the checkpoint, 'usv3' in the scene"), std::string::npos);
 }
 
-// every setting of the schema survives a checkpoint: a setting added without its two lines in
-// checkpoint.cc fails here
+// every setting of the schema survives a checkpoint, written and set back through the schema
+// alone; a setting the checkpoint lacks, or of another kind, is refused naming it
 TEST(Checkpoint, EverySettingOfTheSchemaIsKept) {
   const Scene scene = Scene::Load(testing::SourceDir() + "/scenes/paper_four_usv.xml");
   SettingValue gains;
@@ -286,11 +287,16 @@ TEST(Checkpoint, EverySettingOfTheSchemaIsKept) {
               {"engine", SettingValue::Text("single", "")}});
   const RunSettings defaults = RunSettings::FromScene(scene);
   Checkpoint c;
-  c.settings = changed;
+  c.scene_fnv1a64 = scene.fnv1a64();
+  c.settings = RunSettingValues(scene, changed);
   c.checkpoint_every = 1;
-  const Checkpoint back = ParseCheckpoint(SerializeCheckpoint(c), "x");
+  c.runner.result.agents.resize(scene.agents().size());
+  for (size_t a = 0; a < scene.agents().size(); ++a) c.runner.result.agents[a].name = scene.agents()[a].name;
+  const Checkpoint read = ParseCheckpoint(SerializeCheckpoint(c), "x");
+  EXPECT_EQ(CheckpointTimestep(read), 0.002);
+  const RunSettings back = ResumedSettings(read, scene, "x", std::nullopt, "--duration");
   for (const SettingSpec& spec : RunSettingSchema()) {
-    const SettingValue was = spec.get(scene, changed), now = spec.get(scene, back.settings), before = spec.get(scene, defaults);
+    const SettingValue was = spec.get(scene, changed), now = spec.get(scene, back), before = spec.get(scene, defaults);
     EXPECT_TRUE(was.number != before.number || was.text != before.text || was.truth != before.truth || was.gains != before.gains ||
                 was.kind != before.kind)
         << spec.name << ": this test must change it";
@@ -300,7 +306,36 @@ TEST(Checkpoint, EverySettingOfTheSchemaIsKept) {
     EXPECT_EQ(was.gains, now.gains) << spec.name;
     EXPECT_EQ(static_cast<int>(was.kind), static_cast<int>(now.kind)) << spec.name;
   }
-  EXPECT_EQ(back.settings.sample_period_given, changed.sample_period_given);
+  EXPECT_EQ(back.sample_period, changed.sample_period);
+  EXPECT_EQ(back.timestep, changed.timestep);
+  EXPECT_EQ(ControllerSettings(scene, back).gains.values(), ControllerSettings(scene, changed).gains.values());
+
+  auto refusal = [&](const Checkpoint& bad) {
+    try {
+      ResumedSettings(ParseCheckpoint(SerializeCheckpoint(bad), "DIR/checkpoint.bin"), scene, "DIR/checkpoint.bin", std::nullopt, "");
+      return std::string("accepted");
+    } catch (const CheckpointError& e) {
+      return std::string(e.what());
+    }
+  };
+  Checkpoint lacking = c;
+  lacking.settings.pop_back();
+  EXPECT_NE(refusal(lacking).find("DIR/checkpoint.bin: not a usable checkpoint: " + std::to_string(c.settings.size() - 1) +
+                                  " settings, not this Flotilla's " + std::to_string(c.settings.size())),
+            std::string::npos)
+      << refusal(lacking);
+  Checkpoint swapped = c;
+  std::swap(swapped.settings[0], swapped.settings[1]);
+  EXPECT_NE(refusal(swapped).find("setting 0 is 'gains', not 'law'"), std::string::npos) << refusal(swapped);
+  Checkpoint kind = c;
+  kind.settings[0].second = SettingValue::Number(2, "2");
+  EXPECT_NE(refusal(kind).find("DIR/checkpoint.bin: its setting law: setting 'law' must be a law's name, got 2"), std::string::npos)
+      << refusal(kind);
+  Checkpoint range = c;
+  for (auto& [name, v] : range.settings) {
+    if (name == "threads") v = SettingValue::Integer(65, "65");
+  }
+  EXPECT_NE(refusal(range).find("its setting threads: setting 'threads' = 65 must be in 1 ... 64"), std::string::npos) << refusal(range);
 }
 
 std::string ReadAll(const std::string& path) {

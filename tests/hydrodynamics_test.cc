@@ -543,6 +543,42 @@ TEST(AddedMass, MassMatrixHoldsFullInertiaAndEnergyMatches) {
   for (int i = 0; i < 9; ++i) EXPECT_DOUBLE_EQ(again[i], dense[i]);
 }
 
+// a heading kept with its angle is reused at exactly that angle (its bits: not at -0 for +0)
+TEST(KnownHeading, IsReusedAtTheSameAngleOnly) {
+  KnownHeading k;
+  EXPECT_EQ(k.At(0.3).c, std::cos(0.3));  // none kept yet
+  k.Set(0.3, Heading(7, 8));               // not the heading of 0.3: shows when it is reused
+  EXPECT_EQ(k.At(0.3).c, 7);
+  EXPECT_EQ(k.At(std::nextafter(0.3, 1.0)).c, std::cos(std::nextafter(0.3, 1.0)));
+  k.Set(0.0, Heading(0.0));
+  EXPECT_TRUE(std::signbit(k.At(-0.0).s));
+  EXPECT_FALSE(std::signbit(k.At(0.0).s));
+}
+
+// the hydrodynamics with the engine's headings: bit for bit as without them, and it uses them
+TEST(KnownHeading, TheHydrodynamicsGivesTheSameForcesWithThem) {
+  Loaded m = LoadWithHulls(OneVessel("paper_usv"));
+  ASSERT_TRUE(m);
+  Hydrodynamics hydro(m.get(), m.options());
+  DataPtr d(mj_makeData(m.get()));
+  SetVesselState(m.get(), d.get(), hydro.vessels()[0], {1, 2, 0.7, 1.0, 0.5, -0.2});
+  mj_kinematics(m.get(), d.get());
+  auto forces = [&](const KnownHeading* known) {
+    mju_zero(d->qfrc_passive, m.get()->nv);
+    hydro.Apply(m.get(), d.get(), 0, known);
+    return std::vector<double>(d->qfrc_passive, d->qfrc_passive + m.get()->nv);
+  };
+  const std::vector<double> without = forces(nullptr);
+  const double yaw = d->qpos[hydro.vessels()[0].qpos_adr + 2];
+  KnownHeading known;
+  known.Set(yaw, Heading(yaw));
+  EXPECT_EQ(forces(&known), without);
+  known.Set(yaw, Heading(0.6, 0.8));
+  EXPECT_NE(forces(&known), without);
+  known.Set(std::nextafter(yaw, 10.0), Heading(0.6, 0.8));  // another angle: not used
+  EXPECT_EQ(forces(&known), without);
+}
+
 // MuJoCo's bias force qfrc_bias for a lone body on slide x, slide y, hinge z with its centre of
 // mass at `ipos`, gravity off, at a moving state
 std::vector<double> RigidBias(const std::string& ipos) {

@@ -453,6 +453,50 @@ TEST(NamedHull, TheHullIsTheFirstGeomWithHullData) {
   EXPECT_EQ(scene.vessels()[2].hull_geom, scene.model()->body_geomadr[body] + 1);
 }
 
+// every vessel's footprint is its hull geom as the plane cuts it, at the geom's place in the body
+TEST(Footprints, AreTheHullGeomsCutByThePlane) {
+  const Scene paper = Scene::Load(testing::SourceDir() + "/scenes/paper_four_usv.xml");
+  for (size_t a = 0; a < paper.agents().size(); ++a) {
+    const Footprint& f = paper.footprint(a);
+    EXPECT_EQ(f.core, Footprint::Core::kRectangle);
+    EXPECT_EQ(f.a, 1.2);
+    EXPECT_EQ(f.b, 0.45);
+    EXPECT_EQ(f.offset.norm(), 0);
+    EXPECT_EQ(f.yaw, 0);
+  }
+  const Scene cybership = Scene::Load(testing::SourceDir() + "/scenes/cybership2_four.xml");
+  EXPECT_EQ(cybership.footprint(0).core, Footprint::Core::kEllipse);
+  EXPECT_EQ(cybership.footprint(0).a, 0.6275);
+  EXPECT_EQ(cybership.footprint(0).b, 0.145);
+  const std::string hull = "<geom/><site name=\"usv3\"/>";
+  // the body's inertia given, so that the geom's shape and place are the footprint's alone
+  const std::string inertial = "<inertial pos=\"0 0 0\" mass=\"180\" diaginertia=\"15 90 98.55\"/>";
+  const Scene turned = testing::LoadSceneXml(
+      testing::ShippedSceneWith("paper_four_usv.xml", hull, inertial + "<geom pos=\"0.3 0.1 0\" euler=\"0 0 30\"/><site name=\"usv3\"/>"));
+  EXPECT_NEAR(turned.footprint(2).yaw, M_PI / 6, 1e-12);
+  EXPECT_EQ(turned.footprint(2).offset, Eigen::Vector2d(0.3, 0.1));
+  const Scene lying = testing::LoadSceneXml(testing::ShippedSceneWith(
+      "paper_four_usv.xml", hull, inertial + "<geom type=\"capsule\" size=\"0.45 0.8\" euler=\"0 90 0\"/><site name=\"usv3\"/>"));
+  EXPECT_EQ(lying.footprint(2).core, Footprint::Core::kSegment);
+  EXPECT_NEAR(lying.footprint(2).a, 0.8, 1e-12);
+  EXPECT_NEAR(lying.footprint(2).radius, 0.45, 1e-12);
+  EXPECT_NEAR(lying.footprint(2).yaw, 0, 1e-12);
+  const Scene upright = testing::LoadSceneXml(testing::ShippedSceneWith(
+      "paper_four_usv.xml", hull, inertial + "<geom type=\"cylinder\" size=\"0.6 0.2\"/><site name=\"usv3\"/>"));
+  EXPECT_EQ(upright.footprint(2).core, Footprint::Core::kPoint);
+  EXPECT_EQ(upright.footprint(2).radius, 0.6);
+}
+
+TEST(Footprints, ATiltedHullIsRefusedNamingTheVessel) {
+  try {
+    testing::LoadSceneXml(testing::ShippedSceneWith("paper_four_usv.xml", "<geom/><site name=\"usv3\"/>",
+                                                    "<inertial pos=\"0 0 0\" mass=\"180\" diaginertia=\"15 90 98.55\"/><geom euler=\"10 0 0\"/><site name=\"usv3\"/>"));
+    FAIL() << "accepted";
+  } catch (const SceneError& e) {
+    EXPECT_HAS(std::string(e.what()), "vessel 'usv3': its hull: its geom is tilted out of the plane");
+  }
+}
+
 TEST(NamedHullErrors, MissingParameter) {
   std::string path;
   std::string error = LoadError(Skiff().Remove("d23").Parts(), &path);

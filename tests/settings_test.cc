@@ -153,5 +153,25 @@ TEST(Settings, AStudyVariesTheSchemasStudySettings) {
   EXPECT_NE(r.out.find("parameters are " + list + ", or a scene key"), std::string::npos) << r.out;
 }
 
+// the schema's own values set back give the same run (a checkpoint does so): γ and the gain γ
+// may then both be given, as one value; two values are still refused
+TEST(Settings, TheSchemasValuesSetBackGiveTheSameSettings) {
+  const Scene scene = Scene::Load(kPaper);
+  const RunSettings s = RunSettingsWith(scene, {{"law", SettingValue::Text("no-velocity", "")}, {"gamma", SettingValue::Number(3, "3")},
+                                                {"dt", SettingValue::Number(0.002, "")}});
+  const RunSettings back = RunSettingsWith(scene, RunSettingValues(scene, s));
+  EXPECT_EQ(ControllerSettings(scene, back).gains.values(), ControllerSettings(scene, s).gains.values());
+  EXPECT_EQ(back.gamma, s.gamma);
+  EXPECT_EQ(back.timestep, s.timestep);
+  EXPECT_EQ(back.sample_period, s.sample_period);
+  SettingValue gains;
+  gains.kind = SettingValue::Kind::kGains;
+  for (double other : {2.0, -0.0}) {
+    gains.gains = {{"gamma", other}};
+    const double gamma = other == 2.0 ? 3.0 : 0.0;
+    EXPECT_THROW(RunSettingsWith(scene, {{"gamma", SettingValue::Number(gamma, "")}, {"gains", gains}}), std::invalid_argument) << other;
+  }
+}
+
 }  // namespace
 }  // namespace flotilla

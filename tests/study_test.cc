@@ -303,6 +303,9 @@ TEST(Study, ARowsMetricsAreThoseOfASingleRun) {
     EXPECT_EQ(std::stod(cell["effort_F2"]), effort) << row;
     EXPECT_EQ(std::stod(cell["iae"]), summary["fleet"]["iae"].get<double>()) << row;
     EXPECT_EQ(std::stod(cell["closest_approach"]), summary["fleet"]["closest_approach"]["distance"].get<double>()) << row;
+    EXPECT_EQ(std::stod(cell["closest_footprints"]), summary["safety"]["closest_approach"]["distance"].get<double>()) << row;
+    EXPECT_EQ(std::stod(cell["collisions"]), summary["safety"]["collisions"].get<double>()) << row;
+    EXPECT_EQ(std::stod(cell["deepest_penetration"]), summary["safety"]["deepest_penetration"].get<double>()) << row;
   }
 }
 

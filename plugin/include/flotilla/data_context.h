@@ -7,6 +7,8 @@
 
 #include <mujoco/mujoco.h>
 
+#include "flotilla/vessel_state.h"
+
 namespace flotilla {
 
 class Hydrodynamics;
@@ -17,6 +19,7 @@ struct DataContext {
   void (*control)(void* target, const mjModel* m, mjData* d, int first_vessel) = nullptr;  // mjcb_control's
   void* control_target = nullptr;
   long passives = 0, controls = 0;  // how many times each was applied to d (one each per forward pass)
+  const KnownHeading* headings = nullptr;  // by vessel k, what the engine computed this stage, or null
 };
 
 inline constexpr int kDataContextSlots = 3;

@@ -90,8 +90,9 @@ class Hydrodynamics {
   const std::vector<std::unique_ptr<ForceTerm>>& terms() const { return terms_; }
 
   // Applies the hydrodynamics of this model to d, whose vessel k is vessel first + k of the
-  // environment; what the passive callback calls.
-  void Apply(const mjModel* m, mjData* d, int first = 0) const;
+  // environment; what the passive callback calls. `known`: by vessel k, headings the engine
+  // computed this stage (DataContext::headings), reused at the same angle only.
+  void Apply(const mjModel* m, mjData* d, int first = 0, const KnownHeading* known = nullptr) const;
 
  private:
   const mjModel* model_;

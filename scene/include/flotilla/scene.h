@@ -16,6 +16,7 @@
 
 #include "flotilla/controllers.h"
 #include "flotilla/current.h"
+#include "flotilla/footprint.h"
 #include "flotilla/waves.h"
 #include "flotilla/formation.h"
 #include "flotilla/hydrodynamics.h"
@@ -102,6 +103,15 @@ class Scene {
   // "flotilla/hull/<type>/..."): what HydrodynamicsOptions::named_hulls needs on a copy of model()
   const std::map<std::string, NamedHull>& named_hulls() const { return named_hulls_; }
   const std::vector<Agent>& agents() const { return agents_; }
+  // vessel a's hull as the plane cuts it (HullFootprint of its hull geom), in its body's frame
+  const Footprint& footprint(size_t a) const { return footprints_[a]; }
+  const std::vector<Footprint>& footprints() const { return footprints_; }
+  // the geoms flotilla/obstacles names, as the plane cuts them, in the world's frame
+  struct Obstacle {
+    std::string name;
+    Footprint footprint;
+  };
+  const std::vector<Obstacle>& obstacles() const { return obstacles_; }
   // the hull vessel a's controller assumes: vessels()[a].hull unless <vessel>/nominal_hull,
   // <vessel>/hull_error or (for followers) flotilla/hull_error say otherwise (model mismatch)
   const std::vector<HullParameters>& nominal_hulls() const { return nominal_hulls_; }
@@ -143,6 +153,11 @@ class Scene {
   double timestep() const { return option().timestep; }
   double sample_period() const { return sample_period_.value_or(0.01); }
   bool sample_period_given() const { return sample_period_.has_value(); }
+  // how often hull contacts are looked for (flotilla/collision_check: every step, the default, or
+  // every sample), and the near-miss band (flotilla/near_miss, m; 0: none)
+  enum class CollisionCheck { kStep, kSample };
+  CollisionCheck collision_check() const { return collision_check_; }
+  double near_miss() const { return near_miss_; }
 
   // hand points h = p + l [cos ψ, sin ψ] at t = 0 (2n), and the desired configuration then
   Eigen::VectorXd InitialHandPoints() const;
@@ -161,6 +176,8 @@ class Scene {
   std::vector<VesselBinding> vessels_;
   std::map<std::string, NamedHull> named_hulls_;
   std::vector<Agent> agents_;
+  std::vector<Footprint> footprints_;
+  std::vector<Obstacle> obstacles_;
   std::vector<HullParameters> nominal_hulls_;
   std::vector<ActuatorLimits> actuators_;
   Sensing sensing_;
@@ -183,6 +200,8 @@ class Scene {
   std::optional<double> settling_time_;
   std::vector<double> settle_thresholds_ = {0.1, 0.01};
   std::optional<double> sample_period_;
+  CollisionCheck collision_check_ = CollisionCheck::kStep;
+  double near_miss_ = 0;
 };
 
 // Vessel names: 1 to limits::kMaxNameLength characters, letters, digits, '_', '-' and '.'; they
@@ -197,6 +216,12 @@ std::map<std::string, NamedHull> ReadNamedHulls(const std::string& path, const m
 
 // The edits that turn a into b (Levenshtein), for "did you mean" in messages.
 size_t EditDistance(const std::string& a, const std::string& b);
+
+// The footprint of geom `geom` of m in its body's frame: a box or an ellipsoid with one axis
+// vertical is a rectangle or an ellipse, a vertical cylinder or capsule and a sphere a circle, a
+// lying cylinder a rectangle and a lying capsule a stadium. Throws std::invalid_argument with
+// the reason for any other geom (tilted, a plane, a height field, a mesh).
+Footprint HullFootprint(const mjModel* m, int geom);
 
 // Hand point of a vessel pose.
 Vec2 HandPoint(const VesselState& k, double l);

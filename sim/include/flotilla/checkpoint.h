@@ -11,6 +11,7 @@
 #include <string_view>
 
 #include "flotilla/runner.h"
+#include "flotilla/settings.h"
 #include "flotilla/simulation.h"
 
 namespace flotilla {
@@ -27,13 +28,16 @@ struct Checkpoint {
   std::string scene_path, scene_fnv1a64;  // the scene file as the run named it, and its bytes' hash
   std::string working_directory;          // where the run was started (a relative scene path is from there)
   bool allow_scene_libraries = false;
-  RunSettings settings;
+  SettingValues settings;  // every setting of the schema as the run used it (RunSettingValues); ResumedSettings sets them
   double checkpoint_every = 0;  // s: the run's interval, kept when it is resumed
   SimulationState simulation;
   RunnerState runner;
   uint64_t csv_bytes = 0;   // trajectory.csv's length at the checkpoint
   uint64_t csv_fnv1a64 = 0;  // and the hash of those bytes
 };
+
+// the checkpoint's time step (its setting dt; NaN when it has none)
+double CheckpointTimestep(const Checkpoint& checkpoint);
 
 // the file's bytes: a header, the fields in a fixed order (little-endian, doubles as their bits),
 // and the FNV-1a hash of all before it

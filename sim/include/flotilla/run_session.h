@@ -1,14 +1,17 @@
 // One run as every front end starts it (the command line's `run`, Python's Scene.run, a study's
 // runs): its settings (given, or a checkpoint's to go on from), the simulation built and set to the
-// checkpoint's state, the runner with its sinks, and its checkpoints. What a front end keeps of
-// the outputs, and when, is its own (the command line's files, Python's record, a study's row).
+// checkpoint's state, the runner with its sinks, its checkpoints, and its output files finished
+// and committed in one order (RunOutputs). Which files, and what is kept of an interrupted run, is
+// the front end's (the command line's directory, Python's record, a study's saved runs).
 #ifndef FLOTILLA_RUN_SESSION_H_
 #define FLOTILLA_RUN_SESSION_H_
 
+#include <exception>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "flotilla/checkpoint.h"
 #include "flotilla/runner.h"
@@ -52,6 +55,34 @@ class RunSession {
   std::unique_ptr<Simulation> simulation_;
   Checkpoint header_;
   std::function<void(Checkpoint&)> write_;
+};
+
+// The files of one run, each written into a temporary file of its own and put under its name only
+// when the run is done with it, all in the order added: the last (a summary) says all are there.
+// A sink's OutputError is kept (write_failure): the run's outcome is then not known.
+class RunOutputs final : public SampleSink {
+ public:
+  struct Output {
+    SampleSink* sink = nullptr;    // fed each sample; none: made from the others after the run
+    std::function<void()> finish;  // all written, synced and closed (a full disk shows here)
+    std::function<void()> commit;  // under its name
+    bool kept_when_stopped = false;  // a diverged or interrupted run's too (whole samples up to then)
+    std::string while_finishing;     // what a stop while it is finished interrupts, for messages
+  };
+  void Add(Output output);
+  void Write(double t, const std::vector<AgentSample>& samples) override;
+
+  // Finishes each output in order, asking `stop` before the first and after each: the
+  // while_finishing words of the one it stopped at, or empty when all are finished.
+  std::string Finish(const std::function<bool()>& stop);
+  // each output under its name, in order; `stopped`: only those kept when the run stopped early
+  void Commit(bool stopped = false);
+
+  const std::exception_ptr& write_failure() const { return write_failure_; }
+
+ private:
+  std::vector<Output> outputs_;
+  std::exception_ptr write_failure_;
 };
 
 }  // namespace flotilla

@@ -37,6 +37,27 @@ struct ClosestApproach {
   int a = -1, b = -1;  // agents
 };
 
+// One contact of two hulls: their footprints overlapping from `start` (the first step or sample
+// that saw it) to `end` (the first that saw them apart; NaN: still in contact at the run's end).
+struct CollisionEvent {
+  int a = -1, b = -1;  // agents, a < b; b = agents + k: the scene's obstacle k
+  double start = 0, end = 0;
+  double deepest = 0, deepest_time = 0;  // m: the largest overlap seen, and when
+  bool operator==(const CollisionEvent& o) const;
+};
+
+// What the footprints did over a run (the scene's flotilla/collision_check, flotilla/near_miss).
+struct SafetyResult {
+  std::vector<CollisionEvent> collisions;  // in the order they started
+  long collision_count = 0;      // debounced: a pair's contact within kDebounce of its last one is the same collision
+  double time_in_collision = 0;  // s in which some pair was in contact
+  ClosestApproach closest;       // of two vessels' footprints (< 0: the deepest overlap), over every check
+  ClosestApproach obstacle_clearance;  // of a vessel's footprint from an obstacle (b = agents + k)
+  long near_misses = 0;          // encounters within the near-miss band that never touched
+  long obstacles = 0;            // the scene's, counted in b after the agents
+  static constexpr double kDebounce = 3.0;  // s, as VRX scores collisions
+};
+
 struct RunResult {
   // kFailed: the run could not go on for a reason other than the dynamics (a write error, a
   // MuJoCo error, a replaced callback, a law that threw); the message says which and when
@@ -53,6 +74,7 @@ struct RunResult {
   double settling_time = 0;                // from which rms_settled counts (RunSettings)
   std::vector<double> settle_thresholds;   // of AgentSummary::settle_times
   ClosestApproach closest;
+  SafetyResult safety;
 };
 
 // The closest pair of vessel centres in a sample (a sweep along x: n log n).
@@ -120,6 +142,13 @@ double ShapeErrorOf(const Formation& formation, const std::vector<AgentSample>& 
 // A CSV field: as it is, or quoted with doubled quotes when it holds a comma, quote or line break.
 std::string CsvField(const std::string& text);
 
+// two footprints within the near-miss band, and whether they have touched since they came in
+struct NearEncounter {
+  int a = -1, b = -1;
+  bool touched = false;
+  bool operator==(const NearEncounter& o) const { return a == o.a && b == o.b && touched == o.touched; }
+};
+
 // The runner's own state between two steps: the step count and everything the summary
 // accumulates, before RunSimulation turns it into a RunResult. With the simulation's state it is
 // the whole state of a run (checkpoint.h): a run resumed from both goes on exactly as it would have.
@@ -131,6 +160,10 @@ struct RunnerState {
   std::vector<std::vector<double>> last_above_threshold;
   double previous_t = 0, next_progress = 0, next_checkpoint = 0;
   long settled_samples = 0;
+  // the pairs in contact now (indices into result.safety.collisions), and the pairs within the
+  // near-miss band now with whether they touched during this encounter
+  std::vector<int> open_collisions;
+  std::vector<NearEncounter> near;
 };
 
 struct RunOptions {

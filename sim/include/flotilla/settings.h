@@ -1,7 +1,8 @@
 // The run settings, each declared once: name, type, unit, range, default, meaning, what it
 // depends on, and how it is read from and written to RunSettings. The command line's options and
-// --help, Python's Scene.set / run keywords and attributes, a study's parameters, and
-// `flotilla settings` all come from this table; a new setting is one entry here (and its field).
+// --help, Python's Scene.set / run keywords and attributes, a study's parameters, summary.json,
+// `check`, the checkpoint and `flotilla settings` all come from this table; a new setting is one
+// entry here (and the RunSettings field it sets).
 #ifndef FLOTILLA_SETTINGS_H_
 #define FLOTILLA_SETTINGS_H_
 
@@ -65,6 +66,7 @@ struct SettingSpec {
 };
 
 const std::vector<SettingSpec>& RunSettingSchema();
+using SettingValues = std::vector<std::pair<std::string, SettingValue>>;
 const SettingSpec* FindRunSetting(const std::string& name);  // null: no such setting
 std::string RunSettingNames();  // "law, gains, ..." in the schema's order
 
@@ -74,7 +76,11 @@ void SetRunSetting(const Scene& scene, RunSettings* settings, const std::string&
 
 // The scene's settings with these values set in order (the law first: the gains are its), then
 // checked as a whole (CheckRunSettings). Messages start with the scene's path.
-RunSettings RunSettingsWith(const Scene& scene, std::vector<std::pair<std::string, SettingValue>> values);
+RunSettings RunSettingsWith(const Scene& scene, SettingValues values);
+
+// every setting of the schema, in its order, as the run uses it (`get`): summary.json's, check's
+// and a checkpoint's; RunSettingsWith of them gives the run's settings back
+SettingValues RunSettingValues(const Scene& scene, const RunSettings& settings);
 
 // The rules on a whole run's settings, each checked by its owner: the steps and periods
 // (ValidateRunSettings), the law and its gains (ControllerSettings). Throws std::invalid_argument.

@@ -97,6 +97,8 @@ class Simulation {
   // every agent's applied input at the start of the last step (its first stage): what per-step
   // metrics (peaks, control effort) sum, without a sample's cost
   virtual const std::vector<ControlInput>& step_inputs() const = 0;
+  // every agent at the committed state (what Sample reads): the footprints' poses of a step
+  virtual const std::vector<AgentMotion>& motion() const = 0;
 };
 
 // The two MuJoCo engines. Both step every vessel and controller with one RK4 (or MuJoCo's

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstring>
 
 namespace flotilla {
 
@@ -24,6 +25,22 @@ struct Heading {
   Eigen::Vector2d ToBody(double wx, double wy) const { return {c * wx + s * wy, c * wy - s * wx}; }
   Eigen::Vector2d ToWorld(const Eigen::Vector2d& b) const { return ToWorld(b.x(), b.y()); }
   Eigen::Vector2d ToBody(const Eigen::Vector2d& w) const { return ToBody(w.x(), w.y()); }
+};
+
+// A heading kept with the angle it is of, so that a later stage of the same forward pass (the
+// hydrodynamics after the engine's observation) reuses it: only at that angle, bit for bit.
+struct KnownHeading {
+  bool known = false;
+  double psi = 0;
+  Heading heading;
+  void Set(double angle, const Heading& h) {
+    known = true;
+    psi = angle;
+    heading = h;
+  }
+  Heading At(double angle) const {
+    return known && std::memcmp(&angle, &psi, sizeof(double)) == 0 ? heading : Heading(angle);
+  }
 };
 
 }  // namespace flotilla

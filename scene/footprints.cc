@@ -1,0 +1,76 @@
+// A hull geom's footprint: the shape the plane cuts through it, for the geoms whose cut is one
+// of Footprint's shapes (one of the geom's axes vertical).
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+#include "flotilla/scene.h"
+
+namespace flotilla {
+namespace {
+
+std::string Num(double x) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%g", x);
+  return text;
+}
+
+}  // namespace
+
+Footprint HullFootprint(const mjModel* m, int geom) {
+  if (geom < 0 || geom >= m->ngeom) throw std::invalid_argument("it has no hull geom");
+  const mjtNum* size = m->geom_size + 3 * geom;
+  mjtNum r[9];  // the geom's axes in the body's frame, as columns
+  mju_quat2Mat(r, m->geom_quat + 4 * geom);
+  // which of the geom's own axes is vertical (a turn about the body's z only, or a quarter turn
+  // that lays an axis flat)
+  int vertical = -1;
+  for (int k = 0; k < 3; ++k) {
+    if (std::fabs(r[6 + k]) > 1 - 1e-9) vertical = k;
+  }
+  const int type = m->geom_type[geom];
+  if (vertical < 0 && type != mjGEOM_SPHERE) {
+    throw std::invalid_argument("its geom is tilted out of the plane (none of its axes is vertical): its footprint is not one of "
+                                "the shapes Flotilla separates");
+  }
+  const int along = vertical == 0 ? 1 : 0;  // a horizontal axis of the geom, the footprint's x
+  const int across = 3 - vertical - along;
+  Footprint f;
+  double yaw = std::atan2(r[3 + along], r[along]);
+  switch (type) {
+    case mjGEOM_BOX:
+      f = Footprint::Rectangle(size[along], size[across]);
+      break;
+    case mjGEOM_ELLIPSOID:
+      f = Footprint::Ellipse(size[along], size[across]);
+      break;
+    case mjGEOM_SPHERE:
+      f = Footprint::Circle(size[0]);
+      yaw = 0;
+      break;
+    case mjGEOM_CYLINDER:
+    case mjGEOM_CAPSULE: {
+      if (vertical == 2) {
+        f = Footprint::Circle(size[0]);
+        yaw = 0;
+        break;
+      }
+      // lying: its axis (z) is the footprint's x; a cylinder's cut is a rectangle, a capsule's a stadium
+      yaw = std::atan2(r[5], r[2]);
+      f = type == mjGEOM_CYLINDER ? Footprint::Rectangle(size[1], size[0]) : Footprint::Stadium(size[1], size[0]);
+      break;
+    }
+    default: {
+      const std::string what = type == mjGEOM_PLANE ? "a plane" : type == mjGEOM_HFIELD ? "a height field" : type == mjGEOM_MESH ? "a mesh" : "a geom of type " + std::to_string(type);
+      throw std::invalid_argument("its geom is " + what + ", which has no footprint here: give the hull a box, ellipsoid, "
+                                  "cylinder, capsule or sphere geom");
+    }
+  }
+  if (!(f.a >= 0 && f.b >= 0 && f.radius >= 0)) throw std::invalid_argument("its size " + Num(size[0]) + " is not a size");
+  f.offset = Eigen::Vector2d(m->geom_pos[3 * geom], m->geom_pos[3 * geom + 1]);
+  f.yaw = yaw;
+  return f;
+}
+
+}  // namespace flotilla

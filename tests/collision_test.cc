@@ -1,0 +1,275 @@
+// Hull contacts as the runner sees them: vessels moved along known paths (a simulation that only
+// places them), so that when they touch, how deep and when they part are known in closed form.
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "flotilla/checkpoint.h"
+#include "flotilla/settings.h"
+#include "flotilla/runner.h"
+#include "test_support.h"
+
+namespace flotilla {
+namespace {
+
+// The paper scene's four hulls (2.4 m x 0.9 m) on straight paths: 0 and 1 head-on along y = 0 at
+// 2 m/s each, 2 across 3 at 100 m/s (`crossing_offset` to the side), centred at t = 3.05 s.
+class PlacedFleet final : public Simulation {
+ public:
+  PlacedFleet(double dt, double crossing_offset) : dt_(dt), offset_(crossing_offset), inputs_(4), motion_(4) { Place(); }
+  double time() const override { return static_cast<double>(steps_) * dt_; }
+  void Step() override {
+    ++steps_;
+    Place();
+  }
+  void Sample(std::vector<AgentSample>* samples) const override {
+    samples->assign(4, AgentSample());
+    for (size_t a = 0; a < 4; ++a) (*samples)[a].motion = motion_[a];
+  }
+  const FleetController& controller() const override { throw std::logic_error("no controller"); }
+  const ControllerDiscreteState& discrete_state() const override { return discrete_; }
+  SimulationState GetState() const override {
+    SimulationState state;
+    state.steps = steps_;
+    return state;
+  }
+  void SetState(const SimulationState& state) override {
+    steps_ = state.steps;
+    Place();
+  }
+  const std::vector<ControlInput>& step_inputs() const override { return inputs_; }
+  const std::vector<AgentMotion>& motion() const override { return motion_; }
+
+ private:
+  void Place() {
+    const double t = time();
+    motion_[0] = MotionOf(-10 + 2 * t, 0, 0, 2, 0, 0, 0.5);
+    motion_[1] = MotionOf(10 - 2 * t, 0, M_PI, 2, 0, 0, 0.5);
+    motion_[2] = MotionOf(50 + offset_, 100 + 100 * (t - 3.05), M_PI / 2, 100, 0, 0, 0.5);
+    motion_[3] = MotionOf(50, 100, 0, 0, 0, 0, 0.5);
+  }
+  double dt_, offset_;
+  long steps_ = 0;
+  ControllerDiscreteState discrete_;
+  std::vector<ControlInput> inputs_;
+  std::vector<AgentMotion> motion_;
+};
+
+Scene PaperWith(const std::string& custom) {
+  return testing::LoadSceneXml(testing::ShippedSceneWith("paper_four_usv.xml", "<custom>", "<custom>" + custom));
+}
+
+// the runner's state at its first checkpoint at or after `at` of a run of the placed fleet
+RunnerState StateAt(const Scene& scene, const RunSettings& settings, double crossing_offset, double at) {
+  std::vector<RunnerState> taken;
+  RunOptions options;
+  options.checkpoint_every = at;
+  options.checkpoint = [&](const Simulation&, const RunnerState& r) { taken.push_back(r); };
+  PlacedFleet fleet(settings.timestep, crossing_offset);
+  RunSimulation(fleet, scene, settings, nullptr, options);
+  return taken.front();
+}
+
+RunResult RunPlaced(const Scene& scene, double crossing_offset) {
+  RunSettings settings = RunSettings::FromScene(scene);
+  settings.timestep = 0.01;
+  settings.sample_period = 0.1;
+  settings.duration = 8;
+  PlacedFleet fleet(settings.timestep, crossing_offset);
+  return RunSimulation(fleet, scene, settings, nullptr);
+}
+
+TEST(Collisions, TwoHullsHeadOnTouchWhenPredictedAndPartWhenPredicted) {
+  const RunResult r = RunPlaced(PaperWith(""), 30);  // 2 far from 3
+  ASSERT_EQ(r.status, RunResult::Status::kCompleted) << r.message;
+  const SafetyResult& s = r.safety;
+  ASSERT_EQ(s.collisions.size(), 1u);
+  const CollisionEvent& e = s.collisions[0];
+  EXPECT_EQ(e.a, 0);
+  EXPECT_EQ(e.b, 1);
+  // the bows meet when 20 - 4t = 2.4 and the sterns part when 4t - 20 = 2.4: within one step after
+  EXPECT_GT(e.start, 4.4 - 1e-9);
+  EXPECT_LE(e.start, 4.4 + 0.01 + 1e-9);
+  EXPECT_GT(e.end, 5.6 - 1e-9);
+  EXPECT_LE(e.end, 5.6 + 0.01 + 1e-9);
+  // side by side the shortest way out is sideways: the beam, 0.9 m, from |dx| = 1.5 m on
+  EXPECT_NEAR(e.deepest, 0.9, 1e-9);
+  EXPECT_GE(e.deepest_time, 5 - 1.5 / 4 - 1e-9);  // on the plateau |dx| <= 1.5 m (where rounding puts its top)
+  EXPECT_LE(e.deepest_time, 5 + 1.5 / 4 + 1e-9);
+  EXPECT_EQ(s.collision_count, 1);
+  EXPECT_NEAR(s.time_in_collision, 1.2, 0.02 + 1e-9);
+  EXPECT_NEAR(s.closest.distance, -0.9, 1e-9);
+  EXPECT_EQ(s.closest.a, 0);
+  EXPECT_EQ(s.closest.b, 1);
+}
+
+// 2 crosses 3 in 0.033 s, between two samples 0.1 s apart: every step sees it, the samples do not
+TEST(Collisions, AContactShorterThanTheSamplePeriodIsCounted) {
+  const RunResult every_step = RunPlaced(PaperWith(""), 0);
+  ASSERT_EQ(every_step.safety.collisions.size(), 2u);
+  const CollisionEvent& crossing = every_step.safety.collisions[0];  // the first to start
+  EXPECT_EQ(crossing.a, 2);
+  EXPECT_EQ(crossing.b, 3);
+  EXPECT_LT(crossing.end - crossing.start, 0.05);
+  EXPECT_EQ(every_step.safety.collision_count, 2);
+  const RunResult sampled = RunPlaced(PaperWith("<text name=\"flotilla/collision_check\" data=\"sample\"/>"), 0);
+  ASSERT_EQ(sampled.safety.collisions.size(), 1u);
+  EXPECT_EQ(sampled.safety.collisions[0].a, 0);  // only the slow one
+}
+
+// passing 0.5 m clear: a near miss within a 1 m band, none within 0.3 m
+TEST(Collisions, ANearMissIsAnEncounterInTheBandThatNeverTouched) {
+  // the crossing hull's side is 0.45 m from its centre line, the other's bow 1.2 m from its centre
+  const double offset = 1.2 + 0.45 + 0.5;
+  EXPECT_EQ(RunPlaced(PaperWith("<numeric name=\"flotilla/near_miss\" data=\"1\"/>"), offset).safety.near_misses, 1);
+  EXPECT_EQ(RunPlaced(PaperWith("<numeric name=\"flotilla/near_miss\" data=\"0.3\"/>"), offset).safety.near_misses, 0);
+  // the head-on pair touched inside its band: a collision, not a near miss
+  const RunResult touched = RunPlaced(PaperWith("<numeric name=\"flotilla/near_miss\" data=\"1\"/>"), 30);
+  EXPECT_EQ(touched.safety.near_misses, 0);
+  EXPECT_EQ(touched.safety.collision_count, 1);
+  // and the crossing's closest approach is its clearance (the head-on pair's overlap is deeper)
+  const RunResult clear = RunPlaced(PaperWith("<numeric name=\"flotilla/near_miss\" data=\"1\"/>"), offset);
+  EXPECT_NEAR(clear.safety.closest.distance, -0.9, 1e-9);
+}
+
+// stopped mid-contact and in a near-miss encounter, its record through a checkpoint's bytes, and
+// resumed: the same record as a run never stopped
+TEST(Collisions, AResumedRunKeepsItsContactsAndEncounters) {
+  const Scene scene = PaperWith("<numeric name=\"flotilla/near_miss\" data=\"1\"/>");
+  RunSettings settings = RunSettings::FromScene(scene);
+  settings.timestep = 0.01;
+  settings.sample_period = 0.1;
+  settings.duration = 8;
+  const double offset = 1.2 + 0.45 + 0.5;
+  PlacedFleet whole(settings.timestep, offset);
+  const RunResult full = RunSimulation(whole, scene, settings, nullptr);
+  for (const double at : {3.05, 4.5, 5.0}) {
+    Checkpoint c;
+    c.runner = StateAt(scene, settings, offset, at);
+    c.checkpoint_every = 1;
+    c.settings = RunSettingValues(scene, settings);
+    const Checkpoint back = ParseCheckpoint(SerializeCheckpoint(c), "x");
+    PlacedFleet rest(settings.timestep, offset);
+    SimulationState state;
+    state.steps = back.runner.step;
+    rest.SetState(state);
+    RunOptions resume;
+    resume.resume = &back.runner;
+    const RunResult r = RunSimulation(rest, scene, settings, nullptr, resume);
+    EXPECT_TRUE(r.safety.collisions == full.safety.collisions) << at;
+    EXPECT_EQ(r.safety.collision_count, full.safety.collision_count) << at;
+    EXPECT_EQ(r.safety.near_misses, full.safety.near_misses) << at;
+    EXPECT_EQ(r.safety.time_in_collision, full.safety.time_in_collision) << at;
+    EXPECT_EQ(r.safety.closest.distance, full.safety.closest.distance) << at;
+  }
+  EXPECT_EQ(full.safety.near_misses, 1);
+  EXPECT_EQ(full.safety.collision_count, 1);
+
+  // a crafted record is refused, not resumed: a contact left open without being listed, a listed
+  // one that has ended
+  Checkpoint c;
+  c.runner = StateAt(scene, settings, offset, 4.5);
+  c.checkpoint_every = 1;
+  c.settings = RunSettingValues(scene, settings);
+  ASSERT_EQ(c.runner.open_collisions.size(), 1u);
+  auto refusal = [](const Checkpoint& bad) {
+    try {
+      ParseCheckpoint(SerializeCheckpoint(bad), "x");
+      return std::string("accepted");
+    } catch (const CheckpointError& e) {
+      return std::string(e.what());
+    }
+  };
+  EXPECT_EQ(refusal(c), "accepted");
+  Checkpoint unlisted = c;
+  unlisted.runner.open_collisions.clear();
+  EXPECT_NE(refusal(unlisted).find("a collision without an end that is not open"), std::string::npos) << refusal(unlisted);
+  Checkpoint ended = c;
+  ended.runner.result.safety.collisions[static_cast<size_t>(ended.runner.open_collisions[0])].end = 1;
+  EXPECT_NE(refusal(ended).find("an open collision that has ended"), std::string::npos) << refusal(ended);
+}
+
+// an encounter still in the band when the run ends counts
+TEST(Collisions, ANearMissStillInTheBandAtTheEndCounts) {
+  const Scene scene = PaperWith("<numeric name=\"flotilla/near_miss\" data=\"1\"/>");
+  RunSettings settings = RunSettings::FromScene(scene);
+  settings.timestep = 0.01;
+  settings.sample_period = 0.1;
+  settings.duration = 3.05;  // the crossing is abeam: 0.5 m clear
+  PlacedFleet fleet(settings.timestep, 1.2 + 0.45 + 0.5);
+  EXPECT_EQ(RunSimulation(fleet, scene, settings, nullptr).safety.near_misses, 1);
+}
+
+// the paper scene with `geoms` in its worldbody and flotilla/obstacles = `names`
+std::string PaperXmlWithObstacles(const std::string& geoms, const std::string& names) {
+  std::string xml = testing::ShippedSceneWith("paper_four_usv.xml", "<worldbody>", "<worldbody>" + geoms);
+  return xml.replace(xml.find("<custom>"), 8, "<custom><text name=\"flotilla/obstacles\" data=\"" + names + "\"/>");
+}
+
+// a post (a 0.5 m cylinder) in vessel 0's path: its bow meets it at t = 1.65 s, its stern leaves
+// it at 3.35 s; abeam, the shortest way out is sideways, 0.45 + 0.5 m
+TEST(Obstacles, AHullMeetsAnObstacleWhenPredicted) {
+  const Scene scene = testing::LoadSceneXml(PaperXmlWithObstacles(
+      "<geom name=\"post\" type=\"cylinder\" size=\"0.5 1\" pos=\"-5 0 0\" contype=\"0\" conaffinity=\"0\"/>", "post"));
+  ASSERT_EQ(scene.obstacles().size(), 1u);
+  EXPECT_EQ(scene.obstacles()[0].name, "post");
+  EXPECT_EQ(scene.obstacles()[0].footprint.radius, 0.5);
+  EXPECT_EQ(scene.obstacles()[0].footprint.offset, Eigen::Vector2d(-5, 0));
+  const RunResult r = RunPlaced(scene, 30);
+  ASSERT_EQ(r.status, RunResult::Status::kCompleted) << r.message;
+  ASSERT_EQ(r.safety.collisions.size(), 3u);  // the post, vessel 1 head-on, then vessel 1 at the post
+  EXPECT_EQ(r.safety.collisions[2].a, 1);
+  EXPECT_EQ(r.safety.collisions[2].b, 4);
+  const CollisionEvent& post = r.safety.collisions[0];
+  EXPECT_EQ(post.a, 0);
+  EXPECT_EQ(post.b, 4);  // obstacle 0, after the four agents
+  EXPECT_GT(post.start, 1.65 - 1e-9);
+  EXPECT_LE(post.start, 1.65 + 0.01 + 1e-9);
+  EXPECT_GT(post.end, 3.35 - 1e-9);
+  EXPECT_LE(post.end, 3.35 + 0.01 + 1e-9);
+  EXPECT_NEAR(post.deepest, 0.95, 1e-9);
+  EXPECT_NEAR(r.safety.obstacle_clearance.distance, -0.95, 1e-9);
+  EXPECT_EQ(r.safety.obstacle_clearance.b, 4);
+  EXPECT_EQ(r.safety.closest.b, 1);  // the vessels' closest pair is two vessels
+  EXPECT_EQ(r.safety.obstacles, 1);
+}
+
+TEST(Obstacles, BadOnesAreRefusedNamingTheElement) {
+  auto error = [](const std::string& geoms, const std::string& names) {
+    try {
+      testing::LoadSceneXml(PaperXmlWithObstacles(geoms, names));
+      return std::string("accepted");
+    } catch (const SceneError& e) {
+      return std::string(e.what());
+    }
+  };
+  const std::string wall = "<geom name=\"wall\" type=\"box\" size=\"20 0.5 1\" pos=\"0 -10 0\" contype=\"0\" conaffinity=\"0\"/>";
+  EXPECT_EQ(error(wall, "wall"), "accepted");
+  EXPECT_NE(error(wall, "quay").find("custom text 'flotilla/obstacles': names geom 'quay', which the scene does not have"), std::string::npos);
+  EXPECT_NE(error(wall, "wall wall").find("names geom 'wall' twice"), std::string::npos);
+  // across usv4's start at (-3.5, 2)
+  EXPECT_NE(error("<geom name=\"rock\" type=\"box\" size=\"1 1 1\" pos=\"-3.5 2 0\" contype=\"0\" conaffinity=\"0\"/>", "rock")
+                .find("vessel 'usv4' starts inside obstacle 'rock' (overlapping it by"),
+            std::string::npos);
+  EXPECT_NE(error("<geom name=\"ramp\" type=\"box\" size=\"5 1 1\" pos=\"0 -20 0\" euler=\"20 0 0\" contype=\"0\" conaffinity=\"0\"/>", "ramp")
+                .find("geom 'ramp' as an obstacle: its geom is tilted out of the plane"),
+            std::string::npos);
+}
+
+TEST(Collisions, BadSettingsAreRefusedNamingTheElement) {
+  EXPECT_THROW(PaperWith("<numeric name=\"flotilla/near_miss\" data=\"-1\"/>"), SceneError);
+  try {
+    PaperWith("<text name=\"flotilla/collision_check\" data=\"often\"/>");
+    FAIL();
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("custom text 'flotilla/collision_check': 'often' is neither 'step' nor 'sample'"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace flotilla
