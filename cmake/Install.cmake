@@ -1,11 +1,11 @@
 # `cmake --install build --prefix P` installs the flotilla app, the law API's headers and
-# libraries (vessel, formation, leaders, controllers: Eigen only) with P/lib/cmake/Flotilla, and
+# libraries (vessel, formation, leaders, geometry, controllers: Eigen only) with P/lib/cmake/Flotilla, and
 # the models and scenes under P/share/flotilla. find_package(Flotilla) then gives
 # Flotilla::controllers, Flotilla::flotilla and flotilla_add_law_library().
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-set(flotilla_api_libraries flotilla_vessel flotilla_formation flotilla_leaders flotilla_controllers)
+set(flotilla_api_libraries flotilla_vessel flotilla_formation flotilla_leaders flotilla_geometry flotilla_controllers)
 foreach(library ${flotilla_api_libraries})
   string(REPLACE "flotilla_" "" short ${library})
   set_target_properties(${library} PROPERTIES EXPORT_NAME ${short})
@@ -19,7 +19,7 @@ install(TARGETS flotilla_render_module LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDI
 if(TARGET flotilla_mpi_module)
   install(TARGETS flotilla_mpi_module LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/flotilla)
 endif()
-foreach(dir vessel formation leaders controllers)
+foreach(dir vessel formation leaders geometry controllers)
   install(DIRECTORY ${FLOTILLA_SOURCE_DIR}/${dir}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endforeach()
 install(DIRECTORY ${FLOTILLA_SOURCE_DIR}/models ${FLOTILLA_SOURCE_DIR}/scenes DESTINATION ${CMAKE_INSTALL_DATADIR}/flotilla)

@@ -1,6 +1,7 @@
 #include "flotilla/controllers.h"
 
 #include "flotilla/law_registry.h"
+#include "flotilla/safety_filter.h"
 #include "flotilla/hash.h"
 
 #include <algorithm>
@@ -223,6 +224,7 @@ FleetController::FleetController(const Formation& formation, const std::vector<H
     actuators_[a] = std::make_unique<Actuator>(limits);
     has_actuators_ = true;
   }
+  if (!settings_.safety.filter.empty()) BuildSafety(hulls);
   for (int a = 0; a < n; ++a) {
     offset_[a] = state_size_;
     if (followers_[a]) state_size_ += followers_[a]->state_size();
@@ -241,8 +243,100 @@ FleetController::FleetController(const Formation& formation, const std::vector<H
   }
 }
 
-FleetController::Workspace FleetController::MakeWorkspace() const {
+FleetController::~FleetController() = default;
+
+void FleetController::BuildSafety(const std::vector<HullParameters>& hulls) {
+  const SafetySettings& s = settings_.safety;
+  const SafetyFilterDefinition* def = FindSafetyFilter(s.filter);
+  if (!def) {
+    std::string names;
+    for (const std::string& name : SafetyFilterNames()) names += (names.empty() ? "" : ", ") + name;
+    throw std::invalid_argument("no safety filter named '" + s.filter + "' is registered (" + names + ")");
+  }
+  const int n = formation_.agent_count();
+  if (s.footprints.size() != static_cast<size_t>(n)) throw std::invalid_argument("the safety filter needs every agent's footprint");
+  if (!(s.distance >= 0 && std::isfinite(s.distance)) || !(s.range > 0 && std::isfinite(s.range)) ||
+      !(s.rate > 0 && std::isfinite(s.rate))) {
+    throw std::invalid_argument("safety filter: distance must be >= 0, range and rate > 0");
+  }
+  safety_.resize(n);
+  reach_.resize(n);
+  for (int a = 0; a < n; ++a) reach_[a] = FootprintReach(s.footprints[a], Eigen::Vector2d(hulls[a].l, 0));
+  for (int a = 0; a < n; ++a) {
+    if (!followers_[a] && !leaders_[a]) continue;  // a prescribed leader keeps its course
+    const SafetyContext context{hulls[a], actuators_[a] ? &actuators_[a]->limits() : nullptr, reach_[a],
+                                SafetyParameters{s.distance, s.range, s.rate}};
+    safety_[a] = def->make(context);
+    if (!safety_[a]) throw std::invalid_argument("safety filter '" + s.filter + "' made no filter for agent " + std::to_string(a));
+  }
+  for (const Footprint& o : s.obstacles) obstacles_.emplace_back(o, 0.0, 0.0, 0.0);
+  safe_ = true;
+}
+
+namespace {
+// the grid cell of a point, cells of side `size`, as one sortable key (far or non-finite points
+// share the edge cells: the distance test still decides)
+uint64_t CellKey(const Vec2& p, double size) {
+  auto index = [size](double x) {
+    const double i = std::floor(x / size);
+    const double clamped = std::isfinite(i) ? std::clamp(i, -1073741824.0, 1073741824.0) : 1073741824.0;
+    return static_cast<uint64_t>(static_cast<int64_t>(clamped) + 2147483648LL);
+  };
+  return index(p.x()) << 32 | index(p.y());
+}
+}  // namespace
+
+void FleetController::IndexSafety(const std::vector<AgentMotion>& motion, SafetyScratch* scratch) const {
+  const double size = settings_.safety.range;
+  scratch->cells.resize(motion.size());
+  for (size_t a = 0; a < motion.size(); ++a) scratch->cells[a] = {CellKey(motion[a].hand_point, size), static_cast<int>(a)};
+  std::sort(scratch->cells.begin(), scratch->cells.end());
+}
+
+void FleetController::SenseSafety(int a, const std::vector<AgentMotion>& motion, SafetyScratch* scratch) const {
+  const AgentMotion& me = motion[a];
+  const double range = settings_.safety.range;
+  SafetyObservation& obs = scratch->observation;
+  obs.own = OwnState(me.psi, me.u, me.v, me.r, me.cos_psi, me.sin_psi);
+  scratch->near.clear();
+  const uint64_t centre = CellKey(me.hand_point, range);
+  for (int64_t dx = -1; dx <= 1; ++dx) {
+    for (int64_t dy = -1; dy <= 1; ++dy) {
+      const uint64_t key = centre + static_cast<uint64_t>(dx) * (uint64_t{1} << 32) + static_cast<uint64_t>(dy);
+      auto it = std::lower_bound(scratch->cells.begin(), scratch->cells.end(), std::pair<uint64_t, int>{key, -1});
+      for (; it != scratch->cells.end() && it->first == key; ++it) {
+        const int b = it->second;
+        if (b == a) continue;
+        const double d = (motion[b].hand_point - me.hand_point).norm();
+        if (d <= range) scratch->near.emplace_back(d - reach_[b], b);
+      }
+    }
+  }
+  if (scratch->near.size() > static_cast<size_t>(kMaxSafetyNeighbours)) {
+    std::nth_element(scratch->near.begin(), scratch->near.begin() + kMaxSafetyNeighbours, scratch->near.end());
+    scratch->near.resize(kMaxSafetyNeighbours);
+  }
+  // by agent: the same order however the grid visited them
+  std::sort(scratch->near.begin(), scratch->near.end(), [](const auto& x, const auto& y) { return x.second < y.second; });
+  obs.neighbours.resize(scratch->near.size());
+  for (size_t k = 0; k < scratch->near.size(); ++k) {
+    const int b = scratch->near[k].second;
+    obs.neighbours[k] = SafetyNeighbour{motion[b].hand_point - me.hand_point, motion[b].hand_velocity - me.hand_velocity,
+                                        reach_[b], safety_[b] != nullptr};
+  }
+  obs.obstacles.clear();
+  const Footprint point = Footprint::Circle(0);
+  for (const PlacedFootprint& o : obstacles_) {
+    if ((o.centre - me.hand_point).norm() - o.footprint->Extent() > range) continue;
+    if (obs.obstacles.size() >= static_cast<size_t>(kMaxSafetyObstacles)) break;
+    const Separation sep = SignedSeparation(PlacedFootprint(point, me.hand_point.x(), me.hand_point.y(), Heading()), o);
+    if (sep.distance <= range) obs.obstacles.push_back({sep.distance, -sep.normal});
+  }
+}
+
+FleetController::Workspace FleetController::MakeWorkspace(int slots) const {
   Workspace w;
+  if (safe_) w.safety.resize(static_cast<size_t>(std::max(slots, 1)));
   w.observations.resize(followers_.size());
   for (size_t a = 0; a < followers_.size(); ++a) {
     if (!followers_[a]) continue;
@@ -261,7 +355,8 @@ std::string FleetController::DiscreteStateProblem(const ControllerDiscreteState&
   if (d.updates < 0 || d.messages_lost < 0 || d.messages_delivered < 0) return "negative counts";
   if (d.held_input.empty()) {
     // before the first update: nothing held
-    if (d.updates != 0 || !d.held_state_dot.empty() || !d.measured.empty() || !d.history.empty() || !d.held_message.empty()) {
+    if (d.updates != 0 || !d.held_state_dot.empty() || !d.measured.empty() || !d.history.empty() || !d.held_message.empty() ||
+        !d.held_safety.empty()) {
       return "held values without an update";
     }
     return digital() ? "a digital controller's state without its first update" : "";
@@ -270,6 +365,10 @@ std::string FleetController::DiscreteStateProblem(const ControllerDiscreteState&
   if (d.updates == 0) return "held values without an update";
   if (d.held_input.size() != n || d.held_state_dot.size() != static_cast<size_t>(state_size_) || d.measured.size() != n) {
     return "held inputs, derivatives or observations of another size";
+  }
+  if (d.held_safety.size() != (safe_ ? n : 0)) return "held safety reports of another size";
+  for (const SafetyReport& r : d.held_safety) {
+    if (!(r.slack >= 0) || !std::isfinite(r.slack) || (r.slack > 0 && !r.active)) return "a held safety report out of range";
   }
   for (size_t a = 0; a < n; ++a) {
     const size_t slots = followers_[a] ? formation_.NeighboursOf(static_cast<int>(a)).size() : 0;
@@ -322,6 +421,10 @@ bool ControllerDiscreteState::operator==(const ControllerDiscreteState& o) const
   for (size_t a = 0; a < measured.size(); ++a) {
     if (!SameObservation(measured[a], o.measured[a])) return false;
   }
+  if (held_safety.size() != o.held_safety.size()) return false;
+  for (size_t a = 0; a < held_safety.size(); ++a) {
+    if (held_safety[a].active != o.held_safety[a].active || held_safety[a].slack != o.held_safety[a].slack) return false;
+  }
   return SameMessages(history, o.history) && SameMessages(held_message, o.held_message);
 }
 
@@ -364,6 +467,11 @@ void FleetController::Update(double t, const std::vector<AgentMotion>& motion, c
   if (links) {
     std::vector<LinkMessage>& now = d->history[static_cast<size_t>(update) % history_size_];
     for (int b = 0; b < n; ++b) now[b] = {motion[b].hand_point, motion[b].hand_velocity};
+  }
+  SafetyScratch safety_scratch;
+  if (safe_) {
+    d->held_safety.resize(followers_.size());
+    IndexSafety(motion, &safety_scratch);
   }
   for (int a : formation_.followers()) {
     FollowerObservation& obs = d->measured[a];
@@ -411,7 +519,36 @@ void FleetController::Update(double t, const std::vector<AgentMotion>& motion, c
     }
     const int off = offset_[a];
     d->held_input[a] = followers_[a]->Compute(obs, z + off, d->held_state_dot.data() + off);
+    if (safe_) FilterHeld(a, update, motion, obs.own, &safety_scratch, d);
   }
+}
+
+void FleetController::FilterHeld(int a, long update, const std::vector<AgentMotion>& motion, const OwnState& own,
+                                 SafetyScratch* scratch, ControllerDiscreteState* d) const {
+  const Sensing& sense = settings_.sensing;
+  SenseSafety(a, motion, scratch);
+  SafetyObservation& obs = scratch->observation;
+  obs.own = own;  // as the law measured it
+  if (sense.noise.any() || sense.bias.any()) {
+    // a draw per neighbour (by its agent number) and quantity, apart from the law's
+    const uint64_t seed = sense.seed ^ 0x5afe7ull;
+    const int n = formation_.agent_count();
+    auto err = [&](double sigma, double bias, int slot) { return bias + (sigma != 0 ? sigma * MeasurementNoise(seed, a, update, slot) : 0.0); };
+    for (size_t k = 0; k < obs.neighbours.size(); ++k) {
+      const int slot = 4 * scratch->near[k].second;
+      SafetyNeighbour& m = obs.neighbours[k];
+      m.relative_position.x() += err(sense.noise.position, sense.bias.position, slot);
+      m.relative_position.y() += err(sense.noise.position, sense.bias.position, slot + 1);
+      m.relative_velocity.x() += err(sense.noise.velocity, sense.bias.velocity, slot + 2);
+      m.relative_velocity.y() += err(sense.noise.velocity, sense.bias.velocity, slot + 3);
+    }
+    for (size_t k = 0; k < obs.obstacles.size(); ++k) {
+      obs.obstacles[k].distance += err(sense.noise.position, sense.bias.position, 4 * n + static_cast<int>(k));
+    }
+  }
+  const SafetyOutcome o = safety_[a]->Filter(obs, d->held_input[a]);
+  d->held_input[a] = o.input;
+  d->held_safety[a] = {o.active, o.slack};
 }
 
 Eigen::VectorXd FleetController::InitialState(const std::vector<FollowerStart>& start) const {
@@ -445,14 +582,16 @@ void FleetController::Observe(int a, const std::vector<AgentMotion>& motion, Fol
 
 void FleetController::Evaluate(double t, const std::vector<AgentMotion>& motion, const double* z,
                                const ControllerDiscreteState& discrete, Workspace* workspace, std::vector<ControlInput>* inputs,
-                               double* z_dot, SaturationFlags* saturated) const {
-  EvaluateRange(t, motion, z, discrete, workspace, inputs, z_dot, 0, formation_.agent_count(), saturated);
+                               double* z_dot, SaturationFlags* saturated, SafetyReports* safety) const {
+  EvaluateRange(t, motion, z, discrete, workspace, inputs, z_dot, 0, formation_.agent_count(), saturated, safety);
 }
 
 void FleetController::EvaluateRange(double t, const std::vector<AgentMotion>& motion, const double* z,
                                     const ControllerDiscreteState& discrete, Workspace* workspace,
                                     std::vector<ControlInput>* inputs, double* z_dot, int begin, int end,
-                                    SaturationFlags* saturated) const {
+                                    SaturationFlags* saturated, SafetyReports* safety, int slot) const {
+  SafetyScratch* scratch = safe_ ? &workspace->safety.at(static_cast<size_t>(slot)) : nullptr;
+  bool indexed = false;
   for (int a = begin; a < end; ++a) {
     const int off = offset_[a];
     if (followers_[a] && digital()) {
@@ -472,6 +611,17 @@ void FleetController::EvaluateRange(double t, const std::vector<AgentMotion>& mo
       (*inputs)[a] = leaders_[a]->Compute(obs, z + off, z_dot + off);
     } else {
       (*inputs)[a] = ControlInput{};  // prescribed leader: moves on its own
+    }
+    if (safe_ && safety_[a]) {
+      if (followers_[a] && digital()) {
+        if (safety) (*safety)[a] = discrete.held_safety[a];  // filtered at the update
+      } else {
+        if (!indexed) IndexSafety(motion, scratch), indexed = true;
+        SenseSafety(a, motion, scratch);
+        const SafetyOutcome o = safety_[a]->Filter(scratch->observation, (*inputs)[a]);
+        (*inputs)[a] = o.input;
+        if (safety) (*safety)[a] = {o.active, o.slack};
+      }
     }
     if (actuators_[a]) {
       const int at = actuator_offset_[a];

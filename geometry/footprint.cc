@@ -45,6 +45,39 @@ double Footprint::Extent() const {
   return core_radius + radius;
 }
 
+double FootprintReach(const Footprint& f, const Eigen::Vector2d& point) {
+  // the point in the shape's own axes
+  const Eigen::Vector2d q = Heading(f.yaw).ToBody(point - f.offset);
+  double core = 0;
+  switch (f.core) {
+    case Footprint::Core::kPoint: core = q.norm(); break;
+    case Footprint::Core::kSegment: core = std::max((q - Eigen::Vector2d(f.a, 0)).norm(), (q + Eigen::Vector2d(f.a, 0)).norm()); break;
+    case Footprint::Core::kRectangle:
+      for (double sx : {-1.0, 1.0}) {
+        for (double sy : {-1.0, 1.0}) core = std::max(core, (q - Eigen::Vector2d(sx * f.a, sy * f.b)).norm());
+      }
+      break;
+    case Footprint::Core::kEllipse: {
+      // the farthest point of the boundary: a fine scan, then golden sections about the best
+      auto dist = [&](double t) { return std::hypot(f.a * std::cos(t) - q.x(), f.b * std::sin(t) - q.y()); };
+      constexpr int kScan = 4096;
+      int best = 0;
+      for (int i = 1; i < kScan; ++i) {
+        if (dist(2 * M_PI * i / kScan) > dist(2 * M_PI * best / kScan)) best = i;
+      }
+      double lo = 2 * M_PI * (best - 1) / kScan, hi = 2 * M_PI * (best + 1) / kScan;
+      const double g = (std::sqrt(5.0) - 1) / 2;
+      for (int i = 0; i < 80 && hi - lo > 1e-15; ++i) {
+        const double m1 = hi - g * (hi - lo), m2 = lo + g * (hi - lo);
+        if (dist(m1) < dist(m2)) lo = m1; else hi = m2;
+      }
+      core = std::max(dist(0.5 * (lo + hi)), dist(2 * M_PI * best / kScan)) + 1e-12;
+      break;
+    }
+  }
+  return core + f.radius;
+}
+
 PlacedFootprint::PlacedFootprint(const Footprint& f, double x, double y, const Heading& h)
     : footprint(&f), centre(Eigen::Vector2d(x, y) + h.ToWorld(f.offset)), axes(h) {
   if (f.yaw != 0) {

@@ -104,6 +104,7 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
     }
     if (scene.has_actuators()) agents.back()["saturated_fraction"] = {{"F", a.saturated_F}, {"T", a.saturated_T}};
     nlohmann::json& e = agents.back();
+    if (!settings.safety.empty()) e["safety_filter"] = {{"active_fraction", a.filtered}, {"max_slack", a.max_slack}};
     e["iae"] = a.iae;
     e["ise"] = a.ise;
     e["rms_error_settled"] = a.rms_settled;
@@ -180,6 +181,18 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
     s["obstacle_clearance"] = {{"distance", safety.obstacle_clearance.distance},
                                {"between", {name(safety.obstacle_clearance.a), name(safety.obstacle_clearance.b)}},
                                {"time", safety.obstacle_clearance.time}};
+  }
+  if (!settings.safety.empty()) {
+    // how often the filter changed a command (over agents and samples) and whether it had to relax
+    const FleetController::Settings c = ControllerSettings(scene, settings);
+    double active = 0, slack = 0;
+    for (const AgentSummary& a : result.agents) active += a.filtered, slack = std::max(slack, a.max_slack);
+    s["filter"] = {{"name", settings.safety},
+                   {"distance", c.safety.distance},
+                   {"range", c.safety.range},
+                   {"rate", c.safety.rate},
+                   {"active_fraction", result.agents.empty() ? 0.0 : active / static_cast<double>(result.agents.size())},
+                   {"max_slack", slack}};
   }
   j["safety"] = s;
   return j;

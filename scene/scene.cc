@@ -26,6 +26,7 @@
 #include "flotilla/mujoco_call.h"
 #include "flotilla/law_registry.h"
 #include "flotilla/limits.h"
+#include "flotilla/safety_filter.h"
 #include "mjcf_facts.h"
 #include "split.h"
 
@@ -231,13 +232,14 @@ void CheckKeys(const CustomReader& custom, const std::map<std::string, int>& ves
                                   "flotilla/waves", "flotilla/wave_harmonics", "flotilla/hull_error",
                                   "flotilla/settling_time", "flotilla/settle_thresholds", "flotilla/control_rate",
                                   "flotilla/sensor_noise", "flotilla/sensor_bias", "flotilla/links",
-                                  "flotilla/disturbance_scale", "flotilla/near_miss"};
+                                  "flotilla/disturbance_scale", "flotilla/near_miss", "flotilla/safety_distance",
+                                  "flotilla/safety_range", "flotilla/safety_rate"};
     for (const std::string& law : LawNames()) keys.insert(GainsKey(law));  // also laws registered by users
     return keys;
   }();
   const std::set<std::string> kTexts = {"flotilla/leaders", "flotilla/leader_motion", "flotilla/law", "flotilla/leader_path",
                                         "flotilla/rotation", "flotilla/law_library", "flotilla/collision_check",
-                                        "flotilla/obstacles"};
+                                        "flotilla/obstacles", "flotilla/safety"};
   static const std::set<std::string> kVesselKeys = {"w_u", "w_v", "w_r", "initial_velocity", "initial_offset", "theta0",
                                                     "upsilon0", "eta0",
                                                     "hull_error", "actuators/F_min", "actuators/F_max", "actuators/T_min",
@@ -816,6 +818,7 @@ struct Scene::Loader {
     Outputs();
     Agents();
     Obstacles();
+    SafetyFilter();
     NominalHulls();
     Actuators();
     Triangles();
@@ -833,6 +836,7 @@ struct Scene::Loader {
   void Outputs();
   void Agents();
   void Obstacles();
+  void SafetyFilter();
   void NominalHulls();
   void Actuators();
   void Triangles();
@@ -1317,6 +1321,42 @@ void Scene::Loader::Obstacles() {
     scene.obstacles_.push_back(std::move(obstacle));
   }
   if (scene.obstacles_.empty()) custom.Fail(element, "names no geom");
+}
+
+void Scene::Loader::SafetyFilter() {
+  Safety& s = scene.safety_;
+  if (auto name = custom.Text("flotilla/safety")) {
+    if (*name != "none") {
+      if (!FindSafetyFilter(*name)) {
+        std::string names;
+        for (const std::string& n : SafetyFilterNames()) names += ", " + n;
+        custom.Fail("custom text 'flotilla/safety'", "'" + *name + "' is not a safety filter (none" + names + ")");
+      }
+      s.filter = *name;
+    }
+  }
+  auto one = [&](const char* key, const char* meaning, bool zero, double* into) {
+    if (auto v = custom.Numeric(key, 1, meaning)) {
+      const double x = (*v)[0];
+      if (!(zero ? x >= 0 : x > 0) || !(x <= 1e6)) {
+        custom.Fail(std::string("custom numeric '") + key + "'", Num(x) + (zero ? " must be in [0, 1e6]" : " must be in (0, 1e6]"));
+      }
+      *into = x;
+      return true;
+    }
+    return false;
+  };
+  one("flotilla/safety_distance", "m kept between footprints by the safety filter", true, &s.distance);
+  const bool range = one("flotilla/safety_range", "m between hand points within which the safety filter acts", false, &s.range);
+  one("flotilla/safety_rate", "1/s: how fast the safety filter lets a barrier be approached", false, &s.rate);
+  if (!range) {
+    // the largest pair margin (distance and two reaches about the hand points), and 5 m more
+    double reach = 0;
+    for (size_t a = 0; a < scene.footprints_.size(); ++a) {
+      reach = std::max(reach, FootprintReach(scene.footprints_[a], Eigen::Vector2d(scene.vessels_[a].hull.l, 0)));
+    }
+    s.range = s.distance + 2 * reach + 5;
+  }
 }
 
 void Scene::Loader::NominalHulls() {

@@ -266,6 +266,11 @@ void WriteSimulation(Writer& w, const SimulationState& s) {
   WriteMessages(w, d.held_message);
   w.I64(d.messages_lost);
   w.I64(d.messages_delivered);
+  w.U64(d.held_safety.size());
+  for (const SafetyReport& h : d.held_safety) {
+    w.Bool(h.active);
+    w.F64(h.slack);
+  }
 }
 
 SimulationState ReadSimulation(Reader& r) {
@@ -288,6 +293,11 @@ SimulationState ReadSimulation(Reader& r) {
   d.held_message = ReadMessages(r);
   d.messages_lost = r.I64();
   d.messages_delivered = r.I64();
+  d.held_safety.resize(r.Count(9));
+  for (SafetyReport& h : d.held_safety) {
+    h.active = r.Bool();
+    h.slack = r.F64();
+  }
   return s;
 }
 
@@ -304,7 +314,7 @@ void WriteRunner(Writer& w, const RunnerState& s) {
   for (const AgentSummary& a : r.agents) {
     w.Str(a.name);
     w.U64(a.role == Role::kLeader ? 1 : 0);
-    for (double x : {a.final_error, a.max_error, a.peak_F, a.peak_T, a.peak_sway, a.saturated_F, a.saturated_T, a.iae, a.ise,
+    for (double x : {a.final_error, a.max_error, a.peak_F, a.peak_T, a.peak_sway, a.saturated_F, a.saturated_T, a.filtered, a.max_slack, a.iae, a.ise,
                      a.effort_F, a.effort_T, a.effort_F2, a.effort_T2, a.step_peak_F, a.step_peak_T}) {
       w.F64(x);
     }
@@ -360,7 +370,7 @@ RunnerState ReadRunner(Reader& r) {
     const uint64_t role = r.U64();
     if (role > 1) r.Fail("an unknown role");
     a.role = role == 1 ? Role::kLeader : Role::kFollower;
-    for (double* x : {&a.final_error, &a.max_error, &a.peak_F, &a.peak_T, &a.peak_sway, &a.saturated_F, &a.saturated_T, &a.iae,
+    for (double* x : {&a.final_error, &a.max_error, &a.peak_F, &a.peak_T, &a.peak_sway, &a.saturated_F, &a.saturated_T, &a.filtered, &a.max_slack, &a.iae,
                       &a.ise, &a.effort_F, &a.effort_T, &a.effort_F2, &a.effort_T2, &a.step_peak_F, &a.step_peak_T}) {
       *x = r.F64();
     }

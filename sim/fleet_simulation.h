@@ -61,7 +61,7 @@ class FleetSimulation : public Simulation {
         hulls_(Hulls(scene)),
         environment_(MakeEnvironment(scene, settings)),
         controller_(scene.formation(), scene.nominal_hulls(), LeaderStarts(scene), ControllerSettings(scene, settings)),
-        workspace_(controller_.MakeWorkspace()),
+        workspace_(controller_.MakeWorkspace(settings.threads)),
         motion_(scene.agents().size()) {
     ValidateRunSettings(settings);
     std::vector<FollowerStart> start;
@@ -81,10 +81,11 @@ class FleetSimulation : public Simulation {
     std::vector<AgentMotion> motion(n);
     std::vector<ControlInput> inputs(n);
     SaturationFlags saturated(n, {false, false});
+    SafetyReports safety(n);
     Eigen::VectorXd z_dot(controller_.state_size());
     FleetController::Workspace workspace = controller_.MakeWorkspace();
     UpdateMotion(&motion);
-    controller_.Evaluate(time(), motion, z_.data(), discrete_, &workspace, &inputs, z_dot.data(), &saturated);
+    controller_.Evaluate(time(), motion, z_.data(), discrete_, &workspace, &inputs, z_dot.data(), &saturated, &safety);
     const Formation& f = scene_.formation();
     Eigen::VectorXd leader_points(2 * f.leaders().size());
     for (size_t l = 0; l < f.leaders().size(); ++l) leader_points.segment<2>(2 * l) = motion[f.leaders()[l]].hand_point;
@@ -101,6 +102,7 @@ class FleetSimulation : public Simulation {
       s.error = (s.motion.hand_point - s.desired).norm();
       s.gamma = controller_.SwitchingGain(static_cast<int>(a), z_.data());
       std::tie(s.F_saturated, s.T_saturated) = saturated[a];
+      s.safety = safety[a];
     }
   }
 

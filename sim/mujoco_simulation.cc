@@ -569,7 +569,7 @@ class MujocoFleetSimulation final : public FleetSimulation {
     for (int s = 0; s < stage_count_; ++s) {
       Guarded(w, [&] { StageState(s, begin, end, first_agent, end_agent, t0); });
       if (threads_ > 1) barrier_.Wait();  // every vessel's stage state is known
-      Guarded(w, [&] { StageDerivative(s, begin, end, first_agent, end_agent, t0); });
+      Guarded(w, [&] { StageDerivative(w, s, begin, end, first_agent, end_agent, t0); });
     }
     Guarded(w, [&] { Combine(begin, end, first_agent, end_agent, t0); });
   }
@@ -594,10 +594,10 @@ class MujocoFleetSimulation final : public FleetSimulation {
   }
 
   // my agents' inputs and controller derivatives, then MuJoCo's accelerations of my vessels
-  void StageDerivative(int s, int begin, int end, int first_agent, int end_agent, double t0) {
+  void StageDerivative(int w, int s, int begin, int end, int first_agent, int end_agent, double t0) {
     const double h = settings_.timestep;
     controller_.EvaluateRange(t0 + Rk4::kStageTime[s] * h, stage_motion_[s % 2], z_stage_.data(), discrete_, &workspace_,
-                              &stage_inputs_, kz_[s].data(), first_agent, end_agent);
+                              &stage_inputs_, kz_[s].data(), first_agent, end_agent, nullptr, nullptr, w);
     if (s == 0) std::copy(stage_inputs_.begin() + first_agent, stage_inputs_.begin() + end_agent, step_inputs_.begin() + first_agent);
     // one jump point for the thread's groups: a MuJoCo error in any of them ends the step
     CallMujoco([this, s, begin, end] {

@@ -365,6 +365,8 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
       s.peak_sway = std::max(s.peak_sway, std::fabs(x.motion.v));
       s.saturated_F += x.F_saturated ? 1 : 0;  // a count until the end
       s.saturated_T += x.T_saturated ? 1 : 0;
+      s.filtered += x.safety.active ? 1 : 0;  // a count until the end
+      s.max_slack = std::max(s.max_slack, x.safety.slack);
       if (x.gamma) {
         s.gamma_final = *x.gamma;
         s.gamma_max = std::max(s.gamma_max.value_or(*x.gamma), *x.gamma);
@@ -475,6 +477,7 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
     if (result.samples > 0) {
       s.saturated_F /= static_cast<double>(result.samples);
       s.saturated_T /= static_cast<double>(result.samples);
+      s.filtered /= static_cast<double>(result.samples);
     }
   }
   return result;

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "flotilla/law_registry.h"
+#include "flotilla/safety_filter.h"
 #include "flotilla/limits.h"
 
 namespace flotilla {
@@ -180,6 +181,29 @@ std::vector<SettingSpec> MakeSchema() {
          const std::string e = r.engine == RunSettings::Engine::kSingleModel ? "single" : "vessels";
          return V::Text(e, Quoted(e));
        }});
+  add({"safety", "--safety", Type::kText, "", 0, 0, false, "none or a registered safety filter", {},
+       "the scene's flotilla/safety, else none",
+       "the safety filter between each vessel's law and its actuators: none, or cbf (control barrier functions on the "
+       "hand point)",
+       "", true,
+       [](const Scene&, RunSettings* r, const V& v) {
+         if (v.kind != V::Kind::kText) throw SettingTypeError("setting 'safety' must be a safety filter's name, got " + v.given);
+         if (v.text != "none" && !FindSafetyFilter(v.text)) {
+           std::string names;
+           for (const std::string& n : SafetyFilterNames()) names += ", " + n;
+           throw SettingValueError("safety filter " + Quoted(v.text) + " is not registered (none" + names + ")");
+         }
+         r->safety = v.text == "none" ? "" : v.text;
+       },
+       [](const Scene&, const RunSettings& r) {
+         const std::string f = r.safety.empty() ? "none" : r.safety;
+         return V::Text(f, Quoted(f));
+       }});
+  add({"safety_distance", "--safety-distance", Type::kNumber, "m", 0, 1e6, false, "[0, 1e6]", {},
+       "the scene's flotilla/safety_distance, else 0", "the distance the safety filter keeps between footprints",
+       "used only with a safety filter", true,
+       [](const Scene&, RunSettings* r, const V& v) { r->safety_distance = AsNumber("setting 'safety_distance'", v); },
+       [](const Scene&, const RunSettings& r) { return V::Number(r.safety_distance, Num(r.safety_distance)); }});
   return s;
 }
 

@@ -13,6 +13,7 @@
 #include "flotilla/analytic_vessel.h"
 #include "flotilla/integrator.h"
 #include "flotilla/law_registry.h"
+#include "flotilla/safety_filter.h"
 #include "flotilla/limits.h"
 #include "flotilla/hydrodynamics.h"
 #include "flotilla/data_context.h"
@@ -32,6 +33,8 @@ RunSettings RunSettings::FromScene(const Scene& scene) {
   s.settling_time = scene.settling_time();
   s.settle_thresholds = scene.settle_thresholds();
   s.euler = scene.option().integrator == mjINT_EULER;
+  s.safety = scene.safety().filter;
+  s.safety_distance = scene.safety().distance;
   return s;
 }
 
@@ -78,7 +81,10 @@ void ValidateRunSettings(const RunSettings& s) {
   if (!std::isfinite(s.boundary_layer) || s.boundary_layer < 0 || s.boundary_layer > limits::kMaxMagnitude) {
     throw std::invalid_argument("boundary layer " + Num(s.boundary_layer) + " must be a finite number in [0, " +
                                 Num(limits::kMaxMagnitude) + "]");
+  }  if (!(s.safety_distance >= 0 && s.safety_distance <= 1e6)) {
+    throw std::invalid_argument("safety distance " + Num(s.safety_distance) + " m must be a number in [0, 1e6]");
   }
+  if (!s.safety.empty() && !FindSafetyFilter(s.safety)) throw std::invalid_argument("safety filter '" + s.safety + "' is not registered");
 }
 
 long StepCount(const RunSettings& s) { return static_cast<long>(std::round(s.duration / s.timestep)); }
@@ -126,6 +132,15 @@ FleetController::Settings ControllerSettings(const Scene& scene, const RunSettin
   s.sensing = scene.sensing();
   s.sensing.seed = run.seed;
   s.trajectory = scene.trajectory();
+  if (!run.safety.empty()) {
+    s.safety.filter = run.safety;
+    s.safety.distance = run.safety_distance;
+    // a larger distance than the scene's widens the range by as much
+    s.safety.range = scene.safety().range + std::max(0.0, run.safety_distance - scene.safety().distance);
+    s.safety.rate = scene.safety().rate;
+    s.safety.footprints = scene.footprints();
+    for (const Scene::Obstacle& o : scene.obstacles()) s.safety.obstacles.push_back(o.footprint);
+  }
   return s;
 }
 

@@ -17,6 +17,7 @@ flotilla_test(hydrodynamics_test flotilla_hydrodynamics flotilla_analytic flotil
 flotilla_test(formation_test flotilla_formation)
 flotilla_test(scene_test flotilla_scene flotilla_reports)
 flotilla_test(controllers_test flotilla_controllers flotilla_analytic)
+flotilla_test(safety_filter_test flotilla_controllers flotilla_analytic)
 flotilla_test(closed_loop_test flotilla_sim)
 flotilla_test(run_outputs_test flotilla_sim)
 flotilla_test(transmission_test flotilla_sim)

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "flotilla/actuators.h"
+#include "flotilla/footprint.h"
 #include "flotilla/formation.h"
 #include "flotilla/leader_motion.h"
 #include "flotilla/vessel_parameters.h"
@@ -248,6 +249,13 @@ struct LinkMessage {
   Vec2 h = Vec2::Zero(), v = Vec2::Zero();
 };
 
+// What a safety filter did to an agent's command at an evaluation (safety_filter.h): an output.
+struct SafetyReport {
+  bool active = false;  // the command was changed
+  double slack = 0;     // > 0: the barrier conditions had to be relaxed by this much (m/s^2)
+};
+using SafetyReports = std::vector<SafetyReport>;
+
 // The discrete state of a fleet's digital controllers: what changes only at control instants
 // (FleetController::Update) and is held in between. Part of a run's state, as the continuous
 // state is: a value the engine owns, copies and checkpoints.
@@ -261,11 +269,41 @@ struct ControllerDiscreteState {
   std::vector<std::vector<LinkMessage>> history;
   std::vector<std::vector<LinkMessage>> held_message;
   long messages_lost = 0, messages_delivered = 0;
+  std::vector<SafetyReport> held_safety;  // by agent: the safety filter's at the last update (when on)
   bool operator==(const ControllerDiscreteState& o) const;
 };
 
 // Per-agent actuator saturation at an evaluation (F, T): an output, never state.
 using SaturationFlags = std::vector<std::pair<bool, bool>>;
+
+// The run's safety filter: off unless `filter` names a registered one (safety_filter.h).
+struct SafetySettings {
+  std::string filter;  // "" : off
+  double distance = 0, range = 0, rate = 1;  // SafetyParameters
+  std::vector<Footprint> footprints;  // by agent, in its body frame (scene.h)
+  std::vector<Footprint> obstacles;   // in the world frame
+};
+
+// What a vessel's safety filter measures (the sense stage's, as FollowerObservation is the law's).
+struct SafetyNeighbour {
+  Vec2 relative_position = Vec2::Zero();  // its hand point minus mine
+  Vec2 relative_velocity = Vec2::Zero();  // its hand point's velocity minus mine
+  double reach = 0;    // of its footprint about its hand point (FootprintReach): a design constant
+  bool reacts = true;  // it filters too and takes half of the avoidance; false: it keeps its course
+};
+
+struct SafetyObstacle {
+  double distance = 0;          // from my hand point to the obstacle, negative inside
+  Vec2 normal = Vec2::UnitX();  // unit, from the obstacle's nearest point towards my hand point
+};
+
+struct SafetyObservation {
+  OwnState own;
+  std::vector<SafetyNeighbour> neighbours;  // hand points within range, by agent
+  std::vector<SafetyObstacle> obstacles;    // within range
+};
+
+class SafetyFilter;
 
 // The controller system of a whole fleet: one controller per agent, the observation each may
 // have, and the stacked internal state z. Prescribed leaders have no controller (zero input).
@@ -284,9 +322,11 @@ class FleetController {
     // the actuate stage per agent (empty, or none for an agent: the command as it is)
     std::vector<ActuatorLimits> actuators;
     Sensing sensing;  // digital followers (period > 0), with sensor noise and bias
+    SafetySettings safety;  // between the law and the actuators
   };
   FleetController(const Formation& formation, const std::vector<HullParameters>& hulls,
                   const std::vector<Vec2>& leader_start, Settings settings);
+  ~FleetController();
 
   int state_size() const { return state_size_; }
   int StateOffset(int agent) const { return offset_[agent]; }
@@ -295,22 +335,37 @@ class FleetController {
 
   // Scratch for Evaluate (the observations it builds), sized once: one per thread of agents'
   // ranges is enough, since disjoint ranges touch disjoint parts.
+  // The safety filter's sense stage needs scratch of its own per concurrent range (`slot`).
+  struct SafetyScratch {
+    std::vector<std::pair<uint64_t, int>> cells;  // (grid cell, agent), sorted
+    std::vector<std::pair<double, int>> near;     // (distance, agent) within range
+    SafetyObservation observation;
+  };
   struct Workspace {
     std::vector<FollowerObservation> observations;
+    std::vector<SafetyScratch> safety;  // one per slot, when the filter is on
   };
-  Workspace MakeWorkspace() const;
+  Workspace MakeWorkspace(int slots = 1) const;
 
   // inputs of every agent and dz/dt at time t; `motion` holds every agent, `discrete` is the
-  // digital controllers' held values (unused by continuous ones). `saturated`, when not null, gets
-  // each agent's saturation. Allocates nothing.
+  // digital controllers' held values (unused by continuous ones). `saturated` and `safety`, when
+  // not null, get each agent's saturation and safety filter's report. Allocates nothing (after
+  // the first call with a filter on).
   void Evaluate(double t, const std::vector<AgentMotion>& motion, const double* z, const ControllerDiscreteState& discrete,
                 Workspace* workspace, std::vector<ControlInput>* inputs, double* z_dot,
-                SaturationFlags* saturated = nullptr) const;
+                SaturationFlags* saturated = nullptr, SafetyReports* safety = nullptr) const;
   // the same for agents [begin, end) only: they touch nothing of other agents but read `motion`,
-  // so disjoint ranges may run in parallel
+  // so disjoint ranges may run in parallel, each with its own workspace `slot`
   void EvaluateRange(double t, const std::vector<AgentMotion>& motion, const double* z,
                      const ControllerDiscreteState& discrete, Workspace* workspace, std::vector<ControlInput>* inputs,
-                     double* z_dot, int begin, int end, SaturationFlags* saturated = nullptr) const;
+                     double* z_dot, int begin, int end, SaturationFlags* saturated = nullptr,
+                     SafetyReports* safety = nullptr, int slot = 0) const;
+
+  bool safety_filter() const { return safe_; }
+  // what agent a's safety filter is given: every hand point within range (the nearest
+  // kMaxSafetyNeighbours) and the obstacles within range, exact (the sense stage adds noise)
+  void SenseSafety(int a, const std::vector<AgentMotion>& motion, SafetyScratch* scratch) const;
+  static constexpr int kMaxSafetyNeighbours = 48, kMaxSafetyObstacles = 16;
 
   // the observation agent a gets (exposed so tests can see what a follower is given)
   void Observe(int a, const std::vector<AgentMotion>& motion, FollowerObservation* obs) const;
@@ -344,6 +399,14 @@ class FleetController {
   std::vector<std::unique_ptr<LeaderTracking>> leaders_;        // by agent; null unless vessel leader
   std::vector<std::unique_ptr<Actuator>> actuators_;            // by agent; null: the command as it is
   std::vector<int> actuator_offset_;                            // of an actuator's state in z
+  std::vector<std::unique_ptr<SafetyFilter>> safety_;           // by agent; null: not filtered
+  std::vector<double> reach_;                                   // footprint about the hand point, by agent
+  std::vector<PlacedFootprint> obstacles_;
+  bool safe_ = false;
+  void BuildSafety(const std::vector<HullParameters>& hulls);
+  void FilterHeld(int a, long update, const std::vector<AgentMotion>& motion, const OwnState& own, SafetyScratch* scratch,
+                  ControllerDiscreteState* d) const;
+  void IndexSafety(const std::vector<AgentMotion>& motion, SafetyScratch* scratch) const;
   bool has_actuators_ = false;
   const LinkSpec& LinkBetween(int a, int b) const;
   bool links_ = false;        // any link has a delay, loss or range

@@ -32,6 +32,11 @@ struct Footprint {
   double Extent() const;
 };
 
+// The largest distance from `point` (in the footprint's body frame) to any point of the
+// footprint: the disk of this radius about the point holds it. Exact for every core but the
+// ellipse, which is found to 1e-12 m and rounded up.
+double FootprintReach(const Footprint& footprint, const Eigen::Vector2d& point);
+
 // a footprint where its body is: the body's pose [x, y, ψ] composed with the footprint's offset
 struct PlacedFootprint {
   PlacedFootprint(const Footprint& footprint, double x, double y, double psi);

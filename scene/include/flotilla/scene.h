@@ -158,6 +158,15 @@ class Scene {
   enum class CollisionCheck { kStep, kSample };
   CollisionCheck collision_check() const { return collision_check_; }
   double near_miss() const { return near_miss_; }
+  // the safety filter between each law and its actuators (flotilla/safety, a registered filter;
+  // empty: none) and its parameters: flotilla/safety_distance (m between footprints),
+  // flotilla/safety_range (m between hand points; default the largest margin plus 5 m) and
+  // flotilla/safety_rate (1/s)
+  struct Safety {
+    std::string filter;
+    double distance = 0, range = 0, rate = 1;
+  };
+  const Safety& safety() const { return safety_; }
 
   // hand points h = p + l [cos ψ, sin ψ] at t = 0 (2n), and the desired configuration then
   Eigen::VectorXd InitialHandPoints() const;
@@ -202,6 +211,7 @@ class Scene {
   std::optional<double> sample_period_;
   CollisionCheck collision_check_ = CollisionCheck::kStep;
   double near_miss_ = 0;
+  Safety safety_;
 };
 
 // Vessel names: 1 to limits::kMaxNameLength characters, letters, digits, '_', '-' and '.'; they

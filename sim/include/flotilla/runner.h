@@ -24,6 +24,7 @@ struct AgentSummary {
   double peak_F = 0, peak_T = 0, peak_sway = 0;           // over the samples
   std::optional<double> gamma_final, gamma_max;           // a follower's switching gain, when its law has one
   double saturated_F = 0, saturated_T = 0;                 // fraction of the samples at an actuator limit
+  double filtered = 0, max_slack = 0;  // fraction of the samples the safety filter changed its command, its largest slack
   // ∫|e| dt and ∫e² dt over the samples (trapezoids), the RMS error from the settling time on
   double iae = 0, ise = 0, rms_settled = 0;
   // over every step (its first stage's input, held for the step): ∫|F|, ∫|T|, ∫F², ∫T² dt, peaks

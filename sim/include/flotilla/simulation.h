@@ -30,6 +30,10 @@ struct RunSettings {
   std::vector<double> settle_thresholds = {0.1, 0.01};  // m: the settle times summary.json reports
   bool euler = false;  // MuJoCo's semi-implicit Euler instead of RK4
   int threads = 1;     // for the vessel-per-model engine
+  // the safety filter (a registered one; empty: none) and the distance it keeps between
+  // footprints (m); its range and rate are the scene's (Scene::safety)
+  std::string safety;
+  double safety_distance = 0;
   // kVesselModels: vessels in small compiled models of their own (8 per model), one mjData per
   // model; the faster at every fleet size measured. kSingleModel: the scene's one MuJoCo model.
   // Both step with the same RK4 (MakeVesselModelsSimulation, MakeSingleModelSimulation)
@@ -61,6 +65,7 @@ struct AgentSample {
   ControlInput input;
   std::optional<double> gamma;  // a follower's switching gain in force (adaptive laws: its state γ_i)
   bool F_saturated = false, T_saturated = false;  // the command was beyond the actuators' limits
+  SafetyReport safety;  // what the safety filter did to its command (when one is on)
 };
 
 // Everything a simulation's future depends on, in the spirit of Drake's Context: the step count
