@@ -23,7 +23,8 @@ namespace flotilla {
 namespace {
 
 // the paper's scene with adaptive γ, 20 Hz digital control with noise and bias, links with delay
-// and loss, thrusters with limits and lags, and a Gauss-Markov current: every kind of state
+// and loss, thrusters with limits and lags, a Gauss-Markov current and the safety filter: every
+// kind of state
 const std::string kEverything =
     "<numeric name=\"flotilla/control_rate\" data=\"20\"/>"
     "<numeric name=\"flotilla/sensor_noise\" data=\"0.05 0.05 0.01 0.005 0.005\"/>"
@@ -33,7 +34,8 @@ const std::string kEverything =
     "<numeric name=\"flotilla/actuators/T_min\" data=\"-1000\"/><numeric name=\"flotilla/actuators/T_max\" data=\"1000\"/>"
     "<numeric name=\"flotilla/actuators/tau\" data=\"0.2\"/>"
     "<numeric name=\"flotilla/current\" data=\"0.2 104\"/>"
-    "<numeric name=\"flotilla/current_variation\" data=\"0.1 0.05 0 0.5 0.5\"/><numeric name=\"flotilla/seed\" data=\"7\"/>";
+    "<numeric name=\"flotilla/current_variation\" data=\"0.1 0.05 0 0.5 0.5\"/><numeric name=\"flotilla/seed\" data=\"7\"/>"
+    "<text name=\"flotilla/safety\" data=\"cbf\"/><numeric name=\"flotilla/safety_distance\" data=\"0.2\"/>";
 
 std::string EverythingScene() {
   static const std::string path = testing::WriteTempXml(testing::ShippedSceneWith(
@@ -60,7 +62,8 @@ bool SameSamples(const std::vector<AgentSample>& a, const std::vector<AgentSampl
     const AgentMotion &p = a[i].motion, &q = b[i].motion;
     if (p.x != q.x || p.y != q.y || p.psi != q.psi || p.u != q.u || p.v != q.v || p.r != q.r || a[i].input.F != b[i].input.F ||
         a[i].input.T != b[i].input.T || a[i].gamma != b[i].gamma || a[i].error != b[i].error ||
-        a[i].F_saturated != b[i].F_saturated || a[i].T_saturated != b[i].T_saturated) {
+        a[i].F_saturated != b[i].F_saturated || a[i].T_saturated != b[i].T_saturated ||
+        a[i].safety.active != b[i].safety.active || a[i].safety.slack != b[i].safety.slack) {
       return false;
     }
   }
@@ -85,6 +88,7 @@ TEST_P(EveryEngineState, ASimulationSetToAnothersStateGoesOnExactlyAsIt) {
   EXPECT_GT(at.discrete.updates, 0);
   EXPECT_GT(at.discrete.messages_lost, 0);
   EXPECT_FALSE(at.discrete.history.empty());
+  EXPECT_EQ(at.discrete.held_safety.size(), scene.agents().size());
 
   auto b = Make(scene, settings, GetParam());
   b->SetState(at);
@@ -131,6 +135,9 @@ TEST_P(EveryEngineState, ARunResumedFromAnyCheckpointEndsAsTheUninterruptedOne) 
   const RunResult full = RunSimulation(*a, scene, settings, &whole, options);
   ASSERT_EQ(full.status, RunResult::Status::kCompleted) << full.message;
   ASSERT_EQ(checkpoints.size(), 9u);  // 8 within 3 s, and the end
+  double filtered = 0;
+  for (const AgentSummary& x : full.agents) filtered += x.filtered;
+  EXPECT_GT(filtered, 0) << "the safety filter never acted: its state is not tested";
 
   for (size_t i : {size_t{0}, size_t{3}, size_t{7}}) {
     const Checkpoint c = ParseCheckpoint(checkpoints[i], "checkpoint.bin");
@@ -161,6 +168,8 @@ TEST_P(EveryEngineState, ARunResumedFromAnyCheckpointEndsAsTheUninterruptedOne) 
       EXPECT_EQ(x.saturated_T, y.saturated_T);
       EXPECT_EQ(x.settle_time_01, y.settle_time_01);
       EXPECT_EQ(x.gamma_max, y.gamma_max);
+      EXPECT_EQ(x.filtered, y.filtered);
+      EXPECT_EQ(x.max_slack, y.max_slack);
     }
     EXPECT_TRUE(b->GetState() == a->GetState());
   }
@@ -284,7 +293,8 @@ TEST(Checkpoint, EverySettingOfTheSchemaIsKept) {
               {"sample_period", SettingValue::Number(0.05, "")}, {"boundary_layer", SettingValue::Number(0.1, "")},
               {"disturbances", SettingValue::Bool(false, "")}, {"seed", SettingValue::Integer(99, "")},
               {"euler", SettingValue::Bool(true, "")}, {"threads", SettingValue::Integer(3, "")},
-              {"engine", SettingValue::Text("single", "")}});
+              {"engine", SettingValue::Text("single", "")}, {"safety", SettingValue::Text("cbf", "")},
+              {"safety_distance", SettingValue::Number(0.25, "")}});
   const RunSettings defaults = RunSettings::FromScene(scene);
   Checkpoint c;
   c.scene_fnv1a64 = scene.fnv1a64();

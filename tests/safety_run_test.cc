@@ -1,0 +1,165 @@
+// The safety filter in closed loop: what it buys on the random-start study, that it is the same on
+// every engine and thread count, and its refusals.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "flotilla/runner.h"
+#include "flotilla/settings.h"
+#include "flotilla/simulation.h"
+#include "test_support.h"
+
+namespace flotilla {
+namespace {
+
+std::vector<std::map<std::string, std::string>> ReadResults(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  for (std::stringstream s(line); std::getline(s, line, ',');) header.push_back(line);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    std::map<std::string, std::string> row;
+    std::stringstream s(line);
+    for (const std::string& h : header) {
+      std::string cell;
+      std::getline(s, cell, ',');
+      row[h] = cell;
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// the shipped study's random follower starts (both laws, γ = 0.5), with the given settings and
+// duration; results.csv's rows
+std::vector<std::map<std::string, std::string>> RandomStarts(const std::string& name, const std::string& settings,
+                                                             double duration) {
+  const std::string dir = ::testing::TempDir() + "/safety_" + name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/study.json") << R"({"scene": ")" << testing::SourceDir() << R"(/scenes/paper_four_usv.xml",
+    "seed": 2026, "duration": )" << duration << R"(, "settings": {)" << settings << R"(},
+    "grid": [{"parameter": "law", "values": ["velocity", "no-velocity"]}, {"parameter": "gamma", "values": [0.5]}],
+    "samples": 20,
+    "random": [
+      {"parameter": "usv3/initial_offset", "distribution": "uniform", "low": [-5, -5, -60], "high": [5, 5, 60]},
+      {"parameter": "usv4/initial_offset", "distribution": "uniform", "low": [-5, -5, -60], "high": [5, 5, 60]}],
+    "metrics": ["collisions", "closest_footprints", "deepest_penetration"]})";
+  const testing::ShellResult r =
+      testing::RunShell(std::string(FLOTILLA_BINARY) + " sweep " + dir + "/study.json --no-plots --out " + dir + "/out");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  return ReadResults(dir + "/out/results.csv");
+}
+
+// Without the filter the laws drive hulls through each other; with it no run has a contact it did
+// not start in (one of the 40 starts overlaps: it keeps that one contact, never deeper), and every
+// run keeps its footprints the safety distance apart or, when they start closer, never closer than
+// at the start (no tolerance was needed: the hand-point margin is conservative)
+TEST(SafetyFilter, RandomStartsCollideWithoutItAndNeverWithIt) {
+  const double distance = 0.3;
+  const auto unfiltered = RandomStarts("none", R"("safety": "none")", 30);
+  const auto filtered = RandomStarts("cbf", R"("safety": "cbf", "safety_distance": 0.3)", 30);
+  const auto start = RandomStarts("start", R"("safety": "none")", 0.01);
+  ASSERT_EQ(unfiltered.size(), 40u);
+  ASSERT_EQ(filtered.size(), 40u);
+  ASSERT_EQ(start.size(), 40u);
+  int collided = 0;
+  for (const auto& row : unfiltered) collided += std::stod(row.at("collisions")) > 0 ? 1 : 0;
+  EXPECT_GE(collided, 10) << "the unfiltered laws were expected to collide in many runs";
+  for (size_t k = 0; k < filtered.size(); ++k) {
+    ASSERT_EQ(filtered[k].at("outcome"), "completed") << "run " << k;
+    const double closest = std::stod(filtered[k].at("closest_footprints"));
+    const double at_start = std::stod(start[k].at("closest_footprints"));
+    EXPECT_EQ(std::stod(filtered[k].at("collisions")), at_start < 0 ? 1 : 0) << "run " << k;
+    EXPECT_EQ(std::stod(filtered[k].at("deepest_penetration")), std::max(0.0, -at_start)) << "run " << k;
+    EXPECT_GE(closest, std::min(distance, at_start)) << "run " << k;
+  }
+}
+
+bool SameSamples(const std::vector<AgentSample>& a, const std::vector<AgentSample>& b) {
+  for (size_t i = 0; i < a.size(); ++i) {
+    const AgentMotion &p = a[i].motion, &q = b[i].motion;
+    if (p.x != q.x || p.y != q.y || p.psi != q.psi || p.u != q.u || p.v != q.v || p.r != q.r || a[i].input.F != b[i].input.F ||
+        a[i].input.T != b[i].input.T || a[i].safety.active != b[i].safety.active || a[i].safety.slack != b[i].safety.slack) {
+      return false;
+    }
+  }
+  return a.size() == b.size();
+}
+
+// continuous laws filtered at every RK4 stage: bit-identical on 1, 2 or 3 threads (each thread
+// senses with scratch of its own)
+TEST(SafetyFilter, TheSameOnEveryThreadCount) {
+  const Scene scene = testing::LoadSceneXml(testing::ShippedSceneWith(
+      "lattice_twelve.xml", "</custom>",
+      "<text name=\"flotilla/safety\" data=\"cbf\"/><numeric name=\"flotilla/safety_distance\" data=\"0.5\"/></custom>"));
+  RunSettings settings = RunSettings::FromScene(scene);
+  ASSERT_EQ(settings.safety, "cbf");
+  std::vector<std::unique_ptr<Simulation>> runs;
+  for (int k = 0; k < 3; ++k) {
+    RunSettings s = settings;
+    s.threads = k + 1;
+    runs.push_back(MakeSimulation(scene, s));
+  }
+  std::vector<AgentSample> first, other;
+  int active = 0;
+  for (int step = 1; step <= 3000; ++step) {
+    for (auto& r : runs) r->Step();
+    if (step % 100 != 0) continue;
+    runs[0]->Sample(&first);
+    for (const AgentSample& s : first) active += s.safety.active ? 1 : 0;
+    for (int k = 1; k < 3; ++k) {
+      runs[k]->Sample(&other);
+      ASSERT_TRUE(SameSamples(first, other)) << k + 1 << " threads at step " << step;
+    }
+  }
+  EXPECT_GT(active, 0) << "the filter never acted";
+}
+
+std::string LoadError(const std::string& custom) {
+  try {
+    testing::LoadSceneXml(testing::ShippedSceneWith("paper_four_usv.xml", "</custom>", custom + "</custom>"));
+    return "loaded";
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+}
+
+TEST(SafetyFilter, BadSettingsAreRefusedNamingTheElementAndTheValue) {
+  std::string e = LoadError("<text name=\"flotilla/safety\" data=\"cfb\"/>");
+  EXPECT_NE(e.find("custom text 'flotilla/safety'"), std::string::npos) << e;
+  EXPECT_NE(e.find("'cfb' is not a safety filter (none, cbf)"), std::string::npos) << e;
+  e = LoadError("<numeric name=\"flotilla/safety_distance\" data=\"-0.5\"/>");
+  EXPECT_NE(e.find("custom numeric 'flotilla/safety_distance'"), std::string::npos) << e;
+  EXPECT_NE(e.find("-0.5 must be in [0, 1e6]"), std::string::npos) << e;
+  e = LoadError("<numeric name=\"flotilla/safety_range\" data=\"0\"/>");
+  EXPECT_NE(e.find("'flotilla/safety_range'"), std::string::npos) << e;
+  e = LoadError("<numeric name=\"flotilla/safety_rate\" data=\"nan\"/>");
+  EXPECT_NE(e.find("'flotilla/safety_rate'"), std::string::npos) << e;
+
+  const Scene scene = Scene::Load(testing::SourceDir() + "/scenes/paper_four_usv.xml");
+  RunSettings s = RunSettings::FromScene(scene);
+  EXPECT_EQ(s.safety, "");
+  try {
+    SetRunSetting(scene, &s, "safety", SettingValue::Text("barrier", "'barrier'"));
+    ADD_FAILURE() << "accepted";
+  } catch (const SettingValueError& x) {
+    EXPECT_NE(std::string(x.what()).find("safety filter 'barrier' is not registered (none, cbf)"), std::string::npos) << x.what();
+  }
+  s.safety_distance = -1;
+  EXPECT_THROW(ValidateRunSettings(s), std::invalid_argument);
+  const testing::ShellResult r = testing::RunShell(std::string(FLOTILLA_BINARY) + " run " + testing::SourceDir() +
+                                                   "/scenes/paper_four_usv.xml --safety cbf --safety-distance -1 --out " +
+                                                   ::testing::TempDir() + "/safety_bad");
+  EXPECT_GE(r.exit_code, 100) << r.out;  // the command line's own
+  EXPECT_NE(r.out.find("--safety-distance: '-1' is outside [0, 1e+06]"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(::testing::TempDir() + "/safety_bad/summary.json"));
+}
+
+}  // namespace
+}  // namespace flotilla
