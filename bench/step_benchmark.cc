@@ -127,6 +127,32 @@ void BM_ClosedLoopStep(benchmark::State& state) {
   Counters(state, n);
 }
 
+// the same closed loop with the safety filter (cbf, 0.5 m between footprints) between each law and
+// its hull, sensing every stage; args: N, law, threads. Its target: at most 1.5 times
+// BM_ClosedLoopStep at the same N, law and threads
+void BM_FilteredClosedLoopStep(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Scene& scene = SceneOf(n);
+  RunSettings settings = RunSettings::FromScene(scene);
+  settings.law = state.range(1) ? "no-velocity" : "velocity";
+  settings.threads = static_cast<int>(state.range(2));
+  settings.safety = "cbf";
+  settings.safety_distance = 0.5;
+  auto sim = MakeSimulation(scene, settings);
+  std::vector<AgentSample> samples;
+  long k = 0, active = 0;
+  for (auto _ : state) {
+    sim->Step();
+    if (++k % 10 == 0) {
+      sim->Sample(&samples);
+      for (const AgentSample& s : samples) active += s.safety.active ? 1 : 0;
+    }
+  }
+  Counters(state, n);
+  // how often the filter changed a command: a benchmark where it never acts would measure only the sensing
+  state.counters["active"] = k >= 10 ? static_cast<double>(active) / static_cast<double>(n * (k / 10)) : 0;
+}
+
 // what the runner adds to each step for hull contacts (flotilla/collision_check step): every
 // footprint placed at its vessel's pose, and the pairs closer than the band (0: contacts) found
 // through the grid; the fleet at its initial poses (the lattice, followers near their places)
@@ -185,6 +211,11 @@ BENCHMARK(BM_ClosedLoopStep)
     ->ArgsProduct({{1000}, {0, 1}, {2}, {0, 1}, {0}})
     ->ArgsProduct({{1000}, {0}, {1}, {1}, {0}})
     ->ArgNames({"N", "law", "threads", "euler", "single"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+BENCHMARK(BM_FilteredClosedLoopStep)
+    ->ArgsProduct({{100, 1000}, {0, 1}, {1, 2}})
+    ->ArgNames({"N", "law", "threads"})
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
 BENCHMARK(BM_FootprintCheck)->ArgsProduct({{1000, 10000, 100000}, {0, 1}})->ArgNames({"N", "band"})->Unit(benchmark::kMicrosecond);

@@ -47,7 +47,40 @@ QpResult ClosestFeasiblePoint(int dimension, const Eigen::Vector3d& x0, const Qp
       const auto n = normal(p);
       Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1> z = n;
       Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1> r(q);
-      if (q > 0) {
+      if (d == 2 && q == 1) {
+        // the filter's case, in closed form: n off one normal
+        const auto a = normal(active[0]);
+        r[0] = a.dot(n) / a.squaredNorm();
+        z = n - r[0] * a;
+      } else if (d == 2 && q == 2) {
+        // two independent normals span the plane: n = N r, by Cramer's rule
+        const auto a = normal(active[0]), b = normal(active[1]);
+        const double det = a.x() * b.y() - a.y() * b.x();
+        r[0] = (n.x() * b.y() - n.y() * b.x()) / det;
+        r[1] = (a.x() * n.y() - a.y() * n.x()) / det;
+        z.setZero();
+      } else if (d == 3 && q == 1) {
+        const Eigen::Vector3d a = normal(active[0]);
+        r[0] = a.dot(n) / a.squaredNorm();
+        z = n - r[0] * a;
+      } else if (d == 3 && q == 2) {
+        // off two normals: along their cross product; r from the 2x2 normal equations
+        const Eigen::Vector3d a = normal(active[0]), b = normal(active[1]), nn = n;
+        const Eigen::Vector3d axis = a.cross(b);
+        z = axis * (axis.dot(nn) / axis.squaredNorm());
+        const Eigen::Vector3d w = nn - Eigen::Vector3d(z);
+        const double aa = a.dot(a), ab = a.dot(b), bb = b.dot(b), det = aa * bb - ab * ab;
+        r[0] = (bb * a.dot(w) - ab * b.dot(w)) / det;
+        r[1] = (aa * b.dot(w) - ab * a.dot(w)) / det;
+      } else if (d == 3 && q == 3) {
+        // three independent normals span the space: r by Cramer's rule with triple products
+        const Eigen::Vector3d a = normal(active[0]), b = normal(active[1]), e = normal(active[2]), nn = n;
+        const double det = a.dot(b.cross(e));
+        r[0] = nn.dot(b.cross(e)) / det;
+        r[1] = a.dot(nn.cross(e)) / det;
+        r[2] = a.dot(b.cross(nn)) / det;
+        z.setZero();
+      } else if (q > 0) {
         // z: n projected off the active normals, r: n in their terms, by Householder QR (normal
         // equations would square the condition of nearly dependent normals)
         Matrix3 N(d, q);
