@@ -181,13 +181,13 @@ std::vector<SettingSpec> MakeSchema() {
          const std::string e = r.engine == RunSettings::Engine::kSingleModel ? "single" : "vessels";
          return V::Text(e, Quoted(e));
        }});
-  add({"safety", "--safety", Type::kText, "", 0, 0, false, "none or a registered safety filter", {},
+  add({"safety_filter", "--safety", Type::kText, "", 0, 0, false, "none or a registered safety filter", {},
        "the scene's flotilla/safety, else none",
        "the safety filter between each vessel's law and its actuators: none, or cbf (control barrier functions on the "
        "hand point)",
        "", true,
        [](const Scene&, RunSettings* r, const V& v) {
-         if (v.kind != V::Kind::kText) throw SettingTypeError("setting 'safety' must be a safety filter's name, got " + v.given);
+         if (v.kind != V::Kind::kText) throw SettingTypeError("setting 'safety_filter' must be a safety filter's name, got " + v.given);
          if (v.text != "none" && !FindSafetyFilter(v.text)) {
            std::string names;
            for (const std::string& n : SafetyFilterNames()) names += ", " + n;

@@ -293,7 +293,7 @@ TEST(Checkpoint, EverySettingOfTheSchemaIsKept) {
               {"sample_period", SettingValue::Number(0.05, "")}, {"boundary_layer", SettingValue::Number(0.1, "")},
               {"disturbances", SettingValue::Bool(false, "")}, {"seed", SettingValue::Integer(99, "")},
               {"euler", SettingValue::Bool(true, "")}, {"threads", SettingValue::Integer(3, "")},
-              {"engine", SettingValue::Text("single", "")}, {"safety", SettingValue::Text("cbf", "")},
+              {"engine", SettingValue::Text("single", "")}, {"safety_filter", SettingValue::Text("cbf", "")},
               {"safety_distance", SettingValue::Number(0.25, "")}});
   const RunSettings defaults = RunSettings::FromScene(scene);
   Checkpoint c;

@@ -62,9 +62,9 @@ std::vector<std::map<std::string, std::string>> RandomStarts(const std::string& 
 // at the start (no tolerance was needed: the hand-point margin is conservative)
 TEST(SafetyFilter, RandomStartsCollideWithoutItAndNeverWithIt) {
   const double distance = 0.3;
-  const auto unfiltered = RandomStarts("none", R"("safety": "none")", 30);
-  const auto filtered = RandomStarts("cbf", R"("safety": "cbf", "safety_distance": 0.3)", 30);
-  const auto start = RandomStarts("start", R"("safety": "none")", 0.01);
+  const auto unfiltered = RandomStarts("none", R"("safety_filter": "none")", 30);
+  const auto filtered = RandomStarts("cbf", R"("safety_filter": "cbf", "safety_distance": 0.3)", 30);
+  const auto start = RandomStarts("start", R"("safety_filter": "none")", 0.01);
   ASSERT_EQ(unfiltered.size(), 40u);
   ASSERT_EQ(filtered.size(), 40u);
   ASSERT_EQ(start.size(), 40u);
@@ -146,7 +146,7 @@ TEST(SafetyFilter, BadSettingsAreRefusedNamingTheElementAndTheValue) {
   RunSettings s = RunSettings::FromScene(scene);
   EXPECT_EQ(s.safety, "");
   try {
-    SetRunSetting(scene, &s, "safety", SettingValue::Text("barrier", "'barrier'"));
+    SetRunSetting(scene, &s, "safety_filter", SettingValue::Text("barrier", "'barrier'"));
     ADD_FAILURE() << "accepted";
   } catch (const SettingValueError& x) {
     EXPECT_NE(std::string(x.what()).find("safety filter 'barrier' is not registered (none, cbf)"), std::string::npos) << x.what();
