@@ -143,7 +143,7 @@ int main(int argc, char** argv) {
   const std::string exit_status =
       "Exit status: 0 completed; 1 failed (a bad scene or option, a write error, a MuJoCo error, a replaced "
       "MuJoCo callback; for compare also a deviation above the tolerance); 2 check --strict with a guarantee that "
-      "does not hold; 3 diverged (the time and the vessel are named); 100-127 the command line itself (CLI11); 128 + n "
+      "does not hold; 3 diverged (the time and the vessel are named); 4 collided (flotilla/on_collision stop: the pair and the time are named); 100-127 the command line itself (CLI11); 128 + n "
       "interrupted by signal n (130 Ctrl-C, 143 SIGTERM, 129 SIGHUP).";
   app.footer(exit_status);
 

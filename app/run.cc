@@ -411,6 +411,10 @@ int Run(const RunCommand& command) {
   switch (result.status) {
     case RunResult::Status::kCompleted:
       break;
+    case RunResult::Status::kCollided:
+      // a run that ended as the scene asked: its outputs are whole up to the contact
+      std::fprintf(stderr, "flotilla: %s: %s (flotilla/on_collision stop)\n", scene.path().c_str(), result.message.c_str());
+      break;
     case RunResult::Status::kFailed:
       if (checkpoint_every > 0 && checkpoints_written > 0) {
         csv.Keep();  // what the last checkpoint counts on
@@ -483,7 +487,7 @@ int Run(const RunCommand& command) {
                  csv.path().c_str(), summary.path().c_str(), out_path.c_str());
     return exit_status::kFailed;
   }
-  return exit_status::kCompleted;
+  return result.status == RunResult::Status::kCollided ? exit_status::kCollided : exit_status::kCompleted;
 }
 
 int PrintSettings(bool json) {
@@ -620,10 +624,10 @@ int Sweep(const SweepCommand& command) {
   const SweepTotals totals = mpi ? RunSweepMpi(study, options) : RunSweep(study, options);
   if (terminal) std::fprintf(stderr, "\r%100s\r", "");
   if (totals.processes == 0) return exit_status::kCompleted;  // a worker rank: rank 0 reports
-  std::printf("study %s: %ld runs, %ld done before, %ld now (%ld completed, %ld diverged, %ld failed) in %.1f s on %d "
-              "process(es) x %d thread(s)\n",
+  std::printf("study %s: %ld runs, %ld done before, %ld now (%ld completed, %ld diverged, %ld failed, %ld collided) in %.1f s "
+              "on %d process(es) x %d thread(s)\n",
               study.path().c_str(), totals.runs, totals.done_before, totals.done, totals.completed, totals.diverged,
-              totals.failed, totals.wall, totals.processes, command.threads);
+              totals.failed, totals.collided, totals.wall, totals.processes, command.threads);
   if (totals.interrupted) {
     const int signal = g_signal.load();
     std::fprintf(stderr, "flotilla: interrupted by %s: %s/results.journal holds the runs done; run the same command "

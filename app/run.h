@@ -22,6 +22,7 @@ constexpr int kCompleted = 0;
 constexpr int kFailed = 1;    // bad scene or option, I/O, MuJoCo, a replaced callback; compare: disagreement
 constexpr int kStrict = 2;    // check --strict: a guarantee does not hold
 constexpr int kDiverged = 3;  // a vessel's state left the physical range (time and vessel named)
+constexpr int kCollided = 4;  // flotilla/on_collision stop: two hulls, or a hull and an obstacle, touched
 constexpr int kSignal = 128;  // + the signal's number
 }  // namespace exit_status
 

@@ -239,7 +239,7 @@ void CheckKeys(const CustomReader& custom, const std::map<std::string, int>& ves
   }();
   const std::set<std::string> kTexts = {"flotilla/leaders", "flotilla/leader_motion", "flotilla/law", "flotilla/leader_path",
                                         "flotilla/rotation", "flotilla/law_library", "flotilla/collision_check",
-                                        "flotilla/obstacles", "flotilla/safety"};
+                                        "flotilla/obstacles", "flotilla/safety", "flotilla/on_collision"};
   static const std::set<std::string> kVesselKeys = {"w_u", "w_v", "w_r", "initial_velocity", "initial_offset", "theta0",
                                                     "upsilon0", "eta0",
                                                     "hull_error", "actuators/F_min", "actuators/F_max", "actuators/T_min",
@@ -1184,6 +1184,11 @@ void Scene::Loader::Outputs() {
     if (*check == "step") scene.collision_check_ = CollisionCheck::kStep;
     else if (*check == "sample") scene.collision_check_ = CollisionCheck::kSample;
     else custom.Fail("custom text 'flotilla/collision_check'", "'" + *check + "' is neither 'step' nor 'sample'");
+  }
+  if (auto on = custom.Text("flotilla/on_collision")) {
+    if (*on == "record") scene.on_collision_ = OnCollision::kRecord;
+    else if (*on == "stop") scene.on_collision_ = OnCollision::kStop;
+    else custom.Fail("custom text 'flotilla/on_collision'", "'" + *on + "' is neither 'record' nor 'stop'");
   }
   if (auto band = custom.Numeric("flotilla/near_miss", 1, "m: footprints closer than this, never touching, are a near miss")) {
     if (!((*band)[0] >= 0 && (*band)[0] <= 1e6)) custom.Fail("custom numeric 'flotilla/near_miss'", Num((*band)[0]) + " m must be in [0, 1e6]");

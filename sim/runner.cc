@@ -172,6 +172,7 @@ const char* ToString(RunResult::Status status) {
     case RunResult::Status::kInterrupted: return "interrupted";
     case RunResult::Status::kDiverged: return "diverged";
     case RunResult::Status::kFailed: return "failed";
+    case RunResult::Status::kCollided: return "collided";
   }
   return "?";
 }
@@ -186,8 +187,10 @@ namespace {
 // The footprints at the committed state `motion`, time t: contacts opened, deepened and closed,
 // near-miss encounters begun and ended, the closest approach; `credit` is the time this check
 // stands for (a step, or a sample period), `of_all` asks for the fleet's closest pair too.
-void CheckFootprints(const std::vector<AgentMotion>& motion, double t, double credit, double band, bool of_all, FleetFootprints* fleet,
-                     std::vector<NearPair>* near, RunnerState* state) {
+// returns the first contact that began here (an index of the events), or -1
+int CheckFootprints(const std::vector<AgentMotion>& motion, double t, double credit, double band, bool of_all, FleetFootprints* fleet,
+                    std::vector<NearPair>* near, RunnerState* state) {
+  int began = -1;
   for (size_t i = 0; i < motion.size(); ++i) fleet->Place(i, motion[i].x, motion[i].y, Heading(motion[i].cos_psi, motion[i].sin_psi));
   fleet->Near(band, near);
   SafetyResult& safety = state->result.safety;
@@ -222,6 +225,7 @@ void CheckFootprints(const std::vector<AgentMotion>& motion, double t, double cr
     if (!(t - last_end < SafetyResult::kDebounce)) ++safety.collision_count;
     events.push_back({p.a, p.b, t, std::numeric_limits<double>::quiet_NaN(), -p.separation, t});
     open.push_back(static_cast<int>(events.size() - 1));
+    if (began < 0) began = open.back();
   }
   for (; o < state->open_collisions.size(); ++o) events[static_cast<size_t>(state->open_collisions[o])].end = t;
   std::sort(open.begin(), open.end(), [&](int x, int y) { return pair_of(x) < pair_of(y); });
@@ -260,6 +264,7 @@ void CheckFootprints(const std::vector<AgentMotion>& motion, double t, double cr
     closer(fleet->Closest());
     closer(fleet->ClosestObstacle());
   }
+  return began;
 }
 
 }  // namespace
@@ -396,14 +401,25 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
     options.checkpoint(simulation, state);
   };
   if (options.resume) state.next_checkpoint = next_after(simulation.time());  // this run's interval, not the state's
+  const bool stop_on_contact = scene.on_collision() == Scene::OnCollision::kStop;
+  auto collided = [&](int event) {
+    const CollisionEvent& e = result.safety.collisions[static_cast<size_t>(event)];
+    const size_t b = static_cast<size_t>(e.b);
+    char what[160];
+    std::snprintf(what, sizeof(what), " at t = %g s (overlapping by %g m)", e.start, e.deepest);
+    result.status = RunResult::Status::kCollided;
+    result.message = "vessel '" + scene.agents()[static_cast<size_t>(e.a)].name + "' " +
+                     (b < n ? "and vessel '" + scene.agents()[b].name + "' collided" : "hit obstacle '" + scene.obstacles()[b - n].name + "'") + what;
+  };
 
   try {
     if (!options.resume) {
-      CheckFootprints(simulation.motion(), 0.0, 0.0, scene.near_miss(), true, &fleet, &near, &state);
+      const int began = CheckFootprints(simulation.motion(), 0.0, 0.0, scene.near_miss(), true, &fleet, &near, &state);
       take_sample(0.0);
       state.next_checkpoint = options.checkpoint_every;
+      if (began >= 0 && stop_on_contact) collided(began);
     }
-    while (state.step < steps) {
+    while (state.step < steps && result.status != RunResult::Status::kCollided) {
       if (options.stop && options.stop->load()) {
         result.status = RunResult::Status::kInterrupted;
         result.message = "interrupted at t = " + std::to_string(simulation.time()) + " s";
@@ -428,11 +444,16 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
       }
       const bool sample_now = k % every == 0 || k == steps;
       const double t = static_cast<double>(k) * settings.timestep;
+      int began = -1;
       if (every_step || sample_now) {
         const double credit = every_step ? h : static_cast<double>(k % every == 0 ? every : k % every) * h;
-        CheckFootprints(simulation.motion(), t, credit, scene.near_miss(), sample_now, &fleet, &near, &state);
+        began = CheckFootprints(simulation.motion(), t, credit, scene.near_miss(), sample_now, &fleet, &near, &state);
       }
-      if (sample_now) take_sample(t);
+      if (sample_now || (began >= 0 && stop_on_contact)) take_sample(t);  // the last row shows the contact
+      if (began >= 0 && stop_on_contact) {
+        collided(began);
+        break;
+      }
       if (options.progress && simulation.time() >= state.next_progress) {
         options.progress(simulation.time(), settings.duration);
         state.next_progress += 0.5;

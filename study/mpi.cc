@@ -226,6 +226,7 @@ SweepTotals Sweep(const Study& study, const SweepOptions& options) {
     ++totals.done;
     if (row.outcome == StudyRow::kDiverged) ++totals.diverged;
     if (row.outcome == StudyRow::kFailed) ++totals.failed;
+    if (row.outcome == StudyRow::kCollided) ++totals.collided;
   };
   std::exception_ptr error;
   std::vector<std::thread> local;
@@ -303,7 +304,7 @@ SweepTotals Sweep(const Study& study, const SweepOptions& options) {
   }
   for (auto& t : local) t.join();
   if (error) std::rethrow_exception(error);
-  totals.completed = totals.done - totals.diverged - totals.failed;
+  totals.completed = totals.done - totals.diverged - totals.failed - totals.collided;
   totals.interrupted = stopping();
   totals.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   directory.Finish(totals, true);

@@ -619,7 +619,7 @@ StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, c
   for (const std::string& m : metrics_) kept.push_back(static_cast<size_t>(std::find(all.begin(), all.end(), m) - all.begin()));
   auto finish = [&](const std::vector<double>& metrics, StudyRow::Outcome outcome, double end, const std::string& reason) {
     for (size_t k : kept) row += "," + (k < metrics.size() && !std::isnan(metrics[k]) ? Num(metrics[k]) : std::string());
-    static const char* kNames[4] = {"completed", "diverged", "failed", "interrupted"};
+    static const char* kNames[5] = {"completed", "diverged", "failed", "interrupted", "collided"};
     row += std::string(",") + kNames[outcome] + "," + Num(end) + "," + Field(reason) + "\n";
     return StudyRow{index, outcome, row};
   };
@@ -652,7 +652,7 @@ StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, c
     const RunResult result = session.Execute(&outputs, options);
     if (outputs.write_failure()) std::rethrow_exception(outputs.write_failure());  // the run's outcome is unknown: no row
     // an interrupted run is run again: nothing of it is kept
-    if (result.status == RunResult::Status::kCompleted) {
+    if (result.status == RunResult::Status::kCompleted || result.status == RunResult::Status::kCollided) {
       outputs.Finish({});
       outputs.Commit();
     } else if (result.status == RunResult::Status::kDiverged) {
@@ -662,6 +662,7 @@ StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, c
     const StudyRow::Outcome outcome = result.status == RunResult::Status::kCompleted   ? StudyRow::kCompleted
                                       : result.status == RunResult::Status::kDiverged  ? StudyRow::kDiverged
                                       : result.status == RunResult::Status::kInterrupted ? StudyRow::kInterrupted
+                                      : result.status == RunResult::Status::kCollided  ? StudyRow::kCollided
                                                                                          : StudyRow::kFailed;
     return finish(metrics, outcome, result.end_time, result.message);
   } catch (const OutputError&) {

@@ -54,7 +54,7 @@ int OutcomeOf(const Study& study, const std::string& row) {
     if (at == std::string::npos) return -1;
     ++at;
   }
-  for (const auto& [name, code] : {std::pair{"completed,", 0}, {"diverged,", 1}, {"failed,", 2}}) {
+  for (const auto& [name, code] : {std::pair{"completed,", 0}, {"diverged,", 1}, {"failed,", 2}, {"collided,", 4}}) {
     if (row.compare(at, std::strlen(name), name) == 0) return code;
   }
   return -1;
@@ -325,6 +325,7 @@ void SweepDirectory::Finish(SweepTotals totals, bool plots) {
             {"completed", counts_[0]},
             {"diverged", counts_[1]},
             {"failed", counts_[2]},
+            {"collided", counts_[4]},
             {"complete", complete},
             {"wall_time_s", totals.wall},
             {"processes", totals.processes},
@@ -341,7 +342,7 @@ SweepTotals RunSweep(const Study& study, const SweepOptions& options) {
   totals.runs = study.run_count();
   totals.done_before = static_cast<long>(directory.done().size());
   std::atomic<size_t> next{0};
-  std::atomic<long> done{0}, diverged{0}, failed{0};
+  std::atomic<long> done{0}, diverged{0}, failed{0}, collided{0};
   std::atomic<int> active{options.threads};
   std::exception_ptr error;
   std::mutex error_mutex;
@@ -355,6 +356,7 @@ SweepTotals RunSweep(const Study& study, const SweepOptions& options) {
         directory.Record(row);
         if (row.outcome == StudyRow::kDiverged) ++diverged;
         if (row.outcome == StudyRow::kFailed) ++failed;
+        if (row.outcome == StudyRow::kCollided) ++collided;
         ++done;
       }
     } catch (abi::__forced_unwind&) {
@@ -378,7 +380,8 @@ SweepTotals RunSweep(const Study& study, const SweepOptions& options) {
   totals.done = done.load();
   totals.diverged = diverged.load();
   totals.failed = failed.load();
-  totals.completed = totals.done - totals.diverged - totals.failed;
+  totals.collided = collided.load();
+  totals.completed = totals.done - totals.diverged - totals.failed - totals.collided;
   totals.interrupted = options.stop && options.stop->load();
   totals.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   directory.Finish(totals, true);

@@ -238,6 +238,44 @@ TEST(Obstacles, AHullMeetsAnObstacleWhenPredicted) {
   EXPECT_EQ(r.safety.obstacles, 1);
 }
 
+// flotilla/on_collision stop: the first contact ends the run as collided, the pair and the time
+// named, with the contact's step sampled last
+TEST(Collisions, OnCollisionStopEndsTheRunAtTheFirstContact) {
+  const Scene scene = PaperWith("<text name=\"flotilla/on_collision\" data=\"stop\"/>");
+  ASSERT_EQ(scene.on_collision(), Scene::OnCollision::kStop);
+  RunSettings settings = RunSettings::FromScene(scene);
+  settings.timestep = 0.01;
+  settings.sample_period = 0.1;
+  settings.duration = 8;
+  PlacedFleet fleet(settings.timestep, 30);
+  struct Times final : SampleSink {
+    std::vector<double> t;
+    void Write(double at, const std::vector<AgentSample>&) override { t.push_back(at); }
+  } times;
+  const RunResult r = RunSimulation(fleet, scene, settings, &times);
+  ASSERT_EQ(r.status, RunResult::Status::kCollided) << r.message;
+  EXPECT_STREQ(ToString(r.status), "collided");
+  ASSERT_EQ(r.safety.collisions.size(), 1u);
+  const double start = r.safety.collisions[0].start;
+  EXPECT_GT(start, 4.4 - 1e-9);
+  EXPECT_LE(start, 4.4 + 0.01 + 1e-9);
+  EXPECT_EQ(r.end_time, start);
+  ASSERT_FALSE(times.t.empty());
+  EXPECT_EQ(times.t.back(), start);
+  EXPECT_NE(r.message.find("vessel 'usv1' and vessel 'usv2' collided at t = 4.4"), std::string::npos) << r.message;
+  EXPECT_TRUE(std::isnan(r.safety.collisions[0].end));  // still touching when it stopped
+
+  // an obstacle: named as such
+  std::string xml = PaperXmlWithObstacles(
+      "<geom name=\"post\" type=\"cylinder\" size=\"0.5 1\" pos=\"-5 0 0\" contype=\"0\" conaffinity=\"0\"/>", "post");
+  xml.replace(xml.find("<custom>"), 8, "<custom><text name=\"flotilla/on_collision\" data=\"stop\"/>");
+  const RunResult post = RunPlaced(testing::LoadSceneXml(xml), 30);
+  ASSERT_EQ(post.status, RunResult::Status::kCollided);
+  EXPECT_NE(post.message.find("vessel 'usv1' hit obstacle 'post' at t = 1.6"), std::string::npos) << post.message;
+  // record, the default, goes on
+  EXPECT_EQ(RunPlaced(PaperWith("<text name=\"flotilla/on_collision\" data=\"record\"/>"), 30).status, RunResult::Status::kCompleted);
+}
+
 TEST(Obstacles, BadOnesAreRefusedNamingTheElement) {
   auto error = [](const std::string& geoms, const std::string& names) {
     try {
@@ -267,6 +305,13 @@ TEST(Collisions, BadSettingsAreRefusedNamingTheElement) {
     FAIL();
   } catch (const SceneError& e) {
     EXPECT_NE(std::string(e.what()).find("custom text 'flotilla/collision_check': 'often' is neither 'step' nor 'sample'"), std::string::npos)
+        << e.what();
+  }
+  try {
+    PaperWith("<text name=\"flotilla/on_collision\" data=\"halt\"/>");
+    FAIL();
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("custom text 'flotilla/on_collision': 'halt' is neither 'record' nor 'stop'"), std::string::npos)
         << e.what();
   }
 }

@@ -161,5 +161,37 @@ TEST(SafetyFilter, BadSettingsAreRefusedNamingTheElementAndTheValue) {
   EXPECT_FALSE(std::filesystem::exists(::testing::TempDir() + "/safety_bad/summary.json"));
 }
 
+// the command line: a collided run exits 4 with its outputs whole and its summary saying so; in a
+// study it is a row whose outcome is collided
+TEST(OnCollision, StopExitsFourWithTheSummaryAndIsAStudyOutcome) {
+  const std::string scene = testing::WriteTempXml(testing::ShippedSceneWith(
+      "paper_rotate_scale.xml", "</custom>", "<text name=\"flotilla/on_collision\" data=\"stop\"/></custom>"));
+  const std::string out = ::testing::TempDir() + "/collided_run";
+  std::filesystem::remove_all(out);
+  const testing::ShellResult r = testing::RunShell(std::string(FLOTILLA_BINARY) + " run " + scene + " --no-plots --out " + out);
+  EXPECT_EQ(r.exit_code, 4) << r.out;
+  EXPECT_NE(r.out.find("vessel 'usv2' and vessel 'usv3' collided at t = 27.997 s"), std::string::npos) << r.out;
+  std::ifstream summary(out + "/summary.json");
+  std::stringstream text;
+  text << summary.rdbuf();
+  EXPECT_NE(text.str().find("\"status\": \"collided\""), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(out + "/trajectory.csv"));
+
+  const std::string dir = ::testing::TempDir() + "/collided_study";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/study.json") << R"({"scene": ")" << scene << R"(", "duration": 40,
+    "grid": [{"parameter": "safety_filter", "values": ["none", "cbf"]}], "metrics": ["collisions"]})";
+  const testing::ShellResult s =
+      testing::RunShell(std::string(FLOTILLA_BINARY) + " sweep " + dir + "/study.json --no-plots --out " + dir + "/out");
+  EXPECT_EQ(s.exit_code, 0) << s.out;
+  EXPECT_NE(s.out.find("(1 completed, 0 diverged, 0 failed, 1 collided)"), std::string::npos) << s.out;
+  const auto rows = ReadResults(dir + "/out/results.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].at("outcome"), "collided");
+  EXPECT_EQ(rows[1].at("outcome"), "completed");  // the filter kept the shrunk formation's hulls apart
+  EXPECT_EQ(rows[1].at("collisions"), "0");
+}
+
 }  // namespace
 }  // namespace flotilla

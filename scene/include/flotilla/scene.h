@@ -157,6 +157,10 @@ class Scene {
   // every sample), and the near-miss band (flotilla/near_miss, m; 0: none)
   enum class CollisionCheck { kStep, kSample };
   CollisionCheck collision_check() const { return collision_check_; }
+  // what a contact does (flotilla/on_collision): recorded (the default), or it ends the run as
+  // collided, naming the pair and the time
+  enum class OnCollision { kRecord, kStop };
+  OnCollision on_collision() const { return on_collision_; }
   double near_miss() const { return near_miss_; }
   // the safety filter between each law and its actuators (flotilla/safety, a registered filter;
   // empty: none) and its parameters: flotilla/safety_distance (m between footprints),
@@ -210,6 +214,7 @@ class Scene {
   std::vector<double> settle_thresholds_ = {0.1, 0.01};
   std::optional<double> sample_period_;
   CollisionCheck collision_check_ = CollisionCheck::kStep;
+  OnCollision on_collision_ = OnCollision::kRecord;
   double near_miss_ = 0;
   Safety safety_;
 };

@@ -62,7 +62,8 @@ struct SafetyResult {
 struct RunResult {
   // kFailed: the run could not go on for a reason other than the dynamics (a write error, a
   // MuJoCo error, a replaced callback, a law that threw); the message says which and when
-  enum class Status { kCompleted, kInterrupted, kDiverged, kFailed };
+  // kCollided: two hulls, or a hull and an obstacle, touched under flotilla/on_collision stop
+  enum class Status { kCompleted, kInterrupted, kDiverged, kFailed, kCollided };
   Status status = Status::kCompleted;
   std::string message;  // why it stopped early
   int signal = 0;       // what interrupted it
@@ -189,7 +190,7 @@ std::vector<double> LargestHandPointDeviation(Simulation& a, Simulation& b, long
                                               const std::string& b_name = "analytic model",
                                               const std::function<bool()>& stop = {});
 
-// "completed", "interrupted", "diverged", "failed"
+// "completed", "interrupted", "diverged", "failed", "collided"
 const char* ToString(RunResult::Status status);
 
 // Runs to the settings' duration. Outcomes are statuses, not exceptions: a divergence or any

@@ -53,7 +53,7 @@ struct StudyRun {
 
 // A row of the results table: the run's index, its parameters, its metrics and its outcome.
 struct StudyRow {
-  enum Outcome { kCompleted = 0, kDiverged = 1, kFailed = 2, kInterrupted = 3 };
+  enum Outcome { kCompleted = 0, kDiverged = 1, kFailed = 2, kInterrupted = 3, kCollided = 4 };
   long index = 0;
   Outcome outcome = kCompleted;
   std::string text;  // the CSV line, with its '\n'

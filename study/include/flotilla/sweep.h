@@ -32,7 +32,7 @@ struct SweepOptions {
 };
 
 struct SweepTotals {
-  long runs = 0, done_before = 0, done = 0, completed = 0, diverged = 0, failed = 0;
+  long runs = 0, done_before = 0, done = 0, completed = 0, diverged = 0, failed = 0, collided = 0;
   double wall = 0;
   bool interrupted = false;
   int processes = 1;
@@ -65,7 +65,7 @@ class SweepDirectory {
   std::unique_ptr<AppendFile> journal_;
   std::mutex mutex_;
   std::set<long> done_;
-  long counts_[3] = {0, 0, 0};  // completed, diverged, failed among done_
+  long counts_[5] = {0, 0, 0, 0, 0};  // by StudyRow::Outcome, among done_ (never interrupted)
 };
 
 // Every run of the study that the directory lacks, on options.threads threads of this process.
