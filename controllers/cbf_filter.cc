@@ -1,11 +1,13 @@
-// The control-barrier-function filter on the hand point (README, "Safety filter"). The hand
-// point's body-frame acceleration is x = drift(ν) + [b_u F, (b_v + b_r l) T]: any x is one input,
-// so the filter works on x. For a neighbour j, B = |h_i - h_j|^2 - D^2 with D = the safety
-// distance plus both footprints' reach about their hand points (so B >= 0 keeps the footprints
-// apart, not just the points); for an obstacle, B = d - reach - distance. Each asks
-// B'' + 2 α B' + α^2 B >= 0 (a double pole at -α), linear in x; a neighbour that also filters
-// takes half. The QP min |x - x_law|^2 over these and the actuator limits is solved exactly; when
-// it has no solution, the barrier conditions are relaxed by the least common slack.
+// The control-barrier-function filter (README, "The safety filter"). The hand point's body-frame
+// acceleration is x = drift(ν) + [b_u F, (b_v + b_r l) T]: any x is one input, so the filter works
+// on x. Each vessel is a disk about its safety point q (SafetyPoint, at body x = c), whose body
+// acceleration is A x + k with A = diag(1, σ), affine in x too. For a neighbour j,
+// B = |q_i - q_j|^2 - D^2 with D = the safety distance plus both footprints' reach about their
+// safety points (so B >= 0 keeps the footprints apart, not just the points); for an obstacle,
+// B = d - reach - distance. Each asks B'' + 2 α B' + α^2 B >= 0 (a double pole at -α), linear in
+// x; a neighbour that also filters takes half. The QP min |x - x_law|^2 over these and the
+// actuator limits is solved exactly; when it has no solution, the barrier conditions are relaxed
+// by the least common slack.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -25,8 +27,11 @@ constexpr double kRelaxedWeight = 1e-4;
 class BarrierFilter final : public SafetyFilter {
  public:
   explicit BarrierFilter(const SafetyContext& c)
-      : model_(c.hull), hull_(c.hull), reach_(c.reach), p_(c.parameters), has_limits_(c.limits && c.limits->any()) {
+      : model_(c.hull), hull_(c.hull), offset_(c.offset), reach_(c.reach), p_(c.parameters),
+        has_limits_(c.limits && c.limits->any()) {
     if (has_limits_) limits_ = *c.limits;
+    const double b_lat = hull_.b_v() + hull_.b_r() * hull_.l;
+    sigma_ = (hull_.b_v() + hull_.b_r() * offset_) / b_lat;
   }
 
   SafetyOutcome Filter(const SafetyObservation& obs, const ControlInput& command) const override {
@@ -36,18 +41,31 @@ class BarrierFilter final : public SafetyFilter {
     const Heading R(s.cos_psi, s.sin_psi);
     const double b_u = hull_.b_u(), b_lat = hull_.b_v() + hull_.b_r() * hull_.l;
     const Vec2 drift = model_.Drift(s);
-    const Vec2 v = model_.HandVelocity(s);
+    const Eigen::Vector3d g = model_.NuDrift(s);
+    const double c = offset_, l = hull_.l;
+    // the safety point's velocity and its body acceleration A x + free (A = diag(1, σ))
+    const Vec2 v = R.ToWorld(s.u, s.v + s.r * c);
+    const Vec2 free(s.r * s.r * (l - c), (1 - sigma_) * (g[1] + s.r * s.u) + (c - sigma_ * l) * g[2]);
     const Vec2 x_law(drift.x() + b_u * command.F, drift.y() + b_lat * command.T);
     const double alpha = p_.rate;
 
-    // the barrier conditions as c . x >= b, c unit, in the body frame
+    // the barrier conditions on the point's world acceleration, n . a >= bound, as c . x >= b with
+    // c = A R^T n and b = bound - n . R free, then scaled so that c is unit
     std::array<QpConstraint, kMaxConstraints + 8> q;
     int barriers = 0;
     auto add = [&](const Vec2& world_normal, double bound) {
       if (barriers >= kMaxConstraints) return;
-      const Vec2 c = R.ToBody(world_normal);
-      q[barriers].c << c.x(), c.y(), 0;
-      q[barriers].b = bound;
+      const Vec2 body = R.ToBody(world_normal);
+      const Vec2 cx(body.x(), sigma_ * body.y());
+      const double b = bound - body.dot(free), norm = cx.norm();
+      if (norm > 0) {
+        q[barriers].c << cx.x() / norm, cx.y() / norm, 0;
+        q[barriers].b = b / norm;
+      } else {
+        // no input moves the point along this normal: the condition holds or it does not
+        q[barriers].c.setZero();
+        q[barriers].b = b > 0 ? b : 0;
+      }
       ++barriers;
     };
     for (const SafetyNeighbour& n : obs.neighbours) {
@@ -56,9 +74,9 @@ class BarrierFilter final : public SafetyFilter {
       const double B = dp.squaredNorm() - D * D, dB = 2 * dp.dot(dv);
       const double need = -(2 * dv.squaredNorm() + 2 * alpha * dB + alpha * alpha * B) * (n.reacts ? 0.5 : 1.0);
       const double norm = dp.norm();
-      // coincident hand points: no direction helps; a zero normal makes the condition 0 >= need
+      // coincident points: no direction helps; a zero normal makes the condition 0 >= need
       if (norm > 0) add(dp / norm, need / (2 * norm));
-      else add(Vec2::Zero(), need > 0 ? need : 0);
+      else add(Vec2::Zero(), need);
     }
     for (const SafetyObstacle& o : obs.obstacles) {
       // the distance to a convex set is convex: dropping its curvature term only adds margin
@@ -127,7 +145,7 @@ class BarrierFilter final : public SafetyFilter {
  private:
   HandPointModel model_;
   HullParameters hull_;
-  double reach_;
+  double offset_, reach_, sigma_ = 1;
   SafetyParameters p_;
   bool has_limits_;
   ActuatorLimits limits_;

@@ -36,6 +36,12 @@ HandPointModel::HandPointModel(const HullParameters& hull) : hull_(hull) {
 }
 
 Vec2 HandPointModel::Drift(const OwnState& s) const {
+  const Eigen::Vector3d g = NuDrift(s);
+  // full body-frame hand-point acceleration (errata 2): -r v and +r u included
+  return Vec2(g[0] - s.r * s.v - s.r * s.r * hull_.l, g[1] + hull_.l * g[2] + s.r * s.u);
+}
+
+Eigen::Vector3d HandPointModel::NuDrift(const OwnState& s) const {
   const HullParameters& p = hull_;
   const Eigen::Vector3d nu(s.u, s.v, s.r);
   const Eigen::Vector3d c(-p.m22 * s.v * s.r - p.m23 * s.r * s.r, p.m11 * s.u * s.r,
@@ -47,9 +53,7 @@ Vec2 HandPointModel::Drift(const OwnState& s) const {
                                (p.d22_v * av + p.d22_r * ar) * s.v + (p.d23_v * av + p.d23_r * ar) * s.r,
                                (p.d32_v * av + p.d32_r * ar) * s.v + (p.d33_v * av + p.d33_r * ar) * s.r);
   }
-  const Eigen::Vector3d g = -M_inverse_ * (c + damping);
-  // full body-frame hand-point acceleration (errata 2): -r v and +r u included
-  return Vec2(g[0] - s.r * s.v - s.r * s.r * p.l, g[1] + p.l * g[2] + s.r * s.u);
+  return -M_inverse_ * (c + damping);
 }
 
 Vec2 HandPointModel::HandVelocity(const OwnState& s) const {
@@ -259,13 +263,18 @@ void FleetController::BuildSafety(const std::vector<HullParameters>& hulls) {
       !(s.rate > 0 && std::isfinite(s.rate))) {
     throw std::invalid_argument("safety filter: distance must be >= 0, range and rate > 0");
   }
+  if (!(s.point > 0 && s.point <= 1)) throw std::invalid_argument("safety filter: point must be in (0, 1]");
   safety_.resize(n);
   reach_.resize(n);
-  for (int a = 0; a < n; ++a) reach_[a] = FootprintReach(s.footprints[a], Eigen::Vector2d(hulls[a].l, 0));
+  safety_point_.resize(n);
+  for (int a = 0; a < n; ++a) {
+    safety_point_[a] = SafetyPoint(hulls[a], s.point);
+    reach_[a] = FootprintReach(s.footprints[a], Eigen::Vector2d(safety_point_[a], 0));
+  }
   for (int a = 0; a < n; ++a) {
     if (!followers_[a] && !leaders_[a]) continue;  // a prescribed leader keeps its course
-    const SafetyContext context{hulls[a], actuators_[a] ? &actuators_[a]->limits() : nullptr, reach_[a],
-                                SafetyParameters{s.distance, s.range, s.rate}};
+    const SafetyContext context{hulls[a], actuators_[a] ? &actuators_[a]->limits() : nullptr, safety_point_[a], reach_[a],
+                                SafetyParameters{s.distance, s.range, s.rate, s.point}};
     safety_[a] = def->make(context);
     if (!safety_[a]) throw std::invalid_argument("safety filter '" + s.filter + "' made no filter for agent " + std::to_string(a));
   }
@@ -273,7 +282,19 @@ void FleetController::BuildSafety(const std::vector<HullParameters>& hulls) {
   safe_ = true;
 }
 
+double SafetyPoint(const HullParameters& hull, double point) {
+  const double c0 = hull.m23 / hull.m22;
+  return c0 + point * (hull.l - c0);
+}
+
 namespace {
+// a vessel's safety point and its velocity, world frame
+Vec2 PointOf(const AgentMotion& m, double c) { return Vec2(m.x + m.cos_psi * c, m.y + m.sin_psi * c); }
+Vec2 PointVelocityOf(const AgentMotion& m, double c) {
+  const double lateral = m.v + m.r * c;
+  return Vec2(m.cos_psi * m.u - m.sin_psi * lateral, m.sin_psi * m.u + m.cos_psi * lateral);
+}
+
 // the grid cell of a point, cells of side `size`, as one sortable key (far or non-finite points
 // share the edge cells: the distance test still decides)
 uint64_t CellKey(const Vec2& p, double size) {
@@ -289,7 +310,9 @@ uint64_t CellKey(const Vec2& p, double size) {
 void FleetController::IndexSafety(const std::vector<AgentMotion>& motion, SafetyScratch* scratch) const {
   const double size = settings_.safety.range;
   scratch->cells.resize(motion.size());
-  for (size_t a = 0; a < motion.size(); ++a) scratch->cells[a] = {CellKey(motion[a].hand_point, size), static_cast<int>(a)};
+  for (size_t a = 0; a < motion.size(); ++a) {
+    scratch->cells[a] = {CellKey(PointOf(motion[a], safety_point_[a]), size), static_cast<int>(a)};
+  }
   std::sort(scratch->cells.begin(), scratch->cells.end());
 }
 
@@ -299,7 +322,8 @@ void FleetController::SenseSafety(int a, const std::vector<AgentMotion>& motion,
   SafetyObservation& obs = scratch->observation;
   obs.own = OwnState(me.psi, me.u, me.v, me.r, me.cos_psi, me.sin_psi);
   scratch->near.clear();
-  const uint64_t centre = CellKey(me.hand_point, range);
+  const Vec2 here = PointOf(me, safety_point_[a]), velocity = PointVelocityOf(me, safety_point_[a]);
+  const uint64_t centre = CellKey(here, range);
   for (int64_t dx = -1; dx <= 1; ++dx) {
     for (int64_t dy = -1; dy <= 1; ++dy) {
       const uint64_t key = centre + static_cast<uint64_t>(dx) * (uint64_t{1} << 32) + static_cast<uint64_t>(dy);
@@ -307,7 +331,7 @@ void FleetController::SenseSafety(int a, const std::vector<AgentMotion>& motion,
       for (; it != scratch->cells.end() && it->first == key; ++it) {
         const int b = it->second;
         if (b == a) continue;
-        const double d = (motion[b].hand_point - me.hand_point).norm();
+        const double d = (PointOf(motion[b], safety_point_[b]) - here).norm();
         if (d <= range) scratch->near.emplace_back(d - reach_[b], b);
       }
     }
@@ -321,15 +345,15 @@ void FleetController::SenseSafety(int a, const std::vector<AgentMotion>& motion,
   obs.neighbours.resize(scratch->near.size());
   for (size_t k = 0; k < scratch->near.size(); ++k) {
     const int b = scratch->near[k].second;
-    obs.neighbours[k] = SafetyNeighbour{motion[b].hand_point - me.hand_point, motion[b].hand_velocity - me.hand_velocity,
-                                        reach_[b], safety_[b] != nullptr};
+    obs.neighbours[k] = SafetyNeighbour{PointOf(motion[b], safety_point_[b]) - here,
+                                        PointVelocityOf(motion[b], safety_point_[b]) - velocity, reach_[b], safety_[b] != nullptr};
   }
   obs.obstacles.clear();
   const Footprint point = Footprint::Circle(0);
   for (const PlacedFootprint& o : obstacles_) {
-    if ((o.centre - me.hand_point).norm() - o.footprint->Extent() > range) continue;
+    if ((o.centre - here).norm() - o.footprint->Extent() > range) continue;
     if (obs.obstacles.size() >= static_cast<size_t>(kMaxSafetyObstacles)) break;
-    const Separation sep = SignedSeparation(PlacedFootprint(point, me.hand_point.x(), me.hand_point.y(), Heading()), o);
+    const Separation sep = SignedSeparation(PlacedFootprint(point, here.x(), here.y(), Heading()), o);
     if (sep.distance <= range) obs.obstacles.push_back({sep.distance, -sep.normal});
   }
 }

@@ -191,6 +191,7 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
                    {"distance", c.safety.distance},
                    {"range", c.safety.range},
                    {"rate", c.safety.rate},
+                   {"point", c.safety.point},
                    {"active_fraction", result.agents.empty() ? 0.0 : active / static_cast<double>(result.agents.size())},
                    {"max_slack", slack}};
   }

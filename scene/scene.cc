@@ -233,7 +233,7 @@ void CheckKeys(const CustomReader& custom, const std::map<std::string, int>& ves
                                   "flotilla/settling_time", "flotilla/settle_thresholds", "flotilla/control_rate",
                                   "flotilla/sensor_noise", "flotilla/sensor_bias", "flotilla/links",
                                   "flotilla/disturbance_scale", "flotilla/near_miss", "flotilla/safety_distance",
-                                  "flotilla/safety_range", "flotilla/safety_rate"};
+                                  "flotilla/safety_range", "flotilla/safety_rate", "flotilla/safety_point"};
     for (const std::string& law : LawNames()) keys.insert(GainsKey(law));  // also laws registered by users
     return keys;
   }();
@@ -1354,11 +1354,16 @@ void Scene::Loader::SafetyFilter() {
   one("flotilla/safety_distance", "m kept between footprints by the safety filter", true, &s.distance);
   const bool range = one("flotilla/safety_range", "m between hand points within which the safety filter acts", false, &s.range);
   one("flotilla/safety_rate", "1/s: how fast the safety filter lets a barrier be approached", false, &s.rate);
+  if (one("flotilla/safety_point", "where on its hull a vessel is sensed: 1 the hand point, towards 0 the point T cannot move sideways",
+          false, &s.point) && s.point > 1) {
+    custom.Fail("custom numeric 'flotilla/safety_point'", Num(s.point) + " must be in (0, 1]");
+  }
   if (!range) {
-    // the largest pair margin (distance and two reaches about the hand points), and 5 m more
+    // the largest pair margin (distance and two reaches about the safety points), and 5 m more
     double reach = 0;
     for (size_t a = 0; a < scene.footprints_.size(); ++a) {
-      reach = std::max(reach, FootprintReach(scene.footprints_[a], Eigen::Vector2d(scene.vessels_[a].hull.l, 0)));
+      const double c = SafetyPoint(scene.vessels_[a].hull, s.point);
+      reach = std::max(reach, FootprintReach(scene.footprints_[a], Eigen::Vector2d(c, 0)));
     }
     s.range = s.distance + 2 * reach + 5;
   }

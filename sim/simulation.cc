@@ -138,6 +138,7 @@ FleetController::Settings ControllerSettings(const Scene& scene, const RunSettin
     // a larger distance than the scene's widens the range by as much
     s.safety.range = scene.safety().range + std::max(0.0, run.safety_distance - scene.safety().distance);
     s.safety.rate = scene.safety().rate;
+    s.safety.point = scene.safety().point;
     s.safety.footprints = scene.footprints();
     for (const Scene::Obstacle& o : scene.obstacles()) s.safety.obstacles.push_back(o.footprint);
   }

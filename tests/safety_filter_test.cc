@@ -103,73 +103,89 @@ TEST(SmallQp, AFeasibleStartIsItsOwnAnswerAndAZeroNormalThatAsksNothingIsMet) {
   EXPECT_EQ(ClosestFeasiblePoint(2, Eigen::Vector3d::Zero(), &impossible, 1).status, QpResult::Status::kInfeasible);
 }
 
-// the hand point's world acceleration under (F, T), from the analytic vessel's state derivative
-Vec2 HandAcceleration(const VesselVector& s, const ControlInput& in) {
+// the world acceleration of the body point (c, 0) under (F, T), from the analytic vessel's state
+// derivative: velocity R [u, v + r c], acceleration R [u' - r (v + r c), v' + c r' + r u]
+Vec2 PointAcceleration(const VesselVector& s, const ControlInput& in, double c = kPaperHull.l) {
   const AnalyticVessel vessel(kPaperHull, Disturbance{});
   const VesselVector ds = vessel.Derivative(0.0, s, in.F, in.T);
-  const double psi = s[2], u = s[3], v = s[4], r = s[5], l = kPaperHull.l;
-  const Eigen::Vector2d w(u, v + r * l), dw(ds[3], ds[4] + ds[5] * l);
+  const double psi = s[2], u = s[3], v = s[4], r = s[5];
+  const Eigen::Vector2d body(ds[3] - r * (v + r * c), ds[4] + c * ds[5] + r * u);
   Eigen::Matrix2d R;
   R << std::cos(psi), -std::sin(psi), std::sin(psi), std::cos(psi);
-  return R * (Eigen::Vector2d(-r * w.y(), r * w.x()) + dw);
+  return R * body;
 }
 
-Vec2 HandVelocity(const VesselVector& s) {
-  const double psi = s[2], l = kPaperHull.l;
-  return Vec2(std::cos(psi) * s[3] - std::sin(psi) * (s[4] + s[5] * l), std::sin(psi) * s[3] + std::cos(psi) * (s[4] + s[5] * l));
+Vec2 PointVelocity(const VesselVector& s, double c = kPaperHull.l) {
+  const double psi = s[2];
+  return Vec2(std::cos(psi) * s[3] - std::sin(psi) * (s[4] + s[5] * c), std::sin(psi) * s[3] + std::cos(psi) * (s[4] + s[5] * c));
 }
 
 std::unique_ptr<SafetyFilter> MakeFilter(double reach, SafetyParameters p, const ActuatorLimits* limits = nullptr) {
   const SafetyFilterDefinition* def = FindSafetyFilter("cbf");
   EXPECT_NE(def, nullptr);
-  return def->make(SafetyContext{kPaperHull, limits, reach, p});
+  return def->make(SafetyContext{kPaperHull, limits, SafetyPoint(kPaperHull, p.point), reach, p});
 }
 
-// B'' + 2 a B' + a^2 B of a pair, for my hand point's acceleration `a` and the other's zero
+// B'' + 2 a B' + a^2 B of a pair, for my point's acceleration `a` and the other's zero
 double PairCondition(const Vec2& dp, const Vec2& dv, const Vec2& a, double D, double alpha) {
   const double B = dp.squaredNorm() - D * D, dB = 2 * dp.dot(dv), ddB = 2 * dv.squaredNorm() + 2 * dp.dot(a);
   return ddB + 2 * alpha * dB + alpha * alpha * B;
 }
 
+TEST(BarrierFilter, SafetyPointsRunFromWhereTCannotPushSidewaysToTheHandPoint) {
+  EXPECT_EQ(SafetyPoint(kPaperHull, 1), kPaperHull.l);
+  EXPECT_NEAR(SafetyPoint(kPaperHull, 0.5), 0.5 * (3.0 / 295 + 1.4), 1e-15);  // halfway from m23 / m22 to l
+  // at c0 the analytic vessel's point does not accelerate sideways under T
+  VesselVector rest = VesselVector::Zero();
+  const Vec2 a = PointAcceleration(rest, ControlInput{0, 1000}, 3.0 / 295);
+  EXPECT_NEAR(a.y(), 0, 1e-12);
+  EXPECT_GT(PointAcceleration(rest, ControlInput{0, 1000}, SafetyPoint(kPaperHull, 0.5)).y(), 0);
+}
+
+// for safety points from the hand point towards the hull's centre, against a vessel that keeps its course
 TEST(BarrierFilter, KeepsTheBarrierConditionOnTheAnalyticVesselAgainstAVesselThatKeepsItsCourse) {
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(-1, 1);
-  const SafetyParameters p{0.5, 20, 0.8};
-  const double reach = 2.64, other_reach = 1.0;
-  const auto filter = MakeFilter(reach, p);
-  int changed = 0;
-  for (int trial = 0; trial < 500; ++trial) {
-    VesselVector s;
-    s << 0, 0, M_PI * u(rng), 1.5 * u(rng), 0.3 * u(rng), 0.4 * u(rng);
-    SafetyObservation obs;
-    obs.own = OwnState(s[2], s[3], s[4], s[5]);
-    SafetyNeighbour n;
-    n.relative_position = Vec2(6 * u(rng), 6 * u(rng));
-    n.relative_velocity = Vec2(u(rng), u(rng)) - HandVelocity(s);
-    n.reach = other_reach;
-    n.reacts = false;
-    obs.neighbours.push_back(n);
-    const ControlInput law{2000 * u(rng), 2000 * u(rng)};
-    const SafetyOutcome out = filter->Filter(obs, law);
-    const double D = p.distance + reach + other_reach;
-    const Vec2 dp = -n.relative_position, dv = -n.relative_velocity;
-    if (!out.active) {
-      EXPECT_EQ(out.input.F, law.F);
-      EXPECT_EQ(out.input.T, law.T);
-      EXPECT_GE(PairCondition(dp, dv, HandAcceleration(s, law), D, p.rate), -1e-9);
-      continue;
+  for (const double point : {1.0, 0.5, 0.2}) {
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(-1, 1);
+    const SafetyParameters p{0.5, 20, 0.8, point};
+    const double c = SafetyPoint(kPaperHull, point);
+    const double reach = 2.0, other_reach = 1.0;
+    const auto filter = MakeFilter(reach, p);
+    int changed = 0;
+    for (int trial = 0; trial < 500; ++trial) {
+      VesselVector s;
+      s << 0, 0, M_PI * u(rng), 1.5 * u(rng), 0.3 * u(rng), 0.4 * u(rng);
+      SafetyObservation obs;
+      obs.own = OwnState(s[2], s[3], s[4], s[5]);
+      SafetyNeighbour n;
+      n.relative_position = Vec2(6 * u(rng), 6 * u(rng));
+      n.relative_velocity = Vec2(u(rng), u(rng)) - PointVelocity(s, c);
+      n.reach = other_reach;
+      n.reacts = false;
+      obs.neighbours.push_back(n);
+      const ControlInput law{2000 * u(rng), 2000 * u(rng)};
+      const SafetyOutcome out = filter->Filter(obs, law);
+      const double D = p.distance + reach + other_reach;
+      const Vec2 dp = -n.relative_position, dv = -n.relative_velocity;
+      if (!out.active) {
+        EXPECT_EQ(out.input.F, law.F);
+        EXPECT_EQ(out.input.T, law.T);
+        EXPECT_GE(PairCondition(dp, dv, PointAcceleration(s, law, c), D, p.rate), -1e-9);
+        continue;
+      }
+      ++changed;
+      ASSERT_EQ(out.slack, 0) << "one constraint and no limits is always feasible";
+      // the least change: the condition holds with equality
+      EXPECT_NEAR(PairCondition(dp, dv, PointAcceleration(s, out.input, c), D, p.rate), 0, 1e-7 * (1 + dp.squaredNorm()))
+          << "point " << point;
+      EXPECT_LT(PairCondition(dp, dv, PointAcceleration(s, law, c), D, p.rate), 0);
     }
-    ++changed;
-    ASSERT_EQ(out.slack, 0) << "one constraint and no limits is always feasible";
-    // the least change: the condition holds with equality
-    EXPECT_NEAR(PairCondition(dp, dv, HandAcceleration(s, out.input), D, p.rate), 0, 1e-7 * (1 + dp.squaredNorm()));
-    EXPECT_LT(PairCondition(dp, dv, HandAcceleration(s, law), D, p.rate), 0);
+    EXPECT_GT(changed, 50);
   }
-  EXPECT_GT(changed, 50);
 }
 
 TEST(BarrierFilter, TwoVesselsThatBothFilterEachTakeHalf) {
-  const SafetyParameters p{0, 20, 1};
+  const SafetyParameters p{0, 20, 1, 1};
   const auto filter = MakeFilter(1, p);
   VesselVector s;
   s << 0, 0, 0, 1, 0, 0;
@@ -181,13 +197,13 @@ TEST(BarrierFilter, TwoVesselsThatBothFilterEachTakeHalf) {
   const Vec2 dp(-3, 0), dv(2, 0);
   // mine alone meets half of what the pair needs: 2 dp . a_i = -(2|dv|^2 + 2 B' + B) / 2
   const double K = 2 * dv.squaredNorm() + 2 * 2 * dp.dot(dv) + (dp.squaredNorm() - 4);
-  EXPECT_NEAR(2 * dp.dot(HandAcceleration(s, out.input)), -K / 2, 1e-8);
+  EXPECT_NEAR(2 * dp.dot(PointAcceleration(s, out.input)), -K / 2, 1e-8);
 }
 
 TEST(BarrierFilter, RespectsTheActuatorLimitsAndReportsTheSlackWhenSqueezed) {
   ActuatorLimits limits;
   limits.F_min = -300, limits.F_max = 300, limits.T_min = -400, limits.T_max = 400;
-  const SafetyParameters p{0.2, 20, 1};
+  const SafetyParameters p{0.2, 20, 1, 0.5};
   const auto filter = MakeFilter(1, p, &limits);
   SafetyObservation obs;
   obs.own = OwnState(0.3, 0.5, 0.1, 0.05);
@@ -212,7 +228,7 @@ TEST(BarrierFilter, RespectsTheActuatorLimitsAndReportsTheSlackWhenSqueezed) {
 }
 
 TEST(BarrierFilter, KeepsOffAnObstacle) {
-  const SafetyParameters p{0.3, 20, 1};
+  const SafetyParameters p{0.3, 20, 1, 1};
   const auto filter = MakeFilter(1.5, p);
   VesselVector s;
   s << 0, 0, 0, 1.2, 0, 0;
@@ -222,9 +238,9 @@ TEST(BarrierFilter, KeepsOffAnObstacle) {
   const ControlInput law{500, 0};
   const SafetyOutcome out = filter->Filter(obs, law);
   ASSERT_TRUE(out.active);
-  const Vec2 n(-1, 0), v = HandVelocity(s);
+  const Vec2 n(-1, 0), v = PointVelocity(s);
   const double B = 2.5 - 1.5 - 0.3;
-  EXPECT_NEAR(n.dot(HandAcceleration(s, out.input)) + 2 * n.dot(v) + B, 0, 1e-9);
+  EXPECT_NEAR(n.dot(PointAcceleration(s, out.input)) + 2 * n.dot(v) + B, 0, 1e-9);
   EXPECT_LT(out.input.F, 0);  // it brakes
 }
 

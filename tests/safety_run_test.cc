@@ -59,7 +59,8 @@ std::vector<std::map<std::string, std::string>> RandomStarts(const std::string& 
 // Without the filter the laws drive hulls through each other; with it no run has a contact it did
 // not start in (one of the 40 starts overlaps: it keeps that one contact, never deeper), and every
 // run keeps its footprints the safety distance apart or, when they start closer, never closer than
-// at the start (no tolerance was needed: the hand-point margin is conservative)
+// at the start. No tolerance: at the default rate (2/s) every start is inside the barriers' safe
+// set or recovers (at 1/s two starts approach too fast and dip 4.5 cm into contact; README)
 TEST(SafetyFilter, RandomStartsCollideWithoutItAndNeverWithIt) {
   const double distance = 0.3;
   const auto unfiltered = RandomStarts("none", R"("safety_filter": "none")", 30);
@@ -141,6 +142,10 @@ TEST(SafetyFilter, BadSettingsAreRefusedNamingTheElementAndTheValue) {
   EXPECT_NE(e.find("'flotilla/safety_range'"), std::string::npos) << e;
   e = LoadError("<numeric name=\"flotilla/safety_rate\" data=\"nan\"/>");
   EXPECT_NE(e.find("'flotilla/safety_rate'"), std::string::npos) << e;
+  e = LoadError("<numeric name=\"flotilla/safety_point\" data=\"1.5\"/>");
+  EXPECT_NE(e.find("custom numeric 'flotilla/safety_point': 1.5 must be in (0, 1]"), std::string::npos) << e;
+  e = LoadError("<numeric name=\"flotilla/safety_point\" data=\"0\"/>");
+  EXPECT_NE(e.find("custom numeric 'flotilla/safety_point'"), std::string::npos) << e;
 
   const Scene scene = Scene::Load(testing::SourceDir() + "/scenes/paper_four_usv.xml");
   RunSettings s = RunSettings::FromScene(scene);

@@ -71,6 +71,8 @@ class HandPointModel {
  public:
   explicit HandPointModel(const HullParameters& hull);
   Vec2 Drift(const OwnState& s) const;
+  // ν' without inputs, -M^-1 (C(ν) ν + D(ν) ν)
+  Eigen::Vector3d NuDrift(const OwnState& s) const;
   // the hand point's world velocity R [u, v + r l]
   Vec2 HandVelocity(const OwnState& s) const;
   // F and T that make the body-frame hand-point acceleration (without disturbance) equal a
@@ -279,31 +281,38 @@ using SaturationFlags = std::vector<std::pair<bool, bool>>;
 // The run's safety filter: off unless `filter` names a registered one (safety_filter.h).
 struct SafetySettings {
   std::string filter;  // "" : off
-  double distance = 0, range = 0, rate = 1;  // SafetyParameters
+  double distance = 0, range = 0, rate = 2, point = 0.5;  // SafetyParameters
   std::vector<Footprint> footprints;  // by agent, in its body frame (scene.h)
   std::vector<Footprint> obstacles;   // in the world frame
 };
 
 // What a vessel's safety filter measures (the sense stage's, as FollowerObservation is the law's).
+// Each vessel is seen at its safety point: on its centre line at x = c (SafetyPoint), between the
+// point whose sideways acceleration no input reaches and the hand point.
 struct SafetyNeighbour {
-  Vec2 relative_position = Vec2::Zero();  // its hand point minus mine
-  Vec2 relative_velocity = Vec2::Zero();  // its hand point's velocity minus mine
-  double reach = 0;    // of its footprint about its hand point (FootprintReach): a design constant
+  Vec2 relative_position = Vec2::Zero();  // its safety point minus mine
+  Vec2 relative_velocity = Vec2::Zero();  // its safety point's velocity minus mine
+  double reach = 0;    // of its footprint about its safety point (FootprintReach): a design constant
   bool reacts = true;  // it filters too and takes half of the avoidance; false: it keeps its course
 };
 
 struct SafetyObstacle {
-  double distance = 0;          // from my hand point to the obstacle, negative inside
-  Vec2 normal = Vec2::UnitX();  // unit, from the obstacle's nearest point towards my hand point
+  double distance = 0;          // from my safety point to the obstacle, negative inside
+  Vec2 normal = Vec2::UnitX();  // unit, from the obstacle's nearest point towards my safety point
 };
 
 struct SafetyObservation {
   OwnState own;
-  std::vector<SafetyNeighbour> neighbours;  // hand points within range, by agent
+  std::vector<SafetyNeighbour> neighbours;  // safety points within range, by agent
   std::vector<SafetyObstacle> obstacles;    // within range
 };
 
 class SafetyFilter;
+
+// The body x of a hull's safety point for `point` in (0, 1]: c = c0 + point (l - c0), where
+// c0 = m23 / m22 is where T moves the hull sideways not at all; its sideways acceleration is then
+// `point` times the hand point's for the same input. 1: the hand point.
+double SafetyPoint(const HullParameters& hull, double point);
 
 // The controller system of a whole fleet: one controller per agent, the observation each may
 // have, and the stacked internal state z. Prescribed leaders have no controller (zero input).
@@ -400,7 +409,8 @@ class FleetController {
   std::vector<std::unique_ptr<Actuator>> actuators_;            // by agent; null: the command as it is
   std::vector<int> actuator_offset_;                            // of an actuator's state in z
   std::vector<std::unique_ptr<SafetyFilter>> safety_;           // by agent; null: not filtered
-  std::vector<double> reach_;                                   // footprint about the hand point, by agent
+  std::vector<double> reach_;                                   // footprint about the safety point, by agent
+  std::vector<double> safety_point_;                            // c, by agent
   std::vector<PlacedFootprint> obstacles_;
   bool safe_ = false;
   void BuildSafety(const std::vector<HullParameters>& hulls);

@@ -27,15 +27,17 @@ struct SafetyOutcome {
 
 struct SafetyParameters {
   double distance = 0;  // m kept between footprints
-  double range = 0;     // m between hand points (and from a hand point to an obstacle) within which it acts
-  double rate = 1;      // 1/s: how fast a barrier may be approached (both poles of the barrier's dynamics)
+  double range = 0;     // m between safety points (and from one to an obstacle) within which it acts
+  double rate = 2;      // 1/s: how fast a barrier may be approached (both poles of the barrier's dynamics)
+  double point = 0.5;   // where the safety point is (SafetyPoint)
 };
 
 // What a filter's factory gets for one vessel.
 struct SafetyContext {
   const HullParameters& hull;
   const ActuatorLimits* limits;  // null: none
-  double reach;                  // of its own footprint about its hand point
+  double offset;                 // c: its safety point's body x (SafetyPoint)
+  double reach;                  // of its own footprint about its safety point
   SafetyParameters parameters;
 };
 

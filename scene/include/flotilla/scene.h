@@ -164,11 +164,12 @@ class Scene {
   double near_miss() const { return near_miss_; }
   // the safety filter between each law and its actuators (flotilla/safety, a registered filter;
   // empty: none) and its parameters: flotilla/safety_distance (m between footprints),
-  // flotilla/safety_range (m between hand points; default the largest margin plus 5 m) and
-  // flotilla/safety_rate (1/s)
+  // flotilla/safety_range (m between safety points; default the largest margin plus 5 m),
+  // flotilla/safety_rate (1/s) and flotilla/safety_point (in (0, 1]: where on the hull it is
+  // sensed, SafetyPoint)
   struct Safety {
     std::string filter;
-    double distance = 0, range = 0, rate = 1;
+    double distance = 0, range = 0, rate = 2, point = 0.5;
   };
   const Safety& safety() const { return safety_; }
 
