@@ -45,6 +45,50 @@ double Footprint::Extent() const {
   return core_radius + radius;
 }
 
+std::vector<Eigen::Vector2d> Outline(const PlacedFootprint& p, int segments) {
+  const Footprint& f = *p.footprint;
+  std::vector<Eigen::Vector2d> local;
+  auto arc = [&](const Eigen::Vector2d& centre, double from, double to) {
+    const int pieces = std::max(1, static_cast<int>(std::ceil(segments * (to - from) / (2 * M_PI))));
+    for (int i = 0; i <= pieces; ++i) {
+      const double t = from + (to - from) * i / pieces;
+      local.push_back(centre + f.radius * Eigen::Vector2d(std::cos(t), std::sin(t)));
+    }
+  };
+  switch (f.core) {
+    case Footprint::Core::kPoint: arc(Eigen::Vector2d::Zero(), 0, 2 * M_PI * (1 - 1.0 / segments)); break;
+    case Footprint::Core::kSegment:
+      arc(Eigen::Vector2d(f.a, 0), -M_PI / 2, M_PI / 2);
+      arc(Eigen::Vector2d(-f.a, 0), M_PI / 2, 3 * M_PI / 2);
+      break;
+    case Footprint::Core::kRectangle:
+      if (f.radius > 0) {
+        // rounded corners: a quarter arc about each
+        arc(Eigen::Vector2d(f.a, -f.b), -M_PI / 2, 0);
+        arc(Eigen::Vector2d(f.a, f.b), 0, M_PI / 2);
+        arc(Eigen::Vector2d(-f.a, f.b), M_PI / 2, M_PI);
+        arc(Eigen::Vector2d(-f.a, -f.b), M_PI, 3 * M_PI / 2);
+      } else {
+        local = {{f.a, -f.b}, {f.a, f.b}, {-f.a, f.b}, {-f.a, -f.b}};
+      }
+      break;
+    case Footprint::Core::kEllipse:
+      for (int i = 0; i < segments; ++i) {
+        const double t = 2 * M_PI * i / segments;
+        const Eigen::Vector2d n(std::cos(t), std::sin(t));
+        // the ellipse's point, pushed out by the radius along its normal
+        const Eigen::Vector2d e(f.a * n.x(), f.b * n.y());
+        const Eigen::Vector2d normal = Eigen::Vector2d(n.x() / std::max(f.a, 1e-300), n.y() / std::max(f.b, 1e-300)).normalized();
+        local.push_back(e + f.radius * normal);
+      }
+      break;
+  }
+  std::vector<Eigen::Vector2d> world;
+  world.reserve(local.size());
+  for (const Eigen::Vector2d& q : local) world.push_back(p.centre + p.axes.ToWorld(q));
+  return world;
+}
+
 double FootprintReach(const Footprint& f, const Eigen::Vector2d& point) {
   // the point in the shape's own axes
   const Eigen::Vector2d q = Heading(f.yaw).ToBody(point - f.offset);

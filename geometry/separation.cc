@@ -223,6 +223,10 @@ Separation SignedSeparation(const PlacedFootprint& a, const PlacedFootprint& b, 
     }
     v = next;
   }
+  // a closest point at the origin but for rounding: the origin is on the simplex, so they touch
+  // or overlap (a point core deep inside a polygon ends GJK that way), and EPA measures how deep
+  const double scale = a.footprint->Extent() + b.footprint->Extent() + (a.centre - b.centre).norm();
+  if (!overlap && v.norm() <= 1e-12 * scale) overlap = true;
   const double ra = a.footprint->radius, rb = b.footprint->radius;
   const bool a_curved = a.footprint->core == Footprint::Core::kEllipse;
   const bool curved = a_curved || b.footprint->core == Footprint::Core::kEllipse;

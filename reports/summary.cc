@@ -177,6 +177,14 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
                              {"time", safety.closest.time}};
   }
   s["obstacles"] = safety.obstacles;
+  // their outlines, for the figures
+  nlohmann::json outlines = nlohmann::json::array();
+  for (const Scene::Obstacle& o : scene.obstacles()) {
+    nlohmann::json points = nlohmann::json::array();
+    for (const Eigen::Vector2d& q : Outline(PlacedFootprint(o.footprint, 0, 0, 0.0))) points.push_back({q.x(), q.y()});
+    outlines.push_back({{"name", o.name}, {"outline", points}});
+  }
+  s["obstacle_outlines"] = outlines;
   if (safety.obstacle_clearance.a >= 0) {
     s["obstacle_clearance"] = {{"distance", safety.obstacle_clearance.distance},
                                {"between", {name(safety.obstacle_clearance.a), name(safety.obstacle_clearance.b)}},

@@ -21,6 +21,46 @@ Separation Between(const Footprint& a, double ax, double ay, double apsi, const 
   return SignedSeparation(PlacedFootprint(a, ax, ay, apsi), PlacedFootprint(b, bx, by, bpsi));
 }
 
+// every outline point lies on the boundary: at signed distance 0 from the footprint, as a point
+TEST(Outline, EveryPointIsOnTheBoundaryAndARectangleIsItsCorners) {
+  const Footprint point = Footprint::Circle(0);
+  const Footprint shapes[] = {Footprint::Rectangle(1.2, 0.45), Footprint::Ellipse(0.6275, 0.145), Footprint::Circle(0.5),
+                              Footprint::Stadium(1, 0.3)};
+  for (const Footprint& f : shapes) {
+    const PlacedFootprint placed(f, 3, -2, 0.7);
+    const std::vector<Eigen::Vector2d> outline = Outline(placed, 64);
+    ASSERT_GE(outline.size(), 4u);
+    double area = 0;
+    for (size_t i = 0; i < outline.size(); ++i) {
+      const Eigen::Vector2d& q = outline[i];
+      EXPECT_NEAR(SignedSeparation(PlacedFootprint(point, q.x(), q.y(), 0.0), placed).distance, 0, 1e-9);
+      const Eigen::Vector2d& r = outline[(i + 1) % outline.size()];
+      area += q.x() * r.y() - q.y() * r.x();
+    }
+    EXPECT_GT(area, 0) << "counter-clockwise";
+  }
+  const std::vector<Eigen::Vector2d> box = Outline(PlacedFootprint(shapes[0], 0, 0, 0.0));
+  ASSERT_EQ(box.size(), 4u);
+  EXPECT_EQ(box[0], Eigen::Vector2d(1.2, -0.45));
+  EXPECT_EQ(box[2], Eigen::Vector2d(-1.2, 0.45));
+}
+
+// a point core inside a rectangle, as deep as its nearest side (GJK ends with the origin on its
+// simplex, where rounding once made it "apart by 1e-17")
+TEST(Separation, APointCoreInsideARectangleIsAsDeepAsItsNearestSide) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Footprint box = Footprint::Rectangle(1.2, 0.45), point = Footprint::Circle(0), disk = Footprint::Circle(0.3);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const double psi = M_PI * u(rng), px = 1.2 * u(rng), py = 0.45 * u(rng);
+    const PlacedFootprint placed(box, 2 * u(rng), 2 * u(rng), psi);
+    const Eigen::Vector2d q = placed.centre + placed.axes.ToWorld(Eigen::Vector2d(px, py));
+    const double depth = std::min(1.2 - std::fabs(px), 0.45 - std::fabs(py));
+    EXPECT_NEAR(SignedSeparation(PlacedFootprint(point, q.x(), q.y(), 0.0), placed).distance, -depth, 1e-9) << trial;
+    EXPECT_NEAR(SignedSeparation(placed, PlacedFootprint(disk, q.x(), q.y(), 0.0)).distance, -depth - 0.3, 1e-9) << trial;
+  }
+}
+
 TEST(Separation, RectanglesApartTouchingOverlappingNested) {
   const Footprint big = Footprint::Rectangle(2, 1), small = Footprint::Rectangle(1, 0.5), unit = Footprint::Rectangle(1, 1);
   EXPECT_NEAR(Between(big, 0, 0, 0, small, 5, 0.2, 0).distance, 2, 1e-12);

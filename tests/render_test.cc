@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "flotilla/figures.h"
+#include "flotilla/footprint.h"
+#include "flotilla/scene.h"
 #include "test_support.h"
 
 namespace flotilla {
@@ -277,6 +279,34 @@ TEST(Figures, TheTrajectoryFigureHasEqualScales) {
   errors[0].formats = {"png"};
   DrawRunFigures(run, FindGnuplot(), &errors);
   EXPECT_GT(std::fabs(errors[0].axes.x_per_unit() / errors[0].axes.y_per_unit() - 1), 0.5);
+}
+
+// the strait's walls: in summary.json as outlines, read back for the trajectory figure, drawn there
+TEST(Figures, TheTrajectoryFigureDrawsTheObstacles) {
+  const std::string out = ::testing::TempDir() + "/strait_figure";
+  std::filesystem::remove_all(out);
+  const testing::ShellResult r = testing::RunShell(std::string(FLOTILLA_BINARY) + " run " + testing::SourceDir() +
+                                                   "/scenes/paper_rotate_scale.xml --duration 1 --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const RunRecord run = ReadRunDirectory(out);
+  const Scene scene = Scene::Load(testing::SourceDir() + "/scenes/paper_rotate_scale.xml");
+  ASSERT_EQ(run.obstacles.size(), scene.obstacles().size());
+  ASSERT_EQ(run.obstacles.size(), 2u);
+  const std::vector<Eigen::Vector2d> wall = Outline(PlacedFootprint(scene.obstacles()[0].footprint, 0, 0, 0.0));
+  ASSERT_EQ(run.obstacles[0].size(), wall.size());
+  for (size_t i = 0; i < wall.size(); ++i) {
+    EXPECT_EQ(run.obstacles[0][i].first, wall[i].x());
+    EXPECT_EQ(run.obstacles[0][i].second, wall[i].y());
+  }
+  // drawn: the figure without them is another picture
+  RunRecord bare = run;
+  bare.obstacles.clear();
+  std::vector<FigureJob> with(1), without(1);
+  with[0] = {"trajectories", {"png"}, {}, {}};
+  without[0] = with[0];
+  DrawRunFigures(run, FindGnuplot(), &with);
+  DrawRunFigures(bare, FindGnuplot(), &without);
+  EXPECT_NE(with[0].bytes["png"], without[0].bytes["png"]);
 }
 
 TEST(Figures, PlotRedrawsTheRunsFiguresFromItsFiles) {

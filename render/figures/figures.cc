@@ -233,6 +233,18 @@ Script TrajectoriesScript(const RunRecord& run) {
       plot += "$FORMATION" + std::to_string(i) + " with lines lw 0.8 lc rgb '" + shades[i] + "' title " + Quote(title) + ", ";
     }
   }
+  if (!run.obstacles.empty()) {
+    std::string block = "$OBSTACLES << EOD\n";
+    for (const auto& outline : run.obstacles) {
+      for (size_t i = 0; i <= outline.size(); ++i) {
+        const auto& q = outline[i % outline.size()];
+        block += Num(q.first) + " " + Num(q.second) + "\n";
+      }
+      block += "\n";
+    }
+    s.data += block + "EOD\n";
+    plot += "$OBSTACLES with filledcurves closed fs solid 0.5 noborder lc rgb '#8c7b63' title 'obstacles', ";
+  }
   plot += "$FOLLOWERS with lines lw 1.2 lc rgb '" + std::string(kFollowerColour) + "' title 'followers', ";
   plot += "$LEADERS with lines lw 1.2 lc rgb '" + std::string(kLeaderColour) + "' title 'leaders', ";
   plot += "$START with points pt 6 ps 1.1 lc rgb 'black' title 'start', ";
@@ -720,6 +732,21 @@ RunRecord ReadRun(const std::string& csv_path, const nlohmann::json& summary, co
           }
         }
         run.triangles.push_back(t);
+      }
+    }
+    if (summary.contains("safety") && summary.at("safety").contains("obstacle_outlines")) {
+      for (const auto& o : summary.at("safety").at("obstacle_outlines")) {
+        std::vector<std::pair<double, double>> outline;
+        for (const auto& q : o.at("outline")) {
+          const double x = q.at(0).get<double>(), y = q.at(1).get<double>();
+          if (!std::isfinite(x) || !std::isfinite(y)) throw FigureError("summary of " + csv_path + ": an obstacle's outline is not finite");
+          outline.emplace_back(x, y);
+        }
+        if (outline.size() < 3 || outline.size() > 10000) {
+          throw FigureError("summary of " + csv_path + ": an obstacle's outline has " + std::to_string(outline.size()) +
+                            " points (3 to 10000)");
+        }
+        run.obstacles.push_back(std::move(outline));
       }
     }
     run.maneuvering = summary.value("maneuvering", false);

@@ -6,6 +6,7 @@
 #define FLOTILLA_FOOTPRINT_H_
 
 #include <Eigen/Core>
+#include <vector>
 
 #include "flotilla/vessel_state.h"
 
@@ -47,6 +48,10 @@ struct PlacedFootprint {
   // the core's farthest point along `direction` (any length, not zero), in the world
   Eigen::Vector2d CoreSupport(const Eigen::Vector2d& direction) const;
 };
+
+// The boundary of a placed footprint as a closed polygon, counter-clockwise (the first point not
+// repeated): a rectangle's four corners, and curved parts in `segments` pieces per full turn.
+std::vector<Eigen::Vector2d> Outline(const PlacedFootprint& placed, int segments = 48);
 
 struct Separation {
   double distance = 0;  // > 0 apart, 0 touching, < 0 overlapping by -distance

@@ -30,6 +30,7 @@ struct RunRecord {
   std::vector<std::string> names;
   std::vector<bool> leader;
   std::vector<std::vector<int>> triangles;  // agent indices
+  std::vector<std::vector<std::pair<double, double>>> obstacles;  // outlines (summary.json's safety)
   std::vector<double> thresholds;           // the settling thresholds, in m
   bool maneuvering = false, actuated = false, gamma = false;
   std::vector<double> t;  // sample times
