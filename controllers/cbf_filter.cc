@@ -88,10 +88,8 @@ class BarrierFilter final : public SafetyFilter {
       for (int k = 0; k < barriers; ++k) worst = std::max(worst, q[k].b - q[k].c.head<2>().dot(x));
       return worst;
     };
-    if (worst_violation(x_law) <= 0) return out;  // the law's command is safe: untouched
-    out.active = true;
 
-    // the actuator limits, as constraints on x
+    // the actuator limits, as constraints on x (b_v + b_r l > 0: HandPointModel refuses a hull without it)
     int total = barriers;
     auto limit = [&](double cx, double cy, double bound) {
       const double norm = std::hypot(cx, cy);
@@ -117,6 +115,13 @@ class BarrierFilter final : public SafetyFilter {
       if (std::isfinite(limits_.T_min)) limit(0, 1, drift.y() + b_lat * limits_.T_min);
       if (std::isfinite(limits_.T_max)) limit(0, -1, -(drift.y() + b_lat * limits_.T_max));
     }
+
+    // the law's command is safe, and within the limits (so the actuators apply it as it is): untouched;
+    // with nothing in range, untouched too
+    bool within = true;
+    for (int j = barriers; j < total; ++j) within = within && q[j].c.head<2>().dot(x_law) >= q[j].b;
+    if (barriers == 0 || (worst_violation(x_law) <= 0 && within)) return out;
+    out.active = true;
 
     Vec2 x = x_law;
     bool solved = false;

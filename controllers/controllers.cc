@@ -278,6 +278,12 @@ void FleetController::BuildSafety(const std::vector<HullParameters>& hulls) {
     safety_[a] = def->make(context);
     if (!safety_[a]) throw std::invalid_argument("safety filter '" + s.filter + "' made no filter for agent " + std::to_string(a));
   }
+  // a neighbour must be seen before it is inside the margin: the range holds the largest pair's
+  const double largest = s.distance + 2 * *std::max_element(reach_.begin(), reach_.end());
+  if (!(s.range >= largest)) {
+    throw std::invalid_argument("safety filter: range " + std::to_string(s.range) + " m is shorter than the largest pair's margin, " +
+                                std::to_string(largest) + " m (the distance and two footprints' reach)");
+  }
   for (const Footprint& o : s.obstacles) obstacles_.emplace_back(o, 0.0, 0.0, 0.0);
   safe_ = true;
 }
@@ -348,19 +354,48 @@ void FleetController::SenseSafety(int a, const std::vector<AgentMotion>& motion,
     obs.neighbours[k] = SafetyNeighbour{PointOf(motion[b], safety_point_[b]) - here,
                                         PointVelocityOf(motion[b], safety_point_[b]) - velocity, reach_[b], safety_[b] != nullptr};
   }
-  obs.obstacles.clear();
+  // the nearest kMaxSafetyObstacles obstacles within range, by obstacle number
+  scratch->near_obstacles.clear();
   const Footprint point = Footprint::Circle(0);
-  for (const PlacedFootprint& o : obstacles_) {
+  for (size_t k = 0; k < obstacles_.size(); ++k) {
+    const PlacedFootprint& o = obstacles_[k];
     if ((o.centre - here).norm() - o.footprint->Extent() > range) continue;
-    if (obs.obstacles.size() >= static_cast<size_t>(kMaxSafetyObstacles)) break;
     const Separation sep = SignedSeparation(PlacedFootprint(point, here.x(), here.y(), Heading()), o);
-    if (sep.distance <= range) obs.obstacles.push_back({sep.distance, -sep.normal});
+    if (sep.distance > range) continue;
+    scratch->near_obstacles.emplace_back(sep.distance, static_cast<int>(k));
+    scratch->obstacle_normals[k] = -sep.normal;  // from the obstacle towards the point
   }
+  if (scratch->near_obstacles.size() > static_cast<size_t>(kMaxSafetyObstacles)) {
+    std::nth_element(scratch->near_obstacles.begin(), scratch->near_obstacles.begin() + kMaxSafetyObstacles, scratch->near_obstacles.end());
+    scratch->near_obstacles.resize(kMaxSafetyObstacles);
+  }
+  std::sort(scratch->near_obstacles.begin(), scratch->near_obstacles.end(),
+            [](const auto& x, const auto& y) { return x.second < y.second; });
+  obs.obstacles.resize(scratch->near_obstacles.size());
+  for (size_t k = 0; k < scratch->near_obstacles.size(); ++k) {
+    const auto& [distance, index] = scratch->near_obstacles[k];
+    obs.obstacles[k] = {distance, scratch->obstacle_normals[static_cast<size_t>(index)]};
+  }
+}
+
+FleetController::SafetyScratch FleetController::MakeSafetyScratch() const {
+  // sized once, so that sensing allocates nothing however many come within range
+  SafetyScratch s;
+  const size_t n = followers_.size();
+  s.cells.reserve(n);
+  s.near.reserve(n);
+  s.near_obstacles.reserve(obstacles_.size());
+  s.obstacle_normals.resize(obstacles_.size());
+  s.observation.neighbours.reserve(kMaxSafetyNeighbours);
+  s.observation.obstacles.reserve(kMaxSafetyObstacles);
+  return s;
 }
 
 FleetController::Workspace FleetController::MakeWorkspace(int slots) const {
   Workspace w;
-  if (safe_) w.safety.resize(static_cast<size_t>(std::max(slots, 1)));
+  if (safe_) {
+    for (int k = 0; k < std::max(slots, 1); ++k) w.safety.push_back(MakeSafetyScratch());
+  }
   w.observations.resize(followers_.size());
   for (size_t a = 0; a < followers_.size(); ++a) {
     if (!followers_[a]) continue;
@@ -492,7 +527,7 @@ void FleetController::Update(double t, const std::vector<AgentMotion>& motion, c
     std::vector<LinkMessage>& now = d->history[static_cast<size_t>(update) % history_size_];
     for (int b = 0; b < n; ++b) now[b] = {motion[b].hand_point, motion[b].hand_velocity};
   }
-  SafetyScratch safety_scratch;
+  SafetyScratch safety_scratch = safe_ ? MakeSafetyScratch() : SafetyScratch{};
   if (safe_) {
     d->held_safety.resize(followers_.size());
     IndexSafety(motion, &safety_scratch);
@@ -567,7 +602,7 @@ void FleetController::FilterHeld(int a, long update, const std::vector<AgentMoti
       m.relative_velocity.y() += err(sense.noise.velocity, sense.bias.velocity, slot + 3);
     }
     for (size_t k = 0; k < obs.obstacles.size(); ++k) {
-      obs.obstacles[k].distance += err(sense.noise.position, sense.bias.position, 4 * n + static_cast<int>(k));
+      obs.obstacles[k].distance += err(sense.noise.position, sense.bias.position, 4 * n + scratch->near_obstacles[k].second);
     }
   }
   const SafetyOutcome o = safety_[a]->Filter(obs, d->held_input[a]);

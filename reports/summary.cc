@@ -193,14 +193,20 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
   if (!settings.safety.empty()) {
     // how often the filter changed a command (over agents and samples) and whether it had to relax
     const FleetController::Settings c = ControllerSettings(scene, settings);
+    // over the vessels it filters: prescribed leaders keep their course
     double active = 0, slack = 0;
-    for (const AgentSummary& a : result.agents) active += a.filtered, slack = std::max(slack, a.max_slack);
+    size_t filtered = 0;
+    for (const AgentSummary& a : result.agents) {
+      if (a.role == Role::kLeader && scene.leader_motion() != LeaderMotion::kVessel) continue;
+      active += a.filtered, slack = std::max(slack, a.max_slack);
+      ++filtered;
+    }
     s["filter"] = {{"name", settings.safety},
                    {"distance", c.safety.distance},
                    {"range", c.safety.range},
                    {"rate", c.safety.rate},
                    {"point", c.safety.point},
-                   {"active_fraction", result.agents.empty() ? 0.0 : active / static_cast<double>(result.agents.size())},
+                   {"active_fraction", filtered == 0 ? 0.0 : active / static_cast<double>(filtered)},
                    {"max_slack", slack}};
   }
   j["safety"] = s;

@@ -17,7 +17,7 @@ namespace flotilla {
 namespace {
 
 constexpr char kMagic[] = "FLOTILLA CHECKPOINT\n";  // 20 bytes, then the format number
-constexpr uint32_t kFormat = 4;                     // raised with every change of the layout below
+constexpr uint32_t kFormat = 5;                     // raised with every change of the layout below
 static_assert(sizeof(double) == 8 && std::numeric_limits<double>::is_iec559, "doubles are IEEE 754 binary64");
 
 std::string Shortest(double x) {
@@ -364,7 +364,7 @@ RunnerState ReadRunner(Reader& r) {
   result.closest.distance = r.F64();
   result.closest.time = r.F64();
   const int64_t closest_a = r.I64(), closest_b = r.I64();
-  result.agents.resize(r.Count(8 + 8 + 15 * 8 + 18));
+  result.agents.resize(r.Count(8 + 8 + 17 * 8 + 18));
   for (AgentSummary& a : result.agents) {
     a.name = r.Str();
     const uint64_t role = r.U64();

@@ -227,21 +227,61 @@ TEST(BarrierFilter, RespectsTheActuatorLimitsAndReportsTheSlackWhenSqueezed) {
   EXPECT_TRUE(std::isfinite(s.input.F) && std::isfinite(s.input.T));
 }
 
+// an obstacle ahead of random states and safety points: the filtered input meets the condition
+// n . a + 2 α n . v + α^2 B = 0 on the analytic vessel's point, and it brakes or turns away
 TEST(BarrierFilter, KeepsOffAnObstacle) {
-  const SafetyParameters p{0.3, 20, 1, 1};
-  const auto filter = MakeFilter(1.5, p);
-  VesselVector s;
-  s << 0, 0, 0, 1.2, 0, 0;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int changed = 0;
+  for (const double point : {1.0, 0.5}) {
+    const SafetyParameters p{0.3, 20, 1.5, point};
+    const double c = SafetyPoint(kPaperHull, point);
+    const auto filter = MakeFilter(1.5, p);
+    for (int trial = 0; trial < 300; ++trial) {
+      VesselVector s;
+      s << 0, 0, M_PI * u(rng), 1.2 + 0.5 * u(rng), 0.2 * u(rng), 0.3 * u(rng);
+      SafetyObservation obs;
+      obs.own = OwnState(s[2], s[3], s[4], s[5]);
+      const double angle = M_PI * u(rng);
+      const Vec2 n(std::cos(angle), std::sin(angle));  // from the obstacle towards the point
+      const double d = 2 + u(rng);
+      obs.obstacles.push_back({d, n});
+      const ControlInput law{800 * u(rng), 800 * u(rng)};
+      const SafetyOutcome out = filter->Filter(obs, law);
+      const double B = d - 1.5 - 0.3;
+      auto condition = [&](const ControlInput& in) {
+        return n.dot(PointAcceleration(s, in, c)) + 2 * p.rate * n.dot(PointVelocity(s, c)) + p.rate * p.rate * B;
+      };
+      if (!out.active) {
+        EXPECT_GE(condition(law), -1e-9);
+        continue;
+      }
+      ++changed;
+      EXPECT_LT(condition(law), 0);
+      EXPECT_NEAR(condition(out.input), 0, 1e-8) << "point " << point << " trial " << trial;
+    }
+  }
+  EXPECT_GT(changed, 100);
+}
+
+// with someone in range, a command that meets every barrier but not the limits is brought within
+// them (the actuators would clip it, maybe into a barrier); with nobody in range it is left alone
+TEST(BarrierFilter, ACommandBeyondTheLimitsIsBroughtWithinThemOnlyWithSomeoneInRange) {
+  ActuatorLimits limits;
+  limits.F_min = -300, limits.F_max = 300, limits.T_min = -400, limits.T_max = 400;
+  const auto filter = MakeFilter(1, SafetyParameters{0.2, 20, 2, 0.5}, &limits);
   SafetyObservation obs;
-  obs.own = OwnState(0, 1.2, 0, 0);
-  obs.obstacles.push_back({2.5, Vec2(-1, 0)});  // a wall 2.5 m ahead of the hand point
-  const ControlInput law{500, 0};
-  const SafetyOutcome out = filter->Filter(obs, law);
-  ASSERT_TRUE(out.active);
-  const Vec2 n(-1, 0), v = PointVelocity(s);
-  const double B = 2.5 - 1.5 - 0.3;
-  EXPECT_NEAR(n.dot(PointAcceleration(s, out.input)) + 2 * n.dot(v) + B, 0, 1e-9);
-  EXPECT_LT(out.input.F, 0);  // it brakes
+  obs.own = OwnState(0.3, 0.5, 0.1, 0.05);
+  const ControlInput law{900, -50};
+  const SafetyOutcome alone = filter->Filter(obs, law);
+  EXPECT_FALSE(alone.active);
+  EXPECT_EQ(alone.input.F, 900);
+  obs.neighbours.push_back({Vec2(15, 10), Vec2(0, 0), 1, true});  // far and still: its barrier holds
+  const SafetyOutcome near = filter->Filter(obs, law);
+  EXPECT_TRUE(near.active);
+  EXPECT_EQ(near.slack, 0);
+  EXPECT_NEAR(near.input.F, 300, 1e-9);  // the least change: F clipped, T as it was
+  EXPECT_NEAR(near.input.T, -50, 1e-9);
 }
 
 TEST(SafetyFilterRegistry, NamesItsFiltersAndRefusesATakenName) {

@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "flotilla/generate.h"
 #include "flotilla/runner.h"
 #include "flotilla/settings.h"
 #include "flotilla/simulation.h"
@@ -94,11 +95,14 @@ bool SameSamples(const std::vector<AgentSample>& a, const std::vector<AgentSampl
 }
 
 // continuous laws filtered at every RK4 stage: bit-identical on 1, 2 or 3 threads (each thread
-// senses with scratch of its own)
+// senses with scratch of its own); 40 vessels are 5 models, so 3 threads are 3
 TEST(SafetyFilter, TheSameOnEveryThreadCount) {
-  const Scene scene = testing::LoadSceneXml(testing::ShippedSceneWith(
-      "lattice_twelve.xml", "</custom>",
-      "<text name=\"flotilla/safety\" data=\"cbf\"/><numeric name=\"flotilla/safety_distance\" data=\"0.5\"/></custom>"));
+  GenerateOptions options;
+  options.vessels = 40;
+  std::string xml = GenerateScene(options);
+  xml.replace(xml.find("</custom>"), 9,
+              "<text name=\"flotilla/safety\" data=\"cbf\"/><numeric name=\"flotilla/safety_distance\" data=\"0.5\"/></custom>");
+  const Scene scene = testing::LoadSceneXml(xml);
   RunSettings settings = RunSettings::FromScene(scene);
   ASSERT_EQ(settings.safety, "cbf");
   std::vector<std::unique_ptr<Simulation>> runs;
@@ -109,7 +113,7 @@ TEST(SafetyFilter, TheSameOnEveryThreadCount) {
   }
   std::vector<AgentSample> first, other;
   int active = 0;
-  for (int step = 1; step <= 3000; ++step) {
+  for (int step = 1; step <= 1500; ++step) {
     for (auto& r : runs) r->Step();
     if (step % 100 != 0) continue;
     runs[0]->Sample(&first);
@@ -120,6 +124,37 @@ TEST(SafetyFilter, TheSameOnEveryThreadCount) {
     }
   }
   EXPECT_GT(active, 0) << "the filter never acted";
+}
+
+// the sense stage: a wall's distance and its normal towards the vessel's safety point, exact
+TEST(SafetyFilter, TheSenseStageMeasuresObstaclesFromTheSafetyPoint) {
+  std::string xml = testing::ShippedSceneWith(
+      "paper_four_usv.xml", "<worldbody>",
+      "<worldbody><geom name=\"quay\" type=\"box\" size=\"20 0.5 1\" pos=\"0 -4 0\" contype=\"0\" conaffinity=\"0\"/>");
+  xml.replace(xml.find("</custom>"), 9,
+              "<text name=\"flotilla/obstacles\" data=\"quay\"/><text name=\"flotilla/safety\" data=\"cbf\"/>"
+              "<numeric name=\"flotilla/safety_range\" data=\"30\"/></custom>");
+  const Scene scene = testing::LoadSceneXml(xml);
+  const RunSettings settings = RunSettings::FromScene(scene);
+  std::vector<Vec2> starts;
+  for (size_t a = 0; a < scene.agents().size(); ++a) starts.push_back(HandPoint(scene.agents()[a].initial, scene.vessels()[a].hull.l));
+  const FleetController controller(scene.formation(), scene.nominal_hulls(), starts, ControllerSettings(scene, settings));
+  FleetController::Workspace w = controller.MakeWorkspace();
+  std::vector<AgentMotion> motion;
+  for (size_t a = 0; a < scene.agents().size(); ++a) {
+    const VesselState& s = scene.agents()[a].initial;
+    motion.push_back(MotionOf(s.x, s.y, s.psi, 0, 0, 0, scene.nominal_hulls()[a].l));
+  }
+  const int a = 2;  // a follower
+  controller.IndexSafety(motion, &w.safety[0]);
+  controller.SenseSafety(a, motion, &w.safety[0]);
+  const SafetyObservation& o = w.safety[0].observation;
+  ASSERT_EQ(o.obstacles.size(), 1u);
+  const double c = SafetyPoint(scene.nominal_hulls()[a], 0.5);
+  const double qy = motion[a].y + std::sin(motion[a].psi) * c;
+  EXPECT_NEAR(o.obstacles[0].distance, qy - (-3.5), 1e-9);  // the quay's north face at y = -3.5
+  EXPECT_NEAR(o.obstacles[0].normal.y(), 1, 1e-12);         // from the quay towards the vessel
+  EXPECT_EQ(o.neighbours.size(), scene.agents().size() - 1);  // all within 30 m
 }
 
 std::string LoadError(const std::string& custom) {

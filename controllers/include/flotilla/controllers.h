@@ -348,6 +348,8 @@ class FleetController {
   struct SafetyScratch {
     std::vector<std::pair<uint64_t, int>> cells;  // (grid cell, agent), sorted
     std::vector<std::pair<double, int>> near;     // (distance, agent) within range
+    std::vector<std::pair<double, int>> near_obstacles;  // (distance, obstacle) within range
+    std::vector<Vec2> obstacle_normals;                  // by obstacle, of those within range
     SafetyObservation observation;
   };
   struct Workspace {
@@ -371,8 +373,10 @@ class FleetController {
                      SafetyReports* safety = nullptr, int slot = 0) const;
 
   bool safety_filter() const { return safe_; }
-  // what agent a's safety filter is given: every hand point within range (the nearest
-  // kMaxSafetyNeighbours) and the obstacles within range, exact (the sense stage adds noise)
+  // what agent a's safety filter is given (into scratch->observation): every safety point within
+  // range (the nearest kMaxSafetyNeighbours) and the nearest kMaxSafetyObstacles obstacles within
+  // range, exact (a digital sense stage adds noise). IndexSafety first, once per `motion`.
+  void IndexSafety(const std::vector<AgentMotion>& motion, SafetyScratch* scratch) const;
   void SenseSafety(int a, const std::vector<AgentMotion>& motion, SafetyScratch* scratch) const;
   static constexpr int kMaxSafetyNeighbours = 48, kMaxSafetyObstacles = 16;
 
@@ -414,9 +418,9 @@ class FleetController {
   std::vector<PlacedFootprint> obstacles_;
   bool safe_ = false;
   void BuildSafety(const std::vector<HullParameters>& hulls);
+  SafetyScratch MakeSafetyScratch() const;
   void FilterHeld(int a, long update, const std::vector<AgentMotion>& motion, const OwnState& own, SafetyScratch* scratch,
                   ControllerDiscreteState* d) const;
-  void IndexSafety(const std::vector<AgentMotion>& motion, SafetyScratch* scratch) const;
   bool has_actuators_ = false;
   const LinkSpec& LinkBetween(int a, int b) const;
   bool links_ = false;        // any link has a delay, loss or range
