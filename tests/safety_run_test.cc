@@ -157,6 +157,32 @@ TEST(SafetyFilter, TheSenseStageMeasuresObstaclesFromTheSafetyPoint) {
   EXPECT_EQ(o.neighbours.size(), scene.agents().size() - 1);  // all within 30 m
 }
 
+// the shipped harbour: without the filter usv2 and usv3 run through the island; with it (the
+// scene's setting) no hull touches anything, every obstacle is kept 0.3 m off, and the formation
+// is whole again by the end
+TEST(SafetyFilter, TheHarbourIslandIsPassedOnlyWithTheFilter) {
+  const Scene scene = Scene::Load(testing::SourceDir() + "/scenes/harbour_island.xml");
+  for (const std::string law : {"velocity", "no-velocity"}) {
+    for (const bool filter : {true, false}) {
+      RunSettings settings = RunSettings::FromScene(scene);
+      settings.law = law;
+      if (!filter) settings.safety.clear();
+      auto simulation = MakeSimulation(scene, settings);
+      const RunResult r = RunSimulation(*simulation, scene, settings, nullptr);
+      ASSERT_EQ(r.status, RunResult::Status::kCompleted) << r.message;
+      if (!filter) {
+        ASSERT_EQ(r.safety.collision_count, 2) << law;
+        EXPECT_EQ(r.safety.collisions[0].b, 4 + 2);  // the island, after the agents and two breakwaters
+        continue;
+      }
+      EXPECT_EQ(r.safety.collisions.size(), 0u) << law;
+      EXPECT_GE(r.safety.obstacle_clearance.distance, 0.3) << law;
+      EXPECT_GE(r.safety.closest.distance, 0.3) << law;
+      for (const AgentSummary& a : r.agents) EXPECT_LT(a.final_error, 0.01) << law << " " << a.name;
+    }
+  }
+}
+
 std::string LoadError(const std::string& custom) {
   try {
     testing::LoadSceneXml(testing::ShippedSceneWith("paper_four_usv.xml", "</custom>", custom + "</custom>"));
