@@ -162,6 +162,13 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
     events.push_back({{"between", {name(e.a), name(e.b)}},
                       {"start", e.start}, {"end", time_or_null(e.end)}, {"deepest", e.deepest}, {"deepest_time", e.deepest_time}});
   }
+  // encounters in the near-miss band, each with its closest point of approach (CPA) and its time
+  nlohmann::json encounters = nlohmann::json::array();
+  for (const Encounter& e : safety.encounters) {
+    if (encounters.size() >= kSafetyEvents) break;
+    encounters.push_back({{"between", {name(e.a), name(e.b)}}, {"start", e.start}, {"end", time_or_null(e.end)},
+                          {"cpa", e.cpa}, {"tcpa", e.tcpa}, {"touched", e.touched}});
+  }
   nlohmann::json s = {{"check", scene.collision_check() == Scene::CollisionCheck::kStep ? "step" : "sample"},
                       {"collisions", safety.collision_count},
                       {"contacts", safety.collisions.size()},
@@ -170,6 +177,7 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
                       {"deepest_penetration", deepest},
                       {"near_miss", scene.near_miss()},
                       {"near_misses", safety.near_misses},
+                      {"encounters", encounters},
                       {"events", events}};
   if (safety.closest.a >= 0) {
     s["closest_approach"] = {{"distance", safety.closest.distance},

@@ -342,6 +342,13 @@ void WriteRunner(Writer& w, const RunnerState& s) {
   w.I64(safety.near_misses);
   w.Approach(safety.obstacle_clearance);
   w.I64(safety.obstacles);
+  w.U64(safety.encounters.size());
+  for (const Encounter& e : safety.encounters) {
+    w.I64(e.a);
+    w.I64(e.b);
+    for (double x : {e.start, e.end, e.cpa, e.tcpa}) w.F64(x);
+    w.Bool(e.touched);
+  }
   w.U64(s.open_collisions.size());
   for (int e : s.open_collisions) w.I64(e);
   w.U64(s.near.size());
@@ -349,6 +356,7 @@ void WriteRunner(Writer& w, const RunnerState& s) {
     w.I64(e.a);
     w.I64(e.b);
     w.Bool(e.touched);
+    for (double x : {e.start, e.cpa, e.tcpa}) w.F64(x);
   }
 }
 
@@ -425,6 +433,16 @@ RunnerState ReadRunner(Reader& r) {
     }
   };
   for (const auto& [a, b] : collision_pairs) vessel_and_obstacle(a, b, "a collision");
+  safety.encounters.resize(r.Count(8 + 8 + 32 + 1));
+  for (Encounter& e : safety.encounters) {
+    const int64_t a = r.I64(), b = r.I64();
+    vessel_and_obstacle(a, b, "an encounter");
+    e.a = static_cast<int>(a);
+    e.b = static_cast<int>(b);
+    for (double* x : {&e.start, &e.end, &e.cpa, &e.tcpa}) *x = r.F64();
+    e.touched = r.Bool();
+    if (!(e.start <= e.tcpa && e.tcpa <= e.end) || !std::isfinite(e.cpa)) r.Fail("an encounter whose closest approach is not in it");
+  }
   if (!(oa == -1 && ob == -1)) {
     vessel_and_obstacle(oa, ob, "the closest obstacle");
     if (ob < agents_count) r.Fail("the closest obstacle is a vessel");
@@ -451,13 +469,17 @@ RunnerState ReadRunner(Reader& r) {
   for (size_t i = 0; i < safety.collisions.size(); ++i) {
     if (std::isnan(safety.collisions[i].end) && !listed[i]) r.Fail("a collision without an end that is not open");
   }
-  s.near.resize(r.Count(17));
+  s.near.resize(r.Count(17 + 24));
   for (NearEncounter& e : s.near) {
     const int64_t a = r.I64(), b = r.I64();
     vessel_and_obstacle(a, b, "a near encounter");
     e.a = static_cast<int>(a);
     e.b = static_cast<int>(b);
     e.touched = r.Bool();
+    e.start = r.F64();
+    e.cpa = r.F64();
+    e.tcpa = r.F64();
+    if (!(e.start <= e.tcpa) || !std::isfinite(e.cpa)) r.Fail("a near encounter whose closest approach is not in it");
   }
   for (size_t i = 1; i < s.near.size(); ++i) {
     if (!(std::make_pair(s.near[i - 1].a, s.near[i - 1].b) < std::make_pair(s.near[i].a, s.near[i].b))) r.Fail("near encounters out of pair order");

@@ -235,22 +235,24 @@ int CheckFootprints(const std::vector<AgentMotion>& motion, double t, double cre
   if (band > 0) {
     std::vector<NearEncounter> now;
     size_t k = 0;
+    // an encounter that left the band ends now
+    auto ended = [&](const NearEncounter& e) {
+      if (!e.touched) ++safety.near_misses;
+      safety.encounters.push_back({e.a, e.b, e.start, t, e.cpa, e.tcpa, e.touched});
+    };
     for (const NearPair& p : *near) {
       const std::pair<int, int> key(p.a, p.b);
-      while (k < state->near.size() && std::make_pair(state->near[k].a, state->near[k].b) < key) {
-        if (!state->near[k].touched) ++safety.near_misses;
-        ++k;
-      }
-      bool touched = p.separation < 0;
+      while (k < state->near.size() && std::make_pair(state->near[k].a, state->near[k].b) < key) ended(state->near[k++]);
+      NearEncounter e{p.a, p.b, p.separation < 0, t, p.separation, t};
       if (k < state->near.size() && state->near[k].a == p.a && state->near[k].b == p.b) {
-        touched = touched || state->near[k].touched;
-        ++k;
+        const NearEncounter& was = state->near[k++];
+        e.touched = e.touched || was.touched;
+        e.start = was.start;
+        if (!(p.separation < was.cpa)) e.cpa = was.cpa, e.tcpa = was.tcpa;
       }
-      now.push_back({p.a, p.b, touched});
+      now.push_back(e);
     }
-    for (; k < state->near.size(); ++k) {
-      if (!state->near[k].touched) ++safety.near_misses;
-    }
+    for (; k < state->near.size(); ++k) ended(state->near[k]);
     state->near = std::move(now);
   }
   // the closest approach: of the pairs in the band, and at samples of all
@@ -480,7 +482,10 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
   result.end_time = simulation.time();
   // an encounter still in the band at the end counts as it stands (the state keeps it open, so a
   // run extended from this end's checkpoint counts it once, when it ends)
-  for (const NearEncounter& e : state.near) result.safety.near_misses += e.touched ? 0 : 1;
+  for (const NearEncounter& e : state.near) {
+    result.safety.near_misses += e.touched ? 0 : 1;
+    result.safety.encounters.push_back({e.a, e.b, e.start, std::numeric_limits<double>::quiet_NaN(), e.cpa, e.tcpa, e.touched});
+  }
 
   // settle time: the first sample after the last one at or above the threshold
   const double period = static_cast<double>(every) * settings.timestep;

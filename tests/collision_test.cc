@@ -134,6 +134,24 @@ TEST(Collisions, ANearMissIsAnEncounterInTheBandThatNeverTouched) {
   // and the crossing's closest approach is its clearance (the head-on pair's overlap is deeper)
   const RunResult clear = RunPlaced(PaperWith("<numeric name=\"flotilla/near_miss\" data=\"1\"/>"), offset);
   EXPECT_NEAR(clear.safety.closest.distance, -0.9, 1e-9);
+  // each encounter with its CPA and TCPA: the crossing passes the bow 0.5 m clear while its side
+  // is abeam of the bow's face, |y - 100| <= 1.65 m, about t = 3.05 s (one step either way)
+  const Encounter* crossing = nullptr;
+  const Encounter* head_on = nullptr;
+  for (const Encounter& e : clear.safety.encounters) {
+    if (e.a == 2 && e.b == 3) crossing = &e;
+    if (e.a == 0 && e.b == 1) head_on = &e;
+  }
+  ASSERT_NE(crossing, nullptr);
+  EXPECT_NEAR(crossing->cpa, 0.5, 1e-9);
+  EXPECT_GE(crossing->tcpa, 3.05 - 0.0165 - 0.01 - 1e-9);
+  EXPECT_LE(crossing->tcpa, 3.05 + 0.0165 + 0.01 + 1e-9);
+  EXPECT_FALSE(crossing->touched);
+  EXPECT_LT(crossing->start, crossing->tcpa);
+  EXPECT_GT(crossing->end, crossing->tcpa);
+  ASSERT_NE(head_on, nullptr);
+  EXPECT_TRUE(head_on->touched);
+  EXPECT_NEAR(head_on->cpa, -0.9, 1e-9);
 }
 
 // stopped mid-contact and in a near-miss encounter, its record through a checkpoint's bytes, and
@@ -165,6 +183,13 @@ TEST(Collisions, AResumedRunKeepsItsContactsAndEncounters) {
     EXPECT_EQ(r.safety.near_misses, full.safety.near_misses) << at;
     EXPECT_EQ(r.safety.time_in_collision, full.safety.time_in_collision) << at;
     EXPECT_EQ(r.safety.closest.distance, full.safety.closest.distance) << at;
+    ASSERT_EQ(r.safety.encounters.size(), full.safety.encounters.size()) << at;
+    for (size_t k = 0; k < r.safety.encounters.size(); ++k) {
+      const Encounter &x = r.safety.encounters[k], &y = full.safety.encounters[k];
+      EXPECT_TRUE(x.a == y.a && x.b == y.b && x.start == y.start && x.cpa == y.cpa && x.tcpa == y.tcpa && x.touched == y.touched &&
+                  (x.end == y.end || (std::isnan(x.end) && std::isnan(y.end))))
+          << at << " encounter " << k;
+    }
   }
   EXPECT_EQ(full.safety.near_misses, 1);
   EXPECT_EQ(full.safety.collision_count, 1);
@@ -201,7 +226,12 @@ TEST(Collisions, ANearMissStillInTheBandAtTheEndCounts) {
   settings.sample_period = 0.1;
   settings.duration = 3.05;  // the crossing is abeam: 0.5 m clear
   PlacedFleet fleet(settings.timestep, 1.2 + 0.45 + 0.5);
-  EXPECT_EQ(RunSimulation(fleet, scene, settings, nullptr).safety.near_misses, 1);
+  const RunResult r = RunSimulation(fleet, scene, settings, nullptr);
+  EXPECT_EQ(r.safety.near_misses, 1);
+  // listed as open: no end
+  bool open = false;
+  for (const Encounter& e : r.safety.encounters) open = open || (e.a == 2 && e.b == 3 && std::isnan(e.end));
+  EXPECT_TRUE(open);
 }
 
 // the paper scene with `geoms` in its worldbody and flotilla/obstacles = `names`

@@ -48,6 +48,14 @@ struct CollisionEvent {
 };
 
 // What the footprints did over a run (the scene's flotilla/collision_check, flotilla/near_miss).
+// One encounter: a pair within the near-miss band from `start` to `end` (NaN: still at the end),
+// with its closest point of approach, the footprints' least separation (CPA), and when (TCPA).
+struct Encounter {
+  int a = -1, b = -1;  // as CollisionEvent's
+  double start = 0, end = 0, cpa = 0, tcpa = 0;
+  bool touched = false;
+};
+
 struct SafetyResult {
   std::vector<CollisionEvent> collisions;  // in the order they started
   long collision_count = 0;      // debounced: a pair's contact within kDebounce of its last one is the same collision
@@ -55,6 +63,7 @@ struct SafetyResult {
   ClosestApproach closest;       // of two vessels' footprints (< 0: the deepest overlap), over every check
   ClosestApproach obstacle_clearance;  // of a vessel's footprint from an obstacle (b = agents + k)
   long near_misses = 0;          // encounters within the near-miss band that never touched
+  std::vector<Encounter> encounters;  // those that ended, in the order they ended (the open ones: RunnerState)
   long obstacles = 0;            // the scene's, counted in b after the agents
   static constexpr double kDebounce = 3.0;  // s, as VRX scores collisions
 };
@@ -148,7 +157,10 @@ std::string CsvField(const std::string& text);
 struct NearEncounter {
   int a = -1, b = -1;
   bool touched = false;
-  bool operator==(const NearEncounter& o) const { return a == o.a && b == o.b && touched == o.touched; }
+  double start = 0, cpa = 0, tcpa = 0;  // Encounter's, so far
+  bool operator==(const NearEncounter& o) const {
+    return a == o.a && b == o.b && touched == o.touched && start == o.start && cpa == o.cpa && tcpa == o.tcpa;
+  }
 };
 
 // The runner's own state between two steps: the step count and everything the summary
