@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace flotilla {
@@ -252,11 +253,7 @@ FleetController::~FleetController() = default;
 void FleetController::BuildSafety(const std::vector<HullParameters>& hulls) {
   const SafetySettings& s = settings_.safety;
   const SafetyFilterDefinition* def = FindSafetyFilter(s.filter);
-  if (!def) {
-    std::string names;
-    for (const std::string& name : SafetyFilterNames()) names += (names.empty() ? "" : ", ") + name;
-    throw std::invalid_argument("no safety filter named '" + s.filter + "' is registered (" + names + ")");
-  }
+  if (!def) throw std::invalid_argument("no safety filter named '" + s.filter + "' is registered (" + SafetyFilterChoices() + ")");
   const int n = formation_.agent_count();
   if (s.footprints.size() != static_cast<size_t>(n)) throw std::invalid_argument("the safety filter needs every agent's footprint");
   if (!(s.distance >= 0 && std::isfinite(s.distance)) || !(s.range > 0 && std::isfinite(s.range)) ||
@@ -281,8 +278,12 @@ void FleetController::BuildSafety(const std::vector<HullParameters>& hulls) {
   // a neighbour must be seen before it is inside the margin: the range holds the largest pair's
   const double largest = s.distance + 2 * *std::max_element(reach_.begin(), reach_.end());
   if (!(s.range >= largest)) {
-    throw std::invalid_argument("safety filter: range " + std::to_string(s.range) + " m is shorter than the largest pair's margin, " +
-                                std::to_string(largest) + " m (the distance and two footprints' reach)");
+    char what[240];
+    std::snprintf(what, sizeof(what),
+                  "safety filter: range %g m (flotilla/safety_range) is shorter than the largest pair's margin, %g m (the "
+                  "safety distance and two footprints' reach): give a range of at least that",
+                  s.range, largest);
+    throw std::invalid_argument(what);
   }
   for (const Footprint& o : s.obstacles) obstacles_.emplace_back(o, 0.0, 0.0, 0.0);
   safe_ = true;

@@ -41,6 +41,12 @@ std::vector<std::string> SafetyFilterNames() {
   return names;
 }
 
+std::string SafetyFilterChoices() {
+  std::string choices = "none";
+  for (const std::string& name : SafetyFilterNames()) choices += ", " + name;
+  return choices;
+}
+
 void RegisterSafetyFilter(SafetyFilterDefinition filter) {
   if (filter.name.empty() || filter.name == "none") throw std::invalid_argument("a safety filter needs a name other than 'none'");
   if (!filter.make) throw std::invalid_argument("safety filter '" + filter.name + "' has no factory");

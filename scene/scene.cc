@@ -1333,9 +1333,7 @@ void Scene::Loader::SafetyFilter() {
   if (auto name = custom.Text("flotilla/safety")) {
     if (*name != "none") {
       if (!FindSafetyFilter(*name)) {
-        std::string names;
-        for (const std::string& n : SafetyFilterNames()) names += ", " + n;
-        custom.Fail("custom text 'flotilla/safety'", "'" + *name + "' is not a safety filter (none" + names + ")");
+        custom.Fail("custom text 'flotilla/safety'", "'" + *name + "' is not a safety filter (" + SafetyFilterChoices() + ")");
       }
       s.filter = *name;
     }

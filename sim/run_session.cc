@@ -59,8 +59,21 @@ Checkpoint CheckpointHeader(const Scene& scene, const std::string& scene_as_name
   return c;
 }
 
+namespace {
+// the engine's refusals of the scene's settings (a safety range too short, ...) name the scene
+std::unique_ptr<Simulation> MakeNamed(const Scene& scene, const RunSettings& settings) {
+  try {
+    return MakeSimulation(scene, settings);
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    if (what.rfind(scene.path() + ":", 0) == 0) throw;
+    throw std::invalid_argument(scene.path() + ": " + what);
+  }
+}
+}  // namespace
+
 RunSession::RunSession(const Scene& scene, const RunSettings& settings, const Checkpoint* resume, const std::string& resume_name)
-    : scene_(scene), settings_(settings), resume_(resume), simulation_(MakeSimulation(scene, settings)) {
+    : scene_(scene), settings_(settings), resume_(resume), simulation_(MakeNamed(scene, settings)) {
   if (!resume) return;
   try {
     simulation_->SetState(resume->simulation);

@@ -189,9 +189,7 @@ std::vector<SettingSpec> MakeSchema() {
        [](const Scene&, RunSettings* r, const V& v) {
          if (v.kind != V::Kind::kText) throw SettingTypeError("setting 'safety_filter' must be a safety filter's name, got " + v.given);
          if (v.text != "none" && !FindSafetyFilter(v.text)) {
-           std::string names;
-           for (const std::string& n : SafetyFilterNames()) names += ", " + n;
-           throw SettingValueError("safety filter " + Quoted(v.text) + " is not registered (none" + names + ")");
+           throw SettingValueError("safety filter " + Quoted(v.text) + " is not registered (" + SafetyFilterChoices() + ")");
          }
          r->safety = v.text == "none" ? "" : v.text;
        },

@@ -57,6 +57,8 @@ struct SafetyFilterDefinition {
 // The filter called `name`, or null; the names of all, built-in first ("cbf").
 const SafetyFilterDefinition* FindSafetyFilter(const std::string& name);
 std::vector<std::string> SafetyFilterNames();
+// "none, cbf, ...": what flotilla/safety and --safety take, for messages
+std::string SafetyFilterChoices();
 // Adds a filter; throws std::invalid_argument for a taken or empty name or a missing factory.
 void RegisterSafetyFilter(SafetyFilterDefinition filter);
 
