@@ -19,7 +19,7 @@ void U64(std::string* out, uint64_t x) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::string bytes = "FLOTILLA CHECKPOINT\n";
-  U64(&bytes, 5);  // the format
+  U64(&bytes, 6);  // the format
   const std::string version = FLOTILLA_VERSION;
   U64(&bytes, version.size());
   bytes += version;

@@ -513,12 +513,15 @@ py::dict SettingsDict(const Scene& scene, const RunSettings& s) {
 // Every sample of a run, as the CSV has them.
 class Recorder final : public SampleSink {
  public:
-  void Write(double t, const std::vector<AgentSample>& samples) override {
+  void Write(double t, const std::vector<AgentSample>& samples) override { WriteWithSeparation(t, samples, {}); }
+  void WriteWithSeparation(double t, const std::vector<AgentSample>& samples, const FleetSeparation& separation) override {
     times.push_back(t);
     this->samples.push_back(samples);
+    separations.push_back(separation);
   }
   std::vector<double> times;
   std::vector<std::vector<AgentSample>> samples;
+  std::vector<FleetSeparation> separations;
 };
 
 // A run's whole state at its end (or at a stop): what `Scene.run(resume=...)` goes on from, and
@@ -697,7 +700,7 @@ void Replay(const PyResult& r, SampleSink* sink) {
   WithoutGil([&] {
     for (size_t i = 0; i < r.record->times.size(); ++i) {
       if (i % 100 == 0 && Interrupted(errors)) break;
-      sink->Write(r.record->times[i], r.record->samples[i]);
+      sink->WriteWithSeparation(r.record->times[i], r.record->samples[i], r.record->separations[i]);
     }
   });
   if (errors.any()) errors.Raise();
@@ -940,6 +943,16 @@ PYBIND11_MODULE(_flotilla, m) {
       .def_property_readonly("gamma", [](const PyResult& r) {
         return r.PerAgent([](const AgentSample& s) { return s.gamma.value_or(std::numeric_limits<double>::quiet_NaN()); });
       })
+      .def_property_readonly("separation", [](const PyResult& r) {
+            std::vector<double> d;
+            for (const FleetSeparation& s : r.record->separations) d.push_back(s.vessels);
+            return py::array_t<double>(r.rows(), d.data());
+          }, "per sample: the least separation of two vessels' footprints, m (< 0: their deepest overlap)")
+      .def_property_readonly("clearance", [](const PyResult& r) {
+            std::vector<double> d;
+            for (const FleetSeparation& s : r.record->separations) d.push_back(s.obstacles);
+            return py::array_t<double>(r.rows(), d.data());
+          }, "per sample: the least separation of a vessel's footprint from an obstacle, m (NaN without obstacles)")
       .def_property_readonly("summary", [](const PyResult& r) { return ToPython(SummaryJson(*r.scene, r.settings, r.result)); },
                              "what summary.json holds, as a dict")
       .def("to_csv", &ToCsv, py::arg("path"), "writes trajectory.csv as `flotilla run` does")

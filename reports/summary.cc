@@ -177,6 +177,8 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
                       {"deepest_penetration", deepest},
                       {"near_miss", scene.near_miss()},
                       {"near_misses", safety.near_misses},
+                      {"safety_distance", settings.safety_distance},
+                      {"time_below_safety_distance", safety.time_below_safety},
                       {"encounters", encounters},
                       {"events", events}};
   if (safety.closest.a >= 0) {

@@ -17,7 +17,7 @@ namespace flotilla {
 namespace {
 
 constexpr char kMagic[] = "FLOTILLA CHECKPOINT\n";  // 20 bytes, then the format number
-constexpr uint32_t kFormat = 5;                     // raised with every change of the layout below
+constexpr uint32_t kFormat = 6;                     // raised with every change of the layout below
 static_assert(sizeof(double) == 8 && std::numeric_limits<double>::is_iec559, "doubles are IEEE 754 binary64");
 
 std::string Shortest(double x) {
@@ -338,6 +338,7 @@ void WriteRunner(Writer& w, const RunnerState& s) {
   }
   w.I64(safety.collision_count);
   w.F64(safety.time_in_collision);
+  w.F64(safety.time_below_safety);
   w.Approach(safety.closest);
   w.I64(safety.near_misses);
   w.Approach(safety.obstacle_clearance);
@@ -415,6 +416,7 @@ RunnerState ReadRunner(Reader& r) {
   }
   safety.collision_count = r.I64();
   safety.time_in_collision = r.F64();
+  safety.time_below_safety = r.F64();
   safety.closest.distance = r.F64();
   safety.closest.time = r.F64();
   const int64_t sa = r.I64(), sb = r.I64();

@@ -102,11 +102,11 @@ RunResult RunSession::Execute(SampleSink* sink, RunOptions options) {
 
 void RunOutputs::Add(Output output) { outputs_.push_back(std::move(output)); }
 
-void RunOutputs::Write(double t, const std::vector<AgentSample>& samples) {
+void RunOutputs::WriteWithSeparation(double t, const std::vector<AgentSample>& samples, const FleetSeparation& separation) {
   for (const Output& o : outputs_) {
     if (!o.sink) continue;
     try {
-      o.sink->Write(t, samples);
+      o.sink->WriteWithSeparation(t, samples, separation);
     } catch (const OutputError&) {
       if (!write_failure_) write_failure_ = std::current_exception();
       throw;

@@ -25,7 +25,7 @@ std::string CsvField(const std::string& text) {
 }
 
 namespace {
-constexpr const char* kCsvHeader = "t,agent,role,x,y,psi,u,v,r,hx,hy,hx_des,hy_des,error,F,T,shape_error,gamma,F_saturated,T_saturated\n";
+constexpr const char* kCsvHeader = "t,agent,role,x,y,psi,u,v,r,hx,hy,hx_des,hy_des,error,F,T,shape_error,gamma,F_saturated,T_saturated,separation,clearance\n";
 }  // namespace
 
 void CsvTrajectoryWriter::Prepare(const Scene& scene) {
@@ -103,12 +103,18 @@ void AppendG(std::string* out, double x, int precision) {
   out->append(text, static_cast<size_t>(end - text));
 }
 
-void CsvTrajectoryWriter::Write(double t, const std::vector<AgentSample>& samples) {
+void CsvTrajectoryWriter::WriteWithSeparation(double t, const std::vector<AgentSample>& samples, const FleetSeparation& separation) {
   buffer_.clear();
-  std::string time, shape = ",";
+  std::string time, shape = ",", apart;
   AppendG(&time, t, 12);
   AppendG(&shape, ShapeErrorOf(formation_, samples, &hand_points_), 6);
   shape += ',';
+  // the fleet's, on every row as the shape error is; empty when not known (or no obstacles)
+  for (double d : {separation.vessels, separation.obstacles}) {
+    apart += ',';
+    if (!std::isnan(d)) AppendG(&apart, d, 9);
+  }
+  apart += '\n';
   for (size_t a = 0; a < samples.size(); ++a) {
     const AgentSample& s = samples[a];
     const AgentMotion& m = s.motion;
@@ -126,10 +132,11 @@ void CsvTrajectoryWriter::Write(double t, const std::vector<AgentSample>& sample
     if (s.gamma) AppendG(&buffer_, *s.gamma, 9);  // empty for leaders and laws without a switching gain
     if (actuated_) {
       buffer_ += s.F_saturated ? ",1" : ",0";
-      buffer_ += s.T_saturated ? ",1\n" : ",0\n";
+      buffer_ += s.T_saturated ? ",1" : ",0";
     } else {
-      buffer_ += ",,\n";
+      buffer_ += ",,";
     }
+    buffer_ += apart;
   }
   Put(buffer_);
 }
@@ -184,15 +191,20 @@ bool CollisionEvent::operator==(const CollisionEvent& o) const {
 
 namespace {
 
+double SeparationOf(const NearPair& p) { return p.a >= 0 ? p.separation : std::numeric_limits<double>::quiet_NaN(); }
+
 // The footprints at the committed state `motion`, time t: contacts opened, deepened and closed,
 // near-miss encounters begun and ended, the closest approach; `credit` is the time this check
-// stands for (a step, or a sample period), `of_all` asks for the fleet's closest pair too.
+// stands for (a step, or a sample period), `of_all` asks for the fleet's closest pair too (into
+// `separation`); time closer than `safety_distance` is counted.
 // returns the first contact that began here (an index of the events), or -1
-int CheckFootprints(const std::vector<AgentMotion>& motion, double t, double credit, double band, bool of_all, FleetFootprints* fleet,
-                    std::vector<NearPair>* near, RunnerState* state) {
+int CheckFootprints(const std::vector<AgentMotion>& motion, double t, double credit, double band, double safety_distance,
+                    bool of_all, FleetFootprints* fleet, std::vector<NearPair>* near, RunnerState* state,
+                    FleetSeparation* separation) {
   int began = -1;
   for (size_t i = 0; i < motion.size(); ++i) fleet->Place(i, motion[i].x, motion[i].y, Heading(motion[i].cos_psi, motion[i].sin_psi));
-  fleet->Near(band, near);
+  // pairs within the band, or the safety distance when it is wider
+  fleet->Near(std::max(band, safety_distance), near);
   SafetyResult& safety = state->result.safety;
   std::vector<CollisionEvent>& events = safety.collisions;
   // contacts: both lists by pair, merged
@@ -231,6 +243,12 @@ int CheckFootprints(const std::vector<AgentMotion>& motion, double t, double cre
   std::sort(open.begin(), open.end(), [&](int x, int y) { return pair_of(x) < pair_of(y); });
   if (!open.empty()) safety.time_in_collision += credit;
   state->open_collisions = std::move(open);
+  for (const NearPair& p : *near) {
+    if (p.separation < safety_distance) {
+      safety.time_below_safety += credit;
+      break;
+    }
+  }
   // near-miss encounters, by pair
   if (band > 0) {
     std::vector<NearEncounter> now;
@@ -241,6 +259,7 @@ int CheckFootprints(const std::vector<AgentMotion>& motion, double t, double cre
       safety.encounters.push_back({e.a, e.b, e.start, t, e.cpa, e.tcpa, e.touched});
     };
     for (const NearPair& p : *near) {
+      if (!(p.separation < band)) continue;  // within the safety distance only
       const std::pair<int, int> key(p.a, p.b);
       while (k < state->near.size() && std::make_pair(state->near[k].a, state->near[k].b) < key) ended(state->near[k++]);
       NearEncounter e{p.a, p.b, p.separation < 0, t, p.separation, t};
@@ -263,8 +282,10 @@ int CheckFootprints(const std::vector<AgentMotion>& motion, double t, double cre
   };
   for (const NearPair& p : *near) closer(p);
   if (of_all) {
-    closer(fleet->Closest());
-    closer(fleet->ClosestObstacle());
+    const NearPair pair = fleet->Closest(), obstacle = fleet->ClosestObstacle();
+    closer(pair);
+    closer(obstacle);
+    *separation = {SeparationOf(pair), SeparationOf(obstacle)};
   }
   return began;
 }
@@ -346,9 +367,10 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
   std::vector<NearPair> near;
   const bool every_step = scene.collision_check() == Scene::CollisionCheck::kStep;
 
+  FleetSeparation separation;  // at the sample, from its check
   auto take_sample = [&](double t) {
     simulation.Sample(&samples);
-    if (sink) sink->Write(t, samples);
+    if (sink) sink->WriteWithSeparation(t, samples, separation);
     const bool settled = t >= result.settling_time;
     if (settled) ++state.settled_samples;
     for (size_t a = 0; a < n; ++a) {
@@ -416,7 +438,8 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
 
   try {
     if (!options.resume) {
-      const int began = CheckFootprints(simulation.motion(), 0.0, 0.0, scene.near_miss(), true, &fleet, &near, &state);
+      const int began = CheckFootprints(simulation.motion(), 0.0, 0.0, scene.near_miss(), settings.safety_distance, true, &fleet, &near,
+                                        &state, &separation);
       take_sample(0.0);
       state.next_checkpoint = options.checkpoint_every;
       if (began >= 0 && stop_on_contact) collided(began);
@@ -449,9 +472,13 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
       int began = -1;
       if (every_step || sample_now) {
         const double credit = every_step ? h : static_cast<double>(k % every == 0 ? every : k % every) * h;
-        began = CheckFootprints(simulation.motion(), t, credit, scene.near_miss(), sample_now, &fleet, &near, &state);
+        began = CheckFootprints(simulation.motion(), t, credit, scene.near_miss(), settings.safety_distance, sample_now, &fleet,
+                                &near, &state, &separation);
       }
-      if (sample_now || (began >= 0 && stop_on_contact)) take_sample(t);  // the last row shows the contact
+      if (!sample_now && began >= 0 && stop_on_contact) {  // the last row shows the contact, with its separations
+        separation = {SeparationOf(fleet.Closest()), SeparationOf(fleet.ClosestObstacle())};
+      }
+      if (sample_now || (began >= 0 && stop_on_contact)) take_sample(t);
       if (began >= 0 && stop_on_contact) {
         collided(began);
         break;

@@ -210,7 +210,7 @@ const std::vector<std::string>& StudyMetricNames() {
       "settle_time_0.01_max", "iae", "ise", "effort_F", "effort_T", "effort_F2", "effort_T2", "peak_F_max", "peak_T_max",
       "step_peak_F_max", "step_peak_T_max", "shape_error_final", "shape_error_late_max", "closest_approach",
       "gamma_final_max", "saturated_F_max", "saturated_T_max", "collisions", "time_in_collision", "deepest_penetration",
-      "closest_footprints", "near_misses", "obstacle_clearance"};
+      "closest_footprints", "near_misses", "obstacle_clearance", "time_below_safety_distance"};
   return names;
 }
 
@@ -265,7 +265,8 @@ std::vector<double> StudyMetrics(const RunResult& r, double converged_below) {
           deepest,
           r.safety.closest.a >= 0 ? r.safety.closest.distance : nan,
           static_cast<double>(r.safety.near_misses),
-          r.safety.obstacle_clearance.a >= 0 ? r.safety.obstacle_clearance.distance : nan};
+          r.safety.obstacle_clearance.a >= 0 ? r.safety.obstacle_clearance.distance : nan,
+          r.safety.time_below_safety};
 }
 
 Study Study::Load(const std::string& path, const LoadOptions& options) {

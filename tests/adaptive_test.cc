@@ -9,6 +9,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <sstream>
 
 #include "flotilla/paper.h"
 #include "flotilla/runner.h"
@@ -291,12 +292,15 @@ TEST(AdaptiveLaws, RunLogsGammaAndCheckSaysTheBoundIsNotNeeded) {
   std::ifstream csv(out + "/trajectory.csv");
   std::string line;
   std::getline(csv, line);
-  ASSERT_EQ(line.substr(line.size() - 41), "shape_error,gamma,F_saturated,T_saturated");
+  ASSERT_EQ(line.substr(line.size() - 62), "shape_error,gamma,F_saturated,T_saturated,separation,clearance");
   double first = -1, last = -1;
   while (std::getline(csv, line)) {
-    const std::string before_flags = line.substr(0, line.size() - 2);  // ",," : no actuator models
-    ASSERT_EQ(line.substr(line.size() - 2), ",,") << line;
-    const std::string gamma = before_flags.substr(before_flags.rfind(',') + 1);
+    std::stringstream row(line + ",");
+    std::vector<std::string> fields;
+    for (std::string f; std::getline(row, f, ',');) fields.push_back(f);
+    ASSERT_EQ(fields.size(), 22u) << line;
+    EXPECT_TRUE(fields[18].empty() && fields[19].empty()) << "no actuator models: " << line;
+    const std::string gamma = fields[17];
     if (line.find(",leader,") != std::string::npos) {
       EXPECT_EQ(gamma, "") << line;
     } else if (line.find(",usv3,") != std::string::npos) {

@@ -252,7 +252,7 @@ TEST(Checkpoint, WhatDoesNotBelongIsRefusedWithTheReason) {
   EXPECT_NE(message(damaged).find("damaged: its checksum does not match"), std::string::npos);
   std::string format = bytes;
   format[20] = 9;  // the format number follows the 20-byte magic
-  EXPECT_NE(message(format).find("a checkpoint of format 9; this Flotilla reads format 5 only"), std::string::npos);
+  EXPECT_NE(message(format).find("a checkpoint of format 9; this Flotilla reads format 6 only"), std::string::npos);
   // another version, with a checksum that fits
   std::string version = bytes;
   const size_t at = version.find(FLOTILLA_VERSION_FOR_TESTS);

@@ -85,21 +85,22 @@ std::vector<std::string> Lines(const std::string& path) {
   return lines;
 }
 
-// every row has the header's 20 fields, numbers where numbers belong (gamma: followers only;
+// every row has the header's 22 fields, numbers where numbers belong (gamma: followers only;
 // the saturation flags: empty without actuator models)
 void ExpectParseableCsv(const std::string& path, size_t min_rows) {
   const std::vector<std::string> lines = Lines(path);
   ASSERT_GE(lines.size(), 1 + min_rows) << path;
-  EXPECT_EQ(lines[0], "t,agent,role,x,y,psi,u,v,r,hx,hy,hx_des,hy_des,error,F,T,shape_error,gamma,F_saturated,T_saturated");
+  EXPECT_EQ(lines[0], "t,agent,role,x,y,psi,u,v,r,hx,hy,hx_des,hy_des,error,F,T,shape_error,gamma,F_saturated,T_saturated,separation,clearance");
   for (size_t i = 1; i < lines.size(); ++i) {
     std::stringstream row(lines[i] + ",");  // so that getline also yields an empty last field
     std::vector<std::string> fields;
     for (std::string f; std::getline(row, f, ',');) fields.push_back(f);
-    ASSERT_EQ(fields.size(), 20u) << "line " << i + 1 << ": " << lines[i];
+    ASSERT_EQ(fields.size(), 22u) << "line " << i + 1 << ": " << lines[i];
     EXPECT_TRUE(fields[18].empty() && fields[19].empty()) << "line " << i + 1 << ": no actuator models here";
     const bool follower = fields[2] == "follower";
     EXPECT_EQ(fields[17].empty(), !follower) << "line " << i + 1 << ": gamma is for followers";
-    for (size_t k : {0, 3, 4, 5, 13, 14, 15, 16, 17}) {
+    EXPECT_TRUE(fields[21].empty()) << "line " << i + 1 << ": no obstacles here";
+    for (size_t k : {0, 3, 4, 5, 13, 14, 15, 16, 17, 20}) {
       if (k == 17 && !follower) continue;
       size_t used = 0;
       std::stod(fields[k], &used);

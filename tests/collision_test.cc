@@ -107,6 +107,45 @@ TEST(Collisions, TwoHullsHeadOnTouchWhenPredictedAndPartWhenPredicted) {
   EXPECT_EQ(s.closest.b, 1);
 }
 
+// the head-on pair closer than a 1 m safety distance from 20 - 4t - 2.4 = 1 to 4t - 20 - 2.4 = 1,
+// and each sample's separation as the bows close: 17.6 - 4t
+TEST(Collisions, TimeBelowTheSafetyDistanceAndEachSamplesSeparation) {
+  const Scene scene = PaperWith("");
+  RunSettings settings = RunSettings::FromScene(scene);
+  settings.timestep = 0.01;
+  settings.sample_period = 0.1;
+  settings.duration = 8;
+  settings.safety_distance = 1;
+  struct Separations final : SampleSink {
+    void Write(double, const std::vector<AgentSample>&) override { ADD_FAILURE() << "the runner hands over the separations"; }
+    void WriteWithSeparation(double t, const std::vector<AgentSample>&, const FleetSeparation& s) override {
+      times.push_back(t);
+      kept.push_back(s);
+    }
+    std::vector<double> times;
+    std::vector<FleetSeparation> kept;
+  } sink;
+  PlacedFleet fleet(settings.timestep, 30);
+  const RunResult r = RunSimulation(fleet, scene, settings, &sink);
+  ASSERT_EQ(r.status, RunResult::Status::kCompleted) << r.message;
+  EXPECT_NEAR(r.safety.time_below_safety, 1.7, 0.02 + 1e-9);
+  EXPECT_TRUE(r.safety.encounters.empty());  // the near-miss band (0 m) is not the safety distance
+  ASSERT_EQ(sink.times.size(), 81u);
+  for (size_t k = 0; k < sink.times.size(); ++k) {
+    const double t = sink.times[k];
+    EXPECT_TRUE(std::isnan(sink.kept[k].obstacles));  // no obstacles
+    if (t < 4.3) {
+      EXPECT_NEAR(sink.kept[k].vessels, 17.6 - 4 * t, 1e-9) << t;
+    } else if (t > 4.5 && t < 5.5) {
+      EXPECT_LT(sink.kept[k].vessels, 0) << t;  // overlapping
+    }
+  }
+  // without a safety distance only the contact counts
+  settings.safety_distance = 0;
+  PlacedFleet again(settings.timestep, 30);
+  EXPECT_NEAR(RunSimulation(again, scene, settings, nullptr).safety.time_below_safety, 1.2, 0.02 + 1e-9);
+}
+
 // 2 crosses 3 in 0.033 s, between two samples 0.1 s apart: every step sees it, the samples do not
 TEST(Collisions, AContactShorterThanTheSamplePeriodIsCounted) {
   const RunResult every_step = RunPlaced(PaperWith(""), 0);

@@ -67,16 +67,16 @@ std::vector<std::string> Leftovers(const std::string& dir) {
   return names;
 }
 
-// every line has the header's 20 fields
+// every line has the header's 22 fields
 void ExpectWholeCsv(const std::string& path, size_t min_rows) {
   std::ifstream in(path);
   std::string line;
   size_t rows = 0;
   ASSERT_TRUE(std::getline(in, line)) << path;
-  EXPECT_EQ(line, "t,agent,role,x,y,psi,u,v,r,hx,hy,hx_des,hy_des,error,F,T,shape_error,gamma,F_saturated,T_saturated");
+  EXPECT_EQ(line, "t,agent,role,x,y,psi,u,v,r,hx,hy,hx_des,hy_des,error,F,T,shape_error,gamma,F_saturated,T_saturated,separation,clearance");
   while (std::getline(in, line)) {
     ++rows;
-    ASSERT_EQ(std::count(line.begin(), line.end(), ','), 19) << path << " row " << rows << ": " << line;
+    ASSERT_EQ(std::count(line.begin(), line.end(), ','), 21) << path << " row " << rows << ": " << line;
   }
   EXPECT_GE(rows, min_rows);
   const std::string text = Read(path);

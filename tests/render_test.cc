@@ -198,7 +198,7 @@ TEST(RenderModule, AMissingModuleIsAClearErrorAndLeavesNoOutputs) {
 
 // ---- figures (gnuplot, render/figures) ----
 
-const char* const kRunFigures[] = {"trajectories", "errors", "errors_log", "inputs", "sway"};
+const char* const kRunFigures[] = {"trajectories", "errors", "errors_log", "inputs", "sway", "separation"};
 
 std::string Read(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -297,6 +297,25 @@ TEST(Figures, TheTrajectoryFigureDrawsTheObstacles) {
   for (size_t i = 0; i < wall.size(); ++i) {
     EXPECT_EQ(run.obstacles[0][i].first, wall[i].x());
     EXPECT_EQ(run.obstacles[0][i].second, wall[i].y());
+  }
+  // each sample's closest footprints in the CSV: at t = 0 those of the start, by pairs here
+  ASSERT_FALSE(run.clearance.empty());
+  double pairs = INFINITY, clearance = INFINITY;
+  const std::vector<Agent>& agents = scene.agents();
+  for (size_t a = 0; a < agents.size(); ++a) {
+    const PlacedFootprint fa(scene.footprints()[a], agents[a].initial.x, agents[a].initial.y, agents[a].initial.psi);
+    for (size_t b = a + 1; b < agents.size(); ++b) {
+      const PlacedFootprint fb(scene.footprints()[b], agents[b].initial.x, agents[b].initial.y, agents[b].initial.psi);
+      pairs = std::min(pairs, SignedSeparation(fa, fb).distance);
+    }
+    for (const Scene::Obstacle& o : scene.obstacles()) {
+      clearance = std::min(clearance, SignedSeparation(fa, PlacedFootprint(o.footprint, 0, 0, 0.0)).distance);
+    }
+  }
+  EXPECT_NEAR(run.separation[0], pairs, 1e-6);  // as the CSV writes it, to 9 digits
+  EXPECT_NEAR(run.clearance[0], clearance, 1e-6);
+  for (size_t k = 0; k < run.samples(); ++k) {
+    EXPECT_TRUE(std::isfinite(run.separation[k]) && std::isfinite(run.clearance[k])) << k;
   }
   // drawn: the figure without them is another picture
   RunRecord bare = run;

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cerrno>
 #include <chrono>
@@ -32,7 +33,8 @@ constexpr size_t kMaxSamples = 1000;
 constexpr size_t kMaxLabelledCurves = 8;
 
 const char* const kFormats[] = {"png", "svg", "pdf"};
-const char* const kRunFigures[] = {"trajectories", "errors", "errors_log", "inputs", "sway", "gamma", "shape_error", "saturation"};
+const char* const kRunFigures[] = {"trajectories", "errors", "errors_log", "inputs", "sway", "gamma", "shape_error", "saturation",
+                                   "separation"};
 
 // matplotlib's tab10 without its red, which the paper gives the leaders
 const char* const kCurveColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
@@ -329,6 +331,33 @@ Script SaturationScript(const RunRecord& run) {
   return s;
 }
 
+// The closest footprints over time: two vessels', a vessel's from an obstacle, the safety
+// distance dashed and contact (0 m) dotted.
+Script SeparationScript(const RunRecord& run) {
+  Script s;
+  bool obstacles = false;
+  double top = run.safety_distance;
+  s.data = "$D << EOD\n";
+  for (size_t k = 0; k < run.samples(); ++k) {
+    const double v = run.separation[k], o = run.clearance[k];
+    obstacles = obstacles || std::isfinite(o);
+    for (double d : {v, o}) {
+      if (std::isfinite(d)) top = std::max(top, d);
+    }
+    s.data += Num(run.t[k]) + " " + (std::isfinite(v) ? Num(v) : "NaN") + " " + (std::isfinite(o) ? Num(o) : "NaN") + "\n";
+  }
+  s.data += "EOD\n";
+  s.body = "set xlabel 't [s]'\nset ylabel 'closest footprints [m]'\nset key top right\nset datafile missing 'NaN'\n"
+           "set yrange [*:" + Num(1.05 * top + 0.05) + "]\n"
+           "plot $D using 1:2 with lines lw 1.2 lc rgb '#1f77b4' title 'between vessels'";
+  if (obstacles) s.body += ", $D using 1:3 with lines lw 1.2 lc rgb '#ff7f0e' title 'from obstacles'";
+  if (run.safety_distance > 0) {
+    s.body += ", " + Num(run.safety_distance) + " with lines lw 1 dt 2 lc rgb '#444444' title 'safety distance'";
+  }
+  s.body += ", 0 with lines lw 1 dt 3 lc rgb '#d62728' title 'contact'\n";
+  return s;
+}
+
 Script RunScript(const RunRecord& run, const std::string& name) {
   if (name == "trajectories") return TrajectoriesScript(run);
   if (name == "errors") return ErrorsScript(run, false);
@@ -338,6 +367,7 @@ Script RunScript(const RunRecord& run, const std::string& name) {
   if (name == "gamma") return PerFollowerScript(run, run.gamma_value, "switching gain γ_i");
   if (name == "shape_error") return ShapeErrorScript(run);
   if (name == "saturation") return SaturationScript(run);
+  if (name == "separation") return SeparationScript(run);
   throw std::logic_error("no figure named " + name);
 }
 
@@ -645,6 +675,7 @@ std::vector<std::string> RunFigureNames(const RunRecord& run) {
   if (run.gamma) names.push_back("gamma");
   if (run.maneuvering) names.push_back("shape_error");
   if (run.actuated) names.push_back("saturation");
+  if (std::any_of(run.separation.begin(), run.separation.end(), [](double d) { return std::isfinite(d); })) names.push_back("separation");
   return names;
 }
 
@@ -753,6 +784,10 @@ RunRecord ReadRun(const std::string& csv_path, const nlohmann::json& summary, co
     run.duration = summary.value("duration", 0.0);
     run.sample_period = summary.value("sample_period", 0.0);
     run.actuated = summary.contains("actuators");
+    if (summary.contains("safety")) run.safety_distance = summary.at("safety").value("safety_distance", 0.0);
+    if (!std::isfinite(run.safety_distance) || run.safety_distance < 0) {
+      throw FigureError("summary of " + csv_path + ": safety_distance " + Num(run.safety_distance) + " is not a distance");
+    }
   } catch (const nlohmann::json::exception& e) {
     throw FigureError("summary of " + csv_path + ": not a run's summary (" + e.what() + ")");
   }
@@ -790,11 +825,17 @@ RunRecord ReadRun(const std::string& csv_path, const nlohmann::json& summary, co
   const size_t stride = std::max<size_t>(1, (lines / n + kMaxSamples - 1) / kMaxSamples);
   size_t line = 1, sample = 0;
   std::vector<double> pending(11 * n), last(11 * n);  // the sample being read, the last whole one: 11 numbers per agent
-  double t_pending = 0, shape_pending = 0, t_last = 0, shape_last = 0;
+  double t_pending = 0, t_last = 0;
+  // per sample: the shape error, the footprints' separation and obstacle clearance (NaN: not known)
+  using Frame = std::array<double, 3>;
+  Frame frame_pending{}, frame_last{};
+  const bool separation_columns = column.count("separation") && column.count("clearance");
   double gamma_min = INFINITY, gamma_max = -INFINITY;
-  auto keep = [&](const std::vector<double>& values, double t, double shape) {
+  auto keep = [&](const std::vector<double>& values, double t, const Frame& frame) {
     run.t.push_back(t);
-    run.shape_error.push_back(shape);
+    run.shape_error.push_back(frame[0]);
+    run.separation.push_back(frame[1]);
+    run.clearance.push_back(frame[2]);
     std::vector<double>* out[11] = {&run.x, &run.y, &run.hx, &run.hy, &run.error, &run.F, &run.T, &run.v, &run.gamma_value,
                                     &run.F_saturated, &run.T_saturated};
     for (size_t a = 0; a < n; ++a) {
@@ -840,8 +881,17 @@ RunRecord ReadRun(const std::string& csv_path, const nlohmann::json& summary, co
     p[10] = saturation_columns && fields[column["T_saturated"]] == "1" ? 1 : 0;
     if (agent == 0) {
       t_pending = t;
-      if (!ParseNumber(fields[column["shape_error"]], &shape_pending)) {
+      if (!ParseNumber(fields[column["shape_error"]], &frame_pending[0])) {
         throw FigureError(csv_path + ": line " + std::to_string(line) + ": shape_error is not a number");
+      }
+      for (int i = 0; i < 2; ++i) {
+        const char* name = i == 0 ? "separation" : "clearance";
+        double& value = frame_pending[static_cast<size_t>(i) + 1];
+        value = NAN;
+        const std::string field = separation_columns ? fields[column[name]] : "";
+        if (!field.empty() && (!ParseNumber(field, &value) || !std::isfinite(value))) {
+          throw FigureError(csv_path + ": line " + std::to_string(line) + ": " + name + " is '" + field + "', not a finite number");
+        }
       }
     } else if (t != t_pending) {
       throw FigureError(csv_path + ": line " + std::to_string(line) + " is at t = " + fields[column["t"]] +
@@ -850,10 +900,10 @@ RunRecord ReadRun(const std::string& csv_path, const nlohmann::json& summary, co
     if (++agent == n) {
       agent = 0;
       kept_last = sample % stride == 0;
-      if (kept_last) keep(pending, t_pending, shape_pending);
+      if (kept_last) keep(pending, t_pending, frame_pending);
       last.swap(pending);
       t_last = t_pending;
-      shape_last = shape_pending;
+      frame_last = frame_pending;
       ++sample;
       last_whole_line = line;
     }
@@ -863,7 +913,7 @@ RunRecord ReadRun(const std::string& csv_path, const nlohmann::json& summary, co
     cut = cut.empty() ? "its last sample has " + std::to_string(agent) + " of " + std::to_string(n) + " agents"
                       : cut + ", and its last sample is incomplete";
   }
-  if (sample > 0 && !kept_last) keep(last, t_last, shape_last);  // the last whole sample is always drawn
+  if (sample > 0 && !kept_last) keep(last, t_last, frame_last);  // the last whole sample is always drawn
   if (run.t.empty()) throw FigureError(csv_path + ": no whole sample to plot");
   // cut at a line break between two samples: the samples end before the run did
   if (whole && run.duration > 0 && t_last < run.duration - 0.5 * std::max(run.sample_period, 1e-9)) {

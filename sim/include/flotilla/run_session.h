@@ -70,7 +70,8 @@ class RunOutputs final : public SampleSink {
     std::string while_finishing;     // what a stop while it is finished interrupts, for messages
   };
   void Add(Output output);
-  void Write(double t, const std::vector<AgentSample>& samples) override;
+  void Write(double t, const std::vector<AgentSample>& samples) override { WriteWithSeparation(t, samples, {}); }
+  void WriteWithSeparation(double t, const std::vector<AgentSample>& samples, const FleetSeparation& separation) override;
 
   // Finishes each output in order, asking `stop` before the first and after each: the
   // while_finishing words of the one it stopped at, or empty when all are finished.

@@ -65,6 +65,8 @@ struct SafetyResult {
   long near_misses = 0;          // encounters within the near-miss band that never touched
   std::vector<Encounter> encounters;  // those that ended, in the order they ended (the open ones: RunnerState)
   long obstacles = 0;            // the scene's, counted in b after the agents
+  // s in which some footprint was closer than the run's safety distance to another or an obstacle
+  double time_below_safety = 0;
   static constexpr double kDebounce = 3.0;  // s, as VRX scores collisions
 };
 
@@ -91,10 +93,19 @@ struct RunResult {
 // The closest pair of vessel centres in a sample (a sweep along x: n log n).
 ClosestApproach ClosestPair(const std::vector<AgentSample>& samples);
 
+// The footprints' least separations at a sample (< 0: the deepest overlap): between two vessels,
+// and of a vessel from an obstacle (NaN without obstacles).
+struct FleetSeparation {
+  double vessels = std::numeric_limits<double>::quiet_NaN();
+  double obstacles = std::numeric_limits<double>::quiet_NaN();
+};
+
 class SampleSink {
  public:
   virtual ~SampleSink() = default;
   virtual void Write(double t, const std::vector<AgentSample>& samples) = 0;
+  // what the runner calls: the sample with the fleet's separations, for sinks that log them
+  virtual void WriteWithSeparation(double t, const std::vector<AgentSample>& samples, const FleetSeparation&) { Write(t, samples); }
 };
 
 // Forwards each sample to several sinks.
@@ -103,6 +114,9 @@ class TeeSink final : public SampleSink {
   void Add(SampleSink* sink) { sinks_.push_back(sink); }
   void Write(double t, const std::vector<AgentSample>& samples) override {
     for (SampleSink* s : sinks_) s->Write(t, samples);
+  }
+  void WriteWithSeparation(double t, const std::vector<AgentSample>& samples, const FleetSeparation& separation) override {
+    for (SampleSink* s : sinks_) s->WriteWithSeparation(t, samples, separation);
   }
 
  private:
@@ -119,7 +133,9 @@ class CsvTrajectoryWriter final : public SampleSink {
   // `resume_fnv1a64` (the caller checks them first: CsvPrefixProblem)
   CsvTrajectoryWriter(const std::string& path, const Scene& scene, const std::string& in_progress, long long resume_bytes,
                       uint64_t resume_fnv1a64);
-  void Write(double t, const std::vector<AgentSample>& samples) override;
+  // the separation columns empty
+  void Write(double t, const std::vector<AgentSample>& samples) override { WriteWithSeparation(t, samples, {}); }
+  void WriteWithSeparation(double t, const std::vector<AgentSample>& samples, const FleetSeparation& separation) override;
   void Close() { file_.Close(); }  // all written and closed; Commit() only renames
   void Commit() { file_.Commit(); }
   void Sync() { file_.Sync(); }    // on disk: what a checkpoint may count on

@@ -37,6 +37,8 @@ struct RunRecord {
   // per sample k and agent a at [k * n + a]
   std::vector<double> x, y, hx, hy, error, F, T, v, gamma_value, F_saturated, T_saturated;
   std::vector<double> shape_error;  // per sample
+  std::vector<double> separation, clearance;  // per sample: the closest footprints (NaN: not in the CSV)
+  double safety_distance = 0;                 // the summary's
   double duration = 0, sample_period = 0;  // the summary's
   std::string truncation;          // "" when the CSV is whole
 
@@ -55,7 +57,8 @@ RunRecord ReadRun(const std::string& csv_path, const nlohmann::json& summary, co
 std::vector<std::string> ParseFigureFormats(const std::string& list);
 
 // The figures a run gets, by base name: trajectories, errors, errors_log, inputs, sway, and
-// gamma (adaptive laws), shape_error (maneuvering leaders), saturation (actuator models).
+// gamma (adaptive laws), shape_error (maneuvering leaders), saturation (actuator models),
+// separation (a CSV with the separation columns).
 std::vector<std::string> RunFigureNames(const RunRecord& run);
 // Every file name a run's figures may take (so that an earlier run's are removed).
 std::vector<std::string> AllFigureFileNames();
