@@ -38,6 +38,10 @@ def test_the_arrays_are_the_clis_csv(cli_run):
         assert np.all(np.abs(csv_values - array) <= scale * np.maximum(np.abs(array), 1e-300)), name
     t = np.array([float(row["t"]) for row in rows[::n]])
     assert np.array_equal(t, np.round(result.t, 9))
+    # the fleet's closest footprints, per sample (no obstacles here: no clearance)
+    separation = np.array([float(row["separation"]) for row in rows[::n]])
+    assert np.all(np.abs(separation - result.separation) <= 1e-8 * np.abs(result.separation))
+    assert all(row["clearance"] == "" for row in rows) and np.all(np.isnan(result.clearance))
     assert result.agents == [row["agent"] for row in rows[:n]]
 
 
