@@ -198,6 +198,14 @@ FleetController::FleetController(const Formation& formation, const std::vector<H
   const int n = formation.agent_count();
   followers_.resize(n);
   leaders_.resize(n);
+  if (!settings_.leader_trajectories.empty() && settings_.leader_trajectories.size() != static_cast<size_t>(n)) {
+    throw std::invalid_argument("leader trajectories for " + std::to_string(settings_.leader_trajectories.size()) + " of " +
+                                std::to_string(n) + " agents");
+  }
+  trajectory_of_.assign(static_cast<size_t>(n), trajectory_.get());
+  for (size_t a = 0; a < settings_.leader_trajectories.size(); ++a) {
+    if (settings_.leader_trajectories[a]) trajectory_of_[a] = settings_.leader_trajectories[a].get();
+  }
   offset_.assign(n, 0);
   const SwitchingFunction sgn{settings.boundary_layer};
   const LawDefinition* law = FindLaw(settings.law);
@@ -621,10 +629,10 @@ std::optional<double> FleetController::SwitchingGain(int agent, const double* z)
   return followers_[agent] ? followers_[agent]->SwitchingGain(z + offset_[agent]) : std::nullopt;
 }
 
-Vec2 FleetController::LeaderReference(int agent, double t) const { return trajectory_->At(leader_start_[agent], t).h; }
+Vec2 FleetController::LeaderReference(int agent, double t) const { return trajectory_of_[agent]->At(leader_start_[agent], t).h; }
 
 LeaderPoint FleetController::LeaderReferenceMotion(int agent, double t) const {
-  return trajectory_->At(leader_start_[agent], t);
+  return trajectory_of_[agent]->At(leader_start_[agent], t);
 }
 
 void FleetController::Observe(int a, const std::vector<AgentMotion>& motion, FollowerObservation* obs) const {

@@ -113,6 +113,19 @@ Formation::Formation(int n, std::vector<int> leaders, std::vector<Triangle> tria
       }
     }
   }
+  // the parts: agents joined by triangles (a breadth-first walk over neighbours)
+  part_of_.assign(n, -1);
+  for (int a = 0; a < n; ++a) {
+    if (part_of_[a] >= 0) continue;
+    std::vector<int> queue = {a};
+    part_of_[a] = parts_;
+    for (size_t q = 0; q < queue.size(); ++q) {
+      for (int b : neighbours_[queue[q]]) {
+        if (part_of_[b] < 0) part_of_[b] = parts_, queue.push_back(b);
+      }
+    }
+    ++parts_;
+  }
   R_.resize(2 * static_cast<int>(triangles_.size()), 2 * n);
   R_.setFromTriplets(entries.begin(), entries.end());
   L_ = (R_.transpose() * R_).pruned();
@@ -157,7 +170,7 @@ LocalGradient Formation::LocalGradientOf(int a) const {
 
 RigidityReport Formation::Rigidity(double relative_tolerance, bool estimate_smallest) const {
   RigidityReport report;
-  report.expected_rank = 2 * n_ - 4;
+  report.expected_rank = 2 * n_ - 4 * parts_;
   const double size = static_cast<double>(std::max(R_.rows(), R_.cols()));
   if (R_.cols() <= 600) {
     report.method = "singular values";

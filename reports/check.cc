@@ -100,6 +100,7 @@ nlohmann::json CheckReport(const Scene& scene, double checked_seconds) {
   const bool known = rigidity.rank_computed || rigidity.rigid;
   report["rank"] = known ? nlohmann::json(rigidity.rank) : nlohmann::json();
   report["expected_rank"] = rigidity.expected_rank;
+  report["parts"] = f.part_count();  // formations side by side: 2n - 4 per part
   report["rank_tolerance"] = rigidity.tolerance;
   report["rank_method"] = rigidity.method;
   report["lff_smallest_eigenvalue"] = rigidity.lff_smallest_eigenvalue;
@@ -113,7 +114,13 @@ nlohmann::json CheckReport(const Scene& scene, double checked_seconds) {
   report["law"] = scene.law();
   report["settings"] = RunSettingsJson(scene, RunSettings::FromScene(scene));  // what `run` uses unless told otherwise
 
-  const double v0_inf = scene.v0().cwiseAbs().maxCoeff();
+  // the fastest leaders' (leader groups move at their own)
+  double v0_inf = scene.v0().cwiseAbs().maxCoeff(), v0_norm = scene.v0().norm();
+  for (const Scene::LeaderGroup& g : scene.leader_groups()) {
+    v0_inf = std::max(v0_inf, g.v0.cwiseAbs().maxCoeff());
+    v0_norm = std::max(v0_norm, g.v0.norm());
+  }
+  report["leader_groups"] = LeaderGroupsJson(scene);
   nlohmann::json agents = nlohmann::json::array();
   for (size_t a = 0; a < scene.agents().size(); ++a) {
     const Agent& agent = scene.agents()[a];
@@ -135,7 +142,7 @@ nlohmann::json CheckReport(const Scene& scene, double checked_seconds) {
     if (agent.role == Role::kFollower) {
       // w(t), and the wind and wave loads at the formation's speed |v0|; what cannot be bounded so
       double wind[3], waves[3];
-      SeaForceBounds(scene, p, scene.v0().norm(), wind, waves);
+      SeaForceBounds(scene, p, v0_norm, wind, waves);
       const double extra[3] = {wind[0] + waves[0], wind[1] + waves[1], wind[2] + waves[2]};
       const double bound = DisturbanceBound(p, scene.vessels()[a].disturbance, extra);
       entry["disturbance_bound"] = bound;
@@ -218,7 +225,9 @@ std::string CheckText(const nlohmann::json& r) {
       << r["followers_count"] << " followers), triangles " << r["triangles_count"] << "\n"
       << "  start simulated without divergence: " << r["checked_seconds"].get<double>() << " s per law\n"
       << (r["rank"].is_null() ? "  rank R_A not computed at this size: the followers are pinned by the leaders ("
-                              : "  rank R_A = " + r["rank"].dump() + ", needs 2n - 4 = " + r["expected_rank"].dump() + ": " +
+                              : "  rank R_A = " + r["rank"].dump() + ", needs 2n - 4" +
+                                    (r["parts"].get<int>() > 1 ? " per part (" + r["parts"].dump() + " parts) = " : " = ") +
+                                    r["expected_rank"].dump() + ": " +
                                     (r["rigid"].get<bool>() ? "angle rigid (" : "NOT angle rigid ("))
       << r["rank_method"].get<std::string>() << (r["rank_method"].get<std::string>().rfind("L_ff", 0) == 0 && !r["rank"].is_null()
                                                   ? ", which with two leaders is rank 2n - 4)\n" : ")\n")
@@ -231,6 +240,12 @@ std::string CheckText(const nlohmann::json& r) {
   out << (r["lff_positive_definite"].get<bool>() ? "  (positive definite)" : "  (NOT positive definite)") << "\n"
       << "  v0 = (" << r["v0"][0].get<double>() << ", " << r["v0"][1].get<double>() << ") m/s, leaders "
       << r["leader_motion"].get<std::string>() << ", law " << r["law"].get<std::string>() << "\n";
+  for (const auto& g : r.value("leader_groups", nlohmann::json::array())) {
+    out << "  leader group " << g["name"].get<std::string>() << ": v0 = (" << g["v0"][0].get<double>() << ", "
+        << g["v0"][1].get<double>() << ") m/s,";
+    for (const auto& name : g["leaders"]) out << " " << name.get<std::string>();
+    out << "\n";
+  }
   if (r.contains("settings")) {
     out << "  run settings:";
     const char* separator = " ";

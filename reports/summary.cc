@@ -37,6 +37,16 @@ nlohmann::json RunSettingsJson(const Scene& scene, const RunSettings& settings) 
 
 bool ReachedSecondHalf(const RunResult& r, const RunSettings& s) { return r.end_time >= s.duration / 2; }
 
+nlohmann::json LeaderGroupsJson(const Scene& scene) {
+  nlohmann::json groups = nlohmann::json::array();
+  for (const Scene::LeaderGroup& g : scene.leader_groups()) {
+    nlohmann::json names = nlohmann::json::array();
+    for (int a : g.leaders) names.push_back(scene.agents()[static_cast<size_t>(a)].name);
+    groups.push_back({{"name", g.name}, {"v0", {g.v0.x(), g.v0.y()}}, {"leaders", names}});
+  }
+  return groups;
+}
+
 nlohmann::json SettingsJson(const Scene& scene, const RunSettings& settings, double duration, const std::string& scene_name) {
   // the run settings from their schema (the gains as used: γ after --gamma), the rest from the scene
   nlohmann::json j = RunSettingsJson(scene, settings);
@@ -47,6 +57,7 @@ nlohmann::json SettingsJson(const Scene& scene, const RunSettings& settings, dou
   j["flotilla_version"] = FLOTILLA_VERSION;
   j["leader_motion"] = ToString(scene.leader_motion());
   j["v0"] = {c.v0.x(), c.v0.y()};
+  if (!scene.leader_groups().empty()) j["leader_groups"] = LeaderGroupsJson(scene);
   j["integrator"] = settings.euler ? "euler" : "rk4";  // `euler` in words, as summaries before it had
   j["environment"] = EnvironmentEffects(scene, settings);
   j["force_terms"] = ForceTermNames();

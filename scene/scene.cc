@@ -281,6 +281,20 @@ void CheckKeys(const CustomReader& custom, const std::map<std::string, int>& ves
         if (name.rfind("flotilla/actuators/", 0) == 0 && type == mjOBJ_NUMERIC) continue;  // ReadActuators' keys
         if (name.rfind("flotilla/link/", 0) == 0 && type == mjOBJ_NUMERIC) continue;       // the links' pairs
         if (type == mjOBJ_TUPLE && name.rfind("flotilla/triangle/", 0) == 0) continue;
+        if (name.rfind("flotilla/leader_group/", 0) == 0) {  // LeaderGroups' keys: a group's names, its v0
+          const std::string rest = name.substr(22);
+          const size_t slash = rest.find('/');
+          if (type == mjOBJ_TEXT && slash == std::string::npos) continue;
+          if (type == mjOBJ_NUMERIC && slash != std::string::npos && rest.substr(slash) == "/v0") {
+            if (!custom.Text("flotilla/leader_group/" + rest.substr(0, slash))) {
+              custom.Fail(element, "is for leader group '" + rest.substr(0, slash) + "', which no custom text 'flotilla/leader_group/" +
+                                       rest.substr(0, slash) + "' names");
+            }
+            continue;
+          }
+          custom.Fail(element, "is not a key of Flotilla's (a leader group is a <text> 'flotilla/leader_group/<name>' and a "
+                               "<numeric> 'flotilla/leader_group/<name>/v0')");
+        }
         if (type == mjOBJ_NUMERIC && kNumerics.count(name)) continue;
         if (type == mjOBJ_TEXT && kTexts.count(name)) continue;
         if (kNumerics.count(name)) custom.Fail(element, "must be a <numeric>, not a <" + std::string(kind) + ">");
@@ -811,6 +825,7 @@ struct Scene::Loader {
     Footprints();
     Roles();
     LeaderPath();
+    LeaderGroups();
     Law();
     Sea();
     Timing();
@@ -828,6 +843,7 @@ struct Scene::Loader {
   void BindVessels();
   void Footprints();
   void Roles();
+  void LeaderGroups();
   void LeaderPath();
   void Law();
   void Sea();
@@ -1196,6 +1212,46 @@ void Scene::Loader::Outputs() {
   }
 }
 
+// leaders that move on their own: flotilla/leader_group/<name> (names) and .../<name>/v0
+void Scene::Loader::LeaderGroups() {
+  const std::string prefix = "flotilla/leader_group/";
+  std::map<int, std::string> grouped;  // leader -> its group
+  for (const internal::CustomElement& e : custom.section()) {
+    if (e.kind != internal::CustomElement::kText || e.name.rfind(prefix, 0) != 0) continue;
+    const std::string element = "custom text '" + e.name + "'";
+    LeaderGroup group;
+    group.name = e.name.substr(prefix.size());
+    if (group.name.empty() || group.name.find('/') != std::string::npos) {
+      custom.Fail(element, "a group's name is one word after 'flotilla/leader_group/', without '/'");
+    }
+    for (const std::string& name : Words(e.text)) {
+      const auto it = index.find(name);
+      if (it == index.end()) custom.Fail(element, NotAVessel(scene.parts(), name));
+      if (!leader_set.count(it->second)) custom.Fail(element, "'" + name + "' is not a leader (flotilla/leaders names them)");
+      if (grouped.count(it->second)) {
+        custom.Fail(element, "'" + name + "' is already in leader group '" + grouped[it->second] + "'");
+      }
+      grouped[it->second] = group.name;
+      group.leaders.push_back(it->second);
+    }
+    if (group.leaders.empty()) custom.Fail(element, "names no leader");
+    const std::string key = e.name + "/v0";
+    const auto v0 = custom.RequiredNumeric(key, 2, "the group's velocity vx vy in m/s");
+    group.v0 = Vec2(v0[0], v0[1]);
+    if (group.v0.cwiseAbs().maxCoeff() >= limits::kMaxSpeed) {
+      custom.Fail("custom numeric '" + key + "'", "data=\"" + Join(v0) + "\" is too fast (|vx|, |vy| < " + Num(limits::kMaxSpeed) + " m/s)");
+    }
+    scene.leader_groups_.push_back(std::move(group));
+  }
+  if (scene.leader_groups_.empty()) return;
+  // the others keep the scene's path
+  if (grouped.size() == leaders.size()) {
+    custom.Fail("custom text '" + prefix + scene.leader_groups_[0].name + "'",
+                "every leader is in a group, and the scene's own leader path (flotilla/v0, flotilla/leader_path) would move "
+                "none: leave one formation's leaders out of the groups");
+  }
+}
+
 // each vessel's initial state and the leaders' trajectory
 void Scene::Loader::Agents() {
   // agents: pose from the body, velocity and controller states from custom numerics
@@ -1215,11 +1271,26 @@ void Scene::Loader::Agents() {
       initial[a] = GetVesselState(part, data.get(), scene.vessels_[a]);
     }
   }
-  // the leaders' trajectory, about the centroid of their hand points at t = 0
+  // the leaders' trajectory, about the centroid of their hand points at t = 0 (of those in no group)
+  std::vector<const LeaderGroup*> group_of(scene.vessels_.size(), nullptr);
+  for (const LeaderGroup& g : scene.leader_groups_) {
+    for (int a : g.leaders) group_of[static_cast<size_t>(a)] = &g;
+  }
   Vec2 centroid = Vec2::Zero();
-  for (int a : leaders) centroid += HandPoint(initial[static_cast<size_t>(a)], scene.vessels_[a].hull.l);
-  centroid /= static_cast<double>(leaders.size());
+  int ungrouped = 0;
+  for (int a : leaders) {
+    if (group_of[static_cast<size_t>(a)]) continue;
+    centroid += HandPoint(initial[static_cast<size_t>(a)], scene.vessels_[a].hull.l);
+    ++ungrouped;
+  }
+  if (ungrouped > 0) centroid /= static_cast<double>(ungrouped);
   scene.trajectory_ = ReadTrajectory(custom, path_name, scene.v0_, centroid);
+  scene.leader_trajectories_.assign(scene.vessels_.size(), nullptr);
+  for (int a : leaders) scene.leader_trajectories_[static_cast<size_t>(a)] = scene.trajectory_;
+  for (const LeaderGroup& g : scene.leader_groups_) {
+    const auto moving = std::make_shared<const LeaderTrajectory>(LeaderTrajectory::Constant(g.v0));
+    for (int a : g.leaders) scene.leader_trajectories_[static_cast<size_t>(a)] = moving;
+  }
   for (size_t a = 0; a < scene.vessels_.size(); ++a) {
     const VesselBinding& v = scene.vessels_[a];
     Agent agent;
@@ -1249,9 +1320,9 @@ void Scene::Loader::Agents() {
       agent.initial.u = (*velocity)[0];
       agent.initial.v = (*velocity)[1];
       agent.initial.r = (*velocity)[2];
-    } else if (agent.role == Role::kLeader && scene.trajectory_->is_translation()) {
+    } else if (agent.role == Role::kLeader && (group_of[a] || scene.trajectory_->is_translation())) {
       // leaders start on their reference (Assumption 2): hand point moving at v0, no turn
-      const Vec2 body = Heading(agent.initial.psi).ToBody(scene.v0_);
+      const Vec2 body = Heading(agent.initial.psi).ToBody(group_of[a] ? group_of[a]->v0 : scene.v0_);
       agent.initial.u = body.x();
       agent.initial.v = body.y();
       agent.initial.r = 0;
@@ -1572,14 +1643,35 @@ void Scene::Loader::Formation() {
                   "triangle makes them neighbours, or both lead)");
     }
   }
+  // a part's leaders move as one: of one group, or of none
+  if (!scene.leader_groups_.empty()) {
+    std::map<int, std::pair<int, std::string>> part_group;  // part -> a leader and its group ("" for none)
+    for (int a : leaders) {
+      std::string group;
+      for (const LeaderGroup& g : scene.leader_groups_) {
+        if (std::find(g.leaders.begin(), g.leaders.end(), a) != g.leaders.end()) group = g.name;
+      }
+      const int part = scene.formation_->PartOf()[static_cast<size_t>(a)];
+      const auto [it, first] = part_group.emplace(part, std::make_pair(a, group));
+      if (!first && it->second.second != group) {
+        auto said = [](const std::string& g) { return g.empty() ? std::string("the scene's path") : "leader group '" + g + "'"; };
+        custom.Fail("custom tuples 'flotilla/triangle...'",
+                    "triangles join leader '" + scene.vessels_[static_cast<size_t>(it->second.first)].name + "' (" +
+                        said(it->second.second) + ") and leader '" + scene.vessels_[static_cast<size_t>(a)].name + "' (" +
+                        said(group) + "), which move apart: no shape can hold between them");
+      }
+    }
+  }
   scene.rigidity_ = scene.formation_->Rigidity(1e-10, false);  // what a run needs; rigidity() adds the rest
   scene.spectrum_ = std::make_shared<Spectrum>();
   const RigidityReport& report = scene.rigidity_;
   if ((report.rank_computed && !report.rigid) || !report.lff_positive_definite) {
     std::ostringstream what;
     if (report.rank_computed) {
-      what << "the formation is not angle rigid: rank of R_A is " << report.rank << ", needs 2n - 4 = "
-           << report.expected_rank;
+      const int parts = scene.formation_->part_count();
+      what << "the formation is not angle rigid: rank of R_A is " << report.rank << ", needs 2n - 4"
+           << (parts > 1 ? " per part = " : " = ") << report.expected_rank
+           << (parts > 1 ? " (" + std::to_string(parts) + " parts that no triangle joins)" : "");
       if (report.rigid) what << ", and L_ff is not positive definite (the leaders do not pin the followers)";
     } else {
       what << "L_ff is not positive definite: the leaders and triangles do not pin the followers (above "

@@ -132,6 +132,7 @@ FleetController::Settings ControllerSettings(const Scene& scene, const RunSettin
   s.sensing = scene.sensing();
   s.sensing.seed = run.seed;
   s.trajectory = scene.trajectory();
+  s.leader_trajectories = scene.leader_trajectories();
   if (!run.safety.empty()) {
     s.safety.filter = run.safety;
     s.safety.distance = run.safety_distance;

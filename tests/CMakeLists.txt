@@ -24,6 +24,7 @@ flotilla_test(transmission_test flotilla_sim)
 find_package(fcl 0.7 REQUIRED)  # the independent reference of the footprints' separation
 flotilla_test(footprint_test flotilla_geometry fcl)
 flotilla_test(collision_test flotilla_sim)
+flotilla_test(leader_groups_test flotilla_sim)
 flotilla_test(safety_run_test flotilla_sim)
 target_compile_definitions(safety_run_test PRIVATE FLOTILLA_BINARY="$<TARGET_FILE:flotilla>")
 add_dependencies(safety_run_test flotilla)

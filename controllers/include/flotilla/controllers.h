@@ -328,6 +328,8 @@ class FleetController {
     Vec2 v0 = Vec2::Zero();
     // how the leaders' references move; null: all at v0 (the paper's)
     std::shared_ptr<const LeaderTrajectory> trajectory;
+    // per agent, each leader's own (leader groups); empty, or null for an agent: `trajectory`
+    std::vector<std::shared_ptr<const LeaderTrajectory>> leader_trajectories;
     // the actuate stage per agent (empty, or none for an agent: the command as it is)
     std::vector<ActuatorLimits> actuators;
     Sensing sensing;  // digital followers (period > 0), with sensor noise and bias
@@ -427,6 +429,7 @@ class FleetController {
   size_t history_size_ = 1;  // past updates a link may need
   std::vector<Vec2> leader_start_;
   std::shared_ptr<const LeaderTrajectory> trajectory_;
+  std::vector<const LeaderTrajectory*> trajectory_of_;  // per agent: its own, or trajectory_
   std::vector<int> offset_;
   int state_size_ = 0;
 };

@@ -45,7 +45,7 @@ TriangleBlocks BlocksOf(const Triangle& t);
 // What the rank test found.
 struct RigidityReport {
   int rank = 0;
-  int expected_rank = 0;  // 2n - 4
+  int expected_rank = 0;  // 2n - 4 for each part (Formation::part_count)
   double tolerance = 0;   // singular values below this count as zero
   // "singular values" (2n <= 600), "sparse QR" (2n <= Formation::kRankTestColumns) or, above,
   // "L_ff positive definite (sparse LDLT)": the rank then follows from it with two leaders and
@@ -58,7 +58,7 @@ struct RigidityReport {
   // false: inverse iteration stopped at 100 steps (close eigenvalues of a large fleet), and the
   // value is an upper bound (a Rayleigh quotient)
   bool lff_smallest_converged = true;
-  bool rigid = false;            // rank == 2n - 4
+  bool rigid = false;            // rank == expected_rank
   bool lff_positive_definite = false;
 };
 
@@ -100,6 +100,11 @@ class Formation {
   const std::vector<int>& TrianglesOf(int a) const { return triangles_of_[a]; }
   // agents sharing a triangle with a (a excluded)
   const std::vector<int>& NeighboursOf(int a) const { return neighbours_[a]; }
+  // the parts that triangles join (an agent in none is a part of its own): each agent's, from 0
+  // in the order of their first agents, and how many; R_A's rank is 2n - 4 per part when each is
+  // angle rigid (formations side by side, each with its leaders)
+  const std::vector<int>& PartOf() const { return part_of_; }
+  int part_count() const { return parts_; }
 
   // R_A (2q x 2n), one 2-row block per triangle, columns in agent order; sparse, as each row
   // block touches three agents.
@@ -144,6 +149,8 @@ class Formation {
   std::vector<Triangle> triangles_;
   std::vector<TriangleBlocks> blocks_;
   std::vector<std::vector<int>> triangles_of_, neighbours_;
+  std::vector<int> part_of_;
+  int parts_ = 0;
   Eigen::SparseMatrix<double> R_, L_, lff_, lfl_;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> lff_ldlt_;
 };

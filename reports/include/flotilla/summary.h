@@ -16,6 +16,8 @@ namespace flotilla {
 // each run setting by its schema name, as the run uses it (RunSettingSchema's get): null, a
 // number, an integer, true/false, a text, or the gains by name
 nlohmann::json RunSettingsJson(const Scene& scene, const RunSettings& settings);
+// the scene's leader groups: each one's name, v0 and leaders' names
+nlohmann::json LeaderGroupsJson(const Scene& scene);
 
 // every setting that shaped a run, with the gains as used (γ after an override); `duration` as
 // simulated; `scene_name`: what it calls the scene (default: its path as loaded)

@@ -130,6 +130,18 @@ class Scene {
   Vec2 v0() const { return v0_; }  // zero unless the leaders' path is the constant velocity
   // how the leaders' references move (flotilla/leader_path ...), about their centroid at t = 0
   const std::shared_ptr<const LeaderTrajectory>& trajectory() const { return trajectory_; }
+  // leaders that move on their own (flotilla/leader_group/<name>: their names, .../<name>/v0: vx
+  // vy), each group at its own constant velocity, so that formations cross; the other leaders
+  // follow trajectory(). A part of the formation (Formation::PartOf) has leaders of one group.
+  struct LeaderGroup {
+    std::string name;
+    Vec2 v0 = Vec2::Zero();
+    std::vector<int> leaders;
+  };
+  const std::vector<LeaderGroup>& leader_groups() const { return leader_groups_; }
+  // per agent: the trajectory a leader's reference follows (its group's, else trajectory()),
+  // null for a follower
+  const std::vector<std::shared_ptr<const LeaderTrajectory>>& leader_trajectories() const { return leader_trajectories_; }
   LeaderMotion leader_motion() const { return leader_motion_; }
   // the scene's law (flotilla/law, a registered law's name) and the gains it gives for each law
   const std::string& law() const { return law_; }
@@ -202,6 +214,8 @@ class Scene {
   std::shared_ptr<Spectrum> spectrum_;  // rigidity() with it
   Vec2 v0_ = Vec2::Zero();
   std::shared_ptr<const LeaderTrajectory> trajectory_;
+  std::vector<LeaderGroup> leader_groups_;
+  std::vector<std::shared_ptr<const LeaderTrajectory>> leader_trajectories_;
   LeaderMotion leader_motion_ = LeaderMotion::kPrescribed;
   std::string law_ = "velocity";
   std::map<std::string, LawGains> gains_;  // by law
