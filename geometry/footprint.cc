@@ -1,6 +1,8 @@
 #include "flotilla/footprint.h"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace flotilla {
 
@@ -34,6 +36,41 @@ Footprint Footprint::Stadium(double half_length, double radius) {
   return f;
 }
 
+Footprint Footprint::ConvexHull(const std::vector<Eigen::Vector2d>& points) {
+  // Andrew's monotone chain: lower then upper hull, counter-clockwise, collinear points dropped
+  std::vector<Eigen::Vector2d> p = points;
+  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) {
+    return u.x() < v.x() || (u.x() == v.x() && u.y() < v.y());
+  });
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  if (p.size() < 3) throw std::invalid_argument("its outline has no area (fewer than three distinct points)");
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& u, const Eigen::Vector2d& v) {
+    return (u.x() - o.x()) * (v.y() - o.y()) - (u.y() - o.y()) * (v.x() - o.x());
+  };
+  std::vector<Eigen::Vector2d> hull(2 * p.size() + 1);
+  size_t k = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
+    hull[k++] = p[i];
+  }
+  for (size_t i = p.size() - 1, lower = k + 1; i-- > 0;) {
+    while (k >= lower && cross(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
+    hull[k++] = p[i];
+  }
+  hull.resize(k > 1 ? k - 1 : k);  // the last point is the first
+  double area = 0;
+  for (size_t i = 0; i < hull.size(); ++i) area += cross(Eigen::Vector2d::Zero(), hull[i], hull[(i + 1) % hull.size()]);
+  if (hull.size() < 3 || !(area > 0)) throw std::invalid_argument("its outline has no area (its points lie on one line)");
+  Eigen::Vector2d lo = hull[0], hi = hull[0];
+  for (const Eigen::Vector2d& q : hull) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+  Footprint f;
+  f.core = Core::kPolygon;
+  f.offset = 0.5 * (lo + hi);
+  for (Eigen::Vector2d& q : hull) q -= f.offset;
+  f.polygon = std::make_shared<const std::vector<Eigen::Vector2d>>(std::move(hull));
+  return f;
+}
+
 double Footprint::Extent() const {
   double core_radius = 0;
   switch (core) {
@@ -41,6 +78,9 @@ double Footprint::Extent() const {
     case Core::kSegment: core_radius = a; break;
     case Core::kRectangle: core_radius = std::hypot(a, b); break;
     case Core::kEllipse: core_radius = std::max(a, b); break;
+    case Core::kPolygon:
+      for (const Eigen::Vector2d& q : *polygon) core_radius = std::max(core_radius, q.norm());
+      break;
   }
   return core_radius + radius;
 }
@@ -82,6 +122,9 @@ std::vector<Eigen::Vector2d> Outline(const PlacedFootprint& p, int segments) {
         local.push_back(e + f.radius * normal);
       }
       break;
+    case Footprint::Core::kPolygon:
+      local = *f.polygon;
+      break;
   }
   std::vector<Eigen::Vector2d> world;
   world.reserve(local.size());
@@ -118,6 +161,9 @@ double FootprintReach(const Footprint& f, const Eigen::Vector2d& point) {
       core = std::max(dist(0.5 * (lo + hi)), dist(2 * M_PI * best / kScan)) + 1e-12;
       break;
     }
+    case Footprint::Core::kPolygon:
+      for (const Eigen::Vector2d& v : *f.polygon) core = std::max(core, (q - v).norm());
+      break;
   }
   return core + f.radius;
 }
@@ -144,6 +190,15 @@ Eigen::Vector2d PlacedFootprint::CoreSupport(const Eigen::Vector2d& direction) c
       const double ax = f.a * f.a * d.x(), by = f.b * f.b * d.y();
       const double n = std::sqrt(ax * d.x() + by * d.y());
       if (n > 0) local = Eigen::Vector2d(ax / n, by / n);
+      break;
+    }
+    case Footprint::Core::kPolygon: {
+      // the farthest vertex (the first of equals: the same vertex for the same direction)
+      double best = -INFINITY;
+      for (const Eigen::Vector2d& v : *f.polygon) {
+        const double x = v.dot(d);
+        if (x > best) best = x, local = v;
+      }
       break;
     }
   }

@@ -1,5 +1,6 @@
 // A hull geom's footprint: the shape the plane cuts through it, for the geoms whose cut is one
 // of Footprint's shapes (one of the geom's axes vertical).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -71,6 +72,49 @@ Footprint HullFootprint(const mjModel* m, int geom) {
   f.offset = Eigen::Vector2d(m->geom_pos[3 * geom], m->geom_pos[3 * geom + 1]);
   f.yaw = yaw;
   return f;
+}
+
+// A mesh obstacle: MuJoCo collides a mesh as its convex hull, and so does Flotilla, so a mesh
+// that is not convex is refused rather than silently filled in.
+Footprint ObstacleFootprint(const mjModel* m, int geom) {
+  if (geom < 0 || geom >= m->ngeom || m->geom_type[geom] != mjGEOM_MESH) return HullFootprint(m, geom);
+  const int mesh = m->geom_dataid[geom];
+  if (mesh < 0 || mesh >= m->nmesh) throw std::invalid_argument("its mesh is missing");
+  mjtNum r[9];
+  mju_quat2Mat(r, m->geom_quat + 4 * geom);
+  const mjtNum* pos = m->geom_pos + 3 * geom;
+  // the vertices where the geom puts them (MuJoCo moved the mesh to its centre of mass and axes)
+  const int first = m->mesh_vertadr[mesh], count = m->mesh_vertnum[mesh];
+  std::vector<Eigen::Vector3d> v(static_cast<size_t>(count));
+  double size = 0;
+  for (int i = 0; i < count; ++i) {
+    const float* q = m->mesh_vert + 3 * (first + i);
+    Eigen::Vector3d w;
+    for (int row = 0; row < 3; ++row) w[row] = pos[row] + r[3 * row] * q[0] + r[3 * row + 1] * q[1] + r[3 * row + 2] * q[2];
+    v[static_cast<size_t>(i)] = w;
+    size = std::max(size, Eigen::Vector3d(q[0], q[1], q[2]).norm());
+  }
+  // convex: every vertex on the inner side of every face's plane
+  const int face0 = m->mesh_faceadr[mesh], faces = m->mesh_facenum[mesh];
+  for (int f = 0; f < faces; ++f) {
+    const int* k = m->mesh_face + 3 * (face0 + f);
+    const Eigen::Vector3d& a = v[static_cast<size_t>(k[0])];
+    const Eigen::Vector3d n = (v[static_cast<size_t>(k[1])] - a).cross(v[static_cast<size_t>(k[2])] - a);
+    if (!(n.norm() > 0)) continue;  // a degenerate face bounds nothing
+    const Eigen::Vector3d unit = n.normalized();
+    for (int i = 0; i < count; ++i) {
+      const double out = unit.dot(v[static_cast<size_t>(i)] - a);
+      if (out > 1e-9 * std::max(size, 1.0)) {
+        throw std::invalid_argument("its mesh is not convex (vertex " + std::to_string(i) + " lies " + Num(out) +
+                                    " m outside the plane of face " + std::to_string(f) +
+                                    "); a mesh obstacle is taken as its convex hull, as MuJoCo collides it: give a "
+                                    "non-convex coastline as several convex geoms");
+      }
+    }
+  }
+  std::vector<Eigen::Vector2d> plane;
+  for (const Eigen::Vector3d& w : v) plane.emplace_back(w.x(), w.y());
+  return Footprint::ConvexHull(plane);
 }
 
 }  // namespace flotilla

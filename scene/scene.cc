@@ -1381,7 +1381,7 @@ void Scene::Loader::Obstacles() {
     if (holder->geom_bodyid[geom] != 0) custom.Fail(element, "names geom '" + name + "', which is not in the worldbody (an obstacle stays put)");
     Obstacle obstacle{name, {}};
     try {
-      obstacle.footprint = HullFootprint(holder, geom);
+      obstacle.footprint = ObstacleFootprint(holder, geom);
     } catch (const std::invalid_argument& e) {
       custom.Fail(element, "geom '" + name + "' as an obstacle: " + e.what());
     }

@@ -2,6 +2,7 @@
 // places them), so that when they touch, how deep and when they part are known in closed form.
 #include <cmath>
 #include <limits>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -9,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "flotilla/checkpoint.h"
+#include "flotilla/footprint.h"
 #include "flotilla/settings.h"
 #include "flotilla/runner.h"
 #include "test_support.h"
@@ -365,6 +367,58 @@ TEST(Obstacles, BadOnesAreRefusedNamingTheElement) {
   EXPECT_NE(error("<geom name=\"ramp\" type=\"box\" size=\"5 1 1\" pos=\"0 -20 0\" euler=\"20 0 0\" contype=\"0\" conaffinity=\"0\"/>", "ramp")
                 .find("geom 'ramp' as an obstacle: its geom is tilted out of the plane"),
             std::string::npos);
+}
+
+std::string WithMeshes(const std::string& xml, const std::string& meshes) {
+  std::string out = xml;
+  return out.replace(out.find("<worldbody>"), 11, "<asset>" + meshes + "</asset><worldbody>");
+}
+
+// a mesh box (its eight corners, turned and moved by its geom) is the box geom at that pose, to
+// the float precision MuJoCo keeps a mesh's vertices in; the run's contacts are the same
+TEST(Obstacles, AConvexMeshIsTheOutlineOfItsHull) {
+  const std::string pose = "pos=\"-6.5 -0.3 0\" euler=\"0 0 25\" contype=\"0\" conaffinity=\"0\"";
+  const Scene box = testing::LoadSceneXml(PaperXmlWithObstacles("<geom name=\"pier\" type=\"box\" size=\"1.5 0.6 1\" " + pose + "/>", "pier"));
+  const Scene mesh = testing::LoadSceneXml(WithMeshes(
+      PaperXmlWithObstacles("<geom name=\"pier\" type=\"mesh\" mesh=\"pier\" " + pose + "/>", "pier"),
+      "<mesh name=\"pier\" vertex=\"-1.5 -0.6 -1  1.5 -0.6 -1  1.5 0.6 -1  -1.5 0.6 -1  -1.5 -0.6 1  1.5 -0.6 1  1.5 0.6 1  -1.5 0.6 1\"/>"));
+  const Footprint& f = mesh.obstacles()[0].footprint;
+  ASSERT_EQ(f.core, Footprint::Core::kPolygon);
+  EXPECT_EQ(f.polygon->size(), 4u);
+  std::mt19937_64 random(3);
+  std::uniform_real_distribution<double> position(-9, 1), angle(-M_PI, M_PI);
+  const PlacedFootprint as_box(box.obstacles()[0].footprint, 0, 0, 0.0), as_mesh(f, 0, 0, 0.0);
+  for (int n = 0; n < 1000; ++n) {
+    const PlacedFootprint hull(box.footprints()[0], position(random), position(random) + 4, angle(random));
+    ASSERT_NEAR(SignedSeparation(hull, as_mesh).distance, SignedSeparation(hull, as_box).distance, 1e-6) << n;
+  }
+  const RunResult a = RunPlaced(box, 30), b = RunPlaced(mesh, 30);
+  ASSERT_GE(a.safety.collisions.size(), 2u);  // vessel 0 runs into it, and vessel 1
+  ASSERT_EQ(a.safety.collisions.size(), b.safety.collisions.size());
+  for (size_t i = 0; i < a.safety.collisions.size(); ++i) {
+    EXPECT_EQ(a.safety.collisions[i].start, b.safety.collisions[i].start);
+    EXPECT_NEAR(a.safety.collisions[i].deepest, b.safety.collisions[i].deepest, 1e-6);
+  }
+}
+
+// an L-shaped prism with its faces: not convex, refused naming the geom, a vertex and a face
+TEST(Obstacles, ANonConvexMeshIsRefusedNamingTheGeom) {
+  const std::string ell =
+      "<mesh name=\"ell\" vertex=\"0 0 -0.5 2 0 -0.5 2 1 -0.5 1 1 -0.5 1 2 -0.5 0 2 -0.5 0 0 0.5 2 0 0.5 2 1 0.5 1 1 0.5 1 2 0.5 0 2 0.5\" "
+      "face=\"6 7 8 6 8 9 6 9 10 6 10 11 0 2 1 0 3 2 0 4 3 0 5 4 0 1 7 0 7 6 1 2 8 1 8 7 2 3 9 2 9 8 3 4 10 3 10 9 4 5 11 4 11 10 5 0 6 "
+      "5 6 11\"/>";
+  try {
+    testing::LoadSceneXml(WithMeshes(
+        PaperXmlWithObstacles("<geom name=\"quay\" type=\"mesh\" mesh=\"ell\" pos=\"0 -15 0\" contype=\"0\" conaffinity=\"0\"/>", "quay"),
+        ell));
+    ADD_FAILURE() << "accepted";
+  } catch (const SceneError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("custom text 'flotilla/obstacles': geom 'quay' as an obstacle: its mesh is not convex (vertex "), std::string::npos)
+        << what;
+    EXPECT_NE(what.find("m outside the plane of face"), std::string::npos) << what;
+    EXPECT_NE(what.find("give a non-convex coastline as several convex geoms"), std::string::npos) << what;
+  }
 }
 
 TEST(Collisions, BadSettingsAreRefusedNamingTheElement) {

@@ -1,9 +1,11 @@
 // Footprints and their signed separation: closed forms (rectangles, circles, stadiums, ellipses;
 // apart, touching, overlapping, nested), and an independent library at 20,000 random poses: FCL's
 // distances where the shapes are apart, its box-box contacts where rectangles overlap.
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -230,6 +232,67 @@ TEST(Separation, OverlapsAsFclsBoxBoxHasThemAtRandomPoses) {
   }
   EXPECT_GT(overlapping, 2000);
   RecordProperty("largest_difference_m", testing::Sci(worst));
+}
+
+// a convex hull (mesh obstacles' footprint) of a rectangle's corners and points inside and on its
+// sides is that rectangle: the same outline, reach and separations from every shape
+TEST(Separation, AConvexHullIsTheRectangleItOutlines) {
+  const std::vector<Eigen::Vector2d> points = {{3, 1}, {-1, 1}, {1, 0}, {-1, -2}, {3, -2}, {3, 0}, {1, -2}, {0.5, -1}};
+  const Footprint hull = Footprint::ConvexHull(points), rectangle = Footprint::Rectangle(2, 1.5);
+  ASSERT_EQ(hull.core, Footprint::Core::kPolygon);
+  EXPECT_EQ(hull.offset, Eigen::Vector2d(1, -0.5));
+  const std::vector<Eigen::Vector2d> outline = Outline(PlacedFootprint(hull, 0, 0, 0.0));
+  ASSERT_EQ(outline.size(), 4u);  // collinear and inner points dropped, counter-clockwise from the lowest left
+  EXPECT_EQ(outline[0], Eigen::Vector2d(-1, -2));
+  EXPECT_EQ(outline[1], Eigen::Vector2d(3, -2));
+  EXPECT_EQ(outline[2], Eigen::Vector2d(3, 1));
+  EXPECT_EQ(outline[3], Eigen::Vector2d(-1, 1));
+  EXPECT_DOUBLE_EQ(FootprintReach(hull, Eigen::Vector2d(0, 0)), std::hypot(3, 2));
+  EXPECT_DOUBLE_EQ(hull.Extent(), rectangle.Extent());
+  std::mt19937_64 random(17);
+  std::uniform_real_distribution<double> position(-5, 5), angle(-M_PI, M_PI);
+  const Footprint others[] = {Footprint::Rectangle(1.2, 0.45), Footprint::Ellipse(1.5, 0.6), Footprint::Circle(0.7),
+                              Footprint::Stadium(1.0, 0.4)};
+  double worst = 0;
+  for (int n = 0; n < 4000; ++n) {
+    const Footprint& other = others[n % 4];
+    const double x = position(random), y = position(random), psi = angle(random), ox = position(random), oy = position(random),
+                 opsi = angle(random);
+    // the rectangle centred where the hull's bounding box is
+    const Heading h(psi);
+    const Eigen::Vector2d c = Eigen::Vector2d(x, y) + h.ToWorld(hull.offset);
+    const double ours = Between(hull, x, y, psi, other, ox, oy, opsi).distance;
+    const double as_rectangle = Between(rectangle, c.x(), c.y(), psi, other, ox, oy, opsi).distance;
+    ASSERT_NEAR(ours, as_rectangle, 1e-9) << "pose pair " << n;
+    worst = std::max(worst, std::fabs(ours - as_rectangle));
+  }
+  RecordProperty("largest_difference_m", testing::Sci(worst));
+  EXPECT_THROW(Footprint::ConvexHull({{0, 0}, {1, 1}, {2, 2}}), std::invalid_argument);  // no area
+  EXPECT_THROW(Footprint::ConvexHull({{0, 0}, {1, 1}}), std::invalid_argument);
+}
+
+// a hexagon and a circle apart: the circle's centre's distance to the nearest side, less its radius
+TEST(Separation, AHexagonAndACircleAsThePointToPolygonDistance) {
+  std::vector<Eigen::Vector2d> corners;
+  for (int k = 0; k < 6; ++k) corners.emplace_back(2 * std::cos(k * M_PI / 3 + 0.2), 2 * std::sin(k * M_PI / 3 + 0.2));
+  const Footprint hexagon = Footprint::ConvexHull(corners), circle = Footprint::Circle(0.5);
+  std::mt19937_64 random(23);
+  std::uniform_real_distribution<double> position(-6, 6);
+  int apart = 0;
+  for (int n = 0; n < 2000; ++n) {
+    const Eigen::Vector2d q(position(random), position(random));
+    double inside = INFINITY, nearest = INFINITY;
+    for (size_t i = 0; i < corners.size(); ++i) {
+      const Eigen::Vector2d a = corners[i], b = corners[(i + 1) % corners.size()];
+      const double t = std::clamp((q - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+      nearest = std::min(nearest, (q - (a + t * (b - a))).norm());
+      inside = std::min(inside, ((b - a).x() * (q - a).y() - (b - a).y() * (q - a).x()) / (b - a).norm());
+    }
+    const double expected = inside > 0 ? -inside - 0.5 : nearest - 0.5;  // inside: the nearest side's depth
+    ASSERT_NEAR(Between(hexagon, 0, 0, 0, circle, q.x(), q.y(), 0).distance, expected, 1e-9) << "point " << n;
+    apart += expected > 0;
+  }
+  EXPECT_GT(apart, 1000);
 }
 
 // the grid finds exactly the pairs closer than the band that all pairs give, and the sweep the

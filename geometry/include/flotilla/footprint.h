@@ -6,6 +6,7 @@
 #define FLOTILLA_FOOTPRINT_H_
 
 #include <Eigen/Core>
+#include <memory>
 #include <vector>
 
 #include "flotilla/vessel_state.h"
@@ -13,12 +14,14 @@
 namespace flotilla {
 
 // A convex shape in the plane as a core and a radius: every point within `radius` of the core.
-// Rectangles and ellipses have radius 0; a circle is a point core, a stadium a segment core.
+// Rectangles, ellipses and polygons have radius 0; a circle is a point core, a stadium a segment core.
 struct Footprint {
-  enum class Core { kPoint, kSegment, kRectangle, kEllipse };
+  enum class Core { kPoint, kSegment, kRectangle, kEllipse, kPolygon };
   Core core = Core::kPoint;
   // kSegment: half-length along x; kRectangle: half-extents along x and y; kEllipse: semi-axes
   double a = 0, b = 0;
+  // kPolygon: its vertices about the centre, convex and counter-clockwise (shared: copies are cheap)
+  std::shared_ptr<const std::vector<Eigen::Vector2d>> polygon;
   double radius = 0;
   // the shape's centre and axis in its body's frame (a geom's pos and yaw)
   Eigen::Vector2d offset = Eigen::Vector2d::Zero();
@@ -28,6 +31,9 @@ struct Footprint {
   static Footprint Ellipse(double semi_x, double semi_y);
   static Footprint Circle(double radius);
   static Footprint Stadium(double half_length, double radius);  // a segment along x, rounded
+  // the convex hull of `points` (in the body's frame), centred on its bounding box; throws
+  // std::invalid_argument when the hull has no area (fewer than three points off one line)
+  static Footprint ConvexHull(const std::vector<Eigen::Vector2d>& points);
 
   // the largest distance of any point from the shape's centre (offset): for broad phases
   double Extent() const;

@@ -252,6 +252,10 @@ size_t EditDistance(const std::string& a, const std::string& b);
 // lying cylinder a rectangle and a lying capsule a stadium. Throws std::invalid_argument with
 // the reason for any other geom (tilted, a plane, a height field, a mesh).
 Footprint HullFootprint(const mjModel* m, int geom);
+// An obstacle geom's footprint in the world's frame: HullFootprint's shapes, and a convex mesh
+// (any pose) as its outline's convex hull; throws std::invalid_argument naming what it refuses
+// (a mesh that is not convex among them).
+Footprint ObstacleFootprint(const mjModel* m, int geom);
 
 // Hand point of a vessel pose.
 Vec2 HandPoint(const VesselState& k, double l);
