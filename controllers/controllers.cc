@@ -253,6 +253,7 @@ FleetController::FleetController(const Formation& formation, const std::vector<H
     double longest = sense.links.delay + sense.links.delay_per_metre * sense.links.range;
     for (const auto& p : sense.pair_links) longest = std::max(longest, p.second.delay + p.second.delay_per_metre * p.second.range);
     history_size_ = static_cast<size_t>(std::lround(longest / sense.period)) + 1;
+    if (safe_) safety_history_size_ = history_size_ + kSafetyHold;
   }
 }
 
@@ -424,7 +425,7 @@ std::string FleetController::DiscreteStateProblem(const ControllerDiscreteState&
   if (d.held_input.empty()) {
     // before the first update: nothing held
     if (d.updates != 0 || !d.held_state_dot.empty() || !d.measured.empty() || !d.history.empty() || !d.held_message.empty() ||
-        !d.held_safety.empty()) {
+        !d.held_safety.empty() || !d.safety_history.empty()) {
       return "held values without an update";
     }
     return digital() ? "a digital controller's state without its first update" : "";
@@ -448,10 +449,14 @@ std::string FleetController::DiscreteStateProblem(const ControllerDiscreteState&
       return "agent " + std::to_string(a) + "'s observation has another number of neighbours";
     }
   }
-  if (!links_) return d.history.empty() && d.held_message.empty() ? "" : "link buffers without links";
-  if (d.history.size() != history_size_ || d.held_message.size() != n) return "link buffers of another length";
-  for (const auto& row : d.history) {
-    if (row.size() != n) return "a link history row of another size";
+  if (!links_) return d.history.empty() && d.held_message.empty() && d.safety_history.empty() ? "" : "link buffers without links";
+  if (d.history.size() != history_size_ || d.held_message.size() != n || d.safety_history.size() != safety_history_size_) {
+    return "link buffers of another length";
+  }
+  for (const auto* ring : {&d.history, &d.safety_history}) {
+    for (const auto& row : *ring) {
+      if (row.size() != n) return "a link history row of another size";
+    }
   }
   for (size_t a = 0; a < n; ++a) {
     const size_t slots = followers_[a] ? formation_.NeighboursOf(static_cast<int>(a)).size() : 0;
@@ -493,7 +498,8 @@ bool ControllerDiscreteState::operator==(const ControllerDiscreteState& o) const
   for (size_t a = 0; a < held_safety.size(); ++a) {
     if (held_safety[a].active != o.held_safety[a].active || held_safety[a].slack != o.held_safety[a].slack) return false;
   }
-  return SameMessages(history, o.history) && SameMessages(held_message, o.held_message);
+  return SameMessages(history, o.history) && SameMessages(held_message, o.held_message) &&
+         SameMessages(safety_history, o.safety_history);
 }
 
 double MeasurementNoise(uint64_t seed, int agent, long update, int slot) {
@@ -530,11 +536,14 @@ void FleetController::Update(double t, const std::vector<AgentMotion>& motion, c
       for (int a : formation_.followers()) {
         for (int b : formation_.NeighboursOf(a)) d->held_message[a].push_back({motion[b].hand_point, motion[b].hand_velocity});
       }
+      // the start is what every safety message before the first update says
+      if (safe_) d->safety_history.assign(safety_history_size_, SafetyMessages(motion));
     }
   }
   if (links) {
     std::vector<LinkMessage>& now = d->history[static_cast<size_t>(update) % history_size_];
     for (int b = 0; b < n; ++b) now[b] = {motion[b].hand_point, motion[b].hand_velocity};
+    if (safe_) d->safety_history[static_cast<size_t>(update) % safety_history_size_] = SafetyMessages(motion);
   }
   SafetyScratch safety_scratch = safe_ ? MakeSafetyScratch() : SafetyScratch{};
   if (safe_) {
@@ -591,12 +600,50 @@ void FleetController::Update(double t, const std::vector<AgentMotion>& motion, c
   }
 }
 
+std::vector<LinkMessage> FleetController::SafetyMessages(const std::vector<AgentMotion>& motion) const {
+  std::vector<LinkMessage> m(motion.size());
+  for (size_t b = 0; b < motion.size(); ++b) m[b] = {PointOf(motion[b], safety_point_[b]), PointVelocityOf(motion[b], safety_point_[b])};
+  return m;
+}
+
 void FleetController::FilterHeld(int a, long update, const std::vector<AgentMotion>& motion, const OwnState& own,
                                  SafetyScratch* scratch, ControllerDiscreteState* d) const {
+  MeasureSafety(a, update, motion, own, *d, scratch);
+  const SafetyOutcome o = safety_[a]->Filter(scratch->observation, d->held_input[a]);
+  d->held_input[a] = o.input;
+  d->held_safety[a] = {o.active, o.slack};
+}
+
+void FleetController::MeasureSafety(int a, long update, const std::vector<AgentMotion>& motion, const OwnState& own,
+                                    const ControllerDiscreteState& d, SafetyScratch* scratch) const {
   const Sensing& sense = settings_.sensing;
   SenseSafety(a, motion, scratch);
   SafetyObservation& obs = scratch->observation;
   obs.own = own;  // as the law measured it
+  if (links_ && !d.safety_history.empty()) {
+    // each neighbour as its link delivers it: the newest message delivered in the last kSafetyHold
+    // updates (one draw per receiver, sender and update, apart from the law's), delayed as the law's
+    const long ring = static_cast<long>(safety_history_size_);
+    const Vec2 here = PointOf(motion[a], safety_point_[a]), velocity = PointVelocityOf(motion[a], safety_point_[a]);
+    for (size_t k = 0; k < obs.neighbours.size(); ++k) {
+      const int b = scratch->near[k].second;
+      const LinkSpec& link = LinkBetween(a, b);
+      const double distance = obs.neighbours[k].relative_position.norm();
+      const bool in_range = link.range == 0 || distance <= link.range;
+      const long late = std::min(std::lround((link.delay + link.delay_per_metre * distance) / sense.period), static_cast<long>(history_size_) - 1);
+      long sent = std::max(0L, update - (ring - 1));  // the oldest kept: every message since lost
+      for (long received = update; in_range && received >= 0 && received - late > update - ring; --received) {
+        const double u = 0.5 * (1 + std::erf(MeasurementNoise(sense.seed ^ 0x5afe11ull, a, received, b) / std::sqrt(2.0)));
+        if (!(link.loss > 0 && u < link.loss)) {
+          sent = std::max(0L, received - late);
+          break;
+        }
+      }
+      const LinkMessage& m = d.safety_history[static_cast<size_t>(sent % ring)][static_cast<size_t>(b)];
+      obs.neighbours[k].relative_position = m.h - here;
+      obs.neighbours[k].relative_velocity = m.v - velocity;
+    }
+  }
   if (sense.noise.any() || sense.bias.any()) {
     // a draw per neighbour (by its agent number) and quantity, apart from the law's
     const uint64_t seed = sense.seed ^ 0x5afe7ull;
@@ -614,9 +661,6 @@ void FleetController::FilterHeld(int a, long update, const std::vector<AgentMoti
       obs.obstacles[k].distance += err(sense.noise.position, sense.bias.position, 4 * n + scratch->near_obstacles[k].second);
     }
   }
-  const SafetyOutcome o = safety_[a]->Filter(obs, d->held_input[a]);
-  d->held_input[a] = o.input;
-  d->held_safety[a] = {o.active, o.slack};
 }
 
 Eigen::VectorXd FleetController::InitialState(const std::vector<FollowerStart>& start) const {

@@ -271,6 +271,7 @@ void WriteSimulation(Writer& w, const SimulationState& s) {
     w.Bool(h.active);
     w.F64(h.slack);
   }
+  WriteMessages(w, d.safety_history);
 }
 
 SimulationState ReadSimulation(Reader& r) {
@@ -298,6 +299,7 @@ SimulationState ReadSimulation(Reader& r) {
     h.active = r.Bool();
     h.slack = r.F64();
   }
+  d.safety_history = ReadMessages(r);
   return s;
 }
 

@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "flotilla/controllers.h"
 #include "flotilla/generate.h"
 #include "flotilla/runner.h"
 #include "flotilla/settings.h"
@@ -124,6 +125,52 @@ TEST(SafetyFilter, TheSameOnEveryThreadCount) {
     }
   }
   EXPECT_GT(active, 0) << "the filter never acted";
+}
+
+// a digital filter's neighbours through the links: usv1 moves 0.1 m east at each 20 Hz update
+// (8 m behind usv3) while the others stay; usv3's filter sees it where it was `delay` ago, and with every message
+// lost, where it was when the ring's oldest message was sent
+TEST(SafetyFilter, ADigitalFilterSeesItsNeighboursThroughTheLinks) {
+  for (const auto& [links, late] : {std::pair<std::string, long>{"0.1 0 0 0", 2}, {"0.15 0 0.999999 0", -1}}) {
+    const Scene scene = testing::LoadSceneXml(testing::ShippedSceneWith(
+        "paper_four_usv.xml", "</custom>",
+        "<numeric name=\"flotilla/control_rate\" data=\"20\"/><numeric name=\"flotilla/links\" data=\"" + links +
+            "\"/><text name=\"flotilla/safety\" data=\"cbf\"/></custom>"));
+    RunSettings settings = RunSettings::FromScene(scene);
+    const auto simulation = MakeAnalyticSimulation(scene, settings);
+    const FleetController& c = simulation->controller();
+    const int usv1 = scene.AgentIndex("usv1"), usv3 = scene.AgentIndex("usv3");
+    const double l = scene.vessels()[usv1].hull.l, point = SafetyPoint(scene.vessels()[usv1].hull, 0.5);
+    const double x1 = scene.agents()[usv3].initial.x - 8, y1 = scene.agents()[usv3].initial.y + 1;  // in range of usv3
+    auto fleet_at = [&](long k) {
+      std::vector<AgentMotion> m;
+      for (const Agent& a : scene.agents()) m.push_back(MotionOf(a.initial.x, a.initial.y, a.initial.psi, 0, 0, 0, l));
+      m[usv1] = MotionOf(x1 + 0.1 * static_cast<double>(k), y1, 0, 2, 0, 0, l);
+      return m;
+    };
+    ControllerDiscreteState d;
+    const Eigen::VectorXd z = Eigen::VectorXd::Zero(c.state_size());
+    constexpr long kUpdates = 40;
+    for (long k = 0; k <= kUpdates; ++k) c.Update(0.05 * static_cast<double>(k), fleet_at(k), z.data(), &d);
+    const std::vector<AgentMotion> now = fleet_at(kUpdates);
+    FleetController::SafetyScratch scratch = c.MakeSafetyScratch();
+    c.IndexSafety(now, &scratch);
+    c.MeasureSafety(usv3, kUpdates, now, OwnState(now[usv3].psi, 0, 0, 0), d, &scratch);
+    // delay 0.1 s: 2 updates; all lost: the oldest of the ring (3 updates for 0.15 s, and 20 more)
+    const long sent = late >= 0 ? kUpdates - late : kUpdates - (4 + FleetController::kSafetyHold - 1);
+    const Vec2 mine(now[usv3].x + point * std::cos(now[usv3].psi), now[usv3].y + point * std::sin(now[usv3].psi));
+    const Vec2 theirs(x1 + 0.1 * static_cast<double>(sent) + point, y1);
+    bool seen = false;
+    for (const SafetyNeighbour& n : scratch.observation.neighbours) {
+      if ((n.relative_position - (theirs - mine)).norm() < 1e-12) {
+        seen = true;
+        EXPECT_NEAR((n.relative_velocity - Vec2(2, 0)).norm(), 0, 1e-12) << links;  // it moves at 2 m/s, usv3 not
+      }
+    }
+    std::string saw;
+    for (const SafetyNeighbour& n : scratch.observation.neighbours) saw += " (" + std::to_string(n.relative_position.x()) + ", " + std::to_string(n.relative_position.y()) + ")";
+    EXPECT_TRUE(seen) << links << ": usv1 is not where it was " << kUpdates - sent << " updates ago: " << (theirs - mine).transpose() << " vs" << saw;
+  }
 }
 
 // the sense stage: a wall's distance and its normal towards the vessel's safety point, exact

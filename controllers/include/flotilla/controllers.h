@@ -272,6 +272,9 @@ struct ControllerDiscreteState {
   std::vector<std::vector<LinkMessage>> held_message;
   long messages_lost = 0, messages_delivered = 0;
   std::vector<SafetyReport> held_safety;  // by agent: the safety filter's at the last update (when on)
+  // the safety filter's links: every agent's safety point and its velocity (as h and v) at past
+  // updates, a ring of the longest delay's length and kSafetyHold updates more
+  std::vector<std::vector<LinkMessage>> safety_history;
   bool operator==(const ControllerDiscreteState& o) const;
 };
 
@@ -379,6 +382,7 @@ class FleetController {
   // range (the nearest kMaxSafetyNeighbours) and the nearest kMaxSafetyObstacles obstacles within
   // range, exact (a digital sense stage adds noise). IndexSafety first, once per `motion`.
   void IndexSafety(const std::vector<AgentMotion>& motion, SafetyScratch* scratch) const;
+  SafetyScratch MakeSafetyScratch() const;  // sized for this fleet: sensing allocates nothing
   void SenseSafety(int a, const std::vector<AgentMotion>& motion, SafetyScratch* scratch) const;
   static constexpr int kMaxSafetyNeighbours = 48, kMaxSafetyObstacles = 16;
 
@@ -395,6 +399,14 @@ class FleetController {
   // t = 0, with the discrete state they own.
   bool digital() const { return settings_.sensing.period > 0; }
   void Update(double t, const std::vector<AgentMotion>& motion, const double* z, ControllerDiscreteState* discrete) const;
+  // What digital follower a's safety filter measures at control update `update` (into
+  // scratch->observation, `discrete` as Update has it after writing this update's messages): the
+  // safety points in range, as their links deliver them (a message delayed as the law's are; a
+  // lost one leaves the newest delivered of the last kSafetyHold updates, else the oldest kept),
+  // with the sensor noise, and the obstacles. `scratch` indexed (IndexSafety) at this motion.
+  void MeasureSafety(int a, long update, const std::vector<AgentMotion>& motion, const OwnState& own,
+                     const ControllerDiscreteState& discrete, SafetyScratch* scratch) const;
+  static constexpr int kSafetyHold = 20;
   // the number of the control instant at or before t (for an engine's periodic update)
   long InstantAt(double t) const;
   // why a discrete state (a checkpoint's) is not one of this controller's: its sizes against the
@@ -420,9 +432,10 @@ class FleetController {
   std::vector<PlacedFootprint> obstacles_;
   bool safe_ = false;
   void BuildSafety(const std::vector<HullParameters>& hulls);
-  SafetyScratch MakeSafetyScratch() const;
   void FilterHeld(int a, long update, const std::vector<AgentMotion>& motion, const OwnState& own, SafetyScratch* scratch,
                   ControllerDiscreteState* d) const;
+  size_t safety_history_size_ = 0;  // the ring of safety_history, with links and the filter on
+  std::vector<LinkMessage> SafetyMessages(const std::vector<AgentMotion>& motion) const;
   bool has_actuators_ = false;
   const LinkSpec& LinkBetween(int a, int b) const;
   bool links_ = false;        // any link has a delay, loss or range
