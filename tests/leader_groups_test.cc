@@ -75,6 +75,16 @@ TEST(LeaderGroups, TheFormationsCrossOnlyWithTheFilter) {
   }
 }
 
+// the 100-vessel swap (examples/lattice_swap): two halves, each led by its own leaders
+TEST(LeaderGroups, TheLatticeSwapIsTwoFormations) {
+  const Scene scene = Scene::Load(testing::SourceDir() + "/examples/lattice_swap/lattice_swap.xml");
+  EXPECT_EQ(scene.agents().size(), 100u);
+  EXPECT_EQ(scene.formation().part_count(), 2);
+  ASSERT_EQ(scene.leader_groups().size(), 1u);
+  EXPECT_EQ(scene.leader_groups()[0].v0, Vec2(-0.5, 0));
+  EXPECT_TRUE(scene.rigidity().rigid);
+}
+
 std::string LoadError(const std::string& from, const std::string& to) {
   try {
     testing::LoadSceneXml(testing::ShippedSceneWith(kCrossing, from, to));
