@@ -330,6 +330,12 @@ void FleetController::IndexSafety(const std::vector<AgentMotion>& motion, Safety
     scratch->cells[a] = {CellKey(PointOf(motion[a], safety_point_[a]), size), static_cast<int>(a)};
   }
   std::sort(scratch->cells.begin(), scratch->cells.end());
+  // beside their cells: the search reads them in order, not every agent's motion
+  scratch->cell_points.resize(motion.size());
+  for (size_t k = 0; k < motion.size(); ++k) {
+    const int a = scratch->cells[k].second;
+    scratch->cell_points[k] = PointOf(motion[a], safety_point_[a]);
+  }
 }
 
 void FleetController::SenseSafety(int a, const std::vector<AgentMotion>& motion, SafetyScratch* scratch) const {
@@ -340,16 +346,21 @@ void FleetController::SenseSafety(int a, const std::vector<AgentMotion>& motion,
   scratch->near.clear();
   const Vec2 here = PointOf(me, safety_point_[a]), velocity = PointVelocityOf(me, safety_point_[a]);
   const uint64_t centre = CellKey(here, range);
+  // a squared bound a little wide, so that only `d <= range` decides, as before
+  const double wide = range * range * (1 + 1e-12);
+  const auto& cells = scratch->cells;
   for (int64_t dx = -1; dx <= 1; ++dx) {
-    for (int64_t dy = -1; dy <= 1; ++dy) {
-      const uint64_t key = centre + static_cast<uint64_t>(dx) * (uint64_t{1} << 32) + static_cast<uint64_t>(dy);
-      auto it = std::lower_bound(scratch->cells.begin(), scratch->cells.end(), std::pair<uint64_t, int>{key, -1});
-      for (; it != scratch->cells.end() && it->first == key; ++it) {
-        const int b = it->second;
-        if (b == a) continue;
-        const double d = (PointOf(motion[b], safety_point_[b]) - here).norm();
-        if (d <= range) scratch->near.emplace_back(d - reach_[b], b);
-      }
+    // the three cells of a column are neighbours in the sorted order
+    const uint64_t column = centre + static_cast<uint64_t>(dx) * (uint64_t{1} << 32);
+    const uint64_t first = column - 1, last = column + 1;
+    size_t k = static_cast<size_t>(std::lower_bound(cells.begin(), cells.end(), std::pair<uint64_t, int>{first, -1}) - cells.begin());
+    for (; k < cells.size() && cells[k].first <= last; ++k) {
+      const int b = cells[k].second;
+      if (b == a) continue;
+      const double d2 = (scratch->cell_points[k] - here).squaredNorm();
+      if (d2 > wide) continue;
+      const double d = std::sqrt(d2);
+      if (d <= range) scratch->near.emplace_back(d - reach_[b], b);
     }
   }
   if (scratch->near.size() > static_cast<size_t>(kMaxSafetyNeighbours)) {
@@ -393,6 +404,7 @@ FleetController::SafetyScratch FleetController::MakeSafetyScratch() const {
   SafetyScratch s;
   const size_t n = followers_.size();
   s.cells.reserve(n);
+  s.cell_points.reserve(n);
   s.near.reserve(n);
   s.near_obstacles.reserve(obstacles_.size());
   s.obstacle_normals.resize(obstacles_.size());

@@ -352,6 +352,7 @@ class FleetController {
   // The safety filter's sense stage needs scratch of its own per concurrent range (`slot`).
   struct SafetyScratch {
     std::vector<std::pair<uint64_t, int>> cells;  // (grid cell, agent), sorted
+    std::vector<Vec2> cell_points;                // the safety point of cells[k]'s agent
     std::vector<std::pair<double, int>> near;     // (distance, agent) within range
     std::vector<std::pair<double, int>> near_obstacles;  // (distance, obstacle) within range
     std::vector<Vec2> obstacle_normals;                  // by obstacle, of those within range

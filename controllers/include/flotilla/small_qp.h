@@ -9,9 +9,11 @@
 
 namespace flotilla {
 
+// Not initialized by default (as Eigen's vectors are not): a filter's array of them is built at
+// every evaluation, and zeroing it was a tenth of the filter's cost.
 struct QpConstraint {
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();  // components past the dimension are ignored
-  double b = 0;
+  Eigen::Vector3d c;  // components past the dimension are ignored
+  double b;
 };
 
 struct QpResult {
