@@ -1427,14 +1427,20 @@ void Scene::Loader::SafetyFilter() {
           false, &s.point) && s.point > 1) {
     custom.Fail("custom numeric 'flotilla/safety_point'", Num(s.point) + " must be in (0, 1]");
   }
+  // the largest pair margin (distance and two reaches about the safety points): the default range
+  // is 5 m more, and a range given must hold it (a neighbour is seen before it is inside the margin)
+  double reach = 0;
+  for (size_t a = 0; a < scene.footprints_.size(); ++a) {
+    const double c = SafetyPoint(scene.vessels_[a].hull, s.point);
+    reach = std::max(reach, FootprintReach(scene.footprints_[a], Eigen::Vector2d(c, 0)));
+  }
+  const double margin = s.distance + 2 * reach;
   if (!range) {
-    // the largest pair margin (distance and two reaches about the safety points), and 5 m more
-    double reach = 0;
-    for (size_t a = 0; a < scene.footprints_.size(); ++a) {
-      const double c = SafetyPoint(scene.vessels_[a].hull, s.point);
-      reach = std::max(reach, FootprintReach(scene.footprints_[a], Eigen::Vector2d(c, 0)));
-    }
-    s.range = s.distance + 2 * reach + 5;
+    s.range = margin + 5;
+  } else if (!s.filter.empty() && !(s.range >= margin)) {
+    custom.Fail("custom numeric 'flotilla/safety_range'",
+                Num(s.range) + " m is shorter than the largest pair's margin, " + Num(margin) +
+                    " m (the safety distance and two footprints' reach): give a range of at least that");
   }
 }
 

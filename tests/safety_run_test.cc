@@ -248,6 +248,10 @@ TEST(SafetyFilter, BadSettingsAreRefusedNamingTheElementAndTheValue) {
   EXPECT_NE(e.find("-0.5 must be in [0, 1e6]"), std::string::npos) << e;
   e = LoadError("<numeric name=\"flotilla/safety_range\" data=\"0\"/>");
   EXPECT_NE(e.find("'flotilla/safety_range'"), std::string::npos) << e;
+  // shorter than the paper hulls' margin, 0.3 m + 2 x 1.96 m: refused at load (`flotilla check` too)
+  e = LoadError("<text name=\"flotilla/safety\" data=\"cbf\"/><numeric name=\"flotilla/safety_distance\" data=\"0.3\"/>"
+                "<numeric name=\"flotilla/safety_range\" data=\"3\"/>");
+  EXPECT_NE(e.find("custom numeric 'flotilla/safety_range': 3 m is shorter than the largest pair's margin, 4.2"), std::string::npos) << e;
   e = LoadError("<numeric name=\"flotilla/safety_rate\" data=\"nan\"/>");
   EXPECT_NE(e.find("'flotilla/safety_rate'"), std::string::npos) << e;
   e = LoadError("<numeric name=\"flotilla/safety_point\" data=\"1.5\"/>");
