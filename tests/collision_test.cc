@@ -1,10 +1,12 @@
 // Hull contacts as the runner sees them: vessels moved along known paths (a simulation that only
 // places them), so that when they touch, how deep and when they part are known in closed form.
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -18,11 +20,20 @@
 namespace flotilla {
 namespace {
 
-// The paper scene's four hulls (2.4 m x 0.9 m) on straight paths: 0 and 1 head-on along y = 0 at
-// 2 m/s each, 2 across 3 at 100 m/s (`crossing_offset` to the side), centred at t = 3.05 s.
+// The paper scene's four hulls (2.4 m x 0.9 m) moved along given paths: by default 0 and 1
+// head-on along y = 0 at 2 m/s each, 2 across 3 at 100 m/s (`crossing_offset` to the side),
+// centred at t = 3.05 s.
 class PlacedFleet final : public Simulation {
  public:
-  PlacedFleet(double dt, double crossing_offset) : dt_(dt), offset_(crossing_offset), inputs_(4), motion_(4) { Place(); }
+  using Paths = std::function<void(long step, double t, std::vector<AgentMotion>* motion)>;
+  PlacedFleet(double dt, Paths paths) : dt_(dt), paths_(std::move(paths)), inputs_(4), motion_(4) { Place(); }
+  PlacedFleet(double dt, double crossing_offset)
+      : PlacedFleet(dt, [crossing_offset](long, double t, std::vector<AgentMotion>* m) {
+          (*m)[0] = MotionOf(-10 + 2 * t, 0, 0, 2, 0, 0, 0.5);
+          (*m)[1] = MotionOf(10 - 2 * t, 0, M_PI, 2, 0, 0, 0.5);
+          (*m)[2] = MotionOf(50 + crossing_offset, 100 + 100 * (t - 3.05), M_PI / 2, 100, 0, 0, 0.5);
+          (*m)[3] = MotionOf(50, 100, 0, 0, 0, 0, 0.5);
+        }) {}
   double time() const override { return static_cast<double>(steps_) * dt_; }
   void Step() override {
     ++steps_;
@@ -47,14 +58,9 @@ class PlacedFleet final : public Simulation {
   const std::vector<AgentMotion>& motion() const override { return motion_; }
 
  private:
-  void Place() {
-    const double t = time();
-    motion_[0] = MotionOf(-10 + 2 * t, 0, 0, 2, 0, 0, 0.5);
-    motion_[1] = MotionOf(10 - 2 * t, 0, M_PI, 2, 0, 0, 0.5);
-    motion_[2] = MotionOf(50 + offset_, 100 + 100 * (t - 3.05), M_PI / 2, 100, 0, 0, 0.5);
-    motion_[3] = MotionOf(50, 100, 0, 0, 0, 0, 0.5);
-  }
-  double dt_, offset_;
+  void Place() { paths_(steps_, time(), &motion_); }
+  double dt_;
+  Paths paths_;
   long steps_ = 0;
   ControllerDiscreteState discrete_;
   std::vector<ControlInput> inputs_;
@@ -146,6 +152,34 @@ TEST(Collisions, TimeBelowTheSafetyDistanceAndEachSamplesSeparation) {
   settings.safety_distance = 0;
   PlacedFleet again(settings.timestep, 30);
   EXPECT_NEAR(RunSimulation(again, scene, settings, nullptr).safety.time_below_safety, 1.2, 0.02 + 1e-9);
+}
+
+// vessel 0 laid on vessel 1 in three windows, the first two 1 s apart (one collision, as VRX
+// counts them: within 3 s of parting), the third 4 s after (another); 2 and 3 far away
+TEST(Collisions, ContactsWithin3SecondsOfPartingAreOneCollision) {
+  const Scene scene = PaperWith("");
+  RunSettings settings = RunSettings::FromScene(scene);
+  settings.timestep = 0.01;
+  settings.sample_period = 0.1;
+  settings.duration = 9;
+  PlacedFleet fleet(settings.timestep, [](long k, double, std::vector<AgentMotion>* m) {
+    // in steps of 0.01 s: on vessel 1 at [100, 150), [250, 300), [700, 750)
+    const bool on = (k >= 100 && k < 150) || (k >= 250 && k < 300) || (k >= 700 && k < 750);
+    (*m)[0] = MotionOf(on ? 0.5 : 20, 0.3, 0, 0, 0, 0, 0.5);
+    (*m)[1] = MotionOf(0, 0, 0, 0, 0, 0, 0.5);
+    (*m)[2] = MotionOf(50, 50, 0, 0, 0, 0, 0.5);
+    (*m)[3] = MotionOf(-50, 50, 0, 0, 0, 0, 0.5);
+  });
+  const RunResult r = RunSimulation(fleet, scene, settings, nullptr);
+  ASSERT_EQ(r.status, RunResult::Status::kCompleted) << r.message;
+  ASSERT_EQ(r.safety.collisions.size(), 3u);  // three contacts
+  const double starts[3] = {1, 2.5, 7}, ends[3] = {1.5, 3, 7.5};
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_NEAR(r.safety.collisions[i].start, starts[i], 1e-9) << i;
+    EXPECT_NEAR(r.safety.collisions[i].end, ends[i], 1e-9) << i;
+  }
+  EXPECT_EQ(r.safety.collision_count, 2);  // the second within 3 s of the first's end: the same collision
+  EXPECT_NEAR(r.safety.time_in_collision, 1.5, 1e-9);
 }
 
 // 2 crosses 3 in 0.033 s, between two samples 0.1 s apart: every step sees it, the samples do not
