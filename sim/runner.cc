@@ -11,6 +11,8 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <map>
 #include <stdexcept>
 
 #include "flotilla/fleet_footprints.h"
@@ -198,9 +200,10 @@ double SeparationOf(const NearPair& p) { return p.a >= 0 ? p.separation : std::n
 // stands for (a step, or a sample period), `of_all` asks for the fleet's closest pair too (into
 // `separation`); time closer than `safety_distance` is counted.
 // returns the first contact that began here (an index of the events), or -1
+// `last_event`: each pair's latest contact (an index of the events), kept with them.
 int CheckFootprints(const std::vector<AgentMotion>& motion, double t, double credit, double band, double safety_distance,
                     bool of_all, FleetFootprints* fleet, std::vector<NearPair>* near, RunnerState* state,
-                    FleetSeparation* separation) {
+                    FleetSeparation* separation, std::map<std::pair<int, int>, size_t>* last_event) {
   int began = -1;
   for (size_t i = 0; i < motion.size(); ++i) fleet->Place(i, motion[i].x, motion[i].y, Heading(motion[i].cos_psi, motion[i].sin_psi));
   // pairs within the band, or the safety distance when it is wider
@@ -227,14 +230,10 @@ int CheckFootprints(const std::vector<AgentMotion>& motion, double t, double cre
       continue;
     }
     // a new contact; the same collision as the pair's last one if that ended less than kDebounce ago
-    double last_end = -INFINITY;
-    for (auto e = events.rbegin(); e != events.rend(); ++e) {
-      if (e->a == p.a && e->b == p.b) {
-        last_end = e->end;
-        break;
-      }
-    }
+    const auto last = last_event->find(key);
+    const double last_end = last == last_event->end() ? -INFINITY : events[last->second].end;
     if (!(t - last_end < SafetyResult::kDebounce)) ++safety.collision_count;
+    (*last_event)[key] = events.size();
     events.push_back({p.a, p.b, t, std::numeric_limits<double>::quiet_NaN(), -p.separation, t});
     open.push_back(static_cast<int>(events.size() - 1));
     if (began < 0) began = open.back();
@@ -366,6 +365,11 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
   }
   std::vector<NearPair> near;
   const bool every_step = scene.collision_check() == Scene::CollisionCheck::kStep;
+  // each pair's latest contact, from the record (a resumed run's too): the debounce's lookup
+  std::map<std::pair<int, int>, size_t> last_event;
+  for (size_t i = 0; i < state.result.safety.collisions.size(); ++i) {
+    last_event[{state.result.safety.collisions[i].a, state.result.safety.collisions[i].b}] = i;
+  }
 
   FleetSeparation separation;  // at the sample, from its check
   auto take_sample = [&](double t) {
@@ -439,7 +443,7 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
   try {
     if (!options.resume) {
       const int began = CheckFootprints(simulation.motion(), 0.0, 0.0, scene.near_miss(), settings.safety_distance, true, &fleet, &near,
-                                        &state, &separation);
+                                        &state, &separation, &last_event);
       take_sample(0.0);
       state.next_checkpoint = options.checkpoint_every;
       if (began >= 0 && stop_on_contact) collided(began);
@@ -473,7 +477,7 @@ RunResult RunSimulation(Simulation& simulation, const Scene& scene, const RunSet
       if (every_step || sample_now) {
         const double credit = every_step ? h : static_cast<double>(k % every == 0 ? every : k % every) * h;
         began = CheckFootprints(simulation.motion(), t, credit, scene.near_miss(), settings.safety_distance, sample_now, &fleet,
-                                &near, &state, &separation);
+                                &near, &state, &separation, &last_event);
       }
       if (!sample_now && began >= 0 && stop_on_contact) {  // the last row shows the contact, with its separations
         separation = {SeparationOf(fleet.Closest()), SeparationOf(fleet.ClosestObstacle())};
