@@ -82,11 +82,17 @@ RunnerState StateAt(const Scene& scene, const RunSettings& settings, double cros
   return taken.front();
 }
 
-RunResult RunPlaced(const Scene& scene, double crossing_offset) {
+// 0.01 s steps, a sample every 0.1 s
+RunSettings PlacedSettings(const Scene& scene, double duration) {
   RunSettings settings = RunSettings::FromScene(scene);
   settings.timestep = 0.01;
   settings.sample_period = 0.1;
-  settings.duration = 8;
+  settings.duration = duration;
+  return settings;
+}
+
+RunResult RunPlaced(const Scene& scene, double crossing_offset) {
+  RunSettings settings = PlacedSettings(scene, 8);
   PlacedFleet fleet(settings.timestep, crossing_offset);
   return RunSimulation(fleet, scene, settings, nullptr);
 }
@@ -119,10 +125,7 @@ TEST(Collisions, TwoHullsHeadOnTouchWhenPredictedAndPartWhenPredicted) {
 // and each sample's separation as the bows close: 17.6 - 4t
 TEST(Collisions, TimeBelowTheSafetyDistanceAndEachSamplesSeparation) {
   const Scene scene = PaperWith("");
-  RunSettings settings = RunSettings::FromScene(scene);
-  settings.timestep = 0.01;
-  settings.sample_period = 0.1;
-  settings.duration = 8;
+  RunSettings settings = PlacedSettings(scene, 8);
   settings.safety_distance = 1;
   struct Separations final : SampleSink {
     void Write(double, const std::vector<AgentSample>&) override { ADD_FAILURE() << "the runner hands over the separations"; }
@@ -158,10 +161,7 @@ TEST(Collisions, TimeBelowTheSafetyDistanceAndEachSamplesSeparation) {
 // counts them: within 3 s of parting), the third 4 s after (another); 2 and 3 far away
 TEST(Collisions, ContactsWithin3SecondsOfPartingAreOneCollision) {
   const Scene scene = PaperWith("");
-  RunSettings settings = RunSettings::FromScene(scene);
-  settings.timestep = 0.01;
-  settings.sample_period = 0.1;
-  settings.duration = 9;
+  RunSettings settings = PlacedSettings(scene, 9);
   PlacedFleet fleet(settings.timestep, [](long k, double, std::vector<AgentMotion>* m) {
     // in steps of 0.01 s: on vessel 1 at [100, 150), [250, 300), [700, 750)
     const bool on = (k >= 100 && k < 150) || (k >= 250 && k < 300) || (k >= 700 && k < 750);
@@ -233,10 +233,7 @@ TEST(Collisions, ANearMissIsAnEncounterInTheBandThatNeverTouched) {
 // resumed: the same record as a run never stopped
 TEST(Collisions, AResumedRunKeepsItsContactsAndEncounters) {
   const Scene scene = PaperWith("<numeric name=\"flotilla/near_miss\" data=\"1\"/>");
-  RunSettings settings = RunSettings::FromScene(scene);
-  settings.timestep = 0.01;
-  settings.sample_period = 0.1;
-  settings.duration = 8;
+  RunSettings settings = PlacedSettings(scene, 8);
   const double offset = 1.2 + 0.45 + 0.5;
   PlacedFleet whole(settings.timestep, offset);
   const RunResult full = RunSimulation(whole, scene, settings, nullptr);
@@ -296,10 +293,7 @@ TEST(Collisions, AResumedRunKeepsItsContactsAndEncounters) {
 // an encounter still in the band when the run ends counts
 TEST(Collisions, ANearMissStillInTheBandAtTheEndCounts) {
   const Scene scene = PaperWith("<numeric name=\"flotilla/near_miss\" data=\"1\"/>");
-  RunSettings settings = RunSettings::FromScene(scene);
-  settings.timestep = 0.01;
-  settings.sample_period = 0.1;
-  settings.duration = 3.05;  // the crossing is abeam: 0.5 m clear
+  RunSettings settings = PlacedSettings(scene, 3.05);  // the crossing is abeam: 0.5 m clear
   PlacedFleet fleet(settings.timestep, 1.2 + 0.45 + 0.5);
   const RunResult r = RunSimulation(fleet, scene, settings, nullptr);
   EXPECT_EQ(r.safety.near_misses, 1);
@@ -348,10 +342,7 @@ TEST(Obstacles, AHullMeetsAnObstacleWhenPredicted) {
 TEST(Collisions, OnCollisionStopEndsTheRunAtTheFirstContact) {
   const Scene scene = PaperWith("<text name=\"flotilla/on_collision\" data=\"stop\"/>");
   ASSERT_EQ(scene.on_collision(), Scene::OnCollision::kStop);
-  RunSettings settings = RunSettings::FromScene(scene);
-  settings.timestep = 0.01;
-  settings.sample_period = 0.1;
-  settings.duration = 8;
+  RunSettings settings = PlacedSettings(scene, 8);
   PlacedFleet fleet(settings.timestep, 30);
   struct Times final : SampleSink {
     std::vector<double> t;
