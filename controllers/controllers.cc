@@ -633,21 +633,25 @@ void FleetController::MeasureSafety(int a, long update, const std::vector<AgentM
   SafetyObservation& obs = scratch->observation;
   obs.own = own;  // as the law measured it
   if (links_ && !d.safety_history.empty()) {
-    // each neighbour as its link delivers it: the newest message delivered in the last kSafetyHold
-    // updates (one draw per receiver, sender and update, apart from the law's), delayed as the law's
+    // each neighbour as its link delivers it: the newest message delivered that the ring still holds
+    // (the longest delay and kSafetyHold updates; one draw per receiver, sender and update, apart
+    // from the law's), delayed as the law's
     const long ring = static_cast<long>(safety_history_size_);
     const Vec2 here = PointOf(motion[a], safety_point_[a]), velocity = PointVelocityOf(motion[a], safety_point_[a]);
     for (size_t k = 0; k < obs.neighbours.size(); ++k) {
       const int b = scratch->near[k].second;
       const LinkSpec& link = LinkBetween(a, b);
       const double distance = obs.neighbours[k].relative_position.norm();
-      const bool in_range = link.range == 0 || distance <= link.range;
       const long late = std::min(std::lround((link.delay + link.delay_per_metre * distance) / sense.period), static_cast<long>(history_size_) - 1);
       long sent = std::max(0L, update - (ring - 1));  // the oldest kept: every message since lost
-      for (long received = update; in_range && received >= 0 && received - late > update - ring; --received) {
+      for (long received = update; received >= 0 && received - late > update - ring; --received) {
+        // delivered: in the link's range when sent (the ring has both ends), and not lost
+        const long at = std::max(0L, received - late);
+        const auto& then = d.safety_history[static_cast<size_t>(at % ring)];
+        const bool in_range = link.range == 0 || (then[static_cast<size_t>(b)].h - then[static_cast<size_t>(a)].h).norm() <= link.range;
         const double u = 0.5 * (1 + std::erf(MeasurementNoise(sense.seed ^ 0x5afe11ull, a, received, b) / std::sqrt(2.0)));
-        if (!(link.loss > 0 && u < link.loss)) {
-          sent = std::max(0L, received - late);
+        if (in_range && !(link.loss > 0 && u < link.loss)) {
+          sent = at;
           break;
         }
       }

@@ -170,7 +170,16 @@ LocalGradient Formation::LocalGradientOf(int a) const {
 
 RigidityReport Formation::Rigidity(double relative_tolerance, bool estimate_smallest) const {
   RigidityReport report;
-  report.expected_rank = 2 * n_ - 4 * parts_;
+  // 2k - 4 for each part of k >= 3 agents; an agent in no triangle adds nothing, and is free:
+  // the formation is then not rigid whatever the rank
+  std::vector<int> agents_in(static_cast<size_t>(parts_), 0);
+  for (int a = 0; a < n_; ++a) ++agents_in[static_cast<size_t>(part_of_[a])];
+  report.expected_rank = 0;
+  bool alone = false;
+  for (int k : agents_in) {
+    report.expected_rank += std::max(0, 2 * k - 4);
+    alone = alone || k < 3;
+  }
   const double size = static_cast<double>(std::max(R_.rows(), R_.cols()));
   if (R_.cols() <= 600) {
     report.method = "singular values";
@@ -198,7 +207,7 @@ RigidityReport Formation::Rigidity(double relative_tolerance, bool estimate_smal
     report.rank_computed = false;
     report.rank = -1;
   }
-  report.rigid = report.rank == report.expected_rank;
+  report.rigid = report.rank == report.expected_rank && !alone;
 
   // L_ff: positive definite when its sparse LDLT has a positive diagonal
   if (lff_.rows() > 0 && lff_ldlt_.info() == Eigen::Success) {

@@ -94,22 +94,30 @@ Footprint ObstacleFootprint(const mjModel* m, int geom) {
     v[static_cast<size_t>(i)] = w;
     size = std::max(size, Eigen::Vector3d(q[0], q[1], q[2]).norm());
   }
-  // convex: every vertex on the inner side of every face's plane
+  // convex: every face's plane has all the vertices on one side, whichever way the face is wound;
+  // MuJoCo keeps vertices as floats and moves them to the mesh's centre and axes, so a plane is
+  // known to some 1e-7 of the size: the tolerance is a hundred times that
+  const double tolerance = 1e-5 * std::max(size, 1e-3);
   const int face0 = m->mesh_faceadr[mesh], faces = m->mesh_facenum[mesh];
   for (int f = 0; f < faces; ++f) {
     const int* k = m->mesh_face + 3 * (face0 + f);
     const Eigen::Vector3d& a = v[static_cast<size_t>(k[0])];
     const Eigen::Vector3d n = (v[static_cast<size_t>(k[1])] - a).cross(v[static_cast<size_t>(k[2])] - a);
-    if (!(n.norm() > 0)) continue;  // a degenerate face bounds nothing
+    if (!(n.norm() > 1e-12 * size * size)) continue;  // a degenerate face bounds nothing
     const Eigen::Vector3d unit = n.normalized();
+    int below = -1, above = -1;
+    double low = 0, high = 0;
     for (int i = 0; i < count; ++i) {
-      const double out = unit.dot(v[static_cast<size_t>(i)] - a);
-      if (out > 1e-9 * std::max(size, 1.0)) {
-        throw std::invalid_argument("its mesh is not convex (vertex " + std::to_string(i) + " lies " + Num(out) +
-                                    " m outside the plane of face " + std::to_string(f) +
-                                    "); a mesh obstacle is taken as its convex hull, as MuJoCo collides it: give a "
-                                    "non-convex coastline as several convex geoms");
-      }
+      const double side = unit.dot(v[static_cast<size_t>(i)] - a);
+      if (side < low) low = side, below = i;
+      if (side > high) high = side, above = i;
+    }
+    if (low < -tolerance && high > tolerance) {
+      const int i = -low < high ? below : above;  // the nearer side's farthest vertex: what makes a dent
+      throw std::invalid_argument("its mesh is not convex (vertices lie on both sides of the plane of face " + std::to_string(f) +
+                                  ", vertex " + std::to_string(i) + " " + Num(std::min(-low, high)) +
+                                  " m from it); a mesh obstacle is taken as its convex hull, as MuJoCo collides it: give a "
+                                  "non-convex coastline as several convex geoms");
     }
   }
   std::vector<Eigen::Vector2d> plane;

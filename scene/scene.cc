@@ -833,8 +833,8 @@ struct Scene::Loader {
     Outputs();
     Agents();
     Obstacles();
-    SafetyFilter();
     NominalHulls();
+    SafetyFilter();
     Actuators();
     Triangles();
     Formation();
@@ -1431,7 +1431,7 @@ void Scene::Loader::SafetyFilter() {
   // is 5 m more, and a range given must hold it (a neighbour is seen before it is inside the margin)
   double reach = 0;
   for (size_t a = 0; a < scene.footprints_.size(); ++a) {
-    const double c = SafetyPoint(scene.vessels_[a].hull, s.point);
+    const double c = SafetyPoint(scene.nominal_hulls_[a], s.point);  // as the controller places it
     reach = std::max(reach, FootprintReach(scene.footprints_[a], Eigen::Vector2d(c, 0)));
   }
   const double margin = s.distance + 2 * reach;
@@ -1627,15 +1627,18 @@ void Scene::Loader::Formation() {
   std::vector<int> in_triangles(n, 0);
   for (const Triangle& tri : triangles) { in_triangles[tri.i]++; in_triangles[tri.j]++; in_triangles[tri.k]++; }
   for (int a = 0; a < n; ++a) {
-    if (!leader_set.count(a) && in_triangles[a] == 0) {
-      custom.Fail("body '" + scene.vessels_[a].name + "'", "is a follower in no triangle");
+    if (in_triangles[a] == 0) {
+      custom.Fail("body '" + scene.vessels_[a].name + "'",
+                  leader_set.count(a) ? "is a leader in no triangle: it pins no follower" : "is a follower in no triangle");
     }
   }
 
   scene.formation_ = std::make_unique<flotilla::Formation>(n, leaders, triangles);
-  // a pair's link that carries no message (neither is a follower measuring the other) would be
-  // accepted without effect: say so
+  // a pair's link that carries no message (neither is a follower measuring the other, and no safety
+  // filter senses a follower's neighbours through the links) would be accepted without effect: say so
   for (const auto& [pair, link] : scene.sensing_.pair_links) {
+    const bool filtered = !scene.safety_.filter.empty() && (!leader_set.count(pair.first) || !leader_set.count(pair.second));
+    if (filtered) continue;
     auto measures = [&](int follower, int other) {
       if (leader_set.count(follower)) return false;
       const std::vector<int>& near = scene.formation_->NeighboursOf(follower);
@@ -1646,7 +1649,8 @@ void Scene::Loader::Formation() {
       const std::string& b = scene.vessels_[static_cast<size_t>(pair.second)].name;
       custom.Fail("custom numeric 'flotilla/link/" + a + "/" + b + "'",
                   "'" + a + "' and '" + b + "' exchange no messages (neither is a follower that measures the other: no "
-                  "triangle makes them neighbours, or both lead)");
+                  "triangle makes them neighbours, or both lead; with a safety filter in the scene, a follower's link to "
+                  "any vessel carries what the filter senses)");
     }
   }
   // a part's leaders move as one: of one group, or of none

@@ -426,6 +426,30 @@ TEST(Obstacles, AConvexMeshIsTheOutlineOfItsHull) {
   }
 }
 
+// a hexagonal prism turned 17 degrees and moved off the origin, its faces given (each side of one
+// winding, the caps of the other): convex, though MuJoCo moves its float vertices to the centre
+TEST(Obstacles, AConvexMeshWithItsFacesIsAcceptedWhicheverWayTheyAreWound) {
+  std::string vertex, face;
+  for (int z = 0; z < 2; ++z) {
+    for (int k = 0; k < 6; ++k) {
+      const double t = k * M_PI / 3 + 17 * M_PI / 180;
+      vertex += std::to_string(31.3 + 2.7 * std::cos(t)) + " " + std::to_string(-7.9 + 2.7 * std::sin(t)) + " " + (z ? "0.6 " : "-0.4 ");
+    }
+  }
+  for (int k = 1; k < 5; ++k) face += "0 " + std::to_string(k) + " " + std::to_string(k + 1) + " 6 " + std::to_string(6 + k + 1) + " " + std::to_string(6 + k) + " ";
+  for (int k = 0; k < 6; ++k) {
+    const int j = (k + 1) % 6;
+    face += std::to_string(k) + " " + std::to_string(6 + j) + " " + std::to_string(j) + " " + std::to_string(k) + " " + std::to_string(6 + k) + " " +
+            std::to_string(6 + j) + " ";
+  }
+  const Scene scene = testing::LoadSceneXml(WithMeshes(
+      PaperXmlWithObstacles("<geom name=\"rock\" type=\"mesh\" mesh=\"hex\" contype=\"0\" conaffinity=\"0\"/>", "rock"),
+      "<mesh name=\"hex\" vertex=\"" + vertex + "\" face=\"" + face + "\"/>"));
+  const std::vector<Eigen::Vector2d> outline = Outline(PlacedFootprint(scene.obstacles()[0].footprint, 0, 0, 0.0));
+  ASSERT_EQ(outline.size(), 6u);
+  for (const Eigen::Vector2d& q : outline) EXPECT_NEAR((q - Eigen::Vector2d(31.3, -7.9)).norm(), 2.7, 1e-5);
+}
+
 // an L-shaped prism with its faces: not convex, refused naming the geom, a vertex and a face
 TEST(Obstacles, ANonConvexMeshIsRefusedNamingTheGeom) {
   const std::string ell =
@@ -439,9 +463,11 @@ TEST(Obstacles, ANonConvexMeshIsRefusedNamingTheGeom) {
     ADD_FAILURE() << "accepted";
   } catch (const SceneError& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("custom text 'flotilla/obstacles': geom 'quay' as an obstacle: its mesh is not convex (vertex "), std::string::npos)
+    EXPECT_NE(what.find("custom text 'flotilla/obstacles': geom 'quay' as an obstacle: its mesh is not convex (vertices lie on "
+                        "both sides of the plane of face "),
+              std::string::npos)
         << what;
-    EXPECT_NE(what.find("m outside the plane of face"), std::string::npos) << what;
+    EXPECT_NE(what.find(", vertex 4 1 m from it)"), std::string::npos) << what;  // the inner corner, 1 m into the L
     EXPECT_NE(what.find("give a non-convex coastline as several convex geoms"), std::string::npos) << what;
   }
 }

@@ -115,6 +115,13 @@ TEST(LeaderGroups, BadGroupsAreRefusedNamingTheElement) {
   EXPECT_NE(e.find("no custom text 'flotilla/leader_group/west'"), std::string::npos) << e;
   e = LoadError(group, "<text name=\"flotilla/leader_group/north\" data=\"b1 b2 a1 a2\"/>");
   EXPECT_NE(e.find("every leader is in a group"), std::string::npos) << e;
+  // a follower's link to a vessel of the other formation carries what the filter senses: taken
+  // with the scene's filter on, refused as carrying nothing without it
+  const std::string link = "<numeric name=\"flotilla/control_rate\" data=\"20\"/><numeric name=\"flotilla/link/a3/b4\" data=\"0.1 0 0 0\"/>";
+  EXPECT_EQ(LoadError(group, group + link), "loaded");
+  const std::string off = LoadError("<text name=\"flotilla/safety\" data=\"cbf\"/>", link);
+  EXPECT_NE(off.find("custom numeric 'flotilla/link/a3/b4'"), std::string::npos) << off;
+  EXPECT_NE(off.find("exchange no messages"), std::string::npos) << off;
   // a group's leader in the other formation: its triangles join two groups
   e = LoadError(group, "<text name=\"flotilla/leader_group/north\" data=\"b1 a2\"/>");
   EXPECT_NE(e.find("custom tuples 'flotilla/triangle...'"), std::string::npos) << e;

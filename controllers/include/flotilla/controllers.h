@@ -403,7 +403,8 @@ class FleetController {
   // What digital follower a's safety filter measures at control update `update` (into
   // scratch->observation, `discrete` as Update has it after writing this update's messages): the
   // safety points in range, as their links deliver them (a message delayed as the law's are; a
-  // lost one leaves the newest delivered of the last kSafetyHold updates, else the oldest kept),
+  // lost one, or one sent out of the link's range, leaves the newest delivered that the ring still
+  // holds, at least kSafetyHold updates back, else the oldest kept),
   // with the sensor noise, and the obstacles. `scratch` indexed (IndexSafety) at this motion.
   void MeasureSafety(int a, long update, const std::vector<AgentMotion>& motion, const OwnState& own,
                      const ControllerDiscreteState& discrete, SafetyScratch* scratch) const;

@@ -45,7 +45,7 @@ TriangleBlocks BlocksOf(const Triangle& t);
 // What the rank test found.
 struct RigidityReport {
   int rank = 0;
-  int expected_rank = 0;  // 2n - 4 for each part (Formation::part_count)
+  int expected_rank = 0;  // 2k - 4 for each part of k >= 3 agents (Formation::PartOf)
   double tolerance = 0;   // singular values below this count as zero
   // "singular values" (2n <= 600), "sparse QR" (2n <= Formation::kRankTestColumns) or, above,
   // "L_ff positive definite (sparse LDLT)": the rank then follows from it with two leaders and
@@ -58,7 +58,7 @@ struct RigidityReport {
   // false: inverse iteration stopped at 100 steps (close eigenvalues of a large fleet), and the
   // value is an upper bound (a Rayleigh quotient)
   bool lff_smallest_converged = true;
-  bool rigid = false;            // rank == expected_rank
+  bool rigid = false;            // rank == expected_rank, and every agent in a triangle
   bool lff_positive_definite = false;
 };
 
