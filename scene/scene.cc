@@ -814,6 +814,7 @@ struct Scene::Loader {
   std::vector<int> leaders;
   std::set<int> leader_set;
   std::string path_name;  // flotilla/leader_path
+  std::vector<int> group_of;  // by agent: its leader group (an index of scene.leader_groups_), or -1
   double dt = 0;
   std::vector<Triangle> triangles;
 
@@ -1215,7 +1216,8 @@ void Scene::Loader::Outputs() {
 // leaders that move on their own: flotilla/leader_group/<name> (names) and .../<name>/v0
 void Scene::Loader::LeaderGroups() {
   const std::string prefix = "flotilla/leader_group/";
-  std::map<int, std::string> grouped;  // leader -> its group
+  group_of.assign(scene.vessels_.size(), -1);
+  size_t grouped = 0;
   for (const internal::CustomElement& e : custom.section()) {
     if (e.kind != internal::CustomElement::kText || e.name.rfind(prefix, 0) != 0) continue;
     const std::string element = "custom text '" + e.name + "'";
@@ -1228,10 +1230,10 @@ void Scene::Loader::LeaderGroups() {
       const auto it = index.find(name);
       if (it == index.end()) custom.Fail(element, NotAVessel(scene.parts(), name));
       if (!leader_set.count(it->second)) custom.Fail(element, "'" + name + "' is not a leader (flotilla/leaders names them)");
-      if (grouped.count(it->second)) {
-        custom.Fail(element, "'" + name + "' is already in leader group '" + grouped[it->second] + "'");
-      }
-      grouped[it->second] = group.name;
+      int& mine = group_of[static_cast<size_t>(it->second)];
+      if (mine >= 0) custom.Fail(element, "'" + name + "' is already in leader group '" + scene.leader_groups_[static_cast<size_t>(mine)].name + "'");
+      mine = static_cast<int>(scene.leader_groups_.size());
+      ++grouped;
       group.leaders.push_back(it->second);
     }
     if (group.leaders.empty()) custom.Fail(element, "names no leader");
@@ -1245,7 +1247,7 @@ void Scene::Loader::LeaderGroups() {
   }
   if (scene.leader_groups_.empty()) return;
   // the others keep the scene's path
-  if (grouped.size() == leaders.size()) {
+  if (grouped == leaders.size()) {
     custom.Fail("custom text '" + prefix + scene.leader_groups_[0].name + "'",
                 "every leader is in a group, and the scene's own leader path (flotilla/v0, flotilla/leader_path) would move "
                 "none: leave one formation's leaders out of the groups");
@@ -1272,14 +1274,10 @@ void Scene::Loader::Agents() {
     }
   }
   // the leaders' trajectory, about the centroid of their hand points at t = 0 (of those in no group)
-  std::vector<const LeaderGroup*> group_of(scene.vessels_.size(), nullptr);
-  for (const LeaderGroup& g : scene.leader_groups_) {
-    for (int a : g.leaders) group_of[static_cast<size_t>(a)] = &g;
-  }
   Vec2 centroid = Vec2::Zero();
   int ungrouped = 0;
   for (int a : leaders) {
-    if (group_of[static_cast<size_t>(a)]) continue;
+    if (group_of[static_cast<size_t>(a)] >= 0) continue;
     centroid += HandPoint(initial[static_cast<size_t>(a)], scene.vessels_[a].hull.l);
     ++ungrouped;
   }
@@ -1320,9 +1318,10 @@ void Scene::Loader::Agents() {
       agent.initial.u = (*velocity)[0];
       agent.initial.v = (*velocity)[1];
       agent.initial.r = (*velocity)[2];
-    } else if (agent.role == Role::kLeader && (group_of[a] || scene.trajectory_->is_translation())) {
+    } else if (agent.role == Role::kLeader && (group_of[a] >= 0 || scene.trajectory_->is_translation())) {
       // leaders start on their reference (Assumption 2): hand point moving at v0, no turn
-      const Vec2 body = Heading(agent.initial.psi).ToBody(group_of[a] ? group_of[a]->v0 : scene.v0_);
+      const Vec2 v0 = group_of[a] >= 0 ? scene.leader_groups_[static_cast<size_t>(group_of[a])].v0 : scene.v0_;
+      const Vec2 body = Heading(agent.initial.psi).ToBody(v0);
       agent.initial.u = body.x();
       agent.initial.v = body.y();
       agent.initial.r = 0;
@@ -1657,14 +1656,12 @@ void Scene::Loader::Formation() {
   if (!scene.leader_groups_.empty()) {
     std::map<int, std::pair<int, std::string>> part_group;  // part -> a leader and its group ("" for none)
     for (int a : leaders) {
-      std::string group;
-      for (const LeaderGroup& g : scene.leader_groups_) {
-        if (std::find(g.leaders.begin(), g.leaders.end(), a) != g.leaders.end()) group = g.name;
-      }
+      const int g = group_of[static_cast<size_t>(a)];
+      const std::string group = g >= 0 ? scene.leader_groups_[static_cast<size_t>(g)].name : "";
       const int part = scene.formation_->PartOf()[static_cast<size_t>(a)];
       const auto [it, first] = part_group.emplace(part, std::make_pair(a, group));
       if (!first && it->second.second != group) {
-        auto said = [](const std::string& g) { return g.empty() ? std::string("the scene's path") : "leader group '" + g + "'"; };
+        auto said = [](const std::string& name) { return name.empty() ? std::string("the scene's path") : "leader group '" + name + "'"; };
         custom.Fail("custom tuples 'flotilla/triangle...'",
                     "triangles join leader '" + scene.vessels_[static_cast<size_t>(it->second.first)].name + "' (" +
                         said(it->second.second) + ") and leader '" + scene.vessels_[static_cast<size_t>(a)].name + "' (" +
