@@ -1,7 +1,7 @@
-add_library(flotilla_app_lib STATIC run.cc)
+add_library(flotilla_app_lib STATIC run.cc outputs.cc)
 target_include_directories(flotilla_app_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(flotilla_app_lib PRIVATE FLOTILLA_VERSION="${PROJECT_VERSION}")
-target_link_libraries(flotilla_app_lib PUBLIC flotilla_reports flotilla_scene flotilla_sim flotilla_render_api flotilla_figures flotilla_study nlohmann_json::nlohmann_json)
+target_link_libraries(flotilla_app_lib PUBLIC flotilla_reports flotilla_scene flotilla_sim flotilla_render_api flotilla_figures flotilla_replay flotilla_study nlohmann_json::nlohmann_json)
 flotilla_warnings(flotilla_app_lib)
 
 add_executable(flotilla main.cc)

@@ -177,6 +177,8 @@ int main(int argc, char** argv) {
   AddOverrides(run, &run_command.overrides, true);
   AddLawLibraries(run, &law_libraries, &run_command.load);
   run->add_flag("--video", run_command.video, "also write DIR/video.mp4 (H.264, yuv420p)");
+  bool no_replay = false;
+  run->add_flag("--no-replay", no_replay, "skip DIR/replay.html (the run in a browser)");
   run->add_flag("--mcap", run_command.mcap,
                 "also write DIR/run.mcap for Foxglove or Lichtblick (JSON messages, Foxglove's schemas; not with checkpoints)");
   bool no_plots = false;
@@ -220,6 +222,23 @@ int main(int argc, char** argv) {
   plot->add_option("dirs", plot_command.dirs, "run directories")->required();
   plot->add_option("--out", plot_command.out, "where the figures go (default: DIR for one run, else .)");
   plot->add_option("--figures", plot_command.formats, "formats, from png, svg, pdf (default png)");
+
+  flotilla::RunFilesCommand replay_command;
+  CLI::App* replay = app.add_subcommand(
+      "replay", "Write DIR/replay.html again from a finished run's files (DIR/trajectory.csv, DIR/summary.json and the scene "
+                "the summary names, as it was): one page that opens from disk in a browser, offline.");
+  replay->add_option("dir", replay_command.dir, "a finished run's directory")->required();
+  replay->add_option("--scene", replay_command.scene, "the run's scene file, when it is not where the summary says");
+  AddLawLibraries(replay, &law_libraries, &replay_command.load);
+
+  flotilla::RunFilesCommand export_command;
+  CLI::App* export_ = app.add_subcommand(
+      "export", "Write a finished run's files in another format: --mcap writes DIR/run.mcap (Foxglove, Lichtblick), "
+                "the same as flotilla run --mcap would have.");
+  export_->add_option("dir", export_command.dir, "a finished run's directory")->required();
+  export_->add_flag("--mcap", export_command.mcap, "write DIR/run.mcap")->required();
+  export_->add_option("--scene", export_command.scene, "the run's scene file, when it is not where the summary says");
+  AddLawLibraries(export_, &law_libraries, &export_command.load);
 
   flotilla::CompareCommand compare_command;
   CLI::App* compare = app.add_subcommand(
@@ -295,12 +314,15 @@ int main(int argc, char** argv) {
         return static_cast<int>(CLI::ExitCodes::RequiredError);
       }
       run_command.plots = !no_plots;
+      run_command.replay = !no_replay;
       run_command.figure_formats = flotilla::ParseFigureFormats(figure_formats);
       return CheckedExit(flotilla::Run(run_command));
     }
     if (settings->parsed()) return CheckedExit(flotilla::PrintSettings(settings_json));
     if (law_info->parsed()) return CheckedExit(flotilla::PrintLawInfo(law_info_name, law_info_json));
     if (plot->parsed()) return CheckedExit(flotilla::Plot(plot_command));
+    if (replay->parsed()) return CheckedExit(flotilla::Replay(replay_command));
+    if (export_->parsed()) return CheckedExit(flotilla::Export(export_command));
     if (compare->parsed()) return CheckedExit(flotilla::Compare(compare_command));
     if (sweep->parsed()) {
       sweep_command.plots = !no_sweep_plots;

@@ -24,6 +24,7 @@
 #include "flotilla/law_registry.h"
 #include "flotilla/mcap_sink.h"
 #include "flotilla/output_file.h"
+#include "flotilla/replay.h"
 #include "flotilla/settings.h"
 #include "flotilla/sweep.h"
 
@@ -73,7 +74,7 @@ const char* SignalName(int signal) {
 // the files a run may write, the summary first: an earlier run's are removed before a new one
 // starts, and a summary must never outlive the files it describes
 const std::vector<std::string> kRunOutputs = [] {
-  std::vector<std::string> names = {"summary.json", "trajectory.csv", "video.mp4", "run.mcap", "trajectory.csv.part", "checkpoint.bin"};
+  std::vector<std::string> names = {"summary.json", "trajectory.csv", "video.mp4", "run.mcap", "replay.html", "trajectory.csv.part", "checkpoint.bin"};
   for (const std::string& f : AllFigureFileNames()) names.push_back(f);
   return names;
 }();
@@ -322,6 +323,7 @@ int Run(const RunCommand& command) {
   std::vector<std::string> names = {"summary.json", "trajectory.csv"};  // the files it may write
   if (command.video) names.push_back("video.mp4");
   names.push_back("run.mcap");  // never an earlier run's beside this one's summary
+  names.push_back("replay.html");
   if (command.mcap && checkpoint_every > 0) {
     throw std::invalid_argument("--mcap with --checkpoint-every or --resume: a run.mcap cannot be resumed yet");
   }
@@ -477,6 +479,19 @@ int Run(const RunCommand& command) {
                  },
                  false, "while the figures were drawn"});
   }
+  // the replay page from the CSV as written, as `flotilla replay` makes it
+  std::unique_ptr<OutputFile> replay;
+  if (command.replay) {
+    outputs.Add({nullptr,
+                 [&] {
+                   try {
+                     replay = WriteReplay(out.File("replay.html"), scene, summary_json, csv.temporary_path());
+                   } catch (const ReplayError& e) {
+                     throw OutputError(out.File("replay.html") + ": " + e.what());
+                   }
+                 },
+                 [&replay] { replay->Commit(); }, false, "while the replay was written"});
+  }
   OutputFile summary(out.File("summary.json"));
   outputs.Add({nullptr,
                [&] {
@@ -491,6 +506,7 @@ int Run(const RunCommand& command) {
   std::printf("wrote %s\n", csv.path().c_str());
   if (video) std::printf("wrote %s (%ld frames)\n", out.File("video.mp4").c_str(), video->frames());
   if (mcap) std::printf("wrote %s\n", out.File("run.mcap").c_str());
+  if (replay) std::printf("wrote %s\n", replay->path().c_str());
   if (!figures.empty()) std::printf("wrote %s\n", FileList(figures).c_str());
   std::printf("wrote %s\n", summary.path().c_str());
   if (!figures_failed.empty()) {

@@ -44,6 +44,7 @@ struct RunCommand {
   Overrides overrides;
   bool video = false;
   bool mcap = false;  // DIR/run.mcap (mcap_sink.h)
+  bool replay = true;  // DIR/replay.html (replay.h)
   bool plots = true;
   std::vector<std::string> figure_formats = {"png"};  // ParseFigureFormats'
   VideoSettings video_settings;
@@ -69,6 +70,17 @@ struct PlotCommand {
   std::string formats = "png";
 };
 int Plot(const PlotCommand& command);
+
+// `flotilla replay DIR`: DIR/replay.html from a finished run's files; `flotilla export DIR
+// --mcap`: DIR/run.mcap from them. The scene is the one the summary names (or `scene`), checked
+// to be that file as it was.
+struct RunFilesCommand {
+  std::string dir, scene;
+  LoadOptions load;
+  bool mcap = false;
+};
+int Replay(const RunFilesCommand& command);
+int Export(const RunFilesCommand& command);
 
 struct CompareCommand {
   std::string scene;

@@ -28,3 +28,20 @@ add_library(flotilla_figures figures/figures.cc)
 target_include_directories(flotilla_figures PUBLIC figures/include)
 target_link_libraries(flotilla_figures PUBLIC nlohmann_json::nlohmann_json)
 flotilla_warnings(flotilla_figures)
+
+# the replay and report pages: web/src bundled by esbuild (web/node_modules, npm ci) into one
+# template each, embedded in the binary
+find_program(FLOTILLA_NODE node)
+set(FLOTILLA_WEB ${CMAKE_SOURCE_DIR}/web)
+if(NOT FLOTILLA_NODE OR NOT EXISTS ${FLOTILLA_WEB}/node_modules/esbuild/package.json OR NOT EXISTS ${FLOTILLA_WEB}/node_modules/uplot/package.json)
+  message(FATAL_ERROR "the replay and report pages need node and web/node_modules (esbuild, uPlot): run scripts/setup, or (cd web && npm ci)")
+endif()
+file(GLOB_RECURSE FLOTILLA_WEB_SOURCES CONFIGURE_DEPENDS ${FLOTILLA_WEB}/src/*)
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/web/pages.cc
+                   COMMAND ${FLOTILLA_NODE} ${FLOTILLA_WEB}/build.mjs ${CMAKE_BINARY_DIR}/web/pages.cc ${CMAKE_BINARY_DIR}/web
+                   DEPENDS ${FLOTILLA_WEB_SOURCES} ${FLOTILLA_WEB}/build.mjs ${FLOTILLA_WEB}/package-lock.json
+                   COMMENT "Bundling the replay and report pages (esbuild)" VERBATIM)
+add_library(flotilla_replay replay/replay.cc ${CMAKE_BINARY_DIR}/web/pages.cc)
+target_include_directories(flotilla_replay PUBLIC replay/include)
+target_link_libraries(flotilla_replay PUBLIC flotilla_sim flotilla_io nlohmann_json::nlohmann_json)
+flotilla_warnings(flotilla_replay)

@@ -1,4 +1,4 @@
-add_library(flotilla_sim simulation.cc mujoco_simulation.cc runner.cc checkpoint.cc settings.cc run_session.cc mcap_sink.cc)
+add_library(flotilla_sim simulation.cc mujoco_simulation.cc runner.cc checkpoint.cc settings.cc run_session.cc mcap_sink.cc trajectory_reader.cc)
 target_include_directories(flotilla_sim PUBLIC include)
 target_link_libraries(flotilla_sim PUBLIC flotilla_scene flotilla_controllers flotilla_analytic flotilla_hydrodynamics flotilla_io)
 flotilla_warnings(flotilla_sim)

@@ -16,6 +16,8 @@
 #include <stdexcept>
 
 #include "flotilla/fleet_footprints.h"
+#include "flotilla/trajectory_reader.h"
+#include "flotilla/trajectory_reader.h"
 
 namespace flotilla {
 
@@ -29,6 +31,8 @@ std::string CsvField(const std::string& text) {
 namespace {
 constexpr const char* kCsvHeader = "t,agent,role,x,y,psi,u,v,r,hx,hy,hx_des,hy_des,error,F,T,shape_error,gamma,F_saturated,T_saturated,separation,clearance\n";
 }  // namespace
+
+const char* TrajectoryCsvHeader() { return kCsvHeader; }
 
 void CsvTrajectoryWriter::Prepare(const Scene& scene) {
   for (const Agent& a : scene.agents()) prefixes_.push_back("," + CsvField(a.name) + "," + ToString(a.role) + ",");

@@ -1,0 +1,287 @@
+#include "flotilla/replay.h"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "flotilla/footprint.h"
+#include "flotilla/trajectory_reader.h"
+
+namespace flotilla {
+namespace web {
+extern const unsigned char kReplayPage[];
+extern const std::size_t kReplayPageSize;
+}  // namespace web
+
+namespace {
+
+constexpr const char* kPayload = "<!--FLOTILLA_PAYLOAD-->";
+constexpr size_t kChunk = 3 << 21;  // bytes per base64 chunk: whole groups of three
+
+void Base64(std::string_view in, std::string* out) {
+  static const char* kDigits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  out->clear();
+  out->reserve((in.size() + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 3 <= in.size(); i += 3) {
+    const uint32_t v = (uint32_t(uint8_t(in[i])) << 16) | (uint32_t(uint8_t(in[i + 1])) << 8) | uint8_t(in[i + 2]);
+    for (int s = 18; s >= 0; s -= 6) out->push_back(kDigits[(v >> s) & 63]);
+  }
+  if (i < in.size()) {
+    uint32_t v = uint32_t(uint8_t(in[i])) << 16;
+    if (i + 1 < in.size()) v |= uint32_t(uint8_t(in[i + 1])) << 8;
+    out->push_back(kDigits[(v >> 18) & 63]);
+    out->push_back(kDigits[(v >> 12) & 63]);
+    out->push_back(i + 1 < in.size() ? kDigits[(v >> 6) & 63] : '=');
+    out->push_back('=');
+  }
+}
+
+// JSON inside a <script>: no "</script>" can end it early
+std::string ScriptJson(const nlohmann::json& j) {
+  std::string text = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), out;
+  out.reserve(text.size());
+  for (char c : text) {
+    if (c == '<') {
+      out += "\\u003c";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+nlohmann::json Points(const std::vector<Eigen::Vector2d>& outline) {
+  nlohmann::json points = nlohmann::json::array();
+  for (const Eigen::Vector2d& q : outline) points.push_back({q.x(), q.y()});
+  return points;
+}
+
+std::string Num(double x) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.9g", x);
+  return text;
+}
+
+template <typename T>
+void Append(std::string* bytes, const std::vector<T>& values) {
+  bytes->append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T));
+}
+
+}  // namespace
+
+std::string ReplayTemplate() { return std::string(reinterpret_cast<const char*>(web::kReplayPage), web::kReplayPageSize); }
+
+std::unique_ptr<OutputFile> WriteReplay(const std::string& path, const Scene& scene, const nlohmann::json& summary,
+                                        const std::string& csv_path, const ReplayOptions& options) {
+  const size_t n = scene.agents().size();
+  std::vector<std::string> names;
+  std::vector<Role> roles;
+  for (const Agent& a : scene.agents()) {
+    names.push_back(a.name);
+    roles.push_back(a.role);
+  }
+  double duration = 0, period = 0;
+  std::string law, status;
+  try {
+    const nlohmann::json& agents = summary.at("agents");
+    if (agents.size() != n) {
+      throw ReplayError("the summary has " + std::to_string(agents.size()) + " agents, the scene " + scene.path() + " " + std::to_string(n));
+    }
+    for (size_t a = 0; a < n; ++a) {
+      if (agents[a].at("name").get<std::string>() != names[a]) {
+        throw ReplayError("the summary's agent " + std::to_string(a) + " is '" + agents[a].at("name").get<std::string>() + "', the scene's '" +
+                          names[a] + "': they are not of one run");
+      }
+    }
+    duration = summary.at("duration").get<double>();
+    period = summary.at("sample_period").get<double>();
+    law = summary.at("law").get<std::string>();
+    status = summary.at("status").get<std::string>();
+  } catch (const nlohmann::json::exception& e) {
+    throw ReplayError(std::string("the summary is not a run's (") + e.what() + ")");
+  }
+  if (!std::isfinite(duration) || duration < 0 || !std::isfinite(period) || period <= 0) {
+    throw ReplayError("the summary's duration " + Num(duration) + " s or sample period " + Num(period) + " s is not a run's");
+  }
+
+  // every sample fits unless the page would pass max_values: then every stride-th (and the last)
+  const bool actuated = scene.has_actuators();
+  const size_t channels = 11 + (actuated ? 2 : 0);
+  const double expected = std::floor(duration / period + 1e-9) + 1;
+  const double budget = static_cast<double>(std::max<size_t>(options.max_values, 1));
+  const size_t stride = std::max<size_t>(1, static_cast<size_t>(std::ceil(expected * static_cast<double>(n * channels) / budget)));
+
+  TrajectoryReader reader(csv_path, names, roles);
+  TrajectorySample sample, last;
+  std::vector<double> t;
+  std::vector<float> shape, separation, clearance;
+  std::vector<std::vector<float>> agent(channels);
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();
+  bool gamma = false;
+  long read = 0;
+  auto keep = [&](const TrajectorySample& s) {
+    t.push_back(s.t);
+    shape.push_back(static_cast<float>(s.shape_error));
+    separation.push_back(static_cast<float>(s.separation));
+    clearance.push_back(static_cast<float>(s.clearance));
+    for (const AgentSample& a : s.agents) {
+      const AgentMotion& m = a.motion;
+      const double values[13] = {m.x - origin.x(), m.y - origin.y(), m.psi, m.hand_point.x() - origin.x(), m.hand_point.y() - origin.y(),
+                                 a.desired.x() - origin.x(), a.desired.y() - origin.y(), a.error, a.input.F, a.input.T,
+                                 a.gamma ? *a.gamma : std::nan(""), a.F_saturated ? 1.0 : 0.0, a.T_saturated ? 1.0 : 0.0};
+      for (size_t c = 0; c < channels; ++c) agent[c].push_back(static_cast<float>(values[c]));
+      gamma = gamma || a.gamma.has_value();
+    }
+  };
+  bool kept_last = false;
+  while (reader.Next(&sample)) {
+    if (read == 0) {
+      // float32 about the fleet's start: centimetres stay exact far from the world's origin
+      for (const AgentSample& a : sample.agents) origin += a.motion.hand_point / static_cast<double>(n);
+      origin = origin.array().round();
+    }
+    kept_last = read % static_cast<long>(stride) == 0;
+    if (kept_last) keep(sample);
+    std::swap(last, sample);
+    ++read;
+  }
+  if (read == 0) throw ReplayError(csv_path + ": no samples");
+  if (!kept_last) keep(last);
+  // a CSV cut at a line break between samples ends before the run did
+  if (last.t < duration - 0.5 * period) {
+    throw ReplayError(csv_path + ": its samples end at t = " + Num(last.t) + " s, the summary's run at " + Num(duration) +
+                      " s: the file is truncated");
+  }
+  if (last.t > duration + 0.5 * period) {
+    throw ReplayError(csv_path + ": its samples go on to t = " + Num(last.t) + " s, past the summary's run (" + Num(duration) +
+                      " s): they are not of one run");
+  }
+
+  nlohmann::json meta;
+  meta["format"] = "flotilla-replay";
+  meta["version"] = 1;
+  meta["title"] = options.title.empty() ? std::filesystem::path(scene.path()).filename().string() : options.title;
+  meta["scene"] = summary.value("scene", scene.path());
+  meta["law"] = law;
+  meta["status"] = status;
+  meta["samples"] = t.size();
+  meta["csv_samples"] = read;
+  meta["stride"] = stride;
+  meta["origin"] = {origin.x(), origin.y()};
+  nlohmann::json agents = nlohmann::json::array();
+  for (size_t a = 0; a < n; ++a) {
+    agents.push_back({{"name", names[a]}, {"role", ToString(roles[a])}, {"hull", Points(Outline(PlacedFootprint(scene.footprint(a), 0, 0, 0.0), 24))}});
+  }
+  meta["agents"] = agents;
+  nlohmann::json triangles = nlohmann::json::array();
+  for (const Triangle& tri : scene.formation().triangles()) triangles.push_back({tri.i, tri.j, tri.k});
+  meta["triangles"] = triangles;
+  nlohmann::json obstacles = nlohmann::json::array();
+  std::map<std::string, int> index;
+  for (size_t a = 0; a < n; ++a) index[names[a]] = static_cast<int>(a);
+  for (const Scene::Obstacle& o : scene.obstacles()) {
+    index[o.name] = static_cast<int>(n + obstacles.size());
+    obstacles.push_back({{"name", o.name}, {"outline", Points(Outline(PlacedFootprint(o.footprint, 0, 0, 0.0)))}});
+  }
+  meta["obstacles"] = obstacles;
+  nlohmann::json collisions = nlohmann::json::array();
+  if (summary.contains("safety") && summary["safety"].contains("events")) {
+    try {
+      for (const nlohmann::json& e : summary["safety"]["events"]) {
+        const auto between = e.at("between").get<std::vector<std::string>>();
+        if (between.size() != 2 || !index.count(between[0]) || !index.count(between[1])) {
+          throw ReplayError("the summary's collision " + e.dump() + " names no pair of the scene's agents and obstacles");
+        }
+        collisions.push_back({{"a", index[between[0]]}, {"b", index[between[1]]}, {"start", e.at("start")}, {"end", e.at("end")}});
+      }
+    } catch (const nlohmann::json::exception& e) {
+      throw ReplayError(std::string("the summary's safety events are not a run's (") + e.what() + ")");
+    }
+  }
+  meta["collisions"] = collisions;
+  std::vector<std::string> names_of = {"x", "y", "psi", "hx", "hy", "hx_des", "hy_des", "error", "F", "T", "gamma", "F_saturated", "T_saturated"};
+  names_of.resize(channels);
+  if (!gamma) {  // no γ in the run: its channel would be all NaN
+    agent.erase(agent.begin() + 10);
+    names_of.erase(names_of.begin() + 10);
+  }
+  meta["channels"] = names_of;
+  meta["frame_channels"] = {"shape_error", "separation", "clearance"};
+
+  std::string bytes;
+  Append(&bytes, t);
+  Append(&bytes, shape);
+  Append(&bytes, separation);
+  Append(&bytes, clearance);
+  for (const std::vector<float>& c : agent) Append(&bytes, c);
+  meta["bytes"] = bytes.size();
+
+  const std::string page = ReplayTemplate();
+  const size_t at = page.find(kPayload);
+  if (at == std::string::npos) throw std::logic_error("the replay template has no payload marker");
+  auto file = std::make_unique<OutputFile>(path);
+  file->Write(std::string_view(page).substr(0, at));
+  file->Write("<script id=\"flotilla-meta\" type=\"application/json\">" + ScriptJson(meta) + "</script>\n");
+  std::string text;
+  for (size_t from = 0; from < bytes.size(); from += kChunk) {
+    Base64(std::string_view(bytes).substr(from, kChunk), &text);
+    file->Write("<script class=\"flotilla-data\" type=\"application/octet-stream\">");
+    file->Write(text);
+    file->Write("</script>\n");
+  }
+  file->Write(std::string_view(page).substr(at + std::strlen(kPayload)));
+  file->Close();
+  return file;
+}
+
+RunFiles ReadRunFiles(const std::string& dir, const std::string& scene_path, const LoadOptions& load) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw ReplayError(dir + (fs::exists(fs::symlink_status(dir, ec)) ? ": not a directory" : ": no such directory"));
+  RunFiles run;
+  run.csv_path = (fs::path(dir) / "trajectory.csv").string();
+  run.summary_path = (fs::path(dir) / "summary.json").string();
+  for (const std::string& f : {run.summary_path, run.csv_path}) {
+    struct stat st;
+    if (stat(f.c_str(), &st) != 0) {
+      throw ReplayError(dir + " is not a finished run's directory: it has no " + fs::path(f).filename().string() +
+                        (f == run.summary_path ? " (a run writes it last, when it completes)" : ""));
+    }
+    if (!S_ISREG(st.st_mode)) throw ReplayError(f + " is not a regular file");
+  }
+  std::ifstream in(run.summary_path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (!in && !in.eof()) throw ReplayError(run.summary_path + ": cannot read it");
+  try {
+    run.summary = nlohmann::json::parse(text.str());
+  } catch (const nlohmann::json::exception& e) {
+    throw ReplayError(run.summary_path + ": not JSON (" + e.what() + ")");
+  }
+  std::string scene_file = scene_path, fnv;
+  try {
+    if (scene_file.empty()) scene_file = run.summary.at("scene").get<std::string>();
+    fnv = run.summary.at("scene_fnv1a64").get<std::string>();
+  } catch (const nlohmann::json::exception& e) {
+    throw ReplayError(run.summary_path + ": not a run's summary (" + e.what() + ")");
+  }
+  try {
+    run.scene = std::make_unique<Scene>(Scene::Load(scene_file, {}, load));
+  } catch (const std::exception& e) {
+    throw ReplayError(std::string("the run's scene cannot be loaded (") + e.what() + "); give it with --scene FILE");
+  }
+  if (run.scene->fnv1a64() != fnv) {
+    throw ReplayError(run.summary_path + ": the run's scene was of FNV-1a " + fnv + "; '" + scene_file + "' (FNV-1a " + run.scene->fnv1a64() +
+                      ") is not that file as it was: it has changed since the run, or is another scene (--scene FILE gives the run's)");
+  }
+  return run;
+}
+
+}  // namespace flotilla

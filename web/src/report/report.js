@@ -1,0 +1,3 @@
+// report.html: placeholder, filled in below
+import { readMeta, showError } from '../common/data.js';
+try { readMeta(); } catch (e) { showError(e.message); }
