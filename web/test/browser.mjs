@@ -43,12 +43,12 @@ export function readCsv(path) {
   });
 }
 
-// a screenshot (device scale 1) as pixels: at(x, y) in css px gives [r, g, b]; decoded in a page
-// of its own, so that the page under test sees no data: request
-export async function pixels(page) {
+// a screenshot (device scale 1): the [r, g, b] at each of `points` (css px) and the number of
+// distinct colours; decoded in a page of its own, so that the page under test sees no data: request
+export async function pixels(page, points) {
   const png = await page.screenshot({ encoding: 'base64' });
   const decoder = await page.browser().newPage();
-  const rgba = await decoder.evaluate(async (b64) => {
+  const result = await decoder.evaluate(async (b64, points) => {
     const img = new Image();
     img.src = 'data:image/png;base64,' + b64;
     await img.decode();
@@ -57,18 +57,14 @@ export async function pixels(page) {
     c.height = img.height;
     const g = c.getContext('2d');
     g.drawImage(img, 0, 0);
-    return { w: img.width, h: img.height, data: Array.from(g.getImageData(0, 0, img.width, img.height).data) };
-  }, png);
+    const d = g.getImageData(0, 0, img.width, img.height).data;
+    const seen = new Set();
+    for (let i = 0; i < d.length; i += 4 * 7) seen.add((d[i] << 16) | (d[i + 1] << 8) | d[i + 2]);
+    const at = points.map(([x, y]) => { const i = 4 * (Math.round(y) * img.width + Math.round(x)); return [d[i], d[i + 1], d[i + 2]]; });
+    return { at, distinct: seen.size };
+  }, png, points);
   await decoder.close();
-  return {
-    at: (x, y) => {
-      const i = 4 * (Math.round(y) * rgba.w + Math.round(x));
-      return [rgba.data[i], rgba.data[i + 1], rgba.data[i + 2]];
-    },
-    distinct: () => new Set(rgba.data.filter((_, i) => i % 4 === 0).map((v, i) => v * 65536 + rgba.data[4 * i + 1] * 256 + rgba.data[4 * i + 2])).size,
-    w: rgba.w,
-    h: rgba.h,
-  };
+  return result;
 }
 
 export function near(rgb, hex, tolerance = 40) {

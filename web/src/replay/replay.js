@@ -498,6 +498,7 @@ function main() {
       selected: state.selected >= 0 ? meta.agents[state.selected].name : null, follow: state.follow }),
     view: () => ({ cx: view.cx + ox, cy: view.cy + oy, scale: view.scale, width: view.w, height: view.h }),
     toScreen: (x, y) => [sx(x - ox), sy(y - oy)],  // world m to css px of the canvas
+    setView: (cx, cy, scale) => { view.cx = cx - ox; view.cy = cy - oy; view.scale = scale; state.follow = false; draw(); },
     drawn: () => meta.agents.map((a, i) => ({ name: a.name, x: drawnXY[2 * i], y: drawnXY[2 * i + 1] })),
     seekSample: (k) => { seekSample(k); draw(); },
     seekTime: (time) => { seekTime(time); draw(); },
