@@ -25,6 +25,7 @@
 #include "flotilla/mcap_sink.h"
 #include "flotilla/output_file.h"
 #include "flotilla/replay.h"
+#include "flotilla/report.h"
 #include "flotilla/settings.h"
 #include "flotilla/sweep.h"
 
@@ -723,6 +724,11 @@ int Sweep(const SweepCommand& command) {
     return exit_status::kCompleted;
   }
   std::printf("wrote %s/results.csv and %s/study.json\n", command.out.c_str(), command.out.c_str());
+  {
+    std::unique_ptr<OutputFile> report = WriteStudyReport(command.out);
+    report->Commit();
+    std::printf("wrote %s\n", report->path().c_str());
+  }
   if (command.plots) {
     const std::string plots = StudyPlots(command.out);
     if (!plots.empty()) {

@@ -1,6 +1,6 @@
 add_library(flotilla_study study.cc sweep.cc)
 target_include_directories(flotilla_study PUBLIC include)
-target_link_libraries(flotilla_study PUBLIC flotilla_sim flotilla_render_api flotilla_io PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(flotilla_study PUBLIC flotilla_sim flotilla_render_api flotilla_io PRIVATE flotilla_reports flotilla_replay nlohmann_json::nlohmann_json)
 target_compile_definitions(flotilla_study PRIVATE FLOTILLA_VERSION="${PROJECT_VERSION}"
                            FLOTILLA_PYTHON="${Python3_EXECUTABLE}" FLOTILLA_PYTHON_DIR="${CMAKE_BINARY_DIR}/python")
 flotilla_warnings(flotilla_study)

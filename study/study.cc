@@ -22,6 +22,8 @@
 #include "flotilla/current.h"
 #include "flotilla/hash.h"
 #include "flotilla/render_api.h"
+#include "flotilla/replay.h"
+#include "flotilla/summary.h"
 #include "flotilla/settings.h"
 #include "flotilla/law_registry.h"
 
@@ -656,6 +658,13 @@ StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, c
     if (result.status == RunResult::Status::kCompleted || result.status == RunResult::Status::kCollided) {
       outputs.Finish({});
       outputs.Commit();
+      if (csv) {  // the saved run as a replay, which the study's report links to
+        try {
+          WriteReplay(save_dir + "/replay.html", *scene, SummaryJson(*scene, settings, result, scene_path_), csv->path())->Commit();
+        } catch (const ReplayError& e) {
+          throw OutputError(save_dir + "/replay.html: " + e.what());
+        }
+      }
     } else if (result.status == RunResult::Status::kDiverged) {
       outputs.Commit(/*stopped=*/true);
     }

@@ -123,7 +123,10 @@ void SweepDirectory::RemoveEarlierStudy(bool has_meta) {
       const json& save = j.at("study").value("save", json::object());
       for (const auto& [key, file] : {std::pair{"csv", "trajectory.csv"}, {"video", "video.mp4"}}) {
         for (const json& i : save.value(key, json::array())) {
-          if (i.is_number_integer() && i.get<long>() >= 0 && i.get<long>() < runs) saved[std::to_string(i.get<long>())].insert(file);
+          if (i.is_number_integer() && i.get<long>() >= 0 && i.get<long>() < runs) {
+            saved[std::to_string(i.get<long>())].insert(file);
+            if (std::string(key) == "csv") saved[std::to_string(i.get<long>())].insert("replay.html");  // with its CSV
+          }
         }
       }
     } catch (const std::exception&) {
@@ -136,7 +139,7 @@ void SweepDirectory::RemoveEarlierStudy(bool has_meta) {
     }
   }
   if (runs < 0) {
-    for (const char* name : {"study.json", "results.csv", kJournal, "runs", "plots"}) {
+    for (const char* name : {"study.json", "results.csv", "report.html", kJournal, "runs", "plots"}) {
       struct stat st;
       if (lstat(File(name).c_str(), &st) != 0) continue;
       throw OutputError("--restart: '" + path_ + "' holds no study (" +
@@ -145,7 +148,7 @@ void SweepDirectory::RemoveEarlierStudy(bool has_meta) {
                         "another directory");
     }
   }
-  for (const char* name : {"study.json", "results.csv", kJournal}) RemoveOwnFile(File(name));
+  for (const char* name : {"study.json", "results.csv", "report.html", kJournal}) RemoveOwnFile(File(name));
   // what Execute saves for a run, and what study_plots.py draws
   std::vector<std::string> kept;
   RemoveStudyFiles(File("runs"), {}, saved, &kept);
@@ -167,7 +170,7 @@ void SweepDirectory::RemoveEarlierStudy(bool has_meta) {
 SweepDirectory::SweepDirectory(const Study& study, const std::string& path, bool restart, bool instant)
     : study_(study), path_(path), directory_(path), fingerprint_(study.fingerprint() + (instant ? "-instant" : "")) {
   // what the study writes must be replaceable before any run, not only at the end
-  for (const char* name : {"study.json", "results.csv", kJournal}) CheckReplaceable(File(name));
+  for (const char* name : {"study.json", "results.csv", "report.html", kJournal}) CheckReplaceable(File(name));
   const std::string meta = File("study.json"), journal = File(kJournal);
   struct stat st;
   const bool has_meta = stat(meta.c_str(), &st) == 0, has_journal = stat(journal.c_str(), &st) == 0;
@@ -187,7 +190,7 @@ SweepDirectory::SweepDirectory(const Study& study, const std::string& path, bool
   }
   if (!restart && !has_meta && !has_journal) {
     // a new study here: a folder that already holds what a study writes is the user's, not ours
-    for (const char* name : {"results.csv", "runs", "plots"}) {
+    for (const char* name : {"results.csv", "report.html", "runs", "plots"}) {
       if (lstat(File(name).c_str(), &st) == 0) {
         throw OutputError("'" + path + "' holds no study, yet it has '" + File(name) + "', which a study writes: use "
                           "another directory (or remove it yourself)");
@@ -204,7 +207,8 @@ SweepDirectory::SweepDirectory(const Study& study, const std::string& path, bool
   }
   if (restart || !has_journal) {
     // a study starting afresh replaces no file of the user's where it saves a run
-    for (const auto& [list, file] : {std::pair{&study.save_csv(), "trajectory.csv"}, {&study.save_video(), "video.mp4"}}) {
+    for (const auto& [list, file] : {std::pair{&study.save_csv(), "trajectory.csv"}, {&study.save_csv(), "replay.html"},
+                                     {&study.save_video(), "video.mp4"}}) {
       for (long i : *list) {
         const std::string saved = File("runs/" + std::to_string(i) + "/" + file);
         if (lstat(saved.c_str(), &st) == 0) {

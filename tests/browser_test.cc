@@ -58,5 +58,26 @@ TEST(Browser, TheReplayShowsWhatTheCsvSays) {
   std::printf("%s", r.out.c_str());
 }
 
+// a small study of the paper's scene: a grid and random starts, two runs saved
+TEST(Browser, TheStudyReportListsEveryRunAsResultsCsvHasIt) {
+  REQUIRE_BROWSER();
+  const std::string dir = Temp("report");
+  const std::string study = dir + "/study.json";
+  FILE* f = std::fopen(study.c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  std::fprintf(f, R"({"scene": "%s/scenes/paper_four_usv.xml", "seed": 7, "duration": 4, "settings": {"law": "no-velocity"},
+  "grid": [{"parameter": "gamma", "values": [0, 1, 2]}], "samples": 3,
+  "random": [{"parameter": "usv3/initial_offset", "distribution": "uniform", "low": [-3, -3, -30], "high": [3, 3, 30]}],
+  "converged_below": 0.5, "metrics": ["converged", "final_error_max", "closest_approach"], "save": {"csv": [0, 4]}})",
+               testing::SourceDir().c_str());
+  ASSERT_EQ(std::fclose(f), 0);
+  const testing::ShellResult sweep = testing::RunShell(std::string(FLOTILLA_BINARY) + " sweep " + study + " --no-plots --threads 2 --out " + dir + "/out");
+  ASSERT_EQ(sweep.exit_code, 0) << sweep.out;
+  ASSERT_TRUE(fs::exists(dir + "/out/runs/4/replay.html"));
+  const testing::ShellResult r = testing::RunShell("node " + testing::SourceDir() + "/web/test/report_test.mjs " + dir + "/out");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  std::printf("%s", r.out.c_str());
+}
+
 }  // namespace
 }  // namespace flotilla

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flotilla/replay.h"
+#include "flotilla/report.h"
 #include "flotilla/runner.h"
 #include "flotilla/trajectory_reader.h"
 #include "test_support.h"
@@ -309,6 +310,40 @@ TEST(Replay, ExportWritesTheMcapTheReferenceReaderAccepts) {
   EXPECT_EQ(check.exit_code, 0) << check.out;
   // the same records as the run's own: only the turned frames' quaternions, from ψ to 9 digits, may differ
   EXPECT_EQ(fs::file_size(dir + "/run.mcap") / 1000, fs::file_size(dir + "/../during.mcap") / 1000);
+}
+
+TEST(StudyReport, IsWrittenWithTheStudyAndRefusesFilesThatAreNotAFinishedStudys) {
+  const std::string dir = Temp("report");
+  Write(dir + "/study.json", "{\"scene\": \"" + testing::SourceDir() + "/scenes/paper_four_usv.xml\", \"duration\": 1, "
+        "\"grid\": [{\"parameter\": \"gamma\", \"values\": [0, 2]}], \"metrics\": [\"converged\"], \"save\": {\"csv\": [1]}}");
+  const testing::ShellResult r = testing::RunShell(Binary() + " sweep " + dir + "/study.json --no-plots --out " + dir + "/out");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const std::string out = dir + "/out";
+  const std::string page = Read(out + "/report.html");
+  EXPECT_NE(page.find("\"runs/1/replay.html\""), std::string::npos);  // the saved run's replay, linked
+  EXPECT_EQ(page.find("\"runs/0/replay.html\""), std::string::npos);
+  EXPECT_TRUE(fs::exists(out + "/runs/1/replay.html"));
+  // --restart removes the report and the saved run's replay with the rest of the study
+  const testing::ShellResult again = testing::RunShell(Binary() + " sweep " + dir + "/study.json --no-plots --restart --out " + out);
+  EXPECT_EQ(again.exit_code, 0) << again.out;
+  EXPECT_EQ(again.out.find("kept what a study does not write"), std::string::npos) << again.out;
+  // a results.csv cut off, or of another count of runs than study.json's, is refused
+  const std::string results = Read(out + "/results.csv");
+  Write(out + "/results.csv", results.substr(0, results.size() - 3));
+  EXPECT_THROW(
+      {
+        try {
+          WriteStudyReport(out);
+        } catch (const ReplayError& e) {
+          EXPECT_NE(std::string(e.what()).find("results.csv: its last line is cut off"), std::string::npos) << e.what();
+          throw;
+        }
+      },
+      ReplayError);
+  Write(out + "/results.csv", results.substr(0, results.find('\n') + 1));
+  EXPECT_THROW(WriteStudyReport(out), ReplayError);
+  fs::remove(out + "/study.json");
+  EXPECT_THROW(WriteStudyReport(out), ReplayError);
 }
 
 }  // namespace

@@ -45,10 +45,10 @@ export function readCsv(path) {
 
 // a screenshot (device scale 1): the [r, g, b] at each of `points` (css px) and the number of
 // distinct colours; decoded in a page of its own, so that the page under test sees no data: request
-export async function pixels(page, points) {
+export async function pixels(page, points, count = null) {
   const png = await page.screenshot({ encoding: 'base64' });
   const decoder = await page.browser().newPage();
-  const result = await decoder.evaluate(async (b64, points) => {
+  const result = await decoder.evaluate(async (b64, points, count) => {
     const img = new Image();
     img.src = 'data:image/png;base64,' + b64;
     await img.decode();
@@ -61,8 +61,20 @@ export async function pixels(page, points) {
     const seen = new Set();
     for (let i = 0; i < d.length; i += 4 * 7) seen.add((d[i] << 16) | (d[i + 1] << 8) | d[i + 2]);
     const at = points.map(([x, y]) => { const i = 4 * (Math.round(y) * img.width + Math.round(x)); return [d[i], d[i + 1], d[i + 2]]; });
-    return { at, distinct: seen.size };
-  }, png, points);
+    // pixels within 40 of `count.colour` in `count.rect` [x, y, w, h]
+    let counted = 0;
+    if (count) {
+      const want = [1, 3, 5].map((i) => parseInt(count.colour.slice(i, i + 2), 16));
+      const [x0, y0, w, h] = count.rect.map(Math.round);
+      for (let y = Math.max(0, y0); y < Math.min(img.height, y0 + h); y++) {
+        for (let x = Math.max(0, x0); x < Math.min(img.width, x0 + w); x++) {
+          const i = 4 * (y * img.width + x);
+          if (Math.abs(d[i] - want[0]) <= 40 && Math.abs(d[i + 1] - want[1]) <= 40 && Math.abs(d[i + 2] - want[2]) <= 40) counted++;
+        }
+      }
+    }
+    return { at, distinct: seen.size, counted };
+  }, png, points, count);
   await decoder.close();
   return result;
 }
