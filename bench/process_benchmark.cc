@@ -97,6 +97,21 @@ void BM_RunPaperNoPlots(benchmark::State& state) {
   Time(state, {kBinary, "run", kPaper, "--no-plots", "--out", out}, out);
 }
 
+// what replay.html costs a run: the run without it, and `flotilla replay` of the run alone
+void BM_RunPaperNoPlotsNoReplay(benchmark::State& state) {
+  const std::string out = (Scratch() / "run_paper_noreplay").string();
+  Time(state, {kBinary, "run", kPaper, "--no-plots", "--no-replay", "--out", out}, out);
+}
+
+void BM_ReplayPaper(benchmark::State& state) {
+  const std::string out = (Scratch() / "replay_paper").string();
+  if (std::system((kBinary + " run " + kPaper + " --no-plots --no-replay --out " + out + " > /dev/null").c_str()) != 0) {
+    state.SkipWithError("the paper's run failed");
+    return;
+  }
+  Time(state, {kBinary, "replay", out});
+}
+
 // 40 s at 1280x720, 30 fps
 void BM_VideoPaper(benchmark::State& state) {
   const std::string out = (Scratch() / "video_paper").string();
@@ -137,6 +152,8 @@ BENCHMARK(BM_CheckPaper)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MujocoTestspeedPaper)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RunPaper)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RunPaperNoPlots)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RunPaperNoPlotsNoReplay)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReplayPaper)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_VideoPaper)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 BENCHMARK(BM_CheckFleet)->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 BENCHMARK(BM_CheckFleet)->Name("BM_CheckFleet100k")->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);

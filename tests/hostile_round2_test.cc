@@ -214,7 +214,7 @@ TEST(Messages, TheSeedsLimitIsTheOneItsMessageGives) {
 TEST(Messages, AnUnknownCommandIsNamed) {
   const Result r = Flotilla("frobnicate");
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_TRUE(Contains(r.out, "'frobnicate' is not a command: check, run, settings, law-info, plot, compare, sweep or generate")) << r.out;
+  EXPECT_TRUE(Contains(r.out, "'frobnicate' is not a command: check, run, settings, law-info, plot, replay, export, compare, sweep or generate")) << r.out;
 }
 
 TEST(Messages, AnInterruptedRunClaimsNoSecondHalf) {

@@ -689,11 +689,13 @@ TEST_F(FullDisk, CsvThatDoesNotFitFailsNamingIt) {
 }
 
 TEST_F(FullDisk, PlotsOrSummaryThatDoNotFitFailAndNoFileAppears) {
-  // the CSV of 0.5 s fits; then the plots (or, without plots, the summary) do not
+  // the CSV of 0.5 s fits; then the plots (or, without plots, the replay page; without both, the summary) do not
   const std::string scratch = TempDir("csv_size");
   ASSERT_EQ(Flotilla("run " + Shipped(kPaper) + " --out " + scratch + " --duration 0.5 --no-plots").exit_code, 0);
   const long csv_pages = static_cast<long>((fs::file_size(scratch + "/trajectory.csv") + 4095) / 4096);
-  for (const char* options : {"", "--no-plots"}) {
+  const std::map<std::string, std::string> fails = {{"", ".png"}, {"--no-plots", "replay.html"}, {"--no-plots --no-replay", "summary.json"}};
+  for (const auto& [given, file] : fails) {
+    const char* options = given.c_str();
     fs::remove_all(dir_ + "/out");
     fs::remove(dir_ + "/filler");
     Fill(csv_pages + 1);  // and a page for the lock file's claim
@@ -701,7 +703,7 @@ TEST_F(FullDisk, PlotsOrSummaryThatDoNotFitFailAndNoFileAppears) {
     const Result r = Flotilla("run " + Shipped(kPaper) + " --out " + out + " --duration 0.5 " + options);
     EXPECT_EQ(r.exit_code, 1) << options << r.out;
     EXPECT_TRUE(Contains(r.out, "No space left on device")) << r.out;
-    EXPECT_TRUE(Contains(r.out, std::string(*options ? "summary.json" : ".png"))) << r.out;
+    EXPECT_TRUE(Contains(r.out, file)) << options << ": " << r.out;
     ExpectNothingIncomplete(out);
   }
 }
