@@ -25,7 +25,6 @@
 #include "flotilla/mcap_sink.h"
 #include "flotilla/output_file.h"
 #include "flotilla/replay.h"
-#include "flotilla/report.h"
 #include "flotilla/settings.h"
 #include "flotilla/sweep.h"
 
@@ -457,7 +456,8 @@ int Run(const RunCommand& command) {
                  scene.path().c_str(), SignalName(signal), when.c_str(), csv.path().c_str());
     return exit_status::kSignal + signal;
   };
-  const nlohmann::json summary_json = SummaryJson(scene, settings, result, scene_name);
+  nlohmann::json summary_json = SummaryJson(scene, settings, result, scene_name);
+  summary_json["trajectory"] = TrajectoryFileJson(csv);
   // the figures from the CSV as written, as `flotilla plot` draws them
   std::vector<std::unique_ptr<OutputFile>> figures;
   std::string figures_failed;
@@ -724,11 +724,7 @@ int Sweep(const SweepCommand& command) {
     return exit_status::kCompleted;
   }
   std::printf("wrote %s/results.csv and %s/study.json\n", command.out.c_str(), command.out.c_str());
-  {
-    std::unique_ptr<OutputFile> report = WriteStudyReport(command.out);
-    report->Commit();
-    std::printf("wrote %s\n", report->path().c_str());
-  }
+  std::printf("wrote %s/report.html\n", command.out.c_str());
   if (command.plots) {
     const std::string plots = StudyPlots(command.out);
     if (!plots.empty()) {

@@ -6,8 +6,8 @@ import { statSync } from 'node:fs';
 import { launch, open } from '../web/test/browser.mjs';
 
 const browser = await launch();
-console.log('| run | agents | samples | replay.html | navigation to first frame | frames per second |');
-console.log('|---|---|---|---|---|---|');
+console.log('| run | agents | samples | replay.html | navigation to first frame | frames per second, whole run in view | zoomed in ×3 | ×10 |');
+console.log('|---|---|---|---|---|---|---|---|');
 try {
   for (const dir of process.argv.slice(2)) {
     const file = `${dir}/replay.html`;
@@ -18,8 +18,13 @@ try {
     const first = await page.evaluate(() => window.flotillaReplay.firstFrameMs());
     const meta = await page.evaluate(() => ({ n: window.flotillaReplay.meta.agents.length, S: window.flotillaReplay.meta.samples }));
     const fps = await page.evaluate(() => window.flotillaReplay.fps(3000));
+    // a tenth of the width in view: hulls drawn as hulls, the triangles in view drawn
+    const zoom = (f) => page.evaluate((f) => { const v = window.flotillaReplay.view(); window.flotillaReplay.setView(v.cx, v.cy, v.scale * f); return window.flotillaReplay.fps(3000); }, f);
+    const zoom3 = await zoom(3);
+    await page.click('#fit');
+    const zoom10 = await zoom(10);
     if (problems.length) throw new Error(problems.join('; '));
-    console.log(`| ${dir} | ${meta.n} | ${meta.S} | ${(statSync(file).size / 1e6).toFixed(2)} MB | ${first.toFixed(0)} ms (goto returned after ${loaded} ms) | ${fps.toFixed(1)} |`);
+    console.log(`| ${dir} | ${meta.n} | ${meta.S} | ${(statSync(file).size / 1e6).toFixed(2)} MB | ${first.toFixed(0)} ms (goto returned after ${loaded} ms) | ${fps.toFixed(1)} | ${zoom3.toFixed(1)} | ${zoom10.toFixed(1)} |`);
     await page.close();
   }
 } finally {

@@ -35,6 +35,10 @@ nlohmann::json RunSettingsJson(const Scene& scene, const RunSettings& settings) 
   return j;
 }
 
+nlohmann::json TrajectoryFileJson(const CsvTrajectoryWriter& csv) {
+  return {{"file", "trajectory.csv"}, {"bytes", csv.bytes()}, {"fnv1a64", Fnv1a(csv.fnv1a64()).hex()}};
+}
+
 bool ReachedSecondHalf(const RunResult& r, const RunSettings& s) { return r.end_time >= s.duration / 2; }
 
 nlohmann::json LeaderGroupsJson(const Scene& scene) {

@@ -41,7 +41,7 @@ void CsvTrajectoryWriter::Prepare(const Scene& scene) {
 void CsvTrajectoryWriter::Put(std::string_view bytes) {
   file_.Write(bytes);
   bytes_ += bytes.size();
-  if (hashing_) hash_.Add(bytes);  // only a checkpointed run's: a checkpoint names the bytes it counts on
+  hash_.Add(bytes);  // a checkpoint names the bytes it counts on, the summary the file it describes
 }
 
 CsvTrajectoryWriter::CsvTrajectoryWriter(const std::string& path, const Scene& scene)
@@ -52,7 +52,7 @@ CsvTrajectoryWriter::CsvTrajectoryWriter(const std::string& path, const Scene& s
 
 CsvTrajectoryWriter::CsvTrajectoryWriter(const std::string& path, const Scene& scene, const std::string& in_progress,
                                          long long resume_bytes, uint64_t resume_fnv1a64)
-    : file_(path, in_progress, resume_bytes), formation_(scene.formation()), actuated_(scene.has_actuators()), hashing_(true) {
+    : file_(path, in_progress, resume_bytes), formation_(scene.formation()), actuated_(scene.has_actuators()) {
   Prepare(scene);
   if (resume_bytes < 0) {
     Put(kCsvHeader);

@@ -13,7 +13,7 @@ namespace flotilla {
 namespace {
 
 constexpr size_t kFields = 22;  // the header's columns
-constexpr size_t kBlock = 1 << 22;
+constexpr size_t kBlock = 1 << 18;
 
 }  // namespace
 
@@ -65,14 +65,15 @@ bool TrajectoryReader::Line(std::string* line) {
     }
     buffer_.erase(0, at_);
     at_ = 0;
-    const size_t had = buffer_.size();
-    buffer_.resize(had + kBlock);
+    if (block_.empty()) block_.resize(kBlock);  // once: a resize per read would clear it every time
     ssize_t n;
     do {
-      n = read(fd_, buffer_.data() + had, kBlock);
+      n = read(fd_, block_.data(), block_.size());
     } while (n < 0 && errno == EINTR);
     if (n < 0) throw TrajectoryError(path_ + ": cannot read it: " + std::strerror(errno));
-    buffer_.resize(had + static_cast<size_t>(n));
+    buffer_.append(block_.data(), static_cast<size_t>(n));
+    hash_.Add(std::string_view(block_.data(), static_cast<size_t>(n)));
+    bytes_ += static_cast<uint64_t>(n);
     eof_ = n == 0;
   }
 }
@@ -99,8 +100,8 @@ bool TrajectoryReader::Next(TrajectorySample* sample) {
     auto number = [&](size_t i, const char* what, double* x) {
       const std::string_view f = fields_[i];
       const auto [end, error] = std::from_chars(f.data(), f.data() + f.size(), *x);
-      if (f.empty() || error != std::errc() || end != f.data() + f.size()) {
-        Fail(std::string(what) + " is '" + std::string(f) + "', not a number");
+      if (f.empty() || error != std::errc() || end != f.data() + f.size() || !std::isfinite(*x)) {
+        Fail(std::string(what) + " is '" + std::string(f) + "', not a finite number");
       }
     };
     auto optional = [&](size_t i, const char* what) {
@@ -123,8 +124,11 @@ bool TrajectoryReader::Next(TrajectorySample* sample) {
       number(16, "shape_error", &sample->shape_error);
       sample->separation = optional(20, "separation");
       sample->clearance = optional(21, "clearance");
+      fleet_.assign({std::string(fields_[16]), std::string(fields_[20]), std::string(fields_[21])});
     } else if (t != sample->t) {
       Fail("t = " + std::string(fields_[0]) + " within the sample at t = " + std::to_string(sample->t));
+    } else if (fields_[16] != fleet_[0] || fields_[20] != fleet_[1] || fields_[21] != fleet_[2]) {
+      Fail("the fleet's columns (shape_error, separation, clearance) differ from the sample's first row");
     }
     AgentSample& s = sample->agents[a];
     AgentMotion& m = s.motion;

@@ -660,7 +660,9 @@ StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, c
       outputs.Commit();
       if (csv) {  // the saved run as a replay, which the study's report links to
         try {
-          WriteReplay(save_dir + "/replay.html", *scene, SummaryJson(*scene, settings, result, scene_path_), csv->path())->Commit();
+          nlohmann::json summary = SummaryJson(*scene, settings, result, scene_path_);
+          summary["trajectory"] = TrajectoryFileJson(*csv);
+          WriteReplay(save_dir + "/replay.html", *scene, summary, csv->path())->Commit();
         } catch (const ReplayError& e) {
           throw OutputError(save_dir + "/replay.html: " + e.what());
         }

@@ -1,5 +1,7 @@
 #include "flotilla/sweep.h"
 #include "flotilla/module_loader.h"
+#include "flotilla/replay.h"
+#include "flotilla/report.h"
 
 #include <cxxabi.h>
 #include <dirent.h>
@@ -325,6 +327,7 @@ void SweepDirectory::Finish(SweepTotals totals, bool plots) {
             {"runs", study_.run_count()},
             {"grid_points", study_.grid_points()},
             {"samples", study_.samples()},
+            {"converged_below", study_.converged_below()},
             {"done", done_.size()},
             {"completed", counts_[0]},
             {"diverged", counts_[1]},
@@ -335,6 +338,13 @@ void SweepDirectory::Finish(SweepTotals totals, bool plots) {
             {"processes", totals.processes},
             {"runs_this_time", totals.done}};
   WriteFileAtomically(File("study.json"), j.dump(2, ' ', false, json::error_handler_t::replace) + "\n");
+  if (complete && totals.runs > 0) {  // the report, while the directory is still ours
+    try {
+      WriteStudyReport(path_)->Commit();
+    } catch (const ReplayError& e) {
+      throw OutputError(File("report.html") + ": " + e.what());
+    }
+  }
   (void)plots;
 }
 

@@ -66,7 +66,7 @@ TEST(Browser, TheStudyReportListsEveryRunAsResultsCsvHasIt) {
   FILE* f = std::fopen(study.c_str(), "w");
   ASSERT_NE(f, nullptr);
   std::fprintf(f, R"({"scene": "%s/scenes/paper_four_usv.xml", "seed": 7, "duration": 4, "settings": {"law": "no-velocity"},
-  "grid": [{"parameter": "gamma", "values": [0, 1, 2]}], "samples": 3,
+  "grid": [{"parameter": "gamma", "values": [0, 2, 1e9]}], "samples": 3,
   "random": [{"parameter": "usv3/initial_offset", "distribution": "uniform", "low": [-3, -3, -30], "high": [3, 3, 30]}],
   "converged_below": 0.5, "metrics": ["converged", "final_error_max", "closest_approach"], "save": {"csv": [0, 4]}})",
                testing::SourceDir().c_str());
@@ -74,6 +74,8 @@ TEST(Browser, TheStudyReportListsEveryRunAsResultsCsvHasIt) {
   const testing::ShellResult sweep = testing::RunShell(std::string(FLOTILLA_BINARY) + " sweep " + study + " --no-plots --threads 2 --out " + dir + "/out");
   ASSERT_EQ(sweep.exit_code, 0) << sweep.out;
   ASSERT_TRUE(fs::exists(dir + "/out/runs/4/replay.html"));
+  // γ = 1e9 diverges at once: those rows' reasons are quoted, with commas, as the page must read them
+  ASSERT_NE(testing::RunShell("grep -c ',\"diverged at t = .*, ' " + dir + "/out/results.csv").out, "0\n");
   const testing::ShellResult r = testing::RunShell("node " + testing::SourceDir() + "/web/test/report_test.mjs " + dir + "/out");
   EXPECT_EQ(r.exit_code, 0) << r.out;
   std::printf("%s", r.out.c_str());

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -161,45 +162,69 @@ TEST(TrajectoryReader, GivesBackEveryFieldAsTheWriterWroteIt) {
   }
 }
 
-TEST(Replay, ThePagesPayloadHoldsTheCsvsValuesAndThinsOnlyPastItsBudget) {
-  const std::string dir = RunScene("harbour_island.xml", "--duration 3");
-  ASSERT_TRUE(fs::exists(dir + "/replay.html"));
+// every channel of every sample against its CSV field: float32 of the value (positions about the
+// page's origin); NaN for an empty field
+void ExpectPayloadIsTheCsv(const std::string& dir, const std::string& scene_name) {
   const Page page = ReadPage(dir + "/replay.html");
   const nlohmann::json& meta = page.meta;
   const std::vector<std::string> lines = Lines(Read(dir + "/trajectory.csv"));
   const size_t n = meta["agents"].size(), S = meta["samples"];
-  ASSERT_EQ(meta["stride"], 1);
-  ASSERT_EQ(S * n + 1, lines.size());
-  ASSERT_EQ(page.bytes.size(), meta["bytes"].get<size_t>());
-  EXPECT_FALSE(meta["obstacles"].empty());
-  // t as float64, three fleet channels, then each agent channel, as float32 about the origin
-  const std::vector<std::string> channels = meta["channels"];
+  ASSERT_EQ(meta["stride"], 1) << scene_name;
+  ASSERT_EQ(S * n + 1, lines.size()) << scene_name;
+  ASSERT_EQ(page.bytes.size(), meta["bytes"].get<size_t>()) << scene_name;
+  const std::vector<std::string> channels = meta["channels"], frame = meta["frame_channels"];
   const double ox = meta["origin"][0], oy = meta["origin"][1];
+  const std::map<std::string, std::pair<int, double>> column = {
+      {"x", {3, ox}},         {"y", {4, oy}},       {"psi", {5, 0}},          {"hx", {9, ox}},          {"hy", {10, oy}},
+      {"hx_des", {11, ox}},   {"hy_des", {12, oy}}, {"error", {13, 0}},       {"F", {14, 0}},           {"T", {15, 0}},
+      {"gamma", {17, 0}},     {"F_saturated", {18, 0}}, {"T_saturated", {19, 0}}, {"shape_error", {16, 0}}, {"separation", {20, 0}},
+      {"clearance", {21, 0}}};
   auto f32 = [&](size_t offset) {
     float v;
     std::memcpy(&v, page.bytes.data() + offset, 4);
     return static_cast<double>(v);
   };
-  const size_t agent_base = 8 * S + 3 * 4 * S;
-  for (size_t k = 0; k < S; k += 7) {
+  auto expect = [&](const std::string& name, const std::vector<std::string>& f, double value) {
+    ASSERT_TRUE(column.count(name)) << "a channel the test does not know: " << name;
+    const auto [i, shift] = column.at(name);
+    const std::string& field = f[static_cast<size_t>(i)];
+    if (field.empty()) {
+      ASSERT_TRUE(std::isnan(value)) << name << " of " << f[1] << " at t = " << f[0] << " is empty in the CSV, " << value << " in the page";
+      return;
+    }
+    const double csv = std::stod(field) - shift;
+    ASSERT_NEAR(value, csv, 1e-6 * std::max(1.0, std::abs(csv))) << scene_name << ": " << name << " of " << f[1] << " at t = " << f[0];
+  };
+  const size_t agent_base = 8 * S + frame.size() * 4 * S;
+  ASSERT_EQ(agent_base + channels.size() * 4 * S * n, page.bytes.size());
+  for (size_t k = 0; k < S; ++k) {
     for (size_t a = 0; a < n; ++a) {
-      std::stringstream row(lines[1 + k * n + a]);
       std::vector<std::string> f;
+      std::stringstream row(lines[1 + k * n + a] + ",");
       for (std::string x; std::getline(row, x, ',');) f.push_back(x);
       double t;
       std::memcpy(&t, page.bytes.data() + 8 * k, 8);
       ASSERT_EQ(t, std::stod(f[0]));
-      const std::map<std::string, std::pair<int, double>> column = {{"x", {3, ox}}, {"y", {4, oy}}, {"psi", {5, 0}}, {"hx", {9, ox}},
-                                                                    {"hy", {10, oy}}, {"error", {13, 0}}, {"F", {14, 0}}, {"T", {15, 0}}};
-      for (size_t c = 0; c < channels.size(); ++c) {
-        if (!column.count(channels[c])) continue;
-        const auto [i, shift] = column.at(channels[c]);
-        const double csv = std::stod(f[static_cast<size_t>(i)]) - shift;
-        const double value = f32(agent_base + 4 * (c * S * n + k * n + a));
-        ASSERT_NEAR(value, csv, 1e-6 * std::max(1.0, std::abs(csv))) << channels[c] << " of " << f[1] << " at t = " << f[0];
-      }
+      for (size_t c = 0; c < frame.size(); ++c) expect(frame[c], f, f32(8 * S + 4 * (c * S + k)));
+      for (size_t c = 0; c < channels.size(); ++c) expect(channels[c], f, f32(agent_base + 4 * (c * S * n + k * n + a)));
     }
   }
+}
+
+TEST(Replay, ThePagesPayloadHoldsTheCsvsValuesAndThinsOnlyPastItsBudget) {
+  // thrusters (saturation) and γ; a law without γ (its channel left out); obstacles
+  ExpectPayloadIsTheCsv(RunScene("otter_four.xml", "--duration 2"), "otter_four.xml");
+  const std::string points = RunScene("paper_points.xml", "--duration 2 --law bearing-pd");
+  ExpectPayloadIsTheCsv(points, "paper_points.xml");
+  const std::vector<std::string> no_gamma = ReadPage(points + "/replay.html").meta["channels"];
+  EXPECT_EQ(std::count(no_gamma.begin(), no_gamma.end(), "gamma"), 0);
+  const std::string dir = RunScene("harbour_island.xml", "--duration 3");
+  ExpectPayloadIsTheCsv(dir, "harbour_island.xml");
+  const Page page = ReadPage(dir + "/replay.html");
+  EXPECT_FALSE(page.meta["obstacles"].empty());
+  const std::vector<std::string> lines = Lines(Read(dir + "/trajectory.csv"));
+  const size_t n = page.meta["agents"].size(), S = page.meta["samples"];
+  const std::vector<std::string> channels = page.meta["channels"];
   // a budget of fewer values than the run has: every stride-th sample and the last
   const nlohmann::json summary = nlohmann::json::parse(Read(dir + "/summary.json"));
   const Scene scene = Scene::Load(testing::SourceDir() + "/scenes/harbour_island.xml");
@@ -212,9 +237,14 @@ TEST(Replay, ThePagesPayloadHoldsTheCsvsValuesAndThinsOnlyPastItsBudget) {
   EXPECT_GE(stride, 4u);
   EXPECT_EQ(thin.meta["csv_samples"], S);
   EXPECT_EQ(kept, (S - 1) / stride + 1 + ((S - 1) % stride ? 1 : 0));
-  double last;
-  std::memcpy(&last, thin.bytes.data() + 8 * (kept - 1), 8);
-  EXPECT_EQ(last, std::stod(lines.back().substr(0, lines.back().find(','))));
+  EXPECT_LE((kept - 1) * n * channels.size(), options.max_values);  // within the budget, but for the last sample
+  // the kept samples: every stride-th from the first, and the last
+  for (size_t j = 0; j < kept; ++j) {
+    double t;
+    std::memcpy(&t, thin.bytes.data() + 8 * j, 8);
+    const size_t k = j + 1 == kept ? S - 1 : j * stride;
+    EXPECT_EQ(t, std::stod(lines[1 + k * n].substr(0, lines[1 + k * n].find(',')))) << "kept sample " << j;
+  }
 }
 
 // `flotilla replay` and `flotilla export` on what is not a whole run: exit 1, the file named, no output
@@ -230,14 +260,19 @@ TEST(Replay, RefusesWhatIsNotAWholeRunAndLeavesNoPage) {
   struct Case {
     std::string name, csv, expected;
   };
-  std::string edited = csv;
+  std::string edited = csv, changed = csv;
   edited.replace(edited.find(",usv3,follower,") + 15, 1, "x");
+  // a digit of a follower's x at t = 1 s, a valid number still: only the summary's FNV-1a tells
+  const size_t at = changed.find("\n1,usv3,follower,") + 18;
+  changed[at] = changed[at] == '9' ? '8' : static_cast<char>(changed[at] + 1);
   const std::vector<Case> cases = {
       {"cut mid-line", csv.substr(0, csv.size() - 40), "cut off (no line break at its end): the file is truncated"},
       {"cut within a sample", join(lines, 0, lines.size() - 2), "the file ends within the sample"},
       {"cut between samples", join(lines, 0, lines.size() - 4), "the file is truncated"},
       {"a line gone", join(lines, 0, 7) + join(lines, 8, lines.size()), "where the run's agent"},
-      {"an edited number", edited, "not a number"},
+      {"an edited number", edited, "not a finite number"},
+      {"a number changed to another", changed, "it was changed since the run, or is another run's"},
+      {"a sample gone", join(lines, 0, 1 + 4 * 50) + join(lines, 1 + 4 * 51, lines.size()), "samples are missing"},
       {"another header", "t,agent,x\n" + join(lines, 1, lines.size()), "line 1 is not the header"},
       {"empty", "", "line 1 is not the header"},
   };
@@ -260,6 +295,14 @@ TEST(Replay, RefusesWhatIsNotAWholeRunAndLeavesNoPage) {
   testing::ShellResult r = testing::RunShell(Binary() + " replay " + empty);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.out.find("is not a finished run's directory: it has no summary.json"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::is_empty(empty)) << "a refused replay leaves nothing, not even a lock file";
+  // a run whose last sample period is short: a cut at the sample before its end is still refused
+  const std::string short_end = RunScene("paper_four_usv.xml", "--duration 1.05 --sample-period 0.1 --no-replay");
+  const std::vector<std::string> short_lines = Lines(Read(short_end + "/trajectory.csv"));
+  Write(short_end + "/trajectory.csv", join(short_lines, 0, short_lines.size() - 4));
+  r = testing::RunShell("cd " + testing::SourceDir() + " && " + Binary() + " replay " + short_end);
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("the file is truncated"), std::string::npos) << r.out;
   r = testing::RunShell(Binary() + " replay " + empty + "/nothing");
   EXPECT_NE(r.out.find("no such directory"), std::string::npos) << r.out;
   const std::string fifo = Temp("fifo_run");

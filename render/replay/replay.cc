@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "flotilla/footprint.h"
+#include "flotilla/hash.h"
 #include "flotilla/trajectory_reader.h"
 
 namespace flotilla {
@@ -78,6 +79,81 @@ void Append(std::string* bytes, const std::vector<T>& values) {
 
 std::string ReplayTemplate() { return std::string(reinterpret_cast<const char*>(web::kReplayPage), web::kReplayPageSize); }
 
+long ReadRunSamples(const Scene& scene, const nlohmann::json& summary, const std::string& csv_path,
+                    const std::function<void(const TrajectorySample&, long index, long count)>& each, const std::string& summary_name) {
+  const size_t n = scene.agents().size();
+  std::vector<std::string> names;
+  std::vector<Role> roles;
+  for (const Agent& a : scene.agents()) {
+    names.push_back(a.name);
+    roles.push_back(a.role);
+  }
+  double duration = 0, dt = 0, period = 0;
+  const nlohmann::json* file = nullptr;
+  try {
+    const nlohmann::json& agents = summary.at("agents");
+    if (agents.size() != n) {
+      throw ReplayError(summary_name + ": " + std::to_string(agents.size()) + " agents, the scene " + scene.path() + " " + std::to_string(n));
+    }
+    for (size_t a = 0; a < n; ++a) {
+      if (agents[a].at("name").get<std::string>() != names[a]) {
+        throw ReplayError(summary_name + ": agent " + std::to_string(a) + " is '" + agents[a].at("name").get<std::string>() +
+                          "', the scene's '" + names[a] + "': they are not of one run");
+      }
+    }
+    duration = summary.at("duration").get<double>();
+    dt = summary.at("dt").get<double>();
+    period = summary.at("sample_period").get<double>();
+    if (summary.contains("trajectory")) file = &summary.at("trajectory");
+  } catch (const nlohmann::json::exception& e) {
+    throw ReplayError(summary_name + ": not a run's summary (" + e.what() + ")");
+  }
+  if (!std::isfinite(duration) || duration < 0 || !std::isfinite(dt) || dt <= 0 || !std::isfinite(period) || period < dt ||
+      duration / dt > 1e15) {
+    throw ReplayError(summary_name + ": duration " + Num(duration) + " s, dt " + Num(dt) + " s and sample period " + Num(period) +
+                      " s are not a run's");
+  }
+  // the samples the runner took: every `every` steps from 0, and the last step (sim/runner.cc)
+  const long steps = std::lround(duration / dt), every = std::max(1L, std::lround(period / dt));
+  const long count = steps / every + 1 + (steps % every ? 1 : 0);
+  long index = 0;
+  try {
+    TrajectoryReader reader(csv_path, names, roles);
+    TrajectorySample sample;
+    while (reader.Next(&sample)) {
+      const double t = index + 1 < count ? static_cast<double>(index * every) * dt : duration;
+      if (index >= count) {
+        throw ReplayError(csv_path + ": its samples go on past the summary's run (" + Num(duration) + " s, " + std::to_string(count) +
+                          " samples): they are not of one run");
+      }
+      if (std::abs(sample.t - t) > 1e-10 * std::max(1.0, std::abs(t))) {
+        throw ReplayError(csv_path + ": sample " + std::to_string(index + 1) + " is at t = " + Num(sample.t) + " s, where the run sampled at " +
+                          Num(t) + " s: samples are missing or the file is not this run's");
+      }
+      each(sample, index, count);
+      ++index;
+    }
+    if (index < count) {
+      throw ReplayError(csv_path + ": " + std::to_string(index) + " samples, up to t = " + Num(sample.t) + " s, where the summary's run has " +
+                        std::to_string(count) + " up to " + Num(duration) + " s: the file is truncated");
+    }
+    if (file) {
+      const uint64_t bytes = file->value("bytes", uint64_t{0});
+      const std::string fnv = file->value("fnv1a64", std::string());
+      if (reader.bytes() != bytes || Fnv1a(reader.fnv1a64()).hex() != fnv) {
+        throw ReplayError(csv_path + ": not the file " + summary_name + " describes (" + std::to_string(bytes) + " bytes of FNV-1a " + fnv +
+                          "; it has " + std::to_string(reader.bytes()) + " of " + Fnv1a(reader.fnv1a64()).hex() +
+                          "): it was changed since the run, or is another run's");
+      }
+    }
+  } catch (const TrajectoryError& e) {
+    throw ReplayError(e.what());
+  } catch (const nlohmann::json::exception& e) {
+    throw ReplayError(summary_name + ": its \"trajectory\" is not a run's (" + std::string(e.what()) + ")");
+  }
+  return count;
+}
+
 std::unique_ptr<OutputFile> WriteReplay(const std::string& path, const Scene& scene, const nlohmann::json& summary,
                                         const std::string& csv_path, const ReplayOptions& options) {
   const size_t n = scene.agents().size();
@@ -87,45 +163,15 @@ std::unique_ptr<OutputFile> WriteReplay(const std::string& path, const Scene& sc
     names.push_back(a.name);
     roles.push_back(a.role);
   }
-  double duration = 0, period = 0;
-  std::string law, status;
-  try {
-    const nlohmann::json& agents = summary.at("agents");
-    if (agents.size() != n) {
-      throw ReplayError("the summary has " + std::to_string(agents.size()) + " agents, the scene " + scene.path() + " " + std::to_string(n));
-    }
-    for (size_t a = 0; a < n; ++a) {
-      if (agents[a].at("name").get<std::string>() != names[a]) {
-        throw ReplayError("the summary's agent " + std::to_string(a) + " is '" + agents[a].at("name").get<std::string>() + "', the scene's '" +
-                          names[a] + "': they are not of one run");
-      }
-    }
-    duration = summary.at("duration").get<double>();
-    period = summary.at("sample_period").get<double>();
-    law = summary.at("law").get<std::string>();
-    status = summary.at("status").get<std::string>();
-  } catch (const nlohmann::json::exception& e) {
-    throw ReplayError(std::string("the summary is not a run's (") + e.what() + ")");
-  }
-  if (!std::isfinite(duration) || duration < 0 || !std::isfinite(period) || period <= 0) {
-    throw ReplayError("the summary's duration " + Num(duration) + " s or sample period " + Num(period) + " s is not a run's");
-  }
-
   // every sample fits unless the page would pass max_values: then every stride-th (and the last)
   const bool actuated = scene.has_actuators();
   const size_t channels = 11 + (actuated ? 2 : 0);
-  const double expected = std::floor(duration / period + 1e-9) + 1;
-  const double budget = static_cast<double>(std::max<size_t>(options.max_values, 1));
-  const size_t stride = std::max<size_t>(1, static_cast<size_t>(std::ceil(expected * static_cast<double>(n * channels) / budget)));
-
-  TrajectoryReader reader(csv_path, names, roles);
-  TrajectorySample sample, last;
   std::vector<double> t;
   std::vector<float> shape, separation, clearance;
   std::vector<std::vector<float>> agent(channels);
   Eigen::Vector2d origin = Eigen::Vector2d::Zero();
   bool gamma = false;
-  long read = 0;
+  size_t stride = 1;
   auto keep = [&](const TrajectorySample& s) {
     t.push_back(s.t);
     shape.push_back(static_cast<float>(s.shape_error));
@@ -140,28 +186,26 @@ std::unique_ptr<OutputFile> WriteReplay(const std::string& path, const Scene& sc
       gamma = gamma || a.gamma.has_value();
     }
   };
-  bool kept_last = false;
-  while (reader.Next(&sample)) {
-    if (read == 0) {
-      // float32 about the fleet's start: centimetres stay exact far from the world's origin
-      for (const AgentSample& a : sample.agents) origin += a.motion.hand_point / static_cast<double>(n);
-      origin = origin.array().round();
-    }
-    kept_last = read % static_cast<long>(stride) == 0;
-    if (kept_last) keep(sample);
-    std::swap(last, sample);
-    ++read;
-  }
-  if (read == 0) throw ReplayError(csv_path + ": no samples");
-  if (!kept_last) keep(last);
-  // a CSV cut at a line break between samples ends before the run did
-  if (last.t < duration - 0.5 * period) {
-    throw ReplayError(csv_path + ": its samples end at t = " + Num(last.t) + " s, the summary's run at " + Num(duration) +
-                      " s: the file is truncated");
-  }
-  if (last.t > duration + 0.5 * period) {
-    throw ReplayError(csv_path + ": its samples go on to t = " + Num(last.t) + " s, past the summary's run (" + Num(duration) +
-                      " s): they are not of one run");
+  const std::string summary_name = options.summary_name.empty() ? "the run's summary" : options.summary_name;
+  const long read = ReadRunSamples(
+      scene, summary, csv_path,
+      [&](const TrajectorySample& sample, long index, long count) {
+        if (index == 0) {
+          const double budget = static_cast<double>(std::max<size_t>(options.max_values, 1));
+          stride = std::max<size_t>(1, static_cast<size_t>(std::ceil(static_cast<double>(count) * static_cast<double>(n * channels) / budget)));
+          // float32 about the fleet's start: centimetres stay exact far from the world's origin
+          for (const AgentSample& a : sample.agents) origin += a.motion.hand_point / static_cast<double>(n);
+          origin = origin.array().round();
+        }
+        if (index % static_cast<long>(stride) == 0 || index + 1 == count) keep(sample);
+      },
+      summary_name);
+  std::string law, status;
+  try {
+    law = summary.at("law").get<std::string>();
+    status = summary.at("status").get<std::string>();
+  } catch (const nlohmann::json::exception& e) {
+    throw ReplayError(summary_name + ": not a run's summary (" + e.what() + ")");
   }
 
   nlohmann::json meta;
@@ -197,12 +241,12 @@ std::unique_ptr<OutputFile> WriteReplay(const std::string& path, const Scene& sc
       for (const nlohmann::json& e : summary["safety"]["events"]) {
         const auto between = e.at("between").get<std::vector<std::string>>();
         if (between.size() != 2 || !index.count(between[0]) || !index.count(between[1])) {
-          throw ReplayError("the summary's collision " + e.dump() + " names no pair of the scene's agents and obstacles");
+          throw ReplayError(summary_name + ": collision " + e.dump() + " names no pair of the scene's agents and obstacles");
         }
         collisions.push_back({{"a", index[between[0]]}, {"b", index[between[1]]}, {"start", e.at("start")}, {"end", e.at("end")}});
       }
     } catch (const nlohmann::json::exception& e) {
-      throw ReplayError(std::string("the summary's safety events are not a run's (") + e.what() + ")");
+      throw ReplayError(summary_name + ": its safety events are not a run's (" + std::string(e.what()) + ")");
     }
   }
   meta["collisions"] = collisions;

@@ -9,7 +9,22 @@ import { launch, open, pixels, check } from './browser.mjs';
 
 const dir = process.argv[2];
 if (!dir) { console.error('usage: report_test.mjs DIR'); process.exit(2); }
-const csv = readFileSync(`${dir}/results.csv`, 'utf8').trimEnd().split('\n').map((l) => l.split(','));
+// RFC 4180 (a diverged run's reason is quoted and holds commas), written here apart from the page's
+function records(text) {
+  const out = [];
+  let row = [], field = '', quoted = false;
+  for (let i = 0; i < text.length; i++) {
+    const c = text[i];
+    if (quoted) {
+      if (c === '"' && text[i + 1] === '"') { field += '"'; i++; } else if (c === '"') quoted = false; else field += c;
+    } else if (c === '"') quoted = true;
+    else if (c === ',') { row.push(field); field = ''; }
+    else if (c === '\n') { row.push(field); out.push(row); row = []; field = ''; }
+    else field += c;
+  }
+  return out;
+}
+const csv = records(readFileSync(`${dir}/results.csv`, 'utf8'));
 const header = csv[0], rows = csv.slice(1);
 const col = (name) => header.indexOf(name);
 
@@ -28,7 +43,9 @@ try {
   // filter by a grid parameter's value: exactly the runs with it
   const study = JSON.parse(readFileSync(`${dir}/study.json`, 'utf8')).study;
   const g = study.grid[0].parameter, value = String(study.grid[0].values[1]);
-  await page.select(`select[data-column="${g}"]`, value);
+  const option = await page.evaluate((g, v) => [...document.querySelector(`select[data-column="${g}"]`).options].find((o) => o.textContent === v)?.value, g, value);
+  check(option !== undefined, `the ${g} filter offers no ${value}`);
+  await page.select(`select[data-column="${g}"]`, option);
   const filtered = await page.evaluate(() => window.flotillaReport.shownRows());
   const want = rows.filter((r) => r[col(g)] === value);
   check(filtered.length === want.length && filtered.every((r) => r[col(g)] === value), `filtering ${g} = ${value} shows ${filtered.length} runs, not the ${want.length} with it`);
@@ -47,8 +64,9 @@ try {
   const plots = await page.evaluate(() => window.flotillaReport.plots());
   check(plots >= study.metrics.length, `${plots} plots for ${study.metrics.length} metrics`);
   const box = await page.evaluate(() => { document.querySelector('#plots .uplot').scrollIntoView(); const r = document.querySelector('#plots .uplot .u-over').getBoundingClientRect(); return [r.left, r.top, r.width, r.height]; });
-  const shot = await pixels(page, [], { colour: '#1f77b4', rect: box });
-  check(shot.counted >= 10, `the first plot shows ${shot.counted} pixels of its points' colour`);
+  const all = await page.evaluate(() => { const r = document.getElementById('plots').getBoundingClientRect(); return [r.left, r.top, r.width, Math.min(r.height, innerHeight - r.top)]; });
+  const shot = await pixels(page, [], { colour: '#1f77b4', rect: all });
+  check(shot.counted >= 100, `the plots in view show ${shot.counted} pixels of their points' colour`);
   let named = 0;
   for (let x = box[0] + 1; x < box[0] + box[2]; x += 3) {
     await page.mouse.move(x, box[1] + box[3] / 2);
@@ -70,7 +88,8 @@ try {
   await page.waitForFunction(() => window.flotillaReplay || document.getElementById('flotilla-error'), { timeout: 20000 });
   check(await page.evaluate(() => !!window.flotillaReplay), `the link ${links[0]} did not open a replay`);
   check(problems.length === 0, problems.join('; '));
-  console.log(`${dir}: ${rows.length} runs as results.csv has them, filter, sort, ${plots} plots, hover, ${links.length} replay links`);
+  const quoted = rows.filter((r) => r[col('reason')].includes(',')).length;
+  console.log(`${dir}: ${rows.length} runs as results.csv has them (${quoted} reasons with commas), filter, sort, ${plots} plots, hover, ${links.length} replay links`);
 } finally {
   await browser.close();
 }

@@ -27,6 +27,10 @@ nlohmann::json SettingsJson(const Scene& scene, const RunSettings& settings, dou
 nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, const RunResult& result,
                            const std::string& scene_name = "");
 
+// summary.json's "trajectory": the CSV it describes, by size and FNV-1a, which a reader of the
+// run's files checks (a truncated, edited or other run's CSV beside the summary is refused)
+nlohmann::json TrajectoryFileJson(const CsvTrajectoryWriter& csv);
+
 // whether the run got as far as the second half it judges the shape by
 bool ReachedSecondHalf(const RunResult& r, const RunSettings& s);
 

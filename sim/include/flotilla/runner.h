@@ -145,7 +145,7 @@ class CsvTrajectoryWriter final : public SampleSink {
   void Keep() noexcept { file_.Keep(); }  // leave the in-progress file for a resume
   const std::string& path() const { return file_.path(); }
   const std::string& temporary_path() const { return file_.temporary_path(); }  // whole after Close()
-  uint64_t bytes() const { return bytes_; }  // written so far, and (a checkpointed run's) their FNV-1a
+  uint64_t bytes() const { return bytes_; }  // written so far, and their FNV-1a
   uint64_t fnv1a64() const { return hash_.value(); }
 
  private:
@@ -156,7 +156,6 @@ class CsvTrajectoryWriter final : public SampleSink {
   Fnv1a hash_;
   const Formation& formation_;
   bool actuated_ = false;  // F_saturated, T_saturated are 0 or 1, else empty
-  bool hashing_ = false;   // the in-progress constructor's
   std::vector<std::string> prefixes_;  // ",<agent>,<role>," per agent, quoted as needed
   std::string buffer_;
   Eigen::VectorXd hand_points_;

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "flotilla/hash.h"
 #include "flotilla/simulation.h"
 
 namespace flotilla {
@@ -43,6 +44,9 @@ class TrajectoryReader {
   // writer writes.
   bool Next(TrajectorySample* sample);
   long samples() const { return samples_; }  // read so far
+  // the bytes read so far and their FNV-1a: the whole file's once Next returned false
+  uint64_t bytes() const { return bytes_; }
+  uint64_t fnv1a64() const { return hash_.value(); }
   const std::string& path() const { return path_; }
 
  private:
@@ -53,12 +57,16 @@ class TrajectoryReader {
   std::vector<Role> roles_;
   int fd_ = -1;
   std::string buffer_;
+  std::vector<char> block_;
   size_t at_ = 0;
   bool eof_ = false;
   long line_ = 0, samples_ = 0;
+  uint64_t bytes_ = 0;
+  Fnv1a hash_;
   double previous_t_ = -std::numeric_limits<double>::infinity();
   std::string row_;
   std::vector<std::string_view> fields_;
+  std::vector<std::string> fleet_;  // the sample's first row's shape_error, separation, clearance
 };
 
 // the header line CsvTrajectoryWriter writes, with its line break

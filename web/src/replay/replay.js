@@ -12,6 +12,7 @@ const TRAIL_POINTS = 600;      // a trail's points, at most
 const LINE_CAP = 20000;        // triangles and desired points in view, at most, else hidden
 const DOT_PX = 1.5;            // a hull smaller than this many px is drawn as a dot
 const FAST_DOTS = 2000;        // from this many dots on, they go straight into the pixels
+const HULL_CAP = 15000;        // more hulls in view are drawn as dots
 
 function load() {
   const meta = readMeta();
@@ -37,6 +38,8 @@ function main() {
   const leader = meta.agents.map((a) => a.role === 'leader');
   const hulls = meta.agents.map((a) => a.hull);
   const reach = hulls.map((h) => h.reduce((m, p) => Math.max(m, Math.hypot(p[0], p[1])), 0));
+  const triangles = Int32Array.from(meta.triangles.flat());
+  const visible = new Int32Array(LINE_CAP + 1);
 
   // the fleet's error: the largest follower error at each sample
   const fleetError = new Float32Array(S);
@@ -121,10 +124,19 @@ function main() {
       view.cy = ch.y[base + state.selected];
     }
     ctx.setTransform(view.dpr, 0, 0, view.dpr, 0, 0);
-    // hulls' size on screen: dots when they are too small to see
-    const dots = maxReach * view.scale < DOT_PX;
+    // the view in data coordinates, with a margin
+    const margin = 50 / view.scale;
+    const bx0 = view.cx - view.w / 2 / view.scale - margin, bx1 = view.cx + view.w / 2 / view.scale + margin;
+    const by0 = view.cy - view.h / 2 / view.scale - margin, by1 = view.cy + view.h / 2 / view.scale + margin;
+    let inView = 0;
+    for (let a = 0; a < n; a++) {
+      const x = ch.x[base + a], y = ch.y[base + a];
+      if (x >= bx0 && x <= bx1 && y >= by0 && y <= by1) inView++;
+    }
+    // dots when hulls are too small to see, or too many to draw as hulls at a frame rate
+    const dots = maxReach * view.scale < DOT_PX || inView > HULL_CAP;
     let fast = false;
-    if (dots && n >= FAST_DOTS) {
+    if (dots && inView >= FAST_DOTS) {
       if (!image || image.width !== canvas.width || image.height !== canvas.height) {
         image = ctx.createImageData(canvas.width, canvas.height);
         pixels = new Uint32Array(image.data.buffer);
@@ -164,25 +176,26 @@ function main() {
         ctx.stroke();
       }
     }
-    // the formation's triangles between hand points, and the desired hand points
-    const inView = (x, y) => { const X = sx(x), Y = sy(y); return X >= -50 && Y >= -50 && X <= view.w + 50 && Y <= view.h + 50; };
-    const tris = [];
-    for (const tri of meta.triangles) {
-      if (tris.length > LINE_CAP) break;
-      if (tri.some((a) => inView(ch.hx[base + a], ch.hy[base + a]))) tris.push(tri);
+    // the formation's triangles between hand points, and the desired hand points (those in view)
+    const hx = ch.hx, hy = ch.hy;
+    const seen = (i) => { const x = hx[i], y = hy[i]; return x >= bx0 && x <= bx1 && y >= by0 && y <= by1; };
+    let count = 0;
+    for (let j = 0; j < triangles.length && count <= LINE_CAP; j += 3) {
+      if (seen(base + triangles[j]) || seen(base + triangles[j + 1]) || seen(base + triangles[j + 2])) visible[count++] = j;
     }
-    hidden = '';
-    if (tris.length > LINE_CAP) {
-      hidden = `${meta.triangles.length} triangles: zoom in to see them`;
+    hidden = inView > HULL_CAP && maxReach * view.scale >= DOT_PX ? `${inView} vessels in view, drawn as dots: zoom in to see their hulls. ` : '';
+    if (count > LINE_CAP) {
+      hidden += `${triangles.length / 3} triangles: zoom in to see them`;
     } else {
       ctx.strokeStyle = colours.triangle;
       ctx.lineWidth = 0.8;
       ctx.beginPath();
-      for (const tri of tris) {
+      for (let v = 0; v < count; v++) {
+        const j = visible[v];
         for (let e = 0; e < 3; e++) {
-          const a = tri[e], b = tri[(e + 1) % 3];
-          ctx.moveTo(sx(ch.hx[base + a]), sy(ch.hy[base + a]));
-          ctx.lineTo(sx(ch.hx[base + b]), sy(ch.hy[base + b]));
+          const a = base + triangles[j + e], b = base + triangles[j + (e + 1) % 3];
+          ctx.moveTo(sx(hx[a]), sy(hy[a]));
+          ctx.lineTo(sx(hx[b]), sy(hy[b]));
         }
       }
       ctx.stroke();
@@ -190,9 +203,11 @@ function main() {
       ctx.lineWidth = 1.5;
       ctx.beginPath();
       let shown = 0;
+      const dx = ch.hx_des, dy = ch.hy_des;
       for (let a = 0; a < n && shown <= LINE_CAP; a++) {
-        if (leader[a] || !inView(ch.hx_des[base + a], ch.hy_des[base + a])) continue;
-        const X = sx(ch.hx_des[base + a]), Y = sy(ch.hy_des[base + a]);
+        const x = dx[base + a], y = dy[base + a];
+        if (leader[a] || x < bx0 || x > bx1 || y < by0 || y > by1) continue;
+        const X = sx(x), Y = sy(y);
         ctx.moveTo(X + 3.5, Y);
         ctx.arc(X, Y, 3.5, 0, 2 * Math.PI);
         shown++;
@@ -206,10 +221,9 @@ function main() {
         ctx.beginPath();
         for (let a = 0; a < n; a++) {
           if (leader[a] !== role) continue;
-          const x = ch.x[base + a], y = ch.y[base + a], psi = ch.psi[base + a];
-          const X = sx(x), Y = sy(y);
-          const r = reach[a] * view.scale;
-          if (X < -r - 2 || Y < -r - 2 || X > view.w + r + 2 || Y > view.h + r + 2) { drawnXY[2 * a] = NaN; drawnXY[2 * a + 1] = NaN; continue; }
+          const x = ch.x[base + a], y = ch.y[base + a];
+          if (x < bx0 - reach[a] || x > bx1 + reach[a] || y < by0 - reach[a] || y > by1 + reach[a]) { drawnXY[2 * a] = NaN; drawnXY[2 * a + 1] = NaN; continue; }
+          const X = sx(x), Y = sy(y), psi = ch.psi[base + a];
           drawnXY[2 * a] = X; drawnXY[2 * a + 1] = Y;
           if (dots) { ctx.rect(X - 1, Y - 1, 2, 2); continue; }
           const c = Math.cos(psi), s = Math.sin(psi);
@@ -217,7 +231,7 @@ function main() {
             const px = X + (c * p[0] - s * p[1]) * view.scale, py = Y - (s * p[0] + c * p[1]) * view.scale;
             if (i) ctx.lineTo(px, py); else ctx.moveTo(px, py);
           });
-          ctx.closePath();
+          // no closePath: fill closes each subpath, and closePath makes a long path quadratic in Chromium
         }
         ctx.fill();
       }
@@ -256,21 +270,22 @@ function main() {
   }
 
   function grid() {
-    // lines every 1, 2 or 5 × 10^k m, about 80 px apart
+    // lines every 1, 2 or 5 × 10^k m, about 80 px apart; counted, so that no zoom makes them endless
     const raw = 80 / view.scale, p = Math.pow(10, Math.floor(Math.log10(raw)));
     const step = raw / p < 2 ? 2 * p : raw / p < 5 ? 5 * p : 10 * p;
-    const wx0 = view.cx - view.w / 2 / view.scale + ox, wx1 = view.cx + view.w / 2 / view.scale + ox;
-    const wy0 = view.cy - view.h / 2 / view.scale + oy, wy1 = view.cy + view.h / 2 / view.scale + oy;
+    const wx0 = view.cx - view.w / 2 / view.scale + ox, wy0 = view.cy - view.h / 2 / view.scale + oy;
+    const i0 = Math.ceil(wx0 / step), j0 = Math.ceil(wy0 / step);
+    const nx = Math.min(200, Math.ceil(view.w / view.scale / step) + 1), ny = Math.min(200, Math.ceil(view.h / view.scale / step) + 1);
     ctx.strokeStyle = '#ececec';
     ctx.lineWidth = 1;
     ctx.fillStyle = '#9a9a9a';
     ctx.font = '10px sans-serif';
     ctx.beginPath();
-    for (let x = Math.ceil(wx0 / step) * step; x <= wx1; x += step) { ctx.moveTo(sx(x - ox), 0); ctx.lineTo(sx(x - ox), view.h); }
-    for (let y = Math.ceil(wy0 / step) * step; y <= wy1; y += step) { ctx.moveTo(0, sy(y - oy)); ctx.lineTo(view.w, sy(y - oy)); }
+    for (let i = 0; i < nx; i++) { const X = sx((i0 + i) * step - ox); ctx.moveTo(X, 0); ctx.lineTo(X, view.h); }
+    for (let j = 0; j < ny; j++) { const Y = sy((j0 + j) * step - oy); ctx.moveTo(0, Y); ctx.lineTo(view.w, Y); }
     ctx.stroke();
-    for (let x = Math.ceil(wx0 / step) * step; x <= wx1; x += step) ctx.fillText(+x.toPrecision(6) + ' m', sx(x - ox) + 2, view.h - 4);
-    for (let y = Math.ceil(wy0 / step) * step; y <= wy1; y += step) ctx.fillText(+y.toPrecision(6) + ' m', 2, sy(y - oy) - 2);
+    for (let i = 0; i < nx; i++) ctx.fillText(+((i0 + i) * step).toPrecision(6) + ' m', sx((i0 + i) * step - ox) + 2, view.h - 4);
+    for (let j = 0; j < ny; j++) ctx.fillText(+((j0 + j) * step).toPrecision(6) + ' m', 2, sy((j0 + j) * step - oy) - 2);
   }
 
   // the selected vessel's values and curves
@@ -356,14 +371,22 @@ function main() {
       }],
     },
   };
+  // the closest footprints (two vessels', a vessel's from an obstacle), where the run logged them
+  const fleetSeries = [{ label: 't (s)' }, { label: 'largest follower error (m)', stroke: colours.follower, width: 1.2, scale: 'm' },
+    { label: 'shape error (rad)', stroke: colours.curves[1], width: 1.2, scale: 'rad' }];
+  const fleetData = [t, fleetError, frame.shape_error];
+  for (const [c, label, stroke] of [['separation', 'closest hulls (m)', colours.curves[3]], ['clearance', 'closest to an obstacle (m)', colours.curves[6]]]) {
+    if (!frame[c].some((v) => Number.isFinite(v))) continue;
+    fleetSeries.push({ label, stroke, width: 1, scale: 'm', dash: [4, 3] });
+    fleetData.push(Array.from(frame[c], (v) => (Number.isFinite(v) ? v : null)));
+  }
   const fleet = new uPlot({
     width: Math.max(300, fleetDiv.clientWidth - 20), height: 150, plugins: [cursor(), collisionBands],
     cursor: { drag: { x: false, y: false } },
     scales: { x: { time: false }, m: { auto: true }, rad: { auto: true } },
-    series: [{ label: 't (s)' }, { label: 'largest follower error (m)', stroke: colours.follower, width: 1.2, scale: 'm' },
-      { label: 'shape error (rad)', stroke: colours.curves[1], width: 1.2, scale: 'rad' }],
+    series: fleetSeries,
     axes: [{}, { scale: 'm', size: 55 }, { scale: 'rad', side: 1, size: 55, grid: { show: false } }],
-  }, [t, fleetError, frame.shape_error], fleetDiv);
+  }, fleetData, fleetDiv);
   fleet.over.addEventListener('click', (e) => {
     const r = fleet.over.getBoundingClientRect();
     seekTime(fleet.posToVal(e.clientX - r.left, 'x'));
@@ -405,6 +428,7 @@ function main() {
   }
   window.addEventListener('keydown', (e) => {
     if (e.target.tagName === 'SELECT' || e.target.tagName === 'INPUT' && e.target.type !== 'range') return;
+    if (e.ctrlKey || e.metaKey || e.altKey) return;  // the browser's own shortcuts (zoom, find)
     if (e.key === ' ') { e.preventDefault(); state.playing ? pause() : play(); }
     else if (e.key === 'ArrowRight') { e.preventDefault(); step(e.shiftKey ? 10 : 1); }
     else if (e.key === 'ArrowLeft') { e.preventDefault(); step(e.shiftKey ? -10 : -1); }
@@ -458,7 +482,7 @@ function main() {
     e.preventDefault();
     const f = Math.exp(-e.deltaY * 0.0015);
     const wx = view.cx + (e.offsetX - view.w / 2) / view.scale, wy = view.cy - (e.offsetY - view.h / 2) / view.scale;
-    view.scale *= f;
+    view.scale = Math.min(1e6, Math.max(1e-6, view.scale * f));  // px per m
     view.cx = wx - (e.offsetX - view.w / 2) / view.scale;
     view.cy = wy + (e.offsetY - view.h / 2) / view.scale;
     state.dirty = true;

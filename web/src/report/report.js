@@ -37,7 +37,7 @@ function main() {
   for (const r of rows) if (r.length !== header.length) throw new Error(`a row of results.csv has ${r.length} fields, its header ${header.length}`);
   const study = meta.study.study || {};
   const parameters = [...(study.grid || []).map((g) => g.parameter), ...(study.random || []).map((r) => r.parameter)];
-  const metrics = study.metrics || header.filter((h) => !['index', 'outcome', 'end_time', 'reason', ...parameters].includes(h));
+  const metrics = study.metrics || header.filter((h) => !['index', 'seed', 'outcome', 'end_time', 'reason', ...parameters].includes(h));
   const col = (name) => header.indexOf(name);
   const $ = (id) => document.getElementById(id);
 
@@ -52,7 +52,7 @@ function main() {
   if (conv >= 0) {
     const rate = (list) => { const c = list.filter((r) => r[conv] === '1').length; return [c, list.length]; };
     const [c, all] = rate(rows);
-    let html = `<p>converged (final error below ${study.converged_below ?? '?'} m): <b>${c} of ${all}</b> (${(100 * c / Math.max(1, all)).toFixed(1)} %)</p>`;
+    let html = `<p>converged (final error below ${escape(meta.study.converged_below ?? study.converged_below ?? '?')} m): <b>${c} of ${all}</b> (${(100 * c / Math.max(1, all)).toFixed(1)} %)</p>`;
     for (const g of study.grid || []) {
       const i = col(g.parameter);
       const values = [...new Set(rows.map((r) => r[i]))];
@@ -68,7 +68,8 @@ function main() {
   const axes = [];
   for (const p of parameters) {
     const i = col(p);
-    const width = Math.max(...rows.map((r) => r[i].split(' ').length));
+    let width = 1;
+    for (const r of rows) width = Math.max(width, r[i].split(' ').length);  // a loop: a spread of 100,000 runs overflows
     for (let c = 0; c < width; c++) axes.push({ label: width > 1 ? `${p}[${c}]` : p, value: (r) => parseFloat(r[i].split(' ')[c]) });
   }
   const plotsDiv = $('plots');
@@ -114,8 +115,8 @@ function main() {
     label.textContent = name + ' ';
     const sel = document.createElement('select');
     sel.dataset.column = name;
-    sel.innerHTML = '<option value="">all</option>' + values.map((v) => `<option>${escape(v)}</option>`).join('');
-    sel.addEventListener('change', () => { chosen[name] = sel.value; page = 0; render(); });
+    sel.innerHTML = '<option value="">all</option>' + values.map((v, k) => `<option value="${k}">${escape(v)}</option>`).join('');
+    sel.addEventListener('change', () => { chosen[name] = sel.value === '' ? undefined : values[+sel.value]; page = 0; render(); });
     label.appendChild(sel);
     filters.appendChild(label);
   };
@@ -132,7 +133,7 @@ function main() {
     render();
   });
   function shown() {
-    let list = rows.filter((r) => Object.entries(chosen).every(([name, v]) => !v || r[col(name)] === v));
+    let list = rows.filter((r) => Object.entries(chosen).every(([name, v]) => v === undefined || r[col(name)] === v));
     const i = sortBy, sign = ascending ? 1 : -1;
     list = list.slice().sort((a, b) => {
       if (numeric[i]) {

@@ -6,6 +6,7 @@
 #define FLOTILLA_REPLAY_H_
 
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -14,6 +15,7 @@
 
 #include "flotilla/output_file.h"
 #include "flotilla/scene.h"
+#include "flotilla/trajectory_reader.h"
 
 namespace flotilla {
 
@@ -30,7 +32,17 @@ constexpr size_t kReplayMaxValues = size_t{40} << 20;
 struct ReplayOptions {
   std::string title;                       // the page's heading (default: the scene's file name)
   size_t max_values = kReplayMaxValues;
+  std::string summary_name;                // what messages call the summary (its path; default "the run's summary")
 };
+
+// Reads the run's samples from `csv_path` and hands each, with its index and the run's sample
+// count, to `each`, having checked them against the summary and the scene: the agents, every
+// sample at the time the runner took it (every sample period from 0, and the run's end), all of
+// them, and the file's size and FNV-1a where the summary records them. Returns the count.
+// Throws ReplayError naming the file, the line or the sample.
+long ReadRunSamples(const Scene& scene, const nlohmann::json& summary, const std::string& csv_path,
+                    const std::function<void(const TrajectorySample&, long index, long count)>& each,
+                    const std::string& summary_name = "the run's summary");
 
 // Writes the replay of the run whose samples are `csv_path` and whose summary is `summary` (as
 // `flotilla run` writes them) into an OutputFile for `path`, closed, not committed: the caller
