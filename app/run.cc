@@ -457,7 +457,7 @@ int Run(const RunCommand& command) {
     return exit_status::kSignal + signal;
   };
   nlohmann::json summary_json = SummaryJson(scene, settings, result, scene_name);
-  summary_json["trajectory"] = TrajectoryFileJson(csv);
+  summary_json["trajectory"] = TrajectoryFileJson(csv.bytes(), csv.fnv1a64());
   // the figures from the CSV as written, as `flotilla plot` draws them
   std::vector<std::unique_ptr<OutputFile>> figures;
   std::string figures_failed;

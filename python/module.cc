@@ -713,6 +713,15 @@ const std::string& CheckedPath(const std::string& path, const char* what) {
   return path;
 }
 
+// summary.json as `flotilla run` writes it, describing the CSV that to_csv writes (its size and FNV-1a)
+nlohmann::json ResultSummary(const PyResult& r) {
+  nlohmann::json j = SummaryJson(*r.scene, r.settings, r.result);
+  CsvDigest csv(*r.scene);
+  Replay(r, &csv);
+  j["trajectory"] = TrajectoryFileJson(csv.bytes(), csv.fnv1a64());
+  return j;
+}
+
 void ToCsv(const PyResult& r, const std::string& path_given) {
   const std::string& path = CheckedPath(path_given, "to_csv");
   CsvTrajectoryWriter csv(path, *r.scene);
@@ -962,12 +971,13 @@ PYBIND11_MODULE(_flotilla, m) {
             return py::array_t<double>(r.rows(), d.data());
           }, "per sample: the least separation of a vessel's footprint from an obstacle, m (NaN without obstacles)")
       .def_property_readonly("summary", [](const PyResult& r) { return ToPython(SummaryJson(*r.scene, r.settings, r.result)); },
-                             "what summary.json holds, as a dict")
+                             "what summary.json holds, as a dict, but for 'trajectory' (the CSV file it describes: "
+                             "write_summary adds that of the file to_csv writes)")
       .def("to_csv", &ToCsv, py::arg("path"), "writes trajectory.csv as `flotilla run` does")
       .def("write_summary", [](const PyResult& r, const std::string& path_given) {
         const std::string& path = CheckedPath(path_given, "write_summary");
             OutputFile file(path);
-            file.Write(SummaryJson(*r.scene, r.settings, r.result).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+            file.Write(ResultSummary(r).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
             file.Close();
             file.Commit();
           }, py::arg("path"), "writes summary.json as `flotilla run` does")

@@ -35,8 +35,8 @@ nlohmann::json RunSettingsJson(const Scene& scene, const RunSettings& settings) 
   return j;
 }
 
-nlohmann::json TrajectoryFileJson(const CsvTrajectoryWriter& csv) {
-  return {{"file", "trajectory.csv"}, {"bytes", csv.bytes()}, {"fnv1a64", Fnv1a(csv.fnv1a64()).hex()}};
+nlohmann::json TrajectoryFileJson(uint64_t bytes, uint64_t fnv1a64) {
+  return {{"file", "trajectory.csv"}, {"bytes", bytes}, {"fnv1a64", Fnv1a(fnv1a64).hex()}};
 }
 
 bool ReachedSecondHalf(const RunResult& r, const RunSettings& s) { return r.end_time >= s.duration / 2; }

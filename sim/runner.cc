@@ -34,8 +34,20 @@ constexpr const char* kCsvHeader = "t,agent,role,x,y,psi,u,v,r,hx,hy,hx_des,hy_d
 
 const char* TrajectoryCsvHeader() { return kCsvHeader; }
 
-void CsvTrajectoryWriter::Prepare(const Scene& scene) {
+CsvRows::CsvRows(const Scene& scene) : formation_(scene.formation()), actuated_(scene.has_actuators()) {
   for (const Agent& a : scene.agents()) prefixes_.push_back("," + CsvField(a.name) + "," + ToString(a.role) + ",");
+}
+
+CsvDigest::CsvDigest(const Scene& scene) : rows_(scene) {
+  hash_.Add(kCsvHeader);
+  bytes_ = std::strlen(kCsvHeader);
+}
+
+void CsvDigest::WriteWithSeparation(double t, const std::vector<AgentSample>& samples, const FleetSeparation& separation) {
+  buffer_.clear();
+  rows_.Format(t, samples, separation, &buffer_);
+  hash_.Add(buffer_);
+  bytes_ += buffer_.size();
 }
 
 void CsvTrajectoryWriter::Put(std::string_view bytes) {
@@ -45,15 +57,13 @@ void CsvTrajectoryWriter::Put(std::string_view bytes) {
 }
 
 CsvTrajectoryWriter::CsvTrajectoryWriter(const std::string& path, const Scene& scene)
-    : file_(path), formation_(scene.formation()), actuated_(scene.has_actuators()) {
-  Prepare(scene);
+    : file_(path), rows_(scene) {
   Put(kCsvHeader);
 }
 
 CsvTrajectoryWriter::CsvTrajectoryWriter(const std::string& path, const Scene& scene, const std::string& in_progress,
                                          long long resume_bytes, uint64_t resume_fnv1a64)
-    : file_(path, in_progress, resume_bytes), formation_(scene.formation()), actuated_(scene.has_actuators()) {
-  Prepare(scene);
+    : file_(path, in_progress, resume_bytes), rows_(scene) {
   if (resume_bytes < 0) {
     Put(kCsvHeader);
     return;
@@ -111,6 +121,12 @@ void AppendG(std::string* out, double x, int precision) {
 
 void CsvTrajectoryWriter::WriteWithSeparation(double t, const std::vector<AgentSample>& samples, const FleetSeparation& separation) {
   buffer_.clear();
+  rows_.Format(t, samples, separation, &buffer_);
+  Put(buffer_);
+}
+
+void CsvRows::Format(double t, const std::vector<AgentSample>& samples, const FleetSeparation& separation, std::string* out) {
+  std::string& buffer_ = *out;
   std::string time, shape = ",", apart;
   AppendG(&time, t, 12);
   AppendG(&shape, ShapeErrorOf(formation_, samples, &hand_points_), 6);
@@ -144,7 +160,6 @@ void CsvTrajectoryWriter::WriteWithSeparation(double t, const std::vector<AgentS
     }
     buffer_ += apart;
   }
-  Put(buffer_);
 }
 
 std::vector<double> LargestHandPointDeviation(Simulation& a, Simulation& b, long steps, const std::string& a_name,

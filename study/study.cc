@@ -661,7 +661,7 @@ StudyRow Study::Execute(long index, const std::string& save_dir, bool instant, c
       if (csv) {  // the saved run as a replay, which the study's report links to
         try {
           nlohmann::json summary = SummaryJson(*scene, settings, result, scene_path_);
-          summary["trajectory"] = TrajectoryFileJson(*csv);
+          summary["trajectory"] = TrajectoryFileJson(csv->bytes(), csv->fnv1a64());
           WriteReplay(save_dir + "/replay.html", *scene, summary, csv->path())->Commit();
         } catch (const ReplayError& e) {
           throw OutputError(save_dir + "/replay.html: " + e.what());

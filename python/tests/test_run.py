@@ -48,7 +48,10 @@ def test_the_arrays_are_the_clis_csv(cli_run):
 def test_the_summary_is_summary_json(cli_run):
     paper, out = cli_run
     with open(out / "summary.json") as f:
-        assert flotilla.Scene.load(paper).run().summary == json.load(f)
+        written = json.load(f)
+    # but for the CSV file it describes, which a result in memory has not written (write_summary adds it)
+    assert written.pop("trajectory")["bytes"] == (out / "trajectory.csv").stat().st_size
+    assert flotilla.Scene.load(paper).run().summary == written
 
 
 def test_to_csv_and_write_summary_write_the_clis_files(cli_run, tmp_path):

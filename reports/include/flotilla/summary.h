@@ -29,7 +29,7 @@ nlohmann::json SummaryJson(const Scene& scene, const RunSettings& settings, cons
 
 // summary.json's "trajectory": the CSV it describes, by size and FNV-1a, which a reader of the
 // run's files checks (a truncated, edited or other run's CSV beside the summary is refused)
-nlohmann::json TrajectoryFileJson(const CsvTrajectoryWriter& csv);
+nlohmann::json TrajectoryFileJson(uint64_t bytes, uint64_t fnv1a64);
 
 // whether the run got as far as the second half it judges the shape by
 bool ReachedSecondHalf(const RunResult& r, const RunSettings& s);

@@ -126,6 +126,36 @@ class TeeSink final : public SampleSink {
 // x as printf's %.<precision>g writes it: the CSV's numbers (and the MCAP's, the same)
 void AppendG(std::string* out, double x, int precision);
 
+// trajectory.csv's rows of a sample, as the writer writes them (and CsvDigest hashes them)
+class CsvRows {
+ public:
+  explicit CsvRows(const Scene& scene);
+  void Format(double t, const std::vector<AgentSample>& samples, const FleetSeparation& separation, std::string* out);
+
+ private:
+  const Formation& formation_;
+  bool actuated_ = false;  // F_saturated, T_saturated are 0 or 1, else empty
+  std::vector<std::string> prefixes_;  // ",<agent>,<role>," per agent, quoted as needed
+  Eigen::VectorXd hand_points_;
+};
+
+// What trajectory.csv of these samples would hold, by size and FNV-1a, without writing it (a
+// summary made in memory, as Python's, records its CSV the same)
+class CsvDigest final : public SampleSink {
+ public:
+  explicit CsvDigest(const Scene& scene);
+  void Write(double t, const std::vector<AgentSample>& samples) override { WriteWithSeparation(t, samples, {}); }
+  void WriteWithSeparation(double t, const std::vector<AgentSample>& samples, const FleetSeparation& separation) override;
+  uint64_t bytes() const { return bytes_; }
+  uint64_t fnv1a64() const { return hash_.value(); }
+
+ private:
+  CsvRows rows_;
+  Fnv1a hash_;
+  uint64_t bytes_ = 0;
+  std::string buffer_;
+};
+
 // Writes trajectory.csv (RFC 4180) into a temporary file; Commit() puts it under its name, whole
 // samples only. Without Commit() nothing appears. Throws OutputError naming the file.
 class CsvTrajectoryWriter final : public SampleSink {
@@ -150,15 +180,11 @@ class CsvTrajectoryWriter final : public SampleSink {
 
  private:
   void Put(std::string_view bytes);
-  void Prepare(const Scene& scene);
   OutputFile file_;
   uint64_t bytes_ = 0;
   Fnv1a hash_;
-  const Formation& formation_;
-  bool actuated_ = false;  // F_saturated, T_saturated are 0 or 1, else empty
-  std::vector<std::string> prefixes_;  // ",<agent>,<role>," per agent, quoted as needed
+  CsvRows rows_;
   std::string buffer_;
-  Eigen::VectorXd hand_points_;
 };
 
 // Why the file at `path` does not begin with `bytes` bytes of FNV-1a `fnv1a64` (what a checkpoint
