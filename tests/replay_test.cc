@@ -338,6 +338,22 @@ TEST(Replay, ARunWritesItUnlessToldNotToAndNeverLeavesAnEarlierRunsPage) {
   EXPECT_EQ(Read(dir + "/replay.html"), page);
 }
 
+// a scene path may hold "</script>" (a directory "a<" and one "script>"): the page's JSON stays whole
+TEST(Replay, NoPathOrNameEndsThePagesDataEarly) {
+  const std::string root = Temp("script") + "/a</script><b>x";
+  fs::create_directories(root + "/scenes");
+  fs::create_directory_symlink(testing::SourceDir() + "/models", root + "/models");
+  fs::copy_file(testing::SourceDir() + "/scenes/paper_four_usv.xml", root + "/scenes/paper.xml");
+  const std::string out = Temp("script_out");
+  const testing::ShellResult r = testing::RunShell(Binary() + " run '" + root + "/scenes/paper.xml' --duration 1 --no-plots --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const std::string html = Read(out + "/replay.html");
+  const std::string open = "<script id=\"flotilla-meta\" type=\"application/json\">";
+  const size_t from = html.find(open) + open.size(), to = html.find("</script>", from);
+  const nlohmann::json meta = nlohmann::json::parse(html.substr(from, to - from));  // whole: it ends where it should
+  EXPECT_EQ(meta["scene"], root + "/scenes/paper.xml");
+}
+
 TEST(Replay, ExportWritesTheMcapTheReferenceReaderAccepts) {
   const std::string web = testing::SourceDir() + "/web";
   if (!fs::exists(web + "/node_modules/@mcap/core")) {

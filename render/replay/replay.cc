@@ -44,7 +44,15 @@ void Base64(std::string_view in, std::string* out) {
   }
 }
 
-// JSON inside a <script>: no "</script>" can end it early
+void AgentsOf(const Scene& scene, std::vector<std::string>* names, std::vector<Role>* roles) {
+  for (const Agent& a : scene.agents()) {
+    names->push_back(a.name);
+    roles->push_back(a.role);
+  }
+}
+
+}  // namespace
+
 std::string ScriptJson(const nlohmann::json& j) {
   std::string text = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), out;
   out.reserve(text.size());
@@ -57,6 +65,8 @@ std::string ScriptJson(const nlohmann::json& j) {
   }
   return out;
 }
+
+namespace {
 
 nlohmann::json Points(const std::vector<Eigen::Vector2d>& outline) {
   nlohmann::json points = nlohmann::json::array();
@@ -84,10 +94,7 @@ long ReadRunSamples(const Scene& scene, const nlohmann::json& summary, const std
   const size_t n = scene.agents().size();
   std::vector<std::string> names;
   std::vector<Role> roles;
-  for (const Agent& a : scene.agents()) {
-    names.push_back(a.name);
-    roles.push_back(a.role);
-  }
+  AgentsOf(scene, &names, &roles);
   double duration = 0, dt = 0, period = 0;
   const nlohmann::json* file = nullptr;
   try {
@@ -159,10 +166,7 @@ std::unique_ptr<OutputFile> WriteReplay(const std::string& path, const Scene& sc
   const size_t n = scene.agents().size();
   std::vector<std::string> names;
   std::vector<Role> roles;
-  for (const Agent& a : scene.agents()) {
-    names.push_back(a.name);
-    roles.push_back(a.role);
-  }
+  AgentsOf(scene, &names, &roles);
   // every sample fits unless the page would pass max_values: then every stride-th (and the last)
   const bool actuated = scene.has_actuators();
   const size_t channels = 11 + (actuated ? 2 : 0);

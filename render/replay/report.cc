@@ -60,8 +60,7 @@ std::unique_ptr<OutputFile> WriteStudyReport(const std::string& dir) {
   }
   nlohmann::json meta = {{"format", "flotilla-report"}, {"version", 1}, {"title", study.value("study_file", dir)},
                          {"study", study}, {"results_csv", results}, {"replays", replays}};
-  std::string text = meta.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), json;
-  for (char c : text) json += c == '<' ? std::string("\\u003c") : std::string(1, c);  // no "</script>" inside
+  const std::string json = ScriptJson(meta);
   const std::string page(reinterpret_cast<const char*>(web::kReportPage), web::kReportPageSize);
   const size_t at = page.find("<!--FLOTILLA_PAYLOAD-->");
   if (at == std::string::npos) throw std::logic_error("the report template has no payload marker");
