@@ -225,7 +225,10 @@ std::unique_ptr<OutputFile> WriteReplay(const std::string& path, const Scene& sc
   meta["origin"] = {origin.x(), origin.y()};
   nlohmann::json agents = nlohmann::json::array();
   for (size_t a = 0; a < n; ++a) {
-    agents.push_back({{"name", names[a]}, {"role", ToString(roles[a])}, {"hull", Points(Outline(PlacedFootprint(scene.footprint(a), 0, 0, 0.0), 24))}});
+    agents.push_back({{"name", names[a]},
+                      {"role", ToString(roles[a])},
+                      {"kind", scene.vessels()[a].point ? "point agent" : "vessel"},
+                      {"hull", Points(Outline(PlacedFootprint(scene.footprint(a), 0, 0, 0.0), 24))}});
   }
   meta["agents"] = agents;
   nlohmann::json triangles = nlohmann::json::array();

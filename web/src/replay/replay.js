@@ -293,7 +293,7 @@ function main() {
   let plotted = -2;
   function values(a, k) {
     const i = k * n + a;
-    const rows = [['agent', meta.agents[a].name], ['role', meta.agents[a].role], ['t', fmt(t[k]) + ' s'],
+    const rows = [['agent', meta.agents[a].name], ['role', `${meta.agents[a].role} ${meta.agents[a].kind}`], ['t', fmt(t[k]) + ' s'],
       ['x, y', `${(ch.x[i] + ox).toFixed(3)}, ${(ch.y[i] + oy).toFixed(3)} m`],
       ['ψ', fmt(ch.psi[i]) + ' rad'], ['error', fmt(ch.error[i]) + ' m'], ['F', fmt(ch.F[i]) + ' N'], ['T', fmt(ch.T[i]) + ' N·m']];
     if (ch.gamma && !Number.isNaN(ch.gamma[i])) rows.push(['γ', fmt(ch.gamma[i])]);
@@ -472,7 +472,7 @@ function main() {
     const a = hit(e.offsetX, e.offsetY);
     if (a < 0) { tooltip.style.display = 'none'; return; }
     const i = state.k * n + a;
-    tooltip.innerHTML = `<b>${escape(meta.agents[a].name)}</b> ${meta.agents[a].role}<br>error ${fmt(ch.error[i])} m`;
+    tooltip.innerHTML = `<b>${escape(meta.agents[a].name)}</b> ${meta.agents[a].role} ${meta.agents[a].kind}<br>error ${fmt(ch.error[i])} m`;
     tooltip.style.left = e.offsetX + 14 + 'px';
     tooltip.style.top = e.offsetY + 10 + 'px';
     tooltip.style.display = 'block';
