@@ -1,6 +1,7 @@
 """Runs every code block the documentation marks as runnable (a fence "```sh run" or "```python
-run") in README.md and docs/*.md, from the repository root, each in a fresh temporary directory
-as TMPDIR (and the current one for Python), with build/ on PATH and build/python importable.
+run") in README.md and docs/**/*.md, from the repository root, in order, the blocks of one file
+sharing a fresh temporary directory as TMPDIR (a tutorial's steps build on each other), with
+build/ on PATH and build/python importable.
 Prints each block's file and line; exits 1 at the first that fails, with its output.
     /usr/bin/python3 docs/tools/run_blocks.py [--list]"""
 import glob
@@ -39,18 +40,19 @@ def main():
     env = dict(os.environ)
     env["PATH"] = os.path.join(root, "build") + os.pathsep + env.get("PATH", "")
     env["PYTHONPATH"] = os.path.join(root, "build", "python") + os.pathsep + env.get("PYTHONPATH", "")
-    for path, line, kind, code in found:
-        with tempfile.TemporaryDirectory(prefix="flotilla_doc_block_") as tmp:
+    for file in dict.fromkeys(path for path, _, _, _ in found):
+        with tempfile.TemporaryDirectory(prefix="flotilla_doc_blocks_") as tmp:
             env["TMPDIR"] = tmp
-            if kind == "python":
-                command, cwd = ["/usr/bin/python3", "-c", code], root
-            else:
-                command, cwd = ["bash", "-euo", "pipefail", "-c", code], root
-            r = subprocess.run(command, cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
-            if r.returncode != 0:
-                print(f"FAIL {path}:{line} ({kind}), exit {r.returncode}:\n{r.stdout}{r.stderr}")
-                return 1
-            print(f"ran {path}:{line} ({kind})")
+            for path, line, kind, code in (b for b in found if b[0] == file):
+                if kind == "python":
+                    command = ["/usr/bin/python3", "-c", code]
+                else:
+                    command = ["bash", "-euo", "pipefail", "-c", code]
+                r = subprocess.run(command, cwd=root, env=env, capture_output=True, text=True, timeout=300)
+                if r.returncode != 0:
+                    print(f"FAIL {path}:{line} ({kind}), exit {r.returncode}:\n{r.stdout}{r.stderr}")
+                    return 1
+                print(f"ran {path}:{line} ({kind})")
     if not found:
         print("no runnable block found")
         return 1
