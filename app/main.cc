@@ -223,22 +223,19 @@ int main(int argc, char** argv) {
   plot->add_option("--out", plot_command.out, "where the figures go (default: DIR for one run, else .)");
   plot->add_option("--figures", plot_command.formats, "formats, from png, svg, pdf (default png)");
 
-  flotilla::RunFilesCommand replay_command;
+  flotilla::RunFilesCommand replay_command, export_command;
   CLI::App* replay = app.add_subcommand(
       "replay", "Write DIR/replay.html again from a finished run's files (DIR/trajectory.csv, DIR/summary.json and the scene "
                 "the summary names, as it was): one page that opens from disk in a browser, offline.");
-  replay->add_option("dir", replay_command.dir, "a finished run's directory")->required();
-  replay->add_option("--scene", replay_command.scene, "the run's scene file, when it is not where the summary says");
-  AddLawLibraries(replay, &law_libraries, &replay_command.load);
-
-  flotilla::RunFilesCommand export_command;
   CLI::App* export_ = app.add_subcommand(
       "export", "Write a finished run's files in another format: --mcap writes DIR/run.mcap (Foxglove, Lichtblick), "
                 "the same as flotilla run --mcap would have.");
-  export_->add_option("dir", export_command.dir, "a finished run's directory")->required();
   export_->add_flag("--mcap", export_command.mcap, "write DIR/run.mcap")->required();
-  export_->add_option("--scene", export_command.scene, "the run's scene file, when it is not where the summary says");
-  AddLawLibraries(export_, &law_libraries, &export_command.load);
+  for (auto [command, options] : {std::pair{replay, &replay_command}, {export_, &export_command}}) {
+    command->add_option("dir", options->dir, "a finished run's directory")->required();
+    command->add_option("--scene", options->scene, "the run's scene file, when it is not where the summary says");
+    AddLawLibraries(command, &law_libraries, &options->load);
+  }
 
   flotilla::CompareCommand compare_command;
   CLI::App* compare = app.add_subcommand(

@@ -41,7 +41,7 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/web/pages.cc
                    COMMAND ${FLOTILLA_NODE} ${FLOTILLA_WEB}/build.mjs ${CMAKE_BINARY_DIR}/web/pages.cc ${CMAKE_BINARY_DIR}/web
                    DEPENDS ${FLOTILLA_WEB_SOURCES} ${FLOTILLA_WEB}/build.mjs ${FLOTILLA_WEB}/package-lock.json
                    COMMENT "Bundling the replay and report pages (esbuild)" VERBATIM)
-add_library(flotilla_replay replay/replay.cc replay/report.cc ${CMAKE_BINARY_DIR}/web/pages.cc)
+add_library(flotilla_replay replay/replay.cc replay/report.cc replay/page.cc ${CMAKE_BINARY_DIR}/web/pages.cc)
 target_include_directories(flotilla_replay PUBLIC replay/include)
 target_link_libraries(flotilla_replay PUBLIC flotilla_sim flotilla_io nlohmann_json::nlohmann_json)
 flotilla_warnings(flotilla_replay)

@@ -1,8 +1,7 @@
 // The pages in a real browser: Debian's Chromium, headless, driven by puppeteer-core
 // (web/test/*.mjs). Skipped, saying why, only where there is no browser or no web/node_modules;
-// on CI (CI=true) scripts/setup installs both, and a missing one fails.
+// on CI (CI=true) scripts/test installs Chromium and scripts/setup the npm packages, and a missing one fails.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -15,33 +14,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Temp(const std::string& name) {
-  std::string pattern = ::testing::TempDir() + "/" + name + "_XXXXXX";
-  if (!mkdtemp(pattern.data())) return "";
-  return pattern;
-}
-
-// why the browser tests cannot run here, or empty
-std::string Missing() {
-  const char* given = std::getenv("FLOTILLA_CHROMIUM");
-  const std::string chromium = given && *given ? given : "/usr/bin/chromium";
-  if (access(chromium.c_str(), X_OK) != 0) return chromium + " is not there (Debian's chromium; scripts/setup installs it)";
-  if (!fs::exists(testing::SourceDir() + "/web/node_modules/puppeteer-core")) return "web/node_modules has no puppeteer-core (scripts/setup runs npm ci)";
-  return "";
-}
-
-#define REQUIRE_BROWSER()                                                              \
-  do {                                                                                 \
-    const std::string missing = Missing();                                             \
-    if (!missing.empty()) {                                                            \
-      const char* ci = std::getenv("CI");                                              \
-      if (ci && std::string(ci) == "true") FAIL() << "on CI the browser must be there: " << missing; \
-      GTEST_SKIP() << missing;                                                         \
-    }                                                                                  \
-  } while (0)
-
 std::string RunScene(const std::string& scene, const std::string& options) {
-  const std::string out = Temp("browser") + "/" + fs::path(scene).stem().string();
+  const std::string out = testing::MakeTempDir("browser") + "/" + fs::path(scene).stem().string();
   const testing::ShellResult r = testing::RunShell("cd " + testing::SourceDir() + " && " + FLOTILLA_BINARY + " run scenes/" + scene +
                                                    " --no-plots --out " + out + " " + options);
   EXPECT_EQ(r.exit_code, 0) << r.out;
@@ -50,7 +24,7 @@ std::string RunScene(const std::string& scene, const std::string& options) {
 
 // the paper's run whole; a collision at the start (lattice_twelve); obstacles (harbour_island)
 TEST(Browser, TheReplayShowsWhatTheCsvSays) {
-  REQUIRE_BROWSER();
+  FLOTILLA_REQUIRE_TOOL(testing::MissingBrowser());
   const std::string dirs = RunScene("paper_four_usv.xml", "") + " " + RunScene("lattice_twelve.xml", "--duration 6") + " " +
                            RunScene("harbour_island.xml", "--duration 20");
   const testing::ShellResult r = testing::RunShell("node " + testing::SourceDir() + "/web/test/replay_test.mjs " + dirs);
@@ -60,8 +34,8 @@ TEST(Browser, TheReplayShowsWhatTheCsvSays) {
 
 // a small study of the paper's scene: a grid and random starts, two runs saved
 TEST(Browser, TheStudyReportListsEveryRunAsResultsCsvHasIt) {
-  REQUIRE_BROWSER();
-  const std::string dir = Temp("report");
+  FLOTILLA_REQUIRE_TOOL(testing::MissingBrowser());
+  const std::string dir = testing::MakeTempDir("report");
   const std::string study = dir + "/study.json";
   FILE* f = std::fopen(study.c_str(), "w");
   ASSERT_NE(f, nullptr);

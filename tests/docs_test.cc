@@ -3,7 +3,6 @@
 // works from disk in Chromium. Skipped, saying why, where Sphinx or the browser is missing; on CI
 // (CI=true) scripts/test installs both, and a missing one fails.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -17,44 +16,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Temp(const std::string& name) {
-  std::string pattern = ::testing::TempDir() + "/" + name + "_XXXXXX";
-  if (!mkdtemp(pattern.data())) return "";
-  return pattern;
-}
-
-#define SKIP_UNLESS(missing)                                                              \
-  do {                                                                                    \
-    const std::string why = (missing);                                                    \
-    if (!why.empty()) {                                                                   \
-      const char* ci = std::getenv("CI");                                                 \
-      if (ci && std::string(ci) == "true") FAIL() << "on CI this must be there: " << why; \
-      GTEST_SKIP() << why;                                                                \
-    }                                                                                     \
-  } while (0)
-
-std::string NoSphinx() {
-  return testing::RunShell("/usr/bin/python3 -c 'import sphinx, myst_parser'").exit_code == 0
-             ? ""
-             : "Debian's python3-sphinx and python3-myst-parser are not installed (scripts/docs installs them)";
-}
-
-std::string NoBrowser() {
-  const char* given = std::getenv("FLOTILLA_CHROMIUM");
-  const std::string chromium = given && *given ? given : "/usr/bin/chromium";
-  if (access(chromium.c_str(), X_OK) != 0) return chromium + " is not there (Debian's chromium; scripts/test installs it)";
-  if (!fs::exists(testing::SourceDir() + "/web/node_modules/puppeteer-core")) return "web/node_modules has no puppeteer-core (scripts/setup runs npm ci)";
-  return "";
-}
-
 // scripts/docs' build, of a given source directory
 std::string Sphinx(const std::string& source, const std::string& out) {
   return "/usr/bin/python3 -m sphinx -W --keep-going -q -b html -d " + out + ".doctrees " + source + " " + out;
 }
 
 TEST(Docs, TheSiteBuildsStrictlyAndABrokenLinkOrAnOrphanPageFailsIt) {
-  SKIP_UNLESS(NoSphinx());
-  const std::string dir = Temp("docs");
+  FLOTILLA_REQUIRE_TOOL(testing::MissingSphinx());
+  const std::string dir = testing::MakeTempDir("docs");
   testing::ShellResult r = testing::RunShell(testing::SourceDir() + "/scripts/docs " + dir + "/site");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_TRUE(fs::exists(dir + "/site/index.html") && fs::exists(dir + "/site/searchindex.js"));
@@ -81,9 +50,9 @@ TEST(Docs, EveryRunnableBlockRuns) {
 }
 
 TEST(Docs, TheSearchFindsAKeyAndATopicFromDisk) {
-  SKIP_UNLESS(NoSphinx());
-  SKIP_UNLESS(NoBrowser());
-  const std::string dir = Temp("docs_search");
+  FLOTILLA_REQUIRE_TOOL(testing::MissingSphinx());
+  FLOTILLA_REQUIRE_TOOL(testing::MissingBrowser());
+  const std::string dir = testing::MakeTempDir("docs_search");
   testing::ShellResult r = testing::RunShell(testing::SourceDir() + "/scripts/docs " + dir + "/site");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   r = testing::RunShell("node " + testing::SourceDir() + "/web/test/docs_test.mjs " + dir + "/site");

@@ -12,22 +12,11 @@
 namespace flotilla {
 namespace {
 
-std::string Temp(const std::string& name) {
-  std::string pattern = ::testing::TempDir() + "/" + name + "_XXXXXX";
-  if (!mkdtemp(pattern.data())) return "";
-  return pattern;
-}
-
 TEST(Mcap, TheReferenceReaderReadsEveryRecordAndTheCsvsValues) {
   const std::string web = testing::SourceDir() + "/web";
-  if (!std::filesystem::exists(web + "/node_modules/@mcap/core")) {
-    // CI runs scripts/setup, which installs it: there a missing reader is a failure, never a skip
-    const char* ci = std::getenv("CI");
-    if (ci && std::string(ci) == "true") FAIL() << "web/node_modules has no @mcap/core on CI: scripts/setup's npm ci did not run";
-    GTEST_SKIP() << "web/node_modules has no @mcap/core: run scripts/setup (npm ci in web/) to test run.mcap with it";
-  }
-  for (const std::string& scene : {"paper_four_usv.xml", "harbour_island.xml", "paper_points.xml"}) {
-    const std::string out = Temp("mcap") + "/run";
+  FLOTILLA_REQUIRE_TOOL(testing::MissingNodePackage("@mcap/core"));  // the reference reader (npm, not Debian)
+  for (const std::string scene : {"paper_four_usv.xml", "harbour_island.xml", "paper_points.xml"}) {
+    const std::string out = testing::MakeTempDir("mcap") + "/run";
     const testing::ShellResult run = testing::RunShell(std::string(FLOTILLA_BINARY) + " run " + testing::SourceDir() + "/scenes/" +
                                                        scene + " --duration 3 --mcap --no-plots --out " + out);
     ASSERT_EQ(run.exit_code, 0) << run.out;
@@ -38,7 +27,7 @@ TEST(Mcap, TheReferenceReaderReadsEveryRecordAndTheCsvsValues) {
 }
 
 TEST(Mcap, IsRefusedWithCheckpointsAndLeavesNoFileWhenRefused) {
-  const std::string out = Temp("mcap_refused") + "/run";
+  const std::string out = testing::MakeTempDir("mcap_refused") + "/run";
   const testing::ShellResult r = testing::RunShell(std::string(FLOTILLA_BINARY) + " run " + testing::SourceDir() +
                                                    "/scenes/paper_four_usv.xml --duration 1 --mcap --checkpoint-every 0.5 --out " + out);
   EXPECT_EQ(r.exit_code, 1) << r.out;

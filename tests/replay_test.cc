@@ -26,12 +26,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Temp(const std::string& name) {
-  std::string pattern = ::testing::TempDir() + "/" + name + "_XXXXXX";
-  if (!mkdtemp(pattern.data())) return "";
-  return pattern;
-}
-
 std::string Read(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream s;
@@ -48,7 +42,7 @@ std::string Binary() { return FLOTILLA_BINARY; }
 
 // a finished run of a shipped scene into a fresh directory
 std::string RunScene(const std::string& scene, const std::string& options) {
-  const std::string out = Temp("replay") + "/run";
+  const std::string out = testing::MakeTempDir("replay") + "/run";
   const testing::ShellResult r =
       testing::RunShell("cd " + testing::SourceDir() + " && " + Binary() + " run scenes/" + scene + " --no-plots --out " + out + " " + options);
   EXPECT_EQ(r.exit_code, 0) << r.out;
@@ -277,7 +271,7 @@ TEST(Replay, RefusesWhatIsNotAWholeRunAndLeavesNoPage) {
       {"empty", "", "line 1 is not the header"},
   };
   for (const Case& c : cases) {
-    const std::string dir = Temp("bad_run");
+    const std::string dir = testing::MakeTempDir("bad_run");
     fs::copy_file(good + "/summary.json", dir + "/summary.json");
     Write(dir + "/trajectory.csv", c.csv);
     for (const std::string command : {" replay ", " export --mcap "}) {
@@ -291,7 +285,7 @@ TEST(Replay, RefusesWhatIsNotAWholeRunAndLeavesNoPage) {
     for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().string().find("flotilla-tmp"), std::string::npos) << e.path();
   }
   // not a run's directory, a directory without a summary, a FIFO for a CSV, another scene
-  const std::string empty = Temp("no_run");
+  const std::string empty = testing::MakeTempDir("no_run");
   testing::ShellResult r = testing::RunShell(Binary() + " replay " + empty);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.out.find("is not a finished run's directory: it has no summary.json"), std::string::npos) << r.out;
@@ -305,7 +299,7 @@ TEST(Replay, RefusesWhatIsNotAWholeRunAndLeavesNoPage) {
   EXPECT_NE(r.out.find("the file is truncated"), std::string::npos) << r.out;
   r = testing::RunShell(Binary() + " replay " + empty + "/nothing");
   EXPECT_NE(r.out.find("no such directory"), std::string::npos) << r.out;
-  const std::string fifo = Temp("fifo_run");
+  const std::string fifo = testing::MakeTempDir("fifo_run");
   fs::copy_file(good + "/summary.json", fifo + "/summary.json");
   ASSERT_EQ(mkfifo((fifo + "/trajectory.csv").c_str(), 0600), 0);
   r = testing::RunShell("cd " + testing::SourceDir() + " && timeout 20 " + Binary() + " replay " + fifo);
@@ -340,11 +334,11 @@ TEST(Replay, ARunWritesItUnlessToldNotToAndNeverLeavesAnEarlierRunsPage) {
 
 // a scene path may hold "</script>" (a directory "a<" and one "script>"): the page's JSON stays whole
 TEST(Replay, NoPathOrNameEndsThePagesDataEarly) {
-  const std::string root = Temp("script") + "/a</script><b>x";
+  const std::string root = testing::MakeTempDir("script") + "/a</script><b>x";
   fs::create_directories(root + "/scenes");
   fs::create_directory_symlink(testing::SourceDir() + "/models", root + "/models");
   fs::copy_file(testing::SourceDir() + "/scenes/paper_four_usv.xml", root + "/scenes/paper.xml");
-  const std::string out = Temp("script_out");
+  const std::string out = testing::MakeTempDir("script_out");
   const testing::ShellResult r = testing::RunShell(Binary() + " run '" + root + "/scenes/paper.xml' --duration 1 --no-plots --out " + out);
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const std::string html = Read(out + "/replay.html");
@@ -356,11 +350,7 @@ TEST(Replay, NoPathOrNameEndsThePagesDataEarly) {
 
 TEST(Replay, ExportWritesTheMcapTheReferenceReaderAccepts) {
   const std::string web = testing::SourceDir() + "/web";
-  if (!fs::exists(web + "/node_modules/@mcap/core")) {
-    const char* ci = std::getenv("CI");
-    if (ci && std::string(ci) == "true") FAIL() << "web/node_modules has no @mcap/core on CI: scripts/setup's npm ci did not run";
-    GTEST_SKIP() << "web/node_modules has no @mcap/core: run scripts/setup (npm ci in web/)";
-  }
+  FLOTILLA_REQUIRE_TOOL(testing::MissingNodePackage("@mcap/core"));  // the reference reader
   const std::string dir = RunScene("harbour_island.xml", "--duration 3 --mcap --no-replay");
   fs::rename(dir + "/run.mcap", dir + "/../during.mcap");
   const testing::ShellResult r = testing::RunShell("cd " + testing::SourceDir() + " && " + Binary() + " export " + dir + " --mcap");
@@ -372,7 +362,7 @@ TEST(Replay, ExportWritesTheMcapTheReferenceReaderAccepts) {
 }
 
 TEST(StudyReport, IsWrittenWithTheStudyAndRefusesFilesThatAreNotAFinishedStudys) {
-  const std::string dir = Temp("report");
+  const std::string dir = testing::MakeTempDir("report");
   Write(dir + "/study.json", "{\"scene\": \"" + testing::SourceDir() + "/scenes/paper_four_usv.xml\", \"duration\": 1, "
         "\"grid\": [{\"parameter\": \"gamma\", \"values\": [0, 2]}], \"metrics\": [\"converged\"], \"save\": {\"csv\": [1]}}");
   const testing::ShellResult r = testing::RunShell(Binary() + " sweep " + dir + "/study.json --no-plots --out " + dir + "/out");

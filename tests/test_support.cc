@@ -1,5 +1,7 @@
 #include "test_support.h"
 
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
@@ -107,6 +109,31 @@ ShellResult RunShell(const std::string& command) {
 std::string PaperDisturbance(const std::string& name) {
   return "<numeric name=\"" + name + "/w_u\" data=\"50 30 2 0 30 10 0\"/>"
          "<numeric name=\"" + name + "/w_r\" data=\"100 60 2 0 40 10 0\"/>";
+}
+
+std::string MakeTempDir(const std::string& name) {
+  std::string pattern = ::testing::TempDir() + "/" + name + "_XXXXXX";
+  if (!mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp " + pattern + " failed");
+  return pattern;
+}
+
+std::string MissingNodePackage(const std::string& package) {
+  return std::filesystem::exists(SourceDir() + "/web/node_modules/" + package + "/package.json")
+             ? ""
+             : "web/node_modules has no " + package + " (scripts/setup runs npm ci in web/)";
+}
+
+std::string MissingBrowser() {
+  const char* given = std::getenv("FLOTILLA_CHROMIUM");
+  const std::string chromium = given && *given ? given : "/usr/bin/chromium";
+  if (access(chromium.c_str(), X_OK) != 0) return chromium + " is not there (Debian's chromium; scripts/test installs it)";
+  return MissingNodePackage("puppeteer-core");
+}
+
+std::string MissingSphinx() {
+  return RunShell("/usr/bin/python3 -c 'import sphinx, myst_parser'").exit_code == 0
+             ? ""
+             : "Debian's python3-sphinx and python3-myst-parser are not installed (scripts/test and scripts/docs install them)";
 }
 
 }  // namespace flotilla::testing

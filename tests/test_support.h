@@ -4,6 +4,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <cstdlib>
 #include <memory>
 #include <string>
 
@@ -55,9 +56,30 @@ struct ShellResult {
 };
 ShellResult RunShell(const std::string& command);
 
+// A fresh directory under the test's temporary directory, named "<name>_XXXXXX" (mkdtemp).
+std::string MakeTempDir(const std::string& name);
+
+// Why a test that needs a tool the suite installs (Chromium, an npm package of web/, Sphinx)
+// cannot run here, or empty when it can.
+std::string MissingNodePackage(const std::string& package);  // web/node_modules/<package>
+std::string MissingBrowser();  // Chromium (FLOTILLA_CHROMIUM, else /usr/bin/chromium) and puppeteer-core
+std::string MissingSphinx();   // Debian's python3-sphinx and python3-myst-parser
+
 // The paper's disturbances on a vessel, as custom numerics.
 std::string PaperDisturbance(const std::string& name);
 
 }  // namespace flotilla::testing
+
+// Skips the test, saying why, when `missing` (one of the Missing* above) is not empty; on CI
+// (CI=true), where scripts/test installs every such tool, fails instead: there it never skips.
+#define FLOTILLA_REQUIRE_TOOL(missing)                                                        \
+  do {                                                                                        \
+    const std::string flotilla_missing = (missing);                                           \
+    if (!flotilla_missing.empty()) {                                                          \
+      const char* flotilla_ci = std::getenv("CI");                                            \
+      if (flotilla_ci && std::string(flotilla_ci) == "true") FAIL() << "on CI: " << flotilla_missing; \
+      GTEST_SKIP() << flotilla_missing;                                                       \
+    }                                                                                         \
+  } while (0)
 
 #endif  // FLOTILLA_TESTS_TEST_SUPPORT_H_

@@ -4,45 +4,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
-#include <sstream>
 
 #include "flotilla/footprint.h"
 #include "flotilla/hash.h"
 #include "flotilla/trajectory_reader.h"
+#include "page.h"
 
 namespace flotilla {
-namespace web {
-extern const unsigned char kReplayPage[];
-extern const std::size_t kReplayPageSize;
-}  // namespace web
 
 namespace {
-
-constexpr const char* kPayload = "<!--FLOTILLA_PAYLOAD-->";
-constexpr size_t kChunk = 3 << 21;  // bytes per base64 chunk: whole groups of three
-
-void Base64(std::string_view in, std::string* out) {
-  static const char* kDigits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  out->clear();
-  out->reserve((in.size() + 2) / 3 * 4);
-  size_t i = 0;
-  for (; i + 3 <= in.size(); i += 3) {
-    const uint32_t v = (uint32_t(uint8_t(in[i])) << 16) | (uint32_t(uint8_t(in[i + 1])) << 8) | uint8_t(in[i + 2]);
-    for (int s = 18; s >= 0; s -= 6) out->push_back(kDigits[(v >> s) & 63]);
-  }
-  if (i < in.size()) {
-    uint32_t v = uint32_t(uint8_t(in[i])) << 16;
-    if (i + 1 < in.size()) v |= uint32_t(uint8_t(in[i + 1])) << 8;
-    out->push_back(kDigits[(v >> 18) & 63]);
-    out->push_back(kDigits[(v >> 12) & 63]);
-    out->push_back(i + 1 < in.size() ? kDigits[(v >> 6) & 63] : '=');
-    out->push_back('=');
-  }
-}
 
 void AgentsOf(const Scene& scene, std::vector<std::string>* names, std::vector<Role>* roles) {
   for (const Agent& a : scene.agents()) {
@@ -52,19 +24,6 @@ void AgentsOf(const Scene& scene, std::vector<std::string>* names, std::vector<R
 }
 
 }  // namespace
-
-std::string ScriptJson(const nlohmann::json& j) {
-  std::string text = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), out;
-  out.reserve(text.size());
-  for (char c : text) {
-    if (c == '<') {
-      out += "\\u003c";
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
 
 namespace {
 
@@ -86,8 +45,6 @@ void Append(std::string* bytes, const std::vector<T>& values) {
 }
 
 }  // namespace
-
-std::string ReplayTemplate() { return std::string(reinterpret_cast<const char*>(web::kReplayPage), web::kReplayPageSize); }
 
 long ReadRunSamples(const Scene& scene, const nlohmann::json& summary, const std::string& csv_path,
                     const std::function<void(const TrajectorySample&, long index, long count)>& each, const std::string& summary_name) {
@@ -274,22 +231,7 @@ std::unique_ptr<OutputFile> WriteReplay(const std::string& path, const Scene& sc
   for (const std::vector<float>& c : agent) Append(&bytes, c);
   meta["bytes"] = bytes.size();
 
-  const std::string page = ReplayTemplate();
-  const size_t at = page.find(kPayload);
-  if (at == std::string::npos) throw std::logic_error("the replay template has no payload marker");
-  auto file = std::make_unique<OutputFile>(path);
-  file->Write(std::string_view(page).substr(0, at));
-  file->Write("<script id=\"flotilla-meta\" type=\"application/json\">" + ScriptJson(meta) + "</script>\n");
-  std::string text;
-  for (size_t from = 0; from < bytes.size(); from += kChunk) {
-    Base64(std::string_view(bytes).substr(from, kChunk), &text);
-    file->Write("<script class=\"flotilla-data\" type=\"application/octet-stream\">");
-    file->Write(text);
-    file->Write("</script>\n");
-  }
-  file->Write(std::string_view(page).substr(at + std::strlen(kPayload)));
-  file->Close();
-  return file;
+  return pages::Write(path, pages::Page::kReplay, meta, bytes);
 }
 
 RunFiles ReadRunFiles(const std::string& dir, const std::string& scene_path, const LoadOptions& load) {
@@ -307,12 +249,9 @@ RunFiles ReadRunFiles(const std::string& dir, const std::string& scene_path, con
     }
     if (!S_ISREG(st.st_mode)) throw ReplayError(f + " is not a regular file");
   }
-  std::ifstream in(run.summary_path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  if (!in && !in.eof()) throw ReplayError(run.summary_path + ": cannot read it");
+  const std::string text = pages::ReadRegularFile(run.summary_path, run.summary_path + ": not there");
   try {
-    run.summary = nlohmann::json::parse(text.str());
+    run.summary = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw ReplayError(run.summary_path + ": not JSON (" + e.what() + ")");
   }

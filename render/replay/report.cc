@@ -2,45 +2,24 @@
 
 #include <sys/stat.h>
 
-#include <cstring>
-#include <fstream>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "flotilla/replay.h"
+#include "page.h"
 
 namespace flotilla {
-namespace web {
-extern const unsigned char kReportPage[];
-extern const std::size_t kReportPageSize;
-}  // namespace web
-
-namespace {
-
-// a study's file, read only when it is a regular file (not a FIFO that would block, not a link)
-std::string ReadStudyFile(const std::string& path) {
-  struct stat st;
-  if (lstat(path.c_str(), &st) != 0) throw ReplayError(path + ": not there (a study writes it when all its runs are done)");
-  if (!S_ISREG(st.st_mode)) throw ReplayError(path + ": not a regular file");
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  if (!in && !in.eof()) throw ReplayError(path + ": cannot read it");
-  return text.str();
-}
-
-}  // namespace
 
 std::unique_ptr<OutputFile> WriteStudyReport(const std::string& dir) {
   nlohmann::json study;
   const std::string study_path = dir + "/study.json", results_path = dir + "/results.csv";
   try {
-    study = nlohmann::json::parse(ReadStudyFile(study_path));
+    study = nlohmann::json::parse(pages::ReadRegularFile(study_path, study_path + ": not there (a study writes it when all its runs are done)"));
   } catch (const nlohmann::json::exception& e) {
     throw ReplayError(study_path + ": not JSON (" + e.what() + ")");
   }
-  const std::string results = ReadStudyFile(results_path);
+  const std::string results = pages::ReadRegularFile(results_path, results_path + ": not there (a study writes it when all its runs are done)");
   if (results.rfind("index,", 0) != 0) throw ReplayError(results_path + ": not a study's results (its header does not begin with index,)");
   if (results.back() != '\n') throw ReplayError(results_path + ": its last line is cut off: the file is truncated");
   // the saved runs' replays, by run index (the first column)
@@ -60,16 +39,7 @@ std::unique_ptr<OutputFile> WriteStudyReport(const std::string& dir) {
   }
   nlohmann::json meta = {{"format", "flotilla-report"}, {"version", 1}, {"title", study.value("study_file", dir)},
                          {"study", study}, {"results_csv", results}, {"replays", replays}};
-  const std::string json = ScriptJson(meta);
-  const std::string page(reinterpret_cast<const char*>(web::kReportPage), web::kReportPageSize);
-  const size_t at = page.find("<!--FLOTILLA_PAYLOAD-->");
-  if (at == std::string::npos) throw std::logic_error("the report template has no payload marker");
-  auto file = std::make_unique<OutputFile>(dir + "/report.html");
-  file->Write(std::string_view(page).substr(0, at));
-  file->Write("<script id=\"flotilla-meta\" type=\"application/json\">" + json + "</script>\n");
-  file->Write(std::string_view(page).substr(at + std::strlen("<!--FLOTILLA_PAYLOAD-->")));
-  file->Close();
-  return file;
+  return pages::Write(dir + "/report.html", pages::Page::kReport, meta);
 }
 
 }  // namespace flotilla

@@ -61,12 +61,6 @@ struct RunFiles {
 };
 RunFiles ReadRunFiles(const std::string& dir, const std::string& scene_path, const LoadOptions& load);
 
-// JSON for a page's <script type="application/json">: every '<' escaped, so that nothing in it
-// (a name, a path) can end the element early
-std::string ScriptJson(const nlohmann::json& j);
-
-// the page's bundled template (what web/build.mjs made), for tests
-std::string ReplayTemplate();
 
 }  // namespace flotilla
 
